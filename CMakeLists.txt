@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(drt VERSION 0.1 LANGUAGES CXX)
+
+option(DRT_NATIVE "Compile for the host ISA (-march=native)" ON)
+option(DRT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DRT_BUILD_VIEWER "Build the interactive GLFW viewer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+if(DRT_NATIVE)
+  add_compile_options(-march=native)
+endif()
+# Results must not depend on how the compiler contracts a*b+c across call sites.
+add_compile_options(-ffp-contract=off)
+
+find_package(glm CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(embree 3.13 CONFIG REQUIRED)
+# Debian 12's OpenImageIO CMake package points at /usr/include/opencv4 (not installed with it), so
+# take OpenImageIO from pkg-config instead.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+add_subdirectory(sampling)
+add_subdirectory(renderer)
+add_subdirectory(apps)
+
+if(DRT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,9 @@
+add_library(drt_apps_common STATIC options.cpp)
+target_include_directories(drt_apps_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drt_apps_common PUBLIC drt_renderer CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(drt-render drt_render.cpp)
+target_link_libraries(drt-render PRIVATE drt_apps_common)
+
+add_executable(drt-bench drt_bench.cpp)
+target_link_libraries(drt-bench PRIVATE drt_apps_common)

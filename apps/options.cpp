@@ -1,0 +1,109 @@
+#include "apps/options.h"
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+#include <unistd.h>
+
+#include "sampling/error.h"
+
+namespace drt {
+
+void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width) {
+    app.add_option_function<std::string>(
+           "--res",
+           [&rs](const std::string& v) {
+               int w = 0, h = 0;
+               char x = 0;
+               if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
+                   w > 16384 || h > 16384)
+                   throw CLI::ValidationError("--res", "expected WxH with 1 <= W, H <= 16384, got " + v);
+               rs.width = w;
+               rs.height = h;
+           },
+           "Resolution WxH (default 512x512)");
+    app.add_option("--spp", rs.spp, "Samples per pixel (default 16)")->check(CLI::Range(1, 65536));
+    app.add_option("--mode", mode, "packet (Embree 16-ray packets) or naive (one ray at a time)")
+        ->check(CLI::IsMember({"packet", "naive"}));
+    app.add_option("--threads", rs.threads, "Render threads (default: all)")->check(CLI::Range(1, 1024));
+    app.add_option("--sampler", rs.sampler, "Sample pattern (default jittered)");
+    app.add_option("--trace-width", width, "Packet query width: auto, 16 or 2x8")->check(CLI::IsMember({"auto", "16", "2x8"}));
+    app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")->check(CLI::Range(0.0f, 1.0f));
+    app.add_option("--shutter", ov.shutter, "Shutter length in [0,1] (0 = no motion blur)")->check(CLI::Range(0.0f, 1.0f));
+    app.add_option("--aperture", ov.aperture, "Lens diameter (0 = pinhole)")->check(CLI::Range(0.0f, 1e6f));
+    app.add_option("--focus", ov.focus, "Focus distance")->check(CLI::Range(1e-6f, 1e9f));
+    app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")->check(CLI::Range(0.0f, 1e6f));
+    app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")->check(CLI::Range(1.0f, 1e7f));
+    app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
+}
+
+void finishRenderOptions(RenderSettings& rs, const std::string& mode) {
+    rs.mode = mode == "naive" ? RenderMode::Naive : RenderMode::Packet;
+    makeSampler(rs.sampler, rs.spp); // validates the name
+}
+
+TraceWidth parseTraceWidth(const std::string& s) {
+    if (s == "16") return TraceWidth::W16;
+    if (s == "2x8") return TraceWidth::W8x2;
+    return TraceWidth::Auto;
+}
+
+void applyOverrides(Scene& scene, const SceneOverrides& ov) {
+    CameraDesc& c = scene.camera;
+    if (ov.aperture >= 0.0f) c.aperture = ov.aperture;
+    if (ov.focus > 0.0f) c.focusDistance = ov.focus;
+    if (ov.time >= 0.0f) {
+        float len = c.shutterClose - c.shutterOpen;
+        c.shutterOpen = ov.time;
+        c.shutterClose = std::min(1.0f, ov.time + len);
+    }
+    if (ov.shutter >= 0.0f) c.shutterClose = std::min(1.0f, c.shutterOpen + ov.shutter);
+    if (ov.lightSize >= 0.0f)
+        for (RectLight& l : scene.lights) l.size = glm::vec2(ov.lightSize);
+    if (ov.phongExp > 0.0f)
+        for (Material& m : scene.materials)
+            if (m.reflects()) m.glossExponent = ov.phongExp;
+}
+
+nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const RenderStats& st) {
+    nlohmann::json j;
+    j["scene"] = r.scene().source;
+    j["width"] = rs.width;
+    j["height"] = rs.height;
+    j["spp"] = rs.spp;
+    j["mode"] = rs.mode == RenderMode::Packet ? "packet" : "naive";
+    j["threads"] = rs.threads > 0 ? rs.threads : int(std::thread::hardware_concurrency());
+    j["sampler"] = rs.sampler;
+    j["trace_width"] = Tracer::widthName(r.tracer().width());
+    j["seconds"] = {{"build", r.buildSeconds()}, {"render", st.renderSeconds}};
+    nlohmann::json rays, packets;
+    for (int t = 0; t < kRayTypeCount; ++t) {
+        const char* name = rayTypeName(RayType(t));
+        rays[name] = st.rays[size_t(t)];
+        double mean = st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0;
+        packets[name] = {{"count", st.packets[size_t(t)]}, {"mean_active", mean}};
+    }
+    j["rays"] = rays;
+    j["packets"] = packets;
+    j["mrays_per_second"] = double(st.totalRays()) / st.renderSeconds * 1e-6;
+    j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};
+    j["features"] = r.scene().features();
+    return j;
+}
+
+void writeTextAtomically(const std::string& path, const std::string& text) {
+    std::string tmp = path + ".tmp" + std::to_string(getpid());
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        if (!out) throw Error(path, "cannot write file");
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw Error(path, "cannot write file");
+    }
+}
+
+} // namespace drt

@@ -1,0 +1,27 @@
+#pragma once
+// Command-line pieces shared by the apps: render options, scene overrides and the JSON report.
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "renderer/renderer.h"
+
+namespace drt {
+
+/// Values given on the command line that replace the scene file's.
+struct SceneOverrides {
+    float aperture = -1.0f, focus = -1.0f, lightSize = -1.0f, phongExp = -1.0f;
+    float time = -1.0f, shutter = -1.0f;
+};
+
+void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width);
+/// Turns the parsed strings into settings; throws drt::Error for bad values.
+void finishRenderOptions(RenderSettings& rs, const std::string& mode);
+void applyOverrides(Scene& scene, const SceneOverrides& ov);
+TraceWidth parseTraceWidth(const std::string& s);
+nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const RenderStats& stats);
+/// Writes text under a temporary name and renames it into place.
+void writeTextAtomically(const std::string& path, const std::string& text);
+
+} // namespace drt

@@ -1,0 +1,85 @@
+#include "renderer/image.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imageio.h>
+
+#include "sampling/error.h"
+
+namespace drt {
+
+namespace {
+float linearToSrgb(float c) {
+    c = std::clamp(c, 0.0f, 1.0f);
+    return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+} // namespace
+
+void writeImage(const Image& img, const std::string& path) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw Error(path, "cannot write this image format: " + OIIO::geterror());
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    bool floatFormat = ext == ".exr" || ext == ".hdr" || ext == ".tif" || ext == ".tiff";
+    OIIO::ImageSpec spec(img.width, img.height, 3, floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    std::vector<float> data(size_t(img.width) * size_t(img.height) * 3);
+    for (size_t i = 0; i < img.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) data[3 * i + size_t(c)] = floatFormat ? img.pixels[i][c] : linearToSrgb(img.pixels[i][c]);
+    if (!floatFormat) spec.attribute("oiio:ColorSpace", "sRGB");
+    // Temporary name beside the target, renamed once complete.
+    std::string tmp = path + ".tmp" + std::to_string(getpid());
+    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !out->close()) {
+        std::string msg = out->geterror();
+        std::error_code ec;
+        std::filesystem::remove(tmp, ec);
+        throw Error(path, "cannot write image: " + msg);
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw Error(path, "cannot rename finished image into place");
+    }
+}
+
+Image readImage(const std::string& path) {
+    OIIO::ImageBuf buf(path);
+    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) throw Error(path, "cannot read image: " + buf.geterror());
+    const OIIO::ImageSpec& spec = buf.spec();
+    Image img(spec.width, spec.height);
+    std::vector<float> px(size_t(spec.width) * size_t(spec.height) * 3, 0.0f);
+    buf.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, px.data());
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = {px[3 * i], px[3 * i + 1], px[3 * i + 2]};
+    return img;
+}
+
+double rmse(const Image& a, const Image& b) {
+    if (a.width != b.width || a.height != b.height) throw Error("rmse", "images differ in size");
+    double sum = 0.0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            double d = double(a.pixels[i][c]) - double(b.pixels[i][c]);
+            sum += d * d;
+        }
+    return std::sqrt(sum / double(std::max<size_t>(1, a.pixels.size() * 3)));
+}
+
+double maxAbsDiff(const Image& a, const Image& b) {
+    if (a.width != b.width || a.height != b.height) throw Error("maxAbsDiff", "images differ in size");
+    double m = 0.0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c])));
+    return m;
+}
+
+bool allFinite(const Image& img) {
+    return std::all_of(img.pixels.begin(), img.pixels.end(), [](const glm::vec3& p) {
+        return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+    });
+}
+
+} // namespace drt

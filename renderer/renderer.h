@@ -1,0 +1,61 @@
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "renderer/camera.h"
+#include "renderer/image.h"
+#include "renderer/packet.h"
+#include "renderer/scene.h"
+#include "renderer/tracer.h"
+#include "sampling/sampler.h"
+
+namespace drt {
+
+enum class RenderMode { Packet, Naive };
+
+/// What one render does; scene-level overrides (aperture, light size, ...) are applied to the
+/// Scene before the Renderer is made.
+struct RenderSettings {
+    int width = 512, height = 512;
+    int spp = 16;
+    RenderMode mode = RenderMode::Packet;
+    int threads = 0;                 // 0 = all hardware threads
+    int maxDepth = 5;                // reflection/refraction bounces before the environment lookup
+    int maxRefractionDepth = 3;      // refractions before the environment lookup (paper 3.5)
+    float reflectProbability = 0.25f; // P of the dielectric reflect/refract split (paper 3.5)
+    bool pinhole = false;            // ignore the lens (testing: must equal aperture 0)
+    std::string sampler = "jittered";
+};
+
+/// Counters of one render, summed over threads.
+struct RenderStats {
+    std::array<uint64_t, kRayTypeCount> rays{};
+    std::array<uint64_t, kRayTypeCount> packets{};
+    std::array<uint64_t, kRayTypeCount> activeLanes{}; // sum of active lanes over packets
+    double renderSeconds = 0.0;
+    uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
+};
+
+/// Makes the sampler named `name` for `spp` samples per pixel; throws drt::Error for an unknown name.
+std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp);
+
+/// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
+/// packet scheduler or the naive per-ray twin, from the same sample values.
+class Renderer {
+  public:
+    Renderer(Scene scene, TraceWidth width = TraceWidth::Auto);
+    ~Renderer();
+    Image render(const RenderSettings& settings, RenderStats* stats = nullptr) const;
+    const Scene& scene() const { return scene_; }
+    const Tracer& tracer() const { return *tracer_; }
+    double buildSeconds() const { return buildSeconds_; }
+
+  private:
+    Scene scene_;
+    std::unique_ptr<Tracer> tracer_;
+    double buildSeconds_ = 0.0;
+};
+
+} // namespace drt

@@ -1,0 +1,108 @@
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace drt {
+
+/// Surface description: Phong diffuse + highlight, Schlick-weighted glossy reflection, or a
+/// dielectric with Beer's-law absorption. Only what the scenes use; no general BSDF.
+struct Material {
+    std::string name;
+    glm::vec3 diffuse{0.0f};       // Lambertian albedo
+    glm::vec3 specular{0.0f};      // Phong highlight coefficient (lit by the light samples)
+    float phongExponent = 32.0f;   // exponent of the highlight
+    glm::vec3 reflect{0.0f};       // normal-incidence reflectance R0 of the reflection ray
+    float glossExponent = 0.0f;    // Phong-lobe exponent of the reflection; 0 = perfect mirror
+    bool dielectric = false;       // glass: reflect/refract split, no light sampling
+    float ior = 1.5f;              // index of refraction (dielectric)
+    glm::vec3 absorption{0.0f};    // Beer's-law coefficient per unit length inside (dielectric)
+    glm::vec3 emission{0.0f};      // emitted radiance from the front face
+
+    bool reflects() const { return reflect.x > 0.0f || reflect.y > 0.0f || reflect.z > 0.0f; }
+    bool glossy() const { return reflects() && glossExponent > 0.0f; }
+};
+
+/// A triangle mesh. Moving meshes also carry their positions at shutter close; Embree
+/// interpolates between the two with each ray's time.
+struct Mesh {
+    std::string name;
+    std::vector<glm::vec3> positions;       // at shutter open (or always, when static)
+    std::vector<glm::vec3> positionsClose;  // at shutter close; empty for static meshes
+    std::vector<glm::vec3> normals;         // per-vertex shading normals (optional)
+    std::vector<glm::vec3> normalsClose;    // per-vertex normals at shutter close (moving meshes)
+    std::vector<glm::uvec3> triangles;
+    uint32_t material = 0;
+
+    bool moving() const { return !positionsClose.empty(); }
+};
+
+/// Rectangular area light: centre, facing direction and side lengths; its edges follow the frame
+/// Frame::aroundDirection(normal). `intensity` is the radiant intensity along the normal, so the
+/// radiance is intensity / area and a light of size 0 is a point light with cosine falloff.
+struct RectLight {
+    glm::vec3 center{0.0f};
+    glm::vec3 normal{0.0f, -1.0f, 0.0f}; // unit
+    glm::vec2 size{1.0f};                // side lengths along the frame's u and v
+    glm::vec3 intensity{1.0f};
+    bool visible = true; // adds an emitting quad to the scene (when the area is non-zero)
+
+    glm::vec3 edgeU() const;
+    glm::vec3 edgeV() const;
+    float area() const { return size.x * size.y; }
+};
+
+/// Camera description. `aperture` is the lens diameter (0 = pinhole); rays focus on the plane at
+/// `focusDistance` along the view direction. Ray times cover [shutterOpen, shutterClose] in [0,1].
+struct CameraDesc {
+    glm::vec3 position{0.0f, 0.0f, 5.0f};
+    glm::vec3 target{0.0f};
+    glm::vec3 up{0.0f, 1.0f, 0.0f};
+    float fovY = 40.0f; // vertical field of view in degrees
+    float aperture = 0.0f;
+    float focusDistance = 5.0f;
+    float shutterOpen = 0.0f;
+    float shutterClose = 1.0f;
+};
+
+/// Radiance arriving from outside the scene: a constant colour or a prefiltered lat-long map.
+struct Environment {
+    glm::vec3 color{0.0f};
+    std::string mapPath;             // empty: constant colour
+    float intensity = 1.0f;
+    int mapWidth = 0, mapHeight = 0; // prefiltered map, filled by loadEnvironmentMap()
+    std::vector<glm::vec3> map;
+};
+
+/// Everything a render needs, independent of Embree.
+struct Scene {
+    std::string source; // file it came from, for messages
+    CameraDesc camera;
+    std::vector<Material> materials;
+    std::vector<Mesh> meshes;
+    std::vector<RectLight> lights;
+    Environment environment;
+
+    /// Axis-aligned bounds of all geometry at shutter open.
+    void bounds(glm::vec3& lo, glm::vec3& hi) const;
+    size_t triangleCount(bool moving) const;
+    /// Adds the emitting quads of visible area lights as meshes (done once, before building).
+    void addLightGeometry();
+    /// Names of the features the scene uses (moving_geometry, thin_lens, area_lights, ...).
+    std::vector<std::string> features() const;
+};
+
+/// Loads a scene from the project's JSON format or, for .gltf/.glb, a glTF 2.0 file with a
+/// camera framing its bounds and a default area light. Throws drt::Error naming the file.
+Scene loadScene(const std::string& path);
+Scene loadJsonScene(const std::string& path);
+Scene loadGltfScene(const std::string& path);
+
+/// Reads and prefilters the environment's lat-long map (OpenImageIO), if it names one.
+void loadEnvironmentMap(Environment& env, const std::string& baseDir);
+/// Radiance from the environment in direction d (unit).
+glm::vec3 environmentRadiance(const Environment& env, glm::vec3 d);
+
+} // namespace drt

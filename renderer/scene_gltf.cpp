@@ -1,0 +1,281 @@
+// glTF 2.0 import with tinygltf: node hierarchy, triangle meshes, metallic-roughness materials.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <tiny_gltf.h>
+
+#include "renderer/scene.h"
+#include "sampling/error.h"
+#include "sampling/warps.h"
+
+namespace drt {
+
+namespace {
+
+constexpr int kMaxNodeDepth = 256;
+const std::set<std::string> kSupportedRequired = {"KHR_materials_transmission", "KHR_materials_ior",
+                                                  "KHR_lights_punctual", "KHR_texture_transform"};
+
+// Images are not needed (no textures are sampled); skip decoding them.
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+    return true;
+}
+
+class GltfReader {
+  public:
+    GltfReader(const std::string& path, const tinygltf::Model& model, Scene& scene)
+        : path_(path), model_(model), scene_(scene) {}
+
+    [[noreturn]] void fail(const std::string& msg) const { throw Error(path_, msg); }
+
+    /// Checked view of an accessor's elements: bounds against its buffer view and buffer.
+    struct View {
+        const unsigned char* data;
+        size_t stride, count;
+        int componentType, components;
+    };
+    View accessorView(int index, const std::string& what) const {
+        if (index < 0 || size_t(index) >= model_.accessors.size())
+            fail(what + ": accessor " + std::to_string(index) + " out of range");
+        const tinygltf::Accessor& a = model_.accessors[size_t(index)];
+        std::string where = what + " (accessor " + std::to_string(index) + ")";
+        if (a.sparse.isSparse) fail(where + ": sparse accessors are not supported");
+        if (a.bufferView < 0 || size_t(a.bufferView) >= model_.bufferViews.size())
+            fail(where + ": buffer view " + std::to_string(a.bufferView) + " out of range");
+        const tinygltf::BufferView& bv = model_.bufferViews[size_t(a.bufferView)];
+        if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size()) fail(where + ": buffer out of range");
+        const tinygltf::Buffer& buf = model_.buffers[size_t(bv.buffer)];
+        int comps = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+        int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
+        if (comps <= 0 || csize <= 0) fail(where + ": unknown component type");
+        size_t elem = size_t(comps) * size_t(csize);
+        size_t stride = bv.byteStride ? bv.byteStride : elem;
+        if (stride < elem) fail(where + ": byte stride smaller than an element");
+        size_t viewEnd = bv.byteOffset + bv.byteLength;
+        if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() || viewEnd > buf.data.size())
+            fail(where + ": buffer view exceeds its buffer");
+        if (a.count == 0) return {nullptr, stride, 0, a.componentType, comps};
+        if (a.byteOffset > bv.byteLength) fail(where + ": offset beyond its buffer view");
+        size_t last = a.byteOffset + stride * (a.count - 1) + elem;
+        if ((a.count - 1) > (bv.byteLength / stride) + 1 || last > bv.byteLength)
+            fail(where + ": " + std::to_string(a.count) + " elements exceed the buffer view");
+        return {buf.data.data() + bv.byteOffset + a.byteOffset, stride, a.count, a.componentType, comps};
+    }
+
+    std::vector<glm::vec3> readVec3(int index, const std::string& what) const {
+        View v = accessorView(index, what);
+        if (v.components != 3 || v.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+            fail(what + ": expected float VEC3");
+        std::vector<glm::vec3> out(v.count);
+        for (size_t i = 0; i < v.count; ++i) {
+            std::memcpy(&out[i], v.data + i * v.stride, sizeof(glm::vec3));
+            if (!std::isfinite(out[i].x) || !std::isfinite(out[i].y) || !std::isfinite(out[i].z))
+                fail(what + ": NaN or Inf at element " + std::to_string(i));
+        }
+        return out;
+    }
+
+    std::vector<uint32_t> readIndices(int index, size_t vertexCount) const {
+        View v = accessorView(index, "indices");
+        if (v.components != 1) fail("indices: expected SCALAR");
+        std::vector<uint32_t> out(v.count);
+        for (size_t i = 0; i < v.count; ++i) {
+            const unsigned char* p = v.data + i * v.stride;
+            switch (v.componentType) {
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = *p; break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t s; std::memcpy(&s, p, 2); out[i] = s; break; }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&out[i], p, 4); break;
+            default: fail("indices: expected unsigned byte, short or int");
+            }
+            if (out[i] >= vertexCount)
+                fail("indices: index " + std::to_string(out[i]) + " out of range of " + std::to_string(vertexCount) + " vertices");
+        }
+        return out;
+    }
+
+    glm::mat4 localMatrix(const tinygltf::Node& n, int index) const {
+        glm::mat4 m(1.0f);
+        if (n.matrix.size() == 16) {
+            for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = float(n.matrix[size_t(i)]);
+        } else {
+            glm::vec3 t(0.0f), s(1.0f);
+            glm::quat r(1.0f, 0.0f, 0.0f, 0.0f);
+            if (n.translation.size() == 3) t = {float(n.translation[0]), float(n.translation[1]), float(n.translation[2])};
+            if (n.scale.size() == 3) s = {float(n.scale[0]), float(n.scale[1]), float(n.scale[2])};
+            if (n.rotation.size() == 4)
+                r = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
+            m = glm::translate(glm::mat4(1.0f), t) * glm::mat4_cast(glm::normalize(r)) * glm::scale(glm::mat4(1.0f), s);
+        }
+        for (int i = 0; i < 16; ++i)
+            if (!std::isfinite(glm::value_ptr(m)[i])) fail("node " + std::to_string(index) + ": NaN or Inf in its transform");
+        float det = glm::determinant(glm::mat3(m));
+        if (!(std::abs(det) > 1e-20f)) fail("node " + std::to_string(index) + ": singular transform");
+        return m;
+    }
+
+    void visit(int index, const glm::mat4& parent, std::vector<bool>& onPath, int depth) {
+        if (index < 0 || size_t(index) >= model_.nodes.size()) fail("node " + std::to_string(index) + " out of range");
+        if (onPath[size_t(index)]) fail("node " + std::to_string(index) + ": cycle in the node graph");
+        if (depth > kMaxNodeDepth) fail("node graph deeper than " + std::to_string(kMaxNodeDepth));
+        onPath[size_t(index)] = true;
+        const tinygltf::Node& n = model_.nodes[size_t(index)];
+        glm::mat4 world = parent * localMatrix(n, index);
+        if (n.mesh >= 0) addMesh(n.mesh, world);
+        else if (n.mesh < -1) fail("node " + std::to_string(index) + ": mesh out of range");
+        for (int c : n.children) visit(c, world, onPath, depth + 1);
+        onPath[size_t(index)] = false;
+    }
+
+    void addMesh(int meshIndex, const glm::mat4& world) {
+        if (size_t(meshIndex) >= model_.meshes.size()) fail("mesh " + std::to_string(meshIndex) + " out of range");
+        const tinygltf::Mesh& gm = model_.meshes[size_t(meshIndex)];
+        glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(world)));
+        for (size_t pi = 0; pi < gm.primitives.size(); ++pi) {
+            const tinygltf::Primitive& prim = gm.primitives[pi];
+            std::string where = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(pi);
+            if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue; // points and lines: not surfaces
+            auto pos = prim.attributes.find("POSITION");
+            if (pos == prim.attributes.end()) fail(where + ": no POSITION attribute");
+            Mesh mesh;
+            mesh.name = gm.name;
+            mesh.positions = readVec3(pos->second, where + " POSITION");
+            auto nrm = prim.attributes.find("NORMAL");
+            if (nrm != prim.attributes.end()) {
+                mesh.normals = readVec3(nrm->second, where + " NORMAL");
+                if (mesh.normals.size() != mesh.positions.size()) fail(where + ": NORMAL count differs from POSITION");
+            }
+            std::vector<uint32_t> idx;
+            if (prim.indices >= 0) idx = readIndices(prim.indices, mesh.positions.size());
+            else for (uint32_t i = 0; i < mesh.positions.size(); ++i) idx.push_back(i);
+            for (size_t i = 0; i + 2 < idx.size(); i += 3) mesh.triangles.push_back({idx[i], idx[i + 1], idx[i + 2]});
+            for (auto& p : mesh.positions) p = glm::vec3(world * glm::vec4(p, 1.0f));
+            for (auto& n : mesh.normals) {
+                n = normalMatrix * n;
+                float len = glm::length(n);
+                n = len > 0.0f && std::isfinite(len) ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
+            }
+            if (prim.material >= int(model_.materials.size()) || prim.material < -1)
+                fail(where + ": material " + std::to_string(prim.material) + " out of range");
+            mesh.material = prim.material >= 0 ? uint32_t(prim.material) : uint32_t(model_.materials.size());
+            if (!mesh.triangles.empty()) scene_.meshes.push_back(std::move(mesh));
+        }
+    }
+
+    void readMaterials() {
+        for (const tinygltf::Material& gm : model_.materials) {
+            Material m;
+            m.name = gm.name;
+            const auto& pbr = gm.pbrMetallicRoughness;
+            glm::vec3 base(1.0f);
+            if (pbr.baseColorFactor.size() >= 3)
+                base = {float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]), float(pbr.baseColorFactor[2])};
+            base = glm::clamp(base, 0.0f, 1.0f);
+            float metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
+            float roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
+            // Metallic-roughness onto Phong + gloss: metals reflect their base colour, dielectrics 4%;
+            // roughness alpha = r^2 maps to the Phong exponent 2/alpha^2 - 2 (Walter et al. 2007).
+            m.diffuse = base * (1.0f - metallic);
+            m.reflect = glm::mix(glm::vec3(0.04f), base, metallic);
+            float alpha = std::max(roughness * roughness, 1e-3f);
+            m.glossExponent = std::min(2.0f / (alpha * alpha) - 2.0f, 1e5f);
+            if (m.glossExponent < 1.0f) m.glossExponent = 1.0f;
+            m.specular = glm::vec3(0.0f);
+            auto tr = gm.extensions.find("KHR_materials_transmission");
+            if (tr != gm.extensions.end() && tr->second.Has("transmissionFactor") &&
+                tr->second.Get("transmissionFactor").GetNumberAsDouble() > 0.5) {
+                m.dielectric = true;
+                m.diffuse = glm::vec3(0.0f);
+                m.reflect = glm::vec3(0.0f);
+                auto ior = gm.extensions.find("KHR_materials_ior");
+                if (ior != gm.extensions.end() && ior->second.Has("ior"))
+                    m.ior = std::clamp(float(ior->second.Get("ior").GetNumberAsDouble()), 1.0f, 4.0f);
+            }
+            scene_.materials.push_back(m);
+        }
+        scene_.materials.push_back(Material{"default", glm::vec3(0.7f)});
+    }
+
+    void run() {
+        for (const std::string& ext : model_.extensionsRequired)
+            if (!kSupportedRequired.count(ext)) fail("unsupported required extension " + ext);
+        readMaterials();
+        std::vector<bool> onPath(model_.nodes.size(), false);
+        std::vector<int> roots;
+        if (!model_.scenes.empty()) {
+            int si = model_.defaultScene >= 0 ? model_.defaultScene : 0;
+            if (size_t(si) >= model_.scenes.size()) fail("default scene out of range");
+            roots = model_.scenes[size_t(si)].nodes;
+        } else {
+            // No scene: every node that is nobody's child is a root.
+            std::vector<bool> child(model_.nodes.size(), false);
+            for (const auto& n : model_.nodes)
+                for (int c : n.children)
+                    if (c >= 0 && size_t(c) < child.size()) child[size_t(c)] = true;
+            for (size_t i = 0; i < child.size(); ++i)
+                if (!child[i]) roots.push_back(int(i));
+        }
+        for (int r : roots) visit(r, glm::mat4(1.0f), onPath, 0);
+    }
+
+  private:
+    const std::string& path_;
+    const tinygltf::Model& model_;
+    Scene& scene_;
+};
+
+} // namespace
+
+Scene loadGltfScene(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "cannot open glTF file");
+    if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "glTF file is empty");
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skipImage, nullptr);
+    tinygltf::Model model;
+    std::string err, warn;
+    std::string ext = std::filesystem::path(path).extension().string();
+    bool ok = (ext == ".glb" || ext == ".GLB") ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                                               : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    if (!ok) {
+        // tinygltf's messages can span lines; keep the first.
+        std::string first = err.substr(0, err.find('\n'));
+        while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
+        throw Error(path, "invalid glTF: " + (first.empty() ? std::string("cannot parse") : first));
+    }
+    Scene scene;
+    scene.source = path;
+    GltfReader(path, model, scene).run();
+
+    // A camera framing the bounds and a default area light above and in front of it.
+    glm::vec3 lo, hi;
+    scene.bounds(lo, hi);
+    glm::vec3 center = 0.5f * (lo + hi);
+    float radius = std::max(0.5f * glm::length(hi - lo), 1e-3f);
+    CameraDesc& cam = scene.camera;
+    cam.fovY = 40.0f;
+    glm::vec3 dir = glm::normalize(glm::vec3(0.6f, 0.45f, 1.0f));
+    float dist = radius / std::sin(glm::radians(cam.fovY) * 0.5f);
+    cam.target = center;
+    cam.position = center + dir * dist;
+    cam.focusDistance = dist;
+    RectLight light;
+    glm::vec3 lightDir = glm::normalize(glm::vec3(-0.3f, 1.0f, 0.6f));
+    light.center = center + lightDir * (2.0f * radius);
+    light.normal = -lightDir;
+    light.size = glm::vec2(0.5f * radius);
+    float r2 = 4.0f * radius * radius;
+    light.intensity = glm::vec3(3.0f * r2);
+    light.visible = false;
+    scene.lights.push_back(light);
+    scene.environment.color = glm::vec3(0.15f, 0.17f, 0.2f);
+    return scene;
+}
+
+} // namespace drt

@@ -1,0 +1,276 @@
+// The project's JSON scene format; docs/scene-format.md describes it.
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "renderer/scene.h"
+#include "renderer/shapes.h"
+#include "sampling/error.h"
+#include "sampling/warps.h"
+
+namespace drt {
+
+namespace {
+
+using nlohmann::json;
+
+/// A JSON object being read: remembers its place in the file and which keys were used, so an
+/// unknown key or a wrong type is reported with its full path.
+class Node {
+  public:
+    Node(const std::string& file, const json& j, std::string path) : file_(file), j_(j), path_(std::move(path)) {
+        if (!j_.is_object()) fail("expected an object");
+    }
+    [[noreturn]] void fail(const std::string& msg) const { throw Error(file_, path_ + ": " + msg); }
+    [[noreturn]] void failKey(const std::string& key, const std::string& msg) const {
+        throw Error(file_, sub(key) + ": " + msg);
+    }
+    std::string sub(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+    bool has(const std::string& key) const { return j_.contains(key); }
+    const json& raw(const std::string& key) {
+        used_.insert(key);
+        return j_.at(key);
+    }
+    float number(const std::string& key, float def, float lo = -INFINITY, float hi = INFINITY) {
+        if (!has(key)) return def;
+        const json& v = raw(key);
+        if (!v.is_number()) failKey(key, "expected a number");
+        double d = v.get<double>();
+        if (!std::isfinite(d) || d < lo || d > hi) failKey(key, "value out of range");
+        return float(d);
+    }
+    int integer(const std::string& key, int def, int lo, int hi) {
+        if (!has(key)) return def;
+        const json& v = raw(key);
+        if (!v.is_number_integer()) failKey(key, "expected an integer");
+        long long d = v.get<long long>();
+        if (d < lo || d > hi) failKey(key, "value out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return int(d);
+    }
+    bool boolean(const std::string& key, bool def) {
+        if (!has(key)) return def;
+        const json& v = raw(key);
+        if (!v.is_boolean()) failKey(key, "expected true or false");
+        return v.get<bool>();
+    }
+    std::string string(const std::string& key, const std::string& def) {
+        if (!has(key)) return def;
+        const json& v = raw(key);
+        if (!v.is_string()) failKey(key, "expected a string");
+        return v.get<std::string>();
+    }
+    glm::vec3 vec3(const std::string& key, glm::vec3 def) {
+        if (!has(key)) return def;
+        return toVec3(raw(key), sub(key));
+    }
+    glm::vec3 toVec3(const json& v, const std::string& where) const {
+        if (v.is_number()) { // a single number means a grey triple
+            double d = v.get<double>();
+            if (!std::isfinite(d)) throw Error(file_, where + ": value out of range");
+            return glm::vec3(float(d));
+        }
+        if (!v.is_array() || v.size() != 3) throw Error(file_, where + ": expected an array of 3 numbers");
+        glm::vec3 r;
+        for (int i = 0; i < 3; ++i) {
+            if (!v[size_t(i)].is_number()) throw Error(file_, where + ": expected an array of 3 numbers");
+            double d = v[size_t(i)].get<double>();
+            if (!std::isfinite(d) || std::abs(d) > 1e30) throw Error(file_, where + ": value out of range");
+            r[i] = float(d);
+        }
+        return r;
+    }
+    Node object(const std::string& key) { return Node(file_, raw(key), sub(key)); }
+    /// Call after reading: any key not read is unknown.
+    void done() const {
+        for (auto it = j_.begin(); it != j_.end(); ++it)
+            if (!used_.count(it.key())) failKey(it.key(), "unknown key");
+    }
+    const std::string& file() const { return file_; }
+    const std::string& path() const { return path_; }
+
+  private:
+    const std::string& file_;
+    const json& j_;
+    std::string path_;
+    std::set<std::string> used_;
+};
+
+Material readMaterial(Node n, const std::string& name) {
+    Material m;
+    m.name = name;
+    std::string type = n.string("type", "phong");
+    if (type != "phong" && type != "dielectric") n.failKey("type", "expected \"phong\" or \"dielectric\"");
+    m.dielectric = type == "dielectric";
+    m.diffuse = n.vec3("diffuse", m.dielectric ? glm::vec3(0.0f) : glm::vec3(0.7f));
+    m.specular = n.vec3("specular", m.specular);
+    m.phongExponent = n.number("phong_exponent", m.phongExponent, 0.0f, 1e6f);
+    m.reflect = n.vec3("reflect", m.reflect);
+    m.glossExponent = n.number("gloss_exponent", m.glossExponent, 0.0f, 1e7f);
+    m.ior = n.number("ior", m.ior, 1.0f, 4.0f);
+    m.absorption = n.vec3("absorption", m.absorption);
+    m.emission = n.vec3("emission", m.emission);
+    n.done();
+    return m;
+}
+
+void applyTransform(Mesh& mesh, glm::vec3 scale, glm::vec3 translate) {
+    for (auto& p : mesh.positions) p = p * scale + translate;
+    for (auto& nrm : mesh.normals) nrm = glm::normalize(nrm / scale);
+}
+
+} // namespace
+
+Scene loadJsonScene(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(path, "cannot open scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    if (text.empty()) throw Error(path, "scene file is empty");
+    json j;
+    try {
+        j = json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw Error(path, std::string("invalid JSON: ") + e.what());
+    }
+    Scene scene;
+    scene.source = path;
+    Node root(path, j, "");
+
+    if (root.has("camera")) {
+        Node c = root.object("camera");
+        CameraDesc& cam = scene.camera;
+        cam.position = c.vec3("position", cam.position);
+        cam.target = c.vec3("target", cam.target);
+        cam.up = c.vec3("up", cam.up);
+        cam.fovY = c.number("fov", cam.fovY, 0.1f, 179.0f);
+        cam.aperture = c.number("aperture", cam.aperture, 0.0f, 1e6f);
+        cam.focusDistance = c.number("focus_distance", glm::length(cam.target - cam.position), 1e-6f, 1e9f);
+        cam.shutterOpen = c.number("shutter_open", cam.shutterOpen, 0.0f, 1.0f);
+        cam.shutterClose = c.number("shutter_close", cam.shutterClose, 0.0f, 1.0f);
+        if (cam.shutterClose < cam.shutterOpen) c.failKey("shutter_close", "must not be before shutter_open");
+        if (glm::length(cam.target - cam.position) <= 0.0f) c.failKey("target", "equals the camera position");
+        c.done();
+    }
+
+    std::map<std::string, uint32_t> materialIndex;
+    if (root.has("materials")) {
+        Node mats = root.object("materials");
+        const json& mj = root.raw("materials");
+        for (auto it = mj.begin(); it != mj.end(); ++it) {
+            materialIndex[it.key()] = uint32_t(scene.materials.size());
+            scene.materials.push_back(readMaterial(mats.object(it.key()), it.key()));
+        }
+        mats.done();
+    }
+
+    if (root.has("environment")) {
+        Node e = root.object("environment");
+        scene.environment.color = e.vec3("color", scene.environment.color);
+        scene.environment.mapPath = e.string("map", "");
+        scene.environment.intensity = e.number("intensity", 1.0f, 0.0f, 1e6f);
+        e.done();
+    }
+
+    if (root.has("lights")) {
+        const json& lj = root.raw("lights");
+        if (!lj.is_array()) root.failKey("lights", "expected an array");
+        for (size_t i = 0; i < lj.size(); ++i) {
+            Node l(path, lj[i], "lights[" + std::to_string(i) + "]");
+            RectLight light;
+            light.center = l.vec3("center", light.center);
+            glm::vec3 nrm = l.vec3("normal", glm::vec3(0.0f, -1.0f, 0.0f));
+            if (glm::length(nrm) <= 0.0f) l.failKey("normal", "must not be zero");
+            glm::vec3 size(0.0f);
+            if (l.has("size")) {
+                const json& sj = l.raw("size");
+                if (sj.is_number())
+                    size = glm::vec3(sj.get<float>());
+                else if (sj.is_array() && sj.size() == 2 && sj[0].is_number() && sj[1].is_number())
+                    size = glm::vec3(sj[0].get<float>(), sj[1].get<float>(), 0.0f);
+                else
+                    l.failKey("size", "expected a number or an array of 2 numbers");
+                if (!(size.x >= 0.0f && size.y >= 0.0f && size.x < 1e9f && size.y < 1e9f))
+                    l.failKey("size", "value out of range");
+            }
+            light.normal = glm::normalize(nrm);
+            light.size = glm::vec2(size.x, size.y);
+            light.intensity = l.vec3("intensity", light.intensity);
+            light.visible = l.boolean("visible", true);
+            l.done();
+            scene.lights.push_back(light);
+        }
+    }
+
+    if (root.has("objects")) {
+        const json& oj = root.raw("objects");
+        if (!oj.is_array()) root.failKey("objects", "expected an array");
+        for (size_t i = 0; i < oj.size(); ++i) {
+            Node o(path, oj[i], "objects[" + std::to_string(i) + "]");
+            std::string shape = o.string("shape", "");
+            Mesh mesh;
+            if (shape == "sphere") {
+                mesh = makeSphere(o.vec3("center", glm::vec3(0.0f)), o.number("radius", 1.0f, 1e-9f, 1e9f),
+                                  o.integer("segments", 48, 3, 4096));
+            } else if (shape == "box") {
+                glm::vec3 lo = o.vec3("min", glm::vec3(-0.5f)), hi = o.vec3("max", glm::vec3(0.5f));
+                if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z)) o.failKey("max", "must exceed min on every axis");
+                mesh = makeBox(lo, hi);
+            } else if (shape == "quad") {
+                if (!o.has("vertices")) o.failKey("vertices", "missing");
+                const json& vj = o.raw("vertices");
+                if (!vj.is_array() || vj.size() != 4) o.failKey("vertices", "expected an array of 4 points");
+                glm::vec3 v[4];
+                for (size_t k = 0; k < 4; ++k) v[k] = o.toVec3(vj[k], o.sub("vertices") + "[" + std::to_string(k) + "]");
+                mesh = makeQuad(v[0], v[1], v[2], v[3]);
+            } else if (shape == "gltf") {
+                std::string file = o.string("file", "");
+                if (file.empty()) o.failKey("file", "missing");
+                std::filesystem::path fp(file);
+                if (fp.is_relative()) fp = std::filesystem::path(path).parent_path() / fp;
+                Scene g = loadGltfScene(fp.string());
+                // Merge the glTF meshes (with their materials) under this object's transform.
+                glm::vec3 scale = o.vec3("scale", glm::vec3(1.0f)), translate = o.vec3("translate", glm::vec3(0.0f));
+                uint32_t base = uint32_t(scene.materials.size());
+                scene.materials.insert(scene.materials.end(), g.materials.begin(), g.materials.end());
+                for (Mesh& m : g.meshes) {
+                    applyTransform(m, scale, translate);
+                    m.material += base;
+                    scene.meshes.push_back(std::move(m));
+                }
+                o.done();
+                continue;
+            } else {
+                o.failKey("shape", "expected \"sphere\", \"box\", \"quad\" or \"gltf\"");
+            }
+            std::string mat = o.string("material", "");
+            auto it = materialIndex.find(mat);
+            if (it == materialIndex.end()) o.failKey("material", "unknown material \"" + mat + "\"");
+            mesh.material = it->second;
+            mesh.name = o.string("name", shape + std::to_string(i));
+            glm::vec3 scale = o.vec3("scale", glm::vec3(1.0f)), translate = o.vec3("translate", glm::vec3(0.0f));
+            if (scale.x == 0.0f || scale.y == 0.0f || scale.z == 0.0f) o.failKey("scale", "must not be zero");
+            applyTransform(mesh, scale, translate);
+            if (o.has("motion")) {
+                Node mo = o.object("motion");
+                glm::vec3 d = mo.vec3("translate", glm::vec3(0.0f));
+                mo.done();
+                mesh.positionsClose = mesh.positions;
+                for (auto& p : mesh.positionsClose) p += d;
+                mesh.normalsClose = mesh.normals;
+            }
+            o.done();
+            scene.meshes.push_back(std::move(mesh));
+        }
+    }
+    root.done();
+    if (scene.materials.empty()) scene.materials.push_back(Material{"default", glm::vec3(0.7f)});
+    return scene;
+}
+
+} // namespace drt

@@ -1,0 +1,62 @@
+#include "renderer/shapes.h"
+
+#include <cmath>
+
+#include "sampling/warps.h"
+
+namespace drt {
+
+Mesh makeSphere(glm::vec3 center, float radius, int segments) {
+    Mesh m;
+    int rings = std::max(2, segments / 2);
+    segments = std::max(3, segments);
+    for (int r = 0; r <= rings; ++r) {
+        float theta = kPi * float(r) / float(rings);
+        for (int s = 0; s <= segments; ++s) {
+            float phi = 2.0f * kPi * float(s) / float(segments);
+            glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+            m.positions.push_back(center + radius * n);
+            m.normals.push_back(n);
+        }
+    }
+    uint32_t row = uint32_t(segments + 1);
+    for (int r = 0; r < rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            uint32_t a = uint32_t(r) * row + uint32_t(s), b = a + 1, c = a + row, d = c + 1;
+            // Outward winding (counter-clockwise seen from outside); skip degenerate pole triangles.
+            if (r != 0) m.triangles.push_back({a, b, c});
+            if (r != rings - 1) m.triangles.push_back({b, d, c});
+        }
+    return m;
+}
+
+Mesh makeBox(glm::vec3 lo, glm::vec3 hi) {
+    Mesh m;
+    auto face = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+        Mesh q = makeQuad(a, b, c, d);
+        uint32_t base = uint32_t(m.positions.size());
+        m.positions.insert(m.positions.end(), q.positions.begin(), q.positions.end());
+        m.normals.insert(m.normals.end(), q.normals.begin(), q.normals.end());
+        for (auto t : q.triangles) m.triangles.push_back(t + base);
+    };
+    glm::vec3 p[8];
+    for (int i = 0; i < 8; ++i) p[i] = {i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z};
+    face(p[0], p[4], p[6], p[2]); // -x
+    face(p[1], p[3], p[7], p[5]); // +x
+    face(p[0], p[1], p[5], p[4]); // -y
+    face(p[2], p[6], p[7], p[3]); // +y
+    face(p[0], p[2], p[3], p[1]); // -z
+    face(p[4], p[5], p[7], p[6]); // +z
+    return m;
+}
+
+Mesh makeQuad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+    Mesh m;
+    m.positions = {a, b, c, d};
+    glm::vec3 n = glm::normalize(glm::cross(b - a, d - a));
+    m.normals = {n, n, n, n};
+    m.triangles = {{0, 1, 2}, {0, 2, 3}};
+    return m;
+}
+
+} // namespace drt

@@ -1,0 +1,13 @@
+#pragma once
+#include "renderer/scene.h"
+
+namespace drt {
+
+/// UV sphere with `segments` around and segments/2 from pole to pole, smooth normals.
+Mesh makeSphere(glm::vec3 center, float radius, int segments);
+/// Axis-aligned box between lo and hi, normals facing outward (flat).
+Mesh makeBox(glm::vec3 lo, glm::vec3 hi);
+/// Quad with vertices a, b, c, d in order (two triangles), flat normal from (b - a) x (d - a).
+Mesh makeQuad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d);
+
+} // namespace drt

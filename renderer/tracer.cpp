@@ -1,0 +1,203 @@
+#include "renderer/tracer.h"
+
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <mutex>
+
+#include <embree3/rtcore.h>
+
+#include "sampling/error.h"
+
+namespace drt {
+
+// The project's packet types must match Embree's so they cross the boundary as they are.
+static_assert(sizeof(Ray16) == sizeof(RTCRay16) && offsetof(Ray16, tfar) == offsetof(RTCRay16, tfar) &&
+              offsetof(Ray16, time) == offsetof(RTCRay16, time) && offsetof(Ray16, flags) == offsetof(RTCRay16, flags));
+static_assert(sizeof(Hit16) == sizeof(RTCHit16) && offsetof(Hit16, geomID) == offsetof(RTCHit16, geomID));
+static_assert(sizeof(RayHit16) == sizeof(RTCRayHit16) && offsetof(RayHit16, hit) == offsetof(RTCRayHit16, hit));
+static_assert(sizeof(RayHit1) == sizeof(RTCRayHit) && offsetof(RayHit1, ngX) == offsetof(RTCRayHit, hit.Ng_x) &&
+              offsetof(RayHit1, geomID) == offsetof(RTCRayHit, hit.geomID));
+
+namespace {
+
+/// Embree reports errors through this callback; the message is kept and thrown after the call.
+struct DeviceErrors {
+    std::mutex mutex;
+    std::string first;
+};
+
+void onEmbreeError(void* user, RTCError code, const char* str) {
+    auto* errors = static_cast<DeviceErrors*>(user);
+    std::lock_guard<std::mutex> lock(errors->mutex);
+    if (errors->first.empty())
+        errors->first = "error " + std::to_string(int(code)) + (str ? std::string(": ") + str : std::string());
+}
+
+bool hostHasAvx512() { return __builtin_cpu_supports("avx512f"); }
+
+} // namespace
+
+struct Tracer::Impl {
+    DeviceErrors errors;
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    std::vector<unsigned> movingGeometries; // geometry ids (= mesh indices) of moving meshes
+
+    void check(const char* what) {
+        std::lock_guard<std::mutex> lock(errors.mutex);
+        if (!errors.first.empty()) throw Error("embree", std::string(what) + ": " + errors.first);
+    }
+};
+
+Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust) : impl_(std::make_unique<Impl>()), width_(width) {
+    if (width_ == TraceWidth::Auto) width_ = hostHasAvx512() ? TraceWidth::W16 : TraceWidth::W8x2;
+    Impl& s = *impl_;
+    s.device = rtcNewDevice("verbose=0");
+    if (!s.device) throw Error("embree", "cannot create device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(s.device, onEmbreeError, &s.errors);
+
+    s.scene = rtcNewScene(s.device);
+    rtcSetSceneFlags(s.scene, robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+    rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_HIGH);
+    for (size_t i = 0; i < scene.meshes.size(); ++i) {
+        const Mesh& m = scene.meshes[i];
+        if (m.triangles.empty()) continue;
+        RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        // Static meshes get one time step; moving meshes two (shutter open and close), and Embree
+        // interpolates each ray's triangle at the ray's own time.
+        unsigned steps = m.moving() ? 2u : 1u;
+        rtcSetGeometryTimeStepCount(geom, steps);
+        for (unsigned t = 0; t < steps; ++t) {
+            const auto& src = t == 0 ? m.positions : m.positionsClose;
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t, RTC_FORMAT_FLOAT3,
+                                                                  3 * sizeof(float), src.size()));
+            if (!v) break;
+            std::memcpy(v, src.data(), src.size() * 3 * sizeof(float));
+        }
+        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(unsigned), m.triangles.size()));
+        if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
+        if (m.moving()) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometryByID(s.scene, geom, unsigned(i));
+        rtcReleaseGeometry(geom);
+        if (m.moving()) s.movingGeometries.push_back(unsigned(i));
+        s.check("building geometry");
+    }
+    rtcCommitScene(s.scene);
+    s.check("building the scene");
+}
+
+Tracer::~Tracer() {
+    if (impl_->scene) rtcReleaseScene(impl_->scene);
+    if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+void Tracer::updateMovingGeometry(const Scene& scene) {
+    Impl& s = *impl_;
+    for (unsigned id : s.movingGeometries) {
+        const Mesh& m = scene.meshes[id];
+        RTCGeometry geom = rtcGetGeometry(s.scene, id);
+        for (unsigned t = 0; t < 2; ++t) {
+            auto* v = static_cast<float*>(rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_VERTEX, t));
+            const auto& src = t == 0 ? m.positions : m.positionsClose;
+            std::memcpy(v, src.data(), src.size() * 3 * sizeof(float));
+            rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t);
+        }
+        rtcCommitGeometry(geom);
+    }
+    rtcCommitScene(s.scene);
+    s.check("updating moving geometry");
+}
+
+const char* Tracer::widthName(TraceWidth w) {
+    switch (w) {
+    case TraceWidth::W16: return "16";
+    case TraceWidth::W8x2: return "2x8";
+    default: return "auto";
+    }
+}
+
+namespace {
+
+/// Copies lanes [off, off+8) of a 16-wide packet into an 8-wide Embree packet.
+void toRay8(const Ray16& r, int off, RTCRay8& o) {
+    std::memcpy(o.org_x, r.orgX + off, 32); std::memcpy(o.org_y, r.orgY + off, 32); std::memcpy(o.org_z, r.orgZ + off, 32);
+    std::memcpy(o.tnear, r.tnear + off, 32);
+    std::memcpy(o.dir_x, r.dirX + off, 32); std::memcpy(o.dir_y, r.dirY + off, 32); std::memcpy(o.dir_z, r.dirZ + off, 32);
+    std::memcpy(o.time, r.time + off, 32); std::memcpy(o.tfar, r.tfar + off, 32);
+    std::memcpy(o.mask, r.mask + off, 32); std::memcpy(o.id, r.id + off, 32); std::memcpy(o.flags, r.flags + off, 32);
+}
+
+void validMask(int active, int off, int width, int* valid) {
+    for (int i = 0; i < width; ++i) valid[i] = (off + i) < active ? -1 : 0;
+}
+
+} // namespace
+
+void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    for (int i = 0; i < kPacketSize; ++i) {
+        p.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        p.hit.instID[i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    if (width_ == TraceWidth::W16) {
+        alignas(64) int valid[16];
+        validMask(active, 0, 16, valid);
+        rtcIntersect16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRayHit16*>(&p));
+        return;
+    }
+    for (int off = 0; off < active; off += 8) {
+        alignas(32) int valid[8];
+        validMask(active, off, 8, valid);
+        alignas(32) RTCRayHit8 h;
+        toRay8(p.ray, off, h.ray);
+        for (int i = 0; i < 8; ++i) { h.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID; h.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID; }
+        rtcIntersect8(valid, impl_->scene, &ctx, &h);
+        std::memcpy(p.ray.tfar + off, h.ray.tfar, 32);
+        std::memcpy(p.hit.ngX + off, h.hit.Ng_x, 32); std::memcpy(p.hit.ngY + off, h.hit.Ng_y, 32);
+        std::memcpy(p.hit.ngZ + off, h.hit.Ng_z, 32);
+        std::memcpy(p.hit.u + off, h.hit.u, 32); std::memcpy(p.hit.v + off, h.hit.v, 32);
+        std::memcpy(p.hit.primID + off, h.hit.primID, 32); std::memcpy(p.hit.geomID + off, h.hit.geomID, 32);
+    }
+}
+
+void Tracer::occluded(Ray16& r, int active, bool coherent) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    if (width_ == TraceWidth::W16) {
+        alignas(64) int valid[16];
+        validMask(active, 0, 16, valid);
+        rtcOccluded16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRay16*>(&r));
+        return;
+    }
+    for (int off = 0; off < active; off += 8) {
+        alignas(32) int valid[8];
+        validMask(active, off, 8, valid);
+        alignas(32) RTCRay8 o;
+        toRay8(r, off, o);
+        rtcOccluded8(valid, impl_->scene, &ctx, &o);
+        std::memcpy(r.tfar + off, o.tfar, 32);
+    }
+}
+
+void Tracer::intersect1(RayHit1& r) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    r.geomID = RTC_INVALID_GEOMETRY_ID;
+    r.instID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &ctx, reinterpret_cast<RTCRayHit*>(&r));
+}
+
+bool Tracer::occluded1(RayHit1& r) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    rtcOccluded1(impl_->scene, &ctx, reinterpret_cast<RTCRay*>(&r));
+    return r.tfar == -INFINITY;
+}
+
+} // namespace drt

@@ -1,0 +1,44 @@
+#pragma once
+#include <memory>
+#include <string>
+
+#include "renderer/packet.h"
+#include "renderer/scene.h"
+
+namespace drt {
+
+/// How a 16-ray packet is handed to Embree: one rtcIntersect16 call, or 8-wide halves (the second
+/// skipped when its lanes are empty). Auto picks by the host ISA: 16 with AVX-512, else 2x8.
+enum class TraceWidth { Auto, W16, W8x2 };
+
+/// The Embree side of the renderer: device, BVH over the scene's meshes (moving meshes as
+/// two-time-step motion-blur geometry), and the packet and single-ray queries.
+/// The only place in the project that includes Embree.
+class Tracer {
+  public:
+    Tracer(const Scene& scene, TraceWidth width, bool robust = true);
+    ~Tracer();
+    Tracer(const Tracer&) = delete;
+    Tracer& operator=(const Tracer&) = delete;
+
+    /// Closest hits of the first `active` lanes (lanes past it are ignored).
+    void intersect(RayHit16& packet, int active, bool coherent) const;
+    /// Occlusion of the first `active` lanes: tfar becomes -inf where something blocks the ray.
+    void occluded(Ray16& packet, int active, bool coherent) const;
+    void intersect1(RayHit1& ray) const;
+    /// True when something blocks the ray.
+    bool occluded1(RayHit1& ray) const;
+
+    /// Rewrites the vertex buffers of moving meshes from `scene` and rebuilds (static ones stay).
+    void updateMovingGeometry(const Scene& scene);
+
+    TraceWidth width() const { return width_; }
+    static const char* widthName(TraceWidth w);
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    TraceWidth width_;
+};
+
+} // namespace drt

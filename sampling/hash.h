@@ -1,0 +1,49 @@
+#pragma once
+#include <cstdint>
+
+namespace drt {
+
+/// A 32-bit integer finaliser with full avalanche (xor-shift-multiply rounds).
+constexpr uint32_t mixBits(uint32_t x) {
+    x ^= x >> 16;
+    x *= 0x7feb352dU;
+    x ^= x >> 15;
+    x *= 0x846ca68bU;
+    x ^= x >> 16;
+    return x;
+}
+
+/// Hashes a sequence of words into one; order matters.
+constexpr uint32_t hashWords(uint32_t a, uint32_t b = 0, uint32_t c = 0, uint32_t d = 0, uint32_t e = 0) {
+    uint32_t h = mixBits(a + 0x9e3779b9U);
+    h = mixBits(h ^ (b + 0x85ebca6bU));
+    h = mixBits(h ^ (c + 0xc2b2ae35U));
+    h = mixBits(h ^ (d + 0x27d4eb2fU));
+    h = mixBits(h ^ (e + 0x165667b1U));
+    return h;
+}
+
+/// Maps 32 random bits to a float in [0,1), never 1.
+inline float bitsToUnitFloat(uint32_t bits) { return float(bits >> 8) * 0x1p-24f; }
+
+/// A pseudo-random bijection on [0, n): xor/multiply rounds on the next power of two, with cycle walking.
+inline uint32_t permuteIndex(uint32_t i, uint32_t n, uint32_t seed) {
+    if (n <= 1) return 0;
+    uint32_t mask = n - 1;
+    mask |= mask >> 1;
+    mask |= mask >> 2;
+    mask |= mask >> 4;
+    mask |= mask >> 8;
+    mask |= mask >> 16;
+    do {
+        i ^= seed & mask;
+        i = (i * (seed | 1u)) & mask;
+        i ^= (seed >> 7) & mask;
+        i = (i * ((seed >> 13) | 1u)) & mask;
+        i = (i + (seed >> 21)) & mask;
+        i ^= (i & mask) >> 1 & (seed >> 3) & (mask >> 1);
+    } while (i >= n);
+    return i;
+}
+
+} // namespace drt

@@ -1,0 +1,64 @@
+#include "warps.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace drt {
+
+glm::vec2 sampleUniformDisk(glm::vec2 u) {
+    float theta = 2.0f * kPi * u.x;
+    float r = std::sqrt(u.y);
+    return {r * std::cos(theta), r * std::sin(theta)};
+}
+
+glm::vec2 invertUniformDisk(glm::vec2 p) {
+    float theta = std::atan2(p.y, p.x);
+    if (theta < 0.0f) theta += 2.0f * kPi;
+    return {theta / (2.0f * kPi), p.x * p.x + p.y * p.y};
+}
+
+glm::vec3 samplePhongLobe(glm::vec2 u, float exponent) {
+    float phi = 2.0f * kPi * u.x;
+    float cosTheta = std::pow(u.y, 1.0f / (exponent + 1.0f));
+    float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
+    return {std::cos(phi) * sinTheta, std::sin(phi) * sinTheta, cosTheta};
+}
+
+float phongLobePdf(float cosTheta, float exponent) {
+    if (cosTheta <= 0.0f) return 0.0f;
+    return (exponent + 1.0f) * (0.5f * kInvPi) * std::pow(cosTheta, exponent);
+}
+
+glm::vec2 invertPhongLobe(glm::vec3 w, float exponent) {
+    float phi = std::atan2(w.y, w.x);
+    if (phi < 0.0f) phi += 2.0f * kPi;
+    return {phi / (2.0f * kPi), std::pow(std::clamp(w.z, 0.0f, 1.0f), exponent + 1.0f)};
+}
+
+Frame Frame::aroundDirection(glm::vec3 w) {
+    // w x e0 = (0, w.z, -w.y); its length is sqrt(1 - w.x^2), near zero when w is along e0.
+    glm::vec3 u;
+    if (std::abs(w.x) < 0.9f)
+        u = glm::vec3(0.0f, w.z, -w.y);
+    else
+        u = glm::vec3(-w.z, 0.0f, w.x); // w x e1
+    u = glm::normalize(u);
+    return {u, glm::cross(w, u), w};
+}
+
+bool refractDirection(glm::vec3 d, glm::vec3 n, float eta, glm::vec3& out) {
+    float cosI = -glm::dot(n, d);
+    float sin2T = eta * eta * std::max(0.0f, 1.0f - cosI * cosI);
+    if (sin2T >= 1.0f) return false;
+    float cosT = std::sqrt(1.0f - sin2T);
+    out = glm::normalize(d * eta + n * (eta * cosI - cosT));
+    return true;
+}
+
+float schlick(float cosTheta, float r0) {
+    float m = 1.0f - std::clamp(cosTheta, 0.0f, 1.0f);
+    float m2 = m * m;
+    return r0 + (1.0f - r0) * (m2 * m2 * m);
+}
+
+} // namespace drt

@@ -1,0 +1,53 @@
+#pragma once
+#include <glm/glm.hpp>
+
+namespace drt {
+
+constexpr float kPi = 3.14159265358979323846f;
+constexpr float kInvPi = 0.31830988618379067154f;
+
+/// Polar map of [0,1)^2 onto the unit disc (paper 3.1: theta = 2 pi u0, r = sqrt(u1)); uniform in area.
+glm::vec2 sampleUniformDisk(glm::vec2 u);
+/// Density of sampleUniformDisk with respect to area on the unit disc.
+inline float uniformDiskPdf() { return kInvPi; }
+/// Inverse of sampleUniformDisk: the [0,1)^2 point that maps onto p.
+glm::vec2 invertUniformDisk(glm::vec2 p);
+
+/// Maps [0,1)^2 onto the centred unit square [-1/2, 1/2)^2 (the rectangle light's local coordinates).
+inline glm::vec2 sampleCenteredSquare(glm::vec2 u) { return u - 0.5f; }
+/// Density of sampleCenteredSquare with respect to area.
+inline float centeredSquarePdf() { return 1.0f; }
+inline glm::vec2 invertCenteredSquare(glm::vec2 p) { return p + 0.5f; }
+
+/// Phong lobe around +z (paper 3.3): phi = 2 pi u0, cos(theta) = u1^(1/(n+1)).
+glm::vec3 samplePhongLobe(glm::vec2 u, float exponent);
+/// Solid-angle density of samplePhongLobe: (n+1)/(2 pi) cos^n(theta) on the upper hemisphere.
+float phongLobePdf(float cosTheta, float exponent);
+/// Inverse of samplePhongLobe for a direction on the upper hemisphere.
+glm::vec2 invertPhongLobe(glm::vec3 w, float exponent);
+
+/// Orthonormal frame (u, v, w) around a unit vector w, built as in paper 3.3:
+/// u = w x e0, or w x e1 when w is nearly parallel to e0; v = w x u.
+struct Frame {
+    glm::vec3 u, v, w;
+    static Frame aroundDirection(glm::vec3 w);
+    glm::vec3 toWorld(glm::vec3 a) const { return u * a.x + v * a.y + w * a.z; }
+    glm::vec3 toLocal(glm::vec3 a) const { return {glm::dot(u, a), glm::dot(v, a), glm::dot(w, a)}; }
+};
+
+/// Perfect mirror direction of incident direction d about unit normal n: d - 2 n (n . d).
+inline glm::vec3 reflectDirection(glm::vec3 d, glm::vec3 n) { return d - n * (2.0f * glm::dot(n, d)); }
+
+/// Refracted direction of unit incident d through unit normal n (facing against d) for the ratio
+/// eta = n_incident / n_transmitted. Returns false on total internal reflection.
+bool refractDirection(glm::vec3 d, glm::vec3 n, float eta, glm::vec3& out);
+
+/// Schlick's approximation to the Fresnel reflectance: r0 + (1 - r0)(1 - cos)^5, for cos in [0,1].
+float schlick(float cosTheta, float r0);
+/// Normal-incidence reflectance of an interface between indices n1 and n2.
+inline float fresnelR0(float n1, float n2) {
+    float r = (n1 - n2) / (n1 + n2);
+    return r * r;
+}
+
+} // namespace drt

@@ -135,7 +135,7 @@ Scene loadJsonScene(const std::string& path) {
     json j;
     try {
         j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
         throw Error(path, std::string("invalid JSON: ") + e.what());
     }
     Scene scene;

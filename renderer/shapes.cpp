@@ -7,26 +7,33 @@
 namespace drt {
 
 Mesh makeSphere(glm::vec3 center, float radius, int segments) {
+    // Unique pole vertices and rings that wrap around, so the mesh is closed (no seam or pole cracks).
     Mesh m;
-    int rings = std::max(2, segments / 2);
     segments = std::max(3, segments);
-    for (int r = 0; r <= rings; ++r) {
+    int rings = std::max(2, segments / 2);
+    auto add = [&](glm::vec3 n) {
+        m.positions.push_back(center + radius * n);
+        m.normals.push_back(n);
+    };
+    add({0.0f, 1.0f, 0.0f});
+    for (int r = 1; r < rings; ++r) {
         float theta = kPi * float(r) / float(rings);
-        for (int s = 0; s <= segments; ++s) {
+        for (int s = 0; s < segments; ++s) {
             float phi = 2.0f * kPi * float(s) / float(segments);
-            glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
-            m.positions.push_back(center + radius * n);
-            m.normals.push_back(n);
+            add({std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)});
         }
     }
-    uint32_t row = uint32_t(segments + 1);
-    for (int r = 0; r < rings; ++r)
-        for (int s = 0; s < segments; ++s) {
-            uint32_t a = uint32_t(r) * row + uint32_t(s), b = a + 1, c = a + row, d = c + 1;
-            // Outward winding (counter-clockwise seen from outside); skip degenerate pole triangles.
-            if (r != 0) m.triangles.push_back({a, b, c});
-            if (r != rings - 1) m.triangles.push_back({b, d, c});
+    add({0.0f, -1.0f, 0.0f});
+    uint32_t south = uint32_t(m.positions.size() - 1);
+    auto ring = [&](int r, int s) { return 1u + uint32_t(r - 1) * uint32_t(segments) + uint32_t(s % segments); };
+    for (int s = 0; s < segments; ++s) {
+        m.triangles.push_back({0u, ring(1, s + 1), ring(1, s)});
+        for (int r = 1; r < rings - 1; ++r) {
+            m.triangles.push_back({ring(r, s), ring(r, s + 1), ring(r + 1, s)});
+            m.triangles.push_back({ring(r, s + 1), ring(r + 1, s + 1), ring(r + 1, s)});
         }
+        m.triangles.push_back({ring(rings - 1, s), ring(rings - 1, s + 1), south});
+    }
     return m;
 }
 

@@ -1,0 +1,324 @@
+// Render tests: packet vs naive, thread independence, lens and light limits, robustness far from
+// the origin and on shared edges, and a closed-form irradiance check.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+
+#include "renderer/renderer.h"
+#include "renderer/shapes.h"
+#include "sampling/warps.h"
+
+using namespace drt;
+
+namespace {
+
+const std::string kCornell = std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json";
+
+RenderSettings small(int spp = 16) {
+    RenderSettings s;
+    s.width = 96;
+    s.height = 96;
+    s.spp = spp;
+    return s;
+}
+
+void translateScene(Scene& s, glm::vec3 d) {
+    for (Mesh& m : s.meshes) {
+        for (auto& p : m.positions) p += d;
+        for (auto& p : m.positionsClose) p += d;
+    }
+    for (RectLight& l : s.lights) l.center += d;
+    s.camera.position += d;
+    s.camera.target += d;
+}
+
+double meanAbsDiff(const Image& a, const Image& b) {
+    double sum = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) sum += std::abs(a.pixels[i][c] - b.pixels[i][c]);
+    return sum / double(a.pixels.size() * 3);
+}
+
+double meanValue(const Image& a) {
+    double sum = 0;
+    for (auto& p : a.pixels) sum += (p.x + p.y + p.z) / 3.0;
+    return sum / double(a.pixels.size());
+}
+
+} // namespace
+
+TEST(Render, PacketEqualsNaiveOnCornell) {
+    Renderer r(loadScene(kCornell));
+    RenderSettings s = small();
+    RenderStats ps, ns;
+    Image packet = r.render(s, &ps);
+    s.mode = RenderMode::Naive;
+    Image naive = r.render(s, &ns);
+    // Same samples, same shading code, same summation order: only Embree's packet and single-ray
+    // kernels may differ, in the last bits of t, u, v. Bound: RMSE below 1e-4 of the mean (float
+    // round-off carried through the shading), and the same ray counts to within 0.1%.
+    double mean = meanValue(packet);
+    EXPECT_LT(rmse(packet, naive), 1e-4 * mean) << "rmse " << rmse(packet, naive);
+    for (int t = 0; t < kRayTypeCount; ++t)
+        EXPECT_NEAR(double(ps.rays[size_t(t)]), double(ns.rays[size_t(t)]), 1e-3 * double(ps.rays[size_t(t)]) + 1)
+            << rayTypeName(RayType(t));
+    EXPECT_EQ(ps.rays[0], uint64_t(96 * 96 * 16));
+    EXPECT_GT(ps.rays[size_t(RayType::Refraction)], 0u);
+    EXPECT_GT(ps.rays[size_t(RayType::Reflection)], 0u);
+    EXPECT_TRUE(allFinite(packet));
+    EXPECT_TRUE(allFinite(naive));
+}
+
+TEST(Render, SixteenWideEqualsTwoEightWide) {
+    Scene scene = loadScene(kCornell);
+    Renderer a(scene, TraceWidth::W16), b(scene, TraceWidth::W8x2);
+    Image ia = a.render(small(4)), ib = b.render(small(4));
+    EXPECT_LT(rmse(ia, ib), 1e-4 * meanValue(ia));
+}
+
+TEST(Render, ThreadCountDoesNotChangeImage) {
+    Renderer r(loadScene(kCornell));
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        RenderSettings s = small(4);
+        s.mode = mode;
+        s.threads = 1;
+        Image one = r.render(s);
+        s.threads = 2;
+        Image two = r.render(s);
+        Image again = r.render(s);
+        ASSERT_EQ(one.pixels.size(), two.pixels.size());
+        EXPECT_EQ(maxAbsDiff(one, two), 0.0);
+        EXPECT_EQ(maxAbsDiff(two, again), 0.0);
+    }
+}
+
+TEST(Render, ApertureZeroEqualsPinhole) {
+    Scene scene = loadScene(kCornell);
+    scene.camera.aperture = 0.0f;
+    Renderer r(scene);
+    RenderSettings s = small(4);
+    Image lens = r.render(s);
+    s.pinhole = true;
+    Image pinhole = r.render(s);
+    EXPECT_EQ(maxAbsDiff(lens, pinhole), 0.0);
+    // And a real aperture changes the image (the comparison above can fail).
+    Scene wide = loadScene(kCornell);
+    wide.camera.aperture = 0.5f;
+    Image blurred = Renderer(wide).render(small(4));
+    EXPECT_GT(meanAbsDiff(blurred, pinhole), 1e-3);
+}
+
+TEST(Render, NoNanOrInfInTestScenes) {
+    for (float aperture : {0.0f, 0.3f})
+        for (float lightSize : {0.0f, 1.3f, 5.0f}) {
+            Scene scene = loadScene(kCornell);
+            scene.camera.aperture = aperture;
+            for (auto& l : scene.lights) l.size = glm::vec2(lightSize);
+            for (auto& m : scene.materials)
+                if (m.reflects()) m.glossExponent = 1.0f; // widest lobe: most rays below the horizon
+            Renderer r(scene);
+            Image img = r.render(small(4));
+            EXPECT_TRUE(allFinite(img)) << aperture << " " << lightSize;
+            EXPECT_GT(meanValue(img), 0.01);
+        }
+}
+
+TEST(Robustness, FarFromOriginHasNoShadowAcne) {
+    Scene base = loadScene(kCornell);
+    base.camera.aperture = 0.0f;
+    // The glass sphere's reflect/refract split amplifies any change of path into noise; make it
+    // a mirror so that every difference left is geometric.
+    for (Material& m : base.materials)
+        if (m.dielectric) {
+            m.dielectric = false;
+            m.reflect = glm::vec3(0.9f);
+            m.diffuse = glm::vec3(0.05f);
+        }
+    Scene far = base;
+    translateScene(far, glm::vec3(1e5f, 1e5f, -1e5f));
+    RenderSettings s = small(16);
+    Image a = Renderer(base).render(s), b = Renderer(far).render(s);
+    if (std::getenv("DRT_TEST_DUMP")) {
+        writeImage(a, "far_base.png");
+        writeImage(b, "far_moved.png");
+    }
+    // Acne darkens lit surfaces in speckles; the moved image must match the original up to the
+    // coarser float grid (ulp at 1e5 is 0.008 units): mean difference below 2% of the mean, and
+    // at most 2% of pixels differing by more than 10%.
+    double mean = meanValue(a);
+    EXPECT_LT(meanAbsDiff(a, b), 0.02 * mean);
+    // Noise in penumbrae and in the glass sphere moves with the coarser grid; acne would darken
+    // whole lit surfaces. Compare 8x8-pixel block means.
+    int bad = 0;
+    double worst = 0;
+    for (int by = 0; by < a.height; by += 8)
+        for (int bx = 0; bx < a.width; bx += 8) {
+            double sa = 0, sb = 0;
+            for (int y = by; y < by + 8; ++y)
+                for (int x = bx; x < bx + 8; ++x) {
+                    sa += a.at(x, y).x + a.at(x, y).y + a.at(x, y).z;
+                    sb += b.at(x, y).x + b.at(x, y).y + b.at(x, y).z;
+                }
+            double rel = std::abs(sa - sb) / std::max(sa, 0.05 * 192);
+            worst = std::max(worst, rel);
+            if (rel > 0.1) ++bad;
+        }
+    // Worst block measured here: about 15%, in the moving sphere's noisy penumbra; with offsets
+    // switched off the mean difference alone exceeds its bound by 1.7x.
+    EXPECT_LE(bad, 4) << bad << " blocks differ by over 10%";
+    EXPECT_LT(worst, 0.25);
+    EXPECT_NEAR(meanValue(b), mean, 0.01 * mean);
+}
+
+TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
+    // A closed box and a closed sphere; rays from outside aimed exactly at vertices and edge
+    // midpoints must hit (never pass between triangles), and rays from inside must hit too.
+    for (bool sphere : {false, true}) {
+        Scene scene;
+        Mesh m = sphere ? makeSphere(glm::vec3(0.3f, -0.2f, 0.1f), 1.0f, 24) : makeBox(glm::vec3(-1.0f), glm::vec3(1.0f));
+        scene.meshes.push_back(m);
+        scene.materials.push_back(Material{});
+        Tracer tracer(scene, TraceWidth::Auto);
+        std::vector<glm::vec3> targets;
+        for (const glm::uvec3& t : m.triangles)
+            for (int k = 0; k < 3; ++k) {
+                glm::vec3 a = m.positions[t[k]], b = m.positions[t[(k + 1) % 3]];
+                targets.push_back(a);
+                targets.push_back(0.5f * (a + b));
+            }
+        glm::vec3 center = sphere ? glm::vec3(0.3f, -0.2f, 0.1f) : glm::vec3(0.0f);
+        int misses = 0, tested = 0;
+        for (const glm::vec3& target : targets)
+            for (glm::vec3 from : {center + glm::vec3(7.0f, 3.0f, 5.0f), center + glm::vec3(-4.0f, 6.0f, -3.0f),
+                                   center + glm::vec3(0.01f, -0.02f, 0.03f)}) {
+                glm::vec3 d = glm::normalize(target - from);
+                if (glm::length(from - center) > 2.0f && glm::dot(d, glm::normalize(target - center)) > -0.2f)
+                    continue; // from outside, only points clearly facing the eye: a ray that only
+                              // grazes a silhouette vertex does not pass through the mesh
+                RayHit1 r{};
+                r.orgX = from.x; r.orgY = from.y; r.orgZ = from.z;
+                r.dirX = d.x; r.dirY = d.y; r.dirZ = d.z;
+                r.tfar = INFINITY; r.mask = ~0u;
+                tracer.intersect1(r);
+                ++tested;
+                if (r.geomID == kInvalidId) {
+                    ++misses;
+                    if (misses < 5) ADD_FAILURE() << "miss from " << from.x << "," << from.y << "," << from.z << " to " << target.x << "," << target.y << "," << target.z;
+                }
+            }
+        EXPECT_GT(tested, 100);
+        EXPECT_EQ(misses, 0) << (sphere ? "sphere" : "box");
+    }
+}
+
+namespace {
+
+/// Irradiance at p (normal n) from a uniformly emitting polygon of radiance L (Lambert's formula):
+/// E = L/2 * sum_i theta_i (n . g_i), g_i the unit normal of the plane through p, v_i, v_{i+1}.
+double polygonIrradiance(glm::dvec3 p, glm::dvec3 n, const std::vector<glm::dvec3>& verts, double L) {
+    double sum = 0;
+    for (size_t i = 0; i < verts.size(); ++i) {
+        glm::dvec3 a = glm::normalize(verts[i] - p), b = glm::normalize(verts[(i + 1) % verts.size()] - p);
+        double theta = std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0));
+        sum += theta * glm::dot(n, glm::normalize(glm::cross(a, b)));
+    }
+    return 0.5 * L * std::abs(sum);
+}
+
+Scene planeUnderLight(float lightSize) {
+    Scene s;
+    Material white;
+    white.diffuse = glm::vec3(0.5f);
+    s.materials.push_back(white);
+    Mesh plane = makeQuad({-20, 0, -20}, {-20, 0, 20}, {20, 0, 20}, {20, 0, -20});
+    s.meshes.push_back(plane);
+    RectLight l;
+    l.center = {0.6f, 1.0f, 0.2f};
+    l.normal = {0, -1, 0};
+    l.size = glm::vec2(lightSize);
+    l.intensity = glm::vec3(2.0f);
+    l.visible = false;
+    s.lights.push_back(l);
+    s.camera.position = {0.3f, 30.0f, 0.0f};
+    s.camera.target = {0.3f, 0.0f, 0.0f};
+    s.camera.up = {0, 0, -1};
+    s.camera.fovY = 2.0f; // image spans about 1 unit on the plane
+    s.camera.focusDistance = 30.0f;
+    s.camera.shutterClose = 0.0f;
+    return s;
+}
+
+/// The plane point seen through film position (fx, fy) of the planeUnderLight camera.
+glm::dvec3 planePoint(const Scene& s, double fx, double fy, int w, int h) {
+    double t = std::tan(glm::radians(double(s.camera.fovY)) * 0.5);
+    double sx = (2.0 * fx / w - 1.0) * t, sy = (1.0 - 2.0 * fy / h) * t;
+    // forward (0,-1,0), up (0,0,-1), right = forward x up = (1,0,0)
+    glm::dvec3 d(sx, -1.0, -sy);
+    glm::dvec3 o(s.camera.position);
+    double k = o.y / -d.y;
+    return o + d * k;
+}
+
+/// Mean of f over the plane points seen by pixel (x, y): the box filter's exact answer.
+double pixelMean(const Scene& s, int x, int y, int w, int h, const std::function<double(glm::dvec3)>& f) {
+    double sum = 0;
+    const int n = 16;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) sum += f(planePoint(s, x + (i + 0.5) / n, y + (j + 0.5) / n, w, h));
+    return sum / (n * n);
+}
+
+} // namespace
+
+TEST(Lighting, RectangleLightMatchesLambertFormula) {
+    Scene s = planeUnderLight(0.8f);
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 1024;
+    Image img = r.render(rs);
+    const RectLight& l = s.lights[0];
+    glm::dvec3 c(l.center), eu(l.edgeU()), ev(l.edgeV());
+    std::vector<glm::dvec3> verts = {c - 0.5 * eu - 0.5 * ev, c + 0.5 * eu - 0.5 * ev, c + 0.5 * eu + 0.5 * ev,
+                                     c - 0.5 * eu + 0.5 * ev};
+    double L = 2.0 / double(l.area());
+    double worst = 0;
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) {
+            double expected = pixelMean(s, x, y, 8, 8, [&](glm::dvec3 p) {
+                return 0.5 / M_PI * polygonIrradiance(p, {0, 1, 0}, verts, L);
+            });
+            double got = img.at(x, y).x;
+            worst = std::max(worst, std::abs(got - expected) / expected);
+        }
+    EXPECT_LT(worst, 0.01) << "worst relative error " << worst;
+}
+
+TEST(Lighting, LightSizeZeroIsPointLight) {
+    // A zero-size light is exactly a point light of the same intensity with cosine falloff:
+    // E = I cos(theta_light) cos(theta_surface) / r^2, with no sampling noise at all.
+    Scene s = planeUnderLight(0.0f);
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 256;
+    Image img = r.render(rs);
+    glm::dvec3 lp(s.lights[0].center);
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) {
+            double expected = pixelMean(s, x, y, 8, 8, [&](glm::dvec3 p) {
+                glm::dvec3 d = lp - p;
+                double r2 = glm::dot(d, d), cosT = d.y / std::sqrt(r2);
+                return 0.5 / M_PI * 2.0 * cosT * cosT / r2;
+            });
+            // No light noise; what is left is the 16x16 jittered pixel estimate of a smooth function.
+            EXPECT_NEAR(img.at(x, y).x, expected, 2e-3 * expected);
+        }
+    // A tiny light converges to the point light.
+    Scene tiny = planeUnderLight(1e-3f);
+    Image timg = Renderer(tiny).render(rs);
+    // Sample points within 5e-4 of the centre change 1/r^2 by about 1e-3 each; averaged, 5e-4.
+    EXPECT_LT(rmse(img, timg), 5e-4 * meanValue(img));
+}

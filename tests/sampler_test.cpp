@@ -1,0 +1,100 @@
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "sampling/hash.h"
+#include "sampling/sampler.h"
+
+using namespace drt;
+
+TEST(Hash, PermuteIndexIsBijection) {
+    for (uint32_t n : {1u, 2u, 3u, 7u, 16u, 17u, 64u, 100u, 256u}) {
+        for (uint32_t seed : {0u, 1u, 0xdeadbeefu, 12345u}) {
+            std::set<uint32_t> seen;
+            for (uint32_t i = 0; i < n; ++i) {
+                uint32_t p = permuteIndex(i, n, seed);
+                ASSERT_LT(p, n);
+                seen.insert(p);
+            }
+            EXPECT_EQ(seen.size(), n) << "n " << n << " seed " << seed;
+        }
+    }
+}
+
+TEST(Sampler, JitteredIsStratifiedPerPixel) {
+    // 16 spp: each of the 4x4 strata of [0,1)^2 holds exactly one sample, for every dimension.
+    JitteredSampler s(16);
+    for (int px = 0; px < 8; ++px)
+        for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
+            std::set<int> strata;
+            for (uint32_t i = 0; i < 16; ++i) {
+                glm::vec2 u = s.get2D({{px, 3}, i, 0}, d);
+                ASSERT_GE(u.x, 0.0f);
+                ASSERT_LT(u.x, 1.0f);
+                strata.insert(int(u.x * 4) + 4 * int(u.y * 4));
+            }
+            EXPECT_EQ(strata.size(), 16u);
+        }
+}
+
+TEST(Sampler, JitteredNRooksForNonSquareCounts) {
+    JitteredSampler s(8);
+    std::set<int> xs, ys;
+    for (uint32_t i = 0; i < 8; ++i) {
+        glm::vec2 u = s.get2D({{5, 9}, i, 0}, Dim::Light);
+        xs.insert(int(u.x * 8));
+        ys.insert(int(u.y * 8));
+    }
+    EXPECT_EQ(xs.size(), 8u);
+    EXPECT_EQ(ys.size(), 8u);
+}
+
+TEST(Sampler, JitteredTimeIsStratified1D) {
+    JitteredSampler s(16);
+    std::set<int> cells;
+    for (uint32_t i = 0; i < 16; ++i) cells.insert(int(s.get1D({{1, 2}, i, 0}, Dim::Time) * 16));
+    EXPECT_EQ(cells.size(), 16u);
+}
+
+TEST(Sampler, DimensionsAreDecorrelated) {
+    // The stratum a sample lands in must differ between dimensions (a shared permutation would
+    // make lens and light samples move together).
+    JitteredSampler s(16);
+    int same = 0;
+    for (int px = 0; px < 64; ++px)
+        for (uint32_t i = 0; i < 16; ++i) {
+            glm::vec2 a = s.get2D({{px, 0}, i, 0}, Dim::Lens), b = s.get2D({{px, 0}, i, 0}, Dim::Light);
+            same += (int(a.x * 4) + 4 * int(a.y * 4)) == (int(b.x * 4) + 4 * int(b.y * 4));
+        }
+    // Independent shuffles agree 1/16 of the time: about 64 of 1024.
+    EXPECT_LT(same, 120);
+    EXPECT_GT(same, 20);
+}
+
+TEST(Sampler, ValuesArePureFunctions) {
+    JitteredSampler a(16), b(16);
+    RandomSampler r1(16), r2(16);
+    for (uint32_t i = 0; i < 16; ++i) {
+        SampleKey k{{17, 33}, i, 0};
+        EXPECT_EQ(a.get2D(k, Dim::Gloss), b.get2D(k, Dim::Gloss));
+        EXPECT_EQ(a.get2D(k, Dim::Gloss), a.get2D(k, Dim::Gloss));
+        EXPECT_EQ(r1.get1D(k, Dim::Split), r2.get1D(k, Dim::Split));
+        SampleKey deeper = k;
+        deeper.bounce = 1;
+        EXPECT_NE(a.get2D(k, Dim::Gloss), a.get2D(deeper, Dim::Gloss));
+    }
+}
+
+TEST(Sampler, RandomIsUniform) {
+    // Mean and variance of hashed uniforms over many keys.
+    RandomSampler r(1);
+    double sum = 0, sum2 = 0;
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+        float u = r.get1D({{i % 317, i / 317}, 0, 0}, Dim::Time);
+        sum += u;
+        sum2 += u * u;
+    }
+    EXPECT_NEAR(sum / n, 0.5, 0.005);
+    EXPECT_NEAR(sum2 / n - (sum / n) * (sum / n), 1.0 / 12.0, 0.002);
+}

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "renderer/scene.h"
+#include "sampling/error.h"
+
+using namespace drt;
+
+namespace {
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+    std::string path = ::testing::TempDir() + name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+}
+
+std::string loadError(const std::string& path) {
+    try {
+        loadScene(path);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+} // namespace
+
+TEST(SceneJson, CornellLoads) {
+    Scene s = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json");
+    EXPECT_EQ(s.lights.size(), 1u);
+    EXPECT_GT(s.triangleCount(false), 1000u);
+    EXPECT_GT(s.triangleCount(true), 100u);
+    auto f = s.features();
+    for (const char* want : {"moving_geometry", "thin_lens", "area_lights", "gloss", "dielectric"})
+        EXPECT_NE(std::find(f.begin(), f.end(), want), f.end()) << want;
+}
+
+TEST(SceneJson, ErrorsNameFileAndKey) {
+    struct Case {
+        const char* text;
+        const char* expect;
+    } cases[] = {
+        {"", "scene file is empty"},
+        {"{", "invalid JSON"},
+        {"[]", "expected an object"},
+        {R"({"camera": {"fov": "wide"}})", "camera.fov: expected a number"},
+        {R"({"camera": {"fvo": 40}})", "camera.fvo: unknown key"},
+        {R"({"objects": [{"shape": "sphere", "material": "nope"}]})", "objects[0].material: unknown material"},
+        {R"({"objects": [{"shape": "cone"}]})", "objects[0].shape: expected"},
+        {R"({"materials": {"a": {"ior": 0.5, "type": "dielectric"}}})", "materials.a.ior: value out of range"},
+        {R"({"lights": [{"size": -1}]})", "lights[0].size: value out of range"},
+        {R"({"camera": {"position": [0, 0, 1e999]}})", "invalid JSON"},
+        {R"({"camera": {"position": [0, 0]}})", "camera.position: expected an array of 3 numbers"},
+    };
+    int i = 0;
+    for (const Case& c : cases) {
+        std::string path = writeTemp("bad" + std::to_string(i++) + ".json", c.text);
+        std::string err = loadError(path);
+        EXPECT_NE(err.find(path), std::string::npos) << err;
+        EXPECT_NE(err.find(c.expect), std::string::npos) << "for " << c.text << " got: " << err;
+        EXPECT_EQ(err.find('\n'), std::string::npos);
+    }
+    EXPECT_NE(loadError("/nonexistent/scene.json").find("cannot open"), std::string::npos);
+}
+
+TEST(SceneGltf, EngineModelLoads) {
+    const char* path = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+    if (!std::ifstream(path)) GTEST_SKIP() << "assimp-testmodels not installed";
+    Scene s = loadScene(path);
+    EXPECT_GT(s.triangleCount(false), 100000u);
+    EXPECT_EQ(s.lights.size(), 1u);
+    glm::vec3 lo, hi;
+    s.bounds(lo, hi);
+    EXPECT_GT(glm::length(hi - lo), 0.0f);
+}
+
+TEST(SceneGltf, BadFilesGiveOneLineErrors) {
+    std::string glbMagicWrong = writeTemp("wrong.glb", "NOTGLTF-this-is-not-a-binary-gltf-file");
+    std::string empty = writeTemp("empty.gltf", "");
+    std::string badJson = writeTemp("bad.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [");
+    std::string badIndex = writeTemp("index.gltf", R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[5]}],"scene":0})");
+    std::string cycle = writeTemp("cycle.gltf", R"({"asset":{"version":"2.0"},"nodes":[{"children":[1]},{"children":[0]}],"scenes":[{"nodes":[0]}]})");
+    std::string draco = writeTemp("draco.gltf", R"({"asset":{"version":"2.0"},"extensionsRequired":["KHR_draco_mesh_compression"],"extensionsUsed":["KHR_draco_mesh_compression"]})");
+    for (const std::string& p : {glbMagicWrong, empty, badJson, badIndex, cycle, draco}) {
+        std::string err = loadError(p);
+        EXPECT_FALSE(err.empty()) << p;
+        EXPECT_NE(err.find(p), std::string::npos) << err;
+        EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+    }
+    EXPECT_NE(loadError(cycle).find("cycle"), std::string::npos);
+    EXPECT_NE(loadError(draco).find("KHR_draco_mesh_compression"), std::string::npos);
+}

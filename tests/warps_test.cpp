@@ -1,0 +1,203 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "chi2.h"
+#include "sampling/warps.h"
+
+using namespace drt;
+
+namespace {
+
+constexpr int kSamples = 200000;
+constexpr double kSignificance = 0.01;
+
+/// Integrates f over the rectangle [x0,x1]x[y0,y1] with an n x n midpoint rule.
+double integrate(const std::function<double(double, double)>& f, double x0, double x1, double y0, double y1, int n = 16) {
+    double sum = 0, dx = (x1 - x0) / n, dy = (y1 - y0) / n;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) sum += f(x0 + (i + 0.5) * dx, y0 + (j + 0.5) * dy);
+    return sum * dx * dy;
+}
+
+glm::vec2 uniform2(std::mt19937& rng) {
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    float a = u(rng), b = u(rng);
+    return {std::min(a, 0x1.fffffep-1f), std::min(b, 0x1.fffffep-1f)};
+}
+
+} // namespace
+
+TEST(Warps, DiskMatchesPdfChiSquare) {
+    std::mt19937 rng(1);
+    const int n = 20; // cells on [-1,1]^2
+    std::vector<double> obs(n * n, 0.0), exp(n * n, 0.0);
+    for (int i = 0; i < kSamples; ++i) {
+        glm::vec2 p = sampleUniformDisk(uniform2(rng));
+        ASSERT_LE(glm::length(p), 1.0f + 1e-6f);
+        int cx = std::clamp(int((p.x + 1) * 0.5 * n), 0, n - 1), cy = std::clamp(int((p.y + 1) * 0.5 * n), 0, n - 1);
+        obs[cy * n + cx] += 1;
+    }
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x)
+            exp[y * n + x] = kSamples * integrate([](double a, double b) { return a * a + b * b <= 1 ? uniformDiskPdf() : 0.0; },
+                                                  -1 + 2.0 * x / n, -1 + 2.0 * (x + 1) / n, -1 + 2.0 * y / n,
+                                                  -1 + 2.0 * (y + 1) / n, 64);
+    EXPECT_GT(test::chi2Test(obs, exp), kSignificance);
+}
+
+TEST(Warps, DiskRejectsWrongPdf) {
+    // The test itself must fail a wrong warp: r = u1 (not sqrt) concentrates samples at the centre.
+    std::mt19937 rng(2);
+    const int n = 20;
+    std::vector<double> obs(n * n, 0.0), exp(n * n, 0.0);
+    for (int i = 0; i < kSamples; ++i) {
+        glm::vec2 u = uniform2(rng);
+        glm::vec2 p = u.y * glm::vec2(std::cos(2 * kPi * u.x), std::sin(2 * kPi * u.x));
+        int cx = std::clamp(int((p.x + 1) * 0.5 * n), 0, n - 1), cy = std::clamp(int((p.y + 1) * 0.5 * n), 0, n - 1);
+        obs[cy * n + cx] += 1;
+    }
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x)
+            exp[y * n + x] = kSamples * integrate([](double a, double b) { return a * a + b * b <= 1 ? uniformDiskPdf() : 0.0; },
+                                                  -1 + 2.0 * x / n, -1 + 2.0 * (x + 1) / n, -1 + 2.0 * y / n,
+                                                  -1 + 2.0 * (y + 1) / n, 64);
+    EXPECT_LT(test::chi2Test(obs, exp), 1e-6);
+}
+
+TEST(Warps, DiskInverseRoundTrips) {
+    std::mt19937 rng(3);
+    for (int i = 0; i < 1000; ++i) {
+        glm::vec2 u = uniform2(rng);
+        glm::vec2 back = invertUniformDisk(sampleUniformDisk(u));
+        EXPECT_NEAR(back.y, u.y, 1e-5f);
+        if (u.y > 1e-3f) EXPECT_NEAR(std::fmod(back.x - u.x + 1.5f, 1.0f) - 0.5f, 0.0f, 1e-4f);
+    }
+}
+
+TEST(Warps, RectangleMatchesPdfChiSquare) {
+    std::mt19937 rng(4);
+    const int n = 16;
+    std::vector<double> obs(n * n, 0.0), exp(n * n, kSamples * centeredSquarePdf() / (n * n));
+    for (int i = 0; i < kSamples; ++i) {
+        glm::vec2 p = sampleCenteredSquare(uniform2(rng));
+        ASSERT_GE(p.x, -0.5f);
+        ASSERT_LT(p.x, 0.5f);
+        obs[std::clamp(int((p.y + 0.5f) * n), 0, n - 1) * n + std::clamp(int((p.x + 0.5f) * n), 0, n - 1)] += 1;
+        glm::vec2 u = invertCenteredSquare(p);
+        ASSERT_NEAR(sampleCenteredSquare(u).x, p.x, 1e-6f);
+    }
+    EXPECT_GT(test::chi2Test(obs, exp), kSignificance);
+}
+
+class PhongLobe : public ::testing::TestWithParam<float> {};
+
+TEST_P(PhongLobe, MatchesPdfChiSquare) {
+    float exponent = GetParam();
+    std::mt19937 rng(5);
+    const int nTheta = 16, nPhi = 32;
+    // Cells in (cos theta, phi) on the upper hemisphere.
+    std::vector<double> obs(nTheta * nPhi, 0.0), exp(nTheta * nPhi, 0.0);
+    for (int i = 0; i < kSamples; ++i) {
+        glm::vec3 w = samplePhongLobe(uniform2(rng), exponent);
+        ASSERT_NEAR(glm::length(w), 1.0f, 1e-5f);
+        ASSERT_GE(w.z, 0.0f);
+        float phi = std::atan2(w.y, w.x);
+        if (phi < 0) phi += 2 * kPi;
+        int ct = std::clamp(int(w.z * nTheta), 0, nTheta - 1), cp = std::clamp(int(phi / (2 * kPi) * nPhi), 0, nPhi - 1);
+        obs[ct * nPhi + cp] += 1;
+    }
+    // Solid angle d omega = d(cos theta) d phi.
+    for (int t = 0; t < nTheta; ++t)
+        for (int p = 0; p < nPhi; ++p)
+            exp[t * nPhi + p] = kSamples * integrate([&](double c, double) { return phongLobePdf(float(c), exponent); },
+                                                     double(t) / nTheta, double(t + 1) / nTheta, 2 * kPi * p / nPhi,
+                                                     2 * kPi * (p + 1) / nPhi, 64);
+    EXPECT_GT(test::chi2Test(obs, exp), kSignificance) << "exponent " << exponent;
+}
+
+INSTANTIATE_TEST_SUITE_P(Exponents, PhongLobe, ::testing::Values(1.0f, 10.0f, 100.0f));
+
+TEST(Warps, PhongLobePdfIntegratesToOne) {
+    for (float n : {0.0f, 1.0f, 32.0f, 2048.0f}) {
+        double sum = 0;
+        const int steps = 200000;
+        for (int i = 0; i < steps; ++i) sum += phongLobePdf(float((i + 0.5) / steps), n) * 2 * kPi / steps;
+        EXPECT_NEAR(sum, 1.0, 1e-3) << "exponent " << n;
+    }
+}
+
+TEST(Warps, PhongLobeInverseRoundTrips) {
+    std::mt19937 rng(6);
+    for (int i = 0; i < 1000; ++i) {
+        glm::vec2 u = uniform2(rng);
+        glm::vec2 back = invertPhongLobe(samplePhongLobe(u, 20.0f), 20.0f);
+        EXPECT_NEAR(back.y, u.y, 2e-4f);
+    }
+}
+
+TEST(Frame, OrthonormalAroundEveryAxisAndNearE0) {
+    std::vector<glm::vec3> hard = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, -1},
+                                   glm::normalize(glm::vec3(1, 1e-7f, 0)), glm::normalize(glm::vec3(1, 0, 1e-4f)),
+                                   glm::normalize(glm::vec3(-1, 1e-6f, 1e-6f)), glm::normalize(glm::vec3(0.9f, 0.43589f, 0))};
+    std::mt19937 rng(7);
+    for (int i = 0; i < 1000; ++i) {
+        std::normal_distribution<float> g;
+        hard.push_back(glm::normalize(glm::vec3(g(rng), g(rng), g(rng))));
+    }
+    for (glm::vec3 w : hard) {
+        Frame f = Frame::aroundDirection(w);
+        EXPECT_NEAR(glm::length(f.u), 1.0f, 1e-5f);
+        EXPECT_NEAR(glm::length(f.v), 1.0f, 1e-5f);
+        EXPECT_NEAR(glm::dot(f.u, f.v), 0.0f, 1e-5f);
+        EXPECT_NEAR(glm::dot(f.u, f.w), 0.0f, 1e-5f);
+        EXPECT_NEAR(glm::dot(f.v, f.w), 0.0f, 1e-5f);
+        // Right-handed, so the lobe's +z maps onto w.
+        EXPECT_NEAR(glm::dot(glm::cross(f.u, f.v), f.w), 1.0f, 1e-5f);
+        glm::vec3 back = f.toWorld(f.toLocal(glm::vec3(0.3f, -0.2f, 0.9f)));
+        EXPECT_NEAR(back.x, 0.3f, 1e-5f);
+        ASSERT_TRUE(std::isfinite(f.u.x) && std::isfinite(f.v.y));
+    }
+}
+
+TEST(Fresnel, SchlickLimits) {
+    float r0 = fresnelR0(1.0f, 1.5f);
+    EXPECT_NEAR(r0, 0.04f, 1e-6f);
+    EXPECT_FLOAT_EQ(schlick(1.0f, r0), r0);           // normal incidence
+    EXPECT_FLOAT_EQ(schlick(0.0f, r0), 1.0f);         // grazing incidence
+    EXPECT_FLOAT_EQ(schlick(-0.1f, r0), 1.0f);        // below the horizon clamps to grazing
+    EXPECT_FLOAT_EQ(schlick(1.5f, r0), r0);           // round-off above 1 clamps
+    float prev = 1.0f;
+    for (int i = 0; i <= 100; ++i) { // monotone in the angle
+        float f = schlick(i / 100.0f, r0);
+        EXPECT_LE(f, prev + 1e-7f);
+        prev = f;
+    }
+}
+
+TEST(Fresnel, TotalInternalReflection) {
+    // Leaving glass (eta = 1.5) the critical angle is asin(1/1.5) = 41.8 degrees.
+    glm::vec3 n(0, 0, 1), out;
+    float crit = std::asin(1.0f / 1.5f);
+    glm::vec3 below(std::sin(crit - 0.01f), 0, -std::cos(crit - 0.01f));
+    glm::vec3 above(std::sin(crit + 0.01f), 0, -std::cos(crit + 0.01f));
+    EXPECT_TRUE(refractDirection(below, n, 1.5f, out));
+    EXPECT_NEAR(glm::length(out), 1.0f, 1e-5f);
+    EXPECT_FALSE(refractDirection(above, n, 1.5f, out));
+    // Grazing entry into glass always refracts, at most at the critical angle.
+    glm::vec3 grazing = glm::normalize(glm::vec3(1, 0, -1e-6f));
+    ASSERT_TRUE(refractDirection(grazing, n, 1.0f / 1.5f, out));
+    EXPECT_NEAR(std::asin(out.x), crit, 1e-3f);
+    // Snell's law at 30 degrees.
+    glm::vec3 d(std::sin(0.5236f), 0, -std::cos(0.5236f));
+    ASSERT_TRUE(refractDirection(d, n, 1.0f / 1.5f, out));
+    EXPECT_NEAR(std::sin(0.5236f), 1.5f * out.x, 1e-5f);
+}
+
+TEST(Warps, ReflectionIsMirror) {
+    glm::vec3 n(0, 1, 0), d = glm::normalize(glm::vec3(1, -1, 0));
+    glm::vec3 r = reflectDirection(d, n);
+    EXPECT_NEAR(r.x, d.x, 1e-6f);
+    EXPECT_NEAR(r.y, -d.y, 1e-6f);
+}

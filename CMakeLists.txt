@@ -20,7 +20,7 @@ if(DRT_NATIVE)
   add_compile_options(-march=native)
 endif()
 # Results must not depend on how the compiler contracts a*b+c across call sites.
-add_compile_options(-ffp-contract=off)
+add_compile_options(-ffp-contract=off -fno-math-errno)
 
 find_package(glm CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e) == 0 ? 0 : 2;
+        return drt::reportParseError(app, e, "drt-bench");
     }
     try {
         drt::finishRenderOptions(rs, mode);
@@ -79,6 +79,19 @@ int main(int argc, char** argv) {
                         (unsigned long long)st.rays[0], (unsigned long long)st.rays[1], (unsigned long long)st.rays[2],
                         (unsigned long long)st.rays[3]);
         }
+        // Traversal alone: the same primary rays as 16-ray packets, 2x8 halves and single rays.
+        drt::TraversalTimes tt[3];
+        for (int run = 0; run < runs; ++run) {
+            drt::TraversalTimes a = drt::measurePrimaryTraversal(r16, rs), b = drt::measurePrimaryTraversal(r8, rs);
+            tt[0].packetSeconds = run == 0 ? a.packetSeconds : std::min(tt[0].packetSeconds, a.packetSeconds);
+            tt[1].packetSeconds = run == 0 ? b.packetSeconds : std::min(tt[1].packetSeconds, b.packetSeconds);
+            tt[2].singleSeconds = run == 0 ? a.singleSeconds : std::min(tt[2].singleSeconds, a.singleSeconds);
+            tt[0].rays = a.rays;
+        }
+        double mr = double(tt[0].rays) * 1e-6;
+        std::printf("traversal only (primary rays, best of %d, 1 thread): rtcIntersect16 %.2f, 2x rtcIntersect8 %.2f, "
+                    "rtcIntersect1 %.2f Mrays/s\n",
+                    runs, mr / tt[0].packetSeconds, mr / tt[1].packetSeconds, mr / tt[2].singleSeconds);
         double rms = drt::rmse(imgs[0], imgs[2]);
         std::printf("packet16/naive speed-up %.2fx, packet2x8/naive %.2fx, 2x8 vs 16 %.2fx; rmse packet vs naive %.3g\n",
                     med[2] / med[0], med[2] / med[1], med[0] / med[1], rms);
@@ -94,6 +107,9 @@ int main(int argc, char** argv) {
             j["speedup_packet16_vs_naive"] = med[2] / med[0];
             j["speedup_packet2x8_vs_naive"] = med[2] / med[1];
             j["rmse_packet_vs_naive"] = rms;
+            j["traversal_only_mrays_per_second"] = {{"intersect16", mr / tt[0].packetSeconds},
+                                                    {"intersect8x2", mr / tt[1].packetSeconds},
+                                                    {"intersect1", mr / tt[2].singleSeconds}};
             drt::writeTextAtomically(json, j.dump(2) + "\n");
         }
         return 0;

@@ -1,6 +1,7 @@
 #include "apps/options.h"
 
 #include <filesystem>
+#include <cstdio>
 #include <fstream>
 #include <thread>
 #include <unistd.h>
@@ -89,6 +90,15 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
     j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};
     j["features"] = r.scene().features();
     return j;
+}
+
+int reportParseError(const CLI::App& app, const CLI::ParseError& e, const std::string& program) {
+    if (e.get_exit_code() == 0) {
+        std::fputs(app.help().c_str(), stdout);
+        return 0;
+    }
+    std::fprintf(stderr, "%s: %s (see --help)\n", program.c_str(), e.what());
+    return 2;
 }
 
 void writeTextAtomically(const std::string& path, const std::string& text) {

@@ -21,6 +21,8 @@ void finishRenderOptions(RenderSettings& rs, const std::string& mode);
 void applyOverrides(Scene& scene, const SceneOverrides& ov);
 TraceWidth parseTraceWidth(const std::string& s);
 nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const RenderStats& stats);
+/// Handles a CLI11 parse outcome: help goes to stdout (exit 0), an error is one line on stderr (exit 2).
+int reportParseError(const CLI::App& app, const CLI::ParseError& e, const std::string& program);
 /// Writes text under a temporary name and renames it into place.
 void writeTextAtomically(const std::string& path, const std::string& text);
 

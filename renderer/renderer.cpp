@@ -169,12 +169,17 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     int block = rs.spp == 1 ? 4 : (rs.spp <= 4 ? 2 : 1);
     std::mutex statsMutex;
     RenderStats total;
+    std::vector<glm::vec3> lightEdges;
+    for (const RectLight& l : scene_.lights) {
+        lightEdges.push_back(l.edgeU());
+        lightEdges.push_back(l.edgeV());
+    }
 
     auto renderTile = [&](int tile) {
         // Flush denormals on every render thread.
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs}, {}};
+        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightEdges}, {}};
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
         for (int by = y0; by < y1; by += block)
@@ -246,6 +251,52 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     total.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     if (statsOut) *statsOut = total;
     return img;
+}
+
+} // namespace drt
+
+namespace drt {
+
+TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSettings& rs) {
+    std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp);
+    const Scene& scene = renderer.scene();
+    Camera camera(scene.camera, rs.width, rs.height);
+    // Generate every primary packet first, so only traversal is timed.
+    std::vector<RayHit16> packets;
+    for (int y = 0; y < rs.height; ++y)
+        for (int x = 0; x < rs.width; ++x)
+            for (int s0 = 0; s0 < rs.spp; s0 += kPacketSize) {
+                RayHit16 p;
+                for (int i = 0; i < kPacketSize; ++i) {
+                    SampleKey key{{x, y}, uint32_t((s0 + i) % rs.spp), 0};
+                    glm::vec3 org, dir;
+                    float time;
+                    camera.generateRay(glm::vec2(x, y) + sampler->get2D(key, Dim::Pixel), sampler->get2D(key, Dim::Lens),
+                                       sampler->get1D(key, Dim::Time), org, dir, time);
+                    p.ray.orgX[i] = org.x; p.ray.orgY[i] = org.y; p.ray.orgZ[i] = org.z;
+                    p.ray.dirX[i] = dir.x; p.ray.dirY[i] = dir.y; p.ray.dirZ[i] = dir.z;
+                    p.ray.tnear[i] = 0.0f; p.ray.tfar[i] = INFINITY; p.ray.time[i] = time;
+                    p.ray.mask[i] = ~0u; p.ray.id[i] = 0; p.ray.flags[i] = 0;
+                }
+                packets.push_back(p);
+            }
+    std::vector<RayHit16> work = packets;
+    TraversalTimes t;
+    t.rays = uint64_t(packets.size()) * kPacketSize;
+    auto t0 = Clock::now();
+    for (RayHit16& p : work) renderer.tracer().intersect(p, kPacketSize, true);
+    t.packetSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    t0 = Clock::now();
+    for (const RayHit16& p : packets)
+        for (int i = 0; i < kPacketSize; ++i) {
+            RayHit1 r{};
+            r.orgX = p.ray.orgX[i]; r.orgY = p.ray.orgY[i]; r.orgZ = p.ray.orgZ[i];
+            r.dirX = p.ray.dirX[i]; r.dirY = p.ray.dirY[i]; r.dirZ = p.ray.dirZ[i];
+            r.tfar = INFINITY; r.time = p.ray.time[i]; r.mask = ~0u;
+            renderer.tracer().intersect1(r);
+        }
+    t.singleSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return t;
 }
 
 } // namespace drt

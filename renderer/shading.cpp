@@ -124,7 +124,8 @@ void shade(const ShadingContext& ctx, glm::vec3 /*org*/, glm::vec3 dir, float ti
         if (nl > 1) li = std::min(nl - 1, size_t(hashedUniform(st.key, 6, 0, 0) * float(nl)));
         const RectLight& light = scene.lights[li];
         glm::vec2 s = sampleCenteredSquare(ctx.sampler.get2D(st.key, Dim::Light));
-        glm::vec3 y = light.center + light.edgeU() * s.x + light.edgeV() * s.y;
+        const glm::vec3* edges = &ctx.lightEdges[2 * li];
+        glm::vec3 y = light.center + edges[0] * s.x + edges[1] * s.y;
         glm::vec3 toLight = y - p;
         float dist2 = glm::dot(toLight, toLight);
         if (dist2 > 0.0f) {

@@ -1,4 +1,6 @@
 #pragma once
+#include <vector>
+
 #include <glm/glm.hpp>
 
 #include "renderer/packet.h"
@@ -34,6 +36,7 @@ struct ShadingContext {
     const Scene& scene;
     const Sampler& sampler;
     const RenderSettings& settings;
+    const std::vector<glm::vec3>& lightEdges; // edgeU, edgeV of each light, computed once
 };
 
 /// Shades a ray's closest hit (geomID != kInvalidId) or its miss; scalar code used by both

@@ -13,14 +13,15 @@ constexpr uint32_t mixBits(uint32_t x) {
     return x;
 }
 
-/// Hashes a sequence of words into one; order matters.
-constexpr uint32_t hashWords(uint32_t a, uint32_t b = 0, uint32_t c = 0, uint32_t d = 0, uint32_t e = 0) {
-    uint32_t h = mixBits(a + 0x9e3779b9U);
-    h = mixBits(h ^ (b + 0x85ebca6bU));
-    h = mixBits(h ^ (c + 0xc2b2ae35U));
-    h = mixBits(h ^ (d + 0x27d4eb2fU));
-    h = mixBits(h ^ (e + 0x165667b1U));
-    return h;
+/// Hashes a sequence of words into one; order matters. One mixing round per word.
+constexpr uint32_t hashWords(uint32_t a) { return mixBits(a + 0x9e3779b9U); }
+constexpr uint32_t hashWords(uint32_t a, uint32_t b) { return mixBits(hashWords(a) ^ (b + 0x85ebca6bU)); }
+constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c) { return mixBits(hashWords(a, b) ^ (c + 0xc2b2ae35U)); }
+constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
+    return mixBits(hashWords(a, b, c) ^ (d + 0x27d4eb2fU));
+}
+constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t e) {
+    return mixBits(hashWords(a, b, c, d) ^ (e + 0x165667b1U));
 }
 
 /// Maps 32 random bits to a float in [0,1), never 1.

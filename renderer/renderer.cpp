@@ -209,14 +209,43 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                     glm::vec3 radiance[kPacketSize] = {};
                     int pixelOf[kPacketSize];
                     if (rs.mode == RenderMode::Packet) {
+                        // Sample values for the packet's lanes, one batch per pixel run, then the
+                        // camera rays in one loop over the lanes.
+                        glm::vec2 filmU[kPacketSize], lensU[kPacketSize];
+                        float timeU[kPacketSize];
+                        for (int i = 0; i < n;) {
+                            int k = start + i, pi = k / rs.spp, s0 = k % rs.spp;
+                            int run = std::min(n - i, rs.spp - s0);
+                            sampler->get2DBatch(pix[pi], uint32_t(s0), uint32_t(run), 0, Dim::Pixel, filmU + i);
+                            if (useLens) sampler->get2DBatch(pix[pi], uint32_t(s0), uint32_t(run), 0, Dim::Lens, lensU + i);
+                            if (useTime) sampler->get1DBatch(pix[pi], uint32_t(s0), uint32_t(run), 0, Dim::Time, timeU + i);
+                            for (int j = 0; j < run; ++j) pixelOf[i + j] = pi;
+                            i += run;
+                        }
+                        if (!useLens) std::fill(lensU, lensU + n, glm::vec2(0.0f));
+                        if (!useTime) std::fill(timeU, timeU + n, 0.0f);
                         Batch b;
                         b.type = RayType::Primary;
+                        b.count = n;
+                        Ray16& ray = b.rh.ray;
                         for (int i = 0; i < n; ++i) {
                             glm::vec3 org, dir;
                             float time;
-                            PathState st;
-                            pixelOf[i] = primary(start + i, org, dir, time, st);
-                            b.push(org, dir, time, {st, uint8_t(i)});
+                            glm::vec2 film = glm::vec2(pix[pixelOf[i]]) + filmU[i];
+                            if (rs.pinhole)
+                                camera.generatePinholeRay(film, timeU[i], org, dir, time);
+                            else
+                                camera.generateRay(film, lensU[i], timeU[i], org, dir, time);
+                            ray.orgX[i] = org.x; ray.orgY[i] = org.y; ray.orgZ[i] = org.z;
+                            ray.dirX[i] = dir.x; ray.dirY[i] = dir.y; ray.dirZ[i] = dir.z;
+                            ray.tnear[i] = 0.0f; ray.tfar[i] = INFINITY; ray.time[i] = time;
+                            ray.mask[i] = 0xffffffffu; ray.id[i] = uint32_t(i); ray.flags[i] = 0;
+                        }
+                        for (int i = 0; i < n; ++i) {
+                            int k = start + i;
+                            b.lanes[i].state = PathState();
+                            b.lanes[i].state.key = SampleKey{pix[pixelOf[i]], uint32_t(k % rs.spp), 0};
+                            b.lanes[i].slot = uint8_t(i);
                         }
                         w.tracePacket(b, radiance);
                     } else {

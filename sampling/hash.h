@@ -27,7 +27,19 @@ constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uin
 /// Maps 32 random bits to a float in [0,1), never 1.
 inline float bitsToUnitFloat(uint32_t bits) { return float(bits >> 8) * 0x1p-24f; }
 
-/// A pseudo-random bijection on [0, n): xor/multiply rounds on the next power of two, with cycle walking.
+/// One round of the bijection on [0, mask] behind permuteIndex.
+inline uint32_t permuteRound(uint32_t i, uint32_t mask, uint32_t seed) {
+    i ^= seed & mask;
+    i = (i * (seed | 1u)) & mask;
+    i ^= (seed >> 7) & mask;
+    i = (i * ((seed >> 13) | 1u)) & mask;
+    i = (i + (seed >> 21)) & mask;
+    i ^= (i >> 1) & (seed >> 3) & (mask >> 1);
+    return i;
+}
+
+/// A pseudo-random bijection on [0, n): xor/multiply rounds on the next power of two, with cycle
+/// walking when n is not a power of two.
 inline uint32_t permuteIndex(uint32_t i, uint32_t n, uint32_t seed) {
     if (n <= 1) return 0;
     uint32_t mask = n - 1;
@@ -36,13 +48,9 @@ inline uint32_t permuteIndex(uint32_t i, uint32_t n, uint32_t seed) {
     mask |= mask >> 4;
     mask |= mask >> 8;
     mask |= mask >> 16;
+    if (mask + 1 == n) return permuteRound(i, mask, seed);
     do {
-        i ^= seed & mask;
-        i = (i * (seed | 1u)) & mask;
-        i ^= (seed >> 7) & mask;
-        i = (i * ((seed >> 13) | 1u)) & mask;
-        i = (i + (seed >> 21)) & mask;
-        i ^= (i & mask) >> 1 & (seed >> 3) & (mask >> 1);
+        i = permuteRound(i, mask, seed);
     } while (i >= n);
     return i;
 }

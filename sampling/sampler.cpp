@@ -33,34 +33,70 @@ JitteredSampler::JitteredSampler(uint32_t spp, uint32_t seed) : Sampler(spp), se
     if (side * side == spp) gridSide_ = side;
 }
 
+namespace {
+
+constexpr float kOneMinus = 0x1.fffffep-1f;
+
+inline float minf(float a, float b) { return a < b ? a : b; }
+
+uint32_t pixelDimSeed(glm::ivec2 pixel, uint32_t dim, uint32_t seed) {
+    return hashWords(uint32_t(pixel.x), uint32_t(pixel.y), dim | (seed << 8));
+}
+
+/// Jitter bits of one sample from its pixel's seed.
+inline uint32_t sampleBits(uint32_t pixelSeed, uint32_t sample) {
+    return mixBits(pixelSeed ^ (sample * 0x9e3779b9U + 0x7f4a7c15U));
+}
+
+/// One jittered-grid (or N-rooks) value; inline so batch loops vectorise.
+inline glm::vec2 jittered2D(uint32_t pixelSeed, uint32_t sample, uint32_t spp, uint32_t side) {
+    uint32_t h = sampleBits(pixelSeed, sample);
+    float jx = bitsToUnitFloat(h), jy = bitsToUnitFloat(mixBits(h ^ 0x632be5abU));
+    if (side > 0) {
+        // A shuffled stratum index, then the jitter inside the cell.
+        uint32_t s = permuteIndex(sample, spp, pixelSeed);
+        float inv = 1.0f / float(side);
+        return {minf((float(s % side) + jx) * inv, kOneMinus), minf((float(s / side) + jy) * inv, kOneMinus)};
+    }
+    // N-rooks: independent shuffles of the two axes.
+    uint32_t sx = permuteIndex(sample, spp, pixelSeed);
+    uint32_t sy = permuteIndex(sample, spp, mixBits(pixelSeed ^ 0xa511e9b3U));
+    float inv = 1.0f / float(spp);
+    return {minf((float(sx) + jx) * inv, kOneMinus), minf((float(sy) + jy) * inv, kOneMinus)};
+}
+
+inline float jittered1D(uint32_t pixelSeed, uint32_t sample, uint32_t spp) {
+    uint32_t s = permuteIndex(sample, spp, pixelSeed);
+    return minf((float(s) + bitsToUnitFloat(sampleBits(pixelSeed, sample))) / float(spp), kOneMinus);
+}
+
+} // namespace
+
 glm::vec2 JitteredSampler::get2D(const SampleKey& key, Dim dim) const {
     uint32_t d = uint32_t(dim);
     if (key.bounce > 0 || key.sample >= spp_) return hashedPair(key, d, seed_);
-    // One hash per (pixel, dimension) shuffles the strata; one more per sample jitters inside.
-    uint32_t pixelSeed = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), d | (seed_ << 8));
-    uint32_t h = mixBits(pixelSeed ^ (key.sample * 0x9e3779b9U + 0x7f4a7c15U));
-    float jx = bitsToUnitFloat(h), jy = bitsToUnitFloat(mixBits(h ^ 0x632be5abU));
-    constexpr float kOneMinus = 0x1.fffffep-1f;
-    if (gridSide_ > 0) {
-        uint32_t s = permuteIndex(key.sample, spp_, pixelSeed);
-        float inv = 1.0f / float(gridSide_);
-        return {std::fmin((float(s % gridSide_) + jx) * inv, kOneMinus),
-                std::fmin((float(s / gridSide_) + jy) * inv, kOneMinus)};
-    }
-    // N-rooks: independent shuffles of the two axes.
-    uint32_t sx = permuteIndex(key.sample, spp_, pixelSeed);
-    uint32_t sy = permuteIndex(key.sample, spp_, mixBits(pixelSeed ^ 0xa511e9b3U));
-    float inv = 1.0f / float(spp_);
-    return {std::fmin((float(sx) + jx) * inv, kOneMinus), std::fmin((float(sy) + jy) * inv, kOneMinus)};
+    return jittered2D(pixelDimSeed(key.pixel, d, seed_), key.sample, spp_, gridSide_);
 }
 
 float JitteredSampler::get1D(const SampleKey& key, Dim dim) const {
     uint32_t d = uint32_t(dim);
     if (key.bounce > 0 || key.sample >= spp_ || dim == Dim::Split) return hashedUniform(key, d, 0, seed_);
-    uint32_t pixelSeed = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), d | (seed_ << 8));
-    uint32_t s = permuteIndex(key.sample, spp_, pixelSeed);
-    float j = bitsToUnitFloat(mixBits(pixelSeed ^ (key.sample * 0x9e3779b9U + 0x7f4a7c15U)));
-    return std::fmin((float(s) + j) / float(spp_), 0x1.fffffep-1f);
+    return jittered1D(pixelDimSeed(key.pixel, d, seed_), key.sample, spp_);
+}
+
+void JitteredSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                                 glm::vec2* out) const {
+    if (bounce > 0 || first + count > spp_) return Sampler::get2DBatch(pixel, first, count, bounce, dim, out);
+    uint32_t seed = pixelDimSeed(pixel, uint32_t(dim), seed_);
+    for (uint32_t i = 0; i < count; ++i) out[i] = jittered2D(seed, first + i, spp_, gridSide_);
+}
+
+void JitteredSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                                 float* out) const {
+    if (bounce > 0 || first + count > spp_ || dim == Dim::Split)
+        return Sampler::get1DBatch(pixel, first, count, bounce, dim, out);
+    uint32_t seed = pixelDimSeed(pixel, uint32_t(dim), seed_);
+    for (uint32_t i = 0; i < count; ++i) out[i] = jittered1D(seed, first + i, spp_);
 }
 
 } // namespace drt

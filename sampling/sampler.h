@@ -31,6 +31,17 @@ class Sampler {
     virtual glm::vec2 get2D(const SampleKey& key, Dim dim) const = 0;
     /// A value in [0,1) for a 1D dimension (Time, Split).
     virtual float get1D(const SampleKey& key, Dim dim) const = 0;
+    /// Values of a 2D dimension for samples [first, first + count) of one pixel at one bounce: the
+    /// same values get2D gives one at a time, computed together (the packet renderer's path).
+    virtual void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                            glm::vec2* out) const {
+        for (uint32_t i = 0; i < count; ++i) out[i] = get2D({pixel, first + i, bounce}, dim);
+    }
+    /// 1D counterpart of get2DBatch.
+    virtual void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                            float* out) const {
+        for (uint32_t i = 0; i < count; ++i) out[i] = get1D({pixel, first + i, bounce}, dim);
+    }
     /// Samples per pixel this sampler was made for.
     uint32_t samplesPerPixel() const { return spp_; }
 
@@ -60,6 +71,10 @@ class JitteredSampler final : public Sampler {
     std::string name() const override { return "jittered"; }
     glm::vec2 get2D(const SampleKey& key, Dim dim) const override;
     float get1D(const SampleKey& key, Dim dim) const override;
+    void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                    glm::vec2* out) const override;
+    void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                    float* out) const override;
 
   private:
     uint32_t seed_;

@@ -1,14 +1,17 @@
 #include "warps.h"
 
+#include "fastmath.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace drt {
 
 glm::vec2 sampleUniformDisk(glm::vec2 u) {
-    float theta = 2.0f * kPi * u.x;
+    float s, c;
+    sinCos2Pi(u.x, s, c);
     float r = std::sqrt(u.y);
-    return {r * std::cos(theta), r * std::sin(theta)};
+    return {r * c, r * s};
 }
 
 glm::vec2 invertUniformDisk(glm::vec2 p) {
@@ -18,10 +21,11 @@ glm::vec2 invertUniformDisk(glm::vec2 p) {
 }
 
 glm::vec3 samplePhongLobe(glm::vec2 u, float exponent) {
-    float phi = 2.0f * kPi * u.x;
+    float s, c;
+    sinCos2Pi(u.x, s, c);
     float cosTheta = std::pow(u.y, 1.0f / (exponent + 1.0f));
     float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
-    return {std::cos(phi) * sinTheta, std::sin(phi) * sinTheta, cosTheta};
+    return {c * sinTheta, s * sinTheta, cosTheta};
 }
 
 float phongLobePdf(float cosTheta, float exponent) {

@@ -98,3 +98,20 @@ TEST(Sampler, RandomIsUniform) {
     EXPECT_NEAR(sum / n, 0.5, 0.005);
     EXPECT_NEAR(sum2 / n - (sum / n) * (sum / n), 1.0 / 12.0, 0.002);
 }
+
+TEST(Sampler, BatchEqualsOneAtATime) {
+    for (uint32_t spp : {1u, 4u, 16u, 64u, 10u}) {
+        JitteredSampler s(spp);
+        for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
+            glm::vec2 batch[64];
+            uint32_t count = std::min(spp, 16u);
+            s.get2DBatch({3, 7}, 0, count, 0, d, batch);
+            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get2D({{3, 7}, i, 0}, d));
+            s.get2DBatch({3, 7}, 0, count, 2, d, batch);
+            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get2D({{3, 7}, i, 2}, d));
+        }
+        float t[64];
+        s.get1DBatch({3, 7}, 0, std::min(spp, 16u), 0, Dim::Time, t);
+        for (uint32_t i = 0; i < std::min(spp, 16u); ++i) EXPECT_EQ(t[i], s.get1D({{3, 7}, i, 0}, Dim::Time));
+    }
+}

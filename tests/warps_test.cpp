@@ -4,6 +4,7 @@
 #include <random>
 
 #include "chi2.h"
+#include "sampling/fastmath.h"
 #include "sampling/warps.h"
 
 using namespace drt;
@@ -200,4 +201,18 @@ TEST(Warps, ReflectionIsMirror) {
     glm::vec3 r = reflectDirection(d, n);
     EXPECT_NEAR(r.x, d.x, 1e-6f);
     EXPECT_NEAR(r.y, -d.y, 1e-6f);
+}
+
+TEST(FastMath, SinCos2PiMatchesLibm) {
+    double worst = 0;
+    for (int i = 0; i < 100000; ++i) {
+        float u = float(i) / 100000.0f, s, c;
+        sinCos2Pi(u, s, c);
+        worst = std::max({worst, std::abs(double(s) - std::sin(2 * M_PI * u)), std::abs(double(c) - std::cos(2 * M_PI * u))});
+    }
+    EXPECT_LT(worst, 5e-7);
+    float s, c;
+    sinCos2Pi(0.25f, s, c);
+    EXPECT_EQ(s, 1.0f);
+    EXPECT_EQ(c, 0.0f);
 }

@@ -27,7 +27,16 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--mode", mode, "packet (Embree 16-ray packets) or naive (one ray at a time)")
         ->check(CLI::IsMember({"packet", "naive"}));
     app.add_option("--threads", rs.threads, "Render threads (default: all)")->check(CLI::Range(1, 1024));
-    app.add_option("--sampler", rs.sampler, "Sample pattern (default jittered)");
+    app.add_option("--sampler", rs.sampler, "Sample pattern (default coop-sudoku; see --list-samplers)");
+    app.add_option("--tiling", rs.tiling, "Pattern tiling: regular4 or sudoku16 (default)")
+        ->check(CLI::IsMember({"regular4", "sudoku16"}));
+    app.add_flag_callback(
+        "--list-samplers",
+        [] {
+            for (const std::string& n : samplerNames()) std::printf("%s\n", n.c_str());
+            throw CLI::Success();
+        },
+        "Print the sampler names and exit");
     app.add_option("--trace-width", width, "Packet query width: auto, 16 or 2x8")->check(CLI::IsMember({"auto", "16", "2x8"}));
     app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")->check(CLI::Range(0.0f, 1.0f));
     app.add_option("--shutter", ov.shutter, "Shutter length in [0,1] (0 = no motion blur)")->check(CLI::Range(0.0f, 1.0f));
@@ -40,7 +49,7 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
 
 void finishRenderOptions(RenderSettings& rs, const std::string& mode) {
     rs.mode = mode == "naive" ? RenderMode::Naive : RenderMode::Packet;
-    makeSampler(rs.sampler, rs.spp); // validates the name
+    makeSampler(rs.sampler, rs.spp, rs.tiling); // validates the name
 }
 
 TraceWidth parseTraceWidth(const std::string& s) {
@@ -75,6 +84,7 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
     j["mode"] = rs.mode == RenderMode::Packet ? "packet" : "naive";
     j["threads"] = rs.threads > 0 ? rs.threads : int(std::thread::hardware_concurrency());
     j["sampler"] = rs.sampler;
+    j["tiling"] = rs.tiling;
     j["trace_width"] = Tracer::widthName(r.tracer().width());
     j["seconds"] = {{"build", r.buildSeconds()}, {"render", st.renderSeconds}};
     nlohmann::json rays, packets;
@@ -94,7 +104,7 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
 
 int reportParseError(const CLI::App& app, const CLI::ParseError& e, const std::string& program) {
     if (e.get_exit_code() == 0) {
-        std::fputs(app.help().c_str(), stdout);
+        if (e.get_name() == "CallForHelp" || e.get_name() == "CallForAllHelp") std::fputs(app.help().c_str(), stdout);
         return 0;
     }
     std::fprintf(stderr, "%s: %s (see --help)\n", program.c_str(), e.what());

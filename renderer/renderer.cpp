@@ -1,5 +1,6 @@
 #include "renderer/renderer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -12,6 +13,7 @@
 
 #include "renderer/shading.h"
 #include "sampling/error.h"
+#include "sampling/pattern_sampler.h"
 
 namespace drt {
 
@@ -141,10 +143,23 @@ glm::vec3 finiteOrBlack(glm::vec3 c) {
 
 } // namespace
 
-std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp) {
+std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling) {
+    parseTiling(tiling); // validates the tiling even for samplers that ignore it
     if (name == "random") return std::make_unique<RandomSampler>(uint32_t(spp));
-    if (name == "jittered") return std::make_unique<JitteredSampler>(uint32_t(spp));
-    throw Error("--sampler", "unknown sampler \"" + name + "\" (known: jittered, random)");
+    if (name == "jittered-pixel") return std::make_unique<JitteredSampler>(uint32_t(spp));
+    const auto& strategies = patternStrategies();
+    if (std::find(strategies.begin(), strategies.end(), name) == strategies.end()) {
+        std::string known;
+        for (const auto& n : samplerNames()) known += (known.empty() ? "" : ", ") + n;
+        throw Error("--sampler", "unknown sampler \"" + name + "\" (known: " + known + ")");
+    }
+    return std::make_unique<PatternSampler>(name, parseTiling(tiling), uint32_t(spp));
+}
+
+std::vector<std::string> samplerNames() {
+    std::vector<std::string> n = patternStrategies();
+    n.push_back("jittered-pixel");
+    return n;
 }
 
 Renderer::Renderer(Scene scene, TraceWidth width) : scene_(std::move(scene)) {
@@ -159,7 +174,7 @@ Renderer::~Renderer() = default;
 Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0) throw Error("render", "resolution and spp must be positive");
     auto t0 = Clock::now();
-    std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp);
+    std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
     Camera camera(scene_.camera, rs.width, rs.height);
     bool useLens = scene_.camera.aperture > 0.0f && !rs.pinhole;
     bool useTime = scene_.camera.shutterClose > scene_.camera.shutterOpen;
@@ -287,7 +302,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
 namespace drt {
 
 TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSettings& rs) {
-    std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp);
+    std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
     const Scene& scene = renderer.scene();
     Camera camera(scene.camera, rs.width, rs.height);
     // Generate every primary packet first, so only traversal is timed.

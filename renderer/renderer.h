@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "renderer/camera.h"
 #include "renderer/image.h"
@@ -26,7 +27,8 @@ struct RenderSettings {
     int maxRefractionDepth = 3;      // refractions before the environment lookup (paper 3.5)
     float reflectProbability = 0.25f; // P of the dielectric reflect/refract split (paper 3.5)
     bool pinhole = false;            // ignore the lens (testing: must equal aperture 0)
-    std::string sampler = "jittered";
+    std::string sampler = "coop-sudoku";
+    std::string tiling = "sudoku16"; // for pattern samplers: regular4 or sudoku16
 };
 
 /// Counters of one render, summed over threads.
@@ -38,8 +40,12 @@ struct RenderStats {
     uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
 };
 
-/// Makes the sampler named `name` for `spp` samples per pixel; throws drt::Error for an unknown name.
-std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp);
+/// Makes the sampler named `name` (see samplerNames()) with `tiling` for `spp` samples per pixel;
+/// throws drt::Error for an unknown name or tiling.
+std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling = "sudoku16");
+/// Every sampler name: the pattern strategies of section 4.2 (tiled), random (independent per
+/// pixel) and jittered-pixel (a jittered grid shuffled per pixel, untiled).
+std::vector<std::string> samplerNames();
 
 /// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
 /// packet scheduler or the naive per-ray twin, from the same sample values.

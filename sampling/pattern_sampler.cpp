@@ -1,0 +1,94 @@
+#include "pattern_sampler.h"
+
+#include <algorithm>
+
+#include "hash.h"
+
+namespace drt {
+
+namespace {
+
+/// Bit-reversed Morton index of the 4x4 block holding p: sorting a pattern by it puts one point of
+/// every quadrant in each aligned group of four.
+int blockOrderKey(glm::vec2 p) {
+    int bx = std::min(int(p.x * 4), 3), by = std::min(int(p.y * 4), 3);
+    int m = (bx & 1) | ((by & 1) << 1) | ((bx & 2) << 1) | ((by & 2) << 2);
+    return ((m & 1) << 3) | ((m & 2) << 1) | ((m & 4) >> 1) | ((m & 8) >> 3);
+}
+
+float toroidal(float v, float shift) {
+    float r = v + shift;
+    r -= std::floor(r);
+    return std::min(r, 0x1.fffffep-1f);
+}
+
+} // namespace
+
+PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint32_t spp, uint32_t seed)
+    : Sampler(spp), strategy_(strategy), tiling_(tiling), seed_(seed) {
+    for (uint32_t d = 0; d < 4; ++d) sets_[d] = makePatternSet(strategy, hashWords(seed, d, 0x5e7));
+    // Sample order within a pattern, from the pixel dimension's set (the others share its layout).
+    for (int k = 0; k < 16; ++k) {
+        std::array<uint8_t, 16> idx;
+        for (int j = 0; j < 16; ++j) idx[size_t(j)] = uint8_t(j);
+        std::stable_sort(idx.begin(), idx.end(), [&](uint8_t a, uint8_t b) {
+            return blockOrderKey(sets_[0].points[size_t(k)][a]) < blockOrderKey(sets_[0].points[size_t(k)][b]);
+        });
+        order_[size_t(k)] = idx;
+    }
+    // Fixed, different per dimension: where its tiling starts.
+    for (uint32_t d = 0; d < 6; ++d) {
+        uint32_t h = hashWords(d, 0x7111e);
+        offset_[d] = d == 0 ? glm::ivec2(0) : glm::ivec2(int(h % 16), int((h >> 8) % 16));
+    }
+}
+
+uint32_t PatternSampler::sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
+    // A pseudo-random pairing of sample indices with pattern points, different per dimension,
+    // pattern and round, so that dimensions do not correlate within a pixel. Below 16 spp the slots
+    // stay inside one aligned group of four of the block order: one point per quadrant.
+    uint32_t h = hashWords(d, pattern, round, seed_, 0x51075);
+    if (spp_ <= 4) return ((h >> 24) & 3u) * 4u + permuteIndex(j, 4, h);
+    return permuteIndex(j, 16, h);
+}
+
+int PatternSampler::patternOf(int x, int y, Dim dim) const {
+    glm::ivec2 o = offset_[size_t(dim)];
+    return tilePattern(tiling_, x + o.x, y + o.y);
+}
+
+glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
+    uint32_t d = uint32_t(dim);
+    if (key.bounce > 0 || d > 3) return {hashedUniform(key, d, 0, seed_), hashedUniform(key, d, 1, seed_)};
+    uint32_t round = key.sample / 16, j = key.sample % 16;
+    // Round r of 16 samples uses another pattern of the same set (7 is coprime with 16).
+    int pattern = (patternOf(key.pixel.x, key.pixel.y, dim) + int(round) * 7) % 16;
+    uint32_t slot = sampleSlot(j, d, uint32_t(pattern), round);
+    glm::vec2 p = sets_[d].points[size_t(pattern)][order_[size_t(pattern)][slot]];
+    if (round >= 16) {
+        // Past 256 samples the set repeats: jitter each point within a cell-sized neighbourhood,
+        // which turns a lattice into jittered strata.
+        uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, d, seed_ ^ 0x5417u);
+        p = {toroidal(p.x, (bitsToUnitFloat(h) - 0.5f) / 16.0f),
+             toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
+    }
+    return p;
+}
+
+float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
+    uint32_t d = uint32_t(dim);
+    if (key.bounce > 0 || dim != Dim::Time) return hashedUniform(key, d, 0, seed_);
+    // Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
+    // 16 times are stratified and the tile's 256 times are too.
+    uint32_t round = key.sample / 16;
+    int p = (patternOf(key.pixel.x, key.pixel.y, dim) + int(round) * 7) % 16;
+    uint32_t j = sampleSlot(key.sample % 16, d, uint32_t(p), round);
+    uint32_t stratum = j * 16 + uint32_t(p);
+    float jitter = bitsToUnitFloat(hashWords(stratum, seed_, 0x71e));
+    float t = std::min((float(stratum) + jitter) / 256.0f, 0x1.fffffep-1f);
+    if (round >= 16)
+        t = toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, 0x7)) - 0.5f) / 256.0f);
+    return t;
+}
+
+} // namespace drt

@@ -1,0 +1,36 @@
+#pragma once
+#include <array>
+#include <string>
+
+#include "patterns.h"
+#include "sampler.h"
+
+namespace drt {
+
+/// Sample values from 16-pattern sets laid on pixels by a tiling (section 4 of the paper).
+/// Each 2D dimension (pixel, lens, light, gloss) draws from its own pattern set with its own tile
+/// offset and sample order, so dimensions do not correlate within a pixel; time is one cooperative
+/// 1D set of 256 values over the 16 patterns of a tile (Keller and Heidrich's interleaved sampling).
+/// At 16 spp a pixel uses its whole pattern; at fewer, a prefix that stays stratified by quadrant;
+/// at more, further patterns of the same set (and toroidal shifts after 16 of them).
+class PatternSampler final : public Sampler {
+  public:
+    PatternSampler(const std::string& strategy, Tiling tiling, uint32_t spp, uint32_t seed = 0);
+    std::string name() const override { return strategy_; }
+    Tiling tiling() const { return tiling_; }
+    glm::vec2 get2D(const SampleKey& key, Dim dim) const override;
+    float get1D(const SampleKey& key, Dim dim) const override;
+    /// The pattern (0..15) pixel (x, y) uses for 2D dimension `dim` in its first 16 samples.
+    int patternOf(int x, int y, Dim dim) const;
+
+  private:
+    uint32_t sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
+    std::string strategy_;
+    Tiling tiling_;
+    uint32_t seed_;
+    std::array<PatternSet, 4> sets_;                    // per 2D dimension
+    std::array<std::array<uint8_t, 16>, 16> order_;     // per pattern: prefix-stratified sample order
+    std::array<glm::ivec2, 6> offset_;                  // per dimension: tile offset
+};
+
+} // namespace drt

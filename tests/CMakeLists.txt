@@ -9,5 +9,7 @@ endfunction()
 
 drt_test(warps_test drt_sampling)
 drt_test(sampler_test drt_sampling)
+drt_test(sudoku_test drt_sampling)
+drt_test(patterns_test drt_sampling)
 drt_test(render_test drt_renderer)
 drt_test(scene_test drt_renderer)

@@ -7,3 +7,6 @@ target_link_libraries(drt-render PRIVATE drt_apps_common)
 
 add_executable(drt-bench drt_bench.cpp)
 target_link_libraries(drt-bench PRIVATE drt_apps_common)
+
+add_executable(drt-error drt_error.cpp)
+target_link_libraries(drt-error PRIVATE drt_apps_common)

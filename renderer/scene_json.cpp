@@ -228,6 +228,38 @@ Scene loadJsonScene(const std::string& path) {
                 glm::vec3 v[4];
                 for (size_t k = 0; k < 4; ++k) v[k] = o.toVec3(vj[k], o.sub("vertices") + "[" + std::to_string(k) + "]");
                 mesh = makeQuad(v[0], v[1], v[2], v[3]);
+            } else if (shape == "checker") {
+                // A checkerboard on the plane y = corner.y: two meshes, one per material.
+                glm::vec3 corner = o.vec3("corner", glm::vec3(-1.0f, 0.0f, -1.0f));
+                float size = o.number("size", 2.0f, 1e-6f, 1e9f);
+                int count = o.integer("count", 8, 1, 1024);
+                if (!o.has("materials")) o.failKey("materials", "missing");
+                const json& mj = o.raw("materials");
+                if (!mj.is_array() || mj.size() != 2 || !mj[0].is_string() || !mj[1].is_string())
+                    o.failKey("materials", "expected an array of 2 material names");
+                Mesh halves[2];
+                for (int k = 0; k < 2; ++k) {
+                    auto it = materialIndex.find(mj[size_t(k)].get<std::string>());
+                    if (it == materialIndex.end()) o.failKey("materials", "unknown material \"" + mj[size_t(k)].get<std::string>() + "\"");
+                    halves[k].material = it->second;
+                }
+                std::string baseName = o.string("name", "checker" + std::to_string(i));
+                halves[0].name = baseName + "_a";
+                halves[1].name = baseName + "_b";
+                float cell = size / float(count);
+                for (int z = 0; z < count; ++z)
+                    for (int x = 0; x < count; ++x) {
+                        Mesh& m = halves[(x + z) & 1];
+                        glm::vec3 a = corner + glm::vec3(float(x) * cell, 0.0f, float(z) * cell);
+                        uint32_t base = uint32_t(m.positions.size());
+                        m.positions.insert(m.positions.end(), {a, a + glm::vec3(0, 0, cell), a + glm::vec3(cell, 0, cell),
+                                                               a + glm::vec3(cell, 0, 0)});
+                        m.triangles.push_back({base, base + 1, base + 2});
+                        m.triangles.push_back({base, base + 2, base + 3});
+                    }
+                o.done();
+                for (Mesh& m : halves) scene.meshes.push_back(std::move(m));
+                continue;
             } else if (shape == "gltf") {
                 std::string file = o.string("file", "");
                 if (file.empty()) o.failKey("file", "missing");
@@ -246,7 +278,7 @@ Scene loadJsonScene(const std::string& path) {
                 o.done();
                 continue;
             } else {
-                o.failKey("shape", "expected \"sphere\", \"box\", \"quad\" or \"gltf\"");
+                o.failKey("shape", "expected \"sphere\", \"box\", \"quad\", \"checker\" or \"gltf\"");
             }
             std::string mat = o.string("material", "");
             auto it = materialIndex.find(mat);

@@ -334,3 +334,22 @@ TEST(Lighting, LightSizeZeroIsPointLight) {
     // Sample points within 5e-4 of the centre change 1/r^2 by about 1e-3 each; averaged, 5e-4.
     EXPECT_LT(rmse(img, timg), 5e-4 * meanValue(img));
 }
+
+TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
+    // Section 4's claim on the soft-shadow/defocus/gloss scene at 16 spp, against a 1024-spp
+    // reference with independent per-pixel jittered samples.
+    Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json"));
+    RenderSettings s;
+    s.width = s.height = 64;
+    s.spp = 1024;
+    s.sampler = "jittered-pixel";
+    Image ref = r.render(s);
+    s.spp = 16;
+    s.sampler = "coop-sudoku";
+    s.tiling = "sudoku16";
+    double coop = rmse(r.render(s), ref);
+    s.sampler = "random";
+    double random = rmse(r.render(s), ref);
+    EXPECT_LT(coop, random) << "coop-sudoku " << coop << " random " << random;
+    EXPECT_LT(coop, 0.8 * random);
+}

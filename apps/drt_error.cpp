@@ -1,0 +1,180 @@
+// drt-error: speed against error for every sampler x tiling x spp on one scene, as CSV (and a plot).
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/options.h"
+#include "renderer/metrics.h"
+#include "renderer/renderer.h"
+#include "sampling/error.h"
+#include "sampling/patterns.h"
+
+namespace {
+
+struct Options {
+    std::string scene, csv, reference, plot;
+    std::string samplers = "all", tilings = "all", sppList = "1,4,16,64";
+    int referenceSpp = 1024;
+    drt::RenderSettings render;
+};
+
+std::vector<std::string> splitList(const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ','))
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+
+// The plot: error against seconds per sampler x tiling, log-log, one panel per metric.
+const char* kPlotScript = R"PY(
+import csv, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+rows = list(csv.DictReader(open(sys.argv[1])))
+fig, axes = plt.subplots(1, 2, figsize=(13, 5))
+for ax, metric in zip(axes, ["rmse", "lowfreq_power"]):
+    keys = sorted({(r["sampler"], r["tiling"]) for r in rows})
+    for s, t in keys:
+        pts = sorted((float(r["seconds"]), float(r[metric])) for r in rows if r["sampler"] == s and r["tiling"] == t)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", linestyle="-" if t != "regular4" else "--",
+                label=f"{s} / {t}")
+    ax.set_xscale("log"); ax.set_yscale("log")
+    ax.set_xlabel("render seconds"); ax.set_ylabel(metric); ax.grid(True, which="both", alpha=0.3)
+axes[0].legend(fontsize=7, ncol=2)
+fig.suptitle(sys.argv[3])
+fig.tight_layout()
+fig.savefig(sys.argv[2], dpi=110)
+)PY";
+
+int run(const Options& o) {
+    std::vector<std::string> samplers = o.samplers == "all" ? drt::samplerNames() : splitList(o.samplers);
+    std::vector<std::string> tilings = o.tilings == "all" ? std::vector<std::string>{"regular4", "sudoku16"}
+                                                          : splitList(o.tilings);
+    std::vector<int> spps;
+    for (const std::string& s : splitList(o.sppList)) {
+        try {
+            size_t used = 0;
+            int v = std::stoi(s, &used);
+            if (used != s.size() || v < 1 || v > 65536) throw std::invalid_argument(s);
+            spps.push_back(v);
+        } catch (const std::exception&) {
+            throw drt::Error("--spp", "expected a comma-separated list of sample counts, got \"" + o.sppList + "\"");
+        }
+    }
+    for (const auto& s : samplers) drt::makeSampler(s, 16);
+    for (const auto& t : tilings) drt::parseTiling(t);
+    std::filesystem::path csvDir = std::filesystem::path(o.csv).parent_path();
+    if (!csvDir.empty() && !std::filesystem::is_directory(csvDir)) throw drt::Error(o.csv, "output folder does not exist");
+
+    drt::Renderer renderer(drt::loadScene(o.scene));
+    // The reference: a high-spp render with per-pixel jittered samples, cached as EXR.
+    std::string refPath = o.reference;
+    if (refPath.empty()) {
+        std::string stem = std::filesystem::path(o.scene).stem().string();
+        refPath = ((csvDir.empty() ? std::filesystem::path(".") : csvDir) /
+                   (stem + "-ref-" + std::to_string(o.render.width) + "x" + std::to_string(o.render.height) + "-" +
+                    std::to_string(o.referenceSpp) + ".exr")).string();
+    }
+    drt::Image ref;
+    if (std::filesystem::exists(refPath)) {
+        ref = drt::readImage(refPath);
+        if (ref.width != o.render.width || ref.height != o.render.height)
+            throw drt::Error(refPath, "reference is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
+                                          ", not the requested resolution");
+        std::fprintf(stderr, "drt-error: reference %s (cached)\n", refPath.c_str());
+    } else {
+        drt::RenderSettings rs = o.render;
+        rs.spp = o.referenceSpp;
+        rs.sampler = "jittered-pixel";
+        std::fprintf(stderr, "drt-error: rendering reference at %d spp...\n", rs.spp);
+        ref = renderer.render(rs);
+        drt::writeImage(ref, refPath);
+        std::fprintf(stderr, "drt-error: reference written to %s\n", refPath.c_str());
+    }
+
+    std::ostringstream csv;
+    csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power\n";
+    size_t total = 0, done = 0;
+    for (const auto& s : samplers) total += (s == "random" || s == "jittered-pixel") ? 1 : tilings.size();
+    total *= spps.size();
+    for (const std::string& sampler : samplers) {
+        bool tiled = sampler != "random" && sampler != "jittered-pixel";
+        for (const std::string& tiling : tiled ? tilings : std::vector<std::string>{"none"})
+            for (int spp : spps) {
+                drt::RenderSettings rs = o.render;
+                rs.spp = spp;
+                rs.sampler = sampler;
+                rs.tiling = tiled ? tiling : "sudoku16";
+                drt::RenderStats st;
+                drt::Image img = renderer.render(rs, &st);
+                drt::ImageError e = drt::compareImages(img, ref);
+                char line[512];
+                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g\n", sampler.c_str(), tiling.c_str(),
+                              spp, st.renderSeconds, e.rmse, e.relmse, e.ssim, e.lowfreqPower);
+                csv << line;
+                std::fprintf(stderr, "[%zu/%zu] %s", ++done, total, line);
+            }
+    }
+    drt::writeTextAtomically(o.csv, csv.str());
+    std::printf("%s: %zu rows\n", o.csv.c_str(), done);
+    if (!o.plot.empty()) {
+        std::string tmpScript = o.plot + ".plot.py";
+        drt::writeTextAtomically(tmpScript, kPlotScript);
+        // Debian's python3 has python3-matplotlib; another python3 earlier on PATH may not.
+        std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+        std::string cmd = python + " '" + tmpScript + "' '" + o.csv + "' '" + o.plot + ".tmp.png' '" + o.scene + "'";
+        int rc = std::system(cmd.c_str());
+        std::filesystem::remove(tmpScript);
+        if (rc != 0) throw drt::Error(o.plot, "plotting failed (python3 with matplotlib is needed)");
+        std::filesystem::rename(o.plot + ".tmp.png", o.plot);
+        std::printf("%s: plot written\n", o.plot.c_str());
+    }
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    o.render.width = o.render.height = 256;
+    CLI::App app{"drt-error: error against render time for each sampler, tiling and sample count"};
+    app.add_option("scene", o.scene, "Scene file")->required();
+    app.add_option("--csv", o.csv, "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power")->required();
+    app.add_option_function<std::string>(
+           "--res",
+           [&o](const std::string& v) {
+               int w = 0, h = 0;
+               char x = 0;
+               if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
+                   w > 16384 || h > 16384)
+                   throw CLI::ValidationError("--res", "expected WxH, got " + v);
+               o.render.width = w;
+               o.render.height = h;
+           },
+           "Resolution WxH (default 256x256)");
+    app.add_option("--spp", o.sppList, "Comma-separated sample counts (default 1,4,16,64)");
+    app.add_option("--samplers", o.samplers, "all, or a comma-separated list (see drt-render --list-samplers)");
+    app.add_option("--tilings", o.tilings, "all, or a comma-separated list of regular4, sudoku16");
+    auto* ref = app.add_option("--reference", o.reference, "Reference EXR (rendered and cached there when missing)");
+    app.add_option("--reference-spp", o.referenceSpp, "Samples per pixel of the reference (default 1024)")
+        ->check(CLI::Range(1, 1 << 20))
+        ->excludes(ref);
+    app.add_option("--threads", o.render.threads, "Render threads (default: all)")->check(CLI::Range(1, 1024));
+    app.add_option("--plot", o.plot, "PNG plot of error against seconds (python3-matplotlib)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return drt::reportParseError(app, e, "drt-error");
+    }
+    try {
+        return run(o);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "drt-error: %s\n", e.what());
+        return 2;
+    }
+}

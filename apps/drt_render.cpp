@@ -22,11 +22,58 @@ struct Options {
     drt::RenderSettings render;
     std::string mode = "packet";
     std::string width = "auto";
+    int frame = -1;
+    std::string frames; // "A:B" batch range
 };
+
+/// Output path of frame f: printf-style "%d"/"%04d" in the name, or "_NNNN" before the extension.
+std::string framePath(const std::string& pattern, int f) {
+    if (pattern.find('%') != std::string::npos) {
+        char buf[4096];
+        std::snprintf(buf, sizeof buf, pattern.c_str(), f);
+        return buf;
+    }
+    std::filesystem::path p(pattern);
+    char num[32];
+    std::snprintf(num, sizeof num, "_%04d", f);
+    return (p.parent_path() / (p.stem().string() + num + p.extension().string())).string();
+}
 
 int run(const Options& o) {
     drt::Scene scene = drt::loadScene(o.scene);
+    int firstFrame = o.frame, lastFrame = o.frame;
+    if (!o.frames.empty()) {
+        if (std::sscanf(o.frames.c_str(), "%d:%d", &firstFrame, &lastFrame) != 2 || firstFrame < 0 || lastFrame < firstFrame)
+            throw drt::Error("--frames", "expected A:B with 0 <= A <= B, got " + o.frames);
+    }
+    if (firstFrame >= 0) {
+        if (scene.animation.frames == 0) throw drt::Error(o.scene, "the scene has no animation (--frame needs one)");
+        if (lastFrame >= scene.animation.frames)
+            throw drt::Error("--frame", "frame " + std::to_string(lastFrame) + " is past the scene's " +
+                                            std::to_string(scene.animation.frames) + " frames");
+        scene.setFrame(float(firstFrame));
+    }
     drt::applyOverrides(scene, o.overrides);
+    if (!o.frames.empty()) {
+        // Batch render of an animation path: the BVH is built once, then only moving meshes change.
+        drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
+        double total = 0;
+        for (int f = firstFrame; f <= lastFrame; ++f) {
+            if (f != firstFrame) {
+                renderer.setFrame(float(f));
+                drt::applyCameraOverrides(renderer.camera(), o.overrides);
+            }
+            drt::RenderStats stats;
+            drt::Image img = renderer.render(o.render, &stats);
+            for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f));
+            total += stats.renderSeconds;
+            std::printf("frame %d/%d: %.3f s, %.2f Mrays/s -> %s\n", f, lastFrame, stats.renderSeconds,
+                        double(stats.totalRays()) / stats.renderSeconds * 1e-6, framePath(o.outputs.front(), f).c_str());
+            std::fflush(stdout);
+        }
+        std::printf("%d frames, %.3f s per frame\n", lastFrame - firstFrame + 1, total / (lastFrame - firstFrame + 1));
+        return 0;
+    }
     drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
     drt::RenderStats stats;
     std::fprintf(stderr, "drt-render: %s, %dx%d, %d spp, %s mode, trace width %s\n", o.scene.c_str(), o.render.width,
@@ -55,6 +102,9 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", o.outputs, "Output image (.exr or .png); repeat for several formats")->required();
     drt::addRenderOptions(app, o.render, o.overrides, o.mode, o.width);
     app.add_option("--report", o.report, "Write a JSON report of the render");
+    auto* frameOpt = app.add_option("--frame", o.frame, "Render frame F of the scene's animation")->check(CLI::Range(0, 1000000));
+    app.add_option("--frames", o.frames, "Render frames A:B of the animation path; outputs get _NNNN (or a %d pattern)")
+        ->excludes(frameOpt);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -58,8 +58,7 @@ TraceWidth parseTraceWidth(const std::string& s) {
     return TraceWidth::Auto;
 }
 
-void applyOverrides(Scene& scene, const SceneOverrides& ov) {
-    CameraDesc& c = scene.camera;
+void applyCameraOverrides(CameraDesc& c, const SceneOverrides& ov) {
     if (ov.aperture >= 0.0f) c.aperture = ov.aperture;
     if (ov.focus > 0.0f) c.focusDistance = ov.focus;
     if (ov.time >= 0.0f) {
@@ -68,6 +67,10 @@ void applyOverrides(Scene& scene, const SceneOverrides& ov) {
         c.shutterClose = std::min(1.0f, ov.time + len);
     }
     if (ov.shutter >= 0.0f) c.shutterClose = std::min(1.0f, c.shutterOpen + ov.shutter);
+}
+
+void applyOverrides(Scene& scene, const SceneOverrides& ov) {
+    applyCameraOverrides(scene.camera, ov);
     if (ov.lightSize >= 0.0f)
         for (RectLight& l : scene.lights) l.size = glm::vec2(ov.lightSize);
     if (ov.phongExp > 0.0f)

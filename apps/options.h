@@ -19,6 +19,7 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
 /// Turns the parsed strings into settings; throws drt::Error for bad values.
 void finishRenderOptions(RenderSettings& rs, const std::string& mode);
 void applyOverrides(Scene& scene, const SceneOverrides& ov);
+void applyCameraOverrides(CameraDesc& camera, const SceneOverrides& ov);
 TraceWidth parseTraceWidth(const std::string& s);
 nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const RenderStats& stats);
 /// Handles a CLI11 parse outcome: help goes to stdout (exit 0), an error is one line on stderr (exit 2).

@@ -171,6 +171,11 @@ Renderer::Renderer(Scene scene, TraceWidth width) : scene_(std::move(scene)) {
 
 Renderer::~Renderer() = default;
 
+void Renderer::setFrame(float frame) {
+    scene_.setFrame(frame);
+    tracer_->updateMovingGeometry(scene_);
+}
+
 Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0) throw Error("render", "resolution and spp must be positive");
     auto t0 = Clock::now();

@@ -54,6 +54,10 @@ class Renderer {
     Renderer(Scene scene, TraceWidth width = TraceWidth::Auto);
     ~Renderer();
     Image render(const RenderSettings& settings, RenderStats* stats = nullptr) const;
+    /// Poses the scene at an animation frame: only the moving meshes are rewritten and refitted.
+    void setFrame(float frame);
+    /// Lets the caller change camera settings between frames (aperture, focus, shutter).
+    CameraDesc& camera() { return scene_.camera; }
     const Scene& scene() const { return scene_; }
     const Tracer& tracer() const { return *tracer_; }
     double buildSeconds() const { return buildSeconds_; }

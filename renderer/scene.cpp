@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "renderer/shapes.h"
 #include "sampling/error.h"
 #include "sampling/warps.h"
@@ -11,6 +13,62 @@ namespace drt {
 
 glm::vec3 RectLight::edgeU() const { return Frame::aroundDirection(normal).u * size.x; }
 glm::vec3 RectLight::edgeV() const { return Frame::aroundDirection(normal).v * size.y; }
+
+glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale) {
+    return glm::translate(glm::mat4(1.0f), translate) * glm::mat4_cast(rotate) * glm::scale(glm::mat4(1.0f), scale);
+}
+
+glm::mat4 evaluateAnimation(const std::vector<MatrixKey>& keys, float frame) {
+    if (keys.empty()) return glm::mat4(1.0f);
+    if (frame <= keys.front().frame) return keys.front().world;
+    if (frame >= keys.back().frame) return keys.back().world;
+    auto it = std::upper_bound(keys.begin(), keys.end(), frame, [](float f, const MatrixKey& k) { return f < k.frame; });
+    const MatrixKey& b = *it;
+    const MatrixKey& a = *(it - 1);
+    float t = (frame - a.frame) / std::max(b.frame - a.frame, 1e-6f);
+    return a.world * (1.0f - t) + b.world * t;
+}
+
+namespace {
+
+void transformInto(const Mesh& m, const glm::mat4& world, std::vector<glm::vec3>& pos, std::vector<glm::vec3>& nrm) {
+    pos.resize(m.basePositions.size());
+    for (size_t i = 0; i < pos.size(); ++i) pos[i] = glm::vec3(world * glm::vec4(m.basePositions[i], 1.0f));
+    glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(world)));
+    nrm.resize(m.baseNormals.size());
+    for (size_t i = 0; i < nrm.size(); ++i) {
+        glm::vec3 n = nm * m.baseNormals[i];
+        float len = glm::length(n);
+        nrm[i] = len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
+    }
+}
+
+} // namespace
+
+void Scene::setFrame(float frame) {
+    float close = frame + animation.shutter;
+    for (Mesh& m : meshes) {
+        if (!m.animated()) continue;
+        transformInto(m, evaluateAnimation(m.animation, frame), m.positions, m.normals);
+        transformInto(m, evaluateAnimation(m.animation, close), m.positionsClose, m.normalsClose);
+    }
+    const auto& path = camera.path;
+    if (!path.empty()) {
+        // Camera at the frame itself (its motion within the shutter is not blurred).
+        size_t k = 0;
+        while (k + 1 < path.size() && path[k + 1].frame <= frame) ++k;
+        if (k + 1 < path.size() && frame > path[k].frame) {
+            float t = (frame - path[k].frame) / std::max(path[k + 1].frame - path[k].frame, 1e-6f);
+            camera.position = glm::mix(path[k].position, path[k + 1].position, t);
+            camera.target = glm::mix(path[k].target, path[k + 1].target, t);
+        } else {
+            camera.position = path[k].position;
+            camera.target = path[k].target;
+        }
+    }
+    camera.shutterOpen = 0.0f;
+    camera.shutterClose = animation.shutter > 0.0f ? 1.0f : 0.0f;
+}
 
 void Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {
     lo = glm::vec3(std::numeric_limits<float>::max());

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 namespace drt {
 
@@ -25,6 +26,12 @@ struct Material {
     bool glossy() const { return reflects() && glossExponent > 0.0f; }
 };
 
+/// World transform of an animated mesh at one frame; frames between keys interpolate linearly.
+struct MatrixKey {
+    float frame;
+    glm::mat4 world;
+};
+
 /// A triangle mesh. Moving meshes also carry their positions at shutter close; Embree
 /// interpolates between the two with each ray's time.
 struct Mesh {
@@ -35,8 +42,18 @@ struct Mesh {
     std::vector<glm::vec3> normalsClose;    // per-vertex normals at shutter close (moving meshes)
     std::vector<glm::uvec3> triangles;
     uint32_t material = 0;
+    // Animated meshes: object-space vertices and world transforms by frame (empty when static).
+    std::vector<glm::vec3> basePositions, baseNormals;
+    std::vector<MatrixKey> animation;
 
     bool moving() const { return !positionsClose.empty(); }
+    bool animated() const { return !animation.empty(); }
+};
+
+/// One key of the camera path.
+struct CameraKey {
+    float frame;
+    glm::vec3 position, target;
 };
 
 /// Rectangular area light: centre, facing direction and side lengths; its edges follow the frame
@@ -65,6 +82,14 @@ struct CameraDesc {
     float focusDistance = 5.0f;
     float shutterOpen = 0.0f;
     float shutterClose = 1.0f;
+    std::vector<CameraKey> path; // camera path keys (empty: fixed camera)
+};
+
+/// Frame count, rate and shutter of an animation (frames = 0: a still scene).
+struct AnimationDesc {
+    int frames = 0;
+    float fps = 24.0f;
+    float shutter = 0.5f; // shutter open time as a fraction of the frame interval
 };
 
 /// Radiance arriving from outside the scene: a constant colour or a prefiltered lat-long map.
@@ -84,7 +109,11 @@ struct Scene {
     std::vector<Mesh> meshes;
     std::vector<RectLight> lights;
     Environment environment;
+    AnimationDesc animation;
 
+    /// Poses animated meshes and the camera at `frame`: positions at the frame (shutter open) and
+    /// at frame + shutter (close), so Embree's motion blur covers the shutter.
+    void setFrame(float frame);
     /// Axis-aligned bounds of all geometry at shutter open.
     void bounds(glm::vec3& lo, glm::vec3& hi) const;
     size_t triangleCount(bool moving) const;
@@ -99,6 +128,11 @@ struct Scene {
 Scene loadScene(const std::string& path);
 Scene loadJsonScene(const std::string& path);
 Scene loadGltfScene(const std::string& path);
+
+/// A world matrix from translation, rotation and scale.
+glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale);
+/// The animation's world matrix at `frame`, clamped to its first and last keys.
+glm::mat4 evaluateAnimation(const std::vector<MatrixKey>& keys, float frame);
 
 /// Reads and prefilters the environment's lat-long map (OpenImageIO), if it names one.
 void loadEnvironmentMap(Environment& env, const std::string& baseDir);

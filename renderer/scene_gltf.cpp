@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -120,17 +121,175 @@ class GltfReader {
         return m;
     }
 
-    void visit(int index, const glm::mat4& parent, std::vector<bool>& onPath, int depth) {
+    void visit(int index, const glm::mat4& parent, std::vector<int>& chain, std::vector<bool>& onPath, int depth) {
         if (index < 0 || size_t(index) >= model_.nodes.size()) fail("node " + std::to_string(index) + " out of range");
         if (onPath[size_t(index)]) fail("node " + std::to_string(index) + ": cycle in the node graph");
         if (depth > kMaxNodeDepth) fail("node graph deeper than " + std::to_string(kMaxNodeDepth));
         onPath[size_t(index)] = true;
+        chain.push_back(index);
         const tinygltf::Node& n = model_.nodes[size_t(index)];
         glm::mat4 world = parent * localMatrix(n, index);
+        size_t before = scene_.meshes.size();
         if (n.mesh >= 0) addMesh(n.mesh, world);
         else if (n.mesh < -1) fail("node " + std::to_string(index) + ": mesh out of range");
-        for (int c : n.children) visit(c, world, onPath, depth + 1);
+        // Meshes under animated nodes get one world matrix per frame of the animation.
+        bool animatedChain = std::any_of(chain.begin(), chain.end(), [&](int c) { return animatedNodes_.count(c) > 0; });
+        if (animatedChain && scene_.meshes.size() > before) {
+            std::vector<MatrixKey> keys;
+            for (int f = 0; f <= frames_; ++f) keys.push_back({float(f), chainMatrix(chain, float(f) / fps_)});
+            glm::mat4 inv = glm::inverse(world);
+            for (size_t m = before; m < scene_.meshes.size(); ++m) {
+                Mesh& mesh = scene_.meshes[m];
+                // Object space = the node's space at rest.
+                mesh.basePositions = mesh.positions;
+                for (auto& p : mesh.basePositions) p = glm::vec3(inv * glm::vec4(p, 1.0f));
+                mesh.baseNormals = mesh.normals;
+                glm::mat3 nm = glm::transpose(glm::mat3(world));
+                for (auto& q : mesh.baseNormals) q = glm::normalize(nm * q);
+                mesh.animation = keys;
+            }
+        }
+        if (n.camera >= 0 && !haveCamera_) {
+            if (size_t(n.camera) >= model_.cameras.size()) fail("node " + std::to_string(index) + ": camera out of range");
+            const tinygltf::Camera& c = model_.cameras[size_t(n.camera)];
+            if (c.type == "perspective") {
+                haveCamera_ = true;
+                CameraDesc& cam = scene_.camera;
+                cam.position = glm::vec3(world * glm::vec4(0, 0, 0, 1));
+                glm::vec3 fwd = glm::normalize(glm::vec3(world * glm::vec4(0, 0, -1, 0)));
+                cam.up = glm::normalize(glm::vec3(world * glm::vec4(0, 1, 0, 0)));
+                cam.target = cam.position + fwd;
+                float yfov = float(c.perspective.yfov);
+                if (std::isfinite(yfov) && yfov > 1e-3f && yfov < 3.1f) cam.fovY = glm::degrees(yfov);
+            }
+        }
+        addPunctualLight(n, world, index);
+        for (int c : n.children) visit(c, world, chain, onPath, depth + 1);
+        chain.pop_back();
         onPath[size_t(index)] = false;
+    }
+
+    void addPunctualLight(const tinygltf::Node& n, const glm::mat4& world, int index) {
+        auto ext = n.extensions.find("KHR_lights_punctual");
+        if (ext == n.extensions.end() || !ext->second.Has("light")) return;
+        int li = ext->second.Get("light").GetNumberAsInt();
+        auto lights = model_.extensions.find("KHR_lights_punctual");
+        if (lights == model_.extensions.end() || !lights->second.Has("lights")) fail("node " + std::to_string(index) + ": light without KHR_lights_punctual lights");
+        const tinygltf::Value& arr = lights->second.Get("lights");
+        if (li < 0 || size_t(li) >= arr.ArrayLen()) fail("node " + std::to_string(index) + ": light " + std::to_string(li) + " out of range");
+        const tinygltf::Value& l = arr.Get(li);
+        std::string type = l.Has("type") ? l.Get("type").Get<std::string>() : "";
+        glm::vec3 color(1.0f);
+        if (l.Has("color") && l.Get("color").ArrayLen() == 3)
+            for (int k = 0; k < 3; ++k) color[k] = float(l.Get("color").Get(k).GetNumberAsDouble());
+        float intensity = l.Has("intensity") ? float(l.Get("intensity").GetNumberAsDouble()) : 1.0f;
+        if (!std::isfinite(intensity) || intensity < 0.0f) fail("node " + std::to_string(index) + ": bad light intensity");
+        RectLight light;
+        light.center = glm::vec3(world * glm::vec4(0, 0, 0, 1));
+        light.normal = glm::normalize(glm::vec3(world * glm::vec4(0, 0, -1, 0)));
+        light.size = glm::vec2(0.0f);
+        light.visible = false;
+        // Point and spot lights become point lights (intensity in candela ~ W/sr at 683 lm/W is
+        // taken as scene units); a point light radiates all ways, so it faces its target side.
+        if (type == "point" || type == "spot") {
+            light.intensity = color * intensity;
+            scene_.lights.push_back(light);
+        }
+    }
+
+    /// World matrix of the node chain at time t (seconds), with animated TRS channels applied.
+    glm::mat4 chainMatrix(const std::vector<int>& chain, float t) const {
+        glm::mat4 m(1.0f);
+        for (int idx : chain) {
+            const tinygltf::Node& n = model_.nodes[size_t(idx)];
+            glm::vec3 tr(0.0f), sc(1.0f);
+            glm::quat rot(1.0f, 0.0f, 0.0f, 0.0f);
+            if (n.matrix.size() == 16) {
+                m = m * localMatrix(n, idx);
+                continue;
+            }
+            if (n.translation.size() == 3) tr = {float(n.translation[0]), float(n.translation[1]), float(n.translation[2])};
+            if (n.scale.size() == 3) sc = {float(n.scale[0]), float(n.scale[1]), float(n.scale[2])};
+            if (n.rotation.size() == 4) rot = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
+            auto it = channels_.find(idx);
+            if (it != channels_.end())
+                for (const Channel& c : it->second) {
+                    glm::vec4 v = c.sample(t);
+                    if (c.path == "translation") tr = glm::vec3(v);
+                    else if (c.path == "scale") sc = glm::vec3(v);
+                    else if (c.path == "rotation") rot = glm::normalize(glm::quat(v.w, v.x, v.y, v.z));
+                }
+            m = m * composeTransform(tr, glm::normalize(rot), sc);
+        }
+        return m;
+    }
+
+    /// One animation channel: key times and values (vec3 or quaternion xyzw), linear or step.
+    struct Channel {
+        std::string path;
+        std::vector<float> times;
+        std::vector<glm::vec4> values;
+        bool step = false;
+        glm::vec4 sample(float t) const {
+            if (t <= times.front()) return values.front();
+            if (t >= times.back()) return values.back();
+            size_t k = size_t(std::upper_bound(times.begin(), times.end(), t) - times.begin());
+            float a = (t - times[k - 1]) / std::max(times[k] - times[k - 1], 1e-9f);
+            if (step) return values[k - 1];
+            if (path == "rotation") {
+                glm::quat q0(values[k - 1].w, values[k - 1].x, values[k - 1].y, values[k - 1].z);
+                glm::quat q1(values[k].w, values[k].x, values[k].y, values[k].z);
+                glm::quat q = glm::slerp(q0, q1, a);
+                return {q.x, q.y, q.z, q.w};
+            }
+            return glm::mix(values[k - 1], values[k], a);
+        }
+    };
+
+    void readAnimations() {
+        float duration = 0.0f;
+        for (size_t ai = 0; ai < model_.animations.size(); ++ai) {
+            const tinygltf::Animation& an = model_.animations[ai];
+            for (size_t ci = 0; ci < an.channels.size(); ++ci) {
+                const tinygltf::AnimationChannel& ch = an.channels[ci];
+                std::string where = "animation " + std::to_string(ai) + " channel " + std::to_string(ci);
+                if (ch.target_path != "translation" && ch.target_path != "rotation" && ch.target_path != "scale") continue;
+                if (ch.target_node < 0 || size_t(ch.target_node) >= model_.nodes.size()) fail(where + ": target node out of range");
+                if (ch.sampler < 0 || size_t(ch.sampler) >= an.samplers.size()) fail(where + ": sampler out of range");
+                const tinygltf::AnimationSampler& sm = an.samplers[size_t(ch.sampler)];
+                if (sm.interpolation == "CUBICSPLINE") fail(where + ": CUBICSPLINE interpolation is not supported");
+                Channel c;
+                c.path = ch.target_path;
+                c.step = sm.interpolation == "STEP";
+                View in = accessorView(sm.input, where + " input");
+                if (in.components != 1 || in.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || in.count == 0)
+                    fail(where + ": input must be non-empty float SCALAR");
+                View out = accessorView(sm.output, where + " output");
+                int comps = c.path == "rotation" ? 4 : 3;
+                if (out.components != comps || out.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+                    fail(where + ": output must be float " + (comps == 4 ? "VEC4" : "VEC3"));
+                if (out.count != in.count) fail(where + ": input and output counts differ");
+                for (size_t k = 0; k < in.count; ++k) {
+                    float t;
+                    std::memcpy(&t, in.data + k * in.stride, 4);
+                    glm::vec4 v(0.0f);
+                    std::memcpy(&v, out.data + k * out.stride, size_t(comps) * 4);
+                    if (!std::isfinite(t) || !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z) || !std::isfinite(v.w))
+                        fail(where + ": NaN or Inf at key " + std::to_string(k));
+                    if (!c.times.empty() && t < c.times.back()) fail(where + ": key times decrease");
+                    c.times.push_back(t);
+                    c.values.push_back(v);
+                }
+                duration = std::max(duration, c.times.back());
+                channels_[ch.target_node].push_back(std::move(c));
+                animatedNodes_.insert(ch.target_node);
+            }
+        }
+        if (!animatedNodes_.empty()) {
+            frames_ = std::max(1, int(std::ceil(duration * fps_)));
+            scene_.animation.frames = frames_ + 1;
+            scene_.animation.fps = fps_;
+        }
     }
 
     void addMesh(int meshIndex, const glm::mat4& world) {
@@ -206,7 +365,9 @@ class GltfReader {
         for (const std::string& ext : model_.extensionsRequired)
             if (!kSupportedRequired.count(ext)) fail("unsupported required extension " + ext);
         readMaterials();
+        readAnimations();
         std::vector<bool> onPath(model_.nodes.size(), false);
+        std::vector<int> chain;
         std::vector<int> roots;
         if (!model_.scenes.empty()) {
             int si = model_.defaultScene >= 0 ? model_.defaultScene : 0;
@@ -221,13 +382,20 @@ class GltfReader {
             for (size_t i = 0; i < child.size(); ++i)
                 if (!child[i]) roots.push_back(int(i));
         }
-        for (int r : roots) visit(r, glm::mat4(1.0f), onPath, 0);
+        for (int r : roots) visit(r, glm::mat4(1.0f), chain, onPath, 0);
     }
+
+    bool haveCamera() const { return haveCamera_; }
 
   private:
     const std::string& path_;
     const tinygltf::Model& model_;
     Scene& scene_;
+    std::map<int, std::vector<Channel>> channels_;
+    std::set<int> animatedNodes_;
+    int frames_ = 0;
+    float fps_ = 24.0f;
+    bool haveCamera_ = false;
 };
 
 } // namespace
@@ -251,20 +419,31 @@ Scene loadGltfScene(const std::string& path) {
     }
     Scene scene;
     scene.source = path;
-    GltfReader(path, model, scene).run();
+    GltfReader reader(path, model, scene);
+    reader.run();
 
-    // A camera framing the bounds and a default area light above and in front of it.
+    // A camera framing the bounds (unless the file has one) and a default area light above and
+    // in front of the model (unless it has lights).
     glm::vec3 lo, hi;
     scene.bounds(lo, hi);
     glm::vec3 center = 0.5f * (lo + hi);
     float radius = std::max(0.5f * glm::length(hi - lo), 1e-3f);
     CameraDesc& cam = scene.camera;
-    cam.fovY = 40.0f;
-    glm::vec3 dir = glm::normalize(glm::vec3(0.6f, 0.45f, 1.0f));
-    float dist = radius / std::sin(glm::radians(cam.fovY) * 0.5f);
-    cam.target = center;
-    cam.position = center + dir * dist;
-    cam.focusDistance = dist;
+    if (!reader.haveCamera()) {
+        cam.fovY = 40.0f;
+        glm::vec3 dir = glm::normalize(glm::vec3(0.6f, 0.45f, 1.0f));
+        float dist = radius / std::sin(glm::radians(cam.fovY) * 0.5f);
+        cam.target = center;
+        cam.position = center + dir * dist;
+    }
+    cam.focusDistance = glm::length(center - cam.position);
+    if (!(cam.focusDistance > 0.0f)) cam.focusDistance = 1.0f;
+    if (scene.animation.frames > 0) scene.setFrame(0.0f);
+    else cam.shutterClose = 0.0f;
+    if (!scene.lights.empty()) {
+        scene.environment.color = glm::vec3(0.15f, 0.17f, 0.2f);
+        return scene;
+    }
     RectLight light;
     glm::vec3 lightDir = glm::normalize(glm::vec3(-0.3f, 1.0f, 0.6f));
     light.center = center + lightDir * (2.0f * radius);

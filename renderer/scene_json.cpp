@@ -1,4 +1,5 @@
 // The project's JSON scene format; docs/scene-format.md describes it.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -11,6 +12,7 @@
 #include "renderer/scene.h"
 #include "renderer/shapes.h"
 #include "sampling/error.h"
+#include "sampling/fastmath.h"
 #include "sampling/warps.h"
 
 namespace drt {
@@ -118,9 +120,97 @@ Material readMaterial(Node n, const std::string& name) {
     return m;
 }
 
-void applyTransform(Mesh& mesh, glm::vec3 scale, glm::vec3 translate) {
-    for (auto& p : mesh.positions) p = p * scale + translate;
-    for (auto& nrm : mesh.normals) nrm = glm::normalize(nrm / scale);
+void applyTransform(Mesh& mesh, const glm::mat4& m) {
+    glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(m)));
+    for (auto& p : mesh.positions) p = glm::vec3(m * glm::vec4(p, 1.0f));
+    for (auto& n : mesh.normals) n = glm::normalize(nm * n);
+}
+
+/// "rotate": [axis x, y, z, angle in degrees].
+glm::quat readRotation(Node& n, const std::string& key) {
+    if (!n.has(key)) return glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+    const json& r = n.raw(key);
+    if (!r.is_array() || r.size() != 4) n.failKey(key, "expected [axis x, axis y, axis z, degrees]");
+    float v[4];
+    for (size_t i = 0; i < 4; ++i) {
+        if (!r[i].is_number() || !std::isfinite(r[i].get<double>())) n.failKey(key, "expected [axis x, axis y, axis z, degrees]");
+        v[i] = r[i].get<float>();
+    }
+    glm::vec3 axis(v[0], v[1], v[2]);
+    if (glm::length(axis) <= 0.0f) n.failKey(key, "rotation axis must not be zero");
+    return glm::angleAxis(glm::radians(v[3]), glm::normalize(axis));
+}
+
+/// The object's static transform: scale, then rotate, then translate.
+glm::mat4 readTransform(Node& o) {
+    glm::vec3 scale = o.vec3("scale", glm::vec3(1.0f)), translate = o.vec3("translate", glm::vec3(0.0f));
+    if (scale.x == 0.0f || scale.y == 0.0f || scale.z == 0.0f) o.failKey("scale", "must not be zero");
+    return composeTransform(translate, readRotation(o, "rotate"), scale);
+}
+
+/// Keyframes (frame, translate, rotate, scale), baked to one world matrix per integer frame with
+/// linear translation and scale and spherical rotation between keys.
+std::vector<MatrixKey> readKeyframes(Node& o, const std::string& file) {
+    const json& kj = o.raw("keyframes");
+    if (!kj.is_array() || kj.empty()) o.failKey("keyframes", "expected a non-empty array");
+    struct Key { float frame; glm::vec3 t, s; glm::quat r; };
+    std::vector<Key> keys;
+    for (size_t i = 0; i < kj.size(); ++i) {
+        Node k(file, kj[i], o.sub("keyframes") + "[" + std::to_string(i) + "]");
+        Key key{k.number("frame", 0.0f, 0.0f, 1e6f), k.vec3("translate", glm::vec3(0.0f)), k.vec3("scale", glm::vec3(1.0f)),
+                readRotation(k, "rotate")};
+        k.done();
+        if (!keys.empty() && key.frame <= keys.back().frame) k.failKey("frame", "keyframes must have increasing frames");
+        keys.push_back(key);
+    }
+    std::vector<MatrixKey> out;
+    for (size_t i = 0; i < keys.size(); ++i) {
+        out.push_back({keys[i].frame, composeTransform(keys[i].t, keys[i].r, keys[i].s)});
+        if (i + 1 == keys.size()) break;
+        for (float f = std::floor(keys[i].frame) + 1.0f; f < keys[i + 1].frame; f += 1.0f) {
+            float t = (f - keys[i].frame) / (keys[i + 1].frame - keys[i].frame);
+            out.push_back({f, composeTransform(glm::mix(keys[i].t, keys[i + 1].t, t), glm::slerp(keys[i].r, keys[i + 1].r, t),
+                                               glm::mix(keys[i].s, keys[i + 1].s, t))});
+        }
+    }
+    return out;
+}
+
+/// A surface of revolution about the y axis through `center`: profile points (radius, height).
+Mesh makeLathe(Node& o) {
+    if (!o.has("profile")) o.failKey("profile", "missing");
+    const json& pj = o.raw("profile");
+    if (!pj.is_array() || pj.size() < 2) o.failKey("profile", "expected an array of at least 2 [radius, height] points");
+    std::vector<glm::vec2> prof;
+    for (size_t i = 0; i < pj.size(); ++i) {
+        if (!pj[i].is_array() || pj[i].size() != 2 || !pj[i][0].is_number() || !pj[i][1].is_number())
+            o.failKey("profile", "expected [radius, height] at point " + std::to_string(i));
+        glm::vec2 p(pj[i][0].get<float>(), pj[i][1].get<float>());
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || p.x < 0.0f) o.failKey("profile", "bad point " + std::to_string(i));
+        prof.push_back(p);
+    }
+    int segments = o.integer("segments", 64, 3, 8192);
+    glm::vec3 center = o.vec3("center", glm::vec3(0.0f));
+    Mesh m;
+    size_t n = prof.size();
+    for (size_t i = 0; i < n; ++i) {
+        // Profile normal from the neighbouring points' tangent, pointing away from the axis.
+        glm::vec2 t = prof[std::min(i + 1, n - 1)] - prof[i > 0 ? i - 1 : 0];
+        glm::vec2 pn = glm::length(t) > 0.0f ? glm::normalize(glm::vec2(t.y, -t.x)) : glm::vec2(1.0f, 0.0f);
+        for (int s = 0; s < segments; ++s) {
+            float sn, cs;
+            sinCos2Pi(float(s) / float(segments), sn, cs);
+            m.positions.push_back(center + glm::vec3(prof[i].x * cs, prof[i].y, prof[i].x * sn));
+            m.normals.push_back(glm::vec3(pn.x * cs, pn.y, pn.x * sn));
+        }
+    }
+    auto at = [&](size_t i, int s) { return uint32_t(i * size_t(segments) + size_t(s % segments)); };
+    for (size_t i = 0; i + 1 < n; ++i)
+        for (int s = 0; s < segments; ++s) {
+            m.triangles.push_back({at(i, s), at(i + 1, s), at(i, s + 1)});
+            m.triangles.push_back({at(i, s + 1), at(i + 1, s), at(i + 1, s + 1)});
+        }
+    return m;
 }
 
 } // namespace
@@ -155,6 +245,18 @@ Scene loadJsonScene(const std::string& path) {
         cam.shutterClose = c.number("shutter_close", cam.shutterClose, 0.0f, 1.0f);
         if (cam.shutterClose < cam.shutterOpen) c.failKey("shutter_close", "must not be before shutter_open");
         if (glm::length(cam.target - cam.position) <= 0.0f) c.failKey("target", "equals the camera position");
+        if (c.has("path")) {
+            const json& pj = c.raw("path");
+            if (!pj.is_array() || pj.empty()) c.failKey("path", "expected a non-empty array of keys");
+            for (size_t i = 0; i < pj.size(); ++i) {
+                Node k(path, pj[i], c.sub("path") + "[" + std::to_string(i) + "]");
+                CameraKey key{k.number("frame", 0.0f, 0.0f, 1e6f), k.vec3("position", cam.position), k.vec3("target", cam.target)};
+                k.done();
+                if (!cam.path.empty() && key.frame <= cam.path.back().frame) k.failKey("frame", "keys must have increasing frames");
+                if (glm::length(key.target - key.position) <= 0.0f) k.failKey("target", "equals the camera position");
+                cam.path.push_back(key);
+            }
+        }
         c.done();
     }
 
@@ -167,6 +269,14 @@ Scene loadJsonScene(const std::string& path) {
             scene.materials.push_back(readMaterial(mats.object(it.key()), it.key()));
         }
         mats.done();
+    }
+
+    if (root.has("animation")) {
+        Node a = root.object("animation");
+        scene.animation.frames = a.integer("frames", 1, 1, 1000000);
+        scene.animation.fps = a.number("fps", 24.0f, 1e-3f, 1e4f);
+        scene.animation.shutter = a.number("shutter", 0.5f, 0.0f, 1.0f);
+        a.done();
     }
 
     if (root.has("environment")) {
@@ -228,6 +338,15 @@ Scene loadJsonScene(const std::string& path) {
                 glm::vec3 v[4];
                 for (size_t k = 0; k < 4; ++k) v[k] = o.toVec3(vj[k], o.sub("vertices") + "[" + std::to_string(k) + "]");
                 mesh = makeQuad(v[0], v[1], v[2], v[3]);
+            } else if (shape == "lathe") {
+                mesh = makeLathe(o);
+            } else if (shape == "plane") {
+                glm::vec3 c = o.vec3("center", glm::vec3(0.0f)), nrm = o.vec3("normal", glm::vec3(0.0f, 1.0f, 0.0f));
+                float size = o.number("size", 1.0f, 1e-9f, 1e9f);
+                if (glm::length(nrm) <= 0.0f) o.failKey("normal", "must not be zero");
+                Frame f = Frame::aroundDirection(glm::normalize(nrm));
+                glm::vec3 u = f.u * (0.5f * size), v = f.v * (0.5f * size);
+                mesh = makeQuad(c - u - v, c + u - v, c + u + v, c - u + v);
             } else if (shape == "checker") {
                 // A checkerboard on the plane y = corner.y: two meshes, one per material.
                 glm::vec3 corner = o.vec3("corner", glm::vec3(-1.0f, 0.0f, -1.0f));
@@ -267,28 +386,32 @@ Scene loadJsonScene(const std::string& path) {
                 if (fp.is_relative()) fp = std::filesystem::path(path).parent_path() / fp;
                 Scene g = loadGltfScene(fp.string());
                 // Merge the glTF meshes (with their materials) under this object's transform.
-                glm::vec3 scale = o.vec3("scale", glm::vec3(1.0f)), translate = o.vec3("translate", glm::vec3(0.0f));
+                glm::mat4 xf = readTransform(o);
                 uint32_t base = uint32_t(scene.materials.size());
                 scene.materials.insert(scene.materials.end(), g.materials.begin(), g.materials.end());
                 for (Mesh& m : g.meshes) {
-                    applyTransform(m, scale, translate);
+                    applyTransform(m, xf);
                     m.material += base;
                     scene.meshes.push_back(std::move(m));
                 }
                 o.done();
                 continue;
             } else {
-                o.failKey("shape", "expected \"sphere\", \"box\", \"quad\", \"checker\" or \"gltf\"");
+                o.failKey("shape", "expected \"sphere\", \"box\", \"quad\", \"plane\", \"lathe\", \"checker\" or \"gltf\"");
             }
             std::string mat = o.string("material", "");
             auto it = materialIndex.find(mat);
             if (it == materialIndex.end()) o.failKey("material", "unknown material \"" + mat + "\"");
             mesh.material = it->second;
             mesh.name = o.string("name", shape + std::to_string(i));
-            glm::vec3 scale = o.vec3("scale", glm::vec3(1.0f)), translate = o.vec3("translate", glm::vec3(0.0f));
-            if (scale.x == 0.0f || scale.y == 0.0f || scale.z == 0.0f) o.failKey("scale", "must not be zero");
-            applyTransform(mesh, scale, translate);
+            applyTransform(mesh, readTransform(o));
+            if (o.has("keyframes")) {
+                mesh.animation = readKeyframes(o, path);
+                mesh.basePositions = mesh.positions;
+                mesh.baseNormals = mesh.normals;
+            }
             if (o.has("motion")) {
+                if (mesh.animated()) o.failKey("motion", "an object has either motion or keyframes");
                 Node mo = o.object("motion");
                 glm::vec3 d = mo.vec3("translate", glm::vec3(0.0f));
                 mo.done();
@@ -302,6 +425,11 @@ Scene loadJsonScene(const std::string& path) {
     }
     root.done();
     if (scene.materials.empty()) scene.materials.push_back(Material{"default", glm::vec3(0.7f)});
+    bool animated = std::any_of(scene.meshes.begin(), scene.meshes.end(), [](const Mesh& m) { return m.animated(); });
+    if (animated || !scene.camera.path.empty()) {
+        if (scene.animation.frames == 0) scene.animation.frames = 1;
+        scene.setFrame(0.0f);
+    }
     return scene;
 }
 

@@ -102,6 +102,9 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
     j["mrays_per_second"] = double(st.totalRays()) / st.renderSeconds * 1e-6;
     j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};
     j["features"] = r.scene().features();
+    glm::vec3 lo, hi;
+    r.scene().bounds(lo, hi);
+    j["bounds"] = {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}};
     return j;
 }
 

@@ -385,6 +385,7 @@ Scene loadJsonScene(const std::string& path) {
                 std::filesystem::path fp(file);
                 if (fp.is_relative()) fp = std::filesystem::path(path).parent_path() / fp;
                 Scene g = loadGltfScene(fp.string());
+                std::string baseName = o.string("name", "gltf" + std::to_string(i));
                 // Merge the glTF meshes (with their materials) under this object's transform.
                 glm::mat4 xf = readTransform(o);
                 uint32_t base = uint32_t(scene.materials.size());
@@ -392,6 +393,7 @@ Scene loadJsonScene(const std::string& path) {
                 for (Mesh& m : g.meshes) {
                     applyTransform(m, xf);
                     m.material += base;
+                    m.name = baseName + "/" + m.name;
                     scene.meshes.push_back(std::move(m));
                 }
                 o.done();

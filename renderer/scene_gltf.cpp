@@ -29,6 +29,35 @@ bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int
     return true;
 }
 
+constexpr uintmax_t kMaxBufferBytes = uintmax_t(1) << 30;
+
+// File access for tinygltf: regular files only, no shell expansion of paths, bounded size.
+bool fileExists(const std::string& path, void*) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
+}
+std::string expandPath(const std::string& path, void*) { return path; }
+bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        if (err) *err += "not a readable file: " + path;
+        return false;
+    }
+    uintmax_t size = std::filesystem::file_size(path, ec);
+    if (ec || size > kMaxBufferBytes) {
+        if (err) *err += "file too large or unreadable: " + path;
+        return false;
+    }
+    std::ifstream in(path, std::ios::binary);
+    out->resize(size_t(size));
+    if (!in || !in.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
+        if (err) *err += "cannot read " + path;
+        return false;
+    }
+    return true;
+}
+bool refuseWrite(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
+
 class GltfReader {
   public:
     GltfReader(const std::string& path, const tinygltf::Model& model, Scene& scene)
@@ -406,6 +435,7 @@ Scene loadGltfScene(const std::string& path) {
     if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "glTF file is empty");
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skipImage, nullptr);
+    loader.SetFsCallbacks(tinygltf::FsCallbacks{fileExists, expandPath, readWholeFile, refuseWrite, nullptr});
     tinygltf::Model model;
     std::string err, warn;
     std::string ext = std::filesystem::path(path).extension().string();

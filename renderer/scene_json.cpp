@@ -216,6 +216,9 @@ Mesh makeLathe(Node& o) {
 } // namespace
 
 Scene loadJsonScene(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "cannot open scene file");
+    if (std::filesystem::file_size(path, ec) > (uintmax_t(1) << 30)) throw Error(path, "scene file larger than 1 GiB");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path, "cannot open scene file");
     std::stringstream ss;
@@ -384,7 +387,12 @@ Scene loadJsonScene(const std::string& path) {
                 if (file.empty()) o.failKey("file", "missing");
                 std::filesystem::path fp(file);
                 if (fp.is_relative()) fp = std::filesystem::path(path).parent_path() / fp;
-                Scene g = loadGltfScene(fp.string());
+                Scene g;
+                try {
+                    g = loadGltfScene(fp.string());
+                } catch (const Error& e) {
+                    o.failKey("file", e.what());
+                }
                 std::string baseName = o.string("name", "gltf" + std::to_string(i));
                 // Merge the glTF meshes (with their materials) under this object's transform.
                 glm::mat4 xf = readTransform(o);

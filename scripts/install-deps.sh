@@ -11,6 +11,7 @@ packages=(
   libgtest-dev googletest
   libglfw3-dev libimgui-dev
   assimp-testmodels
+  clang
   python3 python3-matplotlib python3-numpy
 )
 

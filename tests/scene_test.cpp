@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "renderer/scene.h"
@@ -91,4 +92,30 @@ TEST(SceneGltf, BadFilesGiveOneLineErrors) {
     }
     EXPECT_NE(loadError(cycle).find("cycle"), std::string::npos);
     EXPECT_NE(loadError(draco).find("KHR_draco_mesh_compression"), std::string::npos);
+}
+
+TEST(SceneGltf, AssimpTestModelsLoadOrFailCleanly) {
+    // Debian's assimp-testmodels ships a corpus of broken glTF files (IndexOutOfRange, MissingBin,
+    // RecursiveNodes, wrongTypes, BoxWithInfinites, draco, ...): each must load or throw drt::Error
+    // with one line naming the file; nothing may crash.
+    std::filesystem::path root = "/usr/share/assimp/models/glTF2";
+    if (!std::filesystem::exists(root)) GTEST_SKIP() << "assimp-testmodels not installed";
+    int loaded = 0, rejected = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+        std::string ext = e.path().extension().string();
+        if (ext != ".gltf" && ext != ".glb") continue;
+        if (std::filesystem::file_size(e.path()) > (8u << 20)) continue; // big models: the engine test covers one
+        try {
+            Scene s = loadScene(e.path().string());
+            ++loaded;
+        } catch (const Error& err) {
+            std::string msg = err.what();
+            EXPECT_NE(msg.find(e.path().string()), std::string::npos) << msg;
+            EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+            ++rejected;
+        }
+    }
+    EXPECT_GT(loaded, 20);
+    EXPECT_GT(rejected, 3);
+    std::printf("assimp glTF corpus: %d loaded, %d rejected\n", loaded, rejected);
 }

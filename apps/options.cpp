@@ -44,6 +44,7 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--focus", ov.focus, "Focus distance")->check(CLI::Range(1e-6f, 1e9f));
     app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")->check(CLI::Range(0.0f, 1e6f));
     app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")->check(CLI::Range(1.0f, 1e7f));
+    app.add_flag("--time-rays", rs.timeRayTypes, "Time Embree queries per ray type (reported under traversal)");
     app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
 }
 
@@ -90,15 +91,20 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
     j["tiling"] = rs.tiling;
     j["trace_width"] = Tracer::widthName(r.tracer().width());
     j["seconds"] = {{"build", r.buildSeconds()}, {"render", st.renderSeconds}};
-    nlohmann::json rays, packets;
+    nlohmann::json rays, packets, traversal;
     for (int t = 0; t < kRayTypeCount; ++t) {
         const char* name = rayTypeName(RayType(t));
         rays[name] = st.rays[size_t(t)];
         double mean = st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0;
         packets[name] = {{"count", st.packets[size_t(t)]}, {"mean_active", mean}};
+        if (rs.timeRayTypes) {
+            double s = st.traceSeconds[size_t(t)];
+            traversal[name] = {{"thread_seconds", s}, {"mrays_per_thread_second", s > 0 ? double(st.rays[size_t(t)]) / s * 1e-6 : 0.0}};
+        }
     }
     j["rays"] = rays;
     j["packets"] = packets;
+    if (rs.timeRayTypes) j["traversal"] = traversal;
     j["mrays_per_second"] = double(st.totalRays()) / st.renderSeconds * 1e-6;
     j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};
     j["features"] = r.scene().features();

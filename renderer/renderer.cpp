@@ -56,6 +56,15 @@ struct Worker {
     const Tracer& tracer;
     ShadingContext shading;
     RenderStats stats;
+    bool timed = false;
+
+    /// Runs an Embree query, timing it per ray type when asked.
+    template <class F> void query(RayType t, F&& f) {
+        if (!timed) return f();
+        auto t0 = Clock::now();
+        f();
+        stats.traceSeconds[size_t(t)] += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
 
     void count(RayType t, int active) {
         stats.rays[size_t(t)] += uint64_t(active);
@@ -68,7 +77,7 @@ struct Worker {
     /// Traces a packet, shades its hits, traces the shadow packet they spawn, then recurses into
     /// the reflection and refraction packets. Radiance accumulates per sample slot.
     void tracePacket(Batch& b, glm::vec3* radiance) {
-        tracer.intersect(b.rh, b.count, b.type == RayType::Primary);
+        query(b.type, [&] { tracer.intersect(b.rh, b.count, b.type == RayType::Primary); });
         count(b.type, b.count);
         ShadeResult res[kPacketSize];
         const Ray16& r = b.rh.ray;
@@ -95,7 +104,7 @@ struct Worker {
             shadowOf[ns++] = uint8_t(i);
         }
         if (ns > 0) {
-            tracer.occluded(sh, ns, true);
+            query(RayType::Shadow, [&] { tracer.occluded(sh, ns, true); });
             count(RayType::Shadow, ns);
             for (int j = 0; j < ns; ++j)
                 if (sh.tfar[j] != -INFINITY) radiance[b.lanes[shadowOf[j]].slot] += res[shadowOf[j]].shadowContribution;
@@ -119,7 +128,7 @@ struct Worker {
         r.orgX = org.x; r.orgY = org.y; r.orgZ = org.z; r.tnear = 0.0f;
         r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z; r.time = time;
         r.tfar = INFINITY; r.mask = 0xffffffffu; r.id = 0; r.flags = 0;
-        tracer.intersect1(r);
+        query(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
         ShadeResult res;
         shade(shading, org, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, res);
@@ -130,7 +139,9 @@ struct Worker {
             s.dirX = res.shadowDir.x; s.dirY = res.shadowDir.y; s.dirZ = res.shadowDir.z; s.time = time;
             s.tfar = kShadowTfar; s.mask = 0xffffffffu; s.id = 0; s.flags = 0;
             stats.rays[size_t(RayType::Shadow)] += 1;
-            if (!tracer.occluded1(s)) acc += res.shadowContribution;
+            bool blocked = false;
+            query(RayType::Shadow, [&] { blocked = tracer.occluded1(s); });
+            if (!blocked) acc += res.shadowContribution;
         }
         if (res.child) traceRay(res.childType, res.childOrg, res.childDir, time, res.childState, acc);
     }
@@ -199,7 +210,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         // Flush denormals on every render thread.
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightEdges}, {}};
+        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightEdges}, {}, rs.timeRayTypes};
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
         for (int by = y0; by < y1; by += block)
@@ -287,6 +298,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
             total.rays[size_t(t)] += w.stats.rays[size_t(t)];
             total.packets[size_t(t)] += w.stats.packets[size_t(t)];
             total.activeLanes[size_t(t)] += w.stats.activeLanes[size_t(t)];
+            total.traceSeconds[size_t(t)] += w.stats.traceSeconds[size_t(t)];
         }
     };
 

@@ -27,6 +27,7 @@ struct RenderSettings {
     int maxRefractionDepth = 3;      // refractions before the environment lookup (paper 3.5)
     float reflectProbability = 0.25f; // P of the dielectric reflect/refract split (paper 3.5)
     bool pinhole = false;            // ignore the lens (testing: must equal aperture 0)
+    bool timeRayTypes = false;       // time the Embree queries per ray type (RenderStats::traceSeconds)
     std::string sampler = "coop-sudoku";
     std::string tiling = "sudoku16"; // for pattern samplers: regular4 or sudoku16
 };
@@ -36,6 +37,7 @@ struct RenderStats {
     std::array<uint64_t, kRayTypeCount> rays{};
     std::array<uint64_t, kRayTypeCount> packets{};
     std::array<uint64_t, kRayTypeCount> activeLanes{}; // sum of active lanes over packets
+    std::array<double, kRayTypeCount> traceSeconds{};  // thread-seconds in Embree per type (timeRayTypes)
     double renderSeconds = 0.0;
     uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
 };

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -24,9 +25,10 @@ struct RunResult {
     std::string err;
 };
 
+/// A folder of this test process's own: CTest runs the tests of this file in parallel processes.
 const fs::path& corpusDir() {
     static fs::path dir = [] {
-        fs::path d = fs::path(::testing::TempDir()) / "drt_bad_input";
+        fs::path d = fs::path(::testing::TempDir()) / ("drt_bad_input_" + std::to_string(getpid()));
         fs::create_directories(d);
         return d;
     }();

@@ -36,6 +36,11 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         });
         order_[size_t(k)] = idx;
     }
+    // The slot tables of the first rounds (the same values computeSlot gives).
+    for (uint32_t d = 0; d < 6; ++d)
+        for (uint32_t r = 0; r < kSlotRounds; ++r)
+            for (uint32_t p = 0; p < 16; ++p)
+                for (uint32_t j = 0; j < 16; ++j) slots_[d][r][p][j] = uint8_t(computeSlot(j, d, p, r));
     // Fixed, different per dimension: where its tiling starts.
     for (uint32_t d = 0; d < 6; ++d) {
         uint32_t h = hashWords(d, 0x7111e);
@@ -43,13 +48,18 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
     }
 }
 
-uint32_t PatternSampler::sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
+uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
     // A pseudo-random pairing of sample indices with pattern points, different per dimension,
     // pattern and round, so that dimensions do not correlate within a pixel. Below 16 spp the slots
     // stay inside one aligned group of four of the block order: one point per quadrant.
     uint32_t h = hashWords(d, pattern, round, seed_, 0x51075);
     if (spp_ <= 4) return ((h >> 24) & 3u) * 4u + permuteIndex(j, 4, h);
     return permuteIndex(j, 16, h);
+}
+
+uint32_t PatternSampler::sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
+    if (round < kSlotRounds) return slots_[d][round][pattern][j];
+    return computeSlot(j, d, pattern, round);
 }
 
 int PatternSampler::patternOf(int x, int y, Dim dim) const {

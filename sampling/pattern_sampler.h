@@ -24,6 +24,8 @@ class PatternSampler final : public Sampler {
     int patternOf(int x, int y, Dim dim) const;
 
   private:
+    static constexpr uint32_t kSlotRounds = 16; // rounds of 16 samples whose slots are tabulated
+    uint32_t computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
     uint32_t sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
     std::string strategy_;
     Tiling tiling_;
@@ -31,6 +33,7 @@ class PatternSampler final : public Sampler {
     std::array<PatternSet, 4> sets_;                    // per 2D dimension
     std::array<std::array<uint8_t, 16>, 16> order_;     // per pattern: prefix-stratified sample order
     std::array<glm::ivec2, 6> offset_;                  // per dimension: tile offset
+    uint8_t slots_[6][kSlotRounds][16][16];             // per dimension, round, pattern: sample slot
 };
 
 } // namespace drt

@@ -145,18 +145,7 @@ int main(int argc, char** argv) {
     CLI::App app{"drt-error: error against render time for each sampler, tiling and sample count"};
     app.add_option("scene", o.scene, "Scene file")->required();
     app.add_option("--csv", o.csv, "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power")->required();
-    app.add_option_function<std::string>(
-           "--res",
-           [&o](const std::string& v) {
-               int w = 0, h = 0;
-               char x = 0;
-               if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
-                   w > 16384 || h > 16384)
-                   throw CLI::ValidationError("--res", "expected WxH, got " + v);
-               o.render.width = w;
-               o.render.height = h;
-           },
-           "Resolution WxH (default 256x256)");
+    drt::addResolutionOption(app, o.render, "Resolution WxH (default 256x256)");
     app.add_option("--spp", o.sppList, "Comma-separated sample counts (default 1,4,16,64)");
     app.add_option("--samplers", o.samplers, "all, or a comma-separated list (see drt-render --list-samplers)");
     app.add_option("--tilings", o.tilings, "all, or a comma-separated list of regular4, sudoku16");

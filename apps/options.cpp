@@ -10,19 +10,23 @@
 
 namespace drt {
 
-void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width) {
+void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help) {
     app.add_option_function<std::string>(
-           "--res",
-           [&rs](const std::string& v) {
-               int w = 0, h = 0;
-               char x = 0;
-               if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
-                   w > 16384 || h > 16384)
-                   throw CLI::ValidationError("--res", "expected WxH with 1 <= W, H <= 16384, got " + v);
-               rs.width = w;
-               rs.height = h;
-           },
-           "Resolution WxH (default 512x512)");
+        "--res",
+        [&rs](const std::string& v) {
+            int w = 0, h = 0;
+            char x = 0;
+            if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
+                w > 16384 || h > 16384)
+                throw CLI::ValidationError("--res", "expected WxH with 1 <= W, H <= 16384, got " + v);
+            rs.width = w;
+            rs.height = h;
+        },
+        help);
+}
+
+void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width) {
+    addResolutionOption(app, rs, "Resolution WxH (default 512x512)");
     app.add_option("--spp", rs.spp, "Samples per pixel (default 16)")->check(CLI::Range(1, 65536));
     app.add_option("--mode", mode, "packet (Embree 16-ray packets) or naive (one ray at a time)")
         ->check(CLI::IsMember({"packet", "naive"}));

@@ -15,6 +15,8 @@ struct SceneOverrides {
     float time = -1.0f, shutter = -1.0f;
 };
 
+/// --res WxH into rs.width and rs.height.
+void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help);
 void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width);
 /// Turns the parsed strings into settings; throws drt::Error for bad values.
 void finishRenderOptions(RenderSettings& rs, const std::string& mode);

@@ -30,13 +30,14 @@ glm::vec2 uniform2(std::mt19937& rng) {
 
 } // namespace
 
-TEST(Warps, DiskMatchesPdfChiSquare) {
-    std::mt19937 rng(1);
+/// Chi-square p-value of a disc warp's samples against the uniform-disc pdf on a 20x20 grid.
+double diskChi2(const std::function<glm::vec2(glm::vec2)>& warp, uint32_t seed) {
+    std::mt19937 rng(seed);
     const int n = 20; // cells on [-1,1]^2
     std::vector<double> obs(n * n, 0.0), exp(n * n, 0.0);
     for (int i = 0; i < kSamples; ++i) {
-        glm::vec2 p = sampleUniformDisk(uniform2(rng));
-        ASSERT_LE(glm::length(p), 1.0f + 1e-6f);
+        glm::vec2 p = warp(uniform2(rng));
+        EXPECT_LE(glm::length(p), 1.0f + 1e-6f);
         int cx = std::clamp(int((p.x + 1) * 0.5 * n), 0, n - 1), cy = std::clamp(int((p.y + 1) * 0.5 * n), 0, n - 1);
         obs[cy * n + cx] += 1;
     }
@@ -45,26 +46,15 @@ TEST(Warps, DiskMatchesPdfChiSquare) {
             exp[y * n + x] = kSamples * integrate([](double a, double b) { return a * a + b * b <= 1 ? uniformDiskPdf() : 0.0; },
                                                   -1 + 2.0 * x / n, -1 + 2.0 * (x + 1) / n, -1 + 2.0 * y / n,
                                                   -1 + 2.0 * (y + 1) / n, 64);
-    EXPECT_GT(test::chi2Test(obs, exp), kSignificance);
+    return test::chi2Test(obs, exp);
 }
+
+TEST(Warps, DiskMatchesPdfChiSquare) { EXPECT_GT(diskChi2(sampleUniformDisk, 1), kSignificance); }
 
 TEST(Warps, DiskRejectsWrongPdf) {
     // The test itself must fail a wrong warp: r = u1 (not sqrt) concentrates samples at the centre.
-    std::mt19937 rng(2);
-    const int n = 20;
-    std::vector<double> obs(n * n, 0.0), exp(n * n, 0.0);
-    for (int i = 0; i < kSamples; ++i) {
-        glm::vec2 u = uniform2(rng);
-        glm::vec2 p = u.y * glm::vec2(std::cos(2 * kPi * u.x), std::sin(2 * kPi * u.x));
-        int cx = std::clamp(int((p.x + 1) * 0.5 * n), 0, n - 1), cy = std::clamp(int((p.y + 1) * 0.5 * n), 0, n - 1);
-        obs[cy * n + cx] += 1;
-    }
-    for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x)
-            exp[y * n + x] = kSamples * integrate([](double a, double b) { return a * a + b * b <= 1 ? uniformDiskPdf() : 0.0; },
-                                                  -1 + 2.0 * x / n, -1 + 2.0 * (x + 1) / n, -1 + 2.0 * y / n,
-                                                  -1 + 2.0 * (y + 1) / n, 64);
-    EXPECT_LT(test::chi2Test(obs, exp), 1e-6);
+    auto wrong = [](glm::vec2 u) { return u.y * glm::vec2(std::cos(2 * kPi * u.x), std::sin(2 * kPi * u.x)); };
+    EXPECT_LT(diskChi2(wrong, 2), 1e-6);
 }
 
 TEST(Warps, DiskInverseRoundTrips) {

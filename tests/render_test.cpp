@@ -2,6 +2,7 @@
 // the origin and on shared edges, and a closed-form irradiance check.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -352,4 +353,45 @@ TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
     double random = rmse(r.render(s), ref);
     EXPECT_LT(coop, random) << "coop-sudoku " << coop << " random " << random;
     EXPECT_LT(coop, 0.8 * random);
+}
+
+TEST(Animation, RefitBetweenFramesEqualsFreshBuild) {
+    // Only moving meshes are rewritten between frames; the image must equal one from a renderer
+    // built at that frame from scratch.
+    Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
+    RenderSettings s;
+    s.width = s.height = 48;
+    s.spp = 4;
+    Renderer moving(scene);
+    moving.setFrame(40.0f);
+    Image refit = moving.render(s);
+    Scene at40 = scene;
+    at40.setFrame(40.0f);
+    Image fresh = Renderer(at40).render(s);
+    EXPECT_LT(rmse(refit, fresh), 1e-6 + 1e-4 * meanValue(fresh));
+    // And the frame differs from frame 0 (the balls and the camera moved).
+    Image first = Renderer(scene).render(s);
+    EXPECT_GT(meanAbsDiff(first, fresh), 1e-3);
+}
+
+TEST(Animation, BilliardsSceneMatchesThePaper) {
+    Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
+    EXPECT_EQ(scene.animation.frames, 200);
+    // Figure 1: about 16,000 moving triangles in the balls and 280,000 static ones.
+    EXPECT_NEAR(double(scene.triangleCount(true)), 16000.0, 1000.0);
+    EXPECT_NEAR(double(scene.triangleCount(false)), 280000.0, 15000.0);
+    auto f = scene.features();
+    for (const char* want : {"moving_geometry", "motion_blur", "area_lights", "gloss", "dielectric", "thin_lens"})
+        EXPECT_NE(std::find(f.begin(), f.end(), want), f.end()) << want;
+    // The break: the cue ball moves fast at frame 0, and balls are spread later.
+    Renderer r(scene);
+    RenderSettings s;
+    s.width = s.height = 32;
+    s.spp = 1;
+    for (int frame : {0, 100, 199}) {
+        r.setFrame(float(frame));
+        Image img = r.render(s);
+        EXPECT_TRUE(allFinite(img)) << frame;
+        EXPECT_GT(meanValue(img), 1e-3) << frame;
+    }
 }

@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "gltf_builder.h"
 #include "renderer/scene.h"
 #include "sampling/error.h"
 
@@ -118,4 +120,47 @@ TEST(SceneGltf, AssimpTestModelsLoadOrFailCleanly) {
     EXPECT_GT(loaded, 20);
     EXPECT_GT(rejected, 3);
     std::printf("assimp glTF corpus: %d loaded, %d rejected\n", loaded, rejected);
+}
+
+TEST(SceneJson, KeyframesInterpolateAndBlur) {
+    std::string path = writeTemp("keys.json", R"({"materials": {"m": {}}, "animation": {"frames": 10, "shutter": 0.5},
+        "objects": [{"shape": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "material": "m",
+                     "keyframes": [{"frame": 0, "translate": [0, 0, 0]}, {"frame": 4, "translate": [4, 0, 0]}]}]})");
+    Scene s = loadScene(path);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_TRUE(s.meshes[0].moving());
+    s.setFrame(2.0f);
+    glm::vec3 lo, hi;
+    s.bounds(lo, hi);
+    EXPECT_NEAR(lo.x, 1.0f, 1e-5f); // translated by 2 at frame 2
+    // Shutter close at frame 2.5: translated by 2.5.
+    float minClose = 1e9f;
+    for (auto p : s.meshes[0].positionsClose) minClose = std::min(minClose, p.x);
+    EXPECT_NEAR(minClose, 1.5f, 1e-5f);
+    s.setFrame(9.0f); // past the last key: holds it
+    s.bounds(lo, hi);
+    EXPECT_NEAR(lo.x, 3.0f, 1e-5f);
+}
+
+TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {
+    // One triangle under a node whose translation goes from 0 to (2, 0, 0) over one second.
+    float keys[8] = {0.0f, 1.0f, 0, 0, 0, 2, 0, 0}; // times, then two VEC3 values
+    std::string anim(reinterpret_cast<const char*>(keys), sizeof keys);
+    std::string buf = test::triangleBuffer() + anim;
+    std::string j = test::gltf(buf, "3", "1", R"([{"mesh":0}])",
+        R"(,"animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}}],)"
+        R"("samplers":[{"input":2,"output":3,"interpolation":"LINEAR"}]}])");
+    // Append the animation's accessors and buffer views to the builder's.
+    j.replace(j.find("\"type\":\"SCALAR\"}]"), std::string("\"type\":\"SCALAR\"}]").size(),
+              R"("type":"SCALAR"},{"bufferView":2,"componentType":5126,"count":2,"type":"SCALAR"},)"
+              R"({"bufferView":3,"componentType":5126,"count":2,"type":"VEC3"}])");
+    j.replace(j.find("\"byteLength\":6}]"), std::string("\"byteLength\":6}]").size(),
+              R"("byteLength":6},{"buffer":0,"byteOffset":44,"byteLength":8},{"buffer":0,"byteOffset":52,"byteLength":24}])");
+    Scene s = loadScene(writeTemp("animated.gltf", j));
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_TRUE(s.meshes[0].animated());
+    EXPECT_EQ(s.animation.frames, 25); // 1 s at 24 fps, frames 0..24
+    s.setFrame(12.0f);
+    EXPECT_NEAR(s.meshes[0].positions[0].x, 1.0f, 1e-4f);
+    EXPECT_NEAR(s.meshes[0].positionsClose[0].x, 12.5f / 12.0f, 1e-4f); // shutter 0.5 frame later
 }

@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
         drt::applyOverrides(scene, ov);
         drt::Renderer r16(scene, drt::TraceWidth::W16);
         drt::Renderer r8(scene, drt::TraceWidth::W8x2);
+        drt::Renderer ra(scene, drt::TraceWidth::Adaptive);
         std::printf("scene %s: %zu triangles, %dx%d, %d spp, %d threads, features:", scenePath.c_str(),
                     r16.scene().triangleCount(false) + r16.scene().triangleCount(true), rs.width, rs.height, rs.spp,
                     rs.threads);
@@ -58,20 +59,22 @@ int main(int argc, char** argv) {
         struct Config { const char* name; const drt::Renderer* r; drt::RenderMode mode; };
         Config configs[] = {{"packet16", &r16, drt::RenderMode::Packet},
                             {"packet2x8", &r8, drt::RenderMode::Packet},
-                            {"naive", &r16, drt::RenderMode::Naive}};
-        std::vector<double> secs[3];
-        drt::RenderStats stats[3];
-        drt::Image imgs[3];
+                            {"naive", &r16, drt::RenderMode::Naive},
+                            {"adaptive", &ra, drt::RenderMode::Packet}};
+        constexpr int kConfigs = 4;
+        std::vector<double> secs[kConfigs];
+        drt::RenderStats stats[kConfigs];
+        drt::Image imgs[kConfigs];
         // Interleave the configurations so that machine noise hits them alike.
         for (int run = 0; run < runs; ++run)
-            for (int c = 0; c < 3; ++c) {
+            for (int c = 0; c < kConfigs; ++c) {
                 drt::RenderSettings s = rs;
                 s.mode = configs[c].mode;
                 imgs[c] = configs[c].r->render(s, &stats[c]);
                 secs[c].push_back(stats[c].renderSeconds);
             }
-        double med[3];
-        for (int c = 0; c < 3; ++c) {
+        double med[kConfigs];
+        for (int c = 0; c < kConfigs; ++c) {
             med[c] = median(secs[c]);
             const drt::RenderStats& st = stats[c];
             std::printf("%-10s median %.3f s  %.2f Mrays/s  (primary %llu, shadow %llu, reflection %llu, refraction %llu)\n",
@@ -93,19 +96,21 @@ int main(int argc, char** argv) {
                     "rtcIntersect1 %.2f Mrays/s\n",
                     runs, mr / tt[0].packetSeconds, mr / tt[1].packetSeconds, mr / tt[2].singleSeconds);
         double rms = drt::rmse(imgs[0], imgs[2]);
-        std::printf("packet16/naive speed-up %.2fx, packet2x8/naive %.2fx, 2x8 vs 16 %.2fx; rmse packet vs naive %.3g\n",
-                    med[2] / med[0], med[2] / med[1], med[0] / med[1], rms);
+        std::printf("speed-up over naive: packet16 %.2fx, packet2x8 %.2fx, adaptive %.2fx; 2x8 vs 16 %.2fx; "
+                    "rmse packet vs naive %.3g\n",
+                    med[2] / med[0], med[2] / med[1], med[2] / med[3], med[0] / med[1], rms);
         if (!json.empty()) {
             nlohmann::json j;
             j["scene"] = scenePath;
             j["runs"] = runs;
-            for (int c = 0; c < 3; ++c) {
+            for (int c = 0; c < kConfigs; ++c) {
                 j[configs[c].name] = {{"median_seconds", med[c]},
                                       {"mrays_per_second", double(stats[c].totalRays()) / med[c] * 1e-6},
                                       {"rays", stats[c].totalRays()}};
             }
             j["speedup_packet16_vs_naive"] = med[2] / med[0];
             j["speedup_packet2x8_vs_naive"] = med[2] / med[1];
+            j["speedup_adaptive_vs_naive"] = med[2] / med[3];
             j["rmse_packet_vs_naive"] = rms;
             j["traversal_only_mrays_per_second"] = {{"intersect16", mr / tt[0].packetSeconds},
                                                     {"intersect8x2", mr / tt[1].packetSeconds},

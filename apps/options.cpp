@@ -41,7 +41,8 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
             throw CLI::Success();
         },
         "Print the sampler names and exit");
-    app.add_option("--trace-width", width, "Packet query width: auto, 16 or 2x8")->check(CLI::IsMember({"auto", "16", "2x8"}));
+    app.add_option("--trace-width", width, "Packet query width: auto, 16, 2x8 or adaptive")
+        ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive"}));
     app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")->check(CLI::Range(0.0f, 1.0f));
     app.add_option("--shutter", ov.shutter, "Shutter length in [0,1] (0 = no motion blur)")->check(CLI::Range(0.0f, 1.0f));
     app.add_option("--aperture", ov.aperture, "Lens diameter (0 = pinhole)")->check(CLI::Range(0.0f, 1e6f));
@@ -60,6 +61,7 @@ void finishRenderOptions(RenderSettings& rs, const std::string& mode) {
 TraceWidth parseTraceWidth(const std::string& s) {
     if (s == "16") return TraceWidth::W16;
     if (s == "2x8") return TraceWidth::W8x2;
+    if (s == "adaptive") return TraceWidth::Adaptive;
     return TraceWidth::Auto;
 }
 

@@ -115,6 +115,7 @@ const char* Tracer::widthName(TraceWidth w) {
     switch (w) {
     case TraceWidth::W16: return "16";
     case TraceWidth::W8x2: return "2x8";
+    case TraceWidth::Adaptive: return "adaptive";
     default: return "auto";
     }
 }
@@ -128,6 +129,15 @@ void toRay8(const Ray16& r, int off, RTCRay8& o) {
     std::memcpy(o.dir_x, r.dirX + off, 32); std::memcpy(o.dir_y, r.dirY + off, 32); std::memcpy(o.dir_z, r.dirZ + off, 32);
     std::memcpy(o.time, r.time + off, 32); std::memcpy(o.tfar, r.tfar + off, 32);
     std::memcpy(o.mask, r.mask + off, 32); std::memcpy(o.id, r.id + off, 32); std::memcpy(o.flags, r.flags + off, 32);
+}
+
+/// Copies lanes [0, 4) of a 16-wide packet into a 4-wide Embree packet.
+void toRay4(const Ray16& r, RTCRay4& o) {
+    std::memcpy(o.org_x, r.orgX, 16); std::memcpy(o.org_y, r.orgY, 16); std::memcpy(o.org_z, r.orgZ, 16);
+    std::memcpy(o.tnear, r.tnear, 16);
+    std::memcpy(o.dir_x, r.dirX, 16); std::memcpy(o.dir_y, r.dirY, 16); std::memcpy(o.dir_z, r.dirZ, 16);
+    std::memcpy(o.time, r.time, 16); std::memcpy(o.tfar, r.tfar, 16);
+    std::memcpy(o.mask, r.mask, 16); std::memcpy(o.id, r.id, 16); std::memcpy(o.flags, r.flags, 16);
 }
 
 void validMask(int active, int off, int width, int* valid) {
@@ -144,10 +154,37 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         p.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         p.hit.instID[i] = RTC_INVALID_GEOMETRY_ID;
     }
-    if (width_ == TraceWidth::W16) {
+    if (width_ == TraceWidth::W16 || (width_ == TraceWidth::Adaptive && active > 8)) {
         alignas(64) int valid[16];
         validMask(active, 0, 16, valid);
         rtcIntersect16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRayHit16*>(&p));
+        return;
+    }
+    if (width_ == TraceWidth::Adaptive && active <= 4) {
+        // One ray as a single-ray query, up to four as a 4-wide one.
+        if (active == 1) {
+            RayHit1 r;
+            r.orgX = p.ray.orgX[0]; r.orgY = p.ray.orgY[0]; r.orgZ = p.ray.orgZ[0]; r.tnear = p.ray.tnear[0];
+            r.dirX = p.ray.dirX[0]; r.dirY = p.ray.dirY[0]; r.dirZ = p.ray.dirZ[0]; r.time = p.ray.time[0];
+            r.tfar = p.ray.tfar[0]; r.mask = p.ray.mask[0]; r.id = p.ray.id[0]; r.flags = p.ray.flags[0];
+            r.geomID = RTC_INVALID_GEOMETRY_ID;
+            r.instID = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(impl_->scene, &ctx, reinterpret_cast<RTCRayHit*>(&r));
+            p.ray.tfar[0] = r.tfar;
+            p.hit.ngX[0] = r.ngX; p.hit.ngY[0] = r.ngY; p.hit.ngZ[0] = r.ngZ; p.hit.u[0] = r.u; p.hit.v[0] = r.v;
+            p.hit.primID[0] = r.primID; p.hit.geomID[0] = r.geomID;
+            return;
+        }
+        alignas(16) int valid[4];
+        validMask(active, 0, 4, valid);
+        alignas(16) RTCRayHit4 h;
+        toRay4(p.ray, h.ray);
+        for (int i = 0; i < 4; ++i) { h.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID; h.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID; }
+        rtcIntersect4(valid, impl_->scene, &ctx, &h);
+        std::memcpy(p.ray.tfar, h.ray.tfar, 16);
+        std::memcpy(p.hit.ngX, h.hit.Ng_x, 16); std::memcpy(p.hit.ngY, h.hit.Ng_y, 16); std::memcpy(p.hit.ngZ, h.hit.Ng_z, 16);
+        std::memcpy(p.hit.u, h.hit.u, 16); std::memcpy(p.hit.v, h.hit.v, 16);
+        std::memcpy(p.hit.primID, h.hit.primID, 16); std::memcpy(p.hit.geomID, h.hit.geomID, 16);
         return;
     }
     for (int off = 0; off < active; off += 8) {
@@ -169,10 +206,19 @@ void Tracer::occluded(Ray16& r, int active, bool coherent) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    if (width_ == TraceWidth::W16) {
+    if (width_ == TraceWidth::W16 || (width_ == TraceWidth::Adaptive && active > 8)) {
         alignas(64) int valid[16];
         validMask(active, 0, 16, valid);
         rtcOccluded16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRay16*>(&r));
+        return;
+    }
+    if (width_ == TraceWidth::Adaptive && active <= 4) {
+        alignas(16) int valid[4];
+        validMask(active, 0, 4, valid);
+        alignas(16) RTCRay4 o;
+        toRay4(r, o);
+        rtcOccluded4(valid, impl_->scene, &ctx, &o);
+        std::memcpy(r.tfar, o.tfar, 16);
         return;
     }
     for (int off = 0; off < active; off += 8) {

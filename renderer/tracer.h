@@ -8,8 +8,10 @@
 namespace drt {
 
 /// How a 16-ray packet is handed to Embree: one rtcIntersect16 call, or 8-wide halves (the second
-/// skipped when its lanes are empty). Auto picks by the host ISA: 16 with AVX-512, else 2x8.
-enum class TraceWidth { Auto, W16, W8x2 };
+/// skipped when its lanes are empty), or Adaptive: the narrowest query that holds the packet's
+/// active lanes (16, 8, 4 or 1; a packet's lanes are packed at the front). Auto picks 16 with
+/// AVX-512 (where 16-wide queries are native; 1.5x the 2x8 rate on coherent rays here) and 2x8 otherwise.
+enum class TraceWidth { Auto, W16, W8x2, Adaptive };
 
 /// The Embree side of the renderer: device, BVH over the scene's meshes (moving meshes as
 /// two-time-step motion-blur geometry), and the packet and single-ray queries.

@@ -72,11 +72,12 @@ TEST(Render, PacketEqualsNaiveOnCornell) {
     EXPECT_TRUE(allFinite(naive));
 }
 
-TEST(Render, SixteenWideEqualsTwoEightWide) {
+TEST(Render, TraceWidthsGiveTheSameImage) {
     Scene scene = loadScene(kCornell);
-    Renderer a(scene, TraceWidth::W16), b(scene, TraceWidth::W8x2);
-    Image ia = a.render(small(4)), ib = b.render(small(4));
+    Renderer a(scene, TraceWidth::W16), b(scene, TraceWidth::W8x2), c(scene, TraceWidth::Adaptive);
+    Image ia = a.render(small(4)), ib = b.render(small(4)), ic = c.render(small(4));
     EXPECT_LT(rmse(ia, ib), 1e-4 * meanValue(ia));
+    EXPECT_LT(rmse(ia, ic), 1e-4 * meanValue(ia));
 }
 
 TEST(Render, ThreadCountDoesNotChangeImage) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "sampling/warps.h"
 
@@ -24,10 +25,16 @@ glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) { return a * (1.0f - t) +
 } // namespace
 
 glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n) {
+    // One ulp of the largest coordinate: its exponent, less the 23 mantissa bits (read off the bits).
     float m = maxComponent(glm::abs(p));
-    int e;
-    std::frexp(m, &e);
-    float ulp = std::ldexp(1.0f, e - 24);
+    uint32_t bits;
+    std::memcpy(&bits, &m, 4);
+    uint32_t exponent = (bits >> 23) & 0xffu;
+    float ulp = 0.0f;
+    if (exponent > 23) {
+        uint32_t ub = (exponent - 23) << 23;
+        std::memcpy(&ulp, &ub, 4);
+    }
     return p + n * (kOffsetUlps * ulp + kOffsetAbsolute);
 }
 

@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "renderer/renderer.h"
+#include "renderer/shading.h"
 #include "renderer/shapes.h"
 #include "sampling/warps.h"
 
@@ -394,5 +395,17 @@ TEST(Animation, BilliardsSceneMatchesThePaper) {
         Image img = r.render(s);
         EXPECT_TRUE(allFinite(img)) << frame;
         EXPECT_GT(meanValue(img), 1e-3) << frame;
+    }
+}
+
+TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
+    for (float scale : {1e-3f, 1.0f, 5.0f, 1e3f, 1e5f, 1e7f}) {
+        glm::vec3 p(scale, -0.5f * scale, 0.25f * scale), n(0.0f, 1.0f, 0.0f);
+        glm::vec3 q = offsetRayOrigin(p, n);
+        float ulp = std::nextafter(scale, INFINITY) - scale;
+        float moved = q.y - p.y;
+        EXPECT_GE(moved, 4.0f * ulp) << scale; // clear of the surface's rounding
+        EXPECT_LE(moved, 16.0f * ulp + 2e-6f) << scale; // but no more than a few ulps
+        EXPECT_EQ(q.x, p.x);
     }
 }

@@ -54,17 +54,18 @@ void Scene::setFrame(float frame) {
     }
     const auto& path = camera.path;
     if (!path.empty()) {
-        // Camera at the frame itself (its motion within the shutter is not blurred).
+        // Camera at the frame itself (its motion within the shutter is not blurred); keys
+        // interpolate linearly and hold past the ends.
         size_t k = 0;
         while (k + 1 < path.size() && path[k + 1].frame <= frame) ++k;
-        if (k + 1 < path.size() && frame > path[k].frame) {
-            float t = (frame - path[k].frame) / std::max(path[k + 1].frame - path[k].frame, 1e-6f);
-            camera.position = glm::mix(path[k].position, path[k + 1].position, t);
-            camera.target = glm::mix(path[k].target, path[k + 1].target, t);
-        } else {
-            camera.position = path[k].position;
-            camera.target = path[k].target;
-        }
+        CameraKey a = path[k], b = k + 1 < path.size() ? path[k + 1] : path[k];
+        float t = b.frame > a.frame ? std::clamp((frame - a.frame) / (b.frame - a.frame), 0.0f, 1.0f) : 0.0f;
+        camera.position = glm::mix(a.position, b.position, t);
+        camera.target = glm::mix(a.target, b.target, t);
+        camera.up = glm::normalize(glm::mix(a.up, b.up, t));
+        camera.fovY = glm::mix(a.fovY, b.fovY, t);
+        camera.aperture = glm::mix(a.aperture, b.aperture, t);
+        camera.focusDistance = glm::mix(a.focusDistance, b.focusDistance, t);
     }
     camera.shutterOpen = 0.0f;
     camera.shutterClose = animation.shutter > 0.0f ? 1.0f : 0.0f;

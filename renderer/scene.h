@@ -50,10 +50,11 @@ struct Mesh {
     bool animated() const { return !animation.empty(); }
 };
 
-/// One key of the camera path.
+/// One key of the camera path: every camera setting that can change between frames.
 struct CameraKey {
     float frame;
-    glm::vec3 position, target;
+    glm::vec3 position, target, up;
+    float fovY, aperture, focusDistance;
 };
 
 /// Rectangular area light: centre, facing direction and side lengths; its edges follow the frame

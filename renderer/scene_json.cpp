@@ -253,7 +253,11 @@ Scene loadJsonScene(const std::string& path) {
             if (!pj.is_array() || pj.empty()) c.failKey("path", "expected a non-empty array of keys");
             for (size_t i = 0; i < pj.size(); ++i) {
                 Node k(path, pj[i], c.sub("path") + "[" + std::to_string(i) + "]");
-                CameraKey key{k.number("frame", 0.0f, 0.0f, 1e6f), k.vec3("position", cam.position), k.vec3("target", cam.target)};
+                CameraKey key{k.number("frame", 0.0f, 0.0f, 1e6f), k.vec3("position", cam.position),
+                              k.vec3("target", cam.target),    k.vec3("up", cam.up),
+                              k.number("fov", cam.fovY, 0.1f, 179.0f), k.number("aperture", cam.aperture, 0.0f, 1e6f),
+                              k.number("focus_distance", cam.focusDistance, 1e-6f, 1e9f)};
+                if (glm::length(key.up) <= 0.0f) k.failKey("up", "must not be zero");
                 k.done();
                 if (!cam.path.empty() && key.frame <= cam.path.back().frame) k.failKey("frame", "keys must have increasing frames");
                 if (glm::length(key.target - key.position) <= 0.0f) k.failKey("target", "equals the camera position");

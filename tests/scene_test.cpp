@@ -124,6 +124,8 @@ TEST(SceneGltf, AssimpTestModelsLoadOrFailCleanly) {
 
 TEST(SceneJson, KeyframesInterpolateAndBlur) {
     std::string path = writeTemp("keys.json", R"({"materials": {"m": {}}, "animation": {"frames": 10, "shutter": 0.5},
+        "camera": {"position": [0, 0, 9], "path": [{"frame": 0, "fov": 30, "aperture": 0}, {"frame": 8, "fov": 50, "aperture": 0.4,
+                   "position": [0, 4, 9]}]},
         "objects": [{"shape": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "material": "m",
                      "keyframes": [{"frame": 0, "translate": [0, 0, 0]}, {"frame": 4, "translate": [4, 0, 0]}]}]})");
     Scene s = loadScene(path);
@@ -137,9 +139,13 @@ TEST(SceneJson, KeyframesInterpolateAndBlur) {
     float minClose = 1e9f;
     for (auto p : s.meshes[0].positionsClose) minClose = std::min(minClose, p.x);
     EXPECT_NEAR(minClose, 1.5f, 1e-5f);
+    EXPECT_NEAR(s.camera.fovY, 35.0f, 1e-4f); // camera keys interpolate too
+    EXPECT_NEAR(s.camera.aperture, 0.1f, 1e-6f);
+    EXPECT_NEAR(s.camera.position.y, 1.0f, 1e-6f);
     s.setFrame(9.0f); // past the last key: holds it
     s.bounds(lo, hi);
     EXPECT_NEAR(lo.x, 3.0f, 1e-5f);
+    EXPECT_NEAR(s.camera.fovY, 50.0f, 1e-4f);
 }
 
 TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {

@@ -51,9 +51,9 @@ int main(int argc, char** argv) {
         drt::Renderer r16(scene, drt::TraceWidth::W16);
         drt::Renderer r8(scene, drt::TraceWidth::W8x2);
         drt::Renderer ra(scene, drt::TraceWidth::Adaptive);
-        std::printf("scene %s: %zu triangles, %dx%d, %d spp, %d threads, features:", scenePath.c_str(),
+        std::printf("scene %s: %zu triangles, %dx%d, %d spp, %s threads, features:", scenePath.c_str(),
                     r16.scene().triangleCount(false) + r16.scene().triangleCount(true), rs.width, rs.height, rs.spp,
-                    rs.threads);
+                    rs.threads > 0 ? std::to_string(rs.threads).c_str() : "all");
         for (auto& f : r16.scene().features()) std::printf(" %s", f.c_str());
         std::printf("\n");
         struct Config { const char* name; const drt::Renderer* r; drt::RenderMode mode; };

@@ -39,10 +39,11 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 fig, axes = plt.subplots(1, 2, figsize=(13, 5))
 for ax, metric in zip(axes, ["rmse", "lowfreq_power"]):
     keys = sorted({(r["sampler"], r["tiling"]) for r in rows})
+    samplers = sorted({s for s, _ in keys})
     for s, t in keys:
         pts = sorted((float(r["seconds"]), float(r[metric])) for r in rows if r["sampler"] == s and r["tiling"] == t)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", linestyle="-" if t != "regular4" else "--",
-                label=f"{s} / {t}")
+                color=f"C{samplers.index(s) % 10}", label=f"{s} / {t}")
     ax.set_xscale("log"); ax.set_yscale("log")
     ax.set_xlabel("render seconds"); ax.set_ylabel(metric); ax.grid(True, which="both", alpha=0.3)
 axes[0].legend(fontsize=7, ncol=2)

@@ -6,7 +6,7 @@
 
 namespace drt {
 
-Camera::Camera(const CameraDesc& desc, int width, int height) : desc_(desc), width_(width), height_(height) {
+Camera::Camera(const CameraDesc& desc, int width, int height) : desc_(desc) {
     forward_ = glm::normalize(desc.target - desc.position);
     right_ = glm::normalize(glm::cross(forward_, desc.up));
     up_ = glm::cross(right_, forward_);

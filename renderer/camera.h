@@ -45,7 +45,6 @@ class Camera {
     float halfAperture_, invFocus_, shutterLength_, invWidth2_, invHeight2_, tanHalfX_;
     glm::vec3 forward_, right_, up_;
     float tanHalfY_, aspect_;
-    int width_, height_;
 };
 
 } // namespace drt

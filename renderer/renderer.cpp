@@ -222,6 +222,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                 for (int y = by; y < std::min(by + block, y1); ++y)
                     for (int x = bx; x < std::min(bx + block, x1); ++x) pix[pixels++] = {x, y};
                 int total = pixels * rs.spp;
+                // One primary ray from its own sample values: the naive twin's path.
                 auto primary = [&](int k, glm::vec3& org, glm::vec3& dir, float& time, PathState& st) {
                     int pi = k / rs.spp;
                     st = PathState();

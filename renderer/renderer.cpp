@@ -109,8 +109,12 @@ struct Worker {
             for (int j = 0; j < ns; ++j)
                 if (sh.tfar[j] != -INFINITY) radiance[b.lanes[shadowOf[j]].slot] += res[shadowOf[j]].shadowContribution;
         }
-        // Child packets, one per ray type.
+        // Child packets, one per ray type (none built when no lane needs one).
+        bool any[kRayTypeCount] = {};
+        for (int i = 0; i < b.count; ++i)
+            if (res[i].child) any[size_t(res[i].childType)] = true;
         for (RayType type : {RayType::Reflection, RayType::Refraction}) {
+            if (!any[size_t(type)]) continue;
             Batch child;
             child.type = type;
             for (int i = 0; i < b.count; ++i)
@@ -225,8 +229,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                 // One primary ray from its own sample values: the naive twin's path.
                 auto primary = [&](int k, glm::vec3& org, glm::vec3& dir, float& time, PathState& st) {
                     int pi = k / rs.spp;
-                    st = PathState();
-                    st.key = SampleKey{pix[pi], uint32_t(k % rs.spp), 0};
+                    st = PathState::start(SampleKey{pix[pi], uint32_t(k % rs.spp), 0});
                     glm::vec2 film = glm::vec2(pix[pi]) + sampler->get2D(st.key, Dim::Pixel);
                     float tu = useTime ? sampler->get1D(st.key, Dim::Time) : 0.0f;
                     if (rs.pinhole)
@@ -275,8 +278,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                         }
                         for (int i = 0; i < n; ++i) {
                             int k = start + i;
-                            b.lanes[i].state = PathState();
-                            b.lanes[i].state.key = SampleKey{pix[pixelOf[i]], uint32_t(k % rs.spp), 0};
+                            b.lanes[i].state = PathState::start(SampleKey{pix[pixelOf[i]], uint32_t(k % rs.spp), 0});
                             b.lanes[i].slot = uint8_t(i);
                         }
                         w.tracePacket(b, radiance);

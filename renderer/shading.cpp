@@ -40,7 +40,9 @@ glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n) {
 
 void shade(const ShadingContext& ctx, glm::vec3 /*org*/, glm::vec3 dir, float time, float t, uint32_t geomID,
            uint32_t primID, float u, float v, const PathState& st, ShadeResult& out) {
-    out = ShadeResult();
+    out.radiance = glm::vec3(0.0f);
+    out.shadow = false;
+    out.child = false;
     const Scene& scene = ctx.scene;
     if (geomID == kInvalidId) {
         out.radiance = st.weight * environmentRadiance(scene.environment, dir);

@@ -9,22 +9,26 @@
 namespace drt {
 
 /// What a path carries from hit to hit: its throughput, its sample key and bounce counts.
+/// Trivially constructible (packets hold arrays of them); start() makes a camera ray's state.
 struct PathState {
-    glm::vec3 weight{1.0f};
-    SampleKey key{};
-    uint8_t depth = 0;       // bounces so far (also the sample key's bounce)
-    uint8_t refractions = 0; // refractions so far
+    glm::vec3 weight;
+    SampleKey key;
+    uint8_t depth;       // bounces so far (also the sample key's bounce)
+    uint8_t refractions; // refractions so far
+
+    static PathState start(const SampleKey& key) { return {glm::vec3(1.0f), key, 0, 0}; }
 };
 
 /// The outcome of shading one hit: radiance added now, at most one shadow ray (from the light
-/// sample toward the hit) and at most one child ray (reflection or refraction).
+/// sample toward the hit) and at most one child ray (reflection or refraction). shade() sets
+/// radiance, shadow and child; the other fields only where their flag is set.
 struct ShadeResult {
-    glm::vec3 radiance{0.0f};
-    bool shadow = false;
+    glm::vec3 radiance;
+    bool shadow;
     glm::vec3 shadowOrg, shadowDir; // the ray ends at t = kShadowTfar
     glm::vec3 shadowContribution;   // added when the shadow ray is unblocked
-    bool child = false;
-    RayType childType = RayType::Reflection;
+    bool child;
+    RayType childType;
     glm::vec3 childOrg, childDir;
     PathState childState;
 };

@@ -67,12 +67,10 @@ int PatternSampler::patternOf(int x, int y, Dim dim) const {
     return tilePattern(tiling_, x + o.x, y + o.y);
 }
 
-glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
-    uint32_t d = uint32_t(dim);
-    if (key.bounce > 0 || d > 3) return {hashedUniform(key, d, 0, seed_), hashedUniform(key, d, 1, seed_)};
+glm::vec2 PatternSampler::patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
     uint32_t round = key.sample / 16, j = key.sample % 16;
     // Round r of 16 samples uses another pattern of the same set (7 is coprime with 16).
-    int pattern = (patternOf(key.pixel.x, key.pixel.y, dim) + int(round) * 7) % 16;
+    int pattern = (basePattern + int(round) * 7) % 16;
     uint32_t slot = sampleSlot(j, d, uint32_t(pattern), round);
     glm::vec2 p = sets_[d].points[size_t(pattern)][order_[size_t(pattern)][slot]];
     if (round >= 16) {
@@ -83,6 +81,20 @@ glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
              toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
     }
     return p;
+}
+
+glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
+    uint32_t d = uint32_t(dim);
+    if (key.bounce > 0 || d > 3) return {hashedUniform(key, d, 0, seed_), hashedUniform(key, d, 1, seed_)};
+    return patternValue(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
+}
+
+void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                                glm::vec2* out) const {
+    uint32_t d = uint32_t(dim);
+    if (bounce > 0 || d > 3) return Sampler::get2DBatch(pixel, first, count, bounce, dim, out);
+    int base = patternOf(pixel.x, pixel.y, dim); // one pixel: one tile lookup
+    for (uint32_t i = 0; i < count; ++i) out[i] = patternValue(base, {pixel, first + i, 0}, d);
 }
 
 float PatternSampler::get1D(const SampleKey& key, Dim dim) const {

@@ -20,6 +20,8 @@ class PatternSampler final : public Sampler {
     Tiling tiling() const { return tiling_; }
     glm::vec2 get2D(const SampleKey& key, Dim dim) const override;
     float get1D(const SampleKey& key, Dim dim) const override;
+    void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                    glm::vec2* out) const override;
     /// The pattern (0..15) pixel (x, y) uses for 2D dimension `dim` in its first 16 samples.
     int patternOf(int x, int y, Dim dim) const;
 
@@ -27,6 +29,7 @@ class PatternSampler final : public Sampler {
     static constexpr uint32_t kSlotRounds = 16; // rounds of 16 samples whose slots are tabulated
     uint32_t computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
     uint32_t sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
+    glm::vec2 patternValue(int basePattern, const SampleKey& key, uint32_t d) const;
     std::string strategy_;
     Tiling tiling_;
     uint32_t seed_;

@@ -240,3 +240,17 @@ TEST(PatternSampler, StableAndDecorrelated) {
     // Independent pairings share a 4x4 cell 1/16 of the time: about 64 of 1024.
     EXPECT_LT(sameCell, 120);
 }
+
+TEST(PatternSampler, BatchEqualsOneAtATime) {
+    for (uint32_t spp : {4u, 16u, 64u, 300u}) {
+        PatternSampler s("coop-sudoku", Tiling::Sudoku16, spp);
+        for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss})
+            for (uint32_t first : {0u, 16u, 272u}) {
+                if (first >= spp) continue;
+                uint32_t count = std::min(16u, spp - first);
+                glm::vec2 batch[16];
+                s.get2DBatch({5, 11}, first, count, 0, d, batch);
+                for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get2D({{5, 11}, first + i, 0}, d));
+            }
+    }
+}

@@ -119,8 +119,12 @@ int main(int argc, char** argv) {
             if (!dir.empty() && !std::filesystem::is_directory(dir)) throw drt::Error(out, "output folder does not exist");
         }
         return run(o);
-    } catch (const std::exception& e) {
+    } catch (const drt::Error& e) {
         std::fprintf(stderr, "drt-render: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        // Not a project error (out of memory, say): still one line, naming the scene.
+        std::fprintf(stderr, "drt-render: %s: %s\n", o.scene.c_str(), e.what());
         return 2;
     }
 }

@@ -23,6 +23,18 @@ constexpr int kTileSize = 16;
 
 using Clock = std::chrono::steady_clock;
 
+/// Writes lane i of a packet: origin, direction, time, [0, tfar], all mask bits.
+void storeRay(Ray16& r, int i, glm::vec3 org, glm::vec3 dir, float time, float tfar) {
+    r.orgX[i] = org.x; r.orgY[i] = org.y; r.orgZ[i] = org.z;
+    r.dirX[i] = dir.x; r.dirY[i] = dir.y; r.dirZ[i] = dir.z;
+    r.tnear[i] = 0.0f;
+    r.tfar[i] = tfar;
+    r.time[i] = time;
+    r.mask[i] = 0xffffffffu;
+    r.id[i] = uint32_t(i);
+    r.flags[i] = 0;
+}
+
 /// One ray's place in the work: its sample slot in the primary packet and its path state.
 struct Lane {
     PathState state;
@@ -37,17 +49,8 @@ struct Batch {
     RayType type = RayType::Primary;
 
     void push(glm::vec3 org, glm::vec3 dir, float time, const Lane& lane) {
-        int i = count++;
-        Ray16& r = rh.ray;
-        r.orgX[i] = org.x; r.orgY[i] = org.y; r.orgZ[i] = org.z;
-        r.dirX[i] = dir.x; r.dirY[i] = dir.y; r.dirZ[i] = dir.z;
-        r.tnear[i] = 0.0f;
-        r.tfar[i] = INFINITY;
-        r.time[i] = time;
-        r.mask[i] = 0xffffffffu;
-        r.id[i] = uint32_t(i);
-        r.flags[i] = 0;
-        lanes[i] = lane;
+        storeRay(rh.ray, count, org, dir, time, INFINITY);
+        lanes[count++] = lane;
     }
 };
 
@@ -93,14 +96,7 @@ struct Worker {
         uint8_t shadowOf[kPacketSize];
         for (int i = 0; i < b.count; ++i) {
             if (!res[i].shadow) continue;
-            sh.orgX[ns] = res[i].shadowOrg.x; sh.orgY[ns] = res[i].shadowOrg.y; sh.orgZ[ns] = res[i].shadowOrg.z;
-            sh.dirX[ns] = res[i].shadowDir.x; sh.dirY[ns] = res[i].shadowDir.y; sh.dirZ[ns] = res[i].shadowDir.z;
-            sh.tnear[ns] = 0.0f;
-            sh.tfar[ns] = kShadowTfar;
-            sh.time[ns] = r.time[i];
-            sh.mask[ns] = 0xffffffffu;
-            sh.id[ns] = uint32_t(ns);
-            sh.flags[ns] = 0;
+            storeRay(sh, ns, res[i].shadowOrg, res[i].shadowDir, r.time[i], kShadowTfar);
             shadowOf[ns++] = uint8_t(i);
         }
         if (ns > 0) {
@@ -261,8 +257,6 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                         if (!useTime) std::fill(timeU, timeU + n, 0.0f);
                         Batch b;
                         b.type = RayType::Primary;
-                        b.count = n;
-                        Ray16& ray = b.rh.ray;
                         for (int i = 0; i < n; ++i) {
                             glm::vec3 org, dir;
                             float time;
@@ -271,15 +265,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                                 camera.generatePinholeRay(film, timeU[i], org, dir, time);
                             else
                                 camera.generateRay(film, lensU[i], timeU[i], org, dir, time);
-                            ray.orgX[i] = org.x; ray.orgY[i] = org.y; ray.orgZ[i] = org.z;
-                            ray.dirX[i] = dir.x; ray.dirY[i] = dir.y; ray.dirZ[i] = dir.z;
-                            ray.tnear[i] = 0.0f; ray.tfar[i] = INFINITY; ray.time[i] = time;
-                            ray.mask[i] = 0xffffffffu; ray.id[i] = uint32_t(i); ray.flags[i] = 0;
-                        }
-                        for (int i = 0; i < n; ++i) {
-                            int k = start + i;
-                            b.lanes[i].state = PathState::start(SampleKey{pix[pixelOf[i]], uint32_t(k % rs.spp), 0});
-                            b.lanes[i].slot = uint8_t(i);
+                            SampleKey key{pix[pixelOf[i]], uint32_t((start + i) % rs.spp), 0};
+                            b.push(org, dir, time, {PathState::start(key), uint8_t(i)});
                         }
                         w.tracePacket(b, radiance);
                     } else {
@@ -317,10 +304,6 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     return img;
 }
 
-} // namespace drt
-
-namespace drt {
-
 TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSettings& rs) {
     std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
     const Scene& scene = renderer.scene();
@@ -337,10 +320,7 @@ TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSet
                     float time;
                     camera.generateRay(glm::vec2(x, y) + sampler->get2D(key, Dim::Pixel), sampler->get2D(key, Dim::Lens),
                                        sampler->get1D(key, Dim::Time), org, dir, time);
-                    p.ray.orgX[i] = org.x; p.ray.orgY[i] = org.y; p.ray.orgZ[i] = org.z;
-                    p.ray.dirX[i] = dir.x; p.ray.dirY[i] = dir.y; p.ray.dirZ[i] = dir.z;
-                    p.ray.tnear[i] = 0.0f; p.ray.tfar[i] = INFINITY; p.ray.time[i] = time;
-                    p.ray.mask[i] = ~0u; p.ray.id[i] = 0; p.ray.flags[i] = 0;
+                    storeRay(p.ray, i, org, dir, time, INFINITY);
                 }
                 packets.push_back(p);
             }

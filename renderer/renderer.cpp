@@ -86,7 +86,7 @@ struct Worker {
         const Ray16& r = b.rh.ray;
         const Hit16& h = b.rh.hit;
         for (int i = 0; i < b.count; ++i) {
-            shade(shading, {r.orgX[i], r.orgY[i], r.orgZ[i]}, {r.dirX[i], r.dirY[i], r.dirZ[i]}, r.time[i], r.tfar[i],
+            shade(shading, {r.dirX[i], r.dirY[i], r.dirZ[i]}, r.time[i], r.tfar[i],
                   h.geomID[i], h.primID[i], h.u[i], h.v[i], b.lanes[i].state, res[i]);
             radiance[b.lanes[i].slot] += res[i].radiance;
         }
@@ -131,7 +131,7 @@ struct Worker {
         query(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
         ShadeResult res;
-        shade(shading, org, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, res);
+        shade(shading, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, res);
         acc += res.radiance;
         if (res.shadow) {
             RayHit1 s;

@@ -38,7 +38,7 @@ glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n) {
     return p + n * (kOffsetUlps * ulp + kOffsetAbsolute);
 }
 
-void shade(const ShadingContext& ctx, glm::vec3 /*org*/, glm::vec3 dir, float time, float t, uint32_t geomID,
+void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID,
            uint32_t primID, float u, float v, const PathState& st, ShadeResult& out) {
     out.radiance = glm::vec3(0.0f);
     out.shadow = false;

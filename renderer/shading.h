@@ -45,7 +45,7 @@ struct ShadingContext {
 
 /// Shades a ray's closest hit (geomID != kInvalidId) or its miss; scalar code used by both
 /// renderers so they produce the same image.
-void shade(const ShadingContext& ctx, glm::vec3 org, glm::vec3 dir, float time, float t, uint32_t geomID,
+void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID,
            uint32_t primID, float u, float v, const PathState& state, ShadeResult& out);
 
 /// Moves a surface point off its surface along unit normal n by a few ulps of its largest

@@ -24,6 +24,9 @@ constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uin
     return mixBits(hashWords(a, b, c, d) ^ (e + 0x165667b1U));
 }
 
+/// The largest float below 1: sample values are clamped to it so they stay in [0,1).
+constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;
+
 /// Maps 32 random bits to a float in [0,1), never 1.
 inline float bitsToUnitFloat(uint32_t bits) { return float(bits >> 8) * 0x1p-24f; }
 

@@ -19,7 +19,7 @@ int blockOrderKey(glm::vec2 p) {
 float toroidal(float v, float shift) {
     float r = v + shift;
     r -= std::floor(r);
-    return std::min(r, 0x1.fffffep-1f);
+    return std::min(r, kOneMinusEpsilon);
 }
 
 } // namespace
@@ -107,7 +107,7 @@ float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
     uint32_t j = sampleSlot(key.sample % 16, d, uint32_t(p), round);
     uint32_t stratum = j * 16 + uint32_t(p);
     float jitter = bitsToUnitFloat(hashWords(stratum, seed_, 0x71e));
-    float t = std::min((float(stratum) + jitter) / 256.0f, 0x1.fffffep-1f);
+    float t = std::min((float(stratum) + jitter) / 256.0f, kOneMinusEpsilon);
     if (round >= 16)
         t = toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, 0x7)) - 0.5f) / 256.0f);
     return t;

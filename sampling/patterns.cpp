@@ -10,8 +10,6 @@ namespace drt {
 
 namespace {
 
-constexpr float kOneMinus = 0x1.fffffep-1f;
-
 uint32_t reverseBits(uint32_t x) {
     x = (x << 16) | (x >> 16);
     x = ((x & 0x00ff00ffU) << 8) | ((x & 0xff00ff00U) >> 8);
@@ -32,8 +30,6 @@ uint32_t scrambleReversed(uint32_t x, uint32_t seed) {
     x ^= x * 0x8d22f6e6U;
     return x;
 }
-
-float bitsToFloat(uint32_t bits) { return std::min(float(bits >> 8) * 0x1p-24f, kOneMinus); }
 
 /// Second Sobol dimension: generator matrix of the primitive polynomial x + 1 (Pascal's triangle mod 2).
 uint32_t sobolDim1(uint32_t i) {
@@ -69,7 +65,7 @@ glm::vec2 owenSobol(uint32_t i, uint32_t seed) {
     uint32_t x = reverseBits(i), y = sobolDim1(i);
     uint32_t sx = reverseBits(scrambleReversed(reverseBits(x), hashWords(seed, 0)));
     uint32_t sy = reverseBits(scrambleReversed(reverseBits(y), hashWords(seed, 1)));
-    return {bitsToFloat(sx), bitsToFloat(sy)};
+    return {bitsToUnitFloat(sx), bitsToUnitFloat(sy)};
 }
 
 const std::vector<std::string>& patternStrategies() {
@@ -90,8 +86,8 @@ PatternSet makePatternSet(const std::string& strategy, uint32_t seed) {
                 if (strategy == "uncoop-hammersley") {
                     // Pattern k: all points of cell k, rescaled to the unit square.
                     glm::vec2 p = cells[size_t(k)][size_t(j)];
-                    set.points[size_t(k)][size_t(j)] = {std::min(p.x * 4 - float(k % 4), kOneMinus),
-                                                        std::min(p.y * 4 - float(k / 4), kOneMinus)};
+                    set.points[size_t(k)][size_t(j)] = {std::min(p.x * 4 - float(k % 4), kOneMinusEpsilon),
+                                                        std::min(p.y * 4 - float(k / 4), kOneMinusEpsilon)};
                 } else {
                     // Pattern k: the k-th point of every cell; together the 256-point set.
                     set.points[size_t(k)][size_t(j)] = cells[size_t(j)][size_t(k)];
@@ -101,9 +97,9 @@ PatternSet makePatternSet(const std::string& strategy, uint32_t seed) {
         for (uint32_t k = 0; k < 16; ++k)
             for (uint32_t j = 0; j < 16; ++j) {
                 uint32_t h = hashWords(seed, k, j, strategy == "random" ? 1u : 2u);
-                glm::vec2 u(bitsToFloat(h), bitsToFloat(mixBits(h ^ 0x632be5abU)));
+                glm::vec2 u(bitsToUnitFloat(h), bitsToUnitFloat(mixBits(h ^ 0x632be5abU)));
                 if (strategy == "jittered") u = {(float(j % 4) + u.x) / 4.0f, (float(j / 4) + u.y) / 4.0f};
-                set.points[k][j] = glm::min(u, glm::vec2(kOneMinus));
+                set.points[k][j] = glm::min(u, glm::vec2(kOneMinusEpsilon));
             }
     } else if (strategy == "coop-sudoku" || strategy == "coop-latin-sudoku") {
         for (int k = 0; k < 16; ++k) {

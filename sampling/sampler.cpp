@@ -35,8 +35,6 @@ JitteredSampler::JitteredSampler(uint32_t spp, uint32_t seed) : Sampler(spp), se
 
 namespace {
 
-constexpr float kOneMinus = 0x1.fffffep-1f;
-
 inline float minf(float a, float b) { return a < b ? a : b; }
 
 uint32_t pixelDimSeed(glm::ivec2 pixel, uint32_t dim, uint32_t seed) {
@@ -56,18 +54,18 @@ inline glm::vec2 jittered2D(uint32_t pixelSeed, uint32_t sample, uint32_t spp, u
         // A shuffled stratum index, then the jitter inside the cell.
         uint32_t s = permuteIndex(sample, spp, pixelSeed);
         float inv = 1.0f / float(side);
-        return {minf((float(s % side) + jx) * inv, kOneMinus), minf((float(s / side) + jy) * inv, kOneMinus)};
+        return {minf((float(s % side) + jx) * inv, kOneMinusEpsilon), minf((float(s / side) + jy) * inv, kOneMinusEpsilon)};
     }
     // N-rooks: independent shuffles of the two axes.
     uint32_t sx = permuteIndex(sample, spp, pixelSeed);
     uint32_t sy = permuteIndex(sample, spp, mixBits(pixelSeed ^ 0xa511e9b3U));
     float inv = 1.0f / float(spp);
-    return {minf((float(sx) + jx) * inv, kOneMinus), minf((float(sy) + jy) * inv, kOneMinus)};
+    return {minf((float(sx) + jx) * inv, kOneMinusEpsilon), minf((float(sy) + jy) * inv, kOneMinusEpsilon)};
 }
 
 inline float jittered1D(uint32_t pixelSeed, uint32_t sample, uint32_t spp) {
     uint32_t s = permuteIndex(sample, spp, pixelSeed);
-    return minf((float(s) + bitsToUnitFloat(sampleBits(pixelSeed, sample))) / float(spp), kOneMinus);
+    return minf((float(s) + bitsToUnitFloat(sampleBits(pixelSeed, sample))) / float(spp), kOneMinusEpsilon);
 }
 
 } // namespace

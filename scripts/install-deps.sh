@@ -1,19 +1,10 @@
 #!/usr/bin/env bash
-# Installs drt's build, test and benchmark dependencies from Debian 12 packages.
+# Installs drt's build, test and benchmark dependencies (scripts/packages.txt) from Debian 12 packages.
 # Idempotent: packages already present are left alone; apt-get runs only when something is missing.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
-packages=(
-  build-essential cmake ninja-build pkg-config
-  libembree-dev libtbb-dev libglm-dev
-  libopenimageio-dev openimageio-tools libopenexr-dev
-  libtinygltf-dev nlohmann-json3-dev libcli11-dev
-  libgtest-dev googletest
-  libglfw3-dev libimgui-dev
-  assimp-testmodels
-  clang
-  python3 python3-matplotlib python3-numpy
-)
+mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' scripts/packages.txt)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -97,20 +97,35 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
     j["tiling"] = rs.tiling;
     j["trace_width"] = Tracer::widthName(r.tracer().width());
     j["seconds"] = {{"build", r.buildSeconds()}, {"render", st.renderSeconds}};
+    // Per ray type: rays, packets, mean active lanes and thread-seconds inside Embree; then where
+    // the rest of the time went, so that embree_fraction = Embree / all thread-seconds in tiles.
     nlohmann::json rays, packets, traversal;
     for (int t = 0; t < kRayTypeCount; ++t) {
         const char* name = rayTypeName(RayType(t));
         rays[name] = st.rays[size_t(t)];
         double mean = st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0;
         packets[name] = {{"count", st.packets[size_t(t)]}, {"mean_active", mean}};
-        if (rs.timeRayTypes) {
+        if (st.timed) {
             double s = st.traceSeconds[size_t(t)];
             traversal[name] = {{"thread_seconds", s}, {"mrays_per_thread_second", s > 0 ? double(st.rays[size_t(t)]) / s * 1e-6 : 0.0}};
         }
     }
     j["rays"] = rays;
     j["packets"] = packets;
-    if (rs.timeRayTypes) j["traversal"] = traversal;
+    j["nonfinite_samples"] = st.nonfiniteSamples;
+    if (st.timed) {
+        j["traversal"] = traversal;
+        double embree = st.embreeSeconds();
+        nlohmann::json time = {{"embree", embree}, {"tiles", st.tileSeconds}};
+        if (rs.mode == RenderMode::Packet) {
+            time["shading"] = st.shadeSeconds;
+            time["scheduling"] = std::max(0.0, st.tileSeconds - embree - st.shadeSeconds);
+        } else {
+            time["shading_and_scheduling"] = std::max(0.0, st.tileSeconds - embree);
+        }
+        j["thread_seconds"] = time;
+        j["embree_fraction"] = st.tileSeconds > 0 ? embree / st.tileSeconds : 0.0;
+    }
     j["mrays_per_second"] = double(st.totalRays()) / st.renderSeconds * 1e-6;
     j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};
     j["features"] = r.scene().features();

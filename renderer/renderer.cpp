@@ -5,12 +5,14 @@
 #include <cmath>
 #include <mutex>
 #include <pmmintrin.h>
+#include <x86intrin.h>
 #include <xmmintrin.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "renderer/primary.h"
 #include "renderer/shading.h"
 #include "sampling/error.h"
 #include "sampling/pattern_sampler.h"
@@ -20,54 +22,42 @@ namespace drt {
 namespace {
 
 constexpr int kTileSize = 16;
+/// Samples shaded together (one wave): a tile at 16 spp. The ray queues collect the secondary
+/// rays of a whole wave, so they leave in full packets.
+constexpr int kWaveSamples = kTileSize * kTileSize * 16;
 
 using Clock = std::chrono::steady_clock;
 
-/// Writes lane i of a packet: origin, direction, time, [0, tfar], all mask bits.
-void storeRay(Ray16& r, int i, glm::vec3 org, glm::vec3 dir, float time, float tfar) {
-    r.orgX[i] = org.x; r.orgY[i] = org.y; r.orgZ[i] = org.z;
-    r.dirX[i] = dir.x; r.dirY[i] = dir.y; r.dirZ[i] = dir.z;
-    r.tnear[i] = 0.0f;
-    r.tfar[i] = tfar;
-    r.time[i] = time;
-    r.mask[i] = 0xffffffffu;
-    r.id[i] = uint32_t(i);
-    r.flags[i] = 0;
-}
-
-/// One ray's place in the work: its sample slot in the primary packet and its path state.
-struct Lane {
+/// A secondary ray waiting in its type's queue: the ray, its sample slot and its path state.
+struct QueuedRay {
+    glm::vec3 org, dir;
+    float time;
+    uint16_t slot;
     PathState state;
-    uint8_t slot;
 };
 
-/// A packet of rays of one type with its lanes' bookkeeping; active lanes are packed at the front.
-struct Batch {
-    RayHit16 rh;
-    Lane lanes[kPacketSize];
-    int count = 0;
-    RayType type = RayType::Primary;
-
-    void push(glm::vec3 org, glm::vec3 dir, float time, const Lane& lane) {
-        storeRay(rh.ray, count, org, dir, time, INFINITY);
-        lanes[count++] = lane;
-    }
+/// A shadow ray waiting in its light's queue, with what it adds when unblocked.
+struct QueuedShadow {
+    glm::vec3 org, dir;
+    float time;
+    uint16_t slot;
+    glm::vec3 contribution;
 };
 
-/// Per-thread state of a render.
+/// Per-thread state of a render. Time is counted in TSC cycles (cheap enough per packet) and
+/// converted to seconds once per render.
 struct Worker {
     const Tracer& tracer;
+    const Sampler& sampler;
     ShadingContext shading;
     RenderStats stats;
-    bool timed = false;
+    bool timedSingle = false; // time single-ray queries too (naive mode with --time-rays)
+    uint64_t traceCycles[kRayTypeCount] = {}, shadeCycles = 0;
 
-    /// Runs an Embree query, timing it per ray type when asked.
-    template <class F> void query(RayType t, F&& f) {
-        if (!timed) return f();
-        auto t0 = Clock::now();
-        f();
-        stats.traceSeconds[size_t(t)] += std::chrono::duration<double>(Clock::now() - t0).count();
-    }
+    // The wave's radiance per sample slot and the ray queues (reflection, refraction; shadow per light).
+    std::vector<glm::vec3> radiance;
+    std::vector<QueuedRay> queue[kRayTypeCount];
+    std::vector<std::vector<QueuedShadow>> shadowQueue;
 
     void count(RayType t, int active) {
         stats.rays[size_t(t)] += uint64_t(active);
@@ -77,61 +67,107 @@ struct Worker {
 
     // --- packet scheduler -------------------------------------------------------------------
 
-    /// Traces a packet, shades its hits, traces the shadow packet they spawn, then recurses into
-    /// the reflection and refraction packets. Radiance accumulates per sample slot.
-    void tracePacket(Batch& b, glm::vec3* radiance) {
-        query(b.type, [&] { tracer.intersect(b.rh, b.count, b.type == RayType::Primary); });
-        count(b.type, b.count);
-        ShadeResult res[kPacketSize];
-        const Ray16& r = b.rh.ray;
-        const Hit16& h = b.rh.hit;
-        for (int i = 0; i < b.count; ++i) {
-            shade(shading, {r.dirX[i], r.dirY[i], r.dirZ[i]}, r.time[i], r.tfar[i],
-                  h.geomID[i], h.primID[i], h.u[i], h.v[i], b.lanes[i].state, res[i]);
-            radiance[b.lanes[i].slot] += res[i].radiance;
+    /// Traces a packet of one ray type, shades its hits over all lanes and queues what they spawn:
+    /// shadow rays by light, reflection and refraction rays by type.
+    void tracePacket(RayType type, RayHit16& rh, const PathState* states, const uint16_t* slots, int n) {
+        uint64_t c0 = __rdtsc();
+        tracer.intersect(rh, n, type == RayType::Primary);
+        uint64_t c1 = __rdtsc();
+        traceCycles[size_t(type)] += c1 - c0;
+        count(type, n);
+        // Sample values for all lanes, one call per dimension.
+        SampleKey keys[kPacketSize];
+        for (int i = 0; i < n; ++i) keys[i] = states[i].key;
+        glm::vec2 light[kPacketSize], gloss[kPacketSize];
+        float choice[kPacketSize], split[kPacketSize];
+        sampler.get2DLanes(keys, n, Dim::Light, light);
+        sampler.get2DLanes(keys, n, Dim::Gloss, gloss);
+        sampler.get1DLanes(keys, n, Dim::LightChoice, choice);
+        sampler.get1DLanes(keys, n, Dim::Split, split);
+        const Ray16& r = rh.ray;
+        const Hit16& h = rh.hit;
+        for (int i = 0; i < n; ++i) {
+            ShadeResult res;
+            shade(shading, {r.dirX[i], r.dirY[i], r.dirZ[i]}, r.time[i], r.tfar[i], h.geomID[i], h.primID[i], h.u[i],
+                  h.v[i], states[i], {light[i], gloss[i], choice[i], split[i]}, res);
+            radiance[slots[i]] += res.radiance;
+            if (res.shadow)
+                shadowQueue[res.shadowLight].push_back({res.shadowOrg, res.shadowDir, r.time[i], slots[i],
+                                                        res.shadowContribution});
+            if (res.child)
+                queue[size_t(res.childType)].push_back({res.childOrg, res.childDir, r.time[i], slots[i], res.childState});
         }
-        // Shadow packet: at most one shadow ray per shaded ray, from the light toward the hit.
+        shadeCycles += __rdtsc() - c1;
+    }
+
+    /// Traces up to 16 shadow rays of one light from the back of its queue.
+    void flushShadows(std::vector<QueuedShadow>& q) {
+        int n = std::min<int>(kPacketSize, int(q.size()));
+        const QueuedShadow* e = q.data() + q.size() - size_t(n);
         alignas(64) Ray16 sh;
-        int ns = 0;
-        uint8_t shadowOf[kPacketSize];
-        for (int i = 0; i < b.count; ++i) {
-            if (!res[i].shadow) continue;
-            storeRay(sh, ns, res[i].shadowOrg, res[i].shadowDir, r.time[i], kShadowTfar);
-            shadowOf[ns++] = uint8_t(i);
+        for (int i = 0; i < n; ++i) storeRay(sh, i, e[i].org, e[i].dir, e[i].time, kShadowTfar);
+        uint64_t c0 = __rdtsc();
+        tracer.occluded(sh, n, true);
+        traceCycles[size_t(RayType::Shadow)] += __rdtsc() - c0;
+        count(RayType::Shadow, n);
+        for (int i = 0; i < n; ++i)
+            if (sh.tfar[i] != -INFINITY) radiance[e[i].slot] += e[i].contribution;
+        q.resize(q.size() - size_t(n));
+    }
+
+    /// Traces up to 16 queued rays of one type from the back of its queue.
+    void flushRays(RayType type) {
+        std::vector<QueuedRay>& q = queue[size_t(type)];
+        int n = std::min<int>(kPacketSize, int(q.size()));
+        alignas(64) RayHit16 rh;
+        PathState states[kPacketSize];
+        uint16_t slots[kPacketSize];
+        const QueuedRay* e = q.data() + q.size() - size_t(n);
+        for (int i = 0; i < n; ++i) {
+            storeRay(rh.ray, i, e[i].org, e[i].dir, e[i].time, INFINITY);
+            states[i] = e[i].state;
+            slots[i] = e[i].slot;
         }
-        if (ns > 0) {
-            query(RayType::Shadow, [&] { tracer.occluded(sh, ns, true); });
-            count(RayType::Shadow, ns);
-            for (int j = 0; j < ns; ++j)
-                if (sh.tfar[j] != -INFINITY) radiance[b.lanes[shadowOf[j]].slot] += res[shadowOf[j]].shadowContribution;
-        }
-        // Child packets, one per ray type (none built when no lane needs one).
-        bool any[kRayTypeCount] = {};
-        for (int i = 0; i < b.count; ++i)
-            if (res[i].child) any[size_t(res[i].childType)] = true;
-        for (RayType type : {RayType::Reflection, RayType::Refraction}) {
-            if (!any[size_t(type)]) continue;
-            Batch child;
-            child.type = type;
-            for (int i = 0; i < b.count; ++i)
-                if (res[i].child && res[i].childType == type)
-                    child.push(res[i].childOrg, res[i].childDir, r.time[i], {res[i].childState, b.lanes[i].slot});
-            if (child.count > 0) tracePacket(child, radiance);
+        q.resize(q.size() - size_t(n));
+        tracePacket(type, rh, states, slots, n);
+    }
+
+    /// Empties every queue: full packets first, partial ones only when no queue holds 16.
+    void drain() {
+        for (;;) {
+            bool any = false, full = false;
+            for (auto& q : shadowQueue)
+                while (q.size() >= size_t(kPacketSize)) flushShadows(q), full = true;
+            for (RayType t : {RayType::Reflection, RayType::Refraction})
+                while (queue[size_t(t)].size() >= size_t(kPacketSize)) flushRays(t), full = true;
+            if (full) continue;
+            for (auto& q : shadowQueue)
+                if (!q.empty()) flushShadows(q), any = true;
+            for (RayType t : {RayType::Reflection, RayType::Refraction})
+                if (!queue[size_t(t)].empty()) flushRays(t), any = true;
+            if (!any) return;
         }
     }
 
     // --- naive per-ray twin -----------------------------------------------------------------
 
-    /// One ray at a time, recursion per ray; adds to `acc` in the same order as tracePacket.
+    template <class F> void timeSingle(RayType t, F&& f) {
+        if (!timedSingle) return f();
+        uint64_t c0 = __rdtsc();
+        f();
+        traceCycles[size_t(t)] += __rdtsc() - c0;
+    }
+
+    /// One ray at a time, recursion per ray.
     void traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, const PathState& st, glm::vec3& acc) {
         RayHit1 r;
         r.orgX = org.x; r.orgY = org.y; r.orgZ = org.z; r.tnear = 0.0f;
         r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z; r.time = time;
         r.tfar = INFINITY; r.mask = 0xffffffffu; r.id = 0; r.flags = 0;
-        query(type, [&] { tracer.intersect1(r); });
+        timeSingle(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
         ShadeResult res;
-        shade(shading, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, res);
+        shade(shading, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, drawLaneSamples(sampler, st.key), res);
         acc += res.radiance;
         if (res.shadow) {
             RayHit1 s;
@@ -140,17 +176,12 @@ struct Worker {
             s.tfar = kShadowTfar; s.mask = 0xffffffffu; s.id = 0; s.flags = 0;
             stats.rays[size_t(RayType::Shadow)] += 1;
             bool blocked = false;
-            query(RayType::Shadow, [&] { blocked = tracer.occluded1(s); });
+            timeSingle(RayType::Shadow, [&] { blocked = tracer.occluded1(s); });
             if (!blocked) acc += res.shadowContribution;
         }
         if (res.child) traceRay(res.childType, res.childOrg, res.childDir, time, res.childState, acc);
     }
 };
-
-/// Replaces a non-finite sample by black so that no NaN or Inf reaches a pixel.
-glm::vec3 finiteOrBlack(glm::vec3 c) {
-    return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) ? c : glm::vec3(0.0f);
-}
 
 } // namespace
 
@@ -190,106 +221,118 @@ void Renderer::setFrame(float frame) {
 Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0) throw Error("render", "resolution and spp must be positive");
     auto t0 = Clock::now();
+    uint64_t tsc0 = __rdtsc();
     std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
     Camera camera(scene_.camera, rs.width, rs.height);
-    bool useLens = scene_.camera.aperture > 0.0f && !rs.pinhole;
-    bool useTime = scene_.camera.shutterClose > scene_.camera.shutterOpen;
+    PrimaryOptions popt;
+    popt.useLens = scene_.camera.aperture > 0.0f && !rs.pinhole;
+    popt.useTime = scene_.camera.shutterClose > scene_.camera.shutterOpen;
+    popt.pinhole = rs.pinhole;
     Image img(rs.width, rs.height);
     int tilesX = (rs.width + kTileSize - 1) / kTileSize, tilesY = (rs.height + kTileSize - 1) / kTileSize;
     // Pixel blocks that make 16-sample primary packets: 4x4 pixels at 1 spp, 2x2 at 4 spp, one pixel at 16.
     int block = rs.spp == 1 ? 4 : (rs.spp <= 4 ? 2 : 1);
     std::mutex statsMutex;
     RenderStats total;
+    uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0;
     std::vector<glm::vec3> lightEdges;
     for (const RectLight& l : scene_.lights) {
         lightEdges.push_back(l.edgeU());
         lightEdges.push_back(l.edgeV());
     }
+    LightSelection lightSelection(scene_.lights);
 
     auto renderTile = [&](int tile) {
+        uint64_t tileStart = __rdtsc();
         // Flush denormals on every render thread.
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightEdges}, {}, rs.timeRayTypes};
+        Worker w{*tracer_, *sampler, ShadingContext{scene_, rs, lightEdges, lightSelection}, {}};
+        w.timedSingle = rs.timeRayTypes;
+        w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
+        // The tile's pixels in block order: each block's pixels row by row, blocks row by row.
+        std::vector<glm::ivec2> pix;
         for (int by = y0; by < y1; by += block)
-            for (int bx = x0; bx < x1; bx += block) {
-                // The block's (pixel, sample) pairs in pixel-major, sample-ascending order.
-                glm::vec3 sum[16] = {};
-                int pixels = 0;
-                glm::ivec2 pix[16];
+            for (int bx = x0; bx < x1; bx += block)
                 for (int y = by; y < std::min(by + block, y1); ++y)
-                    for (int x = bx; x < std::min(bx + block, x1); ++x) pix[pixels++] = {x, y};
-                int total = pixels * rs.spp;
-                // One primary ray from its own sample values: the naive twin's path.
-                auto primary = [&](int k, glm::vec3& org, glm::vec3& dir, float& time, PathState& st) {
-                    int pi = k / rs.spp;
-                    st = PathState::start(SampleKey{pix[pi], uint32_t(k % rs.spp), 0});
-                    glm::vec2 film = glm::vec2(pix[pi]) + sampler->get2D(st.key, Dim::Pixel);
-                    float tu = useTime ? sampler->get1D(st.key, Dim::Time) : 0.0f;
-                    if (rs.pinhole)
-                        camera.generatePinholeRay(film, tu, org, dir, time);
-                    else
-                        camera.generateRay(film, useLens ? sampler->get2D(st.key, Dim::Lens) : glm::vec2(0.0f), tu,
-                                           org, dir, time);
-                    return pi;
-                };
-                for (int start = 0; start < total; start += kPacketSize) {
-                    int n = std::min(kPacketSize, total - start);
-                    glm::vec3 radiance[kPacketSize] = {};
-                    int pixelOf[kPacketSize];
-                    if (rs.mode == RenderMode::Packet) {
-                        // Sample values for the packet's lanes, one batch per pixel run, then the
-                        // camera rays in one loop over the lanes.
-                        glm::vec2 filmU[kPacketSize], lensU[kPacketSize];
-                        float timeU[kPacketSize];
-                        for (int i = 0; i < n;) {
-                            int k = start + i, pi = k / rs.spp, s0 = k % rs.spp;
-                            int run = std::min(n - i, rs.spp - s0);
-                            sampler->get2DBatch(pix[pi], uint32_t(s0), uint32_t(run), 0, Dim::Pixel, filmU + i);
-                            if (useLens) sampler->get2DBatch(pix[pi], uint32_t(s0), uint32_t(run), 0, Dim::Lens, lensU + i);
-                            if (useTime) sampler->get1DBatch(pix[pi], uint32_t(s0), uint32_t(run), 0, Dim::Time, timeU + i);
-                            for (int j = 0; j < run; ++j) pixelOf[i + j] = pi;
-                            i += run;
+                    for (int x = bx; x < std::min(bx + block, x1); ++x) pix.push_back({x, y});
+        std::vector<glm::vec3> sum(pix.size(), glm::vec3(0.0f));
+        // (pixel, sample) pairs in pixel-major, sample-ascending order; a primary packet never
+        // crosses a block, and a wave holds whole packets.
+        uint64_t totalSamples = uint64_t(pix.size()) * uint64_t(rs.spp);
+        int perBlock = block * block * rs.spp; // samples per full block
+        uint64_t k = 0;
+        while (k < totalSamples) {
+            uint64_t waveEnd = std::min<uint64_t>(totalSamples, k + kWaveSamples);
+            int waveSize = int(waveEnd - k);
+            w.radiance.assign(size_t(waveSize), glm::vec3(0.0f));
+            uint64_t waveStart = k;
+            if (rs.mode == RenderMode::Packet) {
+                while (k < waveEnd) {
+                    // Samples up to the end of the current block or 16, whichever comes first.
+                    uint64_t blockEnd = std::min<uint64_t>(waveEnd, (k / uint64_t(perBlock) + 1) * uint64_t(perBlock));
+                    int n = int(std::min<uint64_t>(kPacketSize, blockEnd - k));
+                    CameraSamples cs;
+                    cs.count = n;
+                    PathState states[kPacketSize];
+                    uint16_t slots[kPacketSize];
+                    for (int i = 0; i < n;) {
+                        uint64_t kk = k + uint64_t(i);
+                        size_t pi = size_t(kk / uint64_t(rs.spp));
+                        uint32_t s0 = uint32_t(kk % uint64_t(rs.spp));
+                        int run = std::min(n - i, rs.spp - int(s0));
+                        drawCameraSamples(*sampler, popt, pix[pi], s0, run, i, cs);
+                        for (int j = 0; j < run; ++j) {
+                            states[i + j] = PathState::start(SampleKey{pix[pi], s0 + uint32_t(j), 0});
+                            slots[i + j] = uint16_t(kk + uint64_t(j) - waveStart);
                         }
-                        if (!useLens) std::fill(lensU, lensU + n, glm::vec2(0.0f));
-                        if (!useTime) std::fill(timeU, timeU + n, 0.0f);
-                        Batch b;
-                        b.type = RayType::Primary;
-                        for (int i = 0; i < n; ++i) {
-                            glm::vec3 org, dir;
-                            float time;
-                            glm::vec2 film = glm::vec2(pix[pixelOf[i]]) + filmU[i];
-                            if (rs.pinhole)
-                                camera.generatePinholeRay(film, timeU[i], org, dir, time);
-                            else
-                                camera.generateRay(film, lensU[i], timeU[i], org, dir, time);
-                            SampleKey key{pix[pixelOf[i]], uint32_t((start + i) % rs.spp), 0};
-                            b.push(org, dir, time, {PathState::start(key), uint8_t(i)});
-                        }
-                        w.tracePacket(b, radiance);
-                    } else {
-                        for (int i = 0; i < n; ++i) {
-                            glm::vec3 org, dir;
-                            float time;
-                            PathState st;
-                            pixelOf[i] = primary(start + i, org, dir, time, st);
-                            w.traceRay(RayType::Primary, org, dir, time, st, radiance[i]);
-                        }
+                        i += run;
                     }
-                    for (int i = 0; i < n; ++i) sum[pixelOf[i]] += finiteOrBlack(radiance[i]);
+                    alignas(64) RayHit16 rh;
+                    makePrimaryRays(camera, popt, cs, rh.ray);
+                    w.tracePacket(RayType::Primary, rh, states, slots, n);
+                    k += uint64_t(n);
                 }
-                // Box filter: the mean of the pixel's samples.
-                for (int i = 0; i < pixels; ++i) img.at(pix[i].x, pix[i].y) = sum[i] / float(rs.spp);
+                w.drain();
+            } else {
+                for (; k < waveEnd; ++k) {
+                    size_t pi = size_t(k / uint64_t(rs.spp));
+                    uint32_t si = uint32_t(k % uint64_t(rs.spp));
+                    CameraSamples cs;
+                    cs.count = 1;
+                    drawCameraSamples(*sampler, popt, pix[pi], si, 1, 0, cs);
+                    alignas(64) Ray16 ray;
+                    makePrimaryRays(camera, popt, cs, ray);
+                    w.traceRay(RayType::Primary, {ray.orgX[0], ray.orgY[0], ray.orgZ[0]},
+                               {ray.dirX[0], ray.dirY[0], ray.dirZ[0]}, ray.time[0],
+                               PathState::start(SampleKey{pix[pi], si, 0}), w.radiance[size_t(k - waveStart)]);
+                }
             }
+            // Box filter, part one: sum each pixel's samples in sample order.
+            for (int i = 0; i < waveSize; ++i) {
+                glm::vec3 c = w.radiance[size_t(i)];
+                if (!(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z))) {
+                    c = glm::vec3(0.0f); // no NaN or Inf reaches a pixel; counted in the report
+                    ++w.stats.nonfiniteSamples;
+                }
+                sum[size_t((waveStart + uint64_t(i)) / uint64_t(rs.spp))] += c;
+            }
+        }
+        // Box filter: the mean of the pixel's samples.
+        for (size_t i = 0; i < pix.size(); ++i) img.at(pix[i].x, pix[i].y) = sum[i] / float(rs.spp);
+        uint64_t tileCycles = __rdtsc() - tileStart;
         std::lock_guard<std::mutex> lock(statsMutex);
         for (int t = 0; t < kRayTypeCount; ++t) {
             total.rays[size_t(t)] += w.stats.rays[size_t(t)];
             total.packets[size_t(t)] += w.stats.packets[size_t(t)];
             total.activeLanes[size_t(t)] += w.stats.activeLanes[size_t(t)];
-            total.traceSeconds[size_t(t)] += w.stats.traceSeconds[size_t(t)];
+            totalTrace[t] += w.traceCycles[t];
         }
+        total.nonfiniteSamples += w.stats.nonfiniteSamples;
+        totalShade += w.shadeCycles;
+        totalTile += tileCycles;
     };
 
     int threads = rs.threads > 0 ? rs.threads : tbb::this_task_arena::max_concurrency();
@@ -300,6 +343,12 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         });
     });
     total.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    // TSC cycles to seconds, calibrated over this render.
+    double secondsPerCycle = total.renderSeconds / double(std::max<uint64_t>(1, __rdtsc() - tsc0));
+    total.timed = rs.mode == RenderMode::Packet || rs.timeRayTypes;
+    for (int t = 0; t < kRayTypeCount; ++t) total.traceSeconds[size_t(t)] = double(totalTrace[t]) * secondsPerCycle;
+    total.shadeSeconds = double(totalShade) * secondsPerCycle;
+    total.tileSeconds = double(totalTile) * secondsPerCycle;
     if (statsOut) *statsOut = total;
     return img;
 }
@@ -308,38 +357,55 @@ TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSet
     std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
     const Scene& scene = renderer.scene();
     Camera camera(scene.camera, rs.width, rs.height);
-    // Generate every primary packet first, so only traversal is timed.
-    std::vector<RayHit16> packets;
-    for (int y = 0; y < rs.height; ++y)
-        for (int x = 0; x < rs.width; ++x)
-            for (int s0 = 0; s0 < rs.spp; s0 += kPacketSize) {
-                RayHit16 p;
-                for (int i = 0; i < kPacketSize; ++i) {
-                    SampleKey key{{x, y}, uint32_t((s0 + i) % rs.spp), 0};
-                    glm::vec3 org, dir;
-                    float time;
-                    camera.generateRay(glm::vec2(x, y) + sampler->get2D(key, Dim::Pixel), sampler->get2D(key, Dim::Lens),
-                                       sampler->get1D(key, Dim::Time), org, dir, time);
-                    storeRay(p.ray, i, org, dir, time, INFINITY);
-                }
-                packets.push_back(p);
-            }
-    std::vector<RayHit16> work = packets;
+    PrimaryOptions popt;
+    popt.useLens = scene.camera.aperture > 0.0f && !rs.pinhole;
+    popt.useTime = scene.camera.shutterClose > scene.camera.shutterOpen;
+    popt.pinhole = rs.pinhole;
+    // The render's own primary packets (pixel blocks below 16 spp), each traced once as a packet
+    // and once ray by ray; only the queries are timed (TSC, calibrated over the whole run).
+    int block = rs.spp == 1 ? 4 : (rs.spp <= 4 ? 2 : 1);
+    uint64_t packetCycles = 0, singleCycles = 0;
     TraversalTimes t;
-    t.rays = uint64_t(packets.size()) * kPacketSize;
-    auto t0 = Clock::now();
-    for (RayHit16& p : work) renderer.tracer().intersect(p, kPacketSize, true);
-    t.packetSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    t0 = Clock::now();
-    for (const RayHit16& p : packets)
-        for (int i = 0; i < kPacketSize; ++i) {
-            RayHit1 r{};
-            r.orgX = p.ray.orgX[i]; r.orgY = p.ray.orgY[i]; r.orgZ = p.ray.orgZ[i];
-            r.dirX = p.ray.dirX[i]; r.dirY = p.ray.dirY[i]; r.dirZ = p.ray.dirZ[i];
-            r.tfar = INFINITY; r.time = p.ray.time[i]; r.mask = ~0u;
-            renderer.tracer().intersect1(r);
+    auto w0 = Clock::now();
+    uint64_t tsc0 = __rdtsc();
+    for (int by = 0; by < rs.height; by += block)
+        for (int bx = 0; bx < rs.width; bx += block) {
+            std::vector<glm::ivec2> pix;
+            for (int y = by; y < std::min(by + block, rs.height); ++y)
+                for (int x = bx; x < std::min(bx + block, rs.width); ++x) pix.push_back({x, y});
+            int total = int(pix.size()) * rs.spp;
+            for (int k = 0; k < total; k += kPacketSize) {
+                CameraSamples cs;
+                cs.count = std::min(kPacketSize, total - k);
+                for (int i = 0; i < cs.count;) {
+                    int pi = (k + i) / rs.spp, s0 = (k + i) % rs.spp;
+                    int run = std::min(cs.count - i, rs.spp - s0);
+                    drawCameraSamples(*sampler, popt, pix[size_t(pi)], uint32_t(s0), run, i, cs);
+                    i += run;
+                }
+                alignas(64) RayHit16 p;
+                makePrimaryRays(camera, popt, cs, p.ray);
+                RayHit1 single[kPacketSize];
+                for (int i = 0; i < cs.count; ++i) {
+                    RayHit1& r = single[i];
+                    r = RayHit1{};
+                    r.orgX = p.ray.orgX[i]; r.orgY = p.ray.orgY[i]; r.orgZ = p.ray.orgZ[i];
+                    r.dirX = p.ray.dirX[i]; r.dirY = p.ray.dirY[i]; r.dirZ = p.ray.dirZ[i];
+                    r.tfar = INFINITY; r.time = p.ray.time[i]; r.mask = ~0u;
+                }
+                uint64_t c0 = __rdtsc();
+                renderer.tracer().intersect(p, cs.count, true);
+                uint64_t c1 = __rdtsc();
+                for (int i = 0; i < cs.count; ++i) renderer.tracer().intersect1(single[i]);
+                uint64_t c2 = __rdtsc();
+                packetCycles += c1 - c0;
+                singleCycles += c2 - c1;
+                t.rays += uint64_t(cs.count);
+            }
         }
-    t.singleSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    double secondsPerCycle = std::chrono::duration<double>(Clock::now() - w0).count() / double(std::max<uint64_t>(1, __rdtsc() - tsc0));
+    t.packetSeconds = double(packetCycles) * secondsPerCycle;
+    t.singleSeconds = double(singleCycles) * secondsPerCycle;
     return t;
 }
 

@@ -9,6 +9,7 @@
 #include "renderer/image.h"
 #include "renderer/packet.h"
 #include "renderer/scene.h"
+#include "renderer/shading.h"
 #include "renderer/tracer.h"
 #include "sampling/sampler.h"
 
@@ -18,28 +19,31 @@ enum class RenderMode { Packet, Naive };
 
 /// What one render does; scene-level overrides (aperture, light size, ...) are applied to the
 /// Scene before the Renderer is made.
-struct RenderSettings {
+struct RenderSettings : ShadingSettings {
     int width = 512, height = 512;
     int spp = 16;
     RenderMode mode = RenderMode::Packet;
     int threads = 0;                 // 0 = all hardware threads
-    int maxDepth = 5;                // reflection/refraction bounces before the environment lookup
-    int maxRefractionDepth = 3;      // refractions before the environment lookup (paper 3.5)
-    float reflectProbability = 0.25f; // P of the dielectric reflect/refract split (paper 3.5)
     bool pinhole = false;            // ignore the lens (testing: must equal aperture 0)
     bool timeRayTypes = false;       // time the Embree queries per ray type (RenderStats::traceSeconds)
     std::string sampler = "coop-sudoku";
     std::string tiling = "sudoku16"; // for pattern samplers: regular4 or sudoku16
 };
 
-/// Counters of one render, summed over threads.
+/// Counters of one render, summed over threads. Thread-seconds are measured with the TSC: always
+/// in packet mode (per packet, cheap); per single ray in naive mode only with timeRayTypes.
 struct RenderStats {
     std::array<uint64_t, kRayTypeCount> rays{};
     std::array<uint64_t, kRayTypeCount> packets{};
     std::array<uint64_t, kRayTypeCount> activeLanes{}; // sum of active lanes over packets
-    std::array<double, kRayTypeCount> traceSeconds{};  // thread-seconds in Embree per type (timeRayTypes)
-    double renderSeconds = 0.0;
+    std::array<double, kRayTypeCount> traceSeconds{};  // thread-seconds inside Embree per ray type
+    double shadeSeconds = 0.0;   // thread-seconds shading packets (packet mode)
+    double tileSeconds = 0.0;    // thread-seconds in tiles: Embree + shading + scheduling
+    double renderSeconds = 0.0;  // wall-clock seconds of the render
+    uint64_t nonfiniteSamples = 0; // samples whose radiance was NaN or Inf (written as black)
+    bool timed = false;          // traceSeconds were measured
     uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
+    double embreeSeconds() const { return traceSeconds[0] + traceSeconds[1] + traceSeconds[2] + traceSeconds[3]; }
 };
 
 /// Makes the sampler named `name` (see samplerNames()) with `tiling` for `spp` samples per pixel;

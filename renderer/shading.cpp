@@ -38,8 +38,33 @@ glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n) {
     return p + n * (kOffsetUlps * ulp + kOffsetAbsolute);
 }
 
+LightSelection::LightSelection(const std::vector<RectLight>& lights) {
+    // Power of a one-sided Lambertian emitter is pi times its intensity along the normal: the
+    // luminance of the intensity is proportional to it.
+    double total = 0;
+    std::vector<double> power;
+    for (const RectLight& l : lights) {
+        double p = std::max(0.0, 0.2126 * l.intensity.x + 0.7152 * l.intensity.y + 0.0722 * l.intensity.z);
+        power.push_back(p);
+        total += p;
+    }
+    double acc = 0;
+    for (size_t i = 0; i < power.size(); ++i) {
+        // Equal chances when no light has power (the estimate is zero anyway).
+        double p = total > 0 ? power[i] / total : 1.0 / double(power.size());
+        acc += p;
+        pdf.push_back(float(p));
+        cdf.push_back(i + 1 == power.size() ? 1.0f : float(acc));
+    }
+}
+
+LaneSamples drawLaneSamples(const Sampler& sampler, const SampleKey& key) {
+    return {sampler.get2D(key, Dim::Light), sampler.get2D(key, Dim::Gloss), sampler.get1D(key, Dim::LightChoice),
+            sampler.get1D(key, Dim::Split)};
+}
+
 void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID,
-           uint32_t primID, float u, float v, const PathState& st, ShadeResult& out) {
+           uint32_t primID, float u, float v, const PathState& st, const LaneSamples& smp, ShadeResult& out) {
     out.radiance = glm::vec3(0.0f);
     out.shadow = false;
     out.child = false;
@@ -80,7 +105,7 @@ void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32
     glm::vec3 nf = front ? ns : -ns;  // shading normal facing the incoming ray
     glm::vec3 ngf = front ? ng : -ng; // geometric normal facing the incoming ray
     if (glm::dot(nf, ngf) <= 0.0f) nf = ngf;
-    const RenderSettings& rs = ctx.settings;
+    const ShadingSettings& rs = ctx.settings;
 
     if (front && maxComponent(mat.emission) > 0.0f) out.radiance += st.weight * mat.emission;
 
@@ -102,7 +127,7 @@ void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32
             reflectRay = true; // total internal reflection: reflect with probability 1
         } else {
             float P = rs.reflectProbability;
-            float xi = ctx.sampler.get1D(st.key, Dim::Split);
+            float xi = smp.split;
             reflectRay = xi < P;
             weight *= reflectRay ? R / P : (1.0f - R) / (1.0f - P);
         }
@@ -128,11 +153,11 @@ void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32
     // Direct lighting: one sample on one light, a shadow ray from it toward the hit (paper 3.2).
     bool lit = maxComponent(mat.diffuse) > 0.0f || maxComponent(mat.specular) > 0.0f;
     if (lit && !scene.lights.empty()) {
-        size_t nl = scene.lights.size();
-        size_t li = 0;
-        if (nl > 1) li = std::min(nl - 1, size_t(hashedUniform(st.key, 6, 0, 0) * float(nl)));
+        // One light, chosen by power from its own sample dimension.
+        uint32_t li = ctx.lightSelection.pick(smp.lightChoice);
+        float lightPdf = ctx.lightSelection.pdf[li];
         const RectLight& light = scene.lights[li];
-        glm::vec2 s = sampleCenteredSquare(ctx.sampler.get2D(st.key, Dim::Light));
+        glm::vec2 s = sampleCenteredSquare(smp.light);
         const glm::vec3* edges = &ctx.lightEdges[2 * li];
         glm::vec3 y = light.center + edges[0] * s.x + edges[1] * s.y;
         glm::vec3 toLight = y - p;
@@ -149,9 +174,10 @@ void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32
                     f += mat.specular * ((mat.phongExponent + 2.0f) * 0.5f * kInvPi * std::pow(ca, mat.phongExponent));
                 }
                 // Estimate of L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
-                glm::vec3 c = st.weight * f * light.intensity * (cosX * cosL / dist2) * float(nl);
+                glm::vec3 c = st.weight * f * light.intensity * (cosX * cosL / (dist2 * lightPdf));
                 if (maxComponent(c) > 0.0f) {
                     out.shadow = true;
+                    out.shadowLight = uint8_t(li);
                     out.shadowOrg = offsetRayOrigin(y, light.normal);
                     out.shadowDir = offsetRayOrigin(p, ngf) - out.shadowOrg;
                     out.shadowContribution = c;
@@ -165,7 +191,7 @@ void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32
         glm::vec3 r = reflectDirection(dir, nf);
         if (mat.glossExponent > 0.0f) {
             Frame frame = Frame::aroundDirection(glm::normalize(r));
-            r = frame.toWorld(samplePhongLobe(ctx.sampler.get2D(st.key, Dim::Gloss), mat.glossExponent));
+            r = frame.toWorld(samplePhongLobe(smp.gloss, mat.glossExponent));
         }
         if (glm::dot(r, ngf) <= 0.0f) return; // perturbed below the surface: no reflection
         glm::vec3 weight = st.weight * schlick3(std::clamp(-glm::dot(dir, nf), 0.0f, 1.0f), mat.reflect);

@@ -37,12 +37,12 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         order_[size_t(k)] = idx;
     }
     // The slot tables of the first rounds (the same values computeSlot gives).
-    for (uint32_t d = 0; d < 6; ++d)
+    for (uint32_t d = 0; d < kDimCount; ++d)
         for (uint32_t r = 0; r < kSlotRounds; ++r)
             for (uint32_t p = 0; p < 16; ++p)
                 for (uint32_t j = 0; j < 16; ++j) slots_[d][r][p][j] = uint8_t(computeSlot(j, d, p, r));
     // Fixed, different per dimension: where its tiling starts.
-    for (uint32_t d = 0; d < 6; ++d) {
+    for (uint32_t d = 0; d < kDimCount; ++d) {
         uint32_t h = hashWords(d, 0x7111e);
         offset_[d] = d == 0 ? glm::ivec2(0) : glm::ivec2(int(h % 16), int((h >> 8) % 16));
     }
@@ -99,18 +99,41 @@ void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
 
 float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
     uint32_t d = uint32_t(dim);
-    if (key.bounce > 0 || dim != Dim::Time) return hashedUniform(key, d, 0, seed_);
+    if (key.bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice)) return hashedUniform(key, d, 0, seed_);
+    return cooperative1D(key, d);
+}
+
+float PatternSampler::cooperative1D(const SampleKey& key, uint32_t d) const {
     // Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
-    // 16 times are stratified and the tile's 256 times are too.
+    // 16 values are stratified and the tile's 256 values are too.
     uint32_t round = key.sample / 16;
-    int p = (patternOf(key.pixel.x, key.pixel.y, dim) + int(round) * 7) % 16;
+    int p = (patternOf(key.pixel.x, key.pixel.y, Dim(d)) + int(round) * 7) % 16;
     uint32_t j = sampleSlot(key.sample % 16, d, uint32_t(p), round);
     uint32_t stratum = j * 16 + uint32_t(p);
-    float jitter = bitsToUnitFloat(hashWords(stratum, seed_, 0x71e));
+    // Time keeps its original jitter seed (same values as before the light choice joined it).
+    bool time = d == uint32_t(Dim::Time);
+    uint32_t salt = time ? 0x71eu : 0x71eu + d, shiftSalt = time ? 0x7u : 0x70u + d;
+    float jitter = bitsToUnitFloat(hashWords(stratum, seed_, salt));
     float t = std::min((float(stratum) + jitter) / 256.0f, kOneMinusEpsilon);
     if (round >= 16)
-        t = toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, 0x7)) - 0.5f) / 256.0f);
+        t = toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
     return t;
+}
+
+void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {
+    uint32_t d = uint32_t(dim);
+    for (int i = 0; i < count; ++i) {
+        const SampleKey& k = keys[i];
+        out[i] = k.bounce > 0 || d > 3 ? glm::vec2(hashedUniform(k, d, 0, seed_), hashedUniform(k, d, 1, seed_))
+                                       : patternValue(patternOf(k.pixel.x, k.pixel.y, dim), k, d);
+    }
+}
+
+void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
+    uint32_t d = uint32_t(dim);
+    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice;
+    for (int i = 0; i < count; ++i)
+        out[i] = keys[i].bounce > 0 || !cooperative ? hashedUniform(keys[i], d, 0, seed_) : cooperative1D(keys[i], d);
 }
 
 } // namespace drt

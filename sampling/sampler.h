@@ -9,8 +9,10 @@
 namespace drt {
 
 /// The sample dimensions a distribution ray tracer consumes. Each 2D pair gets its own values;
-/// Time is 1D, Split is the 1D choice between reflection and refraction at a dielectric.
-enum class Dim : uint32_t { Pixel = 0, Lens = 1, Light = 2, Gloss = 3, Time = 4, Split = 5 };
+/// Time is 1D, Split is the 1D choice between reflection and refraction at a dielectric, and
+/// LightChoice the 1D choice of one light among several (by power).
+enum class Dim : uint32_t { Pixel = 0, Lens = 1, Light = 2, Gloss = 3, Time = 4, Split = 5, LightChoice = 6 };
+constexpr uint32_t kDimCount = 7;
 
 /// Which sample values a ray draws: the pixel, its sample index, the dimension and the bounce
 /// (0 for the camera ray's own hit; deeper bounces draw decorrelated values).
@@ -41,6 +43,15 @@ class Sampler {
     virtual void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                             float* out) const {
         for (uint32_t i = 0; i < count; ++i) out[i] = get1D({pixel, first + i, bounce}, dim);
+    }
+    /// Values of a 2D dimension for `count` arbitrary keys (a packet's lanes): one call per
+    /// dimension for a whole packet; the same values get2D gives.
+    virtual void get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {
+        for (int i = 0; i < count; ++i) out[i] = get2D(keys[i], dim);
+    }
+    /// 1D counterpart of get2DLanes.
+    virtual void get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
+        for (int i = 0; i < count; ++i) out[i] = get1D(keys[i], dim);
     }
     /// Samples per pixel this sampler was made for.
     uint32_t samplesPerPixel() const { return spp_; }

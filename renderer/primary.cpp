@@ -1,0 +1,36 @@
+#include "renderer/primary.h"
+
+#include <cmath>
+
+namespace drt {
+
+void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::ivec2 pixel, uint32_t first,
+                       int count, int lane, CameraSamples& out) {
+    glm::vec2 film[kPacketSize], lens[kPacketSize];
+    float time[kPacketSize];
+    sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Pixel, film);
+    if (opt.useLens && !opt.pinhole) sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Lens, lens);
+    if (opt.useTime) sampler.get1DBatch(pixel, first, uint32_t(count), 0, Dim::Time, time);
+    for (int i = 0; i < count; ++i) {
+        out.filmX[lane + i] = float(pixel.x) + film[i].x;
+        out.filmY[lane + i] = float(pixel.y) + film[i].y;
+        out.lensX[lane + i] = opt.useLens && !opt.pinhole ? lens[i].x : 0.0f;
+        out.lensY[lane + i] = opt.useLens && !opt.pinhole ? lens[i].y : 0.0f;
+        out.time[lane + i] = opt.useTime ? time[i] : 0.0f;
+    }
+}
+
+void makePrimaryRays(const Camera& camera, const PrimaryOptions& opt, const CameraSamples& cs, Ray16& rays) {
+    for (int i = 0; i < cs.count; ++i) {
+        glm::vec3 org, dir;
+        float time;
+        glm::vec2 film(cs.filmX[i], cs.filmY[i]);
+        if (opt.pinhole)
+            camera.generatePinholeRay(film, cs.time[i], org, dir, time);
+        else
+            camera.generateRay(film, {cs.lensX[i], cs.lensY[i]}, cs.time[i], org, dir, time);
+        storeRay(rays, i, org, dir, time, INFINITY);
+    }
+}
+
+} // namespace drt

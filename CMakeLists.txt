@@ -26,7 +26,8 @@ if(DRT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # Results must not depend on how the compiler contracts a*b+c across call sites.
-add_compile_options(-ffp-contract=off -fno-math-errno)
+# -fno-trapping-math lets the packet loops vectorise floor, conversions and selects; values are unchanged.
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 
 find_package(glm CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)

@@ -1,6 +1,8 @@
-// drt-bench: packet vs naive (and 16-wide vs 2x8-wide packets) on one scene, measured in one run.
+// drt-bench: packet vs naive (and the packet query widths) on the scenes users render, measured
+// in one run with the configurations interleaved; medians, ratios and where the time goes.
 #include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -16,21 +18,119 @@ double median(std::vector<double> v) {
     return v[v.size() / 2];
 }
 
+/// One scene to measure: a file and, for animations, the frame.
+struct BenchScene {
+    std::string path;
+    int frame = -1;
+    std::string label() const { return frame >= 0 ? path + " --frame " + std::to_string(frame) : path; }
+};
+
+struct Config {
+    const char* name;
+    drt::TraceWidth width;
+    drt::RenderMode mode;
+};
+
+nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, const drt::SceneOverrides& ov,
+                          int runs, const std::vector<Config>& configs) {
+    drt::Scene scene = drt::loadScene(bs.path);
+    if (bs.frame >= 0) {
+        if (scene.animation.frames == 0) throw drt::Error(bs.path, "the scene has no animation (--frame needs one)");
+        if (bs.frame >= scene.animation.frames) throw drt::Error("--frame", "frame past the scene's animation");
+        scene.setFrame(float(bs.frame));
+    }
+    drt::applyOverrides(scene, ov);
+    std::vector<std::unique_ptr<drt::Renderer>> renderers;
+    for (const Config& c : configs) renderers.push_back(std::make_unique<drt::Renderer>(scene, c.width));
+    const drt::Scene& s0 = renderers.front()->scene();
+    std::printf("== %s: %zu triangles (%zu moving), %dx%d, %d spp, %s threads, features:", bs.label().c_str(),
+                s0.triangleCount(false) + s0.triangleCount(true), s0.triangleCount(true), rs.width, rs.height, rs.spp,
+                rs.threads > 0 ? std::to_string(rs.threads).c_str() : "all");
+    for (auto& f : s0.features()) std::printf(" %s", f.c_str());
+    std::printf("\n");
+    size_t nc = configs.size();
+    std::vector<std::vector<double>> secs(nc);
+    std::vector<drt::RenderStats> stats(nc);
+    std::vector<drt::Image> imgs(nc);
+    // Interleave the configurations so that machine noise hits them alike.
+    for (int run = 0; run < runs; ++run)
+        for (size_t c = 0; c < nc; ++c) {
+            drt::RenderSettings s = rs;
+            s.mode = configs[c].mode;
+            imgs[c] = renderers[c]->render(s, &stats[c]);
+            secs[c].push_back(stats[c].renderSeconds);
+            std::fprintf(stderr, "\r  run %d/%d %-10s %.3f s   ", run + 1, runs, configs[c].name, stats[c].renderSeconds);
+        }
+    std::fprintf(stderr, "\r%60s\r", "");
+    nlohmann::json j;
+    j["scene"] = bs.label();
+    j["runs"] = runs;
+    size_t naive = 0;
+    for (size_t c = 0; c < nc; ++c)
+        if (configs[c].mode == drt::RenderMode::Naive) naive = c;
+    double naiveMed = median(secs[naive]);
+    for (size_t c = 0; c < nc; ++c) {
+        double med = median(secs[c]);
+        const drt::RenderStats& st = stats[c];
+        nlohmann::json cj = {{"median_seconds", med},
+                             {"all_seconds", secs[c]},
+                             {"speedup_vs_naive", naiveMed / med},
+                             {"mrays_per_second", double(st.totalRays()) / med * 1e-6},
+                             {"rays", st.totalRays()}};
+        std::printf("%-10s median %.3f s  %.2fx naive  %.2f Mrays/s", configs[c].name, med, naiveMed / med,
+                    double(st.totalRays()) / med * 1e-6);
+        if (configs[c].mode == drt::RenderMode::Packet) {
+            // Where the time of the last run went, and how full the packets were.
+            double embree = st.embreeSeconds();
+            std::printf("  embree %.0f%% shading %.0f%% scheduling %.0f%%  lanes", 100 * embree / st.tileSeconds,
+                        100 * st.shadeSeconds / st.tileSeconds,
+                        100 * std::max(0.0, st.tileSeconds - embree - st.shadeSeconds) / st.tileSeconds);
+            nlohmann::json lanes;
+            for (int t = 0; t < drt::kRayTypeCount; ++t) {
+                double mean = st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0;
+                std::printf(" %s %.1f", drt::rayTypeName(drt::RayType(t)), mean);
+                lanes[drt::rayTypeName(drt::RayType(t))] = mean;
+            }
+            cj["mean_active_lanes"] = lanes;
+            cj["embree_fraction"] = embree / st.tileSeconds;
+            cj["frame_over_embree"] = st.tileSeconds / embree;
+            cj["thread_seconds"] = {{"embree", embree}, {"shading", st.shadeSeconds}, {"tiles", st.tileSeconds}};
+        }
+        std::printf("\n");
+        j[configs[c].name] = cj;
+    }
+    double rms = drt::rmse(imgs[0], imgs[naive]);
+    double mad = drt::meanAbsDiff(imgs[0], imgs[naive]), mean = drt::meanValue(imgs[naive]);
+    std::printf("packet vs naive image: rmse %.3g, mean |diff| %.3g (%.2g of the mean pixel value)\n", rms, mad,
+                mean > 0 ? mad / mean : 0.0);
+    j["rmse_packet_vs_naive"] = rms;
+    j["mean_abs_diff_over_mean_packet_vs_naive"] = mean > 0 ? mad / mean : 0.0;
+    // Traversal alone: the render's primary packets as 16-wide queries and as single rays, one thread.
+    drt::TraversalTimes tt = drt::measurePrimaryTraversal(*renderers.front(), rs);
+    double mr = double(tt.rays) * 1e-6;
+    std::printf("traversal only (the render's primary packets, 1 thread): packets %.2f, single rays %.2f Mrays/s (%.2fx)\n",
+                mr / tt.packetSeconds, mr / tt.singleSeconds, tt.singleSeconds / tt.packetSeconds);
+    j["traversal_only_mrays_per_second"] = {{"packet", mr / tt.packetSeconds}, {"single", mr / tt.singleSeconds}};
+    return j;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string scenePath = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+    std::vector<std::string> scenePaths;
+    int frame = -1;
     drt::RenderSettings rs;
     drt::SceneOverrides ov;
     std::string mode = "packet", width = "auto", json;
     int runs = 3;
-    float apertureFrac = 0.03f, lightFrac = 0.5f, phong = 400.0f;
-    CLI::App app{"drt-bench: packet vs naive renderer on the same scene and samples, median of several runs"};
-    app.add_option("scene", scenePath, "Scene file (default: the Khronos 2CylinderEngine from assimp-testmodels)");
+    bool widths = false;
+    CLI::App app{"drt-bench: packet vs naive renderer on the same scenes and samples, median of interleaved runs.\n"
+                 "Default: scenes/engine.json and scenes/billiards.json --frame 20 (run from the source folder)."};
+    app.add_option("scene", scenePaths, "Scene files (default: the two default scenes)");
+    app.add_option("--frame", frame, "Frame of the given scene's animation")->check(CLI::Range(0, 1000000));
     drt::addRenderOptions(app, rs, ov, mode, width);
     app.add_option("--runs", runs, "Runs per configuration (median reported)")->check(CLI::Range(1, 100));
-    app.add_option("--aperture-frac", apertureFrac, "Lens diameter as a fraction of the scene radius (when --aperture is not given)");
-    app.add_option("--light-frac", lightFrac, "Light size as a fraction of the scene radius (when --light-size is not given)");
+    app.add_flag("--widths", widths, "Also measure 2x8-wide and adaptive (16/8/4/1 by active lanes) packet queries");
     app.add_option("--json", json, "Write the figures as JSON");
     try {
         app.parse(argc, argv);
@@ -39,84 +139,25 @@ int main(int argc, char** argv) {
     }
     try {
         drt::finishRenderOptions(rs, mode);
-        drt::Scene scene = drt::loadScene(scenePath);
-        glm::vec3 lo, hi;
-        scene.bounds(lo, hi);
-        float radius = 0.5f * glm::length(hi - lo);
-        // Depth of field, an area light and glossy reflection unless the command line says otherwise.
-        if (ov.aperture < 0.0f) ov.aperture = apertureFrac * radius;
-        if (ov.lightSize < 0.0f) ov.lightSize = lightFrac * radius;
-        if (ov.phongExp < 0.0f) ov.phongExp = phong;
-        drt::applyOverrides(scene, ov);
-        drt::Renderer r16(scene, drt::TraceWidth::W16);
-        drt::Renderer r8(scene, drt::TraceWidth::W8x2);
-        drt::Renderer ra(scene, drt::TraceWidth::Adaptive);
-        std::printf("scene %s: %zu triangles, %dx%d, %d spp, %s threads, features:", scenePath.c_str(),
-                    r16.scene().triangleCount(false) + r16.scene().triangleCount(true), rs.width, rs.height, rs.spp,
-                    rs.threads > 0 ? std::to_string(rs.threads).c_str() : "all");
-        for (auto& f : r16.scene().features()) std::printf(" %s", f.c_str());
-        std::printf("\n");
-        struct Config { const char* name; const drt::Renderer* r; drt::RenderMode mode; };
-        Config configs[] = {{"packet16", &r16, drt::RenderMode::Packet},
-                            {"packet2x8", &r8, drt::RenderMode::Packet},
-                            {"naive", &r16, drt::RenderMode::Naive},
-                            {"adaptive", &ra, drt::RenderMode::Packet}};
-        constexpr int kConfigs = 4;
-        std::vector<double> secs[kConfigs];
-        drt::RenderStats stats[kConfigs];
-        drt::Image imgs[kConfigs];
-        // Interleave the configurations so that machine noise hits them alike.
-        for (int run = 0; run < runs; ++run)
-            for (int c = 0; c < kConfigs; ++c) {
-                drt::RenderSettings s = rs;
-                s.mode = configs[c].mode;
-                imgs[c] = configs[c].r->render(s, &stats[c]);
-                secs[c].push_back(stats[c].renderSeconds);
-            }
-        double med[kConfigs];
-        for (int c = 0; c < kConfigs; ++c) {
-            med[c] = median(secs[c]);
-            const drt::RenderStats& st = stats[c];
-            std::printf("%-10s median %.3f s  %.2f Mrays/s  (primary %llu, shadow %llu, reflection %llu, refraction %llu)\n",
-                        configs[c].name, med[c], double(st.totalRays()) / med[c] * 1e-6,
-                        (unsigned long long)st.rays[0], (unsigned long long)st.rays[1], (unsigned long long)st.rays[2],
-                        (unsigned long long)st.rays[3]);
+        std::vector<BenchScene> scenes;
+        if (scenePaths.empty()) {
+            scenes = {{"scenes/engine.json", -1}, {"scenes/billiards.json", 20}};
+            if (frame >= 0) throw drt::Error("--frame", "needs a scene file");
+        } else {
+            for (const std::string& p : scenePaths) scenes.push_back({p, frame});
         }
-        // Traversal alone: the same primary rays as 16-ray packets, 2x8 halves and single rays.
-        drt::TraversalTimes tt[3];
-        for (int run = 0; run < runs; ++run) {
-            drt::TraversalTimes a = drt::measurePrimaryTraversal(r16, rs), b = drt::measurePrimaryTraversal(r8, rs);
-            tt[0].packetSeconds = run == 0 ? a.packetSeconds : std::min(tt[0].packetSeconds, a.packetSeconds);
-            tt[1].packetSeconds = run == 0 ? b.packetSeconds : std::min(tt[1].packetSeconds, b.packetSeconds);
-            tt[2].singleSeconds = run == 0 ? a.singleSeconds : std::min(tt[2].singleSeconds, a.singleSeconds);
-            tt[0].rays = a.rays;
+        std::vector<Config> configs = {{"packet", drt::parseTraceWidth(width), drt::RenderMode::Packet},
+                                       {"naive", drt::TraceWidth::W16, drt::RenderMode::Naive}};
+        if (widths) {
+            configs.push_back({"packet2x8", drt::TraceWidth::W8x2, drt::RenderMode::Packet});
+            configs.push_back({"adaptive", drt::TraceWidth::Adaptive, drt::RenderMode::Packet});
         }
-        double mr = double(tt[0].rays) * 1e-6;
-        std::printf("traversal only (primary rays, best of %d, 1 thread): rtcIntersect16 %.2f, 2x rtcIntersect8 %.2f, "
-                    "rtcIntersect1 %.2f Mrays/s\n",
-                    runs, mr / tt[0].packetSeconds, mr / tt[1].packetSeconds, mr / tt[2].singleSeconds);
-        double rms = drt::rmse(imgs[0], imgs[2]);
-        std::printf("speed-up over naive: packet16 %.2fx, packet2x8 %.2fx, adaptive %.2fx; 2x8 vs 16 %.2fx; "
-                    "rmse packet vs naive %.3g\n",
-                    med[2] / med[0], med[2] / med[1], med[2] / med[3], med[0] / med[1], rms);
-        if (!json.empty()) {
-            nlohmann::json j;
-            j["scene"] = scenePath;
-            j["runs"] = runs;
-            for (int c = 0; c < kConfigs; ++c) {
-                j[configs[c].name] = {{"median_seconds", med[c]},
-                                      {"mrays_per_second", double(stats[c].totalRays()) / med[c] * 1e-6},
-                                      {"rays", stats[c].totalRays()}};
-            }
-            j["speedup_packet16_vs_naive"] = med[2] / med[0];
-            j["speedup_packet2x8_vs_naive"] = med[2] / med[1];
-            j["speedup_adaptive_vs_naive"] = med[2] / med[3];
-            j["rmse_packet_vs_naive"] = rms;
-            j["traversal_only_mrays_per_second"] = {{"intersect16", mr / tt[0].packetSeconds},
-                                                    {"intersect8x2", mr / tt[1].packetSeconds},
-                                                    {"intersect1", mr / tt[2].singleSeconds}};
-            drt::writeTextAtomically(json, j.dump(2) + "\n");
-        }
+        __builtin_cpu_init();
+        std::printf("cpu: %s, %s\n", __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2 (no AVX-512)",
+                    drt::Tracer::widthName(drt::Renderer(drt::loadScene(scenes.front().path)).tracer().width()));
+        nlohmann::json all = nlohmann::json::array();
+        for (const BenchScene& bs : scenes) all.push_back(benchScene(bs, rs, ov, runs, configs));
+        if (!json.empty()) drt::writeTextAtomically(json, all.dump(2) + "\n");
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "drt-bench: %s\n", e.what());

@@ -76,6 +76,34 @@ double maxAbsDiff(const Image& a, const Image& b) {
     return m;
 }
 
+double meanAbsDiff(const Image& a, const Image& b) {
+    if (a.width != b.width || a.height != b.height) throw Error("meanAbsDiff", "images differ in size");
+    double sum = 0.0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) sum += std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c]));
+    return a.pixels.empty() ? 0.0 : sum / double(a.pixels.size() * 3);
+}
+
+double meanValue(const Image& img) {
+    double sum = 0.0;
+    for (const auto& p : img.pixels) sum += double(p.x) + double(p.y) + double(p.z);
+    return img.pixels.empty() ? 0.0 : sum / double(img.pixels.size() * 3);
+}
+
+double fractionDiffering(const Image& a, const Image& b, double relative, double floor) {
+    if (a.width != b.width || a.height != b.height) throw Error("fractionDiffering", "images differ in size");
+    size_t off = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            double x = a.pixels[i][c], y = b.pixels[i][c];
+            if (std::abs(x - y) > relative * std::max({std::abs(x), std::abs(y), floor})) {
+                ++off;
+                break;
+            }
+        }
+    return a.pixels.empty() ? 0.0 : double(off) / double(a.pixels.size());
+}
+
 bool allFinite(const Image& img) {
     return std::all_of(img.pixels.begin(), img.pixels.end(), [](const glm::vec3& p) {
         return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);

@@ -27,6 +27,12 @@ Image readImage(const std::string& path);
 double rmse(const Image& a, const Image& b);
 /// Largest absolute channel difference.
 double maxAbsDiff(const Image& a, const Image& b);
+/// Mean absolute difference over all pixels and channels.
+double meanAbsDiff(const Image& a, const Image& b);
+/// Mean over all pixels and channels.
+double meanValue(const Image& img);
+/// Fraction of pixels with some channel differing by more than `relative` of max(|a|, |b|, floor).
+double fractionDiffering(const Image& a, const Image& b, double relative, double floor);
 /// True when every channel of every pixel is finite.
 bool allFinite(const Image& img);
 

@@ -78,24 +78,21 @@ struct Worker {
         // Sample values for all lanes, one call per dimension.
         SampleKey keys[kPacketSize];
         for (int i = 0; i < n; ++i) keys[i] = states[i].key;
-        glm::vec2 light[kPacketSize], gloss[kPacketSize];
-        float choice[kPacketSize], split[kPacketSize];
-        sampler.get2DLanes(keys, n, Dim::Light, light);
-        sampler.get2DLanes(keys, n, Dim::Gloss, gloss);
-        sampler.get1DLanes(keys, n, Dim::LightChoice, choice);
-        sampler.get1DLanes(keys, n, Dim::Split, split);
-        const Ray16& r = rh.ray;
-        const Hit16& h = rh.hit;
+        PacketSamples smp;
+        sampler.get2DLanes(keys, n, Dim::Light, smp.light);
+        sampler.get2DLanes(keys, n, Dim::Gloss, smp.gloss);
+        sampler.get1DLanes(keys, n, Dim::LightChoice, smp.lightChoice);
+        sampler.get1DLanes(keys, n, Dim::Split, smp.split);
+        ShadeResult res[kPacketSize];
+        shadePacket(shading, rh, states, smp, n, res);
         for (int i = 0; i < n; ++i) {
-            ShadeResult res;
-            shade(shading, {r.dirX[i], r.dirY[i], r.dirZ[i]}, r.time[i], r.tfar[i], h.geomID[i], h.primID[i], h.u[i],
-                  h.v[i], states[i], {light[i], gloss[i], choice[i], split[i]}, res);
-            radiance[slots[i]] += res.radiance;
-            if (res.shadow)
-                shadowQueue[res.shadowLight].push_back({res.shadowOrg, res.shadowDir, r.time[i], slots[i],
-                                                        res.shadowContribution});
-            if (res.child)
-                queue[size_t(res.childType)].push_back({res.childOrg, res.childDir, r.time[i], slots[i], res.childState});
+            radiance[slots[i]] += res[i].radiance;
+            if (res[i].shadow)
+                shadowQueue[res[i].shadowLight].push_back(
+                    {res[i].shadowOrg, res[i].shadowDir, rh.ray.time[i], slots[i], res[i].shadowContribution});
+            if (res[i].child)
+                queue[size_t(res[i].childType)].push_back(
+                    {res[i].childOrg, res[i].childDir, rh.ray.time[i], slots[i], res[i].childState});
         }
         shadeCycles += __rdtsc() - c1;
     }

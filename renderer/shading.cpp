@@ -10,33 +10,14 @@ namespace drt {
 
 namespace {
 
-constexpr float kOffsetUlps = 8.0f;
-constexpr float kOffsetAbsolute = 1e-6f;
 constexpr float kMinWeight = 1e-5f;
 
 float maxComponent(glm::vec3 v) { return std::max(v.x, std::max(v.y, v.z)); }
-
-glm::vec3 schlick3(float cosTheta, glm::vec3 r0) {
-    return {schlick(cosTheta, r0.x), schlick(cosTheta, r0.y), schlick(cosTheta, r0.z)};
-}
 
 glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) { return a * (1.0f - t) + b * t; }
 
 } // namespace
 
-glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n) {
-    // One ulp of the largest coordinate: its exponent, less the 23 mantissa bits (read off the bits).
-    float m = maxComponent(glm::abs(p));
-    uint32_t bits;
-    std::memcpy(&bits, &m, 4);
-    uint32_t exponent = (bits >> 23) & 0xffu;
-    float ulp = 0.0f;
-    if (exponent > 23) {
-        uint32_t ub = (exponent - 23) << 23;
-        std::memcpy(&ulp, &ub, 4);
-    }
-    return p + n * (kOffsetUlps * ulp + kOffsetAbsolute);
-}
 
 LightSelection::LightSelection(const std::vector<RectLight>& lights) {
     // Power of a one-sided Lambertian emitter is pi times its intensity along the normal: the
@@ -55,6 +36,10 @@ LightSelection::LightSelection(const std::vector<RectLight>& lights) {
         acc += p;
         pdf.push_back(float(p));
         cdf.push_back(i + 1 == power.size() ? 1.0f : float(acc));
+        const RectLight& l = lights[i];
+        glm::vec3 eu = l.edgeU(), ev = l.edgeV();
+        this->lights.push_back({l.center.x, l.center.y, l.center.z, eu.x, eu.y, eu.z, ev.x, ev.y, ev.z, l.normal.x,
+                                l.normal.y, l.normal.z, l.intensity.x, l.intensity.y, l.intensity.z, float(p)});
     }
 }
 
@@ -63,18 +48,59 @@ LaneSamples drawLaneSamples(const Sampler& sampler, const SampleKey& key) {
             sampler.get1D(key, Dim::Split)};
 }
 
-void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID,
-           uint32_t primID, float u, float v, const PathState& st, const LaneSamples& smp, ShadeResult& out) {
-    out.radiance = glm::vec3(0.0f);
-    out.shadow = false;
-    out.child = false;
-    const Scene& scene = ctx.scene;
-    if (geomID == kInvalidId) {
-        out.radiance = st.weight * environmentRadiance(scene.environment, dir);
+namespace {
+
+/// The dielectric's probabilistic reflect/refract split (paper 3.5); scalar, few lanes take it.
+void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm::vec3 dir, float t, glm::vec3 p, glm::vec3 nf,
+                     glm::vec3 ngf, bool front, const PathState& st, float split, ShadeResult& out) {
+    const ShadingSettings& rs = ctx.settings;
+    glm::vec3 weight = st.weight;
+    // Beer's law over the distance travelled inside (the ray is leaving through a back face).
+    if (!front) weight *= glm::exp(-mat.absorption * t);
+    float eta = front ? 1.0f / mat.ior : mat.ior;
+    float cosI = std::clamp(-glm::dot(dir, nf), 0.0f, 1.0f);
+    glm::vec3 refr;
+    bool canRefract = refractDirection(dir, nf, eta, refr);
+    float r0 = fresnelR0(1.0f, mat.ior);
+    // Schlick with the angle on the optically thinner side.
+    float R = canRefract ? schlick(front ? cosI : std::clamp(-glm::dot(refr, nf), 0.0f, 1.0f), r0) : 1.0f;
+    bool reflectRay;
+    if (!canRefract) {
+        reflectRay = true; // total internal reflection: reflect with probability 1
+    } else {
+        float P = rs.reflectProbability;
+        reflectRay = split < P;
+        weight *= reflectRay ? R / P : (1.0f - R) / (1.0f - P);
+    }
+    glm::vec3 newDir = reflectRay ? reflectDirection(dir, nf) : refr;
+    if (maxComponent(weight) < kMinWeight) return;
+    int refractions = st.refractions + (reflectRay ? 0 : 1);
+    if (st.depth + 1 > rs.maxDepth || refractions > rs.maxRefractionDepth) {
+        out.radiance += weight * environmentRadiance(ctx.scene.environment, newDir);
         return;
     }
-    // Hit point and normals from the triangle at the ray's time (p = v0 + u e1 + v e2 keeps the
-    // point on the plane to within an ulp, even far from the origin).
+    out.child = true;
+    out.childType = reflectRay ? RayType::Reflection : RayType::Refraction;
+    out.childOrg = offsetRayOrigin(p, reflectRay ? ngf : -ngf);
+    out.childDir = newDir;
+    out.childState = st;
+    out.childState.weight = weight;
+    out.childState.depth = uint8_t(st.depth + 1);
+    out.childState.refractions = uint8_t(refractions);
+    out.childState.key.bounce = st.depth + 1u;
+}
+
+/// A ray's hit as shading sees it: the point, the normals facing the ray, the material.
+struct LaneHit {
+    glm::vec3 p, nf, ngf; // point, shading and geometric normal facing the incoming ray
+    bool front;
+    const Material* mat;
+};
+
+/// The triangle at the ray's time, its normals and material. p = v0 + u e1 + v e2 keeps the point
+/// on the plane to within an ulp, even far from the origin.
+inline LaneHit gatherHit(const Scene& scene, glm::vec3 dir, float time, uint32_t geomID, uint32_t primID, float u,
+                         float v) {
     const Mesh& mesh = scene.meshes[geomID];
     const glm::uvec3 tri = mesh.triangles[primID];
     glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
@@ -91,124 +117,244 @@ void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32
     glm::vec3 ns = ng;
     if (!mesh.normals.empty()) {
         const auto& nA = mesh.normals;
-        glm::vec3 n = nA[tri.x] * (1.0f - u - v) + nA[tri.y] * u + nA[tri.z] * v;
+        glm::vec3 sn = nA[tri.x] * (1.0f - u - v) + nA[tri.y] * u + nA[tri.z] * v;
         if (!mesh.normalsClose.empty() && time > 0.0f) {
             const auto& nB = mesh.normalsClose;
-            n = lerpPoint(n, nB[tri.x] * (1.0f - u - v) + nB[tri.y] * u + nB[tri.z] * v, time);
+            sn = lerpPoint(sn, nB[tri.x] * (1.0f - u - v) + nB[tri.y] * u + nB[tri.z] * v, time);
         }
-        float len = glm::length(n);
-        if (len > 0.0f && std::isfinite(len)) ns = n / len;
+        float len = glm::length(sn);
+        if (len > 0.0f && std::isfinite(len)) ns = sn / len;
         if (glm::dot(ns, ng) < 0.0f) ng = -ng; // geometric normal on the side the shading normals face
     }
-    const Material& mat = scene.materials[mesh.material];
     bool front = glm::dot(dir, ng) < 0.0f;
-    glm::vec3 nf = front ? ns : -ns;  // shading normal facing the incoming ray
-    glm::vec3 ngf = front ? ng : -ng; // geometric normal facing the incoming ray
+    glm::vec3 nf = front ? ns : -ns;
+    glm::vec3 ngf = front ? ng : -ng;
     if (glm::dot(nf, ngf) <= 0.0f) nf = ngf;
-    const ShadingSettings& rs = ctx.settings;
+    return {p, nf, ngf, front, &scene.materials[mesh.material]};
+}
 
-    if (front && maxComponent(mat.emission) > 0.0f) out.radiance += st.weight * mat.emission;
+/// A lane's direct-lighting sample (paper 3.2): the estimate and the shadow ray from the light
+/// sample toward the hit. Inline, plain float arithmetic: the packet loop vectorises it, the naive
+/// twin calls it once per ray.
+struct LightLane {
+    float ox, oy, oz, dx, dy, dz; // shadow ray origin (on the light) and direction (to the hit)
+    float r, g, b;                // added when unblocked
+    int32_t ok;
+};
 
-    if (mat.dielectric) {
-        glm::vec3 weight = st.weight;
-        // Beer's law over the distance travelled inside (the ray is leaving through a back face).
-        if (!front) {
-            weight *= glm::exp(-mat.absorption * t);
-        }
-        float eta = front ? 1.0f / mat.ior : mat.ior;
-        float cosI = std::clamp(-glm::dot(dir, nf), 0.0f, 1.0f);
-        glm::vec3 refr;
-        bool canRefract = refractDirection(dir, nf, eta, refr);
-        float r0 = fresnelR0(1.0f, mat.ior);
-        // Schlick with the angle on the optically thinner side.
-        float R = canRefract ? schlick(front ? cosI : std::clamp(-glm::dot(refr, nf), 0.0f, 1.0f), r0) : 1.0f;
-        bool reflectRay;
-        if (!canRefract) {
-            reflectRay = true; // total internal reflection: reflect with probability 1
-        } else {
-            float P = rs.reflectProbability;
-            float xi = smp.split;
-            reflectRay = xi < P;
-            weight *= reflectRay ? R / P : (1.0f - R) / (1.0f - P);
-        }
-        glm::vec3 newDir = reflectRay ? reflectDirection(dir, nf) : refr;
-        if (maxComponent(weight) < kMinWeight) return;
-        int refractions = st.refractions + (reflectRay ? 0 : 1);
-        if (st.depth + 1 > rs.maxDepth || refractions > rs.maxRefractionDepth) {
-            out.radiance += weight * environmentRadiance(scene.environment, newDir);
-            return;
-        }
-        out.child = true;
-        out.childType = reflectRay ? RayType::Reflection : RayType::Refraction;
-        out.childOrg = offsetRayOrigin(p, reflectRay ? ngf : -ngf);
-        out.childDir = newDir;
-        out.childState = st;
-        out.childState.weight = weight;
-        out.childState.depth = uint8_t(st.depth + 1);
-        out.childState.refractions = uint8_t(refractions);
-        out.childState.key.bounce = st.depth + 1u;
+__attribute__((always_inline)) inline LightLane lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz,
+                           float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
+                           float ksR, float ksG, float ksB, float phongN, const LightSelection::Light& l, float su,
+                           float sv) {
+    float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
+    float yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy, yz = l.cz + l.uz * sx + l.vz * sy;
+    float tx = yx - px, ty = yy - py, tz = yz - pz;
+    float dist2 = tx * tx + ty * ty + tz * tz;
+    float inv = 1.0f / std::sqrt(dist2);
+    float wx = tx * inv, wy = ty * inv, wz = tz * inv;
+    float cosX = nx * wx + ny * wy + nz * wz;
+    float cosL = -(l.nx * wx + l.ny * wy + l.nz * wz);
+    float cosG = gx * wx + gy * wy + gz * wz;
+    // Phong BRDF kd / pi + ks (n + 2) / (2 pi) cos^n(alpha), alpha between the mirrored light
+    // direction (-wi + 2 cosX nf) and the view direction (-dir).
+    float ndotd = nx * dx + ny * dy + nz * dz;
+    float ca = (wx * dx + wy * dy + wz * dz) - 2.0f * cosX * ndotd;
+    ca = ca > 0.0f ? ca : 0.0f;
+    float spec = (phongN + 2.0f) * 0.5f * kInvPi * fastPow(ca, phongN);
+    // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
+    float k = cosX * cosL / (dist2 * l.pdf);
+    LightLane o;
+    o.r = wR * (kdR * kInvPi + ksR * spec) * l.ir * k;
+    o.g = wG * (kdG * kInvPi + ksG * spec) * l.ig * k;
+    o.b = wB * (kdB * kInvPi + ksB * spec) * l.ib * k;
+    o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (cosL > 0.0f) & (cosG > 0.0f) & ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
+    glm::vec3 so = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
+    glm::vec3 se = offsetRayOrigin({px, py, pz}, {gx, gy, gz});
+    o.ox = so.x; o.oy = so.y; o.oz = so.z;
+    o.dx = se.x - so.x; o.dy = se.y - so.y; o.dz = se.z - so.z;
+    return o;
+}
+
+/// A lane's glossy reflection (paper 3.3): the mirror direction perturbed by a Phong lobe
+/// (exponent 0: the mirror itself) and its Schlick-weighted throughput.
+struct GlossLane {
+    float x, y, z, r, g, b;
+    int32_t ok;
+};
+
+__attribute__((always_inline)) inline GlossLane glossLane(float nx, float ny, float nz, float gx, float gy, float gz, float dx, float dy, float dz,
+                           float wR, float wG, float wB, float rfR, float rfG, float rfB, float glossN, float su,
+                           float sv) {
+    float ndotd = nx * dx + ny * dy + nz * dz;
+    glm::vec3 m(dx - 2.0f * ndotd * nx, dy - 2.0f * ndotd * ny, dz - 2.0f * ndotd * nz);
+    glm::vec3 w = m * (1.0f / std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z));
+    Frame frame = Frame::aroundDirection(w);
+    bool glossy = glossN > 0.0f;
+    glm::vec3 lobe = frame.toWorld(samplePhongLobe({su, sv}, glossy ? glossN : 1.0f));
+    GlossLane o;
+    o.x = glossy ? lobe.x : m.x;
+    o.y = glossy ? lobe.y : m.y;
+    o.z = glossy ? lobe.z : m.z;
+    float cosI = -ndotd;
+    o.r = wR * schlick(cosI, rfR);
+    o.g = wG * schlick(cosI, rfG);
+    o.b = wB * schlick(cosI, rfB);
+    int32_t reflects = (rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f);
+    int32_t above = o.x * gx + o.y * gy + o.z * gz > 0.0f; // perturbed below the surface: none
+    int32_t strong = (o.r >= kMinWeight) | (o.g >= kMinWeight) | (o.b >= kMinWeight);
+    o.ok = reflects & above & strong;
+    return o;
+}
+
+/// The light a choice sample u picks (inverting the cdf).
+inline uint32_t pickLight(const LightSelection& L, float u) {
+    uint32_t li = 0;
+    for (size_t j = 0; j + 1 < L.cdf.size(); ++j) li += u >= L.cdf[j] ? 1u : 0u;
+    return li;
+}
+
+/// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
+inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const PathState& st, uint32_t light,
+                       const LightLane& ll, const GlossLane& gl, ShadeResult& o) {
+    if (ll.ok) {
+        o.shadow = true;
+        o.shadowLight = light;
+        o.shadowOrg = {ll.ox, ll.oy, ll.oz};
+        o.shadowDir = {ll.dx, ll.dy, ll.dz};
+        o.shadowContribution = {ll.r, ll.g, ll.b};
+    }
+    if (!gl.ok) return;
+    glm::vec3 weight(gl.r, gl.g, gl.b), r(gl.x, gl.y, gl.z);
+    if (st.depth + 1 > ctx.settings.maxDepth) {
+        o.radiance += weight * environmentRadiance(ctx.scene.environment, r);
         return;
     }
+    o.child = true;
+    o.childType = RayType::Reflection;
+    o.childOrg = offsetRayOrigin(hit.p, hit.ngf);
+    o.childDir = r;
+    o.childState = st;
+    o.childState.weight = weight;
+    o.childState.depth = uint8_t(st.depth + 1);
+    o.childState.key.bounce = st.depth + 1u;
+}
 
-    // Direct lighting: one sample on one light, a shadow ray from it toward the hit (paper 3.2).
-    bool lit = maxComponent(mat.diffuse) > 0.0f || maxComponent(mat.specular) > 0.0f;
-    if (lit && !scene.lights.empty()) {
-        // One light, chosen by power from its own sample dimension.
-        uint32_t li = ctx.lightSelection.pick(smp.lightChoice);
-        float lightPdf = ctx.lightSelection.pdf[li];
-        const RectLight& light = scene.lights[li];
-        glm::vec2 s = sampleCenteredSquare(smp.light);
-        const glm::vec3* edges = &ctx.lightEdges[2 * li];
-        glm::vec3 y = light.center + edges[0] * s.x + edges[1] * s.y;
-        glm::vec3 toLight = y - p;
-        float dist2 = glm::dot(toLight, toLight);
-        if (dist2 > 0.0f) {
-            glm::vec3 wi = toLight / std::sqrt(dist2);
-            float cosX = glm::dot(nf, wi), cosL = -glm::dot(light.normal, wi);
-            if (cosX > 0.0f && cosL > 0.0f && glm::dot(ngf, wi) > 0.0f) {
-                // Phong BRDF: kd / pi + ks (n + 2) / (2 pi) cos^n(alpha), alpha between the mirrored
-                // light direction and the view direction.
-                glm::vec3 f = mat.diffuse * kInvPi;
-                if (maxComponent(mat.specular) > 0.0f) {
-                    float ca = std::max(0.0f, glm::dot(reflectDirection(-wi, nf), -dir));
-                    f += mat.specular * ((mat.phongExponent + 2.0f) * 0.5f * kInvPi * std::pow(ca, mat.phongExponent));
-                }
-                // Estimate of L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
-                glm::vec3 c = st.weight * f * light.intensity * (cosX * cosL / (dist2 * lightPdf));
-                if (maxComponent(c) > 0.0f) {
-                    out.shadow = true;
-                    out.shadowLight = uint8_t(li);
-                    out.shadowOrg = offsetRayOrigin(y, light.normal);
-                    out.shadowDir = offsetRayOrigin(p, ngf) - out.shadowOrg;
-                    out.shadowContribution = c;
-                }
+} // namespace
+
+void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID, uint32_t primID, float u,
+           float v, const PathState& st, const LaneSamples& smp, ShadeResult& out) {
+    out.radiance = glm::vec3(0.0f);
+    out.shadow = false;
+    out.child = false;
+    const Scene& scene = ctx.scene;
+    if (geomID == kInvalidId) {
+        out.radiance = st.weight * environmentRadiance(scene.environment, dir);
+        return;
+    }
+    LaneHit h = gatherHit(scene, dir, time, geomID, primID, u, v);
+    const Material& mat = *h.mat;
+    if (h.front && maxComponent(mat.emission) > 0.0f) out.radiance += st.weight * mat.emission;
+    if (mat.dielectric) return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st, smp.split, out);
+    // The packet path's lane formulas, once.
+    LightLane ll{};
+    uint32_t li = 0;
+    if (!ctx.lightSelection.lights.empty()) {
+        li = pickLight(ctx.lightSelection, smp.lightChoice);
+        ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
+                       st.weight.x, st.weight.y, st.weight.z, mat.diffuse.x, mat.diffuse.y, mat.diffuse.z,
+                       mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent,
+                       ctx.lightSelection.lights[li], smp.light.x, smp.light.y);
+    }
+    GlossLane gl{};
+    if (mat.reflects())
+        gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x, st.weight.y,
+                       st.weight.z, mat.reflect.x, mat.reflect.y, mat.reflect.z, mat.glossExponent, smp.gloss.x,
+                       smp.gloss.y);
+    finishLane(ctx, h, st, li, ll, gl, out);
+}
+
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, const PacketSamples& smp, int n,
+                 ShadeResult* out) {
+    const Scene& scene = ctx.scene;
+    const Ray16& ray = rh.ray;
+    // Gather (scalar: the loads are per lane): hit geometry, throughput and material parameters
+    // into SoA arrays; misses, emission and dielectrics are handled here.
+    LaneHit hits[kPacketSize];
+    alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize];
+    alignas(64) float nx[kPacketSize], ny[kPacketSize], nz[kPacketSize];
+    alignas(64) float gx[kPacketSize], gy[kPacketSize], gz[kPacketSize];
+    alignas(64) float wR[kPacketSize], wG[kPacketSize], wB[kPacketSize];
+    alignas(64) float kdR[kPacketSize], kdG[kPacketSize], kdB[kPacketSize];
+    alignas(64) float ksR[kPacketSize], ksG[kPacketSize], ksB[kPacketSize];
+    alignas(64) float rfR[kPacketSize], rfG[kPacketSize], rfB[kPacketSize];
+    alignas(64) float phongN[kPacketSize], glossN[kPacketSize];
+    alignas(64) float lu[kPacketSize], lv[kPacketSize], gu[kPacketSize], gv[kPacketSize];
+    int32_t surface[kPacketSize];
+    int lit = 0, reflective = 0;
+    for (int i = 0; i < n; ++i) {
+        ShadeResult& o = out[i];
+        o.radiance = glm::vec3(0.0f);
+        o.shadow = false;
+        o.child = false;
+        surface[i] = 0;
+        glm::vec3 dir(ray.dirX[i], ray.dirY[i], ray.dirZ[i]);
+        if (rh.hit.geomID[i] == kInvalidId) {
+            o.radiance = st[i].weight * environmentRadiance(scene.environment, dir);
+        } else {
+            hits[i] = gatherHit(scene, dir, ray.time[i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i]);
+            const Material& m = *hits[i].mat;
+            if (hits[i].front && maxComponent(m.emission) > 0.0f) o.radiance += st[i].weight * m.emission;
+            if (m.dielectric) {
+                shadeDielectric(ctx, m, dir, ray.tfar[i], hits[i].p, hits[i].nf, hits[i].ngf, hits[i].front, st[i],
+                                smp.split[i], o);
+            } else {
+                surface[i] = 1;
+                lit += 1;
+                reflective += m.reflects() ? 1 : 0;
             }
         }
+        // Lanes that are not plain surfaces get harmless values (their results are dropped).
+        const LaneHit& h = hits[i];
+        bool s = surface[i] != 0;
+        const Material* m = s ? h.mat : nullptr;
+        px[i] = s ? h.p.x : 0.0f; py[i] = s ? h.p.y : 0.0f; pz[i] = s ? h.p.z : 0.0f;
+        nx[i] = s ? h.nf.x : 0.0f; ny[i] = s ? h.nf.y : 0.0f; nz[i] = s ? h.nf.z : 1.0f;
+        gx[i] = s ? h.ngf.x : 0.0f; gy[i] = s ? h.ngf.y : 0.0f; gz[i] = s ? h.ngf.z : 1.0f;
+        wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
+        kdR[i] = m ? m->diffuse.x : 0.0f; kdG[i] = m ? m->diffuse.y : 0.0f; kdB[i] = m ? m->diffuse.z : 0.0f;
+        ksR[i] = m ? m->specular.x : 0.0f; ksG[i] = m ? m->specular.y : 0.0f; ksB[i] = m ? m->specular.z : 0.0f;
+        rfR[i] = m ? m->reflect.x : 0.0f; rfG[i] = m ? m->reflect.y : 0.0f; rfB[i] = m ? m->reflect.z : 0.0f;
+        phongN[i] = m ? m->phongExponent : 1.0f;
+        glossN[i] = m ? m->glossExponent : 0.0f;
+        lu[i] = smp.light[i].x; lv[i] = smp.light[i].y;
+        gu[i] = smp.gloss[i].x; gv[i] = smp.gloss[i].y;
     }
+    if (lit == 0) return;
 
-    // Glossy reflection: the mirror direction perturbed by a Phong lobe (paper 3.3), weighted by Schlick.
-    if (mat.reflects()) {
-        glm::vec3 r = reflectDirection(dir, nf);
-        if (mat.glossExponent > 0.0f) {
-            Frame frame = Frame::aroundDirection(glm::normalize(r));
-            r = frame.toWorld(samplePhongLobe(smp.gloss, mat.glossExponent));
-        }
-        if (glm::dot(r, ngf) <= 0.0f) return; // perturbed below the surface: no reflection
-        glm::vec3 weight = st.weight * schlick3(std::clamp(-glm::dot(dir, nf), 0.0f, 1.0f), mat.reflect);
-        if (maxComponent(weight) < kMinWeight) return;
-        if (st.depth + 1 > rs.maxDepth) {
-            out.radiance += weight * environmentRadiance(scene.environment, r);
-            return;
-        }
-        out.child = true;
-        out.childType = RayType::Reflection;
-        out.childOrg = offsetRayOrigin(p, ngf);
-        out.childDir = r;
-        out.childState = st;
-        out.childState.weight = weight;
-        out.childState.depth = uint8_t(st.depth + 1);
-        out.childState.key.bounce = st.depth + 1u;
+    // Direct lighting over the lanes (vectorised): one light per lane, chosen by power.
+    const LightSelection& L = ctx.lightSelection;
+    LightLane ll[kPacketSize];
+    uint32_t light[kPacketSize] = {};
+    if (!L.lights.empty()) {
+        for (int i = 0; i < n; ++i) light[i] = pickLight(L, smp.lightChoice[i]);
+        for (int i = 0; i < n; ++i)
+            ll[i] = lightLane(px[i], py[i], pz[i], nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i],
+                              ray.dirZ[i], wR[i], wG[i], wB[i], kdR[i], kdG[i], kdB[i], ksR[i], ksG[i], ksB[i],
+                              phongN[i], L.lights[light[i]], lu[i], lv[i]);
+    } else {
+        for (int i = 0; i < n; ++i) ll[i].ok = 0;
     }
+    // Glossy reflection over the lanes (vectorised).
+    GlossLane gl[kPacketSize];
+    if (reflective > 0) {
+        for (int i = 0; i < n; ++i)
+            gl[i] = glossLane(nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i], ray.dirZ[i], wR[i],
+                              wG[i], wB[i], rfR[i], rfG[i], rfB[i], glossN[i], gu[i], gv[i]);
+    } else {
+        for (int i = 0; i < n; ++i) gl[i].ok = 0;
+    }
+    for (int i = 0; i < n; ++i)
+        if (surface[i]) finishLane(ctx, hits[i], st[i], light[i], ll[i], gl[i], out[i]);
 }
 
 } // namespace drt

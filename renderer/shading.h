@@ -1,4 +1,6 @@
 #pragma once
+#include <cmath>
+#include <cstring>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -53,10 +55,16 @@ struct LaneSamples {
     float split;       // Dim::Split: reflect or refract at a dielectric
 };
 
-/// Lights chosen by power: the cumulative distribution over the scene's lights.
+/// Lights chosen by power: the cumulative distribution over the scene's lights, and each light's
+/// parameters laid out for the packet loops.
 struct LightSelection {
+    struct Light {
+        float cx, cy, cz, ux, uy, uz, vx, vy, vz, nx, ny, nz; // centre, edges, unit normal
+        float ir, ig, ib, pdf;                               // intensity, probability of choice
+    };
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
     std::vector<float> pdf;
+    std::vector<Light> lights;
     explicit LightSelection(const std::vector<RectLight>& lights);
     /// The light that u in [0,1) picks (inverting the cdf).
     uint32_t pick(float u) const {
@@ -74,17 +82,41 @@ struct ShadingContext {
     const LightSelection& lightSelection;
 };
 
+/// The sample values of a packet's lanes, one array per dimension.
+struct PacketSamples {
+    glm::vec2 light[kPacketSize], gloss[kPacketSize];
+    float lightChoice[kPacketSize], split[kPacketSize];
+};
+
+/// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,
+/// a shadow ray and a child ray per lane where they apply.
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, const PacketSamples& samples,
+                 int n, ShadeResult* out);
+
 /// Draws the sample values shade() uses for one ray (the naive renderer's path).
 LaneSamples drawLaneSamples(const Sampler& sampler, const SampleKey& key);
 
-/// Shades a ray's closest hit (geomID != kInvalidId) or its miss; scalar code used by both
-/// renderers so they produce the same image.
+/// Shades one ray's closest hit (geomID != kInvalidId) or its miss: shadePacket on one lane, so
+/// the naive renderer computes with the same formulas as the packet renderer.
 void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID,
            uint32_t primID, float u, float v, const PathState& state, const LaneSamples& samples,
            ShadeResult& out);
 
 /// Moves a surface point off its surface along unit normal n by a few ulps of its largest
 /// coordinate, so that rays leaving it do not hit the surface again, near the origin or far from it.
-glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n);
+/// Inline, plain integer and float arithmetic: packet loops vectorise it.
+inline glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n) {
+    constexpr float kOffsetUlps = 8.0f, kOffsetAbsolute = 1e-6f;
+    // One ulp of the largest coordinate: its exponent, less the 23 mantissa bits (read off the bits).
+    float ax = std::abs(p.x), ay = std::abs(p.y), az = std::abs(p.z);
+    float m = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
+    uint32_t bits;
+    std::memcpy(&bits, &m, 4);
+    uint32_t exponent = (bits >> 23) & 0xffu;
+    uint32_t ub = exponent > 23 ? (exponent - 23) << 23 : 0u;
+    float ulp;
+    std::memcpy(&ulp, &ub, 4);
+    return p + n * (kOffsetUlps * ulp + kOffsetAbsolute);
+}
 
 } // namespace drt

@@ -3,6 +3,7 @@
 // bits (the packet renderer and its naive twin): plain +, *, / and sqrt only, no library calls.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace drt {
 
@@ -20,5 +21,44 @@ inline void sinCos2Pi(float u, float& s, float& c) {
     s = quadrant == 0 ? sa : quadrant == 1 ? ca : quadrant == 2 ? -sa : -ca;
     c = quadrant == 0 ? ca : quadrant == 1 ? -sa : quadrant == 2 ? -ca : sa;
 }
+
+} // namespace drt
+
+namespace drt {
+
+/// log2(x) for finite x > 0, to about 1e-7 relative: x = m 2^e with m in [sqrt(1/2), sqrt(2)),
+/// log2(m) = 2 atanh(s) / ln 2 with s = (m - 1) / (m + 1) (m - 1 is exact, so values near 1 keep
+/// their relative accuracy, which pow with large exponents needs).
+inline float fastLog2(float x) {
+    uint32_t bits;
+    std::memcpy(&bits, &x, 4);
+    int e = int((bits >> 23) & 0xffu) - 127;
+    bits = (bits & 0x007fffffu) | 0x3f800000u; // m in [1, 2)
+    float m;
+    std::memcpy(&m, &bits, 4);
+    bool high = m > 1.41421356f;
+    m = high ? m * 0.5f : m;
+    e = high ? e + 1 : e;
+    float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+    float atanh = s * (1.0f + s2 * (1.0f / 3.0f + s2 * (1.0f / 5.0f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
+    return float(e) + atanh * 2.88539008177792681f; // 2 / ln 2
+}
+
+/// 2^z to about 2e-7 relative; 0 below -126 (no denormals), +inf above 128.
+inline float fastExp2(float z) {
+    z = z < -126.0f ? -127.0f : (z > 128.0f ? 128.0f : z);
+    float i = std::floor(z + 0.5f);
+    float f = (z - i) * 0.693147180559945309f; // 2^(z - i) = e^f, |f| <= ln2 / 2
+    float p = 1.0f + f * (1.0f + f * (0.5f + f * (1.0f / 6.0f + f * (1.0f / 24.0f + f * (1.0f / 120.0f + f * (1.0f / 720.0f))))));
+    int ie = int(i) + 127;
+    uint32_t bits = ie <= 0 ? 0u : (ie >= 255 ? 0x7f800000u : uint32_t(ie) << 23);
+    float scale;
+    std::memcpy(&scale, &bits, 4);
+    return p * scale;
+}
+
+/// x^y for x >= 0 and y > 0 (0 for x = 0): the pow of the Phong lobes, written with plain float
+/// arithmetic so packet loops vectorise and the naive twin computes the same bits.
+inline float fastPow(float x, float y) { return x > 0.0f ? fastExp2(y * fastLog2(x)) : 0.0f; }
 
 } // namespace drt

@@ -6,11 +6,6 @@
 
 namespace drt {
 
-float hashedUniform(const SampleKey& key, uint32_t dim, uint32_t component, uint32_t seed) {
-    uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample,
-                           dim | (key.bounce << 8) | (component << 16), seed);
-    return bitsToUnitFloat(h);
-}
 
 namespace {
 

@@ -6,6 +6,8 @@
 
 #include <glm/glm.hpp>
 
+#include "hash.h"
+
 namespace drt {
 
 /// The sample dimensions a distribution ray tracer consumes. Each 2D pair gets its own values;
@@ -93,7 +95,11 @@ class JitteredSampler final : public Sampler {
 };
 
 /// Hashed uniform value for dimension `dim` and component `component`; shared by samplers for
-/// dimensions they do not stratify.
-float hashedUniform(const SampleKey& key, uint32_t dim, uint32_t component, uint32_t seed);
+/// dimensions they do not stratify. Inline: packet loops over lanes vectorise it.
+inline float hashedUniform(const SampleKey& key, uint32_t dim, uint32_t component, uint32_t seed) {
+    uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample,
+                           dim | (key.bounce << 8) | (component << 16), seed);
+    return bitsToUnitFloat(h);
+}
 
 } // namespace drt

@@ -20,14 +20,6 @@ glm::vec2 invertUniformDisk(glm::vec2 p) {
     return {theta / (2.0f * kPi), p.x * p.x + p.y * p.y};
 }
 
-glm::vec3 samplePhongLobe(glm::vec2 u, float exponent) {
-    float s, c;
-    sinCos2Pi(u.x, s, c);
-    float cosTheta = std::pow(u.y, 1.0f / (exponent + 1.0f));
-    float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
-    return {c * sinTheta, s * sinTheta, cosTheta};
-}
-
 float phongLobePdf(float cosTheta, float exponent) {
     if (cosTheta <= 0.0f) return 0.0f;
     return (exponent + 1.0f) * (0.5f * kInvPi) * std::pow(cosTheta, exponent);
@@ -39,17 +31,6 @@ glm::vec2 invertPhongLobe(glm::vec3 w, float exponent) {
     return {phi / (2.0f * kPi), std::pow(std::clamp(w.z, 0.0f, 1.0f), exponent + 1.0f)};
 }
 
-Frame Frame::aroundDirection(glm::vec3 w) {
-    // w x e0 = (0, w.z, -w.y); its length is sqrt(1 - w.x^2), near zero when w is along e0.
-    glm::vec3 u;
-    if (std::abs(w.x) < 0.9f)
-        u = glm::vec3(0.0f, w.z, -w.y);
-    else
-        u = glm::vec3(-w.z, 0.0f, w.x); // w x e1
-    u = glm::normalize(u);
-    return {u, glm::cross(w, u), w};
-}
-
 bool refractDirection(glm::vec3 d, glm::vec3 n, float eta, glm::vec3& out) {
     float cosI = -glm::dot(n, d);
     float sin2T = eta * eta * std::max(0.0f, 1.0f - cosI * cosI);
@@ -57,12 +38,6 @@ bool refractDirection(glm::vec3 d, glm::vec3 n, float eta, glm::vec3& out) {
     float cosT = std::sqrt(1.0f - sin2T);
     out = glm::normalize(d * eta + n * (eta * cosI - cosT));
     return true;
-}
-
-float schlick(float cosTheta, float r0) {
-    float m = 1.0f - std::clamp(cosTheta, 0.0f, 1.0f);
-    float m2 = m * m;
-    return r0 + (1.0f - r0) * (m2 * m2 * m);
 }
 
 } // namespace drt

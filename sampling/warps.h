@@ -1,6 +1,8 @@
 #pragma once
 #include <glm/glm.hpp>
 
+#include "fastmath.h"
+
 namespace drt {
 
 constexpr float kPi = 3.14159265358979323846f;
@@ -19,8 +21,16 @@ inline glm::vec2 sampleCenteredSquare(glm::vec2 u) { return u - 0.5f; }
 inline float centeredSquarePdf() { return 1.0f; }
 inline glm::vec2 invertCenteredSquare(glm::vec2 p) { return p + 0.5f; }
 
-/// Phong lobe around +z (paper 3.3): phi = 2 pi u0, cos(theta) = u1^(1/(n+1)).
-glm::vec3 samplePhongLobe(glm::vec2 u, float exponent);
+/// Phong lobe around +z (paper 3.3): phi = 2 pi u0, cos(theta) = u1^(1/(n+1)). Inline, plain
+/// float arithmetic: packet loops vectorise it.
+inline glm::vec3 samplePhongLobe(glm::vec2 u, float exponent) {
+    float s, c;
+    sinCos2Pi(u.x, s, c);
+    float cosTheta = fastPow(u.y, 1.0f / (exponent + 1.0f));
+    float sin2 = 1.0f - cosTheta * cosTheta;
+    float sinTheta = std::sqrt(sin2 > 0.0f ? sin2 : 0.0f);
+    return {c * sinTheta, s * sinTheta, cosTheta};
+}
 /// Solid-angle density of samplePhongLobe: (n+1)/(2 pi) cos^n(theta) on the upper hemisphere.
 float phongLobePdf(float cosTheta, float exponent);
 /// Inverse of samplePhongLobe for a direction on the upper hemisphere.
@@ -30,7 +40,14 @@ glm::vec2 invertPhongLobe(glm::vec3 w, float exponent);
 /// u = w x e0, or w x e1 when w is nearly parallel to e0; v = w x u.
 struct Frame {
     glm::vec3 u, v, w;
-    static Frame aroundDirection(glm::vec3 w);
+    static Frame aroundDirection(glm::vec3 w) {
+        // w x e0 = (0, w.z, -w.y); its length is sqrt(1 - w.x^2), near zero when w is along e0,
+        // where w x e1 = (-w.z, 0, w.x) is used instead.
+        bool alongX = std::abs(w.x) >= 0.9f;
+        glm::vec3 u(alongX ? -w.z : 0.0f, alongX ? 0.0f : w.z, alongX ? w.x : -w.y);
+        u *= 1.0f / std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
+        return {u, glm::cross(w, u), w};
+    }
     glm::vec3 toWorld(glm::vec3 a) const { return u * a.x + v * a.y + w * a.z; }
     glm::vec3 toLocal(glm::vec3 a) const { return {glm::dot(u, a), glm::dot(v, a), glm::dot(w, a)}; }
 };
@@ -43,7 +60,11 @@ inline glm::vec3 reflectDirection(glm::vec3 d, glm::vec3 n) { return d - n * (2.
 bool refractDirection(glm::vec3 d, glm::vec3 n, float eta, glm::vec3& out);
 
 /// Schlick's approximation to the Fresnel reflectance: r0 + (1 - r0)(1 - cos)^5, for cos in [0,1].
-float schlick(float cosTheta, float r0);
+inline float schlick(float cosTheta, float r0) {
+    float m = 1.0f - (cosTheta < 0.0f ? 0.0f : (cosTheta > 1.0f ? 1.0f : cosTheta));
+    float m2 = m * m;
+    return r0 + (1.0f - r0) * (m2 * m2 * m);
+}
 /// Normal-incidence reflectance of an interface between indices n1 and n2.
 inline float fresnelR0(float n1, float n2) {
     float r = (n1 - n2) / (n1 + n2);

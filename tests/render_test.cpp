@@ -36,19 +36,6 @@ void translateScene(Scene& s, glm::vec3 d) {
     s.camera.target += d;
 }
 
-double meanAbsDiff(const Image& a, const Image& b) {
-    double sum = 0;
-    for (size_t i = 0; i < a.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) sum += std::abs(a.pixels[i][c] - b.pixels[i][c]);
-    return sum / double(a.pixels.size() * 3);
-}
-
-double meanValue(const Image& a) {
-    double sum = 0;
-    for (auto& p : a.pixels) sum += (p.x + p.y + p.z) / 3.0;
-    return sum / double(a.pixels.size());
-}
-
 } // namespace
 
 TEST(Render, PacketEqualsNaiveOnCornell) {

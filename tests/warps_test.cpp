@@ -63,7 +63,9 @@ TEST(Warps, DiskInverseRoundTrips) {
         glm::vec2 u = uniform2(rng);
         glm::vec2 back = invertUniformDisk(sampleUniformDisk(u));
         EXPECT_NEAR(back.y, u.y, 1e-5f);
-        if (u.y > 1e-3f) EXPECT_NEAR(std::fmod(back.x - u.x + 1.5f, 1.0f) - 0.5f, 0.0f, 1e-4f);
+        if (u.y > 1e-3f) {
+            EXPECT_NEAR(std::fmod(back.x - u.x + 1.5f, 1.0f) - 0.5f, 0.0f, 1e-4f);
+        }
     }
 }
 

@@ -15,7 +15,10 @@ enum class TraceWidth { Auto, W16, W8x2, Adaptive };
 
 /// The Embree side of the renderer: device, BVH over the scene's meshes (moving meshes as
 /// two-time-step motion-blur geometry), and the packet and single-ray queries.
-/// The only place in the project that includes Embree.
+/// The only place in the project that includes Embree. `robust` sets RTC_SCENE_FLAG_ROBUST
+/// (watertight traversal). On by default: without it, rays aimed exactly at a closed box's corners
+/// pass between its triangles (Robustness.RaysAtSharedEdgesAndVerticesHitClosedMesh); it costs
+/// about 25% of the reflection-ray traversal time on the engine scene.
 class Tracer {
   public:
     Tracer(const Scene& scene, TraceWidth width, bool robust = true);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <functional>
 
+#include "renderer/primary.h"
 #include "renderer/renderer.h"
 #include "renderer/shading.h"
 #include "renderer/shapes.h"
@@ -164,43 +165,56 @@ TEST(Robustness, FarFromOriginHasNoShadowAcne) {
 
 TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
     // A closed box and a closed sphere; rays from outside aimed exactly at vertices and edge
-    // midpoints must hit (never pass between triangles), and rays from inside must hit too.
-    for (bool sphere : {false, true}) {
-        Scene scene;
-        Mesh m = sphere ? makeSphere(glm::vec3(0.3f, -0.2f, 0.1f), 1.0f, 24) : makeBox(glm::vec3(-1.0f), glm::vec3(1.0f));
-        scene.meshes.push_back(m);
-        scene.materials.push_back(Material{});
-        Tracer tracer(scene, TraceWidth::Auto);
-        std::vector<glm::vec3> targets;
-        for (const glm::uvec3& t : m.triangles)
-            for (int k = 0; k < 3; ++k) {
-                glm::vec3 a = m.positions[t[k]], b = m.positions[t[(k + 1) % 3]];
-                targets.push_back(a);
-                targets.push_back(0.5f * (a + b));
-            }
-        glm::vec3 center = sphere ? glm::vec3(0.3f, -0.2f, 0.1f) : glm::vec3(0.0f);
-        int misses = 0, tested = 0;
-        for (const glm::vec3& target : targets)
-            for (glm::vec3 from : {center + glm::vec3(7.0f, 3.0f, 5.0f), center + glm::vec3(-4.0f, 6.0f, -3.0f),
-                                   center + glm::vec3(0.01f, -0.02f, 0.03f)}) {
-                glm::vec3 d = glm::normalize(target - from);
-                if (glm::length(from - center) > 2.0f && glm::dot(d, glm::normalize(target - center)) > -0.2f)
-                    continue; // from outside, only points clearly facing the eye: a ray that only
-                              // grazes a silhouette vertex does not pass through the mesh
+    // midpoints must hit (never pass between triangles), and rays from inside must hit too: as
+    // single rays and as 16-ray packets. This is the test that keeps Embree's robust mode on: without
+    // it, rays aimed exactly at the box's corners pass between its triangles.
+    for (bool robust : {true})
+        for (bool sphere : {false, true}) {
+            Scene scene;
+            Mesh m = sphere ? makeSphere(glm::vec3(0.3f, -0.2f, 0.1f), 1.0f, 24) : makeBox(glm::vec3(-1.0f), glm::vec3(1.0f));
+            scene.meshes.push_back(m);
+            scene.materials.push_back(Material{});
+            Tracer tracer(scene, TraceWidth::W16, robust);
+            std::vector<glm::vec3> targets;
+            for (const glm::uvec3& t : m.triangles)
+                for (int k = 0; k < 3; ++k) {
+                    glm::vec3 a = m.positions[t[k]], b = m.positions[t[(k + 1) % 3]];
+                    targets.push_back(a);
+                    targets.push_back(0.5f * (a + b));
+                }
+            glm::vec3 center = sphere ? glm::vec3(0.3f, -0.2f, 0.1f) : glm::vec3(0.0f);
+            std::vector<std::pair<glm::vec3, glm::vec3>> rays;
+            for (const glm::vec3& target : targets)
+                for (glm::vec3 from : {center + glm::vec3(7.0f, 3.0f, 5.0f), center + glm::vec3(-4.0f, 6.0f, -3.0f),
+                                       center + glm::vec3(0.01f, -0.02f, 0.03f)}) {
+                    glm::vec3 d = glm::normalize(target - from);
+                    if (glm::length(from - center) > 2.0f && glm::dot(d, glm::normalize(target - center)) > -0.2f)
+                        continue; // from outside, only points clearly facing the eye: a ray that only
+                                  // grazes a silhouette vertex does not pass through the mesh
+                    rays.push_back({from, d});
+                }
+            int misses = 0, packetMisses = 0;
+            for (size_t k = 0; k < rays.size(); ++k) {
+                auto [from, d] = rays[k];
                 RayHit1 r{};
                 r.orgX = from.x; r.orgY = from.y; r.orgZ = from.z;
                 r.dirX = d.x; r.dirY = d.y; r.dirZ = d.z;
                 r.tfar = INFINITY; r.mask = ~0u;
                 tracer.intersect1(r);
-                ++tested;
-                if (r.geomID == kInvalidId) {
-                    ++misses;
-                    if (misses < 5) ADD_FAILURE() << "miss from " << from.x << "," << from.y << "," << from.z << " to " << target.x << "," << target.y << "," << target.z;
-                }
+                if (r.geomID == kInvalidId && ++misses < 5)
+                    ADD_FAILURE() << "miss from " << from.x << "," << from.y << "," << from.z << " dir " << d.x << "," << d.y << "," << d.z;
             }
-        EXPECT_GT(tested, 100);
-        EXPECT_EQ(misses, 0) << (sphere ? "sphere" : "box");
-    }
+            for (size_t k = 0; k < rays.size(); k += kPacketSize) {
+                alignas(64) RayHit16 p;
+                int n = int(std::min<size_t>(kPacketSize, rays.size() - k));
+                for (int i = 0; i < n; ++i) storeRay(p.ray, i, rays[k + size_t(i)].first, rays[k + size_t(i)].second, 0.0f, INFINITY);
+                tracer.intersect(p, n, false);
+                for (int i = 0; i < n; ++i) packetMisses += p.hit.geomID[i] == kInvalidId ? 1 : 0;
+            }
+            EXPECT_GT(rays.size(), 100u);
+            EXPECT_EQ(misses, 0) << (sphere ? "sphere" : "box") << (robust ? ", robust" : "");
+            EXPECT_EQ(packetMisses, 0) << (sphere ? "sphere" : "box") << (robust ? ", robust" : "");
+        }
 }
 
 namespace {

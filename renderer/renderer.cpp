@@ -75,16 +75,8 @@ struct Worker {
         uint64_t c1 = __rdtsc();
         traceCycles[size_t(type)] += c1 - c0;
         count(type, n);
-        // Sample values for all lanes, one call per dimension.
-        SampleKey keys[kPacketSize];
-        for (int i = 0; i < n; ++i) keys[i] = states[i].key;
-        PacketSamples smp;
-        sampler.get2DLanes(keys, n, Dim::Light, smp.light);
-        sampler.get2DLanes(keys, n, Dim::Gloss, smp.gloss);
-        sampler.get1DLanes(keys, n, Dim::LightChoice, smp.lightChoice);
-        sampler.get1DLanes(keys, n, Dim::Split, smp.split);
         ShadeResult res[kPacketSize];
-        shadePacket(shading, rh, states, smp, n, res);
+        shadePacket(shading, rh, states, n, res);
         for (int i = 0; i < n; ++i) {
             radiance[slots[i]] += res[i].radiance;
             if (res[i].shadow)
@@ -164,7 +156,7 @@ struct Worker {
         timeSingle(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
         ShadeResult res;
-        shade(shading, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, drawLaneSamples(sampler, st.key), res);
+        shade(shading, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, res);
         acc += res.radiance;
         if (res.shadow) {
             RayHit1 s;
@@ -244,7 +236,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         // Flush denormals on every render thread.
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        Worker w{*tracer_, *sampler, ShadingContext{scene_, rs, lightEdges, lightSelection}, {}};
+        Worker w{*tracer_, *sampler, ShadingContext{scene_, *sampler, rs, lightEdges, lightSelection}, {}};
         w.timedSingle = rs.timeRayTypes;
         w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;

@@ -43,10 +43,6 @@ LightSelection::LightSelection(const std::vector<RectLight>& lights) {
     }
 }
 
-LaneSamples drawLaneSamples(const Sampler& sampler, const SampleKey& key) {
-    return {sampler.get2D(key, Dim::Light), sampler.get2D(key, Dim::Gloss), sampler.get1D(key, Dim::LightChoice),
-            sampler.get1D(key, Dim::Split)};
-}
 
 namespace {
 
@@ -242,7 +238,7 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const Path
 } // namespace
 
 void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID, uint32_t primID, float u,
-           float v, const PathState& st, const LaneSamples& smp, ShadeResult& out) {
+           float v, const PathState& st, ShadeResult& out) {
     out.radiance = glm::vec3(0.0f);
     out.shadow = false;
     out.child = false;
@@ -254,27 +250,30 @@ void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32
     LaneHit h = gatherHit(scene, dir, time, geomID, primID, u, v);
     const Material& mat = *h.mat;
     if (h.front && maxComponent(mat.emission) > 0.0f) out.radiance += st.weight * mat.emission;
-    if (mat.dielectric) return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st, smp.split, out);
-    // The packet path's lane formulas, once.
+    if (mat.dielectric)
+        return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st, ctx.sampler.get1D(st.key, Dim::Split), out);
+    // The packet path's lane formulas, once; sample values only for what the material uses.
     LightLane ll{};
     uint32_t li = 0;
-    if (!ctx.lightSelection.lights.empty()) {
-        li = pickLight(ctx.lightSelection, smp.lightChoice);
+    const LightSelection& L = ctx.lightSelection;
+    if (!L.lights.empty() && (maxComponent(mat.diffuse) > 0.0f || maxComponent(mat.specular) > 0.0f)) {
+        if (L.lights.size() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
+        glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
         ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
                        st.weight.x, st.weight.y, st.weight.z, mat.diffuse.x, mat.diffuse.y, mat.diffuse.z,
                        mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent,
-                       ctx.lightSelection.lights[li], smp.light.x, smp.light.y);
+                       L.lights[li], su.x, su.y);
     }
     GlossLane gl{};
-    if (mat.reflects())
+    if (mat.reflects()) {
+        glm::vec2 sg = mat.glossExponent > 0.0f ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f);
         gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x, st.weight.y,
-                       st.weight.z, mat.reflect.x, mat.reflect.y, mat.reflect.z, mat.glossExponent, smp.gloss.x,
-                       smp.gloss.y);
+                       st.weight.z, mat.reflect.x, mat.reflect.y, mat.reflect.z, mat.glossExponent, sg.x, sg.y);
+    }
     finishLane(ctx, h, st, li, ll, gl, out);
 }
 
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, const PacketSamples& smp, int n,
-                 ShadeResult* out) {
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, ShadeResult* out) {
     const Scene& scene = ctx.scene;
     const Ray16& ray = rh.ray;
     // Gather (scalar: the loads are per lane): hit geometry, throughput and material parameters
@@ -288,9 +287,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     alignas(64) float ksR[kPacketSize], ksG[kPacketSize], ksB[kPacketSize];
     alignas(64) float rfR[kPacketSize], rfG[kPacketSize], rfB[kPacketSize];
     alignas(64) float phongN[kPacketSize], glossN[kPacketSize];
-    alignas(64) float lu[kPacketSize], lv[kPacketSize], gu[kPacketSize], gv[kPacketSize];
     int32_t surface[kPacketSize];
-    int lit = 0, reflective = 0;
+    int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
     for (int i = 0; i < n; ++i) {
         ShadeResult& o = out[i];
         o.radiance = glm::vec3(0.0f);
@@ -305,17 +303,18 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             const Material& m = *hits[i].mat;
             if (hits[i].front && maxComponent(m.emission) > 0.0f) o.radiance += st[i].weight * m.emission;
             if (m.dielectric) {
-                shadeDielectric(ctx, m, dir, ray.tfar[i], hits[i].p, hits[i].nf, hits[i].ngf, hits[i].front, st[i],
-                                smp.split[i], o);
+                surface[i] = 2;
+                dielectric += 1;
             } else {
                 surface[i] = 1;
-                lit += 1;
+                lit += maxComponent(m.diffuse) > 0.0f || maxComponent(m.specular) > 0.0f ? 1 : 0;
                 reflective += m.reflects() ? 1 : 0;
+                glossy += m.reflects() && m.glossExponent > 0.0f ? 1 : 0;
             }
         }
         // Lanes that are not plain surfaces get harmless values (their results are dropped).
         const LaneHit& h = hits[i];
-        bool s = surface[i] != 0;
+        bool s = surface[i] == 1;
         const Material* m = s ? h.mat : nullptr;
         px[i] = s ? h.p.x : 0.0f; py[i] = s ? h.p.y : 0.0f; pz[i] = s ? h.p.z : 0.0f;
         nx[i] = s ? h.nf.x : 0.0f; ny[i] = s ? h.nf.y : 0.0f; nz[i] = s ? h.nf.z : 1.0f;
@@ -326,17 +325,43 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         rfR[i] = m ? m->reflect.x : 0.0f; rfG[i] = m ? m->reflect.y : 0.0f; rfB[i] = m ? m->reflect.z : 0.0f;
         phongN[i] = m ? m->phongExponent : 1.0f;
         glossN[i] = m ? m->glossExponent : 0.0f;
-        lu[i] = smp.light[i].x; lv[i] = smp.light[i].y;
-        gu[i] = smp.gloss[i].x; gv[i] = smp.gloss[i].y;
     }
-    if (lit == 0) return;
+    // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
+    SampleKey keys[kPacketSize];
+    for (int i = 0; i < n; ++i) keys[i] = st[i].key;
+    if (dielectric > 0) {
+        float split[kPacketSize];
+        ctx.sampler.get1DLanes(keys, n, Dim::Split, split);
+        for (int i = 0; i < n; ++i)
+            if (surface[i] == 2)
+                shadeDielectric(ctx, *hits[i].mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], hits[i].p,
+                                hits[i].nf, hits[i].ngf, hits[i].front, st[i], split[i], out[i]);
+    }
+    if (lit + reflective == 0) return;
+    alignas(64) float lu[kPacketSize], lv[kPacketSize], gu[kPacketSize], gv[kPacketSize];
+    const LightSelection& L = ctx.lightSelection;
+    uint32_t light[kPacketSize] = {};
+    if (lit > 0 && !L.lights.empty()) {
+        glm::vec2 u2[kPacketSize];
+        ctx.sampler.get2DLanes(keys, n, Dim::Light, u2);
+        for (int i = 0; i < n; ++i) lu[i] = u2[i].x, lv[i] = u2[i].y;
+        if (L.lights.size() > 1) {
+            float choice[kPacketSize];
+            ctx.sampler.get1DLanes(keys, n, Dim::LightChoice, choice);
+            for (int i = 0; i < n; ++i) light[i] = pickLight(L, choice[i]);
+        }
+    }
+    if (glossy > 0) {
+        glm::vec2 u2[kPacketSize];
+        ctx.sampler.get2DLanes(keys, n, Dim::Gloss, u2);
+        for (int i = 0; i < n; ++i) gu[i] = u2[i].x, gv[i] = u2[i].y;
+    } else {
+        for (int i = 0; i < n; ++i) gu[i] = gv[i] = 0.0f;
+    }
 
     // Direct lighting over the lanes (vectorised): one light per lane, chosen by power.
-    const LightSelection& L = ctx.lightSelection;
     LightLane ll[kPacketSize];
-    uint32_t light[kPacketSize] = {};
-    if (!L.lights.empty()) {
-        for (int i = 0; i < n; ++i) light[i] = pickLight(L, smp.lightChoice[i]);
+    if (lit > 0 && !L.lights.empty()) {
         for (int i = 0; i < n; ++i)
             ll[i] = lightLane(px[i], py[i], pz[i], nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i],
                               ray.dirZ[i], wR[i], wG[i], wB[i], kdR[i], kdG[i], kdB[i], ksR[i], ksG[i], ksB[i],
@@ -354,7 +379,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         for (int i = 0; i < n; ++i) gl[i].ok = 0;
     }
     for (int i = 0; i < n; ++i)
-        if (surface[i]) finishLane(ctx, hits[i], st[i], light[i], ll[i], gl[i], out[i]);
+        if (surface[i] == 1) finishLane(ctx, hits[i], st[i], light[i], ll[i], gl[i], out[i]);
 }
 
 } // namespace drt

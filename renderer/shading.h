@@ -46,15 +46,6 @@ struct ShadeResult {
 
 constexpr float kShadowTfar = 0.9999f;
 
-/// The sample values one shading step draws, drawn before the call (a packet draws each
-/// dimension for all its lanes in one call).
-struct LaneSamples {
-    glm::vec2 light;   // Dim::Light: the point on the light
-    glm::vec2 gloss;   // Dim::Gloss: the Phong-lobe direction
-    float lightChoice; // Dim::LightChoice: which light
-    float split;       // Dim::Split: reflect or refract at a dielectric
-};
-
 /// Lights chosen by power: the cumulative distribution over the scene's lights, and each light's
 /// parameters laid out for the packet loops.
 struct LightSelection {
@@ -77,30 +68,21 @@ struct LightSelection {
 /// Everything shading reads, shared by the packet scheduler and the naive renderer.
 struct ShadingContext {
     const Scene& scene;
+    const Sampler& sampler; // shading draws the dimensions its lanes need (Light, LightChoice, Gloss, Split)
     const ShadingSettings& settings;
     const std::vector<glm::vec3>& lightEdges; // edgeU, edgeV of each light, computed once
     const LightSelection& lightSelection;
 };
 
-/// The sample values of a packet's lanes, one array per dimension.
-struct PacketSamples {
-    glm::vec2 light[kPacketSize], gloss[kPacketSize];
-    float lightChoice[kPacketSize], split[kPacketSize];
-};
-
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,
-/// a shadow ray and a child ray per lane where they apply.
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, const PacketSamples& samples,
-                 int n, ShadeResult* out);
-
-/// Draws the sample values shade() uses for one ray (the naive renderer's path).
-LaneSamples drawLaneSamples(const Sampler& sampler, const SampleKey& key);
+/// a shadow ray and a child ray per lane where they apply. Sample values are drawn for the whole
+/// packet, one call per dimension, and only for the dimensions some lane needs.
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, int n, ShadeResult* out);
 
 /// Shades one ray's closest hit (geomID != kInvalidId) or its miss: shadePacket on one lane, so
 /// the naive renderer computes with the same formulas as the packet renderer.
 void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID,
-           uint32_t primID, float u, float v, const PathState& state, const LaneSamples& samples,
-           ShadeResult& out);
+           uint32_t primID, float u, float v, const PathState& state, ShadeResult& out);
 
 /// Moves a surface point off its surface along unit normal n by a few ulps of its largest
 /// coordinate, so that rays leaving it do not hit the surface again, near the origin or far from it.

@@ -122,18 +122,26 @@ float PatternSampler::cooperative1D(const SampleKey& key, uint32_t d) const {
 
 void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
+    // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
+    // of the camera-ray lanes, one tile lookup per run of lanes on the same pixel.
+    for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
+    if (d > 3) return;
+    glm::ivec2 last(-1, -1);
+    int base = 0;
     for (int i = 0; i < count; ++i) {
         const SampleKey& k = keys[i];
-        out[i] = k.bounce > 0 || d > 3 ? glm::vec2(hashedUniform(k, d, 0, seed_), hashedUniform(k, d, 1, seed_))
-                                       : patternValue(patternOf(k.pixel.x, k.pixel.y, dim), k, d);
+        if (k.bounce > 0) continue;
+        if (k.pixel != last) base = patternOf(k.pixel.x, k.pixel.y, dim), last = k.pixel;
+        out[i] = patternValue(base, k, d);
     }
 }
 
 void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
     uint32_t d = uint32_t(dim);
-    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice;
+    for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
+    if (dim != Dim::Time && dim != Dim::LightChoice) return;
     for (int i = 0; i < count; ++i)
-        out[i] = keys[i].bounce > 0 || !cooperative ? hashedUniform(keys[i], d, 0, seed_) : cooperative1D(keys[i], d);
+        if (keys[i].bounce == 0) out[i] = cooperative1D(keys[i], d);
 }
 
 } // namespace drt

@@ -156,7 +156,7 @@ struct Worker {
         timeSingle(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
         ShadeResult res;
-        shade(shading, dir, time, r.tfar, r.geomID, r.primID, r.u, r.v, st, res);
+        shade(shading, r, st, res);
         acc += res.radiance;
         if (res.shadow) {
             RayHit1 s;

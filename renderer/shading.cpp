@@ -93,25 +93,19 @@ struct LaneHit {
     const Material* mat;
 };
 
-/// The triangle at the ray's time, its normals and material. p = v0 + u e1 + v e2 keeps the point
-/// on the plane to within an ulp, even far from the origin.
-inline LaneHit gatherHit(const Scene& scene, glm::vec3 dir, float time, uint32_t geomID, uint32_t primID, float u,
-                         float v) {
+/// The hit point, normals and material of a ray's hit. The point is org + t dir (the vertex
+/// arrays stay cold; the few-ulp origin offset covers its rounding, near the origin or far from
+/// it) and the geometric normal is Embree's Ng at the ray's time; shading normals interpolate the
+/// vertex normals (at the ray's time for moving meshes).
+inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float t, float time, uint32_t geomID,
+                         uint32_t primID, float u, float v, glm::vec3 ngRaw) {
     const Mesh& mesh = scene.meshes[geomID];
-    const glm::uvec3 tri = mesh.triangles[primID];
-    glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
-    if (mesh.moving()) {
-        p0 = lerpPoint(p0, mesh.positionsClose[tri.x], time);
-        p1 = lerpPoint(p1, mesh.positionsClose[tri.y], time);
-        p2 = lerpPoint(p2, mesh.positionsClose[tri.z], time);
-    }
-    glm::vec3 e1 = p1 - p0, e2 = p2 - p0;
-    glm::vec3 p = p0 + e1 * u + e2 * v;
-    glm::vec3 ng = glm::cross(e1, e2);
-    float ngLen = glm::length(ng);
-    ng = ngLen > 0.0f ? ng / ngLen : -dir;
+    glm::vec3 p = org + dir * t;
+    float ngLen = std::sqrt(ngRaw.x * ngRaw.x + ngRaw.y * ngRaw.y + ngRaw.z * ngRaw.z);
+    glm::vec3 ng = ngLen > 0.0f ? ngRaw * (1.0f / ngLen) : -dir;
     glm::vec3 ns = ng;
     if (!mesh.normals.empty()) {
+        const glm::uvec3 tri = mesh.triangles[primID];
         const auto& nA = mesh.normals;
         glm::vec3 sn = nA[tri.x] * (1.0f - u - v) + nA[tri.y] * u + nA[tri.z] * v;
         if (!mesh.normalsClose.empty() && time > 0.0f) {
@@ -237,17 +231,19 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const Path
 
 } // namespace
 
-void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID, uint32_t primID, float u,
-           float v, const PathState& st, ShadeResult& out) {
+void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
+    glm::vec3 dir(r.dirX, r.dirY, r.dirZ);
+    float t = r.tfar;
     out.radiance = glm::vec3(0.0f);
     out.shadow = false;
     out.child = false;
     const Scene& scene = ctx.scene;
-    if (geomID == kInvalidId) {
+    if (r.geomID == kInvalidId) {
         out.radiance = st.weight * environmentRadiance(scene.environment, dir);
         return;
     }
-    LaneHit h = gatherHit(scene, dir, time, geomID, primID, u, v);
+    LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.primID, r.u, r.v,
+                          {r.ngX, r.ngY, r.ngZ});
     const Material& mat = *h.mat;
     if (h.front && maxComponent(mat.emission) > 0.0f) out.radiance += st.weight * mat.emission;
     if (mat.dielectric)
@@ -299,7 +295,9 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         if (rh.hit.geomID[i] == kInvalidId) {
             o.radiance = st[i].weight * environmentRadiance(scene.environment, dir);
         } else {
-            hits[i] = gatherHit(scene, dir, ray.time[i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i]);
+            hits[i] = gatherHit(scene, {ray.orgX[i], ray.orgY[i], ray.orgZ[i]}, dir, ray.tfar[i], ray.time[i],
+                                rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                                {rh.hit.ngX[i], rh.hit.ngY[i], rh.hit.ngZ[i]});
             const Material& m = *hits[i].mat;
             if (hits[i].front && maxComponent(m.emission) > 0.0f) o.radiance += st[i].weight * m.emission;
             if (m.dielectric) {

@@ -81,8 +81,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
 
 /// Shades one ray's closest hit (geomID != kInvalidId) or its miss: shadePacket on one lane, so
 /// the naive renderer computes with the same formulas as the packet renderer.
-void shade(const ShadingContext& ctx, glm::vec3 dir, float time, float t, uint32_t geomID,
-           uint32_t primID, float u, float v, const PathState& state, ShadeResult& out);
+void shade(const ShadingContext& ctx, const RayHit1& ray, const PathState& state, ShadeResult& out);
 
 /// Moves a surface point off its surface along unit normal n by a few ulps of its largest
 /// coordinate, so that rays leaving it do not hit the surface again, near the origin or far from it.

@@ -41,6 +41,15 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         for (uint32_t r = 0; r < kSlotRounds; ++r)
             for (uint32_t p = 0; p < 16; ++p)
                 for (uint32_t j = 0; j < 16; ++j) slots_[d][r][p][j] = uint8_t(computeSlot(j, d, p, r));
+    // The values of the first rounds, which depend on the pixel only through its pattern.
+    for (uint32_t r = 0; r < kTableRounds; ++r)
+        for (int b = 0; b < 16; ++b)
+            for (uint32_t j = 0; j < 16; ++j) {
+                SampleKey k{{0, 0}, r * 16 + j, 0};
+                for (uint32_t d = 0; d < 4; ++d) table2D_[d][r][size_t(b)][j] = computePatternValue(b, k, d);
+                table1D_[0][r][size_t(b)][j] = computeCooperative1D(b, k, uint32_t(Dim::Time));
+                table1D_[1][r][size_t(b)][j] = computeCooperative1D(b, k, uint32_t(Dim::LightChoice));
+            }
     // Fixed, different per dimension: where its tiling starts.
     for (uint32_t d = 0; d < kDimCount; ++d) {
         uint32_t h = hashWords(d, 0x7111e);
@@ -67,7 +76,7 @@ int PatternSampler::patternOf(int x, int y, Dim dim) const {
     return tilePattern(tiling_, x + o.x, y + o.y);
 }
 
-glm::vec2 PatternSampler::patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
+glm::vec2 PatternSampler::computePatternValue(int basePattern, const SampleKey& key, uint32_t d) const {
     uint32_t round = key.sample / 16, j = key.sample % 16;
     // Round r of 16 samples uses another pattern of the same set (7 is coprime with 16).
     int pattern = (basePattern + int(round) * 7) % 16;
@@ -104,10 +113,23 @@ float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
 }
 
 float PatternSampler::cooperative1D(const SampleKey& key, uint32_t d) const {
+    uint32_t round = key.sample / 16;
+    int base = patternOf(key.pixel.x, key.pixel.y, Dim(d));
+    if (round < kTableRounds) return table1D_[d == uint32_t(Dim::Time) ? 0 : 1][round][size_t(base)][key.sample % 16];
+    return computeCooperative1D(base, key, d);
+}
+
+glm::vec2 PatternSampler::patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
+    uint32_t round = key.sample / 16;
+    if (round < kTableRounds) return table2D_[d][round][size_t(basePattern)][key.sample % 16];
+    return computePatternValue(basePattern, key, d);
+}
+
+float PatternSampler::computeCooperative1D(int basePattern, const SampleKey& key, uint32_t d) const {
     // Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
     // 16 values are stratified and the tile's 256 values are too.
     uint32_t round = key.sample / 16;
-    int p = (patternOf(key.pixel.x, key.pixel.y, Dim(d)) + int(round) * 7) % 16;
+    int p = (basePattern + int(round) * 7) % 16;
     uint32_t j = sampleSlot(key.sample % 16, d, uint32_t(p), round);
     uint32_t stratum = j * 16 + uint32_t(p);
     // Time keeps its original jitter seed (same values as before the light choice joined it).
@@ -118,6 +140,13 @@ float PatternSampler::cooperative1D(const SampleKey& key, uint32_t d) const {
     if (round >= 16)
         t = toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
     return t;
+}
+
+void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                                float* out) const {
+    if (bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice))
+        return Sampler::get1DBatch(pixel, first, count, bounce, dim, out);
+    for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1D({pixel, first + i, 0}, uint32_t(dim));
 }
 
 void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {

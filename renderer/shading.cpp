@@ -19,12 +19,12 @@ glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) { return a * (1.0f - t) +
 } // namespace
 
 
-LightSelection::LightSelection(const std::vector<RectLight>& lights) {
+LightSelection::LightSelection(const std::vector<RectLight>& sceneLights) {
     // Power of a one-sided Lambertian emitter is pi times its intensity along the normal: the
     // luminance of the intensity is proportional to it.
     double total = 0;
     std::vector<double> power;
-    for (const RectLight& l : lights) {
+    for (const RectLight& l : sceneLights) {
         double p = std::max(0.0, 0.2126 * l.intensity.x + 0.7152 * l.intensity.y + 0.0722 * l.intensity.z);
         power.push_back(p);
         total += p;
@@ -36,9 +36,9 @@ LightSelection::LightSelection(const std::vector<RectLight>& lights) {
         acc += p;
         pdf.push_back(float(p));
         cdf.push_back(i + 1 == power.size() ? 1.0f : float(acc));
-        const RectLight& l = lights[i];
+        const RectLight& l = sceneLights[i];
         glm::vec3 eu = l.edgeU(), ev = l.edgeV();
-        this->lights.push_back({l.center.x, l.center.y, l.center.z, eu.x, eu.y, eu.z, ev.x, ev.y, ev.z, l.normal.x,
+        lights.push_back({l.center.x, l.center.y, l.center.z, eu.x, eu.y, eu.z, ev.x, ev.y, ev.z, l.normal.x,
                                 l.normal.y, l.normal.z, l.intensity.x, l.intensity.y, l.intensity.z, float(p)});
     }
 }

@@ -56,7 +56,7 @@ struct LightSelection {
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
     std::vector<float> pdf;
     std::vector<Light> lights;
-    explicit LightSelection(const std::vector<RectLight>& lights);
+    explicit LightSelection(const std::vector<RectLight>& sceneLights);
     /// The light that u in [0,1) picks (inverting the cdf).
     uint32_t pick(float u) const {
         uint32_t i = 0;

@@ -1,5 +1,5 @@
 #pragma once
-#include "renderer/scene.h"
+#include "renderer/mesh.h"
 
 namespace drt {
 

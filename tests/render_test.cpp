@@ -39,26 +39,64 @@ void translateScene(Scene& s, glm::vec3 d) {
 
 } // namespace
 
-TEST(Render, PacketEqualsNaiveOnCornell) {
-    Renderer r(loadScene(kCornell));
-    RenderSettings s = small();
-    RenderStats ps, ns;
+namespace {
+
+/// Packet and naive images of one scene: the same sample values and formulas, different code
+/// (SoA loops and ray queues against one ray at a time), so they differ by float round-off only:
+/// mean |difference| below 1e-4 of the mean pixel value, and at most 0.01% of pixels off by more
+/// than 1% (rare flipped decisions, e.g. a reflect/refract split right at its threshold).
+void expectPacketEqualsNaive(Renderer& r, RenderSettings s, RenderStats& ps, RenderStats& ns) {
+    s.mode = RenderMode::Packet;
     Image packet = r.render(s, &ps);
     s.mode = RenderMode::Naive;
     Image naive = r.render(s, &ns);
-    // Same samples, same shading code, same summation order: only Embree's packet and single-ray
-    // kernels may differ, in the last bits of t, u, v. Bound: RMSE below 1e-4 of the mean (float
-    // round-off carried through the shading), and the same ray counts to within 0.1%.
-    double mean = meanValue(packet);
-    EXPECT_LT(rmse(packet, naive), 1e-4 * mean) << "rmse " << rmse(packet, naive);
+    double mean = meanValue(naive);
+    ASSERT_GT(mean, 0.0);
+    EXPECT_LT(meanAbsDiff(packet, naive), 1e-4 * mean) << "mean |diff| " << meanAbsDiff(packet, naive);
+    EXPECT_LE(fractionDiffering(packet, naive, 0.01, 1e-3 * mean), 1e-4);
     for (int t = 0; t < kRayTypeCount; ++t)
         EXPECT_NEAR(double(ps.rays[size_t(t)]), double(ns.rays[size_t(t)]), 1e-3 * double(ps.rays[size_t(t)]) + 1)
             << rayTypeName(RayType(t));
+    EXPECT_EQ(ps.nonfiniteSamples, 0u);
+    EXPECT_EQ(ns.nonfiniteSamples, 0u);
+}
+
+} // namespace
+
+TEST(Render, PacketEqualsNaiveOnCornell) {
+    Renderer r(loadScene(kCornell));
+    RenderStats ps, ns;
+    expectPacketEqualsNaive(r, small(), ps, ns);
     EXPECT_EQ(ps.rays[0], uint64_t(96 * 96 * 16));
     EXPECT_GT(ps.rays[size_t(RayType::Refraction)], 0u);
     EXPECT_GT(ps.rays[size_t(RayType::Reflection)], 0u);
-    EXPECT_TRUE(allFinite(packet));
-    EXPECT_TRUE(allFinite(naive));
+}
+
+TEST(Render, PacketEqualsNaiveOnBilliardsWithMotionBlur) {
+    Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
+    scene.setFrame(20.0f);
+    Renderer r(scene);
+    RenderStats ps, ns;
+    RenderSettings s = small();
+    s.width = s.height = 64;
+    expectPacketEqualsNaive(r, s, ps, ns);
+}
+
+TEST(Render, SecondaryPacketsAreFullAndShadowPacketsHoldOneLight) {
+    // The two-light engine scene: shadow rays queue by light and secondary rays by type, so packets
+    // leave full (before the queues, shadow packets mixed both lights at 7.4 of 16 lanes).
+    Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"));
+    ASSERT_EQ(r.scene().lights.size(), 2u);
+    RenderStats st;
+    RenderSettings s = small();
+    s.width = s.height = 64;
+    r.render(s, &st);
+    for (RayType t : {RayType::Primary, RayType::Shadow, RayType::Reflection}) {
+        double mean = double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]);
+        EXPECT_GT(mean, 15.0) << rayTypeName(t);
+    }
+    EXPECT_GT(st.embreeSeconds(), 0.0);
+    EXPECT_GE(st.tileSeconds, st.embreeSeconds() + st.shadeSeconds);
 }
 
 TEST(Render, TraceWidthsGiveTheSameImage) {

@@ -21,14 +21,20 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::i
 }
 
 void makePrimaryRays(const Camera& camera, const PrimaryOptions& opt, const CameraSamples& cs, Ray16& rays) {
+    // One loop per camera model, without branches, so that each vectorises.
+    if (opt.pinhole) {
+        for (int i = 0; i < cs.count; ++i) {
+            glm::vec3 org, dir;
+            float time;
+            camera.generatePinholeRay({cs.filmX[i], cs.filmY[i]}, cs.time[i], org, dir, time);
+            storeRay(rays, i, org, dir, time, INFINITY);
+        }
+        return;
+    }
     for (int i = 0; i < cs.count; ++i) {
         glm::vec3 org, dir;
         float time;
-        glm::vec2 film(cs.filmX[i], cs.filmY[i]);
-        if (opt.pinhole)
-            camera.generatePinholeRay(film, cs.time[i], org, dir, time);
-        else
-            camera.generateRay(film, {cs.lensX[i], cs.lensY[i]}, cs.time[i], org, dir, time);
+        camera.generateRay({cs.filmX[i], cs.filmY[i]}, {cs.lensX[i], cs.lensY[i]}, cs.time[i], org, dir, time);
         storeRay(rays, i, org, dir, time, INFINITY);
     }
 }

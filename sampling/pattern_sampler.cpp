@@ -153,7 +153,10 @@ void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::
     uint32_t d = uint32_t(dim);
     // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
     // of the camera-ray lanes, one tile lookup per run of lanes on the same pixel.
-    for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
+    bool anyBounce = false;
+    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0;
+    if (anyBounce || d > 3)
+        for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
     if (d > 3) return;
     glm::ivec2 last(-1, -1);
     int base = 0;
@@ -167,8 +170,11 @@ void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::
 
 void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
     uint32_t d = uint32_t(dim);
-    for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
-    if (dim != Dim::Time && dim != Dim::LightChoice) return;
+    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, anyBounce = false;
+    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0;
+    if (anyBounce || !cooperative)
+        for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
+    if (!cooperative) return;
     for (int i = 0; i < count; ++i)
         if (keys[i].bounce == 0) out[i] = cooperative1D(keys[i], d);
 }

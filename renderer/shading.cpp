@@ -93,34 +93,61 @@ struct LaneHit {
     const Material* mat;
 };
 
-/// The hit point, normals and material of a ray's hit. The point is org + t dir (the vertex
-/// arrays stay cold; the few-ulp origin offset covers its rounding, near the origin or far from
-/// it) and the geometric normal is Embree's Ng at the ray's time; shading normals interpolate the
-/// vertex normals (at the ray's time for moving meshes).
+/// The interpolated vertex normal of a hit (unnormalised; at the ray's time for moving meshes),
+/// or zero for a mesh without normals: the per-lane loads of shading.
+inline glm::vec3 fetchVertexNormal(const Mesh& mesh, uint32_t primID, float u, float v, float time) {
+    if (mesh.normals.empty()) return glm::vec3(0.0f);
+    const glm::uvec3 tri = mesh.triangles[primID];
+    const auto& nA = mesh.normals;
+    glm::vec3 sn = nA[tri.x] * (1.0f - u - v) + nA[tri.y] * u + nA[tri.z] * v;
+    if (!mesh.normalsClose.empty() && time > 0.0f) {
+        const auto& nB = mesh.normalsClose;
+        sn = lerpPoint(sn, nB[tri.x] * (1.0f - u - v) + nB[tri.y] * u + nB[tri.z] * v, time);
+    }
+    return sn;
+}
+
+/// Shading and geometric normals facing the incoming ray, from Embree's Ng (unnormalised) and the
+/// interpolated vertex normal sn (zero: none). Plain float arithmetic and selects: the packet loop
+/// vectorises it.
+struct LaneFrame {
+    float nx, ny, nz, gx, gy, gz; // shading and geometric normal facing the ray
+    int32_t front;
+};
+
+__attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, float dz, float ngx, float ngy,
+                                                           float ngz, float snx, float sny, float snz) {
+    float ngLen = std::sqrt(ngx * ngx + ngy * ngy + ngz * ngz);
+    bool degenerate = !(ngLen > 0.0f);
+    float inv = 1.0f / (degenerate ? 1.0f : ngLen);
+    float gx = degenerate ? -dx : ngx * inv, gy = degenerate ? -dy : ngy * inv, gz = degenerate ? -dz : ngz * inv;
+    float len = std::sqrt(snx * snx + sny * sny + snz * snz);
+    bool hasNormal = (len > 0.0f) & (len <= 3.4e38f); // finite and non-zero
+    float invLen = 1.0f / (hasNormal ? len : 1.0f);
+    float nx = hasNormal ? snx * invLen : gx, ny = hasNormal ? sny * invLen : gy, nz = hasNormal ? snz * invLen : gz;
+    // The geometric normal on the side the shading normal faces.
+    bool flip = hasNormal & (nx * gx + ny * gy + nz * gz < 0.0f);
+    gx = flip ? -gx : gx; gy = flip ? -gy : gy; gz = flip ? -gz : gz;
+    bool front = dx * gx + dy * gy + dz * gz < 0.0f;
+    float sgn = front ? 1.0f : -1.0f;
+    LaneFrame f;
+    f.nx = nx * sgn; f.ny = ny * sgn; f.nz = nz * sgn;
+    f.gx = gx * sgn; f.gy = gy * sgn; f.gz = gz * sgn;
+    // A shading normal on the far side of the surface falls back to the geometric one.
+    bool below = f.nx * f.gx + f.ny * f.gy + f.nz * f.gz <= 0.0f;
+    f.nx = below ? f.gx : f.nx; f.ny = below ? f.gy : f.ny; f.nz = below ? f.gz : f.nz;
+    f.front = front;
+    return f;
+}
+
+/// The hit point (org + t dir: the vertex arrays stay cold, and the few-ulp origin offset covers
+/// its rounding near the origin or far from it), normals and material of a ray's hit.
 inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float t, float time, uint32_t geomID,
                          uint32_t primID, float u, float v, glm::vec3 ngRaw) {
     const Mesh& mesh = scene.meshes[geomID];
-    glm::vec3 p = org + dir * t;
-    float ngLen = std::sqrt(ngRaw.x * ngRaw.x + ngRaw.y * ngRaw.y + ngRaw.z * ngRaw.z);
-    glm::vec3 ng = ngLen > 0.0f ? ngRaw * (1.0f / ngLen) : -dir;
-    glm::vec3 ns = ng;
-    if (!mesh.normals.empty()) {
-        const glm::uvec3 tri = mesh.triangles[primID];
-        const auto& nA = mesh.normals;
-        glm::vec3 sn = nA[tri.x] * (1.0f - u - v) + nA[tri.y] * u + nA[tri.z] * v;
-        if (!mesh.normalsClose.empty() && time > 0.0f) {
-            const auto& nB = mesh.normalsClose;
-            sn = lerpPoint(sn, nB[tri.x] * (1.0f - u - v) + nB[tri.y] * u + nB[tri.z] * v, time);
-        }
-        float len = glm::length(sn);
-        if (len > 0.0f && std::isfinite(len)) ns = sn / len;
-        if (glm::dot(ns, ng) < 0.0f) ng = -ng; // geometric normal on the side the shading normals face
-    }
-    bool front = glm::dot(dir, ng) < 0.0f;
-    glm::vec3 nf = front ? ns : -ns;
-    glm::vec3 ngf = front ? ng : -ng;
-    if (glm::dot(nf, ngf) <= 0.0f) nf = ngf;
-    return {p, nf, ngf, front, &scene.materials[mesh.material]};
+    glm::vec3 sn = fetchVertexNormal(mesh, primID, u, v, time);
+    LaneFrame f = laneFrame(dir.x, dir.y, dir.z, ngRaw.x, ngRaw.y, ngRaw.z, sn.x, sn.y, sn.z);
+    return {org + dir * t, {f.nx, f.ny, f.nz}, {f.gx, f.gy, f.gz}, f.front != 0, &scene.materials[mesh.material]};
 }
 
 /// A lane's direct-lighting sample (paper 3.2): the estimate and the shadow ray from the light
@@ -285,38 +312,58 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     alignas(64) float phongN[kPacketSize], glossN[kPacketSize];
     int32_t surface[kPacketSize];
     int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
+    // Loads first (one short loop, so that the lanes' cache misses overlap): each hit's material
+    // and interpolated vertex normal; misses take the environment.
+    const Material* mats[kPacketSize];
+    alignas(64) float snx[kPacketSize], sny[kPacketSize], snz[kPacketSize];
     for (int i = 0; i < n; ++i) {
         ShadeResult& o = out[i];
         o.radiance = glm::vec3(0.0f);
         o.shadow = false;
         o.child = false;
+        uint32_t g = rh.hit.geomID[i];
+        if (g == kInvalidId) {
+            mats[i] = nullptr;
+            snx[i] = sny[i] = snz[i] = 0.0f;
+            o.radiance = st[i].weight * environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
+            continue;
+        }
+        const Mesh& mesh = scene.meshes[g];
+        mats[i] = &scene.materials[mesh.material];
+        glm::vec3 sn = fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]);
+        snx[i] = sn.x; sny[i] = sn.y; snz[i] = sn.z;
+    }
+    // The normals facing the ray and the hit points, over all lanes (vectorised).
+    alignas(64) int32_t front[kPacketSize];
+    for (int i = 0; i < n; ++i) {
+        LaneFrame f = laneFrame(ray.dirX[i], ray.dirY[i], ray.dirZ[i], rh.hit.ngX[i], rh.hit.ngY[i], rh.hit.ngZ[i],
+                                snx[i], sny[i], snz[i]);
+        nx[i] = f.nx; ny[i] = f.ny; nz[i] = f.nz;
+        gx[i] = f.gx; gy[i] = f.gy; gz[i] = f.gz;
+        front[i] = f.front;
+        px[i] = ray.orgX[i] + ray.dirX[i] * ray.tfar[i];
+        py[i] = ray.orgY[i] + ray.dirY[i] * ray.tfar[i];
+        pz[i] = ray.orgZ[i] + ray.dirZ[i] * ray.tfar[i];
+    }
+    // Materials: emission, the lane's kind and its parameters in SoA.
+    for (int i = 0; i < n; ++i) {
+        const Material* m = mats[i];
         surface[i] = 0;
-        glm::vec3 dir(ray.dirX[i], ray.dirY[i], ray.dirZ[i]);
-        if (rh.hit.geomID[i] == kInvalidId) {
-            o.radiance = st[i].weight * environmentRadiance(scene.environment, dir);
-        } else {
-            hits[i] = gatherHit(scene, {ray.orgX[i], ray.orgY[i], ray.orgZ[i]}, dir, ray.tfar[i], ray.time[i],
-                                rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
-                                {rh.hit.ngX[i], rh.hit.ngY[i], rh.hit.ngZ[i]});
-            const Material& m = *hits[i].mat;
-            if (hits[i].front && maxComponent(m.emission) > 0.0f) o.radiance += st[i].weight * m.emission;
-            if (m.dielectric) {
+        if (m) {
+            hits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, m};
+            if (front[i] && maxComponent(m->emission) > 0.0f) out[i].radiance += st[i].weight * m->emission;
+            if (m->dielectric) {
                 surface[i] = 2;
                 dielectric += 1;
             } else {
                 surface[i] = 1;
-                lit += maxComponent(m.diffuse) > 0.0f || maxComponent(m.specular) > 0.0f ? 1 : 0;
-                reflective += m.reflects() ? 1 : 0;
-                glossy += m.reflects() && m.glossExponent > 0.0f ? 1 : 0;
+                lit += maxComponent(m->diffuse) > 0.0f || maxComponent(m->specular) > 0.0f ? 1 : 0;
+                reflective += m->reflects() ? 1 : 0;
+                glossy += m->reflects() && m->glossExponent > 0.0f ? 1 : 0;
             }
         }
         // Lanes that are not plain surfaces get harmless values (their results are dropped).
-        const LaneHit& h = hits[i];
-        bool s = surface[i] == 1;
-        const Material* m = s ? h.mat : nullptr;
-        px[i] = s ? h.p.x : 0.0f; py[i] = s ? h.p.y : 0.0f; pz[i] = s ? h.p.z : 0.0f;
-        nx[i] = s ? h.nf.x : 0.0f; ny[i] = s ? h.nf.y : 0.0f; nz[i] = s ? h.nf.z : 1.0f;
-        gx[i] = s ? h.ngf.x : 0.0f; gy[i] = s ? h.ngf.y : 0.0f; gz[i] = s ? h.ngf.z : 1.0f;
+        if (surface[i] != 1) m = nullptr;
         wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
         kdR[i] = m ? m->diffuse.x : 0.0f; kdG[i] = m ? m->diffuse.y : 0.0f; kdB[i] = m ? m->diffuse.z : 0.0f;
         ksR[i] = m ? m->specular.x : 0.0f; ksG[i] = m ? m->specular.y : 0.0f; ksB[i] = m ? m->specular.z : 0.0f;

@@ -41,6 +41,7 @@ std::string framePath(const std::string& pattern, int f) {
 
 int run(const Options& o) {
     drt::Scene scene = drt::loadScene(o.scene);
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "drt-render: warning: %s\n", w.c_str());
     int firstFrame = o.frame, lastFrame = o.frame;
     if (!o.frames.empty()) {
         if (std::sscanf(o.frames.c_str(), "%d:%d", &firstFrame, &lastFrame) != 2 || firstFrame < 0 || lastFrame < firstFrame)

@@ -8,7 +8,15 @@ namespace drt {
 
 Camera::Camera(const CameraDesc& desc, int width, int height) : desc_(desc) {
     forward_ = glm::normalize(desc.target - desc.position);
-    right_ = glm::normalize(glm::cross(forward_, desc.up));
+    // An up vector (nearly) parallel to the view has no right vector: fall back to the world axis
+    // least aligned with the view (documented in docs/scene-format.md; loaders refuse such an up).
+    glm::vec3 up = desc.up;
+    glm::vec3 c = glm::cross(forward_, up);
+    if (!(glm::dot(c, c) > 1e-12f * glm::dot(up, up))) {
+        glm::vec3 a = glm::abs(forward_);
+        up = a.y <= a.x && a.y <= a.z ? glm::vec3(0, 1, 0) : (a.z <= a.x ? glm::vec3(0, 0, 1) : glm::vec3(1, 0, 0));
+    }
+    right_ = glm::normalize(glm::cross(forward_, up));
     up_ = glm::cross(right_, forward_);
     tanHalfY_ = std::tan(glm::radians(desc.fovY) * 0.5f);
     aspect_ = float(width) / float(height);

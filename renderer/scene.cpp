@@ -130,6 +130,10 @@ Scene loadScene(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     Scene s = (ext == ".gltf" || ext == ".glb") ? loadGltfScene(path) : loadJsonScene(path);
+    // A scene without triangles renders only its background: refused when it declared geometry
+    // (the loaders name the file), said on stderr when it declared none.
+    if (s.triangleCount(false) + s.triangleCount(true) == 0)
+        s.warnings.push_back(path + ": the scene has no objects; the image shows only the background and lights");
     if (!s.environment.mapPath.empty())
         loadEnvironmentMap(s.environment, std::filesystem::path(path).parent_path().string());
     return s;

@@ -83,6 +83,7 @@ struct Environment {
 /// Everything a render needs, independent of Embree.
 struct Scene {
     std::string source; // file it came from, for messages
+    std::vector<std::string> warnings; // what a loader noticed but did not refuse (apps print them)
     CameraDesc camera;
     std::vector<Material> materials;
     std::vector<Mesh> meshes;
@@ -107,6 +108,16 @@ struct Scene {
 Scene loadScene(const std::string& path);
 Scene loadJsonScene(const std::string& path);
 Scene loadGltfScene(const std::string& path);
+
+/// Phong reflection-lobe exponent of a glTF roughness r: alpha = r^2 gives the Blinn exponent
+/// 2/alpha^2 - 2, and a lobe about the mirror direction (twice the half-vector angle) has a quarter of
+/// it; at least 1 (alpha floored at 1e-3).
+inline float gltfRoughnessToGlossExponent(float roughness) {
+    float alpha = roughness * roughness;
+    alpha = alpha > 1e-3f ? alpha : 1e-3f;
+    float n = (2.0f / (alpha * alpha) - 2.0f) * 0.25f;
+    return n > 1.0f ? n : 1.0f;
+}
 
 /// A world matrix from translation, rotation and scale.
 glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale);

@@ -368,11 +368,12 @@ class GltfReader {
             float metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
             float roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
             // Metallic-roughness onto Phong + gloss: metals reflect their base colour, dielectrics 4%;
-            // roughness alpha = r^2 maps to the Phong exponent 2/alpha^2 - 2 (Walter et al. 2007).
+            // roughness alpha = r^2 gives the Blinn (half-vector) exponent 2/alpha^2 - 2 (Walter et
+            // al. 2007); the reflection lobe is about the mirror direction, where the angle is twice
+            // the half-vector's, so its Phong exponent is a quarter of that.
             m.diffuse = base * (1.0f - metallic);
             m.reflect = glm::mix(glm::vec3(0.04f), base, metallic);
-            float alpha = std::max(roughness * roughness, 1e-3f);
-            m.glossExponent = std::min(2.0f / (alpha * alpha) - 2.0f, 1e5f);
+            m.glossExponent = std::min(gltfRoughnessToGlossExponent(roughness), 1e5f);
             if (m.glossExponent < 1.0f) m.glossExponent = 1.0f;
             m.specular = glm::vec3(0.0f);
             auto tr = gm.extensions.find("KHR_materials_transmission");
@@ -451,6 +452,7 @@ Scene loadGltfScene(const std::string& path) {
     scene.source = path;
     GltfReader reader(path, model, scene);
     reader.run();
+    if (scene.meshes.empty()) throw Error(path, "no triangles: none of its meshes has a triangle primitive");
 
     // A camera framing the bounds (unless the file has one) and a default area light above and
     // in front of the model (unless it has lights).

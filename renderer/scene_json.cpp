@@ -19,6 +19,15 @@ namespace drt {
 
 namespace {
 
+/// True when `up` gives no right vector for a camera looking along `view` (zero, or within about
+/// 0.06 degrees of the view axis).
+bool parallelUp(glm::vec3 view, glm::vec3 up) {
+    float vl = glm::length(view), ul = glm::length(up);
+    if (!(vl > 0.0f) || !(ul > 0.0f)) return true;
+    return glm::length(glm::cross(view / vl, up / ul)) < 1e-3f;
+}
+
+
 using nlohmann::json;
 
 /// A JSON object being read: remembers its place in the file and which keys were used, so an
@@ -248,6 +257,7 @@ Scene loadJsonScene(const std::string& path) {
         cam.shutterClose = c.number("shutter_close", cam.shutterClose, 0.0f, 1.0f);
         if (cam.shutterClose < cam.shutterOpen) c.failKey("shutter_close", "must not be before shutter_open");
         if (glm::length(cam.target - cam.position) <= 0.0f) c.failKey("target", "equals the camera position");
+        if (parallelUp(cam.target - cam.position, cam.up)) c.failKey("up", "is zero or parallel to the view direction");
         if (c.has("path")) {
             const json& pj = c.raw("path");
             if (!pj.is_array() || pj.empty()) c.failKey("path", "expected a non-empty array of keys");
@@ -257,7 +267,8 @@ Scene loadJsonScene(const std::string& path) {
                               k.vec3("target", cam.target),    k.vec3("up", cam.up),
                               k.number("fov", cam.fovY, 0.1f, 179.0f), k.number("aperture", cam.aperture, 0.0f, 1e6f),
                               k.number("focus_distance", cam.focusDistance, 1e-6f, 1e9f)};
-                if (glm::length(key.up) <= 0.0f) k.failKey("up", "must not be zero");
+                if (parallelUp(key.target - key.position, key.up))
+                    k.failKey("up", "is zero or parallel to the view direction");
                 k.done();
                 if (!cam.path.empty() && key.frame <= cam.path.back().frame) k.failKey("frame", "keys must have increasing frames");
                 if (glm::length(key.target - key.position) <= 0.0f) k.failKey("target", "equals the camera position");
@@ -436,6 +447,8 @@ Scene loadJsonScene(const std::string& path) {
             o.done();
             scene.meshes.push_back(std::move(mesh));
         }
+        if (!oj.empty() && scene.triangleCount(false) + scene.triangleCount(true) == 0)
+            throw Error(path, "no triangles: its " + std::to_string(oj.size()) + " objects yield none");
     }
     root.done();
     if (scene.materials.empty()) scene.materials.push_back(Material{"default", glm::vec3(0.7f)});

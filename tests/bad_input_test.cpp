@@ -136,6 +136,8 @@ TEST(BadInput, DegenerateButValidInputRenders) {
         RunResult r = runRender("'" + f + "' -o '" + out.string() + "' --res 8x8 --spp 1");
         EXPECT_EQ(r.status, 0) << f << ": " << r.err;
         EXPECT_TRUE(fs::exists(out)) << f;
+        // The empty scene renders, and says so on stderr.
+        if (f == emptyScene) EXPECT_NE(r.err.find("warning: " + f + ": the scene has no objects"), std::string::npos) << r.err;
     }
 }
 

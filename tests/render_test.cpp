@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 
+#include "renderer/camera.h"
 #include "renderer/primary.h"
 #include "renderer/renderer.h"
 #include "renderer/shading.h"
@@ -97,6 +99,47 @@ TEST(Render, SecondaryPacketsAreFullAndShadowPacketsHoldOneLight) {
     }
     EXPECT_GT(st.embreeSeconds(), 0.0);
     EXPECT_GE(st.tileSeconds, st.embreeSeconds() + st.shadeSeconds);
+}
+
+TEST(Render, EveryShippedSceneHasNoNonFiniteSamples) {
+    // nonfinite_samples counts what the renderer had to blacken; every scene in scenes/ must need none.
+    int scenes = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(DRT_SOURCE_DIR) + "/scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        Scene scene = loadScene(entry.path().string());
+        if (scene.animation.frames > 20) scene.setFrame(20.0f);
+        Renderer r(scene);
+        RenderSettings s = small(4);
+        s.width = s.height = 48;
+        for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+            s.mode = mode;
+            RenderStats st;
+            Image img = r.render(s, &st);
+            EXPECT_EQ(st.nonfiniteSamples, 0u) << entry.path();
+            EXPECT_GT(meanValue(img), 0.0) << entry.path();
+        }
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 5);
+}
+
+TEST(Camera, UpParallelToViewFallsBackToAnotherAxis) {
+    // The loaders refuse such an up; a camera made in code (or an interpolated path) falls back to
+    // the world axis least aligned with the view instead of producing NaN rays.
+    CameraDesc d;
+    d.position = {0, 5, 0};
+    d.target = {0, 0, 0};
+    d.up = {0, 1, 0};
+    d.aperture = 0.2f;
+    Camera cam(d, 16, 16);
+    for (float x : {0.5f, 8.0f, 15.5f}) {
+        glm::vec3 org, dir;
+        float t;
+        cam.generateRay({x, 3.0f}, {0.3f, 0.7f}, 0.5f, org, dir, t);
+        EXPECT_TRUE(std::isfinite(dir.x) && std::isfinite(dir.y) && std::isfinite(dir.z));
+        EXPECT_NEAR(glm::length(dir), 1.0f, 1e-5f);
+        EXPECT_LT(dir.y, -0.9f); // still looking down
+    }
 }
 
 TEST(Render, TraceWidthsGiveTheSameImage) {

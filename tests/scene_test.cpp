@@ -10,6 +10,7 @@
 #include "sampling/error.h"
 
 using namespace drt;
+using namespace drt::test;
 
 namespace {
 
@@ -40,6 +41,28 @@ TEST(SceneJson, CornellLoads) {
         EXPECT_NE(std::find(f.begin(), f.end(), want), f.end()) << want;
 }
 
+TEST(SceneGltf, RoughnessMapsToReflectionLobeExponent) {
+    // (2 / r^4 - 2) / 4: the Blinn half-vector exponent of alpha = r^2, a quarter of it about the
+    // mirror direction.
+    EXPECT_FLOAT_EQ(gltfRoughnessToGlossExponent(0.5f), 7.5f);
+    EXPECT_NEAR(gltfRoughnessToGlossExponent(0.1f), 4999.5f, 0.5f);
+    EXPECT_FLOAT_EQ(gltfRoughnessToGlossExponent(1.0f), 1.0f);
+    // Through the loader: a metal of roughness 0.5.
+    std::string text = gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])",
+                            R"(,"materials":[{"pbrMetallicRoughness":{"roughnessFactor":0.5,"metallicFactor":1}}])");
+    text.replace(text.find(R"("indices":1)"), 11, R"("indices":1,"material":0)");
+    Scene s = loadScene(writeTemp("rough.gltf", text));
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_FLOAT_EQ(s.materials[s.meshes[0].material].glossExponent, 7.5f);
+}
+
+TEST(SceneJson, EmptySceneWarnsAndEmptyGeometryFails) {
+    Scene empty = loadScene(writeTemp("empty.json", "{}"));
+    ASSERT_EQ(empty.warnings.size(), 1u);
+    EXPECT_NE(empty.warnings[0].find("no objects"), std::string::npos);
+    EXPECT_TRUE(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json").warnings.empty());
+}
+
 TEST(SceneJson, ErrorsNameFileAndKey) {
     struct Case {
         const char* text;
@@ -56,7 +79,18 @@ TEST(SceneJson, ErrorsNameFileAndKey) {
         {R"({"lights": [{"size": -1}]})", "lights[0].size: value out of range"},
         {R"({"camera": {"position": [0, 0, 1e999]}})", "invalid JSON"},
         {R"({"camera": {"position": [0, 0]}})", "camera.position: expected an array of 3 numbers"},
+        {R"({"camera": {"position": [0, 5, 0], "target": [0, 0, 0], "up": [0, 1, 0]}})",
+         "camera.up: is zero or parallel to the view direction"},
+        {R"({"camera": {"path": [{"frame": 0, "position": [0, 0, 5], "target": [0, 0, 0], "up": [0, 0, -2]}]}})",
+         "camera.path[0].up: is zero or parallel"},
+        {R"({"objects": [{"shape": "gltf", "file": "points.gltf"}]})", "no triangles"},
     };
+    // A glTF whose only primitive is points: no triangles, refused by name.
+    {
+        std::string points = gltf(triangleBuffer());
+        points.replace(points.find(R"("indices":1)"), 11, R"("indices":1,"mode":0)");
+        writeTemp("points.gltf", points);
+    }
     int i = 0;
     for (const Case& c : cases) {
         std::string path = writeTemp("bad" + std::to_string(i++) + ".json", c.text);

@@ -67,7 +67,7 @@ int run(const Options& o) {
             throw drt::Error("--spp", "expected a comma-separated list of sample counts, got \"" + o.sppList + "\"");
         }
     }
-    for (const auto& s : samplers) drt::makeSampler(s, 16);
+    for (const auto& s : samplers) drt::findSampler(s);
     for (const auto& t : tilings) drt::parseTiling(t);
     std::filesystem::path csvDir = std::filesystem::path(o.csv).parent_path();
     if (!csvDir.empty() && !std::filesystem::is_directory(csvDir)) throw drt::Error(o.csv, "output folder does not exist");
@@ -101,10 +101,10 @@ int run(const Options& o) {
     std::ostringstream csv;
     csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power\n";
     size_t total = 0, done = 0;
-    for (const auto& s : samplers) total += (s == "random" || s == "jittered-pixel") ? 1 : tilings.size();
+    for (const auto& s : samplers) total += drt::findSampler(s).tiled ? tilings.size() : 1;
     total *= spps.size();
     for (const std::string& sampler : samplers) {
-        bool tiled = sampler != "random" && sampler != "jittered-pixel";
+        bool tiled = drt::findSampler(sampler).tiled;
         for (const std::string& tiling : tiled ? tilings : std::vector<std::string>{"none"})
             for (int spp : spps) {
                 drt::RenderSettings rs = o.render;

@@ -37,7 +37,8 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_flag_callback(
         "--list-samplers",
         [] {
-            for (const std::string& n : samplerNames()) std::printf("%s\n", n.c_str());
+            for (const SamplerInfo& s : samplerRegistry())
+                std::printf("%-18s %s%s\n", s.name.c_str(), s.description.c_str(), s.tiled ? " [tiled]" : "");
             throw CLI::Success();
         },
         "Print the sampler names and exit");
@@ -55,7 +56,8 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
 
 void finishRenderOptions(RenderSettings& rs, const std::string& mode) {
     rs.mode = mode == "naive" ? RenderMode::Naive : RenderMode::Packet;
-    makeSampler(rs.sampler, rs.spp, rs.tiling); // validates the name
+    findSampler(rs.sampler); // validates the name (the render builds the sampler, once)
+    parseTiling(rs.tiling);
 }
 
 TraceWidth parseTraceWidth(const std::string& s) {

@@ -15,7 +15,7 @@
 #include "renderer/primary.h"
 #include "renderer/shading.h"
 #include "sampling/error.h"
-#include "sampling/pattern_sampler.h"
+#include "sampling/registry.h"
 
 namespace drt {
 
@@ -173,25 +173,6 @@ struct Worker {
 };
 
 } // namespace
-
-std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling) {
-    parseTiling(tiling); // validates the tiling even for samplers that ignore it
-    if (name == "random") return std::make_unique<RandomSampler>(uint32_t(spp));
-    if (name == "jittered-pixel") return std::make_unique<JitteredSampler>(uint32_t(spp));
-    const auto& strategies = patternStrategies();
-    if (std::find(strategies.begin(), strategies.end(), name) == strategies.end()) {
-        std::string known;
-        for (const auto& n : samplerNames()) known += (known.empty() ? "" : ", ") + n;
-        throw Error("--sampler", "unknown sampler \"" + name + "\" (known: " + known + ")");
-    }
-    return std::make_unique<PatternSampler>(name, parseTiling(tiling), uint32_t(spp));
-}
-
-std::vector<std::string> samplerNames() {
-    std::vector<std::string> n = patternStrategies();
-    n.push_back("jittered-pixel");
-    return n;
-}
 
 Renderer::Renderer(Scene scene, TraceWidth width) : scene_(std::move(scene)) {
     auto t0 = Clock::now();

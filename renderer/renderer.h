@@ -11,6 +11,7 @@
 #include "renderer/scene.h"
 #include "renderer/shading.h"
 #include "renderer/tracer.h"
+#include "sampling/registry.h"
 #include "sampling/sampler.h"
 
 namespace drt {
@@ -45,13 +46,6 @@ struct RenderStats {
     uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
     double embreeSeconds() const { return traceSeconds[0] + traceSeconds[1] + traceSeconds[2] + traceSeconds[3]; }
 };
-
-/// Makes the sampler named `name` (see samplerNames()) with `tiling` for `spp` samples per pixel;
-/// throws drt::Error for an unknown name or tiling.
-std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling = "sudoku16");
-/// Every sampler name: the pattern strategies of section 4.2 (tiled), random (independent per
-/// pixel) and jittered-pixel (a jittered grid shuffled per pixel, untiled).
-std::vector<std::string> samplerNames();
 
 /// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
 /// packet scheduler or the naive per-ray twin, from the same sample values.

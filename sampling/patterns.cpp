@@ -70,7 +70,7 @@ glm::vec2 owenSobol(uint32_t i, uint32_t seed) {
 
 const std::vector<std::string>& patternStrategies() {
     static const std::vector<std::string> names = {"uncoop-hammersley", "jittered", "indep-sudoku", "coop-sudoku",
-                                                   "coop-latin-sudoku", "coop-hammersley", "random", "owen-sobol"};
+                                                   "coop-latin-sudoku", "coop-hammersley", "random-patterns", "owen-sobol"};
     return names;
 }
 
@@ -93,10 +93,10 @@ PatternSet makePatternSet(const std::string& strategy, uint32_t seed) {
                     set.points[size_t(k)][size_t(j)] = cells[size_t(j)][size_t(k)];
                 }
             }
-    } else if (strategy == "jittered" || strategy == "random") {
+    } else if (strategy == "jittered" || strategy == "random-patterns") {
         for (uint32_t k = 0; k < 16; ++k)
             for (uint32_t j = 0; j < 16; ++j) {
-                uint32_t h = hashWords(seed, k, j, strategy == "random" ? 1u : 2u);
+                uint32_t h = hashWords(seed, k, j, strategy == "random-patterns" ? 1u : 2u);
                 glm::vec2 u(bitsToUnitFloat(h), bitsToUnitFloat(mixBits(h ^ 0x632be5abU)));
                 if (strategy == "jittered") u = {(float(j % 4) + u.x) / 4.0f, (float(j / 4) + u.y) / 4.0f};
                 set.points[k][j] = glm::min(u, glm::vec2(kOneMinusEpsilon));

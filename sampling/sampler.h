@@ -81,7 +81,7 @@ class RandomSampler final : public Sampler {
 class JitteredSampler final : public Sampler {
   public:
     JitteredSampler(uint32_t spp, uint32_t seed = 0);
-    std::string name() const override { return "jittered"; }
+    std::string name() const override { return "jittered-pixel"; }
     glm::vec2 get2D(const SampleKey& key, Dim dim) const override;
     float get1D(const SampleKey& key, Dim dim) const override;
     void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,

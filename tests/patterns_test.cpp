@@ -112,7 +112,7 @@ TEST(Patterns, OwenSobolKeepsNetProperty) {
     EXPECT_NE(owenSobol(5, 1).x, owenSobol(5, 2).x);
     // A test that can fail: plain random points are not a net.
     std::vector<glm::vec2> random;
-    PatternSet r = makePatternSet("random", 3);
+    PatternSet r = makePatternSet("random-patterns", 3);
     for (auto p : merged(r)) random.push_back(p);
     EXPECT_FALSE(isZeroNet(random, 8));
 }

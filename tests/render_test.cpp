@@ -439,6 +439,31 @@ TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
     EXPECT_LT(coop, 0.8 * random);
 }
 
+TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
+    // Two lights of similar power: the light is chosen from its own sampler dimension (by power),
+    // so coop-sudoku stratifies the choice too and keeps its lead over random. With a hashed choice
+    // outside the sampler (the code before), the choice noise was the same for every sampler.
+    // Measured: 0.61x random (one light: 0.52x); with the hashed choice 0.80x, which fails here.
+    Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json");
+    RectLight second = scene.lights[0];
+    second.center = {-2.5f, 3.5f, 2.0f};
+    second.normal = glm::normalize(glm::vec3(0.4f, -1.0f, -0.3f));
+    second.intensity = {30.0f, 32.0f, 36.0f};
+    scene.lights.push_back(second);
+    Renderer r(scene);
+    RenderSettings s;
+    s.width = s.height = 64;
+    s.spp = 1024;
+    s.sampler = "jittered-pixel";
+    Image ref = r.render(s);
+    s.spp = 16;
+    s.sampler = "coop-sudoku";
+    double coop = rmse(r.render(s), ref);
+    s.sampler = "random";
+    double random = rmse(r.render(s), ref);
+    EXPECT_LT(coop, 0.65 * random) << "coop-sudoku " << coop << " random " << random;
+}
+
 TEST(Animation, RefitBetweenFramesEqualsFreshBuild) {
     // Only moving meshes are rewritten between frames; the image must equal one from a renderer
     // built at that frame from scratch.

@@ -41,28 +41,50 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         for (uint32_t r = 0; r < kSlotRounds; ++r)
             for (uint32_t p = 0; p < 16; ++p)
                 for (uint32_t j = 0; j < 16; ++j) slots_[d][r][p][j] = uint8_t(computeSlot(j, d, p, r));
-    // The values of the first rounds, which depend on the pixel only through its pattern.
-    for (uint32_t r = 0; r < kTableRounds; ++r)
-        for (int b = 0; b < 16; ++b)
-            for (uint32_t j = 0; j < 16; ++j) {
-                SampleKey k{{0, 0}, r * 16 + j, 0};
-                for (uint32_t d = 0; d < 4; ++d) table2D_[d][r][size_t(b)][j] = computePatternValue(b, k, d);
-                table1D_[0][r][size_t(b)][j] = computeCooperative1D(b, k, uint32_t(Dim::Time));
-                table1D_[1][r][size_t(b)][j] = computeCooperative1D(b, k, uint32_t(Dim::LightChoice));
-            }
-    // Fixed, different per dimension: where its tiling starts.
+    // Each pattern's points in block order, and the 256 jittered strata of the 1D sets.
+    for (uint32_t d = 0; d < 4; ++d)
+        for (size_t p = 0; p < 16; ++p)
+            for (size_t k = 0; k < 16; ++k) ordered_[d][p][k] = sets_[d].points[p][order_[p][k]];
+    for (uint32_t stratum = 0; stratum < 256; ++stratum) {
+        strata1D_[0][stratum] = stratumValue(stratum, uint32_t(Dim::Time));
+        strata1D_[1][stratum] = stratumValue(stratum, uint32_t(Dim::LightChoice));
+    }
+    // Where each dimension's tiling starts: fixed and different per dimension. Below 16 spp the group
+    // of four a pixel takes is fixed by its place in its 2x2 block (XOR a per-dimension constant).
     for (uint32_t d = 0; d < kDimCount; ++d) {
         uint32_t h = hashWords(d, 0x7111e);
-        offset_[d] = d == 0 ? glm::ivec2(0) : glm::ivec2(int(h % 16), int((h >> 8) % 16));
+        if (tiling_ == Tiling::Sudoku16 && spp_ <= 4) {
+            // Below 16 spp a 4x4 (1 spp) or 2x2 (4 spp) pixel block is one packet: a different sudoku
+            // box per dimension (5 is coprime with 16) keeps every aligned block on distinct patterns.
+            uint32_t box = (d * 5u) % 16u;
+            offset_[d] = glm::ivec2(int(box % 4) * 4, int(box / 4) * 4);
+        } else {
+            // A pixel uses its whole pattern (or any 4x4 window of the regular tiling holds all 16):
+            // any offset keeps the cooperation, and arbitrary ones decorrelate the dimensions best.
+            offset_[d] = d == 0 ? glm::ivec2(0) : glm::ivec2(int(h % 16), int((h >> 8) % 16));
+        }
+        groupXor_[d] = d == 0 ? 0u : (h >> 16) & 3u;
     }
+}
+
+float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
+    // Time keeps its original jitter seed.
+    uint32_t salt = d == uint32_t(Dim::Time) ? 0x71eu : 0x71eu + d;
+    float jitter = bitsToUnitFloat(hashWords(stratum, seed_, salt));
+    return std::min((float(stratum) + jitter) / 256.0f, kOneMinusEpsilon);
+}
+
+uint32_t PatternSampler::groupOf(glm::ivec2 pixel, uint32_t d) const {
+    glm::ivec2 o = offset_[d];
+    return ((uint32_t(pixel.x + o.x) & 1u) << 1 | (uint32_t(pixel.y + o.y) & 1u)) ^ groupXor_[d];
 }
 
 uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
     // A pseudo-random pairing of sample indices with pattern points, different per dimension,
-    // pattern and round, so that dimensions do not correlate within a pixel. Below 16 spp the slots
-    // stay inside one aligned group of four of the block order: one point per quadrant.
+    // pattern and round, so that dimensions do not correlate within a pixel. Below 16 spp only the
+    // order within the pixel's group of four (see slotOf).
     uint32_t h = hashWords(d, pattern, round, seed_, 0x51075);
-    if (spp_ <= 4) return ((h >> 24) & 3u) * 4u + permuteIndex(j, 4, h);
+    if (spp_ <= 4) return permuteIndex(j, 4, h);
     return permuteIndex(j, 16, h);
 }
 
@@ -76,12 +98,21 @@ int PatternSampler::patternOf(int x, int y, Dim dim) const {
     return tilePattern(tiling_, x + o.x, y + o.y);
 }
 
-glm::vec2 PatternSampler::computePatternValue(int basePattern, const SampleKey& key, uint32_t d) const {
-    uint32_t round = key.sample / 16, j = key.sample % 16;
+uint32_t PatternSampler::slotOf(const SampleKey& key, uint32_t d, uint32_t pattern, bool oneD) const {
+    uint32_t round = key.sample / 16, j = sampleSlot(key.sample % 16, d, pattern, round);
+    if (spp_ > 4) return j;
+    // Below 16 spp: 2D dimensions take one aligned group of four of the block order (one point per
+    // quadrant; the four pixels of a 2x2 block take the four groups, so together they fill every
+    // 4x4 cell); 1D dimensions take every fourth stratum, offset by the group.
+    uint32_t g = groupOf(key.pixel, d);
+    return oneD ? j * 4u + g : g * 4u + j;
+}
+
+glm::vec2 PatternSampler::patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
+    uint32_t round = key.sample / 16;
     // Round r of 16 samples uses another pattern of the same set (7 is coprime with 16).
-    int pattern = (basePattern + int(round) * 7) % 16;
-    uint32_t slot = sampleSlot(j, d, uint32_t(pattern), round);
-    glm::vec2 p = sets_[d].points[size_t(pattern)][order_[size_t(pattern)][slot]];
+    uint32_t pattern = uint32_t(basePattern + int(round) * 7) % 16;
+    glm::vec2 p = ordered_[d][pattern][slotOf(key, d, pattern, false)];
     if (round >= 16) {
         // Past 256 samples the set repeats: jitter each point within a cell-sized neighbourhood,
         // which turns a lattice into jittered strata.
@@ -113,32 +144,16 @@ float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
 }
 
 float PatternSampler::cooperative1D(const SampleKey& key, uint32_t d) const {
-    uint32_t round = key.sample / 16;
-    int base = patternOf(key.pixel.x, key.pixel.y, Dim(d));
-    if (round < kTableRounds) return table1D_[d == uint32_t(Dim::Time) ? 0 : 1][round][size_t(base)][key.sample % 16];
-    return computeCooperative1D(base, key, d);
-}
-
-glm::vec2 PatternSampler::patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
-    uint32_t round = key.sample / 16;
-    if (round < kTableRounds) return table2D_[d][round][size_t(basePattern)][key.sample % 16];
-    return computePatternValue(basePattern, key, d);
-}
-
-float PatternSampler::computeCooperative1D(int basePattern, const SampleKey& key, uint32_t d) const {
     // Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
     // 16 values are stratified and the tile's 256 values are too.
     uint32_t round = key.sample / 16;
-    int p = (basePattern + int(round) * 7) % 16;
-    uint32_t j = sampleSlot(key.sample % 16, d, uint32_t(p), round);
-    uint32_t stratum = j * 16 + uint32_t(p);
-    // Time keeps its original jitter seed (same values as before the light choice joined it).
-    bool time = d == uint32_t(Dim::Time);
-    uint32_t salt = time ? 0x71eu : 0x71eu + d, shiftSalt = time ? 0x7u : 0x70u + d;
-    float jitter = bitsToUnitFloat(hashWords(stratum, seed_, salt));
-    float t = std::min((float(stratum) + jitter) / 256.0f, kOneMinusEpsilon);
-    if (round >= 16)
+    uint32_t p = uint32_t(patternOf(key.pixel.x, key.pixel.y, Dim(d)) + int(round) * 7) % 16;
+    uint32_t stratum = slotOf(key, d, p, true) * 16 + p;
+    float t = strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][stratum];
+    if (round >= 16) {
+        uint32_t shiftSalt = d == uint32_t(Dim::Time) ? 0x7u : 0x70u + d;
         t = toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
+    }
     return t;
 }
 

@@ -32,10 +32,10 @@ class PatternSampler final : public Sampler {
 
   private:
     static constexpr uint32_t kSlotRounds = 16; // rounds of 16 samples whose slots are tabulated
-    static constexpr uint32_t kTableRounds = 4; // rounds of 16 samples whose values are tabulated
     float cooperative1D(const SampleKey& key, uint32_t d) const;
-    float computeCooperative1D(int basePattern, const SampleKey& key, uint32_t d) const;
-    glm::vec2 computePatternValue(int basePattern, const SampleKey& key, uint32_t d) const;
+    float stratumValue(uint32_t stratum, uint32_t d) const;
+    uint32_t groupOf(glm::ivec2 pixel, uint32_t d) const;
+    uint32_t slotOf(const SampleKey& key, uint32_t d, uint32_t pattern, bool oneD) const;
     uint32_t computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
     uint32_t sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
     glm::vec2 patternValue(int basePattern, const SampleKey& key, uint32_t d) const;
@@ -46,8 +46,9 @@ class PatternSampler final : public Sampler {
     std::array<std::array<uint8_t, 16>, 16> order_;     // per pattern: prefix-stratified sample order
     std::array<glm::ivec2, kDimCount> offset_;                  // per dimension: tile offset
     uint8_t slots_[kDimCount][kSlotRounds][16][16];             // per dimension, round, pattern: sample slot
-    glm::vec2 table2D_[4][kTableRounds][16][16]; // per 2D dimension, round, base pattern, sample: value
-    float table1D_[2][kTableRounds][16][16];     // the same for Time and LightChoice
+    std::array<uint32_t, kDimCount> groupXor_;                  // per dimension: group permutation below 16 spp
+    glm::vec2 ordered_[4][16][16]; // per 2D dimension and pattern: the points in block order
+    float strata1D_[2][256];       // Time and LightChoice: the jittered value of each of 256 strata
 };
 
 } // namespace drt

@@ -213,6 +213,47 @@ TEST(PatternSampler, TileCooperatesInEveryDimension) {
     EXPECT_EQ(strata.size(), 256u);
 }
 
+TEST(PatternSampler, AlignedBlocksCooperateBelow16spp) {
+    // Paper Figure 11: at 1 spp a 4x4 pixel block is one packet and must hold all 16 patterns of
+    // every dimension; at 4 spp a 2x2 block is one packet: four distinct patterns whose 16 samples
+    // fill every cell of the 4x4 grid in each 2D dimension and 16 of the 1D strata. Checked on every
+    // aligned block of a 64x64 region, both tilings. (With the earlier per-dimension offsets a 4x4
+    // block held 12 of the 16 light patterns on average.)
+    const Dim all[] = {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss, Dim::Time, Dim::LightChoice};
+    for (Tiling t : {Tiling::Regular4, Tiling::Sudoku16}) {
+        PatternSampler one("coop-sudoku", t, 1);
+        for (int by = 0; by < 64; by += 4)
+            for (int bx = 0; bx < 64; bx += 4)
+                for (Dim d : all) {
+                    std::set<int> patterns;
+                    for (int y = by; y < by + 4; ++y)
+                        for (int x = bx; x < bx + 4; ++x) patterns.insert(one.patternOf(x, y, d));
+                    ASSERT_EQ(patterns.size(), 16u) << tilingName(t) << " dim " << int(d) << " block " << bx << "," << by;
+                }
+        PatternSampler four("coop-sudoku", t, 4);
+        for (int by = 0; by < 64; by += 2)
+            for (int bx = 0; bx < 64; bx += 2)
+                for (Dim d : all) {
+                    std::set<int> patterns, cells;
+                    for (int y = by; y < by + 2; ++y)
+                        for (int x = bx; x < bx + 2; ++x) {
+                            patterns.insert(four.patternOf(x, y, d));
+                            for (uint32_t i = 0; i < 4; ++i) {
+                                SampleKey k{{x, y}, i, 0};
+                                if (d == Dim::Time || d == Dim::LightChoice) {
+                                    cells.insert(int(four.get1D(k, d) * 16));
+                                } else {
+                                    glm::vec2 v = four.get2D(k, d);
+                                    cells.insert(int(v.y * 4) * 4 + int(v.x * 4));
+                                }
+                            }
+                        }
+                    ASSERT_EQ(patterns.size(), 4u) << tilingName(t) << " dim " << int(d);
+                    ASSERT_EQ(cells.size(), 16u) << tilingName(t) << " dim " << int(d) << " block " << bx << "," << by;
+                }
+    }
+}
+
 TEST(PatternSampler, FourSppPrefixIsOnePerQuadrant) {
     PatternSampler s("coop-sudoku", Tiling::Sudoku16, 4);
     for (int x = 0; x < 32; ++x)

@@ -13,14 +13,16 @@ struct MatrixKey {
     glm::mat4 world;
 };
 
-/// A triangle mesh. Moving meshes also carry their positions at shutter close; Embree
-/// interpolates between the two with each ray's time.
+/// A triangle mesh. Moving meshes also carry their positions at shutter close, and for motion that
+/// turns, at evenly spaced times in between (as many as the rotation needs); Embree interpolates
+/// linearly between neighbouring time steps with each ray's time.
 struct Mesh {
     std::string name;
     std::vector<glm::vec3> positions;       // at shutter open (or always, when static)
     std::vector<glm::vec3> positionsClose;  // at shutter close; empty for static meshes
     std::vector<glm::vec3> normals;         // per-vertex shading normals (optional)
     std::vector<glm::vec3> normalsClose;    // per-vertex normals at shutter close (moving meshes)
+    std::vector<std::vector<glm::vec3>> positionsInner, normalsInner; // time steps strictly between
     std::vector<glm::uvec3> triangles;
     uint32_t material = 0;
     // Animated meshes: object-space vertices and world transforms by frame (empty when static).
@@ -28,6 +30,15 @@ struct Mesh {
     std::vector<MatrixKey> animation;
 
     bool moving() const { return !positionsClose.empty(); }
+    /// Embree time steps: 1 for a static mesh, 2 + inner steps for a moving one.
+    unsigned timeSteps() const { return moving() ? unsigned(2 + positionsInner.size()) : 1u; }
+    /// Positions and normals at time step k (0: open, timeSteps() - 1: close).
+    const std::vector<glm::vec3>& stepPositions(unsigned k) const {
+        return k == 0 ? positions : (k + 1 == timeSteps() ? positionsClose : positionsInner[k - 1]);
+    }
+    const std::vector<glm::vec3>& stepNormals(unsigned k) const {
+        return k == 0 ? normals : (k + 1 == timeSteps() ? normalsClose : normalsInner[k - 1]);
+    }
     bool animated() const { return !animation.empty(); }
 };
 

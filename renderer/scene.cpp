@@ -18,15 +18,67 @@ glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scal
     return glm::translate(glm::mat4(1.0f), translate) * glm::mat4_cast(rotate) * glm::scale(glm::mat4(1.0f), scale);
 }
 
+namespace {
+
+/// A key's world matrix as translation, rotation and scale (rigid motion plus scale; no shear).
+struct Pose {
+    glm::vec3 t, s;
+    glm::quat r;
+};
+
+Pose decomposePose(const glm::mat4& m) {
+    Pose p;
+    p.t = glm::vec3(m[3]);
+    glm::vec3 c0(m[0]), c1(m[1]), c2(m[2]);
+    p.s = {glm::length(c0), glm::length(c1), glm::length(c2)};
+    if (glm::dot(glm::cross(c0, c1), c2) < 0.0f) p.s.x = -p.s.x; // a mirroring key keeps its sign
+    glm::mat3 rot(c0 / p.s.x, c1 / p.s.y, c2 / p.s.z);
+    p.r = glm::normalize(glm::quat_cast(rot));
+    return p;
+}
+
+/// The pose between keys a and b at t in [0, 1]: translation and scale linear, rotation along the
+/// shortest great arc (slerp), so a turning object stays rigid.
+Pose interpolatePose(const MatrixKey& a, const MatrixKey& b, float t) {
+    Pose pa = decomposePose(a.world), pb = decomposePose(b.world);
+    if (glm::dot(pa.r, pb.r) < 0.0f) pb.r = -pb.r;
+    return {glm::mix(pa.t, pb.t, t), glm::mix(pa.s, pb.s, t), glm::slerp(pa.r, pb.r, t)};
+}
+
+/// Index of the key pair around `frame` (keys.size() >= 2) and the fraction between them.
+size_t keyPair(const std::vector<MatrixKey>& keys, float frame, float& t) {
+    auto it = std::upper_bound(keys.begin(), keys.end(), frame, [](float f, const MatrixKey& k) { return f < k.frame; });
+    size_t i = size_t(it - keys.begin()) - 1;
+    t = (frame - keys[i].frame) / std::max(keys[i + 1].frame - keys[i].frame, 1e-6f);
+    return i;
+}
+
+} // namespace
+
 glm::mat4 evaluateAnimation(const std::vector<MatrixKey>& keys, float frame) {
     if (keys.empty()) return glm::mat4(1.0f);
     if (frame <= keys.front().frame) return keys.front().world;
     if (frame >= keys.back().frame) return keys.back().world;
-    auto it = std::upper_bound(keys.begin(), keys.end(), frame, [](float f, const MatrixKey& k) { return f < k.frame; });
-    const MatrixKey& b = *it;
-    const MatrixKey& a = *(it - 1);
-    float t = (frame - a.frame) / std::max(b.frame - a.frame, 1e-6f);
-    return a.world * (1.0f - t) + b.world * t;
+    float t;
+    size_t i = keyPair(keys, frame, t);
+    Pose p = interpolatePose(keys[i], keys[i + 1], t);
+    return composeTransform(p.t, p.r, p.s);
+}
+
+float animationTurn(const std::vector<MatrixKey>& keys, float from, float to) {
+    // Sum of the rotation angles between the poses at the keys inside [from, to] and its ends.
+    std::vector<float> frames = {from};
+    for (const MatrixKey& k : keys)
+        if (k.frame > from && k.frame < to) frames.push_back(k.frame);
+    frames.push_back(to);
+    float turn = 0.0f;
+    for (size_t i = 0; i + 1 < frames.size(); ++i) {
+        glm::quat a = decomposePose(evaluateAnimation(keys, frames[i])).r;
+        glm::quat b = decomposePose(evaluateAnimation(keys, frames[i + 1])).r;
+        float c = std::min(1.0f, std::abs(glm::dot(a, b)));
+        turn += 2.0f * std::acos(c);
+    }
+    return turn;
 }
 
 namespace {
@@ -51,6 +103,16 @@ void Scene::setFrame(float frame) {
         if (!m.animated()) continue;
         transformInto(m, evaluateAnimation(m.animation, frame), m.positions, m.normals);
         transformInto(m, evaluateAnimation(m.animation, close), m.positionsClose, m.normalsClose);
+        // Turning motion gets time steps in between, at most kMaxStepTurn apart, so that Embree's
+        // linear interpolation between steps follows arcs (a chord of 10 degrees is 0.4% short).
+        float turn = animationTurn(m.animation, frame, close);
+        size_t inner = std::min<size_t>(kMaxInnerSteps, size_t(std::ceil(turn / kMaxStepTurn)) - (turn > 0.0f ? 1 : 0));
+        m.positionsInner.resize(inner);
+        m.normalsInner.resize(inner);
+        for (size_t k = 0; k < inner; ++k) {
+            float f = frame + animation.shutter * float(k + 1) / float(inner + 1);
+            transformInto(m, evaluateAnimation(m.animation, f), m.positionsInner[k], m.normalsInner[k]);
+        }
     }
     const auto& path = camera.path;
     if (!path.empty()) {

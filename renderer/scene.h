@@ -121,8 +121,14 @@ inline float gltfRoughnessToGlossExponent(float roughness) {
 
 /// A world matrix from translation, rotation and scale.
 glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale);
-/// The animation's world matrix at `frame`, clamped to its first and last keys.
+/// The animation's world matrix at `frame`, clamped to its first and last keys. Between keys the
+/// translation and scale interpolate linearly and the rotation along the shortest arc (slerp).
 glm::mat4 evaluateAnimation(const std::vector<MatrixKey>& keys, float frame);
+/// Total rotation angle (radians) of the animation over frames [from, to].
+float animationTurn(const std::vector<MatrixKey>& keys, float from, float to);
+/// Largest rotation between two motion time steps, and the most steps between open and close.
+constexpr float kMaxStepTurn = 0.1745329f; // 10 degrees
+constexpr size_t kMaxInnerSteps = 63;
 
 /// Reads and prefilters the environment's lat-long map (OpenImageIO), if it names one.
 void loadEnvironmentMap(Environment& env, const std::string& baseDir);

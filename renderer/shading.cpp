@@ -98,13 +98,13 @@ struct LaneHit {
 inline glm::vec3 fetchVertexNormal(const Mesh& mesh, uint32_t primID, float u, float v, float time) {
     if (mesh.normals.empty()) return glm::vec3(0.0f);
     const glm::uvec3 tri = mesh.triangles[primID];
-    const auto& nA = mesh.normals;
-    glm::vec3 sn = nA[tri.x] * (1.0f - u - v) + nA[tri.y] * u + nA[tri.z] * v;
-    if (!mesh.normalsClose.empty() && time > 0.0f) {
-        const auto& nB = mesh.normalsClose;
-        sn = lerpPoint(sn, nB[tri.x] * (1.0f - u - v) + nB[tri.y] * u + nB[tri.z] * v, time);
-    }
-    return sn;
+    auto at = [&](const std::vector<glm::vec3>& n) { return n[tri.x] * (1.0f - u - v) + n[tri.y] * u + n[tri.z] * v; };
+    if (mesh.normalsClose.empty() || !(time > 0.0f)) return at(mesh.normals);
+    // Between the two time steps around the ray's time, as Embree interpolates the positions.
+    unsigned last = mesh.timeSteps() - 1;
+    float f = std::min(time, 1.0f) * float(last);
+    unsigned k = std::min(unsigned(f), last - 1);
+    return lerpPoint(at(mesh.stepNormals(k)), at(mesh.stepNormals(k + 1)), f - float(k));
 }
 
 /// Shading and geometric normals facing the incoming ray, from Embree's Ng (unnormalised) and the

@@ -42,7 +42,33 @@ struct Tracer::Impl {
     DeviceErrors errors;
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
-    std::vector<unsigned> movingGeometries; // geometry ids (= mesh indices) of moving meshes
+    struct Moving {
+        unsigned id, steps; // geometry id (= mesh index) and its time steps
+    };
+    std::vector<Moving> moving;
+
+    /// Makes the mesh's Embree geometry and attaches it under `id`. Static meshes get one time step;
+    /// moving meshes shutter open, close and any steps between, and Embree interpolates each ray's
+    /// triangle at the ray's own time.
+    void attach(const Mesh& m, unsigned id) {
+        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        unsigned steps = m.timeSteps();
+        rtcSetGeometryTimeStepCount(geom, steps);
+        for (unsigned t = 0; t < steps; ++t) {
+            const auto& src = m.stepPositions(t);
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t, RTC_FORMAT_FLOAT3,
+                                                                  3 * sizeof(float), src.size()));
+            if (!v) break;
+            std::memcpy(v, src.data(), src.size() * 3 * sizeof(float));
+        }
+        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(unsigned), m.triangles.size()));
+        if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
+        if (m.moving()) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometryByID(scene, geom, id);
+        rtcReleaseGeometry(geom);
+    }
 
     void check(const char* what) {
         std::lock_guard<std::mutex> lock(errors.mutex);
@@ -63,26 +89,8 @@ Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust) : impl_(std::m
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh& m = scene.meshes[i];
         if (m.triangles.empty()) continue;
-        RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        // Static meshes get one time step; moving meshes two (shutter open and close), and Embree
-        // interpolates each ray's triangle at the ray's own time.
-        unsigned steps = m.moving() ? 2u : 1u;
-        rtcSetGeometryTimeStepCount(geom, steps);
-        for (unsigned t = 0; t < steps; ++t) {
-            const auto& src = t == 0 ? m.positions : m.positionsClose;
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t, RTC_FORMAT_FLOAT3,
-                                                                  3 * sizeof(float), src.size()));
-            if (!v) break;
-            std::memcpy(v, src.data(), src.size() * 3 * sizeof(float));
-        }
-        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned), m.triangles.size()));
-        if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
-        if (m.moving()) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
-        rtcCommitGeometry(geom);
-        rtcAttachGeometryByID(s.scene, geom, unsigned(i));
-        rtcReleaseGeometry(geom);
-        if (m.moving()) s.movingGeometries.push_back(unsigned(i));
+        s.attach(m, unsigned(i));
+        if (m.moving()) s.moving.push_back({unsigned(i), m.timeSteps()});
         s.check("building geometry");
     }
     rtcCommitScene(s.scene);
@@ -96,12 +104,19 @@ Tracer::~Tracer() {
 
 void Tracer::updateMovingGeometry(const Scene& scene) {
     Impl& s = *impl_;
-    for (unsigned id : s.movingGeometries) {
-        const Mesh& m = scene.meshes[id];
-        RTCGeometry geom = rtcGetGeometry(s.scene, id);
-        for (unsigned t = 0; t < 2; ++t) {
+    for (Impl::Moving& mv : s.moving) {
+        const Mesh& m = scene.meshes[mv.id];
+        if (m.timeSteps() != mv.steps) {
+            // The turn in this frame's shutter needs another number of time steps: a new geometry.
+            rtcDetachGeometry(s.scene, mv.id);
+            s.attach(m, mv.id);
+            mv.steps = m.timeSteps();
+            continue;
+        }
+        RTCGeometry geom = rtcGetGeometry(s.scene, mv.id);
+        for (unsigned t = 0; t < mv.steps; ++t) {
             auto* v = static_cast<float*>(rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_VERTEX, t));
-            const auto& src = t == 0 ? m.positions : m.positionsClose;
+            const auto& src = m.stepPositions(t);
             std::memcpy(v, src.data(), src.size() * 3 * sizeof(float));
             rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t);
         }

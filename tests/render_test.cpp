@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 
 #include "renderer/camera.h"
@@ -462,6 +463,42 @@ TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
     s.sampler = "random";
     double random = rmse(r.render(s), ref);
     EXPECT_LT(coop, 0.65 * random) << "coop-sudoku " << coop << " random " << random;
+}
+
+TEST(Animation, SpinningSphereRendersLikeTheStillSphere) {
+    // A diffuse sphere spinning 170 degrees per frame about the view's vertical, motion-blurred over
+    // half a frame, looks like the still sphere: rotation is rigid under blur. (Blending the key
+    // matrices squashed it, shrinking its silhouette at shutter close.)
+    auto sceneText = [](float degreesPerFrame) {
+        std::string keys;
+        for (int f = 0; f <= 3; ++f)
+            keys += std::string(f ? "," : "") + "{\"frame\": " + std::to_string(f) +
+                    ", \"rotate\": [0, 1, 0, " + std::to_string(degreesPerFrame * float(f)) + "]}";
+        return std::string(R"({"camera": {"position": [0, 0, 4], "target": [0, 0, 0], "fov": 40},
+            "environment": {"color": [0, 0, 0]}, "animation": {"frames": 4, "shutter": 0.5},
+            "materials": {"m": {"diffuse": [0.8, 0.8, 0.8]}},
+            "lights": [{"center": [2, 3, 4], "normal": [-0.4, -0.6, -0.7], "size": 1, "intensity": [30, 30, 30]}],
+            "objects": [{"shape": "sphere", "radius": 1, "segments": 48, "material": "m", "keyframes": [)") + keys + "]}]}";
+    };
+    auto render = [&](float degrees) {
+        std::string path = ::testing::TempDir() + "spin" + std::to_string(int(degrees)) + ".json";
+        std::ofstream(path) << sceneText(degrees);
+        Scene scene = loadScene(path);
+        scene.setFrame(1.0f);
+        RenderSettings s = small(16);
+        s.width = s.height = 64;
+        return Renderer(scene).render(s);
+    };
+    Image spin = render(170.0f), still = render(0.0f);
+    auto covered = [](const Image& img) {
+        int n = 0;
+        for (const auto& p : img.pixels) n += p.x + p.y + p.z > 0.0f ? 1 : 0;
+        return n;
+    };
+    // Same silhouette to within the anti-aliased rim (a third squashed would lose ~20% of it), and
+    // the same shading to within sampling noise.
+    EXPECT_NEAR(double(covered(spin)), double(covered(still)), 0.01 * double(covered(still)));
+    EXPECT_LT(meanAbsDiff(spin, still), 0.02 * meanValue(still));
 }
 
 TEST(Animation, RefitBetweenFramesEqualsFreshBuild) {

@@ -182,6 +182,54 @@ TEST(SceneJson, KeyframesInterpolateAndBlur) {
     EXPECT_NEAR(s.camera.fovY, 50.0f, 1e-4f);
 }
 
+namespace {
+
+/// A unit sphere at (1, 2, 3) spinning about y: one key per frame, `degreesPerFrame` apart.
+std::string spinningSphere(float degreesPerFrame, float shutter) {
+    std::string keys;
+    for (int f = 0; f <= 4; ++f)
+        keys += std::string(f ? "," : "") + R"({"frame": )" + std::to_string(f) + R"(, "translate": [1, 2, 3], "rotate": [0, 1, 0, )" +
+                std::to_string(degreesPerFrame * float(f)) + "]}";
+    return R"({"materials": {"m": {}}, "animation": {"frames": 5, "shutter": )" + std::to_string(shutter) +
+           R"(}, "objects": [{"shape": "sphere", "radius": 1, "segments": 32, "material": "m", "keyframes": [)" + keys + "]}]}";
+}
+
+} // namespace
+
+TEST(SceneJson, SpinningObjectStaysRigidUnderMotionBlur) {
+    // 170 degrees per frame, shutter half a frame: the shutter-close pose is between keys. A linear
+    // blend of the two key matrices squashed it (to a third in the plane of rotation at 180 degrees);
+    // rotation now interpolates along the arc, with time steps at most 10 degrees apart, so every
+    // step is the sphere itself and Embree's linear interpolation between steps stays within
+    // 1 - cos(5 deg) of it.
+    Scene s = loadScene(writeTemp("spin.json", spinningSphere(170.0f, 0.5f)));
+    s.setFrame(1.0f);
+    const Mesh& m = s.meshes[0];
+    ASSERT_TRUE(m.moving());
+    EXPECT_GE(m.timeSteps(), 9u); // 85 degrees in the shutter: 9 steps of 10.6 degrees at least
+    glm::vec3 c(1, 2, 3);
+    float worstStep = 0.0f, worstChord = 0.0f;
+    for (unsigned k = 0; k < m.timeSteps(); ++k)
+        for (size_t i = 0; i < m.positions.size(); ++i) {
+            worstStep = std::max(worstStep, std::abs(glm::length(m.stepPositions(k)[i] - c) - 1.0f));
+            if (k + 1 < m.timeSteps()) {
+                glm::vec3 mid = 0.5f * (m.stepPositions(k)[i] + m.stepPositions(k + 1)[i]);
+                worstChord = std::max(worstChord, 1.0f - glm::length(mid - c));
+            }
+        }
+    EXPECT_LT(worstStep, 1e-5f);
+    EXPECT_LT(worstChord, 1.0f - std::cos(glm::radians(5.0f)) + 1e-5f);
+    // The close pose is the key rotation 255 degrees about y, applied to the rest vertices.
+    glm::mat4 close = evaluateAnimation(m.animation, 1.5f);
+    glm::vec3 x = glm::vec3(close * glm::vec4(1, 0, 0, 0));
+    EXPECT_NEAR(x.x, std::cos(glm::radians(255.0f)), 1e-4f);
+    EXPECT_NEAR(x.z, -std::sin(glm::radians(255.0f)), 1e-4f);
+    // A still object gets no inner steps.
+    Scene still = loadScene(writeTemp("still.json", spinningSphere(0.0f, 0.5f)));
+    still.setFrame(1.0f);
+    EXPECT_EQ(still.meshes[0].timeSteps(), 2u);
+}
+
 TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {
     // One triangle under a node whose translation goes from 0 to (2, 0, 0) over one second.
     float keys[8] = {0.0f, 1.0f, 0, 0, 0, 2, 0, 0}; // times, then two VEC3 values

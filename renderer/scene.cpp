@@ -192,6 +192,16 @@ Scene loadScene(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     Scene s = (ext == ".gltf" || ext == ".glb") ? loadGltfScene(path) : loadJsonScene(path);
+    // No material reflects more than it receives: diffuse plus highlight at most 1 per channel
+    // (reflection then takes its Schlick share of that, see surfaceBrdf in shading.cpp).
+    for (Material& m : s.materials) {
+        glm::vec3 sum = m.diffuse + m.specular;
+        float peak = std::max(sum.x, std::max(sum.y, sum.z));
+        if (peak > 1.0f) {
+            m.diffuse /= peak;
+            m.specular /= peak;
+        }
+    }
     // A scene without triangles renders only its background: refused when it declared geometry
     // (the loaders name the file), said on stderr when it declared none.
     if (s.triangleCount(false) + s.triangleCount(true) == 0)

@@ -159,10 +159,32 @@ struct LightLane {
     int32_t ok;
 };
 
+/// The direct-lighting BRDF, per channel: (1 - F) (kd / pi + ks (n + 2) / (2 pi) cos^n(alpha)),
+/// alpha between the mirrored light direction (-wi + 2 cosX nf) and the view direction (-dir), and F
+/// the Schlick weight the reflection ray takes (0 for a material without reflection), so diffuse and
+/// highlight get only what reflection leaves. cosX = nf.wi, ndotd = nf.dir, wdotd = wi.dir.
+struct Rgb {
+    float r, g, b;
+};
+
+__attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, float wdotd, float kdR, float kdG,
+                                                       float kdB, float ksR, float ksG, float ksB, float phongN,
+                                                       float rfR, float rfG, float rfB) {
+    float ca = wdotd - 2.0f * cosX * ndotd;
+    ca = ca > 0.0f ? ca : 0.0f;
+    float spec = (phongN + 2.0f) * 0.5f * kInvPi * fastPow(ca, phongN);
+    bool reflects = (rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f);
+    float cosO = -ndotd;
+    float fR = reflects ? schlick(cosO, rfR) : 0.0f, fG = reflects ? schlick(cosO, rfG) : 0.0f,
+          fB = reflects ? schlick(cosO, rfB) : 0.0f;
+    return {(1.0f - fR) * (kdR * kInvPi + ksR * spec), (1.0f - fG) * (kdG * kInvPi + ksG * spec),
+            (1.0f - fB) * (kdB * kInvPi + ksB * spec)};
+}
+
 __attribute__((always_inline)) inline LightLane lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz,
                            float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
-                           float ksR, float ksG, float ksB, float phongN, const LightSelection::Light& l, float su,
-                           float sv) {
+                           float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB,
+                           const LightSelection::Light& l, float su, float sv) {
     float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
     float yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy, yz = l.cz + l.uz * sx + l.vz * sy;
     float tx = yx - px, ty = yy - py, tz = yz - pz;
@@ -172,18 +194,14 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     float cosX = nx * wx + ny * wy + nz * wz;
     float cosL = -(l.nx * wx + l.ny * wy + l.nz * wz);
     float cosG = gx * wx + gy * wy + gz * wz;
-    // Phong BRDF kd / pi + ks (n + 2) / (2 pi) cos^n(alpha), alpha between the mirrored light
-    // direction (-wi + 2 cosX nf) and the view direction (-dir).
     float ndotd = nx * dx + ny * dy + nz * dz;
-    float ca = (wx * dx + wy * dy + wz * dz) - 2.0f * cosX * ndotd;
-    ca = ca > 0.0f ? ca : 0.0f;
-    float spec = (phongN + 2.0f) * 0.5f * kInvPi * fastPow(ca, phongN);
+    Rgb f = surfaceBrdf(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN, rfR, rfG, rfB);
     // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
     float k = cosX * cosL / (dist2 * l.pdf);
     LightLane o;
-    o.r = wR * (kdR * kInvPi + ksR * spec) * l.ir * k;
-    o.g = wG * (kdG * kInvPi + ksG * spec) * l.ig * k;
-    o.b = wB * (kdB * kInvPi + ksB * spec) * l.ib * k;
+    o.r = wR * f.r * l.ir * k;
+    o.g = wG * f.g * l.ig * k;
+    o.b = wB * f.b * l.ib * k;
     o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (cosL > 0.0f) & (cosG > 0.0f) & ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
     glm::vec3 so = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
     glm::vec3 se = offsetRayOrigin({px, py, pz}, {gx, gy, gz});
@@ -216,10 +234,14 @@ __attribute__((always_inline)) inline GlossLane glossLane(float nx, float ny, fl
     o.r = wR * schlick(cosI, rfR);
     o.g = wG * schlick(cosI, rfG);
     o.b = wB * schlick(cosI, rfB);
+    // A lobe sample below the surface is folded back above it (mirrored in the tangent plane), so
+    // the lobe keeps all its energy at grazing angles and low exponents: the weight stays F.
+    float below = o.x * gx + o.y * gy + o.z * gz;
+    float fold = below < 0.0f ? -2.0f * below : 0.0f;
+    o.x += fold * gx; o.y += fold * gy; o.z += fold * gz;
     int32_t reflects = (rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f);
-    int32_t above = o.x * gx + o.y * gy + o.z * gz > 0.0f; // perturbed below the surface: none
     int32_t strong = (o.r >= kMinWeight) | (o.g >= kMinWeight) | (o.b >= kMinWeight);
-    o.ok = reflects & above & strong;
+    o.ok = reflects & strong;
     return o;
 }
 
@@ -284,8 +306,8 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
         ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
                        st.weight.x, st.weight.y, st.weight.z, mat.diffuse.x, mat.diffuse.y, mat.diffuse.z,
-                       mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent,
-                       L.lights[li], su.x, su.y);
+                       mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, mat.reflect.x,
+                       mat.reflect.y, mat.reflect.z, L.lights[li], su.x, su.y);
     }
     GlossLane gl{};
     if (mat.reflects()) {
@@ -410,7 +432,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         for (int i = 0; i < n; ++i)
             ll[i] = lightLane(px[i], py[i], pz[i], nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i],
                               ray.dirZ[i], wR[i], wG[i], wB[i], kdR[i], kdG[i], kdB[i], ksR[i], ksG[i], ksB[i],
-                              phongN[i], L.lights[light[i]], lu[i], lv[i]);
+                              phongN[i], rfR[i], rfG[i], rfB[i], L.lights[light[i]], lu[i], lv[i]);
     } else {
         for (int i = 0; i < n; ++i) ll[i].ok = 0;
     }
@@ -425,6 +447,30 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     }
     for (int i = 0; i < n; ++i)
         if (surface[i] == 1) finishLane(ctx, hits[i], st[i], light[i], ll[i], gl[i], out[i]);
+}
+
+glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {
+    // The view ray arrives at angle acos(cosO) off the normal +z; incident directions stratified on
+    // the hemisphere (uniform in cos theta and phi: pdf 1 / (2 pi)).
+    float sinO = std::sqrt(std::max(0.0f, 1.0f - cosO * cosO));
+    glm::vec3 d(sinO, 0.0f, -cosO);
+    double sum[3] = {0, 0, 0};
+    for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
+            float c = (float(a) + 0.5f) / float(n), phi = 2.0f * kPi * (float(b) + 0.5f) / float(n);
+            float s = std::sqrt(1.0f - c * c);
+            glm::vec3 wi(s * std::cos(phi), s * std::sin(phi), c);
+            Rgb f = surfaceBrdf(c, d.z, glm::dot(wi, d), m.diffuse.x, m.diffuse.y, m.diffuse.z, m.specular.x,
+                                m.specular.y, m.specular.z, m.phongExponent, m.reflect.x, m.reflect.y, m.reflect.z);
+            double w = double(c) * 2.0 * double(kPi) / double(n * n);
+            sum[0] += f.r * w;
+            sum[1] += f.g * w;
+            sum[2] += f.b * w;
+        }
+    // The reflection ray carries F, the whole lobe (samples below the surface are folded back).
+    glm::vec3 refl(0.0f);
+    if (m.reflects()) refl = {schlick(cosO, m.reflect.x), schlick(cosO, m.reflect.y), schlick(cosO, m.reflect.z)};
+    return glm::vec3(float(sum[0]), float(sum[1]), float(sum[2])) + refl;
 }
 
 } // namespace drt

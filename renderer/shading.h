@@ -83,6 +83,11 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
 /// the naive renderer computes with the same formulas as the packet renderer.
 void shade(const ShadingContext& ctx, const RayHit1& ray, const PathState& state, ShadeResult& out);
 
+/// What a Phong/gloss material reflects of light arriving uniformly from every direction, seen at
+/// cos(theta) = cosO off its normal: the direct-lighting BRDF integrated over the hemisphere
+/// (n x n strata) plus the reflection ray's weight. Energy conservation means <= 1 per channel.
+glm::vec3 materialAlbedo(const Material& material, float cosO, int n = 256);
+
 /// Moves a surface point off its surface along unit normal n by a few ulps of its largest
 /// coordinate, so that rays leaving it do not hit the surface again, near the origin or far from it.
 /// Inline, plain integer and float arithmetic: packet loops vectorise it.

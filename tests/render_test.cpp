@@ -143,6 +143,71 @@ TEST(Camera, UpParallelToViewFallsBackToAnotherAxis) {
     }
 }
 
+TEST(Shading, NoShippedMaterialReflectsMoreThanItReceives) {
+    // Diffuse plus highlight are clamped to 1 per channel at load and get only what the reflection's
+    // Schlick weight leaves; the reflection keeps its whole lobe. Directional albedo at several view
+    // angles, every material of every scene in scenes/ (kd 0.9 + ks 0.4, as the billiard balls had,
+    // reflected 1.3x what arrived).
+    int materials = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(DRT_SOURCE_DIR) + "/scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        Scene scene = loadScene(entry.path().string());
+        for (const Material& m : scene.materials) {
+            if (m.dielectric) continue;
+            for (float cosO : {1.0f, 0.7f, 0.3f, 0.05f}) {
+                glm::vec3 a = materialAlbedo(m, cosO);
+                EXPECT_LE(std::max(a.x, std::max(a.y, a.z)), 1.0f + 2e-3f) << entry.path() << " " << m.name << " cos " << cosO;
+            }
+            ++materials;
+        }
+    }
+    EXPECT_GT(materials, 20);
+    // The bound can fail: a material past it, as the loader would have taken it before clamping.
+    Material hot;
+    hot.diffuse = glm::vec3(0.9f);
+    hot.specular = glm::vec3(0.4f);
+    EXPECT_GT(materialAlbedo(hot, 1.0f).x, 1.1f);
+}
+
+TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
+    // A ray at 85 degrees off the normal onto a glossy plane of exponent 1: half the lobe lies below
+    // the surface. Every sample must still leave a reflection ray above the surface, weighted by
+    // Schlick's F (dropping the samples below lost about half of the reflected energy).
+    Scene scene;
+    scene.materials.push_back(Material{});
+    scene.materials[0].diffuse = glm::vec3(0.0f);
+    scene.materials[0].reflect = glm::vec3(0.5f);
+    scene.materials[0].glossExponent = 1.0f;
+    scene.meshes.push_back(makeQuad({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}));
+    std::unique_ptr<Sampler> sampler = makeSampler("random", 16, "sudoku16");
+    ShadingSettings settings;
+    std::vector<glm::vec3> edges;
+    LightSelection lights(scene.lights);
+    ShadingContext ctx{scene, *sampler, settings, edges, lights};
+    float theta = glm::radians(85.0f);
+    glm::vec3 dir(std::sin(theta), -std::cos(theta), 0.0f);
+    float F = schlick(std::cos(theta), 0.5f);
+    int children = 0;
+    double weight = 0;
+    const int n = 4096;
+    for (int i = 0; i < n; ++i) {
+        RayHit1 r{};
+        r.orgX = -dir.x; r.orgY = -dir.y; r.orgZ = 0.0f;
+        r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z;
+        r.tfar = 1.0f;
+        r.geomID = 0; r.primID = 0; r.u = 0.25f; r.v = 0.25f;
+        r.ngX = 0.0f; r.ngY = 1.0f; r.ngZ = 0.0f;
+        ShadeResult res;
+        shade(ctx, r, PathState::start(SampleKey{{i % 64, i / 64}, 0, 0}), res);
+        if (!res.child) continue;
+        ++children;
+        weight += res.childState.weight.x;
+        EXPECT_GE(res.childDir.y, 0.0f);
+    }
+    EXPECT_EQ(children, n);
+    EXPECT_NEAR(weight / n, F, 1e-5);
+}
+
 TEST(Render, TraceWidthsGiveTheSameImage) {
     Scene scene = loadScene(kCornell);
     Renderer a(scene, TraceWidth::W16), b(scene, TraceWidth::W8x2), c(scene, TraceWidth::Adaptive);

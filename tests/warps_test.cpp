@@ -90,7 +90,9 @@ TEST_P(PhongLobe, MatchesPdfChiSquare) {
     float exponent = GetParam();
     std::mt19937 rng(5);
     const int nTheta = 16, nPhi = 32;
-    // Cells in (cos theta, phi) on the upper hemisphere.
+    // Cells in (cos theta, phi) on the upper hemisphere; the cos theta edges follow the lobe's cdf
+    // (cos^(n+1) uniform), so that sharp lobes (2048, 4096) still spread over every cell.
+    auto edge = [&](int t) { return std::pow(double(t) / nTheta, 1.0 / (double(exponent) + 1.0)); };
     std::vector<double> obs(nTheta * nPhi, 0.0), exp(nTheta * nPhi, 0.0);
     for (int i = 0; i < kSamples; ++i) {
         glm::vec3 w = samplePhongLobe(uniform2(rng), exponent);
@@ -98,19 +100,24 @@ TEST_P(PhongLobe, MatchesPdfChiSquare) {
         ASSERT_GE(w.z, 0.0f);
         float phi = std::atan2(w.y, w.x);
         if (phi < 0) phi += 2 * kPi;
-        int ct = std::clamp(int(w.z * nTheta), 0, nTheta - 1), cp = std::clamp(int(phi / (2 * kPi) * nPhi), 0, nPhi - 1);
+        int ct = std::clamp(int(std::pow(double(w.z), double(exponent) + 1.0) * nTheta), 0, nTheta - 1);
+        int cp = std::clamp(int(phi / (2 * kPi) * nPhi), 0, nPhi - 1);
         obs[ct * nPhi + cp] += 1;
     }
     // Solid angle d omega = d(cos theta) d phi.
-    for (int t = 0; t < nTheta; ++t)
-        for (int p = 0; p < nPhi; ++p)
-            exp[t * nPhi + p] = kSamples * integrate([&](double c, double) { return phongLobePdf(float(c), exponent); },
-                                                     double(t) / nTheta, double(t + 1) / nTheta, 2 * kPi * p / nPhi,
-                                                     2 * kPi * (p + 1) / nPhi, 64);
+    // The pdf does not depend on phi: integrate it over each cos theta band (fine midpoint steps,
+    // the sharp lobes rise steeply inside their bands), then share the band out over phi.
+    for (int t = 0; t < nTheta; ++t) {
+        const int steps = 4096;
+        double a = edge(t), b = edge(t + 1), band = 0;
+        for (int k = 0; k < steps; ++k) band += phongLobePdf(float(a + (k + 0.5) * (b - a) / steps), exponent);
+        band *= (b - a) / steps * 2 * kPi;
+        for (int p = 0; p < nPhi; ++p) exp[t * nPhi + p] = kSamples * band / nPhi;
+    }
     EXPECT_GT(test::chi2Test(obs, exp), kSignificance) << "exponent " << exponent;
 }
 
-INSTANTIATE_TEST_SUITE_P(Exponents, PhongLobe, ::testing::Values(1.0f, 10.0f, 100.0f));
+INSTANTIATE_TEST_SUITE_P(Exponents, PhongLobe, ::testing::Values(1.0f, 10.0f, 100.0f, 2048.0f, 4096.0f));
 
 TEST(Warps, PhongLobePdfIntegratesToOne) {
     for (float n : {0.0f, 1.0f, 32.0f, 2048.0f}) {

@@ -25,6 +25,7 @@ struct Mesh {
     std::vector<std::vector<glm::vec3>> positionsInner, normalsInner; // time steps strictly between
     std::vector<glm::uvec3> triangles;
     uint32_t material = 0;
+    int32_t light = -1; // the scene light this emitting quad shows (-1: none)
     // Animated meshes: object-space vertices and world transforms by frame (empty when static).
     std::vector<glm::vec3> basePositions, baseNormals;
     std::vector<MatrixKey> animation;

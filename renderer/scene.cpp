@@ -152,7 +152,8 @@ size_t Scene::triangleCount(bool moving) const {
 }
 
 void Scene::addLightGeometry() {
-    for (const RectLight& l : lights) {
+    for (size_t li = 0; li < lights.size(); ++li) {
+        const RectLight& l = lights[li];
         if (!l.visible || l.area() <= 0.0f) continue;
         Material emitter;
         emitter.name = "light";
@@ -163,6 +164,7 @@ void Scene::addLightGeometry() {
         Mesh q = makeQuad(a, a + eu, a + eu + ev, a + ev);
         q.name = "light";
         q.material = uint32_t(materials.size() - 1);
+        q.light = int32_t(li);
         meshes.push_back(std::move(q));
     }
 }

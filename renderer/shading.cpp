@@ -38,8 +38,9 @@ LightSelection::LightSelection(const std::vector<RectLight>& sceneLights) {
         cdf.push_back(i + 1 == power.size() ? 1.0f : float(acc));
         const RectLight& l = sceneLights[i];
         glm::vec3 eu = l.edgeU(), ev = l.edgeV();
-        lights.push_back({l.center.x, l.center.y, l.center.z, eu.x, eu.y, eu.z, ev.x, ev.y, ev.z, l.normal.x,
-                                l.normal.y, l.normal.z, l.intensity.x, l.intensity.y, l.intensity.z, float(p)});
+        float misArea = l.visible ? glm::length(glm::cross(eu, ev)) : 0.0f;
+        lights.push_back({l.center.x, l.center.y, l.center.z, eu.x, eu.y, eu.z, ev.x, ev.y, ev.z, l.normal.x, l.normal.y,
+                          l.normal.z, l.intensity.x, l.intensity.y, l.intensity.z, float(p), misArea});
     }
 }
 
@@ -84,6 +85,7 @@ void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm::vec3 d
     out.childState.depth = uint8_t(st.depth + 1);
     out.childState.refractions = uint8_t(refractions);
     out.childState.key.bounce = st.depth + 1u;
+    out.childState.lobePdf = 0.0f;
 }
 
 /// A ray's hit as shading sees it: the point, the normals facing the ray, the material.
@@ -159,6 +161,24 @@ struct LightLane {
     int32_t ok;
 };
 
+/// Density (solid angle) of the folded glossy lobe at direction w above the surface: the Phong
+/// lobe of exponent n around the unit mirror direction m, plus its part below the surface that
+/// glossLane folds onto w (the lobe at w mirrored in the tangent plane of unit normal g).
+__attribute__((always_inline)) inline float foldedLobePdf(float wx, float wy, float wz, float mx, float my, float mz,
+                                                          float gx, float gy, float gz, float n) {
+    float wg = wx * gx + wy * gy + wz * gz;
+    float c1 = wx * mx + wy * my + wz * mz;
+    float c2 = c1 - 2.0f * wg * (gx * mx + gy * my + gz * mz); // (w - 2 (w.g) g) . m
+    float k = (n + 1.0f) * 0.5f * kInvPi;
+    return k * ((c1 > 0.0f ? fastPow(c1, n) : 0.0f) + (c2 > 0.0f ? fastPow(c2, n) : 0.0f));
+}
+
+/// Power-heuristic weight of the strategy with density a against the one with density b.
+__attribute__((always_inline)) inline float powerHeuristic(float a, float b) {
+    float a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
+
 /// The direct-lighting BRDF, per channel: (1 - F) (kd / pi + ks (n + 2) / (2 pi) cos^n(alpha)),
 /// alpha between the mirrored light direction (-wi + 2 cosX nf) and the view direction (-dir), and F
 /// the Schlick weight the reflection ray takes (0 for a material without reflection), so diffuse and
@@ -184,7 +204,7 @@ __attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, f
 __attribute__((always_inline)) inline LightLane lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz,
                            float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
                            float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB,
-                           const LightSelection::Light& l, float su, float sv) {
+                           float glossN, const LightSelection::Light& l, float su, float sv) {
     float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
     float yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy, yz = l.cz + l.uz * sx + l.vz * sy;
     float tx = yx - px, ty = yy - py, tz = yz - pz;
@@ -198,10 +218,19 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     Rgb f = surfaceBrdf(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN, rfR, rfG, rfB);
     // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
     float k = cosX * cosL / (dist2 * l.pdf);
+    // The glossy lobe seen through the light sample, F p_lobe / cosX, weighted against the reflection
+    // ray that could have found the same point (power heuristic; 1 where rays cannot hit the light).
+    bool glossy = (glossN > 0.0f) & ((rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f));
+    float mx = dx - 2.0f * ndotd * nx, my = dy - 2.0f * ndotd * ny, mz = dz - 2.0f * ndotd * nz;
+    float pLobe = glossy ? foldedLobePdf(wx, wy, wz, mx, my, mz, gx, gy, gz, glossN) : 0.0f;
+    float pLight = dist2 * l.pdf / (cosL * l.misArea); // solid angle; +inf for a light rays cannot hit
+    float wLight = l.misArea > 0.0f ? powerHeuristic(pLight, pLobe) : 1.0f;
+    float cosO = -ndotd;
+    float g = glossy & (cosX > 0.0f) ? pLobe / cosX * wLight : 0.0f;
     LightLane o;
-    o.r = wR * f.r * l.ir * k;
-    o.g = wG * f.g * l.ig * k;
-    o.b = wB * f.b * l.ib * k;
+    o.r = wR * (f.r + schlick(cosO, rfR) * g) * l.ir * k;
+    o.g = wG * (f.g + schlick(cosO, rfG) * g) * l.ig * k;
+    o.b = wB * (f.b + schlick(cosO, rfB) * g) * l.ib * k;
     o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (cosL > 0.0f) & (cosG > 0.0f) & ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
     glm::vec3 so = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
     glm::vec3 se = offsetRayOrigin({px, py, pz}, {gx, gy, gz});
@@ -214,6 +243,7 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
 /// (exponent 0: the mirror itself) and its Schlick-weighted throughput.
 struct GlossLane {
     float x, y, z, r, g, b;
+    float pdf; // folded-lobe density of the direction (0 for a mirror: no MIS)
     int32_t ok;
 };
 
@@ -239,6 +269,7 @@ __attribute__((always_inline)) inline GlossLane glossLane(float nx, float ny, fl
     float below = o.x * gx + o.y * gy + o.z * gz;
     float fold = below < 0.0f ? -2.0f * below : 0.0f;
     o.x += fold * gx; o.y += fold * gy; o.z += fold * gz;
+    o.pdf = glossy ? foldedLobePdf(o.x, o.y, o.z, w.x, w.y, w.z, gx, gy, gz, glossN) : 0.0f;
     int32_t reflects = (rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f);
     int32_t strong = (o.r >= kMinWeight) | (o.g >= kMinWeight) | (o.b >= kMinWeight);
     o.ok = reflects & strong;
@@ -276,9 +307,25 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const Path
     o.childState.weight = weight;
     o.childState.depth = uint8_t(st.depth + 1);
     o.childState.key.bounce = st.depth + 1u;
+    o.childState.lobePdf = gl.pdf;
 }
 
 } // namespace
+
+/// MIS weight of emission that a glossy reflection ray found on a light's quad: the power heuristic
+/// of the lobe's density against the light sample's for the same point (1 for any other ray).
+inline float emitterWeight(const ShadingContext& ctx, const Mesh& mesh, const PathState& st, glm::vec3 dir, float t) {
+    if (mesh.light < 0 || !(st.lobePdf > 0.0f)) return 1.0f;
+    const LightSelection::Light& l = ctx.lightSelection.lights[size_t(mesh.light)];
+    float cosL = -(l.nx * dir.x + l.ny * dir.y + l.nz * dir.z);
+    if (!(cosL > 0.0f) || !(l.misArea > 0.0f)) return 1.0f;
+    return powerHeuristic(st.lobePdf, t * t * l.pdf / (cosL * l.misArea));
+}
+
+/// True when light sampling evaluates the material: diffuse, highlight or a glossy lobe.
+inline bool lightSampled(const Material& m) {
+    return maxComponent(m.diffuse) > 0.0f || maxComponent(m.specular) > 0.0f || m.glossy();
+}
 
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
     glm::vec3 dir(r.dirX, r.dirY, r.dirZ);
@@ -294,20 +341,21 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.primID, r.u, r.v,
                           {r.ngX, r.ngY, r.ngZ});
     const Material& mat = *h.mat;
-    if (h.front && maxComponent(mat.emission) > 0.0f) out.radiance += st.weight * mat.emission;
+    if (h.front && maxComponent(mat.emission) > 0.0f)
+        out.radiance += st.weight * mat.emission * emitterWeight(ctx, scene.meshes[r.geomID], st, dir, t);
     if (mat.dielectric)
         return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st, ctx.sampler.get1D(st.key, Dim::Split), out);
     // The packet path's lane formulas, once; sample values only for what the material uses.
     LightLane ll{};
     uint32_t li = 0;
     const LightSelection& L = ctx.lightSelection;
-    if (!L.lights.empty() && (maxComponent(mat.diffuse) > 0.0f || maxComponent(mat.specular) > 0.0f)) {
+    if (!L.lights.empty() && lightSampled(mat)) {
         if (L.lights.size() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
         ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
                        st.weight.x, st.weight.y, st.weight.z, mat.diffuse.x, mat.diffuse.y, mat.diffuse.z,
                        mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, mat.reflect.x,
-                       mat.reflect.y, mat.reflect.z, L.lights[li], su.x, su.y);
+                       mat.reflect.y, mat.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
     }
     GlossLane gl{};
     if (mat.reflects()) {
@@ -373,13 +421,16 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         surface[i] = 0;
         if (m) {
             hits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, m};
-            if (front[i] && maxComponent(m->emission) > 0.0f) out[i].radiance += st[i].weight * m->emission;
+            if (front[i] && maxComponent(m->emission) > 0.0f)
+                out[i].radiance += st[i].weight * m->emission *
+                                   emitterWeight(ctx, scene.meshes[rh.hit.geomID[i]], st[i],
+                                                 {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]);
             if (m->dielectric) {
                 surface[i] = 2;
                 dielectric += 1;
             } else {
                 surface[i] = 1;
-                lit += maxComponent(m->diffuse) > 0.0f || maxComponent(m->specular) > 0.0f ? 1 : 0;
+                lit += lightSampled(*m) ? 1 : 0;
                 reflective += m->reflects() ? 1 : 0;
                 glossy += m->reflects() && m->glossExponent > 0.0f ? 1 : 0;
             }
@@ -432,7 +483,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         for (int i = 0; i < n; ++i)
             ll[i] = lightLane(px[i], py[i], pz[i], nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i],
                               ray.dirZ[i], wR[i], wG[i], wB[i], kdR[i], kdG[i], kdB[i], ksR[i], ksG[i], ksB[i],
-                              phongN[i], rfR[i], rfG[i], rfB[i], L.lights[light[i]], lu[i], lv[i]);
+                              phongN[i], rfR[i], rfG[i], rfB[i], glossN[i], L.lights[light[i]], lu[i], lv[i]);
     } else {
         for (int i = 0; i < n; ++i) ll[i].ok = 0;
     }

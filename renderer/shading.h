@@ -25,8 +25,9 @@ struct PathState {
     SampleKey key;
     uint8_t depth;       // bounces so far (also the sample key's bounce)
     uint8_t refractions; // refractions so far
+    float lobePdf;       // solid-angle pdf of the glossy lobe that chose this ray (0: none; for MIS)
 
-    static PathState start(const SampleKey& key) { return {glm::vec3(1.0f), key, 0, 0}; }
+    static PathState start(const SampleKey& key) { return {glm::vec3(1.0f), key, 0, 0, 0.0f}; }
 };
 
 /// The outcome of shading one hit: radiance added now, at most one shadow ray (from the light
@@ -52,6 +53,7 @@ struct LightSelection {
     struct Light {
         float cx, cy, cz, ux, uy, uz, vx, vy, vz, nx, ny, nz; // centre, edges, unit normal
         float ir, ig, ib, pdf;                               // intensity, probability of choice
+        float misArea;                                       // area reflection rays can hit (0: none)
     };
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
     std::vector<float> pdf;

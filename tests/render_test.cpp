@@ -208,6 +208,54 @@ TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
     EXPECT_NEAR(weight / n, F, 1e-5);
 }
 
+TEST(Lighting, GlossyReflectionOfALightCountsOnce) {
+    // A glossy plane (no diffuse, no highlight) reflecting a visible rectangular light out of the
+    // camera's view. The light's image in the plane is estimated three ways: light samples and
+    // reflection rays combined by MIS (the renderer), light samples alone (the light made invisible
+    // to rays), reflection rays alone (the light replaced by an emitting quad). All three agree within
+    // 1%; counting both strategies in full doubled the highlight.
+    Scene base;
+    base.camera.position = {0, 1, 3};
+    base.camera.target = {0, -1, -3};
+    base.camera.fovY = 30.0f;
+    base.camera.shutterClose = 0.0f;
+    Material plane;
+    plane.name = "plane";
+    plane.diffuse = glm::vec3(0.0f);
+    plane.reflect = glm::vec3(0.5f);
+    plane.glossExponent = 30.0f;
+    base.materials.push_back(plane);
+    base.meshes.push_back(makeQuad({-20, 0, -20}, {-20, 0, 20}, {20, 0, 20}, {20, 0, -20}));
+    RectLight light;
+    light.center = {0.0f, 1.5f, -3.0f};
+    light.normal = glm::normalize(glm::vec3(0.0f, -1.5f, 3.0f));
+    light.size = glm::vec2(1.0f);
+    light.intensity = glm::vec3(20.0f);
+    base.lights.push_back(light);
+
+    Scene lightOnly = base;
+    lightOnly.lights[0].visible = false;
+    Scene raysOnly = base;
+    raysOnly.lights.clear();
+    Material emitter;
+    emitter.emission = light.intensity / light.area();
+    raysOnly.materials.push_back(emitter);
+    glm::vec3 eu = light.edgeU(), ev = light.edgeV(), a = light.center - 0.5f * eu - 0.5f * ev;
+    raysOnly.meshes.push_back(makeQuad(a, a + eu, a + eu + ev, a + ev));
+    raysOnly.meshes.back().material = 1;
+
+    RenderSettings s;
+    s.width = s.height = 48;
+    s.spp = 256;
+    s.sampler = "random";
+    double mis = meanValue(Renderer(base).render(s));
+    double viaLight = meanValue(Renderer(lightOnly).render(s));
+    double viaRays = meanValue(Renderer(raysOnly).render(s));
+    ASSERT_GT(viaRays, 1e-3);
+    EXPECT_NEAR(mis, viaRays, 0.01 * viaRays) << "mis " << mis << " rays " << viaRays << " light " << viaLight;
+    EXPECT_NEAR(viaLight, viaRays, 0.01 * viaRays) << "mis " << mis << " rays " << viaRays << " light " << viaLight;
+}
+
 TEST(Render, TraceWidthsGiveTheSameImage) {
     Scene scene = loadScene(kCornell);
     Renderer a(scene, TraceWidth::W16), b(scene, TraceWidth::W8x2), c(scene, TraceWidth::Adaptive);

@@ -649,11 +649,82 @@ TEST(Animation, BilliardsSceneMatchesThePaper) {
     s.spp = 1;
     for (int frame : {0, 100, 199}) {
         r.setFrame(float(frame));
-        Image img = r.render(s);
-        EXPECT_TRUE(allFinite(img)) << frame;
+        RenderStats st;
+        Image img = r.render(s, &st);
+        EXPECT_EQ(st.nonfiniteSamples, 0u) << frame;
         EXPECT_GT(meanValue(img), 1e-3) << frame;
     }
+    // Round balls at every frame's every motion time step (a blend of key matrices squashed the
+    // spinning ones): each ball's vertices stay at one distance from their centroid.
+    int balls = 0;
+    for (int frame = 0; frame < 40; frame += 3) {
+        scene.setFrame(float(frame));
+        for (const Mesh& m : scene.meshes) {
+            if (!m.animated() || m.name.rfind("ball", 0) != 0) continue;
+            if (frame == 0) ++balls;
+            for (unsigned k = 0; k < m.timeSteps(); ++k) {
+                const auto& pos = m.stepPositions(k);
+                glm::vec3 c(0.0f);
+                for (const glm::vec3& p : pos) c += p;
+                c /= float(pos.size());
+                float lo = 1e9f, hi = 0.0f;
+                for (const glm::vec3& p : pos) lo = std::min(lo, glm::length(p - c)), hi = std::max(hi, glm::length(p - c));
+                ASSERT_LT(hi - lo, 1e-3f * hi) << m.name << " frame " << frame << " step " << k;
+            }
+        }
+    }
+    EXPECT_EQ(balls, 16);
 }
+
+namespace {
+
+/// Renders a shipped scene at the reference settings: 64x64, 16 spp, the default sampler.
+Image renderForReference(const std::string& name, int frame) {
+    Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/" + name + ".json");
+    if (frame >= 0) scene.setFrame(float(frame));
+    RenderSettings s;
+    s.width = s.height = 64;
+    s.spp = 16;
+    return Renderer(scene).render(s);
+}
+
+} // namespace
+
+class ReferenceImage : public ::testing::TestWithParam<std::pair<const char*, int>> {};
+
+TEST_P(ReferenceImage, MatchesStoredReference) {
+    // As Embree's tutorials do with --compare: a stored small render of every scene in scenes/,
+    // regenerated only on purpose (DRT_UPDATE_REFERENCES=1 writes them; commit the change with the
+    // reason). Tolerance: RMSE at most 1% of the reference's mean and mean |difference| at most
+    // 0.2% of it: the render is deterministic, so what is left is Embree's traversal on other ISAs.
+    auto [name, frame] = GetParam();
+    std::string path = std::string(DRT_SOURCE_DIR) + "/tests/references/" + name + ".exr";
+    Image img = renderForReference(name, frame);
+    if (std::getenv("DRT_UPDATE_REFERENCES")) {
+        writeImage(img, path);
+        GTEST_SKIP() << "wrote " << path;
+    }
+    Image ref = readImage(path);
+    ASSERT_EQ(ref.width, img.width);
+    double mean = meanValue(ref);
+    ASSERT_GT(mean, 0.0);
+    EXPECT_LE(rmse(img, ref), 0.01 * mean) << name;
+    EXPECT_LE(meanAbsDiff(img, ref), 0.002 * mean) << name;
+}
+
+TEST(ReferenceImages, EveryShippedSceneHasOne) {
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(DRT_SOURCE_DIR) + "/scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        std::string ref = std::string(DRT_SOURCE_DIR) + "/tests/references/" + entry.path().stem().string() + ".exr";
+        EXPECT_TRUE(std::filesystem::exists(ref)) << entry.path() << " has no reference image";
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceImage,
+                         ::testing::Values(std::make_pair("cornell", -1), std::make_pair("sampling", -1),
+                                           std::make_pair("checker", -1), std::make_pair("engine", -1),
+                                           std::make_pair("billiards", 20)),
+                         [](const auto& info) { return std::string(info.param.first); });
 
 TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
     for (float scale : {1e-3f, 1.0f, 5.0f, 1e3f, 1e5f, 1e7f}) {

@@ -305,9 +305,15 @@ TEST(Render, NoNanOrInfInTestScenes) {
             for (auto& m : scene.materials)
                 if (m.reflects()) m.glossExponent = 1.0f; // widest lobe: most rays below the horizon
             Renderer r(scene);
-            Image img = r.render(small(4));
-            EXPECT_TRUE(allFinite(img)) << aperture << " " << lightSize;
-            EXPECT_GT(meanValue(img), 0.01);
+            for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+                RenderSettings s = small(4);
+                s.mode = mode;
+                RenderStats st;
+                Image img = r.render(s, &st);
+                // The renderer blackens non-finite samples, so count those rather than look at the image.
+                EXPECT_EQ(st.nonfiniteSamples, 0u) << aperture << " " << lightSize;
+                EXPECT_GT(meanValue(img), 0.01);
+            }
         }
 }
 

@@ -563,7 +563,7 @@ TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
     // Two lights of similar power: the light is chosen from its own sampler dimension (by power),
     // so coop-sudoku stratifies the choice too and keeps its lead over random. With a hashed choice
     // outside the sampler (the code before), the choice noise was the same for every sampler.
-    // Measured: 0.61x random (one light: 0.52x); with the hashed choice 0.80x, which fails here.
+    // Measured: 0.54x random (one light: 0.53x); with the hashed choice 0.80x, which fails here.
     Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json");
     RectLight second = scene.lights[0];
     second.center = {-2.5f, 3.5f, 2.0f};
@@ -581,7 +581,7 @@ TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
     double coop = rmse(r.render(s), ref);
     s.sampler = "random";
     double random = rmse(r.render(s), ref);
-    EXPECT_LT(coop, 0.65 * random) << "coop-sudoku " << coop << " random " << random;
+    EXPECT_LT(coop, 0.6 * random) << "coop-sudoku " << coop << " random " << random;
 }
 
 TEST(Animation, SpinningSphereRendersLikeTheStillSphere) {

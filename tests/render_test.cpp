@@ -540,10 +540,12 @@ TEST(Lighting, LightSizeZeroIsPointLight) {
     EXPECT_LT(rmse(img, timg), 5e-4 * meanValue(img));
 }
 
-TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
-    // Section 4's claim on the soft-shadow/defocus/gloss scene at 16 spp, against a 1024-spp
-    // reference with independent per-pixel jittered samples.
-    Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json"));
+namespace {
+
+/// RMSE of coop-sudoku and of random at 16 spp against a 1024-spp reference with independent
+/// per-pixel jittered samples, 64x64.
+std::pair<double, double> coopAndRandomError(const Scene& scene) {
+    Renderer r(scene);
     RenderSettings s;
     s.width = s.height = 64;
     s.spp = 1024;
@@ -554,7 +556,14 @@ TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
     s.tiling = "sudoku16";
     double coop = rmse(r.render(s), ref);
     s.sampler = "random";
-    double random = rmse(r.render(s), ref);
+    return {coop, rmse(r.render(s), ref)};
+}
+
+} // namespace
+
+TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
+    // Section 4's claim on the soft-shadow/defocus/gloss scene at 16 spp.
+    auto [coop, random] = coopAndRandomError(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json"));
     EXPECT_LT(coop, random) << "coop-sudoku " << coop << " random " << random;
     EXPECT_LT(coop, 0.8 * random);
 }
@@ -570,17 +579,7 @@ TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
     second.normal = glm::normalize(glm::vec3(0.4f, -1.0f, -0.3f));
     second.intensity = {30.0f, 32.0f, 36.0f};
     scene.lights.push_back(second);
-    Renderer r(scene);
-    RenderSettings s;
-    s.width = s.height = 64;
-    s.spp = 1024;
-    s.sampler = "jittered-pixel";
-    Image ref = r.render(s);
-    s.spp = 16;
-    s.sampler = "coop-sudoku";
-    double coop = rmse(r.render(s), ref);
-    s.sampler = "random";
-    double random = rmse(r.render(s), ref);
+    auto [coop, random] = coopAndRandomError(scene);
     EXPECT_LT(coop, 0.6 * random) << "coop-sudoku " << coop << " random " << random;
 }
 

@@ -54,10 +54,17 @@ struct Worker {
     bool timedSingle = false; // time single-ray queries too (naive mode with --time-rays)
     uint64_t traceCycles[kRayTypeCount] = {}, shadeCycles = 0;
 
-    // The wave's radiance per sample slot and the ray queues (reflection, refraction; shadow per light).
-    std::vector<glm::vec3> radiance;
-    std::vector<QueuedRay> queue[kRayTypeCount];
-    std::vector<std::vector<QueuedShadow>> shadowQueue;
+    // The wave's radiance per sample slot and the ray queues (reflection, refraction; shadow per light):
+    // the thread's buffers, kept across tiles so that they are allocated once.
+    struct Buffers {
+        std::vector<glm::vec3> radiance;
+        std::vector<QueuedRay> queue[kRayTypeCount];
+        std::vector<std::vector<QueuedShadow>> shadowQueue;
+    };
+    Buffers& buffers;
+    std::vector<glm::vec3>& radiance = buffers.radiance;
+    std::vector<QueuedRay> (&queue)[kRayTypeCount] = buffers.queue;
+    std::vector<std::vector<QueuedShadow>>& shadowQueue = buffers.shadowQueue;
 
     void count(RayType t, int active) {
         stats.rays[size_t(t)] += uint64_t(active);
@@ -217,7 +224,13 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         // Flush denormals on every render thread.
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        Worker w{*tracer_, *sampler, ShadingContext{scene_, *sampler, rs, lightEdges, lightSelection}, {}};
+        // One set of buffers per render thread, kept across tiles and renders (emptied here, in case a
+        // render ended by an exception; waves leave them drained).
+        static thread_local Worker::Buffers buffers;
+        for (auto& q : buffers.queue) q.clear();
+        for (auto& q : buffers.shadowQueue) q.clear();
+        Worker w{*tracer_, *sampler, ShadingContext{scene_, *sampler, rs, lightEdges, lightSelection}, {}, false, {}, 0,
+                 buffers};
         w.timedSingle = rs.timeRayTypes;
         w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;

@@ -10,7 +10,8 @@
 #                                    libraries from ldd, the clang sanitizer/fuzzer runtime from the
 #                                    driver's link line, the compilers and build tools) and fails
 #                                    when a package is neither in scripts/packages.txt nor a hard
-#                                    dependency (Depends/Pre-Depends, no Recommends) of one there.
+#                                    dependency (Depends/Pre-Depends, no Recommends, as dpkg records
+#                                    them for the installed packages) of one there.
 #                                    --without drops a package from the list (the script's self-test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -140,10 +141,45 @@ closure() {
 
   sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' scripts/packages.txt >"$tmp/list"
   for p in "${without[@]}"; do grep -vx "$p" "$tmp/list" >"$tmp/l2" || true; mv "$tmp/l2" "$tmp/list"; done
-  # Hard-dependency closure of the list (virtual packages appear as <name>).
-  # shellcheck disable=SC2046
-  apt-cache depends --recurse --no-recommends --no-suggests --no-conflicts --no-breaks --no-replaces \
-    --no-enhances $(cat "$tmp/list") 2>/dev/null | grep -v '^ ' | tr -d '<>' | sed 's/:.*//' | sort -u >"$tmp/closure"
+  # Hard-dependency closure of the list, from dpkg's own records of the installed packages (no apt
+  # lists needed): Depends and Pre-Depends, every alternative, virtual names through Provides.
+  dpkg-query -W -f='${Package}\t${Depends}, ${Pre-Depends}\t${Provides}\n' >"$tmp/db"
+  awk -F'\t' '
+    function names(field, out,    n, parts, i, alts, j, a) {
+      n = 0
+      split(field, parts, ",")
+      for (i in parts) {
+        split(parts[i], alts, "|")
+        for (j in alts) {
+          a = alts[j]; sub(/\(.*\)/, "", a); gsub(/[ \t]/, "", a); sub(/:.*/, "", a)
+          if (a != "") out[++n] = a
+        }
+      }
+      return n
+    }
+    FILENAME == ARGV[1] {
+      deps[$1] = $2
+      np = names($3, prov)
+      for (k = 1; k <= np; ++k) providers[prov[k]] = providers[prov[k]] " " $1
+      next
+    }
+    { queue[++tail] = $1 }
+    END {
+      for (head = 1; head <= tail; ++head) {
+        p = queue[head]
+        if (p in seen) continue
+        seen[p] = 1
+        print p
+        # A virtual name leads to the installed packages providing it.
+        if (!(p in deps)) {
+          split(providers[p], pv, " ")
+          for (k in pv) if (pv[k] != "") queue[++tail] = pv[k]
+          continue
+        }
+        nd = names(deps[p], d)
+        for (k = 1; k <= nd; ++k) queue[++tail] = d[k]
+      }
+    }' "$tmp/db" "$tmp/list" | sort -u >"$tmp/closure"
   # Essential packages are on every Debian system.
   dpkg-query -W -f='${Package} ${Essential}\n' | awk '$2 == "yes" { print $1 }' >>"$tmp/closure"
   sort -u -o "$tmp/closure" "$tmp/closure"

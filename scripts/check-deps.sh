@@ -9,7 +9,7 @@
 #                                    file they used (headers from Ninja's dependency log, shared
 #                                    libraries from ldd, the clang sanitizer/fuzzer runtime from the
 #                                    driver's link line, the compilers and build tools) and fails
-#                                    when a package is neither in scripts/packages.txt nor a hard
+#                                    when a package is neither in scripts/install-deps.sh nor a hard
 #                                    dependency (Depends/Pre-Depends, no Recommends, as dpkg records
 #                                    them for the installed packages) of one there.
 #                                    --without drops a package from the list (the script's self-test).
@@ -139,7 +139,9 @@ closure() {
   tmp=$(mktemp -d)
   trap 'rm -rf "$tmp"' EXIT
 
-  sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' scripts/packages.txt >"$tmp/list"
+  # The install list: the packages=( ... ) array of scripts/install-deps.sh.
+  sed -n '/^packages=(/,/^)/p' scripts/install-deps.sh | sed -e '1d;$d' -e 's/#.*//' | tr -s ' \t' '\n' |
+    sed '/^$/d' >"$tmp/list"
   for p in "${without[@]}"; do grep -vx "$p" "$tmp/list" >"$tmp/l2" || true; mv "$tmp/l2" "$tmp/list"; done
   # Hard-dependency closure of the list, from dpkg's own records of the installed packages (no apt
   # lists needed): Depends and Pre-Depends, every alternative, virtual names through Provides.
@@ -190,7 +192,7 @@ closure() {
   n=$(wc -l <"$tmp/files")
   # Owners outside the closure, one line each.
   awk 'NR == FNR { ok[$1] = 1; next } !($2 in ok) {
-         printf "check-deps: %s belongs to %s, which scripts/packages.txt does not install (add %s)\n", $1, $2, $2 }' \
+         printf "check-deps: %s belongs to %s, which scripts/install-deps.sh does not install (add %s)\n", $1, $2, $2 }' \
     "$tmp/closure" "$tmp/owners" >"$tmp/bad"
   bad=$(wc -l <"$tmp/bad")
   cat "$tmp/bad" >&2
@@ -200,7 +202,7 @@ closure() {
     echo "check-deps: closure FAILED: $bad of $n system files come from packages outside the install list" >&2
     exit 1
   fi
-  echo "check-deps: closure ok: $n system files, all from scripts/packages.txt or its hard dependencies" \
+  echo "check-deps: closure ok: $n system files, all from scripts/install-deps.sh or its hard dependencies" \
     "($(wc -l <"$tmp/list") listed, $(wc -l <"$tmp/closure") in the closure; $unowned not owned by a package)"
 }
 

@@ -1,10 +1,43 @@
 #!/usr/bin/env bash
-# Installs drt's build, test and benchmark dependencies (scripts/packages.txt) from Debian 12 packages.
+# Installs drt's build, test and benchmark dependencies from Debian 12 packages, without recommends, so
+# everything a build or test uses must be listed here or be a hard dependency of something listed
+# (scripts/check-deps.sh closure checks exactly that, reading this array).
 # Idempotent: packages already present are left alone; apt-get runs only when something is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-mapfile -t packages < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' scripts/packages.txt)
+packages=(
+  build-essential
+  cmake
+  ninja-build
+  pkg-config
+  libembree-dev
+  libtbb-dev
+  libglm-dev
+  libopenimageio-dev
+  openimageio-tools
+  libopenexr-dev
+  libtinygltf-dev
+  nlohmann-json3-dev
+  libcli11-dev
+  libgtest-dev
+  googletest
+  libglfw3-dev
+  libimgui-dev
+  # The engine scene and the glTF corpus tests read 2CylinderEngine and friends from here.
+  assimp-testmodels
+  # The sanitizer and fuzz builds: clang, and its runtime (ASan, UBSan, libFuzzer), which clang
+  # only recommends.
+  clang
+  libclang-rt-14-dev
+  # drt-error --plot
+  python3
+  python3-matplotlib
+  python3-numpy
+  # dpkg-query and dpkg -S (check-deps.sh) and apt-get (this script): essential, named so the closure holds them
+  dpkg
+  apt
+)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -2,7 +2,7 @@
 # Sets everything up and runs the whole test suite:
 #  1. the Release build and every GoogleTest suite (CTest);
 #  2. an AddressSanitizer + UndefinedBehaviorSanitizer build (clang) running the loader tests;
-#  3. the dependency check: every system file both builds used comes from scripts/packages.txt or a
+#  3. the dependency check: every system file both builds used comes from scripts/install-deps.sh or a
 #     hard dependency of it (and the check itself fails when clang's runtime is left off the list);
 #  4. the libFuzzer target of the scene and glTF loaders for a bounded time (DRT_FUZZ_SECONDS,
 #     default 60; 0 skips it, and the summary says so).

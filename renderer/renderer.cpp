@@ -48,7 +48,6 @@ struct QueuedShadow {
 /// converted to seconds once per render.
 struct Worker {
     const Tracer& tracer;
-    const Sampler& sampler;
     ShadingContext shading;
     RenderStats stats;
     bool timedSingle = false; // time single-ray queries too (naive mode with --time-rays)
@@ -212,11 +211,6 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     std::mutex statsMutex;
     RenderStats total;
     uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0;
-    std::vector<glm::vec3> lightEdges;
-    for (const RectLight& l : scene_.lights) {
-        lightEdges.push_back(l.edgeU());
-        lightEdges.push_back(l.edgeV());
-    }
     LightSelection lightSelection(scene_.lights);
 
     auto renderTile = [&](int tile) {
@@ -229,9 +223,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         static thread_local Worker::Buffers buffers;
         for (auto& q : buffers.queue) q.clear();
         for (auto& q : buffers.shadowQueue) q.clear();
-        Worker w{*tracer_, *sampler, ShadingContext{scene_, *sampler, rs, lightEdges, lightSelection}, {}, false, {}, 0,
-                 buffers};
-        w.timedSingle = rs.timeRayTypes;
+        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection}, {}, rs.timeRayTypes, {}, 0, buffers};
         w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);

@@ -34,7 +34,6 @@ LightSelection::LightSelection(const std::vector<RectLight>& sceneLights) {
         // Equal chances when no light has power (the estimate is zero anyway).
         double p = total > 0 ? power[i] / total : 1.0 / double(power.size());
         acc += p;
-        pdf.push_back(float(p));
         cdf.push_back(i + 1 == power.size() ? 1.0f : float(acc));
         const RectLight& l = sceneLights[i];
         glm::vec3 eu = l.edgeU(), ev = l.edgeV();

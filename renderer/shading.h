@@ -56,7 +56,6 @@ struct LightSelection {
         float misArea;                                       // area reflection rays can hit (0: none)
     };
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
-    std::vector<float> pdf;
     std::vector<Light> lights;
     explicit LightSelection(const std::vector<RectLight>& sceneLights);
     /// The light that u in [0,1) picks (inverting the cdf).
@@ -72,7 +71,6 @@ struct ShadingContext {
     const Scene& scene;
     const Sampler& sampler; // shading draws the dimensions its lanes need (Light, LightChoice, Gloss, Split)
     const ShadingSettings& settings;
-    const std::vector<glm::vec3>& lightEdges; // edgeU, edgeV of each light, computed once
     const LightSelection& lightSelection;
 };
 

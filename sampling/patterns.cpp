@@ -1,4 +1,5 @@
 #include "patterns.h"
+#include "registry.h"
 
 #include <algorithm>
 
@@ -68,12 +69,6 @@ glm::vec2 owenSobol(uint32_t i, uint32_t seed) {
     return {bitsToUnitFloat(sx), bitsToUnitFloat(sy)};
 }
 
-const std::vector<std::string>& patternStrategies() {
-    static const std::vector<std::string> names = {"uncoop-hammersley", "jittered", "indep-sudoku", "coop-sudoku",
-                                                   "coop-latin-sudoku", "coop-hammersley", "random-patterns", "owen-sobol"};
-    return names;
-}
-
 PatternSet makePatternSet(const std::string& strategy, uint32_t seed) {
     PatternSet set;
     if (strategy == "uncoop-hammersley" || strategy == "coop-hammersley") {
@@ -128,8 +123,9 @@ PatternSet makePatternSet(const std::string& strategy, uint32_t seed) {
             for (uint32_t j = 0; j < 16; ++j) set.points[k][j] = owenSobol(k * 16 + j, seed);
     } else {
         std::string known;
-        for (const auto& n : patternStrategies()) known += (known.empty() ? "" : ", ") + n;
-        throw Error("--sampler", "unknown sampler \"" + strategy + "\" (known: " + known + ")");
+        for (const SamplerInfo& s : samplerRegistry())
+            if (s.tiled) known += (known.empty() ? "" : ", ") + s.name;
+        throw Error("--sampler", "unknown pattern strategy \"" + strategy + "\" (known: " + known + ")");
     }
     return set;
 }

@@ -17,7 +17,6 @@ struct PatternSet {
 /// uncoop-hammersley, jittered, indep-sudoku, coop-sudoku, coop-latin-sudoku, coop-hammersley,
 /// random (independent uniform) and owen-sobol (Owen-scrambled Sobol, Burley 2020; its 16 patterns
 /// are consecutive 16-point blocks of one 256-point net, so they cooperate).
-const std::vector<std::string>& patternStrategies();
 /// Builds the pattern set of a strategy; `seed` decorrelates the randomised ones (jittered, random,
 /// owen-sobol, indep-sudoku). Throws drt::Error for an unknown name.
 PatternSet makePatternSet(const std::string& strategy, uint32_t seed);

@@ -4,6 +4,7 @@
 
 #include "sampling/pattern_sampler.h"
 #include "sampling/patterns.h"
+#include "sampling/registry.h"
 #include "sampling/sudoku.h"
 
 using namespace drt;
@@ -136,7 +137,9 @@ TEST(Patterns, IndepSudokuPatternsComeFromDifferentPuzzles) {
 }
 
 TEST(Patterns, AllStrategiesInUnitSquare) {
-    for (const std::string& name : patternStrategies()) {
+    for (const SamplerInfo& info : samplerRegistry()) {
+        if (!info.tiled) continue;
+        const std::string& name = info.name;
         PatternSet s = makePatternSet(name, 7);
         for (const auto& pat : s.points)
             for (auto p : pat) {

@@ -181,9 +181,8 @@ TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
     scene.meshes.push_back(makeQuad({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}));
     std::unique_ptr<Sampler> sampler = makeSampler("random", 16, "sudoku16");
     ShadingSettings settings;
-    std::vector<glm::vec3> edges;
     LightSelection lights(scene.lights);
-    ShadingContext ctx{scene, *sampler, settings, edges, lights};
+    ShadingContext ctx{scene, *sampler, settings, lights};
     float theta = glm::radians(85.0f);
     glm::vec3 dir(std::sin(theta), -std::cos(theta), 0.0f);
     float F = schlick(std::cos(theta), 0.5f);
@@ -729,7 +728,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceImage,
                          ::testing::Values(std::make_pair("cornell", -1), std::make_pair("sampling", -1),
                                            std::make_pair("checker", -1), std::make_pair("engine", -1),
                                            std::make_pair("billiards", 20)),
-                         [](const auto& info) { return std::string(info.param.first); });
+                         [](const auto& param) { return std::string(param.param.first); });
 
 TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
     for (float scale : {1e-3f, 1.0f, 5.0f, 1e3f, 1e5f, 1e7f}) {

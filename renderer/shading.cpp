@@ -225,7 +225,7 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     float pLight = dist2 * l.pdf / (cosL * l.misArea); // solid angle; +inf for a light rays cannot hit
     float wLight = l.misArea > 0.0f ? powerHeuristic(pLight, pLobe) : 1.0f;
     float cosO = -ndotd;
-    float g = glossy & (cosX > 0.0f) ? pLobe / cosX * wLight : 0.0f;
+    float g = (glossy & (cosX > 0.0f)) ? pLobe / cosX * wLight : 0.0f;
     LightLane o;
     o.r = wR * (f.r + schlick(cosO, rfR) * g) * l.ir * k;
     o.g = wG * (f.g + schlick(cosO, rfG) * g) * l.ig * k;

@@ -81,7 +81,7 @@ void applyCameraOverrides(CameraDesc& c, const SceneOverrides& ov) {
 void applyOverrides(Scene& scene, const SceneOverrides& ov) {
     applyCameraOverrides(scene.camera, ov);
     if (ov.lightSize >= 0.0f)
-        for (RectLight& l : scene.lights) l.size = glm::vec2(ov.lightSize);
+        for (Light& l : scene.lights) l.size = glm::vec2(ov.lightSize);
     if (ov.phongExp > 0.0f)
         for (Material& m : scene.materials)
             if (m.reflects()) m.glossExponent = ov.phongExp;

@@ -211,7 +211,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     std::mutex statsMutex;
     RenderStats total;
     uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0;
-    LightSelection lightSelection(scene_.lights);
+    LightSelection lightSelection(scene_);
 
     auto renderTile = [&](int tile) {
         uint64_t tileStart = __rdtsc();

@@ -11,8 +11,26 @@
 
 namespace drt {
 
-glm::vec3 RectLight::edgeU() const { return Frame::aroundDirection(normal).u * size.x; }
-glm::vec3 RectLight::edgeV() const { return Frame::aroundDirection(normal).v * size.y; }
+glm::vec3 Light::edgeU() const { return Frame::aroundDirection(normal).u * size.x; }
+glm::vec3 Light::edgeV() const { return Frame::aroundDirection(normal).v * size.y; }
+
+float Light::power(float sceneRadius) const {
+    float lum = std::max(0.0f, 0.2126f * intensity.x + 0.7152f * intensity.y + 0.0722f * intensity.z);
+    switch (type) {
+    case LightType::Rect: return kPi * lum; // one-sided Lambertian
+    case LightType::Point: return 4.0f * kPi * lum;
+    case LightType::Spot: // the cone out to the middle of its ramp
+        return 2.0f * kPi * (1.0f - std::cos(0.5f * (spotInner + spotOuter))) * lum;
+    case LightType::Distant: return kPi * sceneRadius * sceneRadius * lum; // what falls on the scene
+    }
+    return lum;
+}
+
+SpotRamp SpotRamp::of(float inner, float outer) {
+    float ci = std::cos(inner), co = std::cos(outer);
+    float scale = 1.0f / std::max(1e-3f, ci - co);
+    return {scale, -co * scale};
+}
 
 glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale) {
     return glm::translate(glm::mat4(1.0f), translate) * glm::mat4_cast(rotate) * glm::scale(glm::mat4(1.0f), scale);
@@ -153,8 +171,8 @@ size_t Scene::triangleCount(bool moving) const {
 
 void Scene::addLightGeometry() {
     for (size_t li = 0; li < lights.size(); ++li) {
-        const RectLight& l = lights[li];
-        if (!l.visible || l.area() <= 0.0f) continue;
+        const Light& l = lights[li];
+        if (l.type != LightType::Rect || !l.visible || l.area() <= 0.0f) continue;
         Material emitter;
         emitter.name = "light";
         emitter.emission = l.intensity / l.area();
@@ -175,10 +193,16 @@ std::vector<std::string> Scene::features() const {
     if (moving && camera.shutterClose > camera.shutterOpen) f.push_back("motion_blur");
     if (moving) f.push_back("moving_geometry");
     if (camera.aperture > 0.0f) f.push_back("thin_lens");
-    if (std::any_of(lights.begin(), lights.end(), [](const RectLight& l) { return l.area() > 0.0f; }))
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.area() > 0.0f; }))
         f.push_back("area_lights");
-    if (std::any_of(lights.begin(), lights.end(), [](const RectLight& l) { return l.area() <= 0.0f; }))
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) {
+            return l.area() <= 0.0f && (l.type == LightType::Rect || l.type == LightType::Point);
+        }))
         f.push_back("point_lights");
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.type == LightType::Spot; }))
+        f.push_back("spot_lights");
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.type == LightType::Distant; }))
+        f.push_back("distant_lights");
     if (std::any_of(materials.begin(), materials.end(), [](const Material& m) { return m.glossy(); }))
         f.push_back("gloss");
     if (std::any_of(materials.begin(), materials.end(),

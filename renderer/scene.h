@@ -35,20 +35,50 @@ struct CameraKey {
     float fovY, aperture, focusDistance;
 };
 
-/// Rectangular area light: centre, facing direction and side lengths; its edges follow the frame
-/// Frame::aroundDirection(normal). `intensity` is the radiant intensity along the normal, so the
-/// radiance is intensity / area and a light of size 0 is a point light with cosine falloff.
-struct RectLight {
+/// The kinds of light a scene can hold (what glTF's KHR_lights_punctual and the JSON format name).
+enum class LightType : uint8_t {
+    Rect,    // rectangular Lambertian emitter (size 0: a point with cosine falloff)
+    Point,   // isotropic point
+    Spot,    // point with a cone: full inside spotInner, none outside spotOuter
+    Distant, // parallel light from direction -normal (a sun), with an angular diameter
+};
+
+/// A light. `normal` is the direction it shines (for a rectangle, the side it faces; its edges
+/// follow Frame::aroundDirection(normal)). `intensity` is in drt's radiometric units (W, m):
+/// - Rect: radiant intensity along the normal, W/sr (radiance = intensity / area);
+/// - Point, Spot: radiant intensity, W/sr (a spot's along its axis);
+/// - Distant: irradiance on a surface facing it, W/m^2.
+struct Light {
+    LightType type = LightType::Rect;
     glm::vec3 center{0.0f};
     glm::vec3 normal{0.0f, -1.0f, 0.0f}; // unit
-    glm::vec2 size{1.0f};                // side lengths along the frame's u and v
+    glm::vec2 size{1.0f};                // Rect: side lengths along the frame's u and v
     glm::vec3 intensity{1.0f};
-    bool visible = true; // adds an emitting quad to the scene (when the area is non-zero)
+    float spotInner = 0.0f;              // Spot: cone half-angles, radians (inner <= outer)
+    float spotOuter = 0.7853982f;
+    float angularDiameter = 0.0f;        // Distant: apparent size, radians (0: hard shadows)
+    bool visible = true; // Rect: adds an emitting quad to the scene (when the area is non-zero)
 
     glm::vec3 edgeU() const;
     glm::vec3 edgeV() const;
-    float area() const { return size.x * size.y; }
+    float area() const { return type == LightType::Rect ? size.x * size.y : 0.0f; }
+    /// Emitted power, W (what light selection weighs the lights by); `sceneRadius` sizes a distant
+    /// light's footprint.
+    float power(float sceneRadius) const;
 };
+
+/// The spot cone's attenuation at cos(angle off the axis) = c, as KHR_lights_punctual gives it:
+/// 0 outside the outer cone, 1 inside the inner one, the square of a linear ramp in c between.
+struct SpotRamp {
+    float scale, offset; // attenuation = clamp(c * scale + offset, 0, 1)^2
+    static SpotRamp of(float inner, float outer);
+};
+
+/// Photometric to drt's radiometric units at the 683 lm/W of KHR_lights_punctual and Blender's
+/// importer: candela to W/sr (point, spot), lux to W/m^2 (directional).
+constexpr float kLumensPerWatt = 683.0f;
+/// The angular diameter a glTF directional light gets (the sun's, 0.53 degrees; glTF has no field).
+constexpr float kGltfSunAngularDiameter = 0.00925f;
 
 /// Camera description. `aperture` is the lens diameter (0 = pinhole); rays focus on the plane at
 /// `focusDistance` along the view direction. Ray times cover [shutterOpen, shutterClose] in [0,1].
@@ -87,7 +117,7 @@ struct Scene {
     CameraDesc camera;
     std::vector<Material> materials;
     std::vector<Mesh> meshes;
-    std::vector<RectLight> lights;
+    std::vector<Light> lights;
     Environment environment;
     AnimationDesc animation;
 
@@ -108,6 +138,10 @@ struct Scene {
 Scene loadScene(const std::string& path);
 Scene loadJsonScene(const std::string& path);
 Scene loadGltfScene(const std::string& path);
+
+/// The triangles of a glTF primitive's vertex indices in mode 4 (list), 5 (strip: every triangle
+/// keeps the first one's winding) or 6 (fan around the first vertex); repeated-index triangles dropped.
+std::vector<glm::uvec3> assembleTriangles(int mode, const std::vector<uint32_t>& indices);
 
 /// Phong reflection-lobe exponent of a glTF roughness r: alpha = r^2 gives the Blinn exponent
 /// 2/alpha^2 - 2, and a lobe about the mirror direction (twice the half-vector angle) has a quarter of

@@ -58,6 +58,30 @@ bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std:
 }
 bool refuseWrite(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
 
+} // namespace
+
+std::vector<glm::uvec3> assembleTriangles(int mode, const std::vector<uint32_t>& idx) {
+    std::vector<glm::uvec3> tris;
+    size_t n = idx.size();
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+        for (size_t i = 0; i + 2 < n; i += 3) tris.push_back({idx[i], idx[i + 1], idx[i + 2]});
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        // Every other triangle swaps its first two vertices, so all keep the strip's winding.
+        for (size_t i = 0; i + 2 < n; ++i)
+            tris.push_back(i % 2 == 0 ? glm::uvec3(idx[i], idx[i + 1], idx[i + 2])
+                                      : glm::uvec3(idx[i + 1], idx[i], idx[i + 2]));
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+        for (size_t i = 1; i + 1 < n; ++i) tris.push_back({idx[0], idx[i], idx[i + 1]});
+    }
+    // Degenerate triangles (repeated indices: strips use them to restart) are dropped.
+    tris.erase(std::remove_if(tris.begin(), tris.end(),
+                              [](const glm::uvec3& t) { return t.x == t.y || t.y == t.z || t.x == t.z; }),
+               tris.end());
+    return tris;
+}
+
+namespace {
+
 class GltfReader {
   public:
     GltfReader(const std::string& path, const tinygltf::Model& model, Scene& scene)
@@ -159,6 +183,7 @@ class GltfReader {
         const tinygltf::Node& n = model_.nodes[size_t(index)];
         glm::mat4 world = parent * localMatrix(n, index);
         size_t before = scene_.meshes.size();
+        if (n.skin >= 0) note("skins (node " + std::to_string(index) + " and any others render in their bind pose)");
         if (n.mesh >= 0) addMesh(n.mesh, world);
         else if (n.mesh < -1) fail("node " + std::to_string(index) + ": mesh out of range");
         // Meshes under animated nodes get one world matrix per frame of the animation.
@@ -213,17 +238,43 @@ class GltfReader {
             for (int k = 0; k < 3; ++k) color[k] = float(l.Get("color").Get(k).GetNumberAsDouble());
         float intensity = l.Has("intensity") ? float(l.Get("intensity").GetNumberAsDouble()) : 1.0f;
         if (!std::isfinite(intensity) || intensity < 0.0f) fail("node " + std::to_string(index) + ": bad light intensity");
-        RectLight light;
+        Light light;
         light.center = glm::vec3(world * glm::vec4(0, 0, 0, 1));
-        light.normal = glm::normalize(glm::vec3(world * glm::vec4(0, 0, -1, 0)));
+        glm::vec3 axis = glm::vec3(world * glm::vec4(0, 0, -1, 0)); // lights shine down their node's -Z
+        light.normal = glm::length(axis) > 0.0f ? glm::normalize(axis) : glm::vec3(0.0f, 0.0f, -1.0f);
         light.size = glm::vec2(0.0f);
         light.visible = false;
-        // Point and spot lights become point lights (intensity in candela ~ W/sr at 683 lm/W is
-        // taken as scene units); a point light radiates all ways, so it faces its target side.
-        if (type == "point" || type == "spot") {
-            light.intensity = color * intensity;
-            scene_.lights.push_back(light);
+        // Photometric units to drt's (W, at 683 lm/W): candela to W/sr, lux to W/m^2.
+        light.intensity = color * (intensity / kLumensPerWatt);
+        std::string where = "node " + std::to_string(index) + " light " + std::to_string(li);
+        if (type == "point") {
+            light.type = LightType::Point;
+        } else if (type == "spot") {
+            light.type = LightType::Spot;
+            float inner = 0.0f, outer = 0.25f * kPi;
+            if (l.Has("spot")) {
+                const tinygltf::Value& sp = l.Get("spot");
+                if (sp.Has("innerConeAngle")) inner = float(sp.Get("innerConeAngle").GetNumberAsDouble());
+                if (sp.Has("outerConeAngle")) outer = float(sp.Get("outerConeAngle").GetNumberAsDouble());
+            }
+            // The spec: 0 <= inner < outer <= pi/2.
+            if (!(outer > 0.0f && outer <= 0.5f * kPi + 1e-6f) || !(inner >= 0.0f && inner <= outer))
+                fail(where + ": spot cone angles must satisfy 0 <= innerConeAngle <= outerConeAngle <= pi/2");
+            light.spotInner = inner;
+            light.spotOuter = std::min(outer, 0.5f * kPi);
+        } else if (type == "directional") {
+            light.type = LightType::Distant;
+            light.angularDiameter = kGltfSunAngularDiameter;
+        } else {
+            fail(where + ": unknown light type \"" + type + "\"");
         }
+        if (l.Has("range")) note("light range (drt's lights fall off with distance squared, without a cut-off)");
+        scene_.lights.push_back(light);
+    }
+
+    /// Records one line per kind of thing the file has that drt does not model.
+    void note(const std::string& what) {
+        if (noted_.insert(what).second) scene_.warnings.push_back(path_ + ": ignored: " + what);
     }
 
     /// World matrix of the node chain at time t (seconds), with animated TRS channels applied.
@@ -328,7 +379,17 @@ class GltfReader {
         for (size_t pi = 0; pi < gm.primitives.size(); ++pi) {
             const tinygltf::Primitive& prim = gm.primitives[pi];
             std::string where = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(pi);
-            if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue; // points and lines: not surfaces
+            std::string meshName = gm.name.empty() ? "mesh " + std::to_string(meshIndex) : "mesh \"" + gm.name + "\"";
+            int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+            if (mode == TINYGLTF_MODE_POINTS || mode == TINYGLTF_MODE_LINE || mode == TINYGLTF_MODE_LINE_LOOP ||
+                mode == TINYGLTF_MODE_LINE_STRIP) {
+                note((mode == TINYGLTF_MODE_POINTS ? "points" : "lines") + std::string(" (") + meshName +
+                     " and any others: they have no surface to ray trace)");
+                continue;
+            }
+            if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+                fail(where + ": unknown primitive mode " + std::to_string(prim.mode));
+            if (!prim.targets.empty()) note("morph targets (" + meshName + " and any others render in their base shape)");
             auto pos = prim.attributes.find("POSITION");
             if (pos == prim.attributes.end()) fail(where + ": no POSITION attribute");
             Mesh mesh;
@@ -342,7 +403,7 @@ class GltfReader {
             std::vector<uint32_t> idx;
             if (prim.indices >= 0) idx = readIndices(prim.indices, mesh.positions.size());
             else for (uint32_t i = 0; i < mesh.positions.size(); ++i) idx.push_back(i);
-            for (size_t i = 0; i + 2 < idx.size(); i += 3) mesh.triangles.push_back({idx[i], idx[i + 1], idx[i + 2]});
+            mesh.triangles = assembleTriangles(mode, idx);
             for (auto& p : mesh.positions) p = glm::vec3(world * glm::vec4(p, 1.0f));
             for (auto& n : mesh.normals) {
                 n = normalMatrix * n;
@@ -426,6 +487,7 @@ class GltfReader {
     int frames_ = 0;
     float fps_ = 24.0f;
     bool haveCamera_ = false;
+    std::set<std::string> noted_;
 };
 
 } // namespace
@@ -476,7 +538,7 @@ Scene loadGltfScene(const std::string& path) {
         scene.environment.color = glm::vec3(0.15f, 0.17f, 0.2f);
         return scene;
     }
-    RectLight light;
+    Light light;
     glm::vec3 lightDir = glm::normalize(glm::vec3(-0.3f, 1.0f, 0.6f));
     light.center = center + lightDir * (2.0f * radius);
     light.normal = -lightDir;

@@ -310,12 +310,21 @@ Scene loadJsonScene(const std::string& path) {
         if (!lj.is_array()) root.failKey("lights", "expected an array");
         for (size_t i = 0; i < lj.size(); ++i) {
             Node l(path, lj[i], "lights[" + std::to_string(i) + "]");
-            RectLight light;
+            Light light;
+            std::string type = l.string("type", "rect");
+            if (type == "rect") light.type = LightType::Rect;
+            else if (type == "point") light.type = LightType::Point;
+            else if (type == "spot") light.type = LightType::Spot;
+            else if (type == "distant") light.type = LightType::Distant;
+            else l.failKey("type", "expected \"rect\", \"point\", \"spot\" or \"distant\", got \"" + type + "\"");
             light.center = l.vec3("center", light.center);
-            glm::vec3 nrm = l.vec3("normal", glm::vec3(0.0f, -1.0f, 0.0f));
-            if (glm::length(nrm) <= 0.0f) l.failKey("normal", "must not be zero");
+            // The direction the light shines: "normal" (the side a rectangle faces) or "direction".
+            const char* dirKey = l.has("direction") ? "direction" : "normal";
+            glm::vec3 nrm = l.vec3(dirKey, glm::vec3(0.0f, -1.0f, 0.0f));
+            if (!(glm::length(nrm) > 0.0f)) l.failKey(dirKey, "must not be zero");
             glm::vec3 size(0.0f);
             if (l.has("size")) {
+                if (light.type != LightType::Rect) l.failKey("size", "only a \"rect\" light has a size");
                 const json& sj = l.raw("size");
                 if (sj.is_number())
                     size = glm::vec3(sj.get<float>());
@@ -329,8 +338,14 @@ Scene loadJsonScene(const std::string& path) {
             light.normal = glm::normalize(nrm);
             light.size = glm::vec2(size.x, size.y);
             light.intensity = l.vec3("intensity", light.intensity);
+            if (light.type == LightType::Spot) {
+                light.spotOuter = glm::radians(l.number("outer_angle", 45.0f, 0.01f, 90.0f));
+                light.spotInner = glm::radians(l.number("inner_angle", 0.0f, 0.0f, 90.0f));
+                if (light.spotInner > light.spotOuter) l.failKey("inner_angle", "must not exceed outer_angle");
+            }
+            if (light.type == LightType::Distant)
+                light.angularDiameter = glm::radians(l.number("angular_diameter", 0.53f, 0.0f, 30.0f));
             light.visible = l.boolean("visible", true);
-            l.done();
             scene.lights.push_back(light);
         }
     }

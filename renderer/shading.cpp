@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "sampling/warps.h"
 
@@ -19,15 +20,19 @@ glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) { return a * (1.0f - t) +
 } // namespace
 
 
-LightSelection::LightSelection(const std::vector<RectLight>& sceneLights) {
-    // Power of a one-sided Lambertian emitter is pi times its intensity along the normal: the
-    // luminance of the intensity is proportional to it.
+LightSelection::LightSelection(const Scene& scene) {
+    // Bounds of everything the shutter sees: a distant light's square lies beyond them.
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const Mesh& m : scene.meshes)
+        for (unsigned k = 0; k < m.timeSteps(); ++k)
+            for (const glm::vec3& p : m.stepPositions(k)) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    float diameter = lo.x <= hi.x ? glm::length(hi - lo) : 0.0f;
+    float far = std::max(2.0f * diameter, 1e-3f);
     double total = 0;
     std::vector<double> power;
-    for (const RectLight& l : sceneLights) {
-        double p = std::max(0.0, 0.2126 * l.intensity.x + 0.7152 * l.intensity.y + 0.0722 * l.intensity.z);
-        power.push_back(p);
-        total += p;
+    for (const Light& l : scene.lights) {
+        power.push_back(std::max(0.0, double(l.power(0.5f * diameter))));
+        total += power.back();
     }
     double acc = 0;
     for (size_t i = 0; i < power.size(); ++i) {
@@ -35,11 +40,39 @@ LightSelection::LightSelection(const std::vector<RectLight>& sceneLights) {
         double p = total > 0 ? power[i] / total : 1.0 / double(power.size());
         acc += p;
         cdf.push_back(i + 1 == power.size() ? 1.0f : float(acc));
-        const RectLight& l = sceneLights[i];
-        glm::vec3 eu = l.edgeU(), ev = l.edgeV();
-        float misArea = l.visible ? glm::length(glm::cross(eu, ev)) : 0.0f;
-        lights.push_back({l.center.x, l.center.y, l.center.z, eu.x, eu.y, eu.z, ev.x, ev.y, ev.z, l.normal.x, l.normal.y,
-                          l.normal.z, l.intensity.x, l.intensity.y, l.intensity.z, float(p), misArea});
+        const Light& l = scene.lights[i];
+        Entry e{};
+        glm::vec3 c = l.center, eu = l.edgeU(), ev = l.edgeV(), in = l.intensity;
+        e.lambert = 1.0f;
+        e.misArea = l.visible ? glm::length(glm::cross(eu, ev)) : 0.0f;
+        if (l.type != LightType::Rect) {
+            // Points: no area; isotropic (a spot with a ramp that is 1 everywhere) or a cone.
+            eu = ev = glm::vec3(0.0f);
+            e.misArea = 0.0f;
+            e.lambert = 0.0f;
+            SpotRamp ramp = l.type == LightType::Spot ? SpotRamp::of(l.spotInner, l.spotOuter) : SpotRamp{0.0f, 1.0f};
+            e.spotScale = ramp.scale;
+            e.spotOffset = ramp.offset;
+        }
+        if (l.type == LightType::Distant) {
+            // The square of the sun's disc's solid angle at distance far; emission 1 across it.
+            Frame f = Frame::aroundDirection(l.normal);
+            float side = far * std::tan(0.5f * l.angularDiameter) * std::sqrt(kPi);
+            c = -far * l.normal;
+            eu = f.u * side;
+            ev = f.v * side;
+            in = l.intensity * (far * far);
+            e.follow = 1.0f;
+            e.spotScale = 0.0f;
+            e.spotOffset = 1.0f;
+        }
+        e.cx = c.x; e.cy = c.y; e.cz = c.z;
+        e.ux = eu.x; e.uy = eu.y; e.uz = eu.z;
+        e.vx = ev.x; e.vy = ev.y; e.vz = ev.z;
+        e.nx = l.normal.x; e.ny = l.normal.y; e.nz = l.normal.z;
+        e.ir = in.x; e.ig = in.y; e.ib = in.z;
+        e.pdf = float(p);
+        lights.push_back(e);
     }
 }
 
@@ -203,9 +236,10 @@ __attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, f
 __attribute__((always_inline)) inline LightLane lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz,
                            float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
                            float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB,
-                           float glossN, const LightSelection::Light& l, float su, float sv) {
+                           float glossN, const LightSelection::Entry& l, float su, float sv) {
     float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
-    float yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy, yz = l.cz + l.uz * sx + l.vz * sy;
+    float yx = l.cx + l.follow * px + l.ux * sx + l.vx * sy, yy = l.cy + l.follow * py + l.uy * sx + l.vy * sy,
+          yz = l.cz + l.follow * pz + l.uz * sx + l.vz * sy;
     float tx = yx - px, ty = yy - py, tz = yz - pz;
     float dist2 = tx * tx + ty * ty + tz * tz;
     float inv = 1.0f / std::sqrt(dist2);
@@ -215,8 +249,12 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     float cosG = gx * wx + gy * wy + gz * wz;
     float ndotd = nx * dx + ny * dy + nz * dz;
     Rgb f = surfaceBrdf(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN, rfR, rfG, rfB);
-    // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
-    float k = cosX * cosL / (dist2 * l.pdf);
+    // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity; a point
+    // light's emission follows its spot ramp instead of cosL (1 for an isotropic one).
+    float ramp = cosL * l.spotScale + l.spotOffset;
+    ramp = ramp < 0.0f ? 0.0f : (ramp > 1.0f ? 1.0f : ramp);
+    float emit = l.lambert > 0.0f ? cosL : ramp * ramp;
+    float k = cosX * emit / (dist2 * l.pdf);
     // The glossy lobe seen through the light sample, F p_lobe / cosX, weighted against the reflection
     // ray that could have found the same point (power heuristic; 1 where rays cannot hit the light).
     bool glossy = (glossN > 0.0f) & ((rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f));
@@ -230,7 +268,7 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     o.r = wR * (f.r + schlick(cosO, rfR) * g) * l.ir * k;
     o.g = wG * (f.g + schlick(cosO, rfG) * g) * l.ig * k;
     o.b = wB * (f.b + schlick(cosO, rfB) * g) * l.ib * k;
-    o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (cosL > 0.0f) & (cosG > 0.0f) & ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
+    o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (emit > 0.0f) & (cosG > 0.0f) & ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
     glm::vec3 so = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
     glm::vec3 se = offsetRayOrigin({px, py, pz}, {gx, gy, gz});
     o.ox = so.x; o.oy = so.y; o.oz = so.z;
@@ -315,7 +353,7 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const Path
 /// of the lobe's density against the light sample's for the same point (1 for any other ray).
 inline float emitterWeight(const ShadingContext& ctx, const Mesh& mesh, const PathState& st, glm::vec3 dir, float t) {
     if (mesh.light < 0 || !(st.lobePdf > 0.0f)) return 1.0f;
-    const LightSelection::Light& l = ctx.lightSelection.lights[size_t(mesh.light)];
+    const LightSelection::Entry& l = ctx.lightSelection.lights[size_t(mesh.light)];
     float cosL = -(l.nx * dir.x + l.ny * dir.y + l.nz * dir.z);
     if (!(cosL > 0.0f) || !(l.misArea > 0.0f)) return 1.0f;
     return powerHeuristic(st.lobePdf, t * t * l.pdf / (cosL * l.misArea));

@@ -48,16 +48,22 @@ struct ShadeResult {
 constexpr float kShadowTfar = 0.9999f;
 
 /// Lights chosen by power: the cumulative distribution over the scene's lights, and each light's
-/// parameters laid out for the packet loops.
+/// parameters laid out for the packet loops. Every kind is sampled as a rectangle (size 0: a point):
+/// a distant light is a square at distance `far` beyond the shading point (its centre follows the
+/// point) that subtends the sun's solid angle, with intensity irradiance * far^2.
 struct LightSelection {
-    struct Light {
+    struct Entry {
         float cx, cy, cz, ux, uy, uz, vx, vy, vz, nx, ny, nz; // centre, edges, unit normal
         float ir, ig, ib, pdf;                               // intensity, probability of choice
         float misArea;                                       // area reflection rays can hit (0: none)
+        float follow;                                        // 1: centre is relative to the shading point
+        float lambert;                                       // 1: cosine emitter (Rect); 0: spot ramp
+        float spotScale, spotOffset;                         // emission = clamp(cos * scale + offset, 0, 1)^2
     };
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
-    std::vector<Light> lights;
-    explicit LightSelection(const std::vector<RectLight>& sceneLights);
+    std::vector<Entry> lights;
+    /// The scene's lights, with the scene's bounds over the whole shutter (they size distant lights).
+    explicit LightSelection(const Scene& scene);
     /// The light that u in [0,1) picks (inverting the cdf).
     uint32_t pick(float u) const {
         uint32_t i = 0;

@@ -35,7 +35,7 @@ void translateScene(Scene& s, glm::vec3 d) {
         for (auto& p : m.positions) p += d;
         for (auto& p : m.positionsClose) p += d;
     }
-    for (RectLight& l : s.lights) l.center += d;
+    for (Light& l : s.lights) l.center += d;
     s.camera.position += d;
     s.camera.target += d;
 }
@@ -181,7 +181,7 @@ TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
     scene.meshes.push_back(makeQuad({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}));
     std::unique_ptr<Sampler> sampler = makeSampler("random", 16, "sudoku16");
     ShadingSettings settings;
-    LightSelection lights(scene.lights);
+    LightSelection lights(scene);
     ShadingContext ctx{scene, *sampler, settings, lights};
     float theta = glm::radians(85.0f);
     glm::vec3 dir(std::sin(theta), -std::cos(theta), 0.0f);
@@ -225,7 +225,7 @@ TEST(Lighting, GlossyReflectionOfALightCountsOnce) {
     plane.glossExponent = 30.0f;
     base.materials.push_back(plane);
     base.meshes.push_back(makeQuad({-20, 0, -20}, {-20, 0, 20}, {20, 0, 20}, {20, 0, -20}));
-    RectLight light;
+    Light light;
     light.center = {0.0f, 1.5f, -3.0f};
     light.normal = glm::normalize(glm::vec3(0.0f, -1.5f, 3.0f));
     light.size = glm::vec2(1.0f);
@@ -438,7 +438,7 @@ Scene planeUnderLight(float lightSize) {
     s.materials.push_back(white);
     Mesh plane = makeQuad({-20, 0, -20}, {-20, 0, 20}, {20, 0, 20}, {20, 0, -20});
     s.meshes.push_back(plane);
-    RectLight l;
+    Light l;
     l.center = {0.6f, 1.0f, 0.2f};
     l.normal = {0, -1, 0};
     l.size = glm::vec2(lightSize);
@@ -490,7 +490,7 @@ TEST_P(LambertTest, RectangleLightMatchesLambertFormula) {
     rs.width = rs.height = 8;
     rs.spp = GetParam().spp;
     Image img = r.render(rs);
-    const RectLight& l = s.lights[0];
+    const Light& l = s.lights[0];
     glm::dvec3 c(l.center), eu(l.edgeU()), ev(l.edgeV());
     std::vector<glm::dvec3> verts = {c - 0.5 * eu - 0.5 * ev, c + 0.5 * eu - 0.5 * ev, c + 0.5 * eu + 0.5 * ev,
                                      c - 0.5 * eu + 0.5 * ev};
@@ -573,7 +573,7 @@ TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
     // outside the sampler (the code before), the choice noise was the same for every sampler.
     // Measured: 0.54x random (one light: 0.53x); with the hashed choice 0.80x, which fails here.
     Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json");
-    RectLight second = scene.lights[0];
+    Light second = scene.lights[0];
     second.center = {-2.5f, 3.5f, 2.0f};
     second.normal = glm::normalize(glm::vec3(0.4f, -1.0f, -0.3f));
     second.intensity = {30.0f, 32.0f, 36.0f};

@@ -24,6 +24,7 @@ struct Options {
     std::string width = "auto";
     int frame = -1;
     std::string frames; // "A:B" batch range
+    std::string toneMap = "filmic";
 };
 
 /// Output path of frame f: printf-style "%d"/"%04d" in the name, or "_NNNN" before the extension.
@@ -66,7 +67,8 @@ int run(const Options& o) {
             }
             drt::RenderStats stats;
             drt::Image img = renderer.render(o.render, &stats);
-            for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f));
+            drt::Display display{renderer.camera().exposure, drt::parseToneMap(o.toneMap, "--tonemap")};
+            for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f), display);
             total += stats.renderSeconds;
             std::printf("frame %d/%d: %.3f s, %.2f Mrays/s -> %s\n", f, lastFrame, stats.renderSeconds,
                         double(stats.totalRays()) / stats.renderSeconds * 1e-6, framePath(o.outputs.front(), f).c_str());
@@ -80,7 +82,8 @@ int run(const Options& o) {
     std::fprintf(stderr, "drt-render: %s, %dx%d, %d spp, %s mode, trace width %s\n", o.scene.c_str(), o.render.width,
                  o.render.height, o.render.spp, o.mode.c_str(), drt::Tracer::widthName(renderer.tracer().width()));
     drt::Image img = renderer.render(o.render, &stats);
-    for (const std::string& out : o.outputs) drt::writeImage(img, out);
+    drt::Display display{renderer.camera().exposure, drt::parseToneMap(o.toneMap, "--tonemap")};
+    for (const std::string& out : o.outputs) drt::writeImage(img, out, display);
     double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
     std::printf("%s: build %.3f s, render %.3f s, %.2f Mrays/s (%llu rays: %llu primary, %llu shadow, %llu reflection, "
                 "%llu refraction)\n",
@@ -102,6 +105,8 @@ int main(int argc, char** argv) {
     app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required();
     app.add_option("-o,--output", o.outputs, "Output image (.exr or .png); repeat for several formats")->required();
     drt::addRenderOptions(app, o.render, o.overrides, o.mode, o.width);
+    app.add_option("--tonemap", o.toneMap, "Tone map of PNG output: filmic (default; never clips) or clamp")
+        ->check(CLI::IsMember({"filmic", "clamp"}));
     app.add_option("--report", o.report, "Write a JSON report of the render");
     auto* frameOpt = app.add_option("--frame", o.frame, "Render frame F of the scene's animation")->check(CLI::Range(0, 1000000));
     app.add_option("--frames", o.frames, "Render frames A:B of the animation path; outputs get _NNNN (or a %d pattern)")

@@ -50,6 +50,8 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--focus", ov.focus, "Focus distance")->check(CLI::Range(1e-6f, 1e9f));
     app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")->check(CLI::Range(0.0f, 1e6f));
     app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")->check(CLI::Range(1.0f, 1e7f));
+    app.add_option("--exposure", ov.exposure, "Exposure of PNG output in EV, replacing the scene's (default 0)")
+        ->check(CLI::Range(-30.0f, 30.0f));
     app.add_flag("--time-rays", rs.timeRayTypes, "Time Embree queries per ray type (reported under traversal)");
     app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
 }
@@ -75,6 +77,7 @@ void applyCameraOverrides(CameraDesc& c, const SceneOverrides& ov) {
         c.shutterOpen = ov.time;
         c.shutterClose = std::min(1.0f, ov.time + len);
     }
+    if (!std::isnan(ov.exposure)) c.exposure = ov.exposure;
     if (ov.shutter >= 0.0f) c.shutterClose = std::min(1.0f, c.shutterOpen + ov.shutter);
 }
 

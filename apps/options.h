@@ -1,5 +1,6 @@
 #pragma once
 // Command-line pieces shared by the apps: render options, scene overrides and the JSON report.
+#include <cmath>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@ namespace drt {
 struct SceneOverrides {
     float aperture = -1.0f, focus = -1.0f, lightSize = -1.0f, phongExp = -1.0f;
     float time = -1.0f, shutter = -1.0f;
+    float exposure = NAN; // EV of 8-bit outputs (NaN: the scene's camera.exposure)
 };
 
 /// --res WxH into rs.width and rs.height.

@@ -12,23 +12,43 @@
 
 namespace drt {
 
-namespace {
 float linearToSrgb(float c) {
     c = std::clamp(c, 0.0f, 1.0f);
     return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
 }
-} // namespace
 
-void writeImage(const Image& img, const std::string& path) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error(path, "cannot write this image format: " + OIIO::geterror());
+float toneMapChannel(float x, ToneMap t) {
+    x = std::isfinite(x) ? std::max(x, 0.0f) : 0.0f;
+    if (t == ToneMap::Clamp) return std::min(x, 1.0f);
+    // Narkowicz 2015: x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), which tends to 2.51 / 2.43;
+    // divided by that, it maps 0.18 to 0.26 (sRGB 0.55) and 16 to 0.986, and reaches 1 only at infinity.
+    constexpr float a = 2.51f, b = 0.03f, c = 2.43f, d = 0.59f, e = 0.14f;
+    return x * (a * x + b) / ((x * (c * x + d) + e) * (a / c));
+}
+
+bool isFloatFormat(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    bool floatFormat = ext == ".exr" || ext == ".hdr" || ext == ".tif" || ext == ".tiff";
+    return ext == ".exr" || ext == ".hdr" || ext == ".tif" || ext == ".tiff";
+}
+
+ToneMap parseToneMap(const std::string& name, const std::string& what) {
+    if (name == "filmic") return ToneMap::Filmic;
+    if (name == "clamp") return ToneMap::Clamp;
+    throw Error(what, "expected filmic or clamp, got \"" + name + "\"");
+}
+
+void writeImage(const Image& img, const std::string& path, const Display& display) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw Error(path, "cannot write this image format: " + OIIO::geterror());
+    bool floatFormat = isFloatFormat(path);
     OIIO::ImageSpec spec(img.width, img.height, 3, floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
     std::vector<float> data(size_t(img.width) * size_t(img.height) * 3);
+    float scale = std::exp2(display.exposure);
     for (size_t i = 0; i < img.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) data[3 * i + size_t(c)] = floatFormat ? img.pixels[i][c] : linearToSrgb(img.pixels[i][c]);
+        for (int c = 0; c < 3; ++c)
+            data[3 * i + size_t(c)] = floatFormat ? img.pixels[i][c]
+                                                  : linearToSrgb(toneMapChannel(img.pixels[i][c] * scale, display.toneMap));
     if (!floatFormat) spec.attribute("oiio:ColorSpace", "sRGB");
     // Temporary name beside the target, renamed once complete.
     std::string tmp = path + ".tmp" + std::to_string(getpid());

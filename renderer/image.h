@@ -17,9 +17,30 @@ struct Image {
     const glm::vec3& at(int x, int y) const { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
 };
 
+/// How scene radiance becomes a display value in 8-bit outputs (PNG, JPEG): scaled by 2^exposure,
+/// tone mapped per channel, then encoded with the sRGB transfer function. Float outputs (EXR, HDR,
+/// TIFF) stay linear and scene-referred: neither exposure nor tone map touches them.
+enum class ToneMap {
+    Filmic, // Narkowicz's fit of the ACES filmic curve, scaled to approach 1: never clips
+    Clamp,  // none: values above 1 clip
+};
+struct Display {
+    float exposure = 0.0f; // EV: stops above (+) or below (-) the scene's radiance
+    ToneMap toneMap = ToneMap::Filmic;
+};
+/// The tone map's curve on one linear channel (after exposure); in [0, 1).
+float toneMapChannel(float x, ToneMap t);
+/// The sRGB transfer function of a linear value in [0, 1].
+float linearToSrgb(float c);
+/// True when `path`'s format is written as linear floats (EXR, HDR, TIFF).
+bool isFloatFormat(const std::string& path);
+/// ToneMap by name ("filmic", "clamp"); throws drt::Error naming `what` otherwise.
+ToneMap parseToneMap(const std::string& name, const std::string& what);
+
 /// Writes an image with OpenImageIO; the format follows the extension (.exr float, .png sRGB
-/// 8-bit). The file is written under a temporary name and renamed, so a failure leaves nothing.
-void writeImage(const Image& img, const std::string& path);
+/// 8-bit through `display`). The file is written under a temporary name and renamed, so a failure
+/// leaves nothing.
+void writeImage(const Image& img, const std::string& path, const Display& display = {});
 /// Reads an RGB image (any format OpenImageIO reads) as linear floats.
 Image readImage(const std::string& path);
 

@@ -23,6 +23,7 @@ struct Mesh {
     std::vector<glm::vec3> normals;         // per-vertex shading normals (optional)
     std::vector<glm::vec3> normalsClose;    // per-vertex normals at shutter close (moving meshes)
     std::vector<std::vector<glm::vec3>> positionsInner, normalsInner; // time steps strictly between
+    std::vector<glm::vec2> uvs;             // per-vertex texture coordinates (optional)
     std::vector<glm::uvec3> triangles;
     uint32_t material = 0;
     int32_t light = -1; // the scene light this emitting quad shows (-1: none)

@@ -212,6 +212,9 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     RenderStats total;
     uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0;
     LightSelection lightSelection(scene_);
+    // Spacing of the samples' camera rays (a pixel's angle over the square root of its samples).
+    float pixelSpread = 2.0f * std::tan(glm::radians(scene_.camera.fovY) * 0.5f) / float(rs.height) /
+                        std::sqrt(float(rs.spp));
 
     auto renderTile = [&](int tile) {
         uint64_t tileStart = __rdtsc();
@@ -223,7 +226,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         static thread_local Worker::Buffers buffers;
         for (auto& q : buffers.queue) q.clear();
         for (auto& q : buffers.shadowQueue) q.clear();
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection}, {}, rs.timeRayTypes, {}, 0, buffers};
+        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread}, {}, rs.timeRayTypes, {}, 0, buffers};
         w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);

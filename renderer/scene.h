@@ -6,7 +6,10 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include <memory>
+
 #include "renderer/mesh.h"
+#include "renderer/texture.h"
 
 namespace drt {
 
@@ -23,9 +26,15 @@ struct Material {
     float ior = 1.5f;              // index of refraction (dielectric)
     glm::vec3 absorption{0.0f};    // Beer's-law coefficient per unit length inside (dielectric)
     glm::vec3 emission{0.0f};      // emitted radiance from the front face
+    // Textures (glTF): the base colour texture scales diffuse, and for metals the reflectance,
+    // which shading recomputes from baseColor and metallic; the emissive one scales emission.
+    TextureRef baseColorTexture, emissiveTexture;
+    glm::vec3 baseColor{1.0f};
+    float metallic = 0.0f;
 
     bool reflects() const { return reflect.x > 0.0f || reflect.y > 0.0f || reflect.z > 0.0f; }
     bool glossy() const { return reflects() && glossExponent > 0.0f; }
+    bool textured() const { return baseColorTexture.used() || emissiveTexture.used(); }
 };
 
 /// One key of the camera path: every camera setting that can change between frames.
@@ -91,6 +100,7 @@ struct CameraDesc {
     float focusDistance = 5.0f;
     float shutterOpen = 0.0f;
     float shutterClose = 1.0f;
+    float exposure = 0.0f;       // EV applied to 8-bit outputs (see Display in image.h)
     std::vector<CameraKey> path; // camera path keys (empty: fixed camera)
 };
 
@@ -120,6 +130,7 @@ struct Scene {
     std::vector<Light> lights;
     Environment environment;
     AnimationDesc animation;
+    std::shared_ptr<TextureSet> textures; // images the materials' TextureRefs index (null: none)
 
     /// Poses animated meshes and the camera at `frame`: positions at the frame (shutter open) and
     /// at frame + shutter (close), so Embree's motion blur covers the shutter.

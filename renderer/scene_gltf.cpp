@@ -22,10 +22,18 @@ namespace {
 
 constexpr int kMaxNodeDepth = 256;
 const std::set<std::string> kSupportedRequired = {"KHR_materials_transmission", "KHR_materials_ior",
-                                                  "KHR_lights_punctual", "KHR_texture_transform"};
+                                                  "KHR_lights_punctual", "KHR_texture_transform",
+                                                  "KHR_materials_emissive_strength"};
 
-// Images are not needed (no textures are sampled); skip decoding them.
-bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+float maxComponent(glm::vec3 v) { return std::max(v.x, std::max(v.y, v.z)); }
+
+// Images are not decoded by tinygltf: the encoded bytes of images given by URI (files, data URIs)
+// are kept for the textures that use them (TextureSet decodes those with OpenImageIO); images in
+// buffer views are read after loading, with bounds checks.
+bool keepImageBytes(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
+                    const unsigned char* bytes, int size, void* user) {
+    auto& kept = *static_cast<std::map<int, std::vector<unsigned char>>*>(user);
+    if (image->bufferView < 0 && bytes && size > 0) kept[index].assign(bytes, bytes + size);
     return true;
 }
 
@@ -84,8 +92,9 @@ namespace {
 
 class GltfReader {
   public:
-    GltfReader(const std::string& path, const tinygltf::Model& model, Scene& scene)
-        : path_(path), model_(model), scene_(scene) {}
+    GltfReader(const std::string& path, const tinygltf::Model& model, Scene& scene,
+               const std::map<int, std::vector<unsigned char>>& imageBytes)
+        : path_(path), model_(model), scene_(scene), imageBytes_(imageBytes) {}
 
     [[noreturn]] void fail(const std::string& msg) const { throw Error(path_, msg); }
 
@@ -134,6 +143,103 @@ class GltfReader {
                 fail(what + ": NaN or Inf at element " + std::to_string(i));
         }
         return out;
+    }
+
+    /// TEXCOORD_n: float VEC2, or normalised unsigned byte or short VEC2.
+    std::vector<glm::vec2> readTexcoords(int index, const std::string& what) const {
+        View v = accessorView(index, what);
+        if (v.components != 2) fail(what + ": expected VEC2");
+        const tinygltf::Accessor& a = model_.accessors[size_t(index)];
+        std::vector<glm::vec2> out(v.count);
+        for (size_t i = 0; i < v.count; ++i) {
+            const unsigned char* p = v.data + i * v.stride;
+            switch (v.componentType) {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&out[i], p, 8); break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                if (!a.normalized) fail(what + ": unsigned byte coordinates must be normalized");
+                out[i] = glm::vec2(p[0], p[1]) / 255.0f;
+                break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                if (!a.normalized) fail(what + ": unsigned short coordinates must be normalized");
+                uint16_t q[2];
+                std::memcpy(q, p, 4);
+                out[i] = glm::vec2(q[0], q[1]) / 65535.0f;
+                break;
+            }
+            default: fail(what + ": expected float, unsigned byte or unsigned short components");
+            }
+            if (!std::isfinite(out[i].x) || !std::isfinite(out[i].y)) fail(what + ": NaN or Inf at element " + std::to_string(i));
+        }
+        return out;
+    }
+
+    /// The TextureSet index of glTF image `index` (decoded once per colour encoding).
+    int textureImage(int texture, bool srgb, const std::string& where) {
+        if (texture < 0 || size_t(texture) >= model_.textures.size()) fail(where + ": texture " + std::to_string(texture) + " out of range");
+        const tinygltf::Texture& tex = model_.textures[size_t(texture)];
+        int image = tex.source;
+        if (image < 0 || size_t(image) >= model_.images.size()) fail(where + ": texture " + std::to_string(texture) + " has no image");
+        auto key = std::make_pair(image, srgb);
+        auto found = textureImages_.find(key);
+        if (found != textureImages_.end()) return found->second;
+        const tinygltf::Image& img = model_.images[size_t(image)];
+        std::string name = "image " + std::to_string(image) + (img.uri.empty() || img.uri.rfind("data:", 0) == 0 ? "" : " (" + img.uri + ")");
+        std::vector<unsigned char> bytes;
+        if (img.bufferView >= 0) {
+            // Bytes of a buffer view, checked against its buffer.
+            if (size_t(img.bufferView) >= model_.bufferViews.size()) fail(name + ": buffer view out of range");
+            const tinygltf::BufferView& bv = model_.bufferViews[size_t(img.bufferView)];
+            if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size()) fail(name + ": buffer out of range");
+            const std::vector<unsigned char>& buf = model_.buffers[size_t(bv.buffer)].data;
+            if (bv.byteOffset > buf.size() || bv.byteLength > buf.size() - bv.byteOffset) fail(name + ": buffer view exceeds its buffer");
+            bytes.assign(buf.begin() + std::ptrdiff_t(bv.byteOffset), buf.begin() + std::ptrdiff_t(bv.byteOffset + bv.byteLength));
+        } else {
+            auto kept = imageBytes_.find(image);
+            if (kept == imageBytes_.end()) fail(name + ": cannot read the image");
+            bytes = kept->second;
+        }
+        // The sampler's wrap modes (default repeat).
+        TextureWrap wrap[2] = {TextureWrap::Repeat, TextureWrap::Repeat};
+        if (tex.sampler >= 0 && size_t(tex.sampler) < model_.samplers.size()) {
+            const tinygltf::Sampler& sm = model_.samplers[size_t(tex.sampler)];
+            int modes[2] = {sm.wrapS, sm.wrapT};
+            for (int k = 0; k < 2; ++k)
+                wrap[k] = modes[k] == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? TextureWrap::Clamp
+                          : modes[k] == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? TextureWrap::Mirror : TextureWrap::Repeat;
+        }
+        if (!scene_.textures) scene_.textures = std::make_shared<TextureSet>();
+        int index = scene_.textures->add(path_, name, bytes, srgb, wrap[0], wrap[1]);
+        textureImages_[key] = index;
+        return index;
+    }
+
+    /// A material's texture reference with its KHR_texture_transform.
+    TextureRef textureRef(const tinygltf::TextureInfo& info, bool srgb, const std::string& where) {
+        TextureRef ref;
+        if (info.index < 0) return ref;
+        ref.image = textureImage(info.index, srgb, where);
+        int texCoord = info.texCoord;
+        auto tt = info.extensions.find("KHR_texture_transform");
+        if (tt != info.extensions.end()) {
+            const tinygltf::Value& v = tt->second;
+            glm::vec2 offset(0.0f), scale(1.0f);
+            float rotation = 0.0f;
+            auto vec2 = [&](const char* key, glm::vec2& out) {
+                if (v.Has(key) && v.Get(key).ArrayLen() == 2)
+                    out = {float(v.Get(key).Get(0).GetNumberAsDouble()), float(v.Get(key).Get(1).GetNumberAsDouble())};
+            };
+            vec2("offset", offset);
+            vec2("scale", scale);
+            if (v.Has("rotation")) rotation = float(v.Get("rotation").GetNumberAsDouble());
+            if (v.Has("texCoord")) texCoord = v.Get("texCoord").GetNumberAsInt();
+            if (!std::isfinite(offset.x + offset.y + scale.x + scale.y + rotation)) fail(where + ": NaN or Inf in KHR_texture_transform");
+            // uv' = T * R * S * uv, R = [cos sin; -sin cos] (the extension's matrix).
+            float c = std::cos(rotation), sn = std::sin(rotation);
+            ref.row0 = {c * scale.x, sn * scale.y, offset.x};
+            ref.row1 = {-sn * scale.x, c * scale.y, offset.y};
+        }
+        if (texCoord != 0) note("texture coordinate sets other than TEXCOORD_0 (" + where + " and any others use TEXCOORD_0)");
+        return ref;
     }
 
     std::vector<uint32_t> readIndices(int index, size_t vertexCount) const {
@@ -400,6 +506,11 @@ class GltfReader {
                 mesh.normals = readVec3(nrm->second, where + " NORMAL");
                 if (mesh.normals.size() != mesh.positions.size()) fail(where + ": NORMAL count differs from POSITION");
             }
+            auto uv = prim.attributes.find("TEXCOORD_0");
+            if (uv != prim.attributes.end()) {
+                mesh.uvs = readTexcoords(uv->second, where + " TEXCOORD_0");
+                if (mesh.uvs.size() != mesh.positions.size()) fail(where + ": TEXCOORD_0 count differs from POSITION");
+            }
             std::vector<uint32_t> idx;
             if (prim.indices >= 0) idx = readIndices(prim.indices, mesh.positions.size());
             else for (uint32_t i = 0; i < mesh.positions.size(); ++i) idx.push_back(i);
@@ -418,7 +529,9 @@ class GltfReader {
     }
 
     void readMaterials() {
-        for (const tinygltf::Material& gm : model_.materials) {
+        for (size_t mi = 0; mi < model_.materials.size(); ++mi) {
+            const tinygltf::Material& gm = model_.materials[mi];
+            std::string where = "material " + std::to_string(mi) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
             Material m;
             m.name = gm.name;
             const auto& pbr = gm.pbrMetallicRoughness;
@@ -437,10 +550,28 @@ class GltfReader {
             m.glossExponent = std::min(gltfRoughnessToGlossExponent(roughness), 1e5f);
             if (m.glossExponent < 1.0f) m.glossExponent = 1.0f;
             m.specular = glm::vec3(0.0f);
+            m.baseColor = base;
+            m.metallic = metallic;
+            m.baseColorTexture = textureRef(pbr.baseColorTexture, true, where + " baseColorTexture");
+            // Emission: emissiveFactor (times KHR_materials_emissive_strength) as radiance, scaled
+            // by the emissive texture.
+            glm::vec3 emissive(0.0f);
+            if (gm.emissiveFactor.size() == 3)
+                emissive = {float(gm.emissiveFactor[0]), float(gm.emissiveFactor[1]), float(gm.emissiveFactor[2])};
+            auto es = gm.extensions.find("KHR_materials_emissive_strength");
+            if (es != gm.extensions.end() && es->second.Has("emissiveStrength"))
+                emissive *= float(es->second.Get("emissiveStrength").GetNumberAsDouble());
+            if (!std::isfinite(emissive.x + emissive.y + emissive.z)) fail(where + ": NaN or Inf in its emission");
+            m.emission = glm::max(emissive, glm::vec3(0.0f));
+            if (maxComponent(m.emission) > 0.0f) m.emissiveTexture = textureRef(gm.emissiveTexture, true, where + " emissiveTexture");
+            if (gm.normalTexture.index >= 0) note("normal maps");
+            if (pbr.metallicRoughnessTexture.index >= 0) note("metallic-roughness textures (their factors are used)");
+            if (gm.occlusionTexture.index >= 0) note("occlusion textures");
             auto tr = gm.extensions.find("KHR_materials_transmission");
             if (tr != gm.extensions.end() && tr->second.Has("transmissionFactor") &&
                 tr->second.Get("transmissionFactor").GetNumberAsDouble() > 0.5) {
                 m.dielectric = true;
+                m.baseColorTexture = TextureRef{};
                 m.diffuse = glm::vec3(0.0f);
                 m.reflect = glm::vec3(0.0f);
                 auto ior = gm.extensions.find("KHR_materials_ior");
@@ -488,6 +619,8 @@ class GltfReader {
     float fps_ = 24.0f;
     bool haveCamera_ = false;
     std::set<std::string> noted_;
+    const std::map<int, std::vector<unsigned char>>& imageBytes_;
+    std::map<std::pair<int, bool>, int> textureImages_; // (glTF image, sRGB) -> TextureSet index
 };
 
 } // namespace
@@ -497,7 +630,8 @@ Scene loadGltfScene(const std::string& path) {
     if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "cannot open glTF file");
     if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "glTF file is empty");
     tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skipImage, nullptr);
+    std::map<int, std::vector<unsigned char>> imageBytes;
+    loader.SetImageLoader(keepImageBytes, &imageBytes);
     loader.SetFsCallbacks(tinygltf::FsCallbacks{fileExists, expandPath, readWholeFile, refuseWrite, nullptr});
     tinygltf::Model model;
     std::string err, warn;
@@ -512,7 +646,7 @@ Scene loadGltfScene(const std::string& path) {
     }
     Scene scene;
     scene.source = path;
-    GltfReader reader(path, model, scene);
+    GltfReader reader(path, model, scene, imageBytes);
     reader.run();
     if (scene.meshes.empty()) throw Error(path, "no triangles: none of its meshes has a triangle primitive");
 

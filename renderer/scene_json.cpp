@@ -253,6 +253,7 @@ Scene loadJsonScene(const std::string& path) {
         cam.fovY = c.number("fov", cam.fovY, 0.1f, 179.0f);
         cam.aperture = c.number("aperture", cam.aperture, 0.0f, 1e6f);
         cam.focusDistance = c.number("focus_distance", glm::length(cam.target - cam.position), 1e-6f, 1e9f);
+        cam.exposure = c.number("exposure", 0.0f, -30.0f, 30.0f);
         cam.shutterOpen = c.number("shutter_open", cam.shutterOpen, 0.0f, 1.0f);
         cam.shutterClose = c.number("shutter_close", cam.shutterClose, 0.0f, 1.0f);
         if (cam.shutterClose < cam.shutterOpen) c.failKey("shutter_close", "must not be before shutter_open");

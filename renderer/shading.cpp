@@ -184,6 +184,39 @@ inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float
     return {org + dir * t, {f.nx, f.ny, f.nz}, {f.gx, f.gy, f.gz}, f.front != 0, &scene.materials[mesh.material]};
 }
 
+/// A textured material's parameters at a hit: the base colour texture scales diffuse and (for
+/// metals) the reflectance, the emissive texture the emission. The filter footprint is the sample
+/// spacing at the hit's distance (ray cones are not tracked through bounces), mapped to texture
+/// space by the triangle's ratio of texture to world area.
+struct SurfaceColors {
+    glm::vec3 diffuse, reflect, emission;
+};
+
+inline SurfaceColors texturedColors(const ShadingContext& ctx, const Mesh& mesh, const Material& m, uint32_t primID,
+                                    float u, float v, float t) {
+    SurfaceColors c{m.diffuse, m.reflect, m.emission};
+    const TextureSet* textures = ctx.scene.textures.get();
+    if (!textures || mesh.uvs.empty()) return c;
+    const glm::uvec3 tri = mesh.triangles[primID];
+    glm::vec2 uv = mesh.uvs[tri.x] * (1.0f - u - v) + mesh.uvs[tri.y] * u + mesh.uvs[tri.z] * v;
+    glm::vec3 e1 = mesh.positions[tri.y] - mesh.positions[tri.x], e2 = mesh.positions[tri.z] - mesh.positions[tri.x];
+    glm::vec2 t1 = mesh.uvs[tri.y] - mesh.uvs[tri.x], t2 = mesh.uvs[tri.z] - mesh.uvs[tri.x];
+    float worldArea = glm::length(glm::cross(e1, e2));
+    float uvArea = std::abs(t1.x * t2.y - t1.y * t2.x);
+    float width = worldArea > 0.0f ? ctx.pixelSpread * t * std::sqrt(uvArea / worldArea) : 0.0f;
+    if (m.baseColorTexture.used()) {
+        const TextureRef& r = m.baseColorTexture;
+        glm::vec3 base = m.baseColor * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
+        c.diffuse = base * (1.0f - m.metallic);
+        if (m.reflects()) c.reflect = glm::mix(glm::vec3(0.04f), base, m.metallic);
+    }
+    if (m.emissiveTexture.used()) {
+        const TextureRef& r = m.emissiveTexture;
+        c.emission = m.emission * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
+    }
+    return c;
+}
+
 /// A lane's direct-lighting sample (paper 3.2): the estimate and the shadow ray from the light
 /// sample toward the hit. Inline, plain float arithmetic: the packet loop vectorises it, the naive
 /// twin calls it once per ray.
@@ -378,8 +411,11 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.primID, r.u, r.v,
                           {r.ngX, r.ngY, r.ngZ});
     const Material& mat = *h.mat;
-    if (h.front && maxComponent(mat.emission) > 0.0f)
-        out.radiance += st.weight * mat.emission * emitterWeight(ctx, scene.meshes[r.geomID], st, dir, t);
+    const Mesh& mesh = scene.meshes[r.geomID];
+    SurfaceColors col = mat.textured() ? texturedColors(ctx, mesh, mat, r.primID, r.u, r.v, t)
+                                       : SurfaceColors{mat.diffuse, mat.reflect, mat.emission};
+    if (h.front && maxComponent(col.emission) > 0.0f)
+        out.radiance += st.weight * col.emission * emitterWeight(ctx, mesh, st, dir, t);
     if (mat.dielectric)
         return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st, ctx.sampler.get1D(st.key, Dim::Split), out);
     // The packet path's lane formulas, once; sample values only for what the material uses.
@@ -390,15 +426,15 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
         if (L.lights.size() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
         ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
-                       st.weight.x, st.weight.y, st.weight.z, mat.diffuse.x, mat.diffuse.y, mat.diffuse.z,
-                       mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, mat.reflect.x,
-                       mat.reflect.y, mat.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
+                       st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
+                       mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, col.reflect.x,
+                       col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
     }
     GlossLane gl{};
     if (mat.reflects()) {
         glm::vec2 sg = mat.glossExponent > 0.0f ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f);
         gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x, st.weight.y,
-                       st.weight.z, mat.reflect.x, mat.reflect.y, mat.reflect.z, mat.glossExponent, sg.x, sg.y);
+                       st.weight.z, col.reflect.x, col.reflect.y, col.reflect.z, mat.glossExponent, sg.x, sg.y);
     }
     finishLane(ctx, h, st, li, ll, gl, out);
 }
@@ -456,10 +492,14 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     for (int i = 0; i < n; ++i) {
         const Material* m = mats[i];
         surface[i] = 0;
+        SurfaceColors col{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
         if (m) {
             hits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, m};
-            if (front[i] && maxComponent(m->emission) > 0.0f)
-                out[i].radiance += st[i].weight * m->emission *
+            col = m->textured() ? texturedColors(ctx, scene.meshes[rh.hit.geomID[i]], *m, rh.hit.primID[i], rh.hit.u[i],
+                                                 rh.hit.v[i], ray.tfar[i])
+                                : SurfaceColors{m->diffuse, m->reflect, m->emission};
+            if (front[i] && maxComponent(col.emission) > 0.0f)
+                out[i].radiance += st[i].weight * col.emission *
                                    emitterWeight(ctx, scene.meshes[rh.hit.geomID[i]], st[i],
                                                  {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]);
             if (m->dielectric) {
@@ -475,9 +515,9 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         // Lanes that are not plain surfaces get harmless values (their results are dropped).
         if (surface[i] != 1) m = nullptr;
         wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
-        kdR[i] = m ? m->diffuse.x : 0.0f; kdG[i] = m ? m->diffuse.y : 0.0f; kdB[i] = m ? m->diffuse.z : 0.0f;
+        kdR[i] = m ? col.diffuse.x : 0.0f; kdG[i] = m ? col.diffuse.y : 0.0f; kdB[i] = m ? col.diffuse.z : 0.0f;
         ksR[i] = m ? m->specular.x : 0.0f; ksG[i] = m ? m->specular.y : 0.0f; ksB[i] = m ? m->specular.z : 0.0f;
-        rfR[i] = m ? m->reflect.x : 0.0f; rfG[i] = m ? m->reflect.y : 0.0f; rfB[i] = m ? m->reflect.z : 0.0f;
+        rfR[i] = m ? col.reflect.x : 0.0f; rfG[i] = m ? col.reflect.y : 0.0f; rfB[i] = m ? col.reflect.z : 0.0f;
         phongN[i] = m ? m->phongExponent : 1.0f;
         glossN[i] = m ? m->glossExponent : 0.0f;
     }

@@ -78,6 +78,7 @@ struct ShadingContext {
     const Sampler& sampler; // shading draws the dimensions its lanes need (Light, LightChoice, Gloss, Split)
     const ShadingSettings& settings;
     const LightSelection& lightSelection;
+    float pixelSpread = 0.0f; // angle between neighbouring samples' camera rays (texture footprints)
 };
 
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,

@@ -13,6 +13,8 @@ drt_test(sudoku_test drt_sampling)
 drt_test(patterns_test drt_sampling)
 drt_test(render_test drt_renderer)
 drt_test(scene_test drt_renderer)
+drt_test(gltf_test drt_renderer)
+drt_test(image_test drt_renderer)
 
 drt_test(bad_input_test)
 target_compile_definitions(bad_input_test PRIVATE DRT_RENDER_BIN="$<TARGET_FILE:drt-render>")

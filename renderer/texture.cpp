@@ -1,0 +1,146 @@
+#include "renderer/texture.h"
+
+#include <algorithm>
+#include <deque>
+#include <initializer_list>
+#include <memory>
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imagecache.h>
+#include <OpenImageIO/texture.h>
+
+#include "sampling/error.h"
+
+namespace drt {
+
+namespace {
+
+OIIO::TextureOpt::Wrap oiioWrap(TextureWrap w) {
+    switch (w) {
+    case TextureWrap::Clamp: return OIIO::TextureOpt::WrapClamp;
+    case TextureWrap::Mirror: return OIIO::TextureOpt::WrapMirror;
+    case TextureWrap::Repeat: break;
+    }
+    return OIIO::TextureOpt::WrapPeriodic;
+}
+
+/// A file name whose extension tells OpenImageIO the encoded bytes' format (read off their magic
+/// numbers), for reading them from memory.
+std::string nameForBytes(const std::vector<unsigned char>& b) {
+    auto starts = [&](std::initializer_list<unsigned char> magic) {
+        return b.size() >= magic.size() && std::equal(magic.begin(), magic.end(), b.begin());
+    };
+    if (starts({0x89, 'P', 'N', 'G'})) return "memory.png";
+    if (starts({0xff, 0xd8, 0xff})) return "memory.jpg";
+    if (starts({'v', '/', '1', 0x01})) return "memory.exr";
+    if (starts({'#', '?'})) return "memory.hdr";
+    if (starts({'I', 'I', '*', 0}) || starts({'M', 'M', 0, '*'})) return "memory.tif";
+    if (starts({'R', 'I', 'F', 'F'})) return "memory.webp";
+    if (starts({'B', 'M'})) return "memory.bmp";
+    return "memory.png"; // the reader then says what is wrong
+}
+
+constexpr int64_t kMaxTexturePixels = int64_t(1) << 26; // 64 Mpixels (8192 x 8192)
+
+} // namespace
+
+struct TextureSet::Impl {
+    /// One image: its name in the TextureSystem, its linear half-float EXR bytes (which the
+    /// TextureSystem reads through the proxy, so both live as long as the set) and its options.
+    struct Entry {
+        OIIO::ustring name;
+        std::vector<unsigned char> exr;
+        std::unique_ptr<OIIO::Filesystem::IOMemReader> reader;
+        OIIO::TextureSystem::TextureHandle* handle = nullptr;
+        OIIO::TextureOpt::Wrap wrapS, wrapT;
+        int channels = 3;
+        glm::ivec2 size{0};
+    };
+    OIIO::TextureSystem* ts = nullptr;
+    std::deque<Entry> entries;
+};
+
+TextureSet::TextureSet() : impl_(std::make_unique<Impl>()) {
+    // A private TextureSystem: MIP levels made on the fly for the (untiled) images it is given.
+    impl_->ts = OIIO::TextureSystem::create(false);
+    impl_->ts->attribute("automip", 1);
+    impl_->ts->attribute("autotile", 64);
+}
+
+TextureSet::~TextureSet() {
+    if (impl_->ts) OIIO::TextureSystem::destroy(impl_->ts, true);
+}
+
+int TextureSet::add(const std::string& source, const std::string& name, const std::vector<unsigned char>& bytes,
+                    bool srgb, TextureWrap wrapS, TextureWrap wrapT) {
+    // Decode (from memory, or from the file when there are no bytes) to float.
+    OIIO::Filesystem::IOMemReader mem(const_cast<unsigned char*>(bytes.data()), bytes.size());
+    OIIO::ImageBuf src(bytes.empty() ? name : nameForBytes(bytes), 0, 0, nullptr, nullptr, bytes.empty() ? nullptr : &mem);
+    // The header first: refuse sizes no scene needs before allocating for them.
+    const OIIO::ImageSpec& header = src.spec();
+    if (!src.has_error() && (int64_t(header.width) * header.height > kMaxTexturePixels || header.depth > 1))
+        throw Error(source, "image " + name + " is " + std::to_string(header.width) + "x" + std::to_string(header.height) +
+                                ": more than " + std::to_string(kMaxTexturePixels >> 20) + " Mpixels");
+    if (src.has_error() || !src.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
+        std::string msg = src.geterror();
+        msg = msg.substr(0, msg.find('\n'));
+        throw Error(source, "cannot decode image " + name + (msg.empty() ? "" : ": " + msg));
+    }
+    const OIIO::ImageSpec& spec = src.spec();
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+        throw Error(source, "image " + name + " has no pixels");
+    // RGB(A) in linear values: grey becomes RGB, sRGB-encoded colour is decoded (alpha stays).
+    int channels = spec.nchannels >= 4 ? 4 : 3;
+    int map[4] = {0, spec.nchannels >= 3 ? 1 : 0, spec.nchannels >= 3 ? 2 : 0, spec.nchannels >= 4 ? 3 : -1};
+    if (spec.nchannels == 2) map[3] = 1, channels = 4; // grey + alpha
+    OIIO::ImageBuf rgb = OIIO::ImageBufAlgo::channels(src, channels, {map, channels});
+    OIIO::ImageBuf lin = srgb ? OIIO::ImageBufAlgo::colorconvert(rgb, "sRGB", "linear") : rgb;
+    if (lin.has_error()) throw Error(source, "cannot convert image " + name + ": " + lin.geterror());
+    // NaN and Inf (float images) become black: no texel may carry them into a pixel.
+    OIIO::ImageBufAlgo::fixNonFinite(lin, lin, OIIO::ImageBufAlgo::NONFINITE_BLACK);
+    // Into memory as half-float EXR, which the TextureSystem then reads through a proxy.
+    Impl::Entry& e = impl_->entries.emplace_back();
+    e.name = OIIO::ustring("drt-texture:" + std::to_string(impl_->entries.size() - 1) + ".exr");
+    {
+        OIIO::Filesystem::IOVecOutput out(e.exr);
+        lin.set_write_ioproxy(&out);
+        if (!lin.write(e.name.string(), OIIO::TypeDesc::HALF, "openexr"))
+            throw Error(source, "cannot prepare image " + name + ": " + lin.geterror());
+    }
+    e.reader = std::make_unique<OIIO::Filesystem::IOMemReader>(e.exr.data(), e.exr.size());
+    OIIO::ImageSpec config;
+    void* proxy = e.reader.get();
+    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+    if (!impl_->ts->imagecache()->add_file(e.name, nullptr, &config))
+        throw Error(source, "cannot add image " + name + " to the texture cache: " + impl_->ts->geterror());
+    e.handle = impl_->ts->get_texture_handle(e.name);
+    e.wrapS = oiioWrap(wrapS);
+    e.wrapT = oiioWrap(wrapT);
+    e.channels = channels;
+    e.size = {spec.width, spec.height};
+    return int(impl_->entries.size() - 1);
+}
+
+glm::vec4 TextureSet::lookup(int image, glm::vec2 st, float width) const {
+    const Impl::Entry& e = impl_->entries[size_t(image)];
+    OIIO::TextureOpt opt;
+    opt.swrap = e.wrapS;
+    opt.twrap = e.wrapT;
+    // Bilinear within and between MIP levels (the default, smart bicubic, blurs two texels wide
+    // when magnifying).
+    opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+    float out[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    // An isotropic footprint: the TextureSystem picks the MIP level and filters over it.
+    bool ok = impl_->ts->texture(e.handle, impl_->ts->get_perthread_info(), opt, st.x, st.y, width, 0.0f, 0.0f, width,
+                                 e.channels, out);
+    if (!ok) return glm::vec4(1.0f, 0.0f, 1.0f, 1.0f); // unreachable for a decoded image: magenta shows it
+    return {out[0], out[1], out[2], out[3]};
+}
+
+size_t TextureSet::size() const { return impl_->entries.size(); }
+
+glm::ivec2 TextureSet::resolution(int image) const { return impl_->entries[size_t(image)].size; }
+
+} // namespace drt

@@ -1,0 +1,56 @@
+// Display transform of 8-bit outputs: exposure, the filmic tone map, sRGB; float outputs linear.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "renderer/image.h"
+#include "sampling/error.h"
+
+using namespace drt;
+
+TEST(Image, FilmicToneMapIsMonotoneAndNeverClips) {
+    // Strictly increasing from 0 and below 1 for any finite value; mid-grey lands mid-scale.
+    float prev = toneMapChannel(0.0f, ToneMap::Filmic);
+    EXPECT_EQ(prev, 0.0f);
+    for (float x = 1e-3f; x < 1e4f; x *= 1.1f) {
+        float y = toneMapChannel(x, ToneMap::Filmic);
+        EXPECT_GT(y, prev) << x;
+        EXPECT_LT(y, 1.0f) << x;
+        prev = y;
+    }
+    float grey = linearToSrgb(toneMapChannel(0.18f, ToneMap::Filmic));
+    EXPECT_GT(grey, 0.45f);
+    EXPECT_LT(grey, 0.6f);
+    // NaN, Inf and negative values display as black, never as NaN.
+    EXPECT_EQ(toneMapChannel(NAN, ToneMap::Filmic), 0.0f);
+    EXPECT_EQ(toneMapChannel(-1.0f, ToneMap::Filmic), 0.0f);
+    EXPECT_EQ(toneMapChannel(INFINITY, ToneMap::Clamp), 0.0f);
+}
+
+TEST(Image, OverBrightPngKeepsItsGradationUnderTheDefaultToneMap) {
+    // Whole stops from 1/16 to 16x white: with the default tone map each stays a distinct 8-bit
+    // value below 255; clamped, every value from 1 up is 255.
+    Image ramp(9, 1);
+    for (int x = 0; x < 9; ++x) ramp.at(x, 0) = glm::vec3(std::exp2(float(x - 4)));
+    std::string path = ::testing::TempDir() + "ramp.png";
+    writeImage(ramp, path);
+    Image back = readImage(path);
+    for (int x = 1; x < 9; ++x) EXPECT_GT(back.at(x, 0).x, back.at(x - 1, 0).x) << x;
+    EXPECT_LT(back.at(8, 0).x, 1.0f);
+    writeImage(ramp, path, Display{0.0f, ToneMap::Clamp});
+    Image clamped = readImage(path);
+    for (int x = 0; x < 9; ++x) EXPECT_EQ(clamped.at(x, 0).x == 1.0f, x >= 4) << x;
+}
+
+TEST(Image, ExposureScalesPngAndLeavesExrLinear) {
+    Image img(4, 4);
+    for (auto& p : img.pixels) p = glm::vec3(0.125f);
+    std::string png = ::testing::TempDir() + "exposure.png", exr = ::testing::TempDir() + "exposure.exr";
+    // +2 EV on 0.125 clamps to 0.5 linear: sRGB 0.7354 (188/255).
+    writeImage(img, png, Display{2.0f, ToneMap::Clamp});
+    EXPECT_NEAR(readImage(png).at(1, 1).x, 188.0f / 255.0f, 1e-6f);
+    writeImage(img, exr, Display{2.0f, ToneMap::Filmic});
+    EXPECT_EQ(readImage(exr).at(1, 1).x, 0.125f);
+    EXPECT_EQ(parseToneMap("filmic", "--tonemap"), ToneMap::Filmic);
+    EXPECT_THROW(parseToneMap("aces", "--tonemap"), Error);
+}

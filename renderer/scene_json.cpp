@@ -111,7 +111,7 @@ class Node {
     std::set<std::string> used_;
 };
 
-Material readMaterial(Node n, const std::string& name) {
+Material readMaterial(Node n, const std::string& name, Scene& scene, const std::string& scenePath) {
     Material m;
     m.name = name;
     std::string type = n.string("type", "phong");
@@ -125,6 +125,23 @@ Material readMaterial(Node n, const std::string& name) {
     m.ior = n.number("ior", m.ior, 1.0f, 4.0f);
     m.absorption = n.vec3("absorption", m.absorption);
     m.emission = n.vec3("emission", m.emission);
+    // A colour texture (sRGB image, path relative to the scene file) scales the diffuse colour.
+    std::string texture = n.string("texture", "");
+    if (!texture.empty()) {
+        if (m.dielectric) n.failKey("texture", "a dielectric has no diffuse colour to texture");
+        std::filesystem::path tp(texture);
+        if (tp.is_relative()) tp = std::filesystem::path(scenePath).parent_path() / tp;
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(tp, ec)) n.failKey("texture", "cannot open " + tp.string());
+        std::ifstream in(tp, std::ios::binary);
+        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        if (!in && !in.eof()) n.failKey("texture", "cannot read " + tp.string());
+        if (!scene.textures) scene.textures = std::make_shared<TextureSet>();
+        m.baseColorTexture.image = scene.textures->add(scenePath, n.sub("texture") + " (" + tp.string() + ")", bytes, true,
+                                                       TextureWrap::Repeat, TextureWrap::Repeat);
+        m.baseColor = m.diffuse;
+        m.metallic = 0.0f;
+    }
     n.done();
     return m;
 }
@@ -285,7 +302,7 @@ Scene loadJsonScene(const std::string& path) {
         const json& mj = root.raw("materials");
         for (auto it = mj.begin(); it != mj.end(); ++it) {
             materialIndex[it.key()] = uint32_t(scene.materials.size());
-            scene.materials.push_back(readMaterial(mats.object(it.key()), it.key()));
+            scene.materials.push_back(readMaterial(mats.object(it.key()), it.key(), scene, path));
         }
         mats.done();
     }
@@ -359,8 +376,11 @@ Scene loadJsonScene(const std::string& path) {
             std::string shape = o.string("shape", "");
             Mesh mesh;
             if (shape == "sphere") {
+                // Texture coordinates when the sphere's material has a texture.
+                auto mat = materialIndex.find(o.string("material", ""));
+                bool textured = mat != materialIndex.end() && scene.materials[mat->second].textured();
                 mesh = makeSphere(o.vec3("center", glm::vec3(0.0f)), o.number("radius", 1.0f, 1e-9f, 1e9f),
-                                  o.integer("segments", 48, 3, 4096));
+                                  o.integer("segments", 48, 3, 4096), textured);
             } else if (shape == "box") {
                 glm::vec3 lo = o.vec3("min", glm::vec3(-0.5f)), hi = o.vec3("max", glm::vec3(0.5f));
                 if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z)) o.failKey("max", "must exceed min on every axis");

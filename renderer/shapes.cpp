@@ -6,11 +6,48 @@
 
 namespace drt {
 
-Mesh makeSphere(glm::vec3 center, float radius, int segments) {
+namespace {
+
+/// The sphere with texture coordinates: a (rings + 1) x (segments + 1) grid of vertices whose
+/// seam column and pole rows repeat the positions of the first column and the poles exactly.
+Mesh makeTexturedSphere(glm::vec3 center, float radius, int segments, int rings) {
+    Mesh m;
+    int cols = segments + 1;
+    for (int r = 0; r <= rings; ++r) {
+        float theta = kPi * float(r) / float(rings);
+        for (int s = 0; s <= segments; ++s) {
+            float phi = 2.0f * kPi * float(s % segments) / float(segments);
+            glm::vec3 n = r == 0 ? glm::vec3(0.0f, 1.0f, 0.0f)
+                          : r == rings ? glm::vec3(0.0f, -1.0f, 0.0f)
+                                       : glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+            m.positions.push_back(center + radius * n);
+            m.normals.push_back(n);
+            // Pole vertices sit at the middle of their segment, so each polar triangle's texture is not sheared.
+            bool pole = (r == 0 || r == rings) && s < segments;
+            float u = (float(s) + (pole ? 0.5f : 0.0f)) / float(segments);
+            m.uvs.push_back({u, float(r) / float(rings)});
+        }
+    }
+    auto at = [&](int r, int s) { return uint32_t(r * cols + s); };
+    for (int s = 0; s < segments; ++s) {
+        m.triangles.push_back({at(0, s), at(1, s + 1), at(1, s)});
+        for (int r = 1; r < rings - 1; ++r) {
+            m.triangles.push_back({at(r, s), at(r, s + 1), at(r + 1, s)});
+            m.triangles.push_back({at(r, s + 1), at(r + 1, s + 1), at(r + 1, s)});
+        }
+        m.triangles.push_back({at(rings - 1, s), at(rings - 1, s + 1), at(rings, s)});
+    }
+    return m;
+}
+
+} // namespace
+
+Mesh makeSphere(glm::vec3 center, float radius, int segments, bool texcoords) {
     // Unique pole vertices and rings that wrap around, so the mesh is closed (no seam or pole cracks).
     Mesh m;
     segments = std::max(3, segments);
     int rings = std::max(2, segments / 2);
+    if (texcoords) return makeTexturedSphere(center, radius, segments, rings);
     auto add = [&](glm::vec3 n) {
         m.positions.push_back(center + radius * n);
         m.normals.push_back(n);

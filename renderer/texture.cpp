@@ -75,9 +75,10 @@ TextureSet::~TextureSet() {
 
 int TextureSet::add(const std::string& source, const std::string& name, const std::vector<unsigned char>& bytes,
                     bool srgb, TextureWrap wrapS, TextureWrap wrapT) {
-    // Decode (from memory, or from the file when there are no bytes) to float.
+    // Decode from memory to float.
+    if (bytes.empty()) throw Error(source, "image " + name + " is empty");
     OIIO::Filesystem::IOMemReader mem(const_cast<unsigned char*>(bytes.data()), bytes.size());
-    OIIO::ImageBuf src(bytes.empty() ? name : nameForBytes(bytes), 0, 0, nullptr, nullptr, bytes.empty() ? nullptr : &mem);
+    OIIO::ImageBuf src(nameForBytes(bytes), 0, 0, nullptr, nullptr, &mem);
     // The header first: refuse sizes no scene needs before allocating for them.
     const OIIO::ImageSpec& header = src.spec();
     if (!src.has_error() && (int64_t(header.width) * header.height > kMaxTexturePixels || header.depth > 1))

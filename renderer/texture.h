@@ -32,9 +32,9 @@ class TextureSet {
     TextureSet(const TextureSet&) = delete;
     TextureSet& operator=(const TextureSet&) = delete;
 
-    /// Adds an image from its encoded bytes (PNG, JPEG, ... as OpenImageIO reads them) or, when
-    /// `bytes` is empty, from the file `name`. Throws drt::Error naming `source` and the image when
-    /// it cannot be decoded. Returns its index.
+    /// Adds an image from its encoded bytes (PNG, JPEG, EXR, ... as OpenImageIO reads them).
+    /// Throws drt::Error naming `source` and the image (`name`) when it cannot be decoded or is
+    /// larger than 64 Mpixels. Returns its index.
     int add(const std::string& source, const std::string& name, const std::vector<unsigned char>& bytes, bool srgb,
             TextureWrap wrapS, TextureWrap wrapT);
     /// RGBA at texture coordinates (s, t) ((0, 0): the image's top-left corner) filtered over a

@@ -368,10 +368,13 @@ TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
     // midpoints must hit (never pass between triangles), and rays from inside must hit too: as
     // single rays and as 16-ray packets. This is the test that keeps Embree's robust mode on: without
     // it, rays aimed exactly at the box's corners pass between its triangles.
+    // The textured sphere repeats its seam and pole vertices at identical positions: as closed.
     for (bool robust : {true})
-        for (bool sphere : {false, true}) {
+        for (int shape : {0, 1, 2}) {
+            bool sphere = shape > 0;
             Scene scene;
-            Mesh m = sphere ? makeSphere(glm::vec3(0.3f, -0.2f, 0.1f), 1.0f, 24) : makeBox(glm::vec3(-1.0f), glm::vec3(1.0f));
+            Mesh m = sphere ? makeSphere(glm::vec3(0.3f, -0.2f, 0.1f), 1.0f, 24, shape == 2)
+                            : makeBox(glm::vec3(-1.0f), glm::vec3(1.0f));
             scene.meshes.push_back(m);
             scene.materials.push_back(Material{});
             Tracer tracer(scene, TraceWidth::W16, robust);
@@ -412,8 +415,9 @@ TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
                 for (int i = 0; i < n; ++i) packetMisses += p.hit.geomID[i] == kInvalidId ? 1 : 0;
             }
             EXPECT_GT(rays.size(), 100u);
-            EXPECT_EQ(misses, 0) << (sphere ? "sphere" : "box") << (robust ? ", robust" : "");
-            EXPECT_EQ(packetMisses, 0) << (sphere ? "sphere" : "box") << (robust ? ", robust" : "");
+            const char* name = shape == 0 ? "box" : (shape == 1 ? "sphere" : "textured sphere");
+            EXPECT_EQ(misses, 0) << name << (robust ? ", robust" : "");
+            EXPECT_EQ(packetMisses, 0) << name << (robust ? ", robust" : "");
         }
 }
 
@@ -668,9 +672,11 @@ TEST(Animation, BilliardsSceneMatchesThePaper) {
             if (frame == 0) ++balls;
             for (unsigned k = 0; k < m.timeSteps(); ++k) {
                 const auto& pos = m.stepPositions(k);
-                glm::vec3 c(0.0f);
-                for (const glm::vec3& p : pos) c += p;
-                c /= float(pos.size());
+                // The centre: the middle of the bounds (the vertex set is point-symmetric, and
+                // textured spheres repeat their seam and pole vertices, which would bias a mean).
+                glm::vec3 bl(1e9f), bh(-1e9f);
+                for (const glm::vec3& p : pos) bl = glm::min(bl, p), bh = glm::max(bh, p);
+                glm::vec3 c = 0.5f * (bl + bh);
                 float lo = 1e9f, hi = 0.0f;
                 for (const glm::vec3& p : pos) lo = std::min(lo, glm::length(p - c)), hi = std::max(hi, glm::length(p - c));
                 ASSERT_LT(hi - lo, 1e-3f * hi) << m.name << " frame " << frame << " step " << k;

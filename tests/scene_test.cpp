@@ -252,3 +252,26 @@ TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {
     EXPECT_NEAR(s.meshes[0].positions[0].x, 1.0f, 1e-4f);
     EXPECT_NEAR(s.meshes[0].positionsClose[0].x, 12.5f / 12.0f, 1e-4f); // shutter 0.5 frame later
 }
+
+TEST(SceneJson, TexturedMaterialGivesItsSpheresTexcoords) {
+    std::string dir = std::string(DRT_SOURCE_DIR) + "/scenes/textures/";
+    std::string text = R"({"materials": {"ball": {"diffuse": 1, "texture": ")" + dir + R"(ball9.png"}, "plain": {}},
+        "objects": [{"shape": "sphere", "material": "ball", "segments": 16},
+                    {"shape": "sphere", "material": "plain", "segments": 16}]})";
+    Scene s = loadScene(writeTemp("textured.json", text));
+    ASSERT_TRUE(s.textures);
+    EXPECT_EQ(s.textures->resolution(0), glm::ivec2(256, 128));
+    ASSERT_EQ(s.meshes.size(), 2u);
+    EXPECT_EQ(s.meshes[0].uvs.size(), s.meshes[0].positions.size());
+    EXPECT_TRUE(s.meshes[1].uvs.empty());
+    EXPECT_TRUE(s.materials[0].baseColorTexture.used());
+    // Texture coordinates span the image: u over [0, 1] around, v from the north pole (0) to the south (1).
+    float umax = 0, vmax = 0;
+    for (glm::vec2 uv : s.meshes[0].uvs) umax = std::max(umax, uv.x), vmax = std::max(vmax, uv.y);
+    EXPECT_FLOAT_EQ(umax, 1.0f);
+    EXPECT_FLOAT_EQ(vmax, 1.0f);
+    // A missing texture is one error naming the key and the file.
+    std::string missing = loadError(writeTemp("missing_texture.json", R"({"materials": {"m": {"texture": "nothere.png"}}})"));
+    EXPECT_NE(missing.find("materials.m.texture: cannot open"), std::string::npos) << missing;
+    EXPECT_NE(missing.find("nothere.png"), std::string::npos) << missing;
+}

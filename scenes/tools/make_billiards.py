@@ -5,6 +5,8 @@ to one keyframe per frame. Run from anywhere; the output is deterministic (no ra
 import json
 import math
 import os
+import struct
+import zlib
 
 FRAMES, FPS = 200, 30
 R = 0.028575                     # ball radius (57.15 mm balls)
@@ -14,6 +16,73 @@ MU_ROLL = 0.12                   # rolling deceleration, m/s^2
 E_BALL, E_CUSHION = 0.96, 0.78   # restitution
 POCKET_R = 0.06
 DT = 1.0 / (FPS * 40)            # 40 simulation steps per frame
+
+
+# 3x5 bitmap digits, rows top to bottom.
+DIGITS = {
+    "0": ["111", "101", "101", "101", "111"], "1": ["010", "110", "010", "010", "111"],
+    "2": ["111", "001", "111", "100", "111"], "3": ["111", "001", "111", "001", "111"],
+    "4": ["101", "101", "111", "001", "001"], "5": ["111", "100", "111", "001", "111"],
+    "6": ["111", "100", "111", "101", "111"], "7": ["111", "001", "010", "010", "010"],
+    "8": ["111", "101", "111", "101", "111"], "9": ["111", "101", "111", "001", "111"],
+}
+TEX_W, TEX_H = 256, 128
+
+
+def write_png(path, width, height, pixels):
+    """pixels: rows of (r, g, b) bytes, top row first. 8-bit RGB, no external library."""
+    raw = b"".join(b"\x00" + bytes(v for px in row for v in px) for row in pixels)
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xffffffff)
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
+    with open(path, "wb") as fh:
+        fh.write(png)
+
+
+def srgb_byte(c):
+    c = min(max(c, 0.0), 1.0)
+    s = 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055
+    return int(round(s * 255))
+
+
+def ball_texture(k, color):
+    """Lat-long texture of ball k, as drt's textured sphere maps it (u = longitude / 2 pi from +x
+    toward +z, v = colatitude / pi from +y): solids 1-8 in their colour, stripes 9-15 white with a
+    band, each with its number in a white disc facing +z and -z; the cue ball white with red dots."""
+    white, red = (0.85, 0.85, 0.8), (0.6, 0.03, 0.03)
+    label = str(k)
+    rows = []
+    for j in range(TEX_H):
+        theta = math.pi * (j + 0.5) / TEX_H
+        row = []
+        for i in range(TEX_W):
+            phi = 2 * math.pi * (i + 0.5) / TEX_W
+            d = (math.sin(theta) * math.cos(phi), math.cos(theta), math.sin(theta) * math.sin(phi))
+            c = color if (k <= 8 or abs(d[1]) < 0.45) else white
+            if k == 0:
+                c = white
+                # Four red dots on the equator and two at the poles show the cue ball's spin.
+                for axis in ((1, 0, 0), (-1, 0, 0), (0, 0, 1), (0, 0, -1), (0, 1, 0), (0, -1, 0)):
+                    if sum(a * b for a, b in zip(d, axis)) > math.cos(0.18):
+                        c = red
+            else:
+                for side in (1, -1):
+                    cz = d[2] * side
+                    if cz > math.cos(0.42):
+                        c = white
+                        # The number in the disc's tangent plane (x to the viewer's right, y up).
+                        x, y = d[0] * side, d[1]
+                        gx = (x + 0.04 * (len(label) * 4 - 1)) / 0.08
+                        gy = (0.2 - y) / 0.08
+                        col, r = int(math.floor(gx)), int(math.floor(gy))
+                        if 0 <= r < 5 and 0 <= col < 4 * len(label):
+                            digit, dc = divmod(col, 4)
+                            if dc < 3 and DIGITS[label[digit]][r][dc] == "1":
+                                c = (0.03, 0.03, 0.03)
+            row.append(tuple(srgb_byte(v) for v in c))
+        rows.append(row)
+    return rows
 
 
 def simulate():
@@ -136,9 +205,14 @@ def main():
     }
     ball_colors = [[0.9, 0.9, 0.85], [0.85, 0.7, 0.05], [0.05, 0.1, 0.6], [0.7, 0.05, 0.05], [0.3, 0.05, 0.45],
                    [0.9, 0.35, 0.02], [0.02, 0.35, 0.1], [0.4, 0.05, 0.05], [0.02, 0.02, 0.02]]
+    tex_dir = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "textures")
+    os.makedirs(tex_dir, exist_ok=True)
     for k in range(16):
-        c = ball_colors[k] if k < 9 else [min(1.0, 0.4 + 0.6 * v) for v in ball_colors[k - 8]]
-        mats[f"ball{k}"] = {"diffuse": c, "specular": 0.4, "phong_exponent": 300, "reflect": 0.05, "gloss_exponent": 2048}
+        # Stripes share the solids' colours (ball 9 is yellow like 1, ...).
+        c = ball_colors[k] if k < 9 else ball_colors[k - 8]
+        write_png(os.path.join(tex_dir, f"ball{k}.png"), TEX_W, TEX_H, ball_texture(k, c))
+        mats[f"ball{k}"] = {"diffuse": 1.0, "texture": f"textures/ball{k}.png", "specular": 0.4, "phong_exponent": 300,
+                            "reflect": 0.05, "gloss_exponent": 2048}
 
     # Room: 10 x 3.4 x 8 m.
     X, Y, Z = 5.0, 3.4, 4.0

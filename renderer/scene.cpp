@@ -211,6 +211,7 @@ std::vector<std::string> Scene::features() const {
     if (std::any_of(materials.begin(), materials.end(), [](const Material& m) { return m.dielectric; }))
         f.push_back("dielectric");
     if (!environment.mapPath.empty()) f.push_back("environment_map");
+    if (textures && textures->size() > 0) f.push_back("textures");
     return f;
 }
 

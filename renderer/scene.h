@@ -148,7 +148,9 @@ struct Scene {
 /// camera framing its bounds and a default area light. Throws drt::Error naming the file.
 Scene loadScene(const std::string& path);
 Scene loadJsonScene(const std::string& path);
-Scene loadGltfScene(const std::string& path);
+/// `textures`: the set its images are added to (a new one when null), for glTF files merged into
+/// a JSON scene.
+Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> textures = nullptr);
 
 /// The triangles of a glTF primitive's vertex indices in mode 4 (list), 5 (strip: every triangle
 /// keeps the first one's winding) or 6 (fan around the first vertex); repeated-index triangles dropped.

@@ -625,7 +625,7 @@ class GltfReader {
 
 } // namespace
 
-Scene loadGltfScene(const std::string& path) {
+Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> textures) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "cannot open glTF file");
     if (std::filesystem::file_size(path, ec) == 0) throw Error(path, "glTF file is empty");
@@ -646,6 +646,7 @@ Scene loadGltfScene(const std::string& path) {
     }
     Scene scene;
     scene.source = path;
+    scene.textures = std::move(textures);
     GltfReader reader(path, model, scene, imageBytes);
     reader.run();
     if (scene.meshes.empty()) throw Error(path, "no triangles: none of its meshes has a triangle primitive");

@@ -439,11 +439,14 @@ Scene loadJsonScene(const std::string& path) {
                 std::filesystem::path fp(file);
                 if (fp.is_relative()) fp = std::filesystem::path(path).parent_path() / fp;
                 Scene g;
+                // Its images join this scene's texture set, so merged materials keep valid indices.
+                if (!scene.textures) scene.textures = std::make_shared<TextureSet>();
                 try {
-                    g = loadGltfScene(fp.string());
+                    g = loadGltfScene(fp.string(), scene.textures);
                 } catch (const Error& e) {
                     o.failKey("file", e.what());
                 }
+                scene.warnings.insert(scene.warnings.end(), g.warnings.begin(), g.warnings.end());
                 std::string baseName = o.string("name", "gltf" + std::to_string(i));
                 // Merge the glTF meshes (with their materials) under this object's transform.
                 glm::mat4 xf = readTransform(o);

@@ -405,3 +405,37 @@ TEST(GltfTextures, BadImageIsOneErrorNamingTheFile) {
         EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
     }
 }
+
+TEST(GltfUnmodelled, SkinsAndMorphTargetsAreNamedOnce) {
+    // Khronos samples from assimp-testmodels: a skinned mesh renders in its bind pose, a morphing
+    // one in its base shape; each says so in one line.
+    const std::string dir = "/usr/share/assimp/models/glTF2/";
+    auto count = [](const Scene& s, const std::string& what) {
+        return std::count_if(s.warnings.begin(), s.warnings.end(),
+                             [&](const std::string& w) { return w.find("ignored: " + what) != std::string::npos; });
+    };
+    Scene skin = loadScene(dir + "simple_skin/simple_skin.gltf");
+    EXPECT_EQ(count(skin, "skins"), 1);
+    EXPECT_GT(skin.triangleCount(false) + skin.triangleCount(true), 0u);
+    Scene morph = loadScene(dir + "glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf");
+    EXPECT_EQ(count(morph, "morph targets"), 1);
+}
+
+TEST(GltfTextures, GltfObjectInAJsonSceneSharesItsTextureSet) {
+    // A JSON scene with its own textured material and a glTF object with one: both images in one
+    // set, each material pointing at its own.
+    std::string text = R"({"materials": {"ball": {"texture": ")" + std::string(DRT_SOURCE_DIR) +
+                       R"(/scenes/textures/ball3.png"}},
+        "objects": [{"shape": "sphere", "material": "ball"},
+                    {"shape": "gltf", "file": "/usr/share/assimp/models/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb"}]})";
+    std::string path = ::testing::TempDir() + "json_with_gltf.json";
+    std::ofstream(path) << text;
+    Scene s = loadScene(path);
+    ASSERT_TRUE(s.textures);
+    ASSERT_EQ(s.textures->size(), 2u);
+    std::set<glm::ivec2, bool (*)(const glm::ivec2&, const glm::ivec2&)> sizes(
+        [](const glm::ivec2& a, const glm::ivec2& b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
+    for (const Material& m : s.materials)
+        if (m.baseColorTexture.used()) sizes.insert(s.textures->resolution(m.baseColorTexture.image));
+    EXPECT_EQ(sizes.size(), 2u); // 256x128 (the ball) and 211x211 (the box)
+}

@@ -41,6 +41,7 @@ find_package(TinyGLTF CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 add_subdirectory(sampling)
+add_subdirectory(volumes)
 add_subdirectory(renderer)
 add_subdirectory(apps)
 

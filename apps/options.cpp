@@ -50,6 +50,8 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--focus", ov.focus, "Focus distance")->check(CLI::Range(1e-6f, 1e9f));
     app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")->check(CLI::Range(0.0f, 1e6f));
     app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")->check(CLI::Range(1.0f, 1e7f));
+    app.add_flag_callback("--no-volumes", [&rs] { rs.volumes = false; }, "Render without the scene's volumes");
+    app.add_flag("--no-sky", ov.noSky, "Replace the analytic sky by its mean colour (the sun stays)");
     app.add_option("--exposure", ov.exposure, "Exposure of PNG output in EV, replacing the scene's (default 0)")
         ->check(CLI::Range(-30.0f, 30.0f));
     app.add_flag("--time-rays", rs.timeRayTypes, "Time Embree queries per ray type (reported under traversal)");
@@ -85,6 +87,13 @@ void applyOverrides(Scene& scene, const SceneOverrides& ov) {
     applyCameraOverrides(scene.camera, ov);
     if (ov.lightSize >= 0.0f)
         for (Light& l : scene.lights) l.size = glm::vec2(ov.lightSize);
+    if (ov.noSky && scene.hasSky && !scene.environment.map.empty()) {
+        glm::vec3 mean(0.0f);
+        for (const glm::vec3& c : scene.environment.map) mean += c;
+        scene.environment.color = mean / float(scene.environment.map.size());
+        scene.environment.map.clear();
+        scene.hasSky = false;
+    }
     if (ov.phongExp > 0.0f)
         for (Material& m : scene.materials)
             if (m.reflects()) m.glossExponent = ov.phongExp;
@@ -118,13 +127,17 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
     j["rays"] = rays;
     j["packets"] = packets;
     j["nonfinite_samples"] = st.nonfiniteSamples;
+    if (st.volumeRays > 0)
+        j["volumes"] = {{"rays", st.volumeRays}, {"steps", st.volumeSteps},
+                        {"steps_per_ray", double(st.volumeSteps) / double(st.volumeRays)}};
     if (st.timed) {
         j["traversal"] = traversal;
         double embree = st.embreeSeconds();
         nlohmann::json time = {{"embree", embree}, {"tiles", st.tileSeconds}};
         if (rs.mode == RenderMode::Packet) {
             time["shading"] = st.shadeSeconds;
-            time["scheduling"] = std::max(0.0, st.tileSeconds - embree - st.shadeSeconds);
+            if (st.volumeRays > 0) time["volumes"] = st.volumeSeconds; // marching, with its shadow packets
+            time["scheduling"] = std::max(0.0, st.tileSeconds - embree - st.shadeSeconds - st.volumeSeconds);
         } else {
             time["shading_and_scheduling"] = std::max(0.0, st.tileSeconds - embree);
         }

@@ -15,6 +15,7 @@ struct SceneOverrides {
     float aperture = -1.0f, focus = -1.0f, lightSize = -1.0f, phongExp = -1.0f;
     float time = -1.0f, shutter = -1.0f;
     float exposure = NAN; // EV of 8-bit outputs (NaN: the scene's camera.exposure)
+    bool noSky = false;   // the sky's mean colour instead of the sky
 };
 
 /// --res WxH into rs.width and rs.height.

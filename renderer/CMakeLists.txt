@@ -3,5 +3,5 @@ add_library(drt_renderer STATIC
   camera.cpp primary.cpp tracer.cpp shading.cpp renderer.cpp metrics.cpp texture.cpp)
 target_include_directories(drt_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drt_renderer
-  PUBLIC drt_sampling glm::glm
+  PUBLIC drt_sampling drt_volumes glm::glm
   PRIVATE embree TBB::tbb PkgConfig::OIIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)

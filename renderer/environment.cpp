@@ -13,6 +13,7 @@ namespace drt {
 
 namespace {
 constexpr int kPrefilteredWidth = 128; // lat-long resolution after the box prefilter
+constexpr int kSkyWidth = 256;         // lat-long resolution of the analytic sky
 }
 
 void loadEnvironmentMap(Environment& env, const std::string& baseDir) {
@@ -40,6 +41,30 @@ void loadEnvironmentMap(Environment& env, const std::string& baseDir) {
     }
     env.mapWidth = w;
     env.mapHeight = h;
+}
+
+void applySky(Scene& scene) {
+    SkyModel sky(scene.sky);
+    // The sky as a lat-long map in environmentRadiance's layout: u from atan2(x, -z), v from acos(y).
+    Environment& env = scene.environment;
+    env.mapWidth = kSkyWidth;
+    env.mapHeight = kSkyWidth / 2;
+    env.map.assign(size_t(env.mapWidth) * size_t(env.mapHeight), glm::vec3(0.0f));
+    for (int j = 0; j < env.mapHeight; ++j)
+        for (int i = 0; i < env.mapWidth; ++i) {
+            float phi = ((float(i) + 0.5f) / float(env.mapWidth) - 0.5f) * 2.0f * kPi;
+            float theta = (float(j) + 0.5f) / float(env.mapHeight) * kPi;
+            glm::vec3 d(std::sin(phi) * std::sin(theta), std::cos(theta), -std::cos(phi) * std::sin(theta));
+            env.map[size_t(j) * size_t(env.mapWidth) + size_t(i)] = sky.radiance(d);
+        }
+    if (!sky.sunUp()) return;
+    Light sun;
+    sun.type = LightType::Distant;
+    sun.normal = -sky.sunDirection();
+    sun.intensity = sky.sunIrradiance() * env.intensity;
+    sun.angularDiameter = kGltfSunAngularDiameter;
+    sun.visible = false;
+    scene.lights.push_back(sun);
 }
 
 glm::vec3 environmentRadiance(const Environment& env, glm::vec3 d) {

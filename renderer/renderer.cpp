@@ -15,6 +15,7 @@
 #include "renderer/primary.h"
 #include "renderer/shading.h"
 #include "sampling/error.h"
+#include "sampling/hash.h"
 #include "sampling/registry.h"
 
 namespace drt {
@@ -44,6 +45,21 @@ struct QueuedShadow {
     glm::vec3 contribution;
 };
 
+/// What primary rays need to march the scene's volumes (paper 3.6): one volume ray per primary
+/// packet, through the pixel's (16 spp) or the pixel block's (4, 1 spp) centre; in naive mode, one
+/// per ray.
+struct VolumePass {
+    const std::vector<Volume>& volumes;
+    const std::vector<MarchLight>& lights;
+    const Camera& camera;
+    float seconds;       // animation time of the frame (the media drift with it)
+    uint32_t frameKey;   // the frame, for the march's jitter: still frames stay still
+    float farDistance;   // distant lights' shadow rays start this far away
+    float stepScale;
+};
+
+constexpr int kMaxVisibilityLights = 4; // lights whose shadows fall on the media (the brightest first)
+
 /// Per-thread state of a render. Time is counted in TSC cycles (cheap enough per packet) and
 /// converted to seconds once per render.
 struct Worker {
@@ -51,7 +67,7 @@ struct Worker {
     ShadingContext shading;
     RenderStats stats;
     bool timedSingle = false; // time single-ray queries too (naive mode with --time-rays)
-    uint64_t traceCycles[kRayTypeCount] = {}, shadeCycles = 0;
+    uint64_t traceCycles[kRayTypeCount] = {}, shadeCycles = 0, volumeCycles = 0;
 
     // The wave's radiance per sample slot and the ray queues (reflection, refraction; shadow per light):
     // the thread's buffers, kept across tiles so that they are allocated once.
@@ -64,6 +80,76 @@ struct Worker {
     std::vector<glm::vec3>& radiance = buffers.radiance;
     std::vector<QueuedRay> (&queue)[kRayTypeCount] = buffers.queue;
     std::vector<std::vector<QueuedShadow>>& shadowQueue = buffers.shadowQueue;
+    const VolumePass* volume = nullptr; // set when the scene's volumes are marched
+    glm::vec2 marchFilm{0.0f};          // film position of the next primary packet's volume ray
+    glm::ivec2 marchPixel{0};           // and the pixel that keys its jitter
+
+    /// Geometry's shadow on the media: for each light, whether the march's visibility points see it
+    /// (one shadow packet per light, or single rays in naive mode).
+    void marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, bool packet, float* vis) {
+        float tv[kVisibilityPoints];
+        visibilityPoints(t0, t1, tv);
+        for (size_t l = 0; l < volume->lights.size() && l < size_t(kMaxVisibilityLights); ++l) {
+            const MarchLight& L = volume->lights[l];
+            alignas(64) Ray16 sh;
+            for (int j = 0; j < kVisibilityPoints; ++j) {
+                glm::vec3 p = org + dir * tv[j];
+                glm::vec3 from = L.distant ? p + L.position * volume->farDistance : L.position;
+                storeRay(sh, j, from, p - from, time, kShadowTfar);
+            }
+            uint64_t c0 = __rdtsc();
+            if (packet) {
+                tracer.occluded(sh, kVisibilityPoints, false);
+                count(RayType::Shadow, kVisibilityPoints);
+            } else {
+                for (int j = 0; j < kVisibilityPoints; ++j) {
+                    RayHit1 s{};
+                    s.orgX = sh.orgX[j]; s.orgY = sh.orgY[j]; s.orgZ = sh.orgZ[j];
+                    s.dirX = sh.dirX[j]; s.dirY = sh.dirY[j]; s.dirZ = sh.dirZ[j];
+                    s.tfar = kShadowTfar; s.time = time; s.mask = ~0u;
+                    sh.tfar[j] = tracer.occluded1(s) ? -INFINITY : kShadowTfar;
+                }
+                stats.rays[size_t(RayType::Shadow)] += kVisibilityPoints;
+            }
+            if (packet || timedSingle) traceCycles[size_t(RayType::Shadow)] += __rdtsc() - c0;
+            for (int j = 0; j < kVisibilityPoints; ++j) vis[l * kVisibilityPoints + size_t(j)] = sh.tfar[j] == -INFINITY ? 0.0f : 1.0f;
+        }
+        for (size_t l = size_t(kMaxVisibilityLights); l < volume->lights.size(); ++l)
+            for (int j = 0; j < kVisibilityPoints; ++j) vis[l * kVisibilityPoints + size_t(j)] = 1.0f;
+    }
+
+    /// Marches one volume ray from org along dir up to tMax (jittered by `pixel` and the frame).
+    March marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm::ivec2 pixel, bool packet) {
+        float t0, t1;
+        if (!marchInterval(volume->volumes, org, dir, tMax, t0, t1)) return March{};
+        std::vector<float> vis(volume->lights.size() * kVisibilityPoints, 1.0f);
+        marchVisibility(org, dir, t0, t1, time, packet, vis.data());
+        float jitter = bitsToUnitFloat(hashWords(uint32_t(pixel.x), uint32_t(pixel.y), volume->frameKey, 0x766f6cu));
+        March m = marchVolumes(volume->volumes, org, dir, t0, t1, volume->seconds, jitter, volume->lights, vis.data(),
+                               volume->stepScale);
+        stats.volumeRays += 1;
+        stats.volumeSteps += uint64_t(m.stepsTaken);
+        return m;
+    }
+
+    /// The packet's volume ray, composited into every lane at its own hit distance (the whole march
+    /// for lanes that miss): the in-scattered light is added now, the transmittance scales the path.
+    void marchPacket(const RayHit16& rh, PathState* states, const uint16_t* slots, int n) {
+        glm::vec3 org, dir;
+        float time;
+        volume->camera.generateRay(marchFilm, {0.0f, 0.0f}, 0.5f, org, dir, time);
+        float tMax = 0.0f;
+        for (int i = 0; i < n; ++i) tMax = std::max(tMax, rh.hit.geomID[i] == kInvalidId ? INFINITY : rh.ray.tfar[i]);
+        March m = marchRay(org, dir, tMax, time, marchPixel, true);
+        if (m.empty()) return;
+        for (int i = 0; i < n; ++i) {
+            float T;
+            glm::vec3 S;
+            m.at(rh.hit.geomID[i] == kInvalidId ? INFINITY : rh.ray.tfar[i], T, S);
+            radiance[slots[i]] += states[i].weight * S;
+            states[i].weight *= T;
+        }
+    }
 
     void count(RayType t, int active) {
         stats.rays[size_t(t)] += uint64_t(active);
@@ -75,12 +161,18 @@ struct Worker {
 
     /// Traces a packet of one ray type, shades its hits over all lanes and queues what they spawn:
     /// shadow rays by light, reflection and refraction rays by type.
-    void tracePacket(RayType type, RayHit16& rh, const PathState* states, const uint16_t* slots, int n) {
+    void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n) {
         uint64_t c0 = __rdtsc();
         tracer.intersect(rh, n, type == RayType::Primary);
         uint64_t c1 = __rdtsc();
         traceCycles[size_t(type)] += c1 - c0;
         count(type, n);
+        if (type == RayType::Primary && volume) {
+            marchPacket(rh, states, slots, n);
+            uint64_t c2 = __rdtsc();
+            volumeCycles += c2 - c1; // includes the march's shadow packets (also in the shadow time)
+            c1 = c2;
+        }
         ShadeResult res[kPacketSize];
         shadePacket(shading, rh, states, n, res);
         for (int i = 0; i < n; ++i) {
@@ -161,8 +253,19 @@ struct Worker {
         r.tfar = INFINITY; r.mask = 0xffffffffu; r.id = 0; r.flags = 0;
         timeSingle(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
+        PathState state = st;
+        if (type == RayType::Primary && volume) {
+            // The naive twin marches every ray itself, jittered by its own pixel.
+            float tHit = r.geomID == kInvalidId ? INFINITY : r.tfar;
+            March m = marchRay(org, dir, tHit, time, state.key.pixel, false);
+            float T;
+            glm::vec3 S;
+            m.at(tHit, T, S);
+            acc += state.weight * S;
+            state.weight *= T;
+        }
         ShadeResult res;
-        shade(shading, r, st, res);
+        shade(shading, r, state, res);
         acc += res.radiance;
         if (res.shadow) {
             RayHit1 s;
@@ -184,6 +287,27 @@ Renderer::Renderer(Scene scene, TraceWidth width) : scene_(std::move(scene)) {
     auto t0 = Clock::now();
     scene_.addLightGeometry();
     tracer_ = std::make_unique<Tracer>(scene_, width);
+    for (const VolumeDesc& d : scene_.volumes) volumes_.emplace_back(d);
+    // The lights for the march, brightest first (the first kMaxVisibilityLights cast shadows on it).
+    glm::vec3 lo, hi;
+    scene_.bounds(lo, hi);
+    float diameter = glm::length(hi - lo);
+    farDistance_ = std::max(2.0f * diameter, 1e-3f);
+    std::vector<Light> lights = scene_.lights;
+    std::stable_sort(lights.begin(), lights.end(),
+                     [&](const Light& a, const Light& b) { return a.power(0.5f * diameter) > b.power(0.5f * diameter); });
+    for (const Light& l : lights) {
+        MarchLight m;
+        m.distant = l.type == LightType::Distant;
+        m.position = m.distant ? -l.normal : l.center;
+        m.normal = l.normal;
+        m.intensity = l.intensity;
+        m.lambert = l.type == LightType::Rect;
+        SpotRamp ramp = l.type == LightType::Spot ? SpotRamp::of(l.spotInner, l.spotOuter) : SpotRamp{0.0f, 1.0f};
+        m.spotScale = ramp.scale;
+        m.spotOffset = ramp.offset;
+        marchLights_.push_back(m);
+    }
     buildSeconds_ = std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
@@ -210,8 +334,11 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     int block = rs.spp == 1 ? 4 : (rs.spp <= 4 ? 2 : 1);
     std::mutex statsMutex;
     RenderStats total;
-    uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0;
+    uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0, totalVolume = 0;
     LightSelection lightSelection(scene_);
+    bool marching = rs.volumes && !volumes_.empty();
+    VolumePass volumePass{volumes_, marchLights_, camera, scene_.seconds(), uint32_t(int32_t(std::floor(scene_.frame))),
+                          farDistance_, std::max(rs.volumeStepScale, 1e-3f)};
     // Spacing of the samples' camera rays (a pixel's angle over the square root of its samples).
     float pixelSpread = 2.0f * std::tan(glm::radians(scene_.camera.fovY) * 0.5f) / float(rs.height) /
                         std::sqrt(float(rs.spp));
@@ -226,7 +353,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         static thread_local Worker::Buffers buffers;
         for (auto& q : buffers.queue) q.clear();
         for (auto& q : buffers.shadowQueue) q.clear();
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread}, {}, rs.timeRayTypes, {}, 0, buffers};
+        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread}, {}, rs.timeRayTypes, {}, 0, 0, buffers};
+        if (marching) w.volume = &volumePass;
         w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
@@ -270,6 +398,13 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                     }
                     alignas(64) RayHit16 rh;
                     makePrimaryRays(camera, popt, cs, rh.ray);
+                    if (marching) {
+                        // The volume ray goes through the centre of the packet's pixel block.
+                        glm::ivec2 p0 = pix[size_t(k / uint64_t(rs.spp))];
+                        glm::ivec2 b0 = p0 - glm::ivec2(p0.x % block, p0.y % block);
+                        w.marchFilm = glm::vec2(b0) + 0.5f * float(block);
+                        w.marchPixel = b0;
+                    }
                     w.tracePacket(RayType::Primary, rh, states, slots, n);
                     k += uint64_t(n);
                 }
@@ -309,6 +444,9 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
             totalTrace[t] += w.traceCycles[t];
         }
         total.nonfiniteSamples += w.stats.nonfiniteSamples;
+        total.volumeRays += w.stats.volumeRays;
+        total.volumeSteps += w.stats.volumeSteps;
+        totalVolume += w.volumeCycles;
         totalShade += w.shadeCycles;
         totalTile += tileCycles;
     };
@@ -326,6 +464,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     total.timed = rs.mode == RenderMode::Packet || rs.timeRayTypes;
     for (int t = 0; t < kRayTypeCount; ++t) total.traceSeconds[size_t(t)] = double(totalTrace[t]) * secondsPerCycle;
     total.shadeSeconds = double(totalShade) * secondsPerCycle;
+    total.volumeSeconds = double(totalVolume) * secondsPerCycle;
     total.tileSeconds = double(totalTile) * secondsPerCycle;
     if (statsOut) *statsOut = total;
     return img;

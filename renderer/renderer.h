@@ -29,6 +29,8 @@ struct RenderSettings : ShadingSettings {
     bool timeRayTypes = false;       // time the Embree queries per ray type (RenderStats::traceSeconds)
     std::string sampler = "coop-sudoku";
     std::string tiling = "sudoku16"; // for pattern samplers: regular4 or sudoku16
+    bool volumes = true;             // march the scene's volumes (false: render as if it had none)
+    float volumeStepScale = 1.0f;    // march step relative to the volumes' own (< 1: a finer reference)
 };
 
 /// Counters of one render, summed over threads. Thread-seconds are measured with the TSC: always
@@ -42,6 +44,9 @@ struct RenderStats {
     double tileSeconds = 0.0;    // thread-seconds in tiles: Embree + shading + scheduling
     double renderSeconds = 0.0;  // wall-clock seconds of the render
     uint64_t nonfiniteSamples = 0; // samples whose radiance was NaN or Inf (written as black)
+    uint64_t volumeRays = 0;     // volume marches (one per primary packet; one per ray in naive mode)
+    uint64_t volumeSteps = 0;    // density lookups of those marches
+    double volumeSeconds = 0.0;  // thread-seconds marching (packet mode; with its shadow packets)
     bool timed = false;          // traceSeconds were measured
     uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
     double embreeSeconds() const { return traceSeconds[0] + traceSeconds[1] + traceSeconds[2] + traceSeconds[3]; }
@@ -65,6 +70,9 @@ class Renderer {
   private:
     Scene scene_;
     std::unique_ptr<Tracer> tracer_;
+    std::vector<Volume> volumes_;         // the scene's media, made once (noise fields)
+    std::vector<MarchLight> marchLights_; // the lights as the volume march sees them
+    float farDistance_ = 1.0f;            // past the scene's bounds: distant lights' shadow ray origins
     double buildSeconds_ = 0.0;
 };
 

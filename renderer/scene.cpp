@@ -115,7 +115,8 @@ void transformInto(const Mesh& m, const glm::mat4& world, std::vector<glm::vec3>
 
 } // namespace
 
-void Scene::setFrame(float frame) {
+void Scene::setFrame(float frameToPose) {
+    frame = frameToPose;
     float close = frame + animation.shutter;
     for (Mesh& m : meshes) {
         if (!m.animated()) continue;
@@ -212,6 +213,8 @@ std::vector<std::string> Scene::features() const {
         f.push_back("dielectric");
     if (!environment.mapPath.empty()) f.push_back("environment_map");
     if (textures && textures->size() > 0) f.push_back("textures");
+    if (!volumes.empty()) f.push_back("volumes");
+    if (hasSky) f.push_back("sky");
     return f;
 }
 
@@ -235,6 +238,7 @@ Scene loadScene(const std::string& path) {
         s.warnings.push_back(path + ": the scene has no objects; the image shows only the background and lights");
     if (!s.environment.mapPath.empty())
         loadEnvironmentMap(s.environment, std::filesystem::path(path).parent_path().string());
+    if (s.hasSky) applySky(s);
     return s;
 }
 

@@ -10,6 +10,8 @@
 
 #include "renderer/mesh.h"
 #include "renderer/texture.h"
+#include "volumes/sky.h"
+#include "volumes/volume.h"
 
 namespace drt {
 
@@ -131,6 +133,13 @@ struct Scene {
     Environment environment;
     AnimationDesc animation;
     std::shared_ptr<TextureSet> textures; // images the materials' TextureRefs index (null: none)
+    std::vector<VolumeDesc> volumes;      // participating media (primary rays march them)
+    bool hasSky = false;                  // environment is the analytic sky (and the sun a light)
+    SkyDesc sky;
+    float frame = 0.0f;                   // the frame setFrame posed (volumes drift with its time)
+
+    /// Seconds into the animation at the middle of the current frame's shutter (volume motion).
+    float seconds() const { return (frame + 0.5f * animation.shutter) / animation.fps; }
 
     /// Poses animated meshes and the camera at `frame`: positions at the frame (shutter open) and
     /// at frame + shutter (close), so Embree's motion blur covers the shutter.
@@ -176,6 +185,10 @@ float animationTurn(const std::vector<MatrixKey>& keys, float from, float to);
 /// Largest rotation between two motion time steps, and the most steps between open and close.
 constexpr float kMaxStepTurn = 0.1745329f; // 10 degrees
 constexpr size_t kMaxInnerSteps = 63;
+
+/// Makes the scene's sky: the environment becomes a lat-long map of the analytic sky and the sun,
+/// when above the horizon, a distant light (0.53 degrees). Done by loadScene when the file asks.
+void applySky(Scene& scene);
 
 /// Reads and prefilters the environment's lat-long map (OpenImageIO), if it names one.
 void loadEnvironmentMap(Environment& env, const std::string& baseDir);

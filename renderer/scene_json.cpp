@@ -320,7 +320,49 @@ Scene loadJsonScene(const std::string& path) {
         scene.environment.color = e.vec3("color", scene.environment.color);
         scene.environment.mapPath = e.string("map", "");
         scene.environment.intensity = e.number("intensity", 1.0f, 0.0f, 1e6f);
+        if (e.has("sky")) {
+            Node k = e.object("sky");
+            scene.hasSky = true;
+            SkyDesc& sky = scene.sky;
+            sky.sunDirection = k.vec3("sun_direction", sky.sunDirection);
+            if (!(glm::length(sky.sunDirection) > 0.0f)) k.failKey("sun_direction", "must not be zero");
+            sky.turbidity = k.number("turbidity", sky.turbidity, 1.7f, 10.0f);
+            sky.pollution = k.number("pollution", sky.pollution, 0.0f, 1.0f);
+            k.done();
+            if (!scene.environment.mapPath.empty()) e.failKey("sky", "an environment has a map or a sky, not both");
+        }
         e.done();
+    }
+
+    if (root.has("volumes")) {
+        const json& vj = root.raw("volumes");
+        if (!vj.is_array()) root.failKey("volumes", "expected an array");
+        for (size_t i = 0; i < vj.size(); ++i) {
+            Node v(path, vj[i], "volumes[" + std::to_string(i) + "]");
+            VolumeDesc d;
+            std::string type = v.string("type", "homogeneous");
+            if (type == "homogeneous") d.type = VolumeType::Homogeneous;
+            else if (type == "smoke") d.type = VolumeType::Smoke;
+            else if (type == "mist") d.type = VolumeType::Mist;
+            else v.failKey("type", "expected \"homogeneous\", \"smoke\" or \"mist\", got \"" + type + "\"");
+            if (!v.has("box")) v.failKey("box", "missing");
+            Node b = v.object("box");
+            d.boxMin = b.vec3("min", d.boxMin);
+            d.boxMax = b.vec3("max", d.boxMax);
+            b.done();
+            if (!(d.boxMin.x < d.boxMax.x && d.boxMin.y < d.boxMax.y && d.boxMin.z < d.boxMax.z))
+                v.failKey("box", "max must exceed min on every axis");
+            d.sigmaT = v.number("sigma_t", d.sigmaT, 0.0f, 1e6f);
+            d.albedo = glm::clamp(v.vec3("albedo", d.albedo), 0.0f, 1.0f);
+            d.noise = v.number("noise", d.type == VolumeType::Homogeneous ? 0.0f : d.noise, 0.0f, 4.0f);
+            d.noiseScale = v.number("noise_scale", d.noiseScale, 0.0f, 1e4f);
+            d.drift = v.vec3("drift", d.drift);
+            d.falloff = v.number("falloff", d.falloff, 1e-3f, 100.0f);
+            d.steps = v.number("steps", d.steps, 1.0f, 4096.0f);
+            d.seed = uint32_t(v.integer("seed", int(d.seed), 0, 1 << 30));
+            v.done();
+            scene.volumes.push_back(d);
+        }
     }
 
     if (root.has("lights")) {

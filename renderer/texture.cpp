@@ -1,6 +1,7 @@
 #include "renderer/texture.h"
 
 #include <algorithm>
+#include <atomic>
 #include <deque>
 #include <initializer_list>
 #include <memory>
@@ -63,14 +64,17 @@ struct TextureSet::Impl {
 };
 
 TextureSet::TextureSet() : impl_(std::make_unique<Impl>()) {
-    // A private TextureSystem: MIP levels made on the fly for the (untiled) images it is given.
-    impl_->ts = OIIO::TextureSystem::create(false);
+    // OpenImageIO's process-wide TextureSystem (a private one cannot be destroyed cleanly: 2.4's
+    // TextureSystem::destroy deletes it through the wrong type, which AddressSanitizer reports):
+    // MIP levels made on the fly for the untiled images it is given.
+    impl_->ts = OIIO::TextureSystem::create(true);
     impl_->ts->attribute("automip", 1);
     impl_->ts->attribute("autotile", 64);
 }
 
 TextureSet::~TextureSet() {
-    if (impl_->ts) OIIO::TextureSystem::destroy(impl_->ts, true);
+    // Close this set's images and drop their tiles: the proxies they read from go with the set.
+    for (const Impl::Entry& e : impl_->entries) impl_->ts->invalidate(e.name, true);
 }
 
 int TextureSet::add(const std::string& source, const std::string& name, const std::vector<unsigned char>& bytes,
@@ -103,7 +107,9 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
     OIIO::ImageBufAlgo::fixNonFinite(lin, lin, OIIO::ImageBufAlgo::NONFINITE_BLACK);
     // Into memory as half-float EXR, which the TextureSystem then reads through a proxy.
     Impl::Entry& e = impl_->entries.emplace_back();
-    e.name = OIIO::ustring("drt-texture:" + std::to_string(impl_->entries.size() - 1) + ".exr");
+    // Names unique in the process (the TextureSystem is shared by every set).
+    static std::atomic<uint64_t> serial{0};
+    e.name = OIIO::ustring("drt-texture:" + std::to_string(serial.fetch_add(1)) + ".exr");
     {
         OIIO::Filesystem::IOVecOutput out(e.exr);
         lin.set_write_ioproxy(&out);

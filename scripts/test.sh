@@ -51,10 +51,10 @@ san_built=0
 if ./scripts/check-deps.sh preflight san &&
   CC=clang CXX=clang++ cmake -S . -B build-san -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRT_SANITIZE=ON \
     -DDRT_FUZZ=ON >/dev/null &&
-  cmake --build build-san --parallel --target scene_test bad_input_test drt-render scene_fuzz; then
+  cmake --build build-san --parallel --target scene_test gltf_test image_test bad_input_test drt-render scene_fuzz; then
   san_built=1
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --test-dir build-san --output-on-failure -R "^(SceneJson|SceneGltf|BadInput)\." 2>&1 | tee "$work/san.log"
+    ctest --test-dir build-san --output-on-failure -R "^(SceneJson|SceneGltf|Gltf[A-Za-z]*|Image|BadInput)\." 2>&1 | tee "$work/san.log"
   ctest_stage "sanitizer loader tests" "$work/san.log" "${PIPESTATUS[0]}"
 else
   bad "sanitizer build"

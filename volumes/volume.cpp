@@ -161,8 +161,8 @@ March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 
     float visStep = (t1 - t0) / float(kVisibilityPoints);
     int k = 0;
     for (; k < steps && T >= kMinTransmittance; ++k) {
-        // One sample per step, at a jittered place inside it.
-        float t = t0 + (float(k) + jitter) * m.dt;
+        // One sample per step, at a jittered place strictly inside it (never on the box's faces).
+        float t = t0 + (float(k) + 1e-3f + 0.998f * jitter) * m.dt;
         glm::vec3 p = org + dir * t;
         float sigma = 0.0f;
         glm::vec3 scatter(0.0f);

@@ -1,0 +1,165 @@
+// The volumes library: densities, the march against Beer-Lambert and against a fine march, and the
+// analytic sky at hard sun positions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "volumes/sky.h"
+#include "volumes/volume.h"
+
+using namespace drt;
+
+namespace {
+
+VolumeDesc slab(float sigma) {
+    VolumeDesc d;
+    d.type = VolumeType::Homogeneous;
+    d.boxMin = {-1.0f, -1.0f, -0.5f};
+    d.boxMax = {1.0f, 1.0f, 0.5f};
+    d.sigmaT = sigma;
+    d.albedo = glm::vec3(0.5f);
+    return d;
+}
+
+} // namespace
+
+TEST(Volumes, HomogeneousMarchIsBeerLambertAtAnyStepAndJitter) {
+    std::vector<Volume> v{Volume(slab(1.7f))};
+    glm::vec3 org(0.2f, 0.1f, -3.0f), dir = glm::normalize(glm::vec3(0.1f, 0.05f, 1.0f));
+    float t0, t1;
+    ASSERT_TRUE(marchInterval(v, org, dir, INFINITY, t0, t1));
+    for (float jitter : {0.0f, 0.37f, 0.999f})
+        for (float scale : {1.0f, 0.1f}) {
+            March m = marchVolumes(v, org, dir, t0, t1, 0.0f, jitter, {}, nullptr, scale);
+            float T;
+            glm::vec3 S;
+            m.at(INFINITY, T, S);
+            EXPECT_NEAR(T, std::exp(-1.7f * (t1 - t0)), 1e-5f);
+            EXPECT_EQ(S, glm::vec3(0.0f)); // no lights: nothing scattered in
+            // Half-way through: the transmittance of half the path.
+            m.at(0.5f * (t0 + t1), T, S);
+            EXPECT_NEAR(T, std::exp(-1.7f * 0.5f * (t1 - t0)), 1e-5f);
+        }
+}
+
+TEST(Volumes, SingleScatteringOfAPointLightMatchesQuadrature) {
+    // A thin homogeneous slab lit by a point light beside the ray: the march equals a direct
+    // numerical integral of T(t) sigma_s L(t) / (4 pi), within 0.5%.
+    VolumeDesc d = slab(0.3f);
+    std::vector<Volume> v{Volume(d)};
+    MarchLight light;
+    light.position = {1.5f, 0.0f, 0.0f};
+    light.intensity = glm::vec3(2.0f);
+    glm::vec3 org(0.0f, 0.0f, -3.0f), dir(0.0f, 0.0f, 1.0f);
+    float t0, t1;
+    ASSERT_TRUE(marchInterval(v, org, dir, INFINITY, t0, t1));
+    March m = marchVolumes(v, org, dir, t0, t1, 0.0f, 0.5f, {light}, nullptr);
+    float T;
+    glm::vec3 S;
+    m.at(INFINITY, T, S);
+    double ref = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+        double t = t0 + (i + 0.5) * (t1 - t0) / n;
+        glm::dvec3 p = glm::dvec3(org) + glm::dvec3(dir) * t;
+        glm::dvec3 toL = glm::dvec3(light.position) - p;
+        double r = glm::length(toL);
+        // Attenuation toward the light: the slab's thickness along that ray (it leaves through x = 1).
+        double exitT = (1.0 - p.x) / (toL.x / r);
+        double Ti = std::exp(-0.3 * (t - t0)), Tl = std::exp(-0.3 * exitT);
+        ref += Ti * 0.3 * 0.5 * 2.0 / (r * r) * Tl / (4.0 * M_PI) * (t1 - t0) / n;
+    }
+    EXPECT_NEAR(S.x, ref, 5e-3 * ref);
+    EXPECT_GT(m.stepsTaken, 50);
+}
+
+TEST(Volumes, VisibilityShadowsTheScatteredLight) {
+    std::vector<Volume> v{Volume(slab(0.5f))};
+    MarchLight light;
+    light.position = {0.0f, 3.0f, 0.0f};
+    light.intensity = glm::vec3(1.0f);
+    glm::vec3 org(0.0f, 0.0f, -3.0f), dir(0.0f, 0.0f, 1.0f);
+    float t0, t1;
+    ASSERT_TRUE(marchInterval(v, org, dir, INFINITY, t0, t1));
+    std::vector<float> lit(kVisibilityPoints, 1.0f), dark(kVisibilityPoints, 0.0f), half(kVisibilityPoints, 1.0f);
+    for (int j = kVisibilityPoints / 2; j < kVisibilityPoints; ++j) half[size_t(j)] = 0.0f;
+    auto scattered = [&](const std::vector<float>& vis) {
+        float T;
+        glm::vec3 S;
+        marchVolumes(v, org, dir, t0, t1, 0.0f, 0.5f, {light}, vis.data()).at(INFINITY, T, S);
+        return S.x;
+    };
+    float a = scattered(lit), b = scattered(dark), c = scattered(half);
+    EXPECT_GT(a, 0.0f);
+    EXPECT_EQ(b, 0.0f);
+    EXPECT_GT(c, 0.3f * a);
+    EXPECT_LT(c, 0.7f * a);
+}
+
+TEST(Volumes, SmokeIsDenseInsideZeroOutsideAndDrifts) {
+    VolumeDesc d;
+    d.type = VolumeType::Smoke;
+    d.boxMin = glm::vec3(-1.0f);
+    d.boxMax = glm::vec3(1.0f);
+    Volume smoke(d);
+    EXPECT_EQ(smoke.density({2.0f, 0.0f, 0.0f}, 0.0f), 0.0f);
+    EXPECT_EQ(smoke.baseDensity({0.0f, 0.0f, 0.0f}), 1.0f);
+    // Deterministic: the same seed, point and time give the same density; time moves it.
+    Volume again(d);
+    double moved = 0;
+    for (int i = 0; i < 64; ++i) {
+        glm::vec3 p(0.03f * float(i) - 0.9f, 0.1f, 0.2f);
+        float a = smoke.density(p, 0.0f);
+        EXPECT_EQ(a, again.density(p, 0.0f));
+        EXPECT_GE(a, 0.0f);
+        EXPECT_LE(a, 1.0f);
+        moved += std::abs(a - smoke.density(p, 1.0f));
+    }
+    EXPECT_GT(moved, 0.1);
+}
+
+TEST(Sky, FiniteAndNonNegativeForEverySunPosition) {
+    // Sun at the zenith, at the horizon, just below it and at the nadir; views all around.
+    for (float sunY : {1.0f, 0.3f, 0.0f, -1e-4f, -0.5f, -1.0f})
+        for (float turbidity : {1.7f, 3.0f, 10.0f}) {
+            SkyDesc s;
+            s.sunDirection = glm::vec3(std::sqrt(std::max(0.0f, 1.0f - sunY * sunY)), sunY, 0.0f);
+            s.turbidity = turbidity;
+            s.pollution = 0.5f;
+            SkyModel sky(s);
+            glm::vec3 e = sky.sunIrradiance();
+            EXPECT_TRUE(std::isfinite(e.x) && std::isfinite(e.y) && std::isfinite(e.z));
+            EXPECT_EQ(sky.sunUp(), sunY > 0.0f);
+            if (!sky.sunUp()) EXPECT_EQ(e, glm::vec3(0.0f));
+            for (int i = 0; i < 64; ++i)
+                for (int j = 0; j < 32; ++j) {
+                    float th = float(M_PI) * (float(j) + 0.5f) / 32.0f, ph = 2.0f * float(M_PI) * float(i) / 64.0f;
+                    glm::vec3 L = sky.radiance({std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)});
+                    ASSERT_TRUE(std::isfinite(L.x) && std::isfinite(L.y) && std::isfinite(L.z)) << sunY;
+                    ASSERT_GE(std::min(L.x, std::min(L.y, L.z)), 0.0f);
+                }
+        }
+}
+
+TEST(Sky, ClearSkyIsBlueAndBrightestNearTheSun) {
+    SkyDesc s;
+    s.sunDirection = glm::normalize(glm::vec3(0.0f, 0.5f, 1.0f));
+    s.turbidity = 2.5f;
+    SkyModel sky(s);
+    glm::vec3 zenith = sky.radiance({0, 1, 0});
+    EXPECT_GT(zenith.z, zenith.x); // blue overhead
+    glm::vec3 nearSun = sky.radiance(glm::normalize(s.sunDirection + glm::vec3(0.0f, 0.05f, 0.0f)));
+    glm::vec3 away = sky.radiance(glm::normalize(glm::vec3(0.0f, 0.5f, -1.0f)));
+    EXPECT_GT(nearSun.y, away.y);
+    // The sun reddens toward the horizon: less blue relative to red.
+    SkyDesc low = s;
+    low.sunDirection = glm::normalize(glm::vec3(0.0f, 0.05f, 1.0f));
+    glm::vec3 high = sky.sunIrradiance(), setting = SkyModel(low).sunIrradiance();
+    EXPECT_LT(setting.z / setting.x, high.z / high.x);
+    // A clear noon sun gives on the order of 100 klux: 100-200 W/m^2 in drt's units.
+    SkyDesc noon = s;
+    noon.sunDirection = {0, 1, 0};
+    float g = SkyModel(noon).sunIrradiance().y;
+    EXPECT_GT(g, 100.0f);
+    EXPECT_LT(g, 200.0f);
+}

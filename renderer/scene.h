@@ -33,6 +33,7 @@ struct Material {
     TextureRef baseColorTexture, emissiveTexture;
     glm::vec3 baseColor{1.0f};
     float metallic = 0.0f;
+    float dielectricReflect = 0.04f; // the non-metal part's R0 (glTF: 4% times KHR_materials_specular)
 
     bool reflects() const { return reflect.x > 0.0f || reflect.y > 0.0f || reflect.z > 0.0f; }
     bool glossy() const { return reflects() && glossExponent > 0.0f; }

@@ -23,7 +23,7 @@ namespace {
 constexpr int kMaxNodeDepth = 256;
 const std::set<std::string> kSupportedRequired = {"KHR_materials_transmission", "KHR_materials_ior",
                                                   "KHR_lights_punctual", "KHR_texture_transform",
-                                                  "KHR_materials_emissive_strength"};
+                                                  "KHR_materials_emissive_strength", "KHR_materials_specular"};
 
 float maxComponent(glm::vec3 v) { return std::max(v.x, std::max(v.y, v.z)); }
 
@@ -545,8 +545,14 @@ class GltfReader {
             // roughness alpha = r^2 gives the Blinn (half-vector) exponent 2/alpha^2 - 2 (Walter et
             // al. 2007); the reflection lobe is about the mirror direction, where the angle is twice
             // the half-vector's, so its Phong exponent is a quarter of that.
+            // KHR_materials_specular's specularFactor scales the dielectric 4% (0: no reflection).
+            float specular = 1.0f;
+            auto sp = gm.extensions.find("KHR_materials_specular");
+            if (sp != gm.extensions.end() && sp->second.Has("specularFactor"))
+                specular = std::clamp(float(sp->second.Get("specularFactor").GetNumberAsDouble()), 0.0f, 1.0f);
             m.diffuse = base * (1.0f - metallic);
-            m.reflect = glm::mix(glm::vec3(0.04f), base, metallic);
+            m.dielectricReflect = 0.04f * specular;
+            m.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, metallic);
             m.glossExponent = std::min(gltfRoughnessToGlossExponent(roughness), 1e5f);
             if (m.glossExponent < 1.0f) m.glossExponent = 1.0f;
             m.specular = glm::vec3(0.0f);

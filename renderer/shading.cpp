@@ -208,7 +208,7 @@ inline SurfaceColors texturedColors(const ShadingContext& ctx, const Mesh& mesh,
         const TextureRef& r = m.baseColorTexture;
         glm::vec3 base = m.baseColor * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
         c.diffuse = base * (1.0f - m.metallic);
-        if (m.metallic > 0.0f && m.reflects()) c.reflect = glm::mix(glm::vec3(0.04f), base, m.metallic);
+        if (m.metallic > 0.0f && m.reflects()) c.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, m.metallic);
     }
     if (m.emissiveTexture.used()) {
         const TextureRef& r = m.emissiveTexture;

@@ -700,16 +700,22 @@ Image renderForReference(const std::string& name, int frame) {
 
 } // namespace
 
-class ReferenceImage : public ::testing::TestWithParam<std::pair<const char*, int>> {};
+/// A stored reference: its name (the .exr in tests/references), the scene in scenes/ and the frame.
+struct ReferenceCase {
+    const char* name;
+    const char* scene;
+    int frame;
+};
+class ReferenceImage : public ::testing::TestWithParam<ReferenceCase> {};
 
 TEST_P(ReferenceImage, MatchesStoredReference) {
     // As Embree's tutorials do with --compare: a stored small render of every scene in scenes/,
     // regenerated only on purpose (DRT_UPDATE_REFERENCES=1 writes them; commit the change with the
     // reason). Tolerance: RMSE at most 1% of the reference's mean and mean |difference| at most
     // 0.2% of it: the render is deterministic, so what is left is Embree's traversal on other ISAs.
-    auto [name, frame] = GetParam();
+    auto [name, scene, frame] = GetParam();
     std::string path = std::string(DRT_SOURCE_DIR) + "/tests/references/" + name + ".exr";
-    Image img = renderForReference(name, frame);
+    Image img = renderForReference(scene, frame);
     if (std::getenv("DRT_UPDATE_REFERENCES")) {
         writeImage(img, path);
         GTEST_SKIP() << "wrote " << path;
@@ -731,10 +737,13 @@ TEST(ReferenceImages, EveryShippedSceneHasOne) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceImage,
-                         ::testing::Values(std::make_pair("cornell", -1), std::make_pair("sampling", -1),
-                                           std::make_pair("checker", -1), std::make_pair("engine", -1),
-                                           std::make_pair("billiards", 20)),
-                         [](const auto& param) { return std::string(param.param.first); });
+                         ::testing::Values(ReferenceCase{"cornell", "cornell", -1}, ReferenceCase{"sampling", "sampling", -1},
+                                           ReferenceCase{"checker", "checker", -1}, ReferenceCase{"engine", "engine", -1},
+                                           ReferenceCase{"billiards", "billiards", 20},
+                                           // The frame where the ashtray's smoke is in view.
+                                           ReferenceCase{"billiards_smoke", "billiards", 0},
+                                           ReferenceCase{"outdoor", "outdoor", -1}),
+                         [](const auto& param) { return std::string(param.param.name); });
 
 TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
     for (float scale : {1e-3f, 1.0f, 5.0f, 1e3f, 1e5f, 1e7f}) {

@@ -305,6 +305,10 @@ def main():
         "lights": [{"center": [0, 1.74, 0], "normal": [0, -1, 0], "size": [1.6, 0.5], "intensity": [14, 12.5, 10]},
                    {"center": [0, Y - 0.02, 2.0], "normal": [0, -1, 0], "size": 0.6, "intensity": [3, 3, 3]}],
         "objects": objects,
+        # Cigarette smoke rising from the ashtray (paper section 3.6), drifting upward with time.
+        "volumes": [{"type": "smoke", "box": {"min": [2.32, 0.74, -1.48], "max": [2.68, 1.85, -1.12]},
+                     "sigma_t": 9.0, "albedo": [0.85, 0.85, 0.88], "noise": 0.45, "noise_scale": 5.0,
+                     "drift": [0.05, 0.5, 0.0], "falloff": 0.7, "steps": 200, "seed": 7}],
     }
     out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "billiards.json")
     with open(out, "w") as fh:

@@ -51,6 +51,8 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")->check(CLI::Range(0.0f, 1e6f));
     app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")->check(CLI::Range(1.0f, 1e7f));
     app.add_flag_callback("--no-volumes", [&rs] { rs.volumes = false; }, "Render without the scene's volumes");
+    app.add_option("--volume-step", rs.volumeStepScale, "March step relative to the volumes' own (< 1: finer; default 1)")
+        ->check(CLI::Range(1e-3f, 100.0f));
     app.add_flag("--no-sky", ov.noSky, "Replace the analytic sky by its mean colour (the sun stays)");
     app.add_option("--exposure", ov.exposure, "Exposure of PNG output in EV, replacing the scene's (default 0)")
         ->check(CLI::Range(-30.0f, 30.0f));

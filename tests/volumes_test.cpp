@@ -163,3 +163,24 @@ TEST(Sky, ClearSkyIsBlueAndBrightestNearTheSun) {
     EXPECT_GT(g, 100.0f);
     EXPECT_LT(g, 200.0f);
 }
+
+TEST(Volumes, MistOpticalDepthIsExactInDepthAndAngle) {
+    // The closed form against a fine midpoint sum, for rays climbing, level and descending.
+    VolumeDesc d;
+    d.type = VolumeType::Mist;
+    d.boxMin = {-50.0f, 0.0f, -50.0f};
+    d.boxMax = {50.0f, 20.0f, 50.0f};
+    d.sigmaT = 0.05f;
+    d.falloff = 0.25f;
+    Volume mist(d);
+    glm::vec3 p(0.0f, 3.0f, 0.0f);
+    for (glm::vec3 w : {glm::vec3(0.6f, 0.8f, 0.0f), glm::vec3(1.0f, 0.0f, 0.0f), glm::vec3(0.8f, -0.1f, 0.59f)}) {
+        w = glm::normalize(w);
+        float a, b;
+        ASSERT_TRUE(mist.clip(p, w, a, b));
+        double sum = 0;
+        const int n = 100000;
+        for (int i = 0; i < n; ++i) sum += d.sigmaT * mist.baseDensity(p + w * (a + (float(i) + 0.5f) * (b - a) / n)) * (b - a) / n;
+        EXPECT_NEAR(mist.baseOpticalDepth(p, w, a, b), sum, 1e-4 * sum + 1e-7);
+    }
+}

@@ -89,6 +89,24 @@ float Volume::density(glm::vec3 p, float seconds) const {
     return baseDensity(displaced);
 }
 
+float Volume::baseOpticalDepth(glm::vec3 p, glm::vec3 w, float a, float b) const {
+    const VolumeDesc& d = desc_;
+    float len = b - a;
+    if (!(len > 0.0f)) return 0.0f;
+    if (d.type == VolumeType::Homogeneous) return d.sigmaT * len;
+    if (d.type == VolumeType::Mist) {
+        // exp(-h / f) with the height h linear along the ray: integral in closed form.
+        float H = std::max(d.boxMax.y - d.boxMin.y, 1e-9f) * std::max(d.falloff, 1e-3f);
+        float ha = (p.y + w.y * a - d.boxMin.y) / H, hb = (p.y + w.y * b - d.boxMin.y) / H;
+        float slope = hb - ha; // change of h / H over the segment
+        if (std::abs(slope) < 1e-4f) return d.sigmaT * len * std::exp(-0.5f * (ha + hb));
+        return d.sigmaT * len * (std::exp(-ha) - std::exp(-hb)) / slope;
+    }
+    float h = len * 0.25f, sum = 0.0f;
+    for (int q = 0; q < 4; ++q) sum += baseDensity(p + w * (a + (float(q) + 0.5f) * h));
+    return d.sigmaT * sum * h;
+}
+
 bool Volume::clip(glm::vec3 org, glm::vec3 dir, float& t0, float& t1) const {
     t0 = 0.0f;
     t1 = INFINITY;
@@ -201,12 +219,7 @@ March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 
                 for (const Volume& v : volumes) {
                     float a, b;
                     if (!v.clip(p, w, a, b)) continue;
-                    b = std::min(b, dist);
-                    if (!(b > a)) continue;
-                    float h = (b - a) * 0.25f;
-                    float sum = 0.0f;
-                    for (int q = 0; q < 4; ++q) sum += v.baseDensity(p + w * (a + (float(q) + 0.5f) * h));
-                    tau += v.desc().sigmaT * sum * h;
+                    tau += v.baseOpticalDepth(p, w, a, std::min(b, dist));
                 }
                 float vis = 1.0f;
                 if (visibility) {

@@ -43,6 +43,9 @@ class Volume {
     bool clip(glm::vec3 org, glm::vec3 dir, float& t0, float& t1) const;
     /// The march step length.
     float step() const { return step_; }
+    /// Optical depth of the base density along p + w s, s in [a, b] (inside the box): exact for
+    /// homogeneous media and mist (analytic in depth and light angle), a 4-point quadrature for smoke.
+    float baseOpticalDepth(glm::vec3 p, glm::vec3 w, float a, float b) const;
 
   private:
     glm::vec3 noiseAt(glm::vec3 q) const;
@@ -83,9 +86,9 @@ struct March {
 bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax, float& t0, float& t1);
 
 /// Marches the ray through the volumes over [t0, t1] (from marchInterval) with the smallest of
-/// their steps, the first step shortened by `jitter` in [0, 1) of a step: single scattering of
+/// their steps, each step's sample placed `jitter` in [0, 1) into it: single scattering of
 /// `lights` (isotropic phase function), attenuated toward each light by the base density
-/// (a 4-point quadrature to the box's edge) and by `visibility` (lights x kVisibilityPoints, or
+/// (Volume::baseOpticalDepth to the box's edge) and by `visibility` (lights x kVisibilityPoints, or
 /// empty: all lit). Stops when the transmittance falls below 1e-3. `stepScale` < 1 marches finer.
 March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float t0, float t1, float seconds,
                    float jitter, const std::vector<MarchLight>& lights, const float* visibility, float stepScale = 1.0f);

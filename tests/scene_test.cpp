@@ -275,3 +275,39 @@ TEST(SceneJson, TexturedMaterialGivesItsSpheresTexcoords) {
     EXPECT_NE(missing.find("materials.m.texture: cannot open"), std::string::npos) << missing;
     EXPECT_NE(missing.find("nothere.png"), std::string::npos) << missing;
 }
+
+TEST(SceneJson, VolumesAndSkyLoadAndBadOnesNameTheKey) {
+    Scene s = loadScene(writeTemp("volumes.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m"}],
+        "environment": {"sky": {"sun_direction": [0.3, 0.5, 0.2], "turbidity": 4}},
+        "volumes": [{"type": "mist", "box": {"min": [-1, 0, -1], "max": [1, 1, 1]}, "sigma_t": 0.5, "falloff": 0.3}]})"));
+    ASSERT_EQ(s.volumes.size(), 1u);
+    EXPECT_EQ(s.volumes[0].type, VolumeType::Mist);
+    EXPECT_FLOAT_EQ(s.volumes[0].sigmaT, 0.5f);
+    EXPECT_TRUE(s.hasSky);
+    EXPECT_EQ(s.environment.mapWidth, 256);
+    ASSERT_EQ(s.lights.size(), 1u); // the sun
+    EXPECT_EQ(s.lights[0].type, LightType::Distant);
+    EXPECT_GT(glm::dot(s.lights[0].normal, glm::vec3(0, -1, 0)), 0.0f);
+    auto f = s.features();
+    EXPECT_NE(std::find(f.begin(), f.end(), "volumes"), f.end());
+    EXPECT_NE(std::find(f.begin(), f.end(), "sky"), f.end());
+    // The sun below the horizon: a black sky, no sun light.
+    Scene night = loadScene(writeTemp("night.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m"}],
+        "environment": {"sky": {"sun_direction": [0.3, -0.5, 0.2]}}})"));
+    EXPECT_TRUE(night.lights.empty());
+    struct Case {
+        const char* text;
+        const char* message;
+    };
+    for (const Case& c : std::initializer_list<Case>{
+             {R"({"volumes": [{"type": "fog", "box": {"min": [0,0,0], "max": [1,1,1]}}]})", "volumes[0].type: expected"},
+             {R"({"volumes": [{"box": {"min": [0,0,0], "max": [1,0,1]}}]})", "volumes[0].box: max must exceed min"},
+             {R"({"volumes": [{"type": "smoke"}]})", "volumes[0].box: missing"},
+             {R"({"volumes": [{"box": {"min": [0,0,0], "max": [1,1,1]}, "sigma_t": -1}]})", "volumes[0].sigma_t: value out of range"},
+             {R"({"environment": {"sky": {"sun_direction": [0, 0, 0]}}})", "environment.sky.sun_direction: must not be zero"},
+             {R"({"environment": {"sky": {"turbidity": 30}}})", "environment.sky.turbidity: value out of range"},
+         }) {
+        std::string err = loadError(writeTemp("badvolume.json", c.text));
+        EXPECT_NE(err.find(c.message), std::string::npos) << c.text << " -> " << err;
+    }
+}

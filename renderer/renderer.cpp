@@ -319,7 +319,12 @@ void Renderer::setFrame(float frame) {
 }
 
 Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
-    if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0) throw Error("render", "resolution and spp must be positive");
+    if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0 || rs.sampleCount < 0 ||
+        uint64_t(rs.firstSample) + uint64_t(rs.sampleCount) > uint64_t(rs.spp))
+        throw Error("render", "resolution and spp must be positive, and the sample range within spp");
+    // The samples this render takes of each pixel: [first, first + count) of the spp its sampler is made for.
+    const int count = rs.sampleCount > 0 ? rs.sampleCount : rs.spp;
+    const uint32_t first = uint32_t(rs.firstSample);
     auto t0 = Clock::now();
     uint64_t tsc0 = __rdtsc();
     std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
@@ -331,7 +336,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     Image img(rs.width, rs.height);
     int tilesX = (rs.width + kTileSize - 1) / kTileSize, tilesY = (rs.height + kTileSize - 1) / kTileSize;
     // Pixel blocks that make 16-sample primary packets: 4x4 pixels at 1 spp, 2x2 at 4 spp, one pixel at 16.
-    int block = rs.spp == 1 ? 4 : (rs.spp <= 4 ? 2 : 1);
+    int block = count == 1 ? 4 : (count <= 4 ? 2 : 1);
     std::mutex statsMutex;
     RenderStats total;
     uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0, totalVolume = 0;
@@ -367,8 +372,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         std::vector<glm::vec3> sum(pix.size(), glm::vec3(0.0f));
         // (pixel, sample) pairs in pixel-major, sample-ascending order; a primary packet never
         // crosses a block, and a wave holds whole packets.
-        uint64_t totalSamples = uint64_t(pix.size()) * uint64_t(rs.spp);
-        int perBlock = block * block * rs.spp; // samples per full block
+        uint64_t totalSamples = uint64_t(pix.size()) * uint64_t(count);
+        int perBlock = block * block * count; // samples per full block
         uint64_t k = 0;
         while (k < totalSamples) {
             uint64_t waveEnd = std::min<uint64_t>(totalSamples, k + kWaveSamples);
@@ -386,12 +391,12 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                     uint16_t slots[kPacketSize];
                     for (int i = 0; i < n;) {
                         uint64_t kk = k + uint64_t(i);
-                        size_t pi = size_t(kk / uint64_t(rs.spp));
-                        uint32_t s0 = uint32_t(kk % uint64_t(rs.spp));
-                        int run = std::min(n - i, rs.spp - int(s0));
-                        drawCameraSamples(*sampler, popt, pix[pi], s0, run, i, cs);
+                        size_t pi = size_t(kk / uint64_t(count));
+                        uint32_t s0 = uint32_t(kk % uint64_t(count));
+                        int run = std::min(n - i, count - int(s0));
+                        drawCameraSamples(*sampler, popt, pix[pi], first + s0, run, i, cs);
                         for (int j = 0; j < run; ++j) {
-                            states[i + j] = PathState::start(SampleKey{pix[pi], s0 + uint32_t(j), 0});
+                            states[i + j] = PathState::start(SampleKey{pix[pi], first + s0 + uint32_t(j), 0});
                             slots[i + j] = uint16_t(kk + uint64_t(j) - waveStart);
                         }
                         i += run;
@@ -400,7 +405,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                     makePrimaryRays(camera, popt, cs, rh.ray);
                     if (marching) {
                         // The volume ray goes through the centre of the packet's pixel block.
-                        glm::ivec2 p0 = pix[size_t(k / uint64_t(rs.spp))];
+                        glm::ivec2 p0 = pix[size_t(k / uint64_t(count))];
                         glm::ivec2 b0 = p0 - glm::ivec2(p0.x % block, p0.y % block);
                         w.marchFilm = glm::vec2(b0) + 0.5f * float(block);
                         w.marchPixel = b0;
@@ -411,8 +416,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                 w.drain();
             } else {
                 for (; k < waveEnd; ++k) {
-                    size_t pi = size_t(k / uint64_t(rs.spp));
-                    uint32_t si = uint32_t(k % uint64_t(rs.spp));
+                    size_t pi = size_t(k / uint64_t(count));
+                    uint32_t si = first + uint32_t(k % uint64_t(count));
                     CameraSamples cs;
                     cs.count = 1;
                     drawCameraSamples(*sampler, popt, pix[pi], si, 1, 0, cs);
@@ -430,11 +435,11 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                     c = glm::vec3(0.0f); // no NaN or Inf reaches a pixel; counted in the report
                     ++w.stats.nonfiniteSamples;
                 }
-                sum[size_t((waveStart + uint64_t(i)) / uint64_t(rs.spp))] += c;
+                sum[size_t((waveStart + uint64_t(i)) / uint64_t(count))] += c;
             }
         }
         // Box filter: the mean of the pixel's samples.
-        for (size_t i = 0; i < pix.size(); ++i) img.at(pix[i].x, pix[i].y) = sum[i] / float(rs.spp);
+        for (size_t i = 0; i < pix.size(); ++i) img.at(pix[i].x, pix[i].y) = sum[i] / float(count);
         uint64_t tileCycles = __rdtsc() - tileStart;
         std::lock_guard<std::mutex> lock(statsMutex);
         for (int t = 0; t < kRayTypeCount; ++t) {

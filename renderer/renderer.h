@@ -22,7 +22,9 @@ enum class RenderMode { Packet, Naive };
 /// Scene before the Renderer is made.
 struct RenderSettings : ShadingSettings {
     int width = 512, height = 512;
-    int spp = 16;
+    int spp = 16;                    // samples per pixel the sampler is made for
+    int firstSample = 0, sampleCount = 0; // render samples [first, first + count) of those (0: all);
+                                          // the image is their mean (progressive accumulation)
     RenderMode mode = RenderMode::Packet;
     int threads = 0;                 // 0 = all hardware threads
     bool pinhole = false;            // ignore the lens (testing: must equal aperture 0)

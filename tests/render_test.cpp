@@ -14,6 +14,7 @@
 #include "renderer/renderer.h"
 #include "renderer/shading.h"
 #include "renderer/shapes.h"
+#include "sampling/error.h"
 #include "sampling/warps.h"
 
 using namespace drt;
@@ -901,5 +902,28 @@ TEST(Volumes, SunAtAndBelowTheHorizonGivesNoNan) {
         Image img = Renderer(s).render(small(4), &st);
         EXPECT_TRUE(allFinite(img));
         EXPECT_EQ(st.nonfiniteSamples, 0u);
+    }
+}
+
+TEST(Render, SampleRangesAccumulateToTheFullRender) {
+    // Progressive rendering (the viewer): samples [4k, 4k + 4) of a 16-spp sampler, four passes
+    // averaged, equal the 16-spp render up to float summation order (packet and naive).
+    Scene s = loadScene(kCornell);
+    Renderer r(s);
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        RenderSettings rs = small(16);
+        rs.mode = mode;
+        Image full = r.render(rs);
+        Image acc(rs.width, rs.height);
+        for (int k = 0; k < 4; ++k) {
+            rs.firstSample = 4 * k;
+            rs.sampleCount = 4;
+            Image pass = r.render(rs);
+            for (size_t i = 0; i < acc.pixels.size(); ++i) acc.pixels[i] += 0.25f * pass.pixels[i];
+        }
+        EXPECT_LT(maxAbsDiff(full, acc), 1e-5 * (1.0 + meanValue(full) * 10.0));
+        rs.firstSample = 12;
+        rs.sampleCount = 8; // past spp
+        EXPECT_THROW(r.render(rs), Error);
     }
 }

@@ -475,6 +475,48 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     return img;
 }
 
+float Renderer::depthAt(glm::vec2 film, int width, int height) const {
+    Camera camera(scene_.camera, width, height);
+    glm::vec3 org, dir;
+    float time;
+    camera.generateRay(film, {0.0f, 0.0f}, 0.5f, org, dir, time);
+    RayHit1 r{};
+    r.orgX = org.x; r.orgY = org.y; r.orgZ = org.z;
+    r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z;
+    r.tfar = INFINITY; r.time = time; r.mask = ~0u;
+    tracer_->intersect1(r);
+    if (r.geomID == kInvalidId) return -1.0f;
+    // Focus distance is measured along the view direction.
+    glm::vec3 forward = glm::normalize(scene_.camera.target - scene_.camera.position);
+    return r.tfar * glm::dot(dir, forward);
+}
+
+Progressive::Progressive(RenderSettings settings, int perPass, int target)
+    : rs_(std::move(settings)), perPass_(std::max(1, perPass)), target_(std::max(target, std::max(1, perPass))) {
+    target_ -= target_ % perPass_; // whole passes
+    rs_.spp = target_;
+}
+
+bool Progressive::pass(const Renderer& renderer, RenderStats* stats) {
+    if (finished()) return false;
+    if (done_ == 0 || sum_.width != rs_.width || sum_.height != rs_.height) {
+        sum_ = Image(rs_.width, rs_.height);
+        mean_ = Image(rs_.width, rs_.height);
+        done_ = 0;
+    }
+    rs_.spp = target_;
+    rs_.firstSample = done_;
+    rs_.sampleCount = perPass_;
+    Image img = renderer.render(rs_, stats);
+    done_ += perPass_;
+    float w = float(perPass_), inv = 1.0f / float(done_);
+    for (size_t i = 0; i < sum_.pixels.size(); ++i) {
+        sum_.pixels[i] += img.pixels[i] * w;
+        mean_.pixels[i] = sum_.pixels[i] * inv;
+    }
+    return true;
+}
+
 TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSettings& rs) {
     std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
     const Scene& scene = renderer.scene();

@@ -65,6 +65,11 @@ class Renderer {
     void setFrame(float frame);
     /// Lets the caller change camera settings between frames (aperture, focus, shutter).
     CameraDesc& camera() { return scene_.camera; }
+    /// The materials shading reads (the viewer edits exponents between frames; geometry stays).
+    std::vector<Material>& materials() { return scene_.materials; }
+    /// Depth along the view direction of the surface seen through film position `film` (pixels)
+    /// of a width x height image, through the lens centre; negative when the ray misses.
+    float depthAt(glm::vec2 film, int width, int height) const;
     const Scene& scene() const { return scene_; }
     const Tracer& tracer() const { return *tracer_; }
     double buildSeconds() const { return buildSeconds_; }
@@ -76,6 +81,28 @@ class Renderer {
     std::vector<MarchLight> marchLights_; // the lights as the volume march sees them
     float farDistance_ = 1.0f;            // past the scene's bounds: distant lights' shadow ray origins
     double buildSeconds_ = 0.0;
+};
+
+/// Progressive rendering: passes of `perPass` samples of a sampler made for `target` samples per
+/// pixel, accumulated, so that after target / perPass passes the image is the render at `target`
+/// spp (up to float summation order). restart() begins again (after any change of the view).
+class Progressive {
+  public:
+    Progressive(RenderSettings settings, int perPass, int target);
+    void restart() { done_ = 0; }
+    /// Renders the next pass; false (and nothing done) once the target is reached.
+    bool pass(const Renderer& renderer, RenderStats* stats = nullptr);
+    int samples() const { return done_; }
+    int target() const { return target_; }
+    bool finished() const { return done_ >= target_; }
+    /// The mean of the samples so far (black before the first pass).
+    const Image& image() const { return mean_; }
+    RenderSettings& settings() { return rs_; }
+
+  private:
+    RenderSettings rs_;
+    int perPass_, target_, done_ = 0;
+    Image sum_, mean_;
 };
 
 /// Seconds to trace a render's primary rays (no shading) on one thread, as packets with the

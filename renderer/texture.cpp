@@ -43,7 +43,7 @@ std::string nameForBytes(const std::vector<unsigned char>& b) {
     return "memory.png"; // the reader then says what is wrong
 }
 
-constexpr int64_t kMaxTexturePixels = int64_t(1) << 26; // 64 Mpixels (8192 x 8192)
+constexpr int64_t kMaxTexturePixels = int64_t(1) << 24; // 16 Mpixels (4096 x 4096)
 
 } // namespace
 

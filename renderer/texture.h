@@ -34,7 +34,7 @@ class TextureSet {
 
     /// Adds an image from its encoded bytes (PNG, JPEG, EXR, ... as OpenImageIO reads them).
     /// Throws drt::Error naming `source` and the image (`name`) when it cannot be decoded or is
-    /// larger than 64 Mpixels. Returns its index.
+    /// larger than 16 Mpixels. Returns its index.
     int add(const std::string& source, const std::string& name, const std::vector<unsigned char>& bytes, bool srgb,
             TextureWrap wrapS, TextureWrap wrapT);
     /// RGBA at texture coordinates (s, t) ((0, 0): the image's top-left corner) filtered over a

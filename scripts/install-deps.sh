@@ -24,6 +24,10 @@ packages=(
   googletest
   libglfw3-dev
   libimgui-dev
+  # drt-view's tests run it in a virtual X server with Mesa's software OpenGL (llvmpipe).
+  xvfb
+  xauth
+  libgl1-mesa-dri
   # The engine scene and the glTF corpus tests read 2CylinderEngine and friends from here.
   assimp-testmodels
   # The sanitizer and fuzz builds: clang, and its runtime (ASan, UBSan, libFuzzer), which clang

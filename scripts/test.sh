@@ -53,7 +53,7 @@ if ./scripts/check-deps.sh preflight san &&
     -DDRT_FUZZ=ON >/dev/null &&
   cmake --build build-san --parallel --target scene_test gltf_test image_test bad_input_test drt-render scene_fuzz; then
   san_built=1
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
     ctest --test-dir build-san --output-on-failure -R "^(SceneJson|SceneGltf|Gltf[A-Za-z]*|Image|BadInput)\." 2>&1 | tee "$work/san.log"
   ctest_stage "sanitizer loader tests" "$work/san.log" "${PIPESTATUS[0]}"
 else
@@ -87,7 +87,7 @@ else
   cp scenes/cornell.json scenes/sampling.json scenes/engine.json "$corpus"/
   find /usr/share/assimp/models/glTF2 \( -name '*.gltf' -o -name '*.glb' \) -size -64k -print0 2>/dev/null |
     while IFS= read -r -d '' f; do cp "$f" "$corpus/$(printf '%s' "$f" | md5sum | cut -c1-8)-$(basename "$f")"; done
-  ./build-san/bin/scene_fuzz "$corpus" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
+  LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" ./build-san/bin/scene_fuzz "$corpus" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
     -print_final_stats=1 -artifact_prefix="$work/artifacts/" >"$work/fuzz.log" 2>&1
   rc=$?
   tail -n 12 "$work/fuzz.log"

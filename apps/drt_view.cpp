@@ -1,0 +1,566 @@
+// drt-view: the interactive window. A render thread owns the Renderer and accumulates passes
+// (progressive: still views converge to drt-render at the accumulated spp); the window thread
+// handles events, the ImGui panel and shows the latest image, so rendering never blocks input.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#define GL_SILENCE_DEPRECATION
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+
+#include <CLI/CLI.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "apps/options.h"
+#include "renderer/renderer.h"
+#include "sampling/error.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+    std::string scene;
+    drt::RenderSettings render;
+    int perFrame = 1;        // samples per pass: 1, 4 or 16
+    int accumulate = 0;      // target spp of a still view (0: 256, or frames x perFrame with --frames)
+    int frames = 0;          // render this many passes of a still view, save --screenshot, exit
+    std::string screenshot;  // with --frames: where to save what the window shows
+    std::string input;       // scripted events
+    bool bench = false;
+    std::string mode = "packet";
+};
+
+/// Everything the panel and the events change; the render thread applies a copy when `generation` moves.
+struct Controls {
+    drt::CameraDesc camera;
+    float lightSize = -1.0f;  // -1: as loaded
+    float phongExp = -1.0f;   // -1: as loaded
+    int perFrame = 1;
+    bool naive = false;
+    bool volumes = true;
+    std::string sampler = "coop-sudoku", tiling = "sudoku16";
+    float frame = 0.0f;
+    uint64_t generation = 0;
+};
+
+/// What the render thread publishes after each pass.
+struct Published {
+    drt::Image image;            // the mean so far (linear)
+    int samples = 0, target = 0;
+    drt::RenderStats stats;      // of the last pass
+    double passSeconds = 0.0;
+    uint64_t generation = 0;     // of the controls it was rendered with
+    uint64_t passes = 0;         // passes completed since start (scripted events count these)
+};
+
+/// One scripted event: at pass count `frame`, an action with arguments.
+struct Event {
+    uint64_t frame;
+    std::string action;
+    std::vector<std::string> args;
+};
+
+std::vector<Event> readEvents(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw drt::Error(path, "cannot open the input script");
+    std::vector<Event> events;
+    std::string line;
+    int lineNo = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream ls(line);
+        Event e;
+        long long frame;
+        if (!(ls >> frame >> e.action) || frame < 0)
+            throw drt::Error(path, "line " + std::to_string(lineNo) + ": expected \"FRAME ACTION [ARGS]\"");
+        e.frame = uint64_t(frame);
+        for (std::string a; ls >> a;) e.args.push_back(a);
+        static const std::map<std::string, size_t> arity = {{"click", 2}, {"drag", 2}, {"key", 1}, {"set", 2},
+                                                            {"screenshot", 1}, {"close", 0}};
+        auto it = arity.find(e.action);
+        if (it == arity.end()) throw drt::Error(path, "line " + std::to_string(lineNo) + ": unknown action \"" + e.action + "\"");
+        if (e.args.size() != it->second)
+            throw drt::Error(path, "line " + std::to_string(lineNo) + ": " + e.action + " takes " + std::to_string(it->second) + " arguments");
+        events.push_back(e);
+    }
+    return events;
+}
+
+/// The render thread's side: a Renderer, its progressive accumulation, and the controls it last applied.
+class RenderLoop {
+  public:
+    RenderLoop(drt::Scene scene, const Options& o) : scene_(std::move(scene)), opt_(o) {
+        renderer_ = std::make_unique<drt::Renderer>(scene_);
+        controls_.camera = scene_.camera;
+        controls_.perFrame = o.perFrame;
+        controls_.naive = o.mode == "naive";
+        controls_.sampler = o.render.sampler;
+        controls_.tiling = o.render.tiling;
+        controls_.frame = scene_.frame;
+        thread_ = std::thread([this] { run(); });
+    }
+    ~RenderLoop() { stop(); }
+
+    void stop() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            quit_ = true;
+        }
+        wake_.notify_all();
+        if (thread_.joinable()) thread_.join();
+    }
+    /// The controls to edit (call changed() after).
+    Controls controls() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return controls_;
+    }
+    void set(const Controls& c) {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            controls_ = c;
+            controls_.generation = ++generation_;
+        }
+        wake_.notify_all();
+    }
+    /// Asks for the depth under a film position; answered after the next pass (focusAnswer).
+    void requestFocus(glm::vec2 film) {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            focusRequest_ = film;
+            hasFocusRequest_ = true;
+        }
+        wake_.notify_all();
+    }
+    bool latest(Published& out, uint64_t& seen) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (published_.passes == seen) return false;
+        out = published_;
+        seen = published_.passes;
+        return true;
+    }
+    const drt::Scene& scene() const { return scene_; }
+    std::string error() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return error_;
+    }
+
+  private:
+    void apply(const Controls& c) {
+        // Light size changes the emitters' geometry: rebuild; everything else is applied in place.
+        if (c.lightSize != applied_.lightSize && c.lightSize >= 0.0f) {
+            drt::Scene s = scene_;
+            for (drt::Light& l : s.lights) l.size = glm::vec2(c.lightSize);
+            s.camera = c.camera;
+            renderer_ = std::make_unique<drt::Renderer>(std::move(s));
+            renderer_->setFrame(c.frame);
+        }
+        if (c.frame != applied_.frame) renderer_->setFrame(c.frame);
+        renderer_->camera() = c.camera;
+        if (c.phongExp > 0.0f && c.phongExp != applied_.phongExp)
+            for (drt::Material& m : renderer_->materials())
+                if (m.reflects()) m.glossExponent = c.phongExp;
+        drt::RenderSettings rs = opt_.render;
+        rs.mode = c.naive ? drt::RenderMode::Naive : drt::RenderMode::Packet;
+        rs.volumes = c.volumes;
+        rs.sampler = c.sampler;
+        rs.tiling = c.tiling;
+        int target = opt_.accumulate > 0 ? opt_.accumulate : 256;
+        if (opt_.frames > 0 && opt_.accumulate == 0) target = opt_.frames * c.perFrame;
+        progressive_ = std::make_unique<drt::Progressive>(rs, c.perFrame, std::max(target, c.perFrame));
+        applied_ = c;
+    }
+
+    void run() {
+        try {
+            for (;;) {
+                Controls c;
+                {
+                    std::unique_lock<std::mutex> lock(mutex_);
+                    // Sleep while the view has converged and nothing changed.
+                    wake_.wait(lock, [&] {
+                        return quit_ || controls_.generation != applied_.generation || !progressive_ ||
+                               !progressive_->finished() || hasFocusRequest_;
+                    });
+                    if (quit_) return;
+                    c = controls_;
+                }
+                if (!progressive_ || c.generation != applied_.generation) apply(c);
+                if (hasFocusRequest_) {
+                    glm::vec2 film;
+                    {
+                        std::lock_guard<std::mutex> lock(mutex_);
+                        film = focusRequest_;
+                        hasFocusRequest_ = false;
+                    }
+                    float depth = renderer_->depthAt(film, opt_.render.width, opt_.render.height);
+                    std::lock_guard<std::mutex> lock(mutex_);
+                    focusDepth_ = depth;
+                    if (depth > 0.0f) {
+                        controls_.camera.focusDistance = depth;
+                        controls_.generation = ++generation_;
+                        std::printf("drt-view: focus distance %.6g (pixel %.0f,%.0f)\n", double(depth), double(film.x),
+                                    double(film.y));
+                        std::fflush(stdout);
+                    }
+                    continue;
+                }
+                if (progressive_->finished()) continue;
+                drt::RenderStats st;
+                auto t0 = Clock::now();
+                progressive_->pass(*renderer_, &st);
+                double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+                std::lock_guard<std::mutex> lock(mutex_);
+                published_.image = progressive_->image();
+                published_.samples = progressive_->samples();
+                published_.target = progressive_->target();
+                published_.stats = st;
+                published_.passSeconds = seconds;
+                published_.generation = applied_.generation;
+                published_.passes += 1;
+            }
+        } catch (const std::exception& e) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            error_ = e.what();
+            published_.passes += 1;
+        }
+    }
+
+    drt::Scene scene_;
+    Options opt_;
+    std::unique_ptr<drt::Renderer> renderer_;
+    std::unique_ptr<drt::Progressive> progressive_;
+    std::mutex mutex_;
+    std::condition_variable wake_;
+    Controls controls_, applied_;
+    uint64_t generation_ = 0;
+    bool quit_ = false, hasFocusRequest_ = false;
+    glm::vec2 focusRequest_{0.0f};
+    float focusDepth_ = -1.0f;
+    Published published_;
+    std::string error_;
+    std::thread thread_;
+};
+
+/// Orbit about the target (left drag) and fly (WASD, Q/E down/up; right drag turns).
+void orbit(drt::CameraDesc& c, float dx, float dy) {
+    glm::vec3 offset = c.position - c.target;
+    glm::vec3 up = glm::normalize(c.up);
+    glm::mat4 yaw = glm::rotate(glm::mat4(1.0f), -dx * 0.01f, up);
+    offset = glm::vec3(yaw * glm::vec4(offset, 0.0f));
+    glm::vec3 right = glm::normalize(glm::cross(offset, up));
+    glm::vec3 pitched = glm::vec3(glm::rotate(glm::mat4(1.0f), -dy * 0.01f, right) * glm::vec4(offset, 0.0f));
+    if (std::abs(glm::dot(glm::normalize(pitched), up)) < 0.98f) offset = pitched;
+    c.position = c.target + offset;
+}
+
+void fly(drt::CameraDesc& c, glm::vec3 move, float dx, float dy) {
+    glm::vec3 fwd = glm::normalize(c.target - c.position), up = glm::normalize(c.up);
+    glm::vec3 right = glm::normalize(glm::cross(fwd, up));
+    float dist = glm::length(c.target - c.position);
+    float speed = 0.02f * dist;
+    glm::vec3 d = right * move.x + up * move.y + fwd * move.z;
+    c.position += d * speed;
+    c.target += d * speed;
+    if (dx != 0.0f || dy != 0.0f) {
+        glm::vec3 f = glm::vec3(glm::rotate(glm::mat4(1.0f), -dx * 0.005f, up) * glm::vec4(fwd, 0.0f));
+        glm::vec3 r2 = glm::normalize(glm::cross(f, up));
+        glm::vec3 g = glm::vec3(glm::rotate(glm::mat4(1.0f), -dy * 0.005f, r2) * glm::vec4(f, 0.0f));
+        if (std::abs(glm::dot(g, up)) < 0.98f) f = g;
+        c.target = c.position + f * dist;
+    }
+}
+
+void saveScreenshot(const drt::Image& img, const std::string& path, float exposure) {
+    drt::writeImage(img, path, drt::Display{exposure, drt::ToneMap::Filmic});
+    std::printf("drt-view: saved %s\n", path.c_str());
+    std::fflush(stdout);
+}
+
+int runViewer(const Options& o) {
+    drt::Scene scene = drt::loadScene(o.scene);
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "drt-view: warning: %s\n", w.c_str());
+    if (scene.animation.frames > 0) scene.setFrame(0.0f);
+    std::vector<Event> events = o.input.empty() ? std::vector<Event>{} : readEvents(o.input);
+
+    glfwSetErrorCallback([](int code, const char* msg) { std::fprintf(stderr, "drt-view: GLFW error %d: %s\n", code, msg); });
+    if (!glfwInit()) throw drt::Error("drt-view", "cannot initialise GLFW (is there a display? try xvfb-run)");
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    GLFWwindow* window = glfwCreateWindow(o.render.width, o.render.height, ("drt-view: " + o.scene).c_str(), nullptr, nullptr);
+    if (!window) {
+        glfwTerminate();
+        throw drt::Error("drt-view", "cannot open a window with OpenGL 3.3 core");
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(o.frames > 0 || o.bench ? 0 : 1);
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+
+    GLuint texture = 0;
+    glGenTextures(1, &texture);
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+
+    int status = 0;
+    {
+        Options ro = o;
+        RenderLoop loop(scene, ro);
+        Published shown;
+        uint64_t seen = 0;
+        std::vector<unsigned char> rgba;
+        float exposure = scene.camera.exposure;
+        bool playing = false;
+        size_t nextEvent = 0;
+        double lastX = 0, lastY = 0;
+        bool dragging = false, dragged = false;
+        auto start = Clock::now();
+        int uiFrames = 0;
+        double fps = 0.0;
+        auto fpsStart = Clock::now();
+        int fpsFrames = 0;
+        uint64_t benchPasses = 0;
+        double benchRender = 0.0;
+
+        while (!glfwWindowShouldClose(window)) {
+            glfwPollEvents();
+            Controls c = loop.controls();
+            bool changed = false;
+            // The newest pass, as an RGBA8 texture through the display transform.
+            if (loop.latest(shown, seen)) {
+                std::string err = loop.error();
+                if (!err.empty()) throw drt::Error("drt-view", err);
+                const drt::Image& img = shown.image;
+                rgba.resize(size_t(img.width) * size_t(img.height) * 4);
+                float scale = std::exp2(exposure);
+                for (size_t i = 0; i < img.pixels.size(); ++i) {
+                    for (int k = 0; k < 3; ++k)
+                        rgba[4 * i + size_t(k)] = (unsigned char)(std::lround(
+                            255.0f * drt::linearToSrgb(drt::toneMapChannel(img.pixels[i][k] * scale, drt::ToneMap::Filmic))));
+                    rgba[4 * i + 3] = 255;
+                }
+                glBindTexture(GL_TEXTURE_2D, texture);
+                glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+                if (o.bench) {
+                    benchPasses += 1;
+                    benchRender += shown.passSeconds;
+                }
+                // Scripted events fire at pass counts.
+                while (nextEvent < events.size() && events[nextEvent].frame <= shown.passes) {
+                    const Event& e = events[nextEvent++];
+                    if (e.action == "close") glfwSetWindowShouldClose(window, GLFW_TRUE);
+                    else if (e.action == "screenshot") saveScreenshot(shown.image, e.args[0], exposure);
+                    else if (e.action == "click") loop.requestFocus({std::stof(e.args[0]) + 0.5f, std::stof(e.args[1]) + 0.5f});
+                    else if (e.action == "drag") orbit(c.camera, std::stof(e.args[0]), std::stof(e.args[1])), changed = true;
+                    else if (e.action == "key") {
+                        char k = e.args[0][0];
+                        glm::vec3 mv(k == 'd' ? 1.0f : (k == 'a' ? -1.0f : 0.0f), k == 'e' ? 1.0f : (k == 'q' ? -1.0f : 0.0f),
+                                     k == 'w' ? 1.0f : (k == 's' ? -1.0f : 0.0f));
+                        fly(c.camera, mv, 0.0f, 0.0f);
+                        changed = true;
+                    } else if (e.action == "set") {
+                        const std::string& what = e.args[0];
+                        float v = std::stof(e.args[1]);
+                        if (what == "aperture") c.camera.aperture = v;
+                        else if (what == "focus") c.camera.focusDistance = v;
+                        else if (what == "light_size") c.lightSize = v;
+                        else if (what == "phong_exp") c.phongExp = v;
+                        else if (what == "shutter") c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + v);
+                        else if (what == "spp") c.perFrame = int(v);
+                        else if (what == "frame") c.frame = v;
+                        else if (what == "naive") c.naive = v != 0.0f;
+                        else if (what == "volumes") c.volumes = v != 0.0f;
+                        else throw drt::Error(o.input, "set: unknown control \"" + what + "\"");
+                        changed = true;
+                    }
+                }
+                if (o.frames > 0 && shown.samples >= o.frames * c.perFrame && shown.generation == c.generation &&
+                    nextEvent >= events.size()) {
+                    if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
+                    glfwSetWindowShouldClose(window, GLFW_TRUE);
+                }
+            }
+            if (o.bench && std::chrono::duration<double>(Clock::now() - start).count() > 5.0) glfwSetWindowShouldClose(window, GLFW_TRUE);
+
+            ImGui_ImplOpenGL3_NewFrame();
+            ImGui_ImplGlfw_NewFrame();
+            ImGui::NewFrame();
+            ImGuiIO& io = ImGui::GetIO();
+            int fbw, fbh;
+            glfwGetFramebufferSize(window, &fbw, &fbh);
+            int ww, wh;
+            glfwGetWindowSize(window, &ww, &wh);
+            // The image fills the window (a minimised window has no size: nothing to draw).
+            if (ww > 0 && wh > 0 && shown.image.width > 0)
+                ImGui::GetBackgroundDrawList()->AddImage((ImTextureID)(intptr_t)texture, ImVec2(0, 0), ImVec2(float(ww), float(wh)));
+            // Mouse: left drag orbits, a left click focuses on the surface under the cursor, right drag flies.
+            if (!io.WantCaptureMouse && ww > 0 && wh > 0) {
+                double x, y;
+                glfwGetCursorPos(window, &x, &y);
+                bool left = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
+                bool right = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+                if ((left || right) && !dragging) dragging = true, dragged = false, lastX = x, lastY = y;
+                if (dragging && (left || right) && (x != lastX || y != lastY)) {
+                    if (left) orbit(c.camera, float(x - lastX), float(y - lastY));
+                    else fly(c.camera, glm::vec3(0.0f), float(x - lastX), float(y - lastY));
+                    dragged = true;
+                    changed = true;
+                    lastX = x, lastY = y;
+                }
+                if (dragging && !left && !right) {
+                    if (!dragged)
+                        loop.requestFocus({float(x) * float(o.render.width) / float(ww), float(y) * float(o.render.height) / float(wh)});
+                    dragging = false;
+                }
+            }
+            if (!io.WantCaptureKeyboard) {
+                glm::vec3 mv(0.0f);
+                if (ImGui::IsKeyDown(ImGuiKey_W)) mv.z += 1.0f;
+                if (ImGui::IsKeyDown(ImGuiKey_S)) mv.z -= 1.0f;
+                if (ImGui::IsKeyDown(ImGuiKey_D)) mv.x += 1.0f;
+                if (ImGui::IsKeyDown(ImGuiKey_A)) mv.x -= 1.0f;
+                if (ImGui::IsKeyDown(ImGuiKey_E)) mv.y += 1.0f;
+                if (ImGui::IsKeyDown(ImGuiKey_Q)) mv.y -= 1.0f;
+                if (mv != glm::vec3(0.0f)) fly(c.camera, mv, 0.0f, 0.0f), changed = true;
+                if (ImGui::IsKeyPressed(ImGuiKey_Space) && loop.scene().animation.frames > 0) playing = !playing;
+                if (ImGui::IsKeyPressed(ImGuiKey_P)) saveScreenshot(shown.image, "drt-view.png", exposure);
+                if (ImGui::IsKeyPressed(ImGuiKey_Escape)) glfwSetWindowShouldClose(window, GLFW_TRUE);
+            }
+            if (playing) {
+                c.frame += 1.0f;
+                if (c.frame >= float(loop.scene().animation.frames)) c.frame = 0.0f;
+                changed = true;
+            }
+
+            // The panel.
+            ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+            ImGui::SetNextWindowBgAlpha(0.75f);
+            ImGui::Begin("drt", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+            const drt::RenderStats& st = shown.stats;
+            double rays = double(st.totalRays());
+            ImGui::Text("%.1f fps (window), %.1f passes/s, %.1f Mrays/s", double(fps),
+                        shown.passSeconds > 0 ? 1.0 / shown.passSeconds : 0.0, shown.passSeconds > 0 ? rays / shown.passSeconds * 1e-6 : 0.0);
+            ImGui::Text("%d / %d spp", shown.samples, shown.target);
+            for (int t = 0; t < drt::kRayTypeCount; ++t)
+                ImGui::Text("%-10s %9llu rays, %5.2f lanes", drt::rayTypeName(drt::RayType(t)), (unsigned long long)st.rays[size_t(t)],
+                            st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0);
+            float sceneSize = std::max(1e-3f, glm::length(c.camera.target - c.camera.position));
+            changed |= ImGui::SliderFloat("aperture", &c.camera.aperture, 0.0f, 0.2f * sceneSize, "%.4f");
+            changed |= ImGui::SliderFloat("focus", &c.camera.focusDistance, 1e-3f * sceneSize, 4.0f * sceneSize, "%.3f");
+            float size = c.lightSize >= 0.0f ? c.lightSize : (loop.scene().lights.empty() ? 0.0f : loop.scene().lights[0].size.x);
+            if (ImGui::SliderFloat("light size", &size, 0.0f, sceneSize, "%.3f")) c.lightSize = size, changed = true;
+            float pe = c.phongExp > 0.0f ? c.phongExp : 256.0f;
+            if (ImGui::SliderFloat("phong exponent", &pe, 1.0f, 8192.0f, "%.0f", ImGuiSliderFlags_Logarithmic)) c.phongExp = pe, changed = true;
+            float shutter = c.camera.shutterClose - c.camera.shutterOpen;
+            if (ImGui::SliderFloat("shutter", &shutter, 0.0f, 1.0f)) c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + shutter), changed = true;
+            int sppIndex = c.perFrame >= 16 ? 2 : (c.perFrame >= 4 ? 1 : 0);
+            if (ImGui::Combo("spp per frame", &sppIndex, "1\0" "4\0" "16\0")) c.perFrame = sppIndex == 0 ? 1 : (sppIndex == 1 ? 4 : 16), changed = true;
+            if (ImGui::BeginCombo("sampler", c.sampler.c_str())) {
+                for (const drt::SamplerInfo& s : drt::samplerRegistry())
+                    if (ImGui::Selectable(s.name.c_str(), s.name == c.sampler)) c.sampler = s.name, changed = true;
+                ImGui::EndCombo();
+            }
+            bool sudoku = c.tiling == "sudoku16";
+            if (ImGui::Checkbox("sudoku16 tiling", &sudoku)) c.tiling = sudoku ? "sudoku16" : "regular4", changed = true;
+            changed |= ImGui::Checkbox("naive (one ray at a time)", &c.naive);
+            if (!loop.scene().volumes.empty()) changed |= ImGui::Checkbox("volumes", &c.volumes);
+            ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f);
+            if (loop.scene().animation.frames > 0) {
+                if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
+                ImGui::SameLine();
+                int f = int(c.frame);
+                if (ImGui::SliderInt("frame", &f, 0, loop.scene().animation.frames - 1)) c.frame = float(f), changed = true;
+            }
+            if (ImGui::Button("screenshot")) {
+                saveScreenshot(shown.image, "drt-view.png", exposure);
+                drt::writeImage(shown.image, "drt-view.exr");
+            }
+            ImGui::TextUnformatted("drag: orbit   right drag: look   WASD/QE: fly   click: focus   space: play   P: screenshot");
+            ImGui::End();
+            if (changed) loop.set(c);
+
+            ImGui::Render();
+            glViewport(0, 0, fbw, fbh);
+            glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+            glClear(GL_COLOR_BUFFER_BIT);
+            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+            glfwSwapBuffers(window);
+            ++uiFrames;
+            ++fpsFrames;
+            double since = std::chrono::duration<double>(Clock::now() - fpsStart).count();
+            if (since > 0.5) fps = fpsFrames / since, fpsFrames = 0, fpsStart = Clock::now();
+            // Nothing new to show: wait a little for events instead of spinning (the render thread runs on).
+            if (o.frames == 0 && !o.bench) glfwWaitEventsTimeout(0.01);
+        }
+        loop.stop(); // waits for the pass in flight
+        if (o.bench) {
+            double wall = std::chrono::duration<double>(Clock::now() - start).count();
+            std::printf("drt-view --bench: %s %dx%d, %d spp per frame: %.1f frames/s shown, %.1f frames/s rendering alone "
+                        "(window overhead %.1f%%)\n",
+                        o.scene.c_str(), o.render.width, o.render.height, o.perFrame, double(benchPasses) / wall,
+                        benchRender > 0 ? double(benchPasses) / benchRender : 0.0,
+                        benchRender > 0 ? 100.0 * (wall / benchRender - 1.0) : 0.0);
+        }
+        (void)uiFrames;
+    }
+    glDeleteTextures(1, &texture);
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    return status;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    o.render.width = 512;
+    o.render.height = 512;
+    CLI::App app{"drt-view: interactive distribution ray tracing in a window"};
+    app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required()->check(CLI::ExistingFile);
+    drt::addResolutionOption(app, o.render, "Window and image size WxH (default 512x512)");
+    app.add_option("--spp", o.perFrame, "Samples per pixel per frame: 1 (default), 4 or 16")->check(CLI::IsMember({1, 4, 16}));
+    app.add_option("--accumulate", o.accumulate, "Samples per pixel a still view converges to (default 256)")->check(CLI::Range(1, 65536));
+    app.add_option("--threads", o.render.threads, "Render threads (default: all)")->check(CLI::Range(1, 1024));
+    app.add_option("--mode", o.mode, "packet or naive")->check(CLI::IsMember({"packet", "naive"}));
+    app.add_option("--sampler", o.render.sampler, "Sample pattern (default coop-sudoku)");
+    app.add_option("--frames", o.frames, "Render N frames of the still view, save --screenshot and exit")->check(CLI::Range(1, 1000000));
+    app.add_option("--screenshot", o.screenshot, "With --frames: save what the window shows (.png or .exr)");
+    app.add_option("--input", o.input, "Scripted events: lines \"FRAME ACTION ARGS\" (click X Y, drag DX DY, key K, set NAME V, "
+                                       "screenshot PATH, close)")->check(CLI::ExistingFile);
+    app.add_flag("--bench", o.bench, "Render for 5 s and print frames per second and the window's overhead");
+    try {
+        app.parse(argc, argv);
+        drt::findSampler(o.render.sampler);
+        if (!o.screenshot.empty() && o.frames == 0) throw drt::Error("--screenshot", "needs --frames N");
+        if (o.bench) o.accumulate = 1 << 16; // keep rendering
+        return runViewer(o);
+    } catch (const CLI::ParseError& e) {
+        return drt::reportParseError(app, e, "drt-view");
+    } catch (const drt::Error& e) {
+        std::fprintf(stderr, "drt-view: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "drt-view: %s\n", e.what());
+        return 1;
+    }
+}

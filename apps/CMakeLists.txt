@@ -10,3 +10,8 @@ target_link_libraries(drt-bench PRIVATE drt_apps_common)
 
 add_executable(drt-error drt_error.cpp)
 target_link_libraries(drt-error PRIVATE drt_apps_common)
+
+if(DRT_BUILD_VIEWER)
+  add_executable(drt-view drt_view.cpp)
+  target_link_libraries(drt-view PRIVATE drt_apps_common glfw OpenGL::GL PkgConfig::IMGUI)
+endif()

@@ -14,8 +14,8 @@
 #define GL_SILENCE_DEPRECATION
 #include <GLFW/glfw3.h>
 #include <imgui.h>
-#include <imgui_impl_glfw.h>
-#include <imgui_impl_opengl3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
 
 #include <CLI/CLI.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -326,7 +326,7 @@ int runViewer(const Options& o) {
         uint64_t seen = 0;
         std::vector<unsigned char> rgba;
         float exposure = scene.camera.exposure;
-        bool playing = false;
+        bool playing = false, spaceWasDown = false, pWasDown = false;
         size_t nextEvent = 0;
         double lastX = 0, lastY = 0;
         bool dragging = false, dragged = false;
@@ -432,16 +432,20 @@ int runViewer(const Options& o) {
             }
             if (!io.WantCaptureKeyboard) {
                 glm::vec3 mv(0.0f);
-                if (ImGui::IsKeyDown(ImGuiKey_W)) mv.z += 1.0f;
-                if (ImGui::IsKeyDown(ImGuiKey_S)) mv.z -= 1.0f;
-                if (ImGui::IsKeyDown(ImGuiKey_D)) mv.x += 1.0f;
-                if (ImGui::IsKeyDown(ImGuiKey_A)) mv.x -= 1.0f;
-                if (ImGui::IsKeyDown(ImGuiKey_E)) mv.y += 1.0f;
-                if (ImGui::IsKeyDown(ImGuiKey_Q)) mv.y -= 1.0f;
+                if (glfwGetKey(window, GLFW_KEY_W) == GLFW_PRESS) mv.z += 1.0f;
+                if (glfwGetKey(window, GLFW_KEY_S) == GLFW_PRESS) mv.z -= 1.0f;
+                if (glfwGetKey(window, GLFW_KEY_D) == GLFW_PRESS) mv.x += 1.0f;
+                if (glfwGetKey(window, GLFW_KEY_A) == GLFW_PRESS) mv.x -= 1.0f;
+                if (glfwGetKey(window, GLFW_KEY_E) == GLFW_PRESS) mv.y += 1.0f;
+                if (glfwGetKey(window, GLFW_KEY_Q) == GLFW_PRESS) mv.y -= 1.0f;
                 if (mv != glm::vec3(0.0f)) fly(c.camera, mv, 0.0f, 0.0f), changed = true;
-                if (ImGui::IsKeyPressed(ImGuiKey_Space) && loop.scene().animation.frames > 0) playing = !playing;
-                if (ImGui::IsKeyPressed(ImGuiKey_P)) saveScreenshot(shown.image, "drt-view.png", exposure);
-                if (ImGui::IsKeyPressed(ImGuiKey_Escape)) glfwSetWindowShouldClose(window, GLFW_TRUE);
+                // Edges of the space, P and Escape keys.
+                bool space = glfwGetKey(window, GLFW_KEY_SPACE) == GLFW_PRESS, p = glfwGetKey(window, GLFW_KEY_P) == GLFW_PRESS;
+                if (space && !spaceWasDown && loop.scene().animation.frames > 0) playing = !playing;
+                if (p && !pWasDown) saveScreenshot(shown.image, "drt-view.png", exposure);
+                spaceWasDown = space;
+                pWasDown = p;
+                if (glfwGetKey(window, GLFW_KEY_ESCAPE) == GLFW_PRESS) glfwSetWindowShouldClose(window, GLFW_TRUE);
             }
             if (playing) {
                 c.frame += 1.0f;

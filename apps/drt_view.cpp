@@ -35,6 +35,7 @@ struct Options {
     int accumulate = 0;      // target spp of a still view (0: 256, or frames x perFrame with --frames)
     int frames = 0;          // render this many passes of a still view, save --screenshot, exit
     std::string screenshot;  // with --frames: where to save what the window shows
+    std::string capture;     // with --frames: the whole window, panel included (PNG)
     std::string input;       // scripted events
     bool bench = false;
     std::string mode = "packet";
@@ -362,39 +363,39 @@ int runViewer(const Options& o) {
                     benchPasses += 1;
                     benchRender += shown.passSeconds;
                 }
-                // Scripted events fire at pass counts.
-                while (nextEvent < events.size() && events[nextEvent].frame <= shown.passes) {
-                    const Event& e = events[nextEvent++];
-                    if (e.action == "close") glfwSetWindowShouldClose(window, GLFW_TRUE);
-                    else if (e.action == "screenshot") saveScreenshot(shown.image, e.args[0], exposure);
-                    else if (e.action == "click") loop.requestFocus({std::stof(e.args[0]) + 0.5f, std::stof(e.args[1]) + 0.5f});
-                    else if (e.action == "drag") orbit(c.camera, std::stof(e.args[0]), std::stof(e.args[1])), changed = true;
-                    else if (e.action == "key") {
-                        char k = e.args[0][0];
-                        glm::vec3 mv(k == 'd' ? 1.0f : (k == 'a' ? -1.0f : 0.0f), k == 'e' ? 1.0f : (k == 'q' ? -1.0f : 0.0f),
-                                     k == 'w' ? 1.0f : (k == 's' ? -1.0f : 0.0f));
-                        fly(c.camera, mv, 0.0f, 0.0f);
-                        changed = true;
-                    } else if (e.action == "set") {
-                        const std::string& what = e.args[0];
-                        float v = std::stof(e.args[1]);
-                        if (what == "aperture") c.camera.aperture = v;
-                        else if (what == "focus") c.camera.focusDistance = v;
-                        else if (what == "light_size") c.lightSize = v;
-                        else if (what == "phong_exp") c.phongExp = v;
-                        else if (what == "shutter") c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + v);
-                        else if (what == "spp") c.perFrame = int(v);
-                        else if (what == "frame") c.frame = v;
-                        else if (what == "naive") c.naive = v != 0.0f;
-                        else if (what == "volumes") c.volumes = v != 0.0f;
-                        else throw drt::Error(o.input, "set: unknown control \"" + what + "\"");
-                        changed = true;
-                    }
-                }
                 if (o.frames > 0 && shown.samples >= o.frames * c.perFrame && shown.generation == c.generation &&
                     nextEvent >= events.size()) {
                     if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
                     glfwSetWindowShouldClose(window, GLFW_TRUE);
+                }
+            }
+            // Scripted events fire at pass counts (frame 0: at once, while the first pass renders).
+            while (nextEvent < events.size() && events[nextEvent].frame <= shown.passes) {
+                const Event& e = events[nextEvent++];
+                if (e.action == "close") glfwSetWindowShouldClose(window, GLFW_TRUE);
+                else if (e.action == "screenshot" && shown.image.width > 0) saveScreenshot(shown.image, e.args[0], exposure);
+                else if (e.action == "click") loop.requestFocus({std::stof(e.args[0]) + 0.5f, std::stof(e.args[1]) + 0.5f});
+                else if (e.action == "drag") orbit(c.camera, std::stof(e.args[0]), std::stof(e.args[1])), changed = true;
+                else if (e.action == "key") {
+                    char k = e.args[0][0];
+                    glm::vec3 mv(k == 'd' ? 1.0f : (k == 'a' ? -1.0f : 0.0f), k == 'e' ? 1.0f : (k == 'q' ? -1.0f : 0.0f),
+                                 k == 'w' ? 1.0f : (k == 's' ? -1.0f : 0.0f));
+                    fly(c.camera, mv, 0.0f, 0.0f);
+                    changed = true;
+                } else if (e.action == "set") {
+                    const std::string& what = e.args[0];
+                    float v = std::stof(e.args[1]);
+                    if (what == "aperture") c.camera.aperture = v;
+                    else if (what == "focus") c.camera.focusDistance = v;
+                    else if (what == "light_size") c.lightSize = v;
+                    else if (what == "phong_exp") c.phongExp = v;
+                    else if (what == "shutter") c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + v);
+                    else if (what == "spp") c.perFrame = int(v);
+                    else if (what == "frame") c.frame = v;
+                    else if (what == "naive") c.naive = v != 0.0f;
+                    else if (what == "volumes") c.volumes = v != 0.0f;
+                    else throw drt::Error(o.input, "set: unknown control \"" + what + "\"");
+                    changed = true;
                 }
             }
             if (o.bench && std::chrono::duration<double>(Clock::now() - start).count() > 5.0) glfwSetWindowShouldClose(window, GLFW_TRUE);
@@ -505,6 +506,20 @@ int runViewer(const Options& o) {
             glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
             glClear(GL_COLOR_BUFFER_BIT);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+            if (!o.capture.empty() && glfwWindowShouldClose(window) && fbw > 0 && fbh > 0) {
+                // The whole window as drawn (panel included), rows flipped to top-down.
+                std::vector<unsigned char> px(size_t(fbw) * size_t(fbh) * 3);
+                glPixelStorei(GL_PACK_ALIGNMENT, 1);
+                glReadPixels(0, 0, fbw, fbh, GL_RGB, GL_UNSIGNED_BYTE, px.data());
+                drt::Image win(fbw, fbh);
+                for (int y = 0; y < fbh; ++y)
+                    for (int x = 0; x < fbw; ++x)
+                        for (int k = 0; k < 3; ++k) {
+                            float v = float(px[(size_t(fbh - 1 - y) * size_t(fbw) + size_t(x)) * 3 + size_t(k)]) / 255.0f;
+                            win.at(x, y)[k] = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+                        }
+                drt::writeImage(win, o.capture, drt::Display{0.0f, drt::ToneMap::Clamp});
+            }
             glfwSwapBuffers(window);
             ++uiFrames;
             ++fpsFrames;
@@ -549,6 +564,7 @@ int main(int argc, char** argv) {
     app.add_option("--sampler", o.render.sampler, "Sample pattern (default coop-sudoku)");
     app.add_option("--frames", o.frames, "Render N frames of the still view, save --screenshot and exit")->check(CLI::Range(1, 1000000));
     app.add_option("--screenshot", o.screenshot, "With --frames: save what the window shows (.png or .exr)");
+    app.add_option("--capture-window", o.capture, "With --frames: save the whole window, panel included (.png)");
     app.add_option("--input", o.input, "Scripted events: lines \"FRAME ACTION ARGS\" (click X Y, drag DX DY, key K, set NAME V, "
                                        "screenshot PATH, close)")->check(CLI::ExistingFile);
     app.add_flag("--bench", o.bench, "Render for 5 s and print frames per second and the window's overhead");

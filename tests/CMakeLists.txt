@@ -27,3 +27,15 @@ if(DRT_FUZZ)
   target_link_options(scene_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_libraries(scene_fuzz PRIVATE drt_renderer)
 endif()
+
+if(DRT_BUILD_VIEWER)
+  # The window's tests run in a virtual X server (xvfb-run, Mesa's llvmpipe for OpenGL).
+  find_program(XVFB_RUN xvfb-run REQUIRED)
+  add_executable(view_test view_test.cpp)
+  target_link_libraries(view_test PRIVATE drt_renderer GTest::gtest_main)
+  target_compile_definitions(view_test PRIVATE DRT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               DRT_VIEW_BIN="$<TARGET_FILE:drt-view>")
+  add_dependencies(view_test drt-view)
+  set_target_properties(view_test PROPERTIES CROSSCOMPILING_EMULATOR "${XVFB_RUN};-a")
+  gtest_discover_tests(view_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -51,6 +51,7 @@ struct Controls {
     bool volumes = true;
     std::string sampler = "coop-sudoku", tiling = "sudoku16";
     float frame = 0.0f;
+    drt::SkyDesc sky;         // the analytic sky, when the scene has one
     uint64_t generation = 0;
 };
 
@@ -109,6 +110,8 @@ class RenderLoop {
         controls_.sampler = o.render.sampler;
         controls_.tiling = o.render.tiling;
         controls_.frame = scene_.frame;
+        controls_.sky = scene_.sky;
+        applied_.sky = scene_.sky;
         thread_ = std::thread([this] { run(); });
     }
     ~RenderLoop() { stop(); }
@@ -158,10 +161,18 @@ class RenderLoop {
 
   private:
     void apply(const Controls& c) {
-        // Light size changes the emitters' geometry: rebuild; everything else is applied in place.
-        if (c.lightSize != applied_.lightSize && c.lightSize >= 0.0f) {
+        // Light size changes the emitters' geometry and the sky its sun: rebuild; everything else
+        // is applied in place.
+        bool skyChanged = scene_.hasSky && (c.sky.sunDirection != applied_.sky.sunDirection ||
+                                            c.sky.turbidity != applied_.sky.turbidity || c.sky.pollution != applied_.sky.pollution);
+        if ((c.lightSize != applied_.lightSize && c.lightSize >= 0.0f) || skyChanged) {
             drt::Scene s = scene_;
-            for (drt::Light& l : s.lights) l.size = glm::vec2(c.lightSize);
+            if (skyChanged) {
+                s.sky = c.sky;
+                drt::applySky(s);
+            }
+            if (c.lightSize >= 0.0f)
+                for (drt::Light& l : s.lights) l.size = glm::vec2(c.lightSize);
             s.camera = c.camera;
             renderer_ = std::make_unique<drt::Renderer>(std::move(s));
             renderer_->setFrame(c.frame);
@@ -486,6 +497,21 @@ int runViewer(const Options& o) {
             if (ImGui::Checkbox("sudoku16 tiling", &sudoku)) c.tiling = sudoku ? "sudoku16" : "regular4", changed = true;
             changed |= ImGui::Checkbox("naive (one ray at a time)", &c.naive);
             if (!loop.scene().volumes.empty()) changed |= ImGui::Checkbox("volumes", &c.volumes);
+            if (loop.scene().hasSky) {
+                // The sun by elevation and azimuth (degrees), turbidity and pollution.
+                glm::vec3 d = glm::normalize(c.sky.sunDirection);
+                float elevation = glm::degrees(std::asin(std::clamp(d.y, -1.0f, 1.0f)));
+                float azimuth = glm::degrees(std::atan2(d.z, d.x));
+                bool sun = ImGui::SliderFloat("sun elevation", &elevation, -10.0f, 90.0f);
+                sun |= ImGui::SliderFloat("sun azimuth", &azimuth, -180.0f, 180.0f);
+                if (sun) {
+                    float e = glm::radians(elevation), a = glm::radians(azimuth);
+                    c.sky.sunDirection = {std::cos(e) * std::cos(a), std::sin(e), std::cos(e) * std::sin(a)};
+                    changed = true;
+                }
+                changed |= ImGui::SliderFloat("turbidity", &c.sky.turbidity, 1.7f, 10.0f);
+                changed |= ImGui::SliderFloat("pollution", &c.sky.pollution, 0.0f, 1.0f);
+            }
             ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f);
             if (loop.scene().animation.frames > 0) {
                 if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;

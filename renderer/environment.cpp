@@ -44,6 +44,10 @@ void loadEnvironmentMap(Environment& env, const std::string& baseDir) {
 }
 
 void applySky(Scene& scene) {
+    // A sky applied before (the viewer changes it): its sun goes first.
+    if (scene.skySunLight >= 0 && size_t(scene.skySunLight) < scene.lights.size())
+        scene.lights.erase(scene.lights.begin() + scene.skySunLight);
+    scene.skySunLight = -1;
     SkyModel sky(scene.sky);
     // The sky as a lat-long map in environmentRadiance's layout: u from atan2(x, -z), v from acos(y).
     Environment& env = scene.environment;
@@ -64,6 +68,7 @@ void applySky(Scene& scene) {
     sun.intensity = sky.sunIrradiance() * env.intensity;
     sun.angularDiameter = kGltfSunAngularDiameter;
     sun.visible = false;
+    scene.skySunLight = int(scene.lights.size());
     scene.lights.push_back(sun);
 }
 

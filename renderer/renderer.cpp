@@ -81,6 +81,15 @@ struct Worker {
     std::vector<QueuedRay> (&queue)[kRayTypeCount] = buffers.queue;
     std::vector<std::vector<QueuedShadow>>& shadowQueue = buffers.shadowQueue;
     const VolumePass* volume = nullptr; // set when the scene's volumes are marched
+    const SkyModel* aerial = nullptr;   // set when the analytic sky's aerial perspective applies
+
+    /// The air between the eye and a primary ray's hit (the sky's aerial perspective).
+    void applyAerial(glm::vec3 dir, float t, PathState& state, glm::vec3& acc) const {
+        glm::vec3 T, S;
+        aerial->aerialPerspective(dir, t, T, S);
+        acc += state.weight * S;
+        state.weight *= T;
+    }
     glm::vec2 marchFilm{0.0f};          // film position of the next primary packet's volume ray
     glm::ivec2 marchPixel{0};           // and the pixel that keys its jitter
 
@@ -173,6 +182,10 @@ struct Worker {
             volumeCycles += c2 - c1; // includes the march's shadow packets (also in the shadow time)
             c1 = c2;
         }
+        if (type == RayType::Primary && aerial)
+            for (int i = 0; i < n; ++i)
+                if (rh.hit.geomID[i] != kInvalidId)
+                    applyAerial({rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]}, rh.ray.tfar[i], states[i], radiance[slots[i]]);
         ShadeResult res[kPacketSize];
         shadePacket(shading, rh, states, n, res);
         for (int i = 0; i < n; ++i) {
@@ -264,6 +277,7 @@ struct Worker {
             acc += state.weight * S;
             state.weight *= T;
         }
+        if (type == RayType::Primary && aerial && r.geomID != kInvalidId) applyAerial(dir, r.tfar, state, acc);
         ShadeResult res;
         shade(shading, r, state, res);
         acc += res.radiance;
@@ -288,6 +302,7 @@ Renderer::Renderer(Scene scene, TraceWidth width) : scene_(std::move(scene)) {
     scene_.addLightGeometry();
     tracer_ = std::make_unique<Tracer>(scene_, width);
     for (const VolumeDesc& d : scene_.volumes) volumes_.emplace_back(d);
+    if (scene_.hasSky) sky_ = std::make_unique<SkyModel>(scene_.sky);
     // The lights for the march, brightest first (the first kMaxVisibilityLights cast shadows on it).
     glm::vec3 lo, hi;
     scene_.bounds(lo, hi);
@@ -360,6 +375,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         for (auto& q : buffers.shadowQueue) q.clear();
         Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread}, {}, rs.timeRayTypes, {}, 0, 0, buffers};
         if (marching) w.volume = &volumePass;
+        if (sky_ && scene_.hasSky) w.aerial = sky_.get();
         w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);

@@ -137,6 +137,7 @@ struct Scene {
     std::vector<VolumeDesc> volumes;      // participating media (primary rays march them)
     bool hasSky = false;                  // environment is the analytic sky (and the sun a light)
     SkyDesc sky;
+    int skySunLight = -1;                 // the light applySky added for the sun (-1: none)
     float frame = 0.0f;                   // the frame setFrame posed (volumes drift with its time)
 
     /// Seconds into the animation at the middle of the current frame's shutter (volume motion).

@@ -328,6 +328,7 @@ Scene loadJsonScene(const std::string& path) {
             if (!(glm::length(sky.sunDirection) > 0.0f)) k.failKey("sun_direction", "must not be zero");
             sky.turbidity = k.number("turbidity", sky.turbidity, 1.7f, 10.0f);
             sky.pollution = k.number("pollution", sky.pollution, 0.0f, 1.0f);
+            sky.metersPerUnit = k.number("meters_per_unit", sky.metersPerUnit, 0.0f, 1e6f);
             k.done();
             if (!scene.environment.mapPath.empty()) e.failKey("sky", "an environment has a map or a sky, not both");
         }

@@ -130,7 +130,9 @@ TEST(Sky, FiniteAndNonNegativeForEverySunPosition) {
             glm::vec3 e = sky.sunIrradiance();
             EXPECT_TRUE(std::isfinite(e.x) && std::isfinite(e.y) && std::isfinite(e.z));
             EXPECT_EQ(sky.sunUp(), sunY > 0.0f);
-            if (!sky.sunUp()) EXPECT_EQ(e, glm::vec3(0.0f));
+            if (!sky.sunUp()) {
+                EXPECT_EQ(e, glm::vec3(0.0f));
+            }
             for (int i = 0; i < 64; ++i)
                 for (int j = 0; j < 32; ++j) {
                     float th = float(M_PI) * (float(j) + 0.5f) / 32.0f, ph = 2.0f * float(M_PI) * float(i) / 64.0f;
@@ -183,4 +185,31 @@ TEST(Volumes, MistOpticalDepthIsExactInDepthAndAngle) {
         for (int i = 0; i < n; ++i) sum += d.sigmaT * mist.baseDensity(p + w * (a + (float(i) + 0.5f) * (b - a) / n)) * (b - a) / n;
         EXPECT_NEAR(mist.baseOpticalDepth(p, w, a, b), sum, 1e-4 * sum + 1e-7);
     }
+}
+
+TEST(Sky, AerialPerspectiveFadesDistantSurfacesToTheHorizon) {
+    SkyDesc s;
+    s.sunDirection = glm::normalize(glm::vec3(0.3f, 0.6f, 0.2f));
+    s.turbidity = 4.0f;
+    SkyModel sky(s);
+    glm::vec3 d = glm::normalize(glm::vec3(1.0f, -0.05f, 0.3f)), T, S;
+    sky.aerialPerspective(d, 0.0f, T, S);
+    EXPECT_EQ(T, glm::vec3(1.0f));
+    EXPECT_EQ(S, glm::vec3(0.0f));
+    sky.aerialPerspective(d, 5000.0f, T, S);
+    EXPECT_LT(T.z, T.x); // blue is scattered out first
+    EXPECT_GT(T.x, 0.0f);
+    // Far away, what is left is the horizon sky.
+    glm::vec3 horizon = sky.radiance(glm::normalize(glm::vec3(d.x, 0.0f, d.z) / glm::length(glm::vec2(d.x, d.z)) +
+                                                    glm::vec3(0.0f, 0.05f, 0.0f)));
+    sky.aerialPerspective(d, 1e8f, T, S);
+    EXPECT_NEAR(S.y, horizon.y, 1e-3f * horizon.y);
+    EXPECT_LT(T.y, 1e-3f);
+    // The scene's scale: 1 unit = 1 km is 1000 m.
+    SkyDesc km = s;
+    km.metersPerUnit = 1000.0f;
+    glm::vec3 Tk, Sk;
+    SkyModel(km).aerialPerspective(d, 5.0f, Tk, Sk);
+    sky.aerialPerspective(d, 5000.0f, T, S);
+    EXPECT_NEAR(Tk.y, T.y, 1e-5f);
 }

@@ -85,3 +85,21 @@ glm::vec3 SkyModel::sunIrradiance() const {
 }
 
 } // namespace drt
+
+namespace drt {
+
+void SkyModel::aerialPerspective(glm::vec3 d, float distance, glm::vec3& T, glm::vec3& S) const {
+    float metres = std::max(0.0f, distance) * std::max(desc_.metersPerUnit, 0.0f);
+    float turb = std::clamp(desc_.turbidity, 1.7f, 10.0f);
+    // Per metre: Rayleigh at sea level (680, 550, 440 nm) and a grey haze.
+    glm::vec3 beta = glm::vec3(5.8e-6f, 13.5e-6f, 33.1e-6f) +
+                     glm::vec3(1.0e-5f * (turb - 1.0f) + 8.0e-5f * std::clamp(desc_.pollution, 0.0f, 1.0f));
+    T = glm::exp(-beta * metres);
+    // The in-scattered light: the sky just above the horizon in this azimuth.
+    glm::vec3 h(d.x, 0.0f, d.z);
+    float len = glm::length(h);
+    h = len > 1e-6f ? h / len : glm::vec3(1.0f, 0.0f, 0.0f);
+    S = radiance(glm::normalize(h + glm::vec3(0.0f, 0.05f, 0.0f))) * (glm::vec3(1.0f) - T);
+}
+
+} // namespace drt

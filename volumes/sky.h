@@ -11,6 +11,7 @@ struct SkyDesc {
     float turbidity = 3.0f;                   // 1.7 (very clear) .. 10 (hazy)
     float pollution = 0.0f;                   // 0 .. 1: more haze in the sun's path and a grey-brown veil over the sky
     float intensity = 1.0f;                   // scales sky and sun together
+    float metersPerUnit = 1.0f;               // scene scale, for aerial perspective
 };
 
 class SkyModel {
@@ -23,6 +24,12 @@ class SkyModel {
     /// extraterrestrial 128 klux dimmed along the air mass by Rayleigh and haze extinction.
     glm::vec3 sunIrradiance() const;
     glm::vec3 sunDirection() const { return sun_; }
+    /// Aerial perspective (after Preetham et al.'s section 5, simplified): the air between the eye
+    /// and a surface `distance` scene units away along unit direction d keeps transmittance T =
+    /// exp(-(beta_R + beta_M) s) and adds (1 - T) times the sky's radiance toward the horizon in d's
+    /// azimuth. beta_R is sea-level Rayleigh extinction, beta_M haze growing with turbidity and
+    /// pollution; s is the distance in metres.
+    void aerialPerspective(glm::vec3 d, float distance, glm::vec3& T, glm::vec3& S) const;
     bool sunUp() const { return sun_.y > 0.0f; }
 
   private:

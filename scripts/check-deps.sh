@@ -37,6 +37,12 @@ release_needs=(
   "/usr/include/gtest/gtest.h|libgtest-dev|GoogleTest"
   "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb|assimp-testmodels|the engine scene's model"
   "/usr/lib/python3/dist-packages/matplotlib/__init__.py|python3-matplotlib|drt-error --plot"
+  "/usr/include/GLFW/glfw3.h|libglfw3-dev|GLFW (drt-view)"
+  "/usr/include/imgui/imgui.h|libimgui-dev|Dear ImGui (drt-view)"
+  "/usr/include/GL/gl.h|libgl-dev|OpenGL headers (drt-view)"
+  "/usr/bin/xvfb-run|xvfb|the virtual X server drt-view's tests run in"
+  "/usr/bin/xauth|xauth|xauth (xvfb-run)"
+  "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so|libgl1-mesa-dri|Mesa's software OpenGL (llvmpipe) for drt-view's tests"
 )
 san_needs=(
   "/usr/bin/clang++|clang|clang (sanitizer and fuzz builds)"

@@ -240,6 +240,7 @@ class RenderLoop {
                 published_.passSeconds = seconds;
                 published_.generation = applied_.generation;
                 published_.passes += 1;
+                glfwPostEmptyEvent(); // wakes the window thread to show it
             }
         } catch (const std::exception& e) {
             std::lock_guard<std::mutex> lock(mutex_);
@@ -305,6 +306,19 @@ int runViewer(const Options& o) {
     if (scene.animation.frames > 0) scene.setFrame(0.0f);
     std::vector<Event> events = o.input.empty() ? std::vector<Event>{} : readEvents(o.input);
 
+    // --bench: first the same passes without a window, the baseline of the window's overhead.
+    double aloneFps = 0.0;
+    if (o.bench) {
+        drt::Renderer renderer(scene);
+        drt::RenderSettings rs = o.render;
+        rs.mode = o.mode == "naive" ? drt::RenderMode::Naive : drt::RenderMode::Packet;
+        drt::Progressive prog(rs, o.perFrame, 1 << 16);
+        prog.pass(renderer); // warm-up
+        auto t0 = Clock::now();
+        int passes = 0;
+        while (std::chrono::duration<double>(Clock::now() - t0).count() < 3.0) prog.pass(renderer), ++passes;
+        aloneFps = passes / std::chrono::duration<double>(Clock::now() - t0).count();
+    }
     glfwSetErrorCallback([](int code, const char* msg) { std::fprintf(stderr, "drt-view: GLFW error %d: %s\n", code, msg); });
     if (!glfwInit()) throw drt::Error("drt-view", "cannot initialise GLFW (is there a display? try xvfb-run)");
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -337,6 +351,7 @@ int runViewer(const Options& o) {
         Published shown;
         uint64_t seen = 0;
         std::vector<unsigned char> rgba;
+        int textureWidth = 0, textureHeight = 0;
         float exposure = scene.camera.exposure;
         bool playing = false, spaceWasDown = false, pWasDown = false;
         size_t nextEvent = 0;
@@ -348,10 +363,11 @@ int runViewer(const Options& o) {
         auto fpsStart = Clock::now();
         int fpsFrames = 0;
         uint64_t benchPasses = 0;
-        double benchRender = 0.0;
 
         while (!glfwWindowShouldClose(window)) {
-            glfwPollEvents();
+            // Sleep until input or a new pass arrives (the render thread posts an event), so the
+            // window takes no CPU from rendering while nothing changes.
+            glfwWaitEventsTimeout(0.25);
             Controls c = loop.controls();
             bool changed = false;
             // The newest pass, as an RGBA8 texture through the display transform.
@@ -361,19 +377,30 @@ int runViewer(const Options& o) {
                 const drt::Image& img = shown.image;
                 rgba.resize(size_t(img.width) * size_t(img.height) * 4);
                 float scale = std::exp2(exposure);
+                // The sRGB curve from a table over the tone-mapped [0, 1) (the tone map itself is a
+                // cheap rational function): what writeImage computes, to within one 8-bit step.
+                static const std::vector<unsigned char> srgbTable = [] {
+                    std::vector<unsigned char> t(4097);
+                    for (size_t j = 0; j < t.size(); ++j)
+                        t[j] = (unsigned char)std::lround(255.0f * drt::linearToSrgb(float(j) / 4096.0f));
+                    return t;
+                }();
                 for (size_t i = 0; i < img.pixels.size(); ++i) {
-                    for (int k = 0; k < 3; ++k)
-                        rgba[4 * i + size_t(k)] = (unsigned char)(std::lround(
-                            255.0f * drt::linearToSrgb(drt::toneMapChannel(img.pixels[i][k] * scale, drt::ToneMap::Filmic))));
+                    for (int k = 0; k < 3; ++k) {
+                        float v = drt::toneMapChannel(img.pixels[i][k] * scale, drt::ToneMap::Filmic);
+                        rgba[4 * i + size_t(k)] = srgbTable[size_t(v * 4096.0f + 0.5f)];
+                    }
                     rgba[4 * i + 3] = 255;
                 }
                 glBindTexture(GL_TEXTURE_2D, texture);
                 glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-                if (o.bench) {
-                    benchPasses += 1;
-                    benchRender += shown.passSeconds;
+                if (img.width != textureWidth || img.height != textureHeight) {
+                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+                    textureWidth = img.width, textureHeight = img.height;
+                } else {
+                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
                 }
+                if (o.bench) benchPasses += 1;
                 if (o.frames > 0 && shown.samples >= o.frames * c.perFrame && shown.generation == c.generation &&
                     nextEvent >= events.size()) {
                     if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
@@ -551,17 +578,15 @@ int runViewer(const Options& o) {
             ++fpsFrames;
             double since = std::chrono::duration<double>(Clock::now() - fpsStart).count();
             if (since > 0.5) fps = fpsFrames / since, fpsFrames = 0, fpsStart = Clock::now();
-            // Nothing new to show: wait a little for events instead of spinning (the render thread runs on).
-            if (o.frames == 0 && !o.bench) glfwWaitEventsTimeout(0.01);
         }
         loop.stop(); // waits for the pass in flight
         if (o.bench) {
             double wall = std::chrono::duration<double>(Clock::now() - start).count();
-            std::printf("drt-view --bench: %s %dx%d, %d spp per frame: %.1f frames/s shown, %.1f frames/s rendering alone "
-                        "(window overhead %.1f%%)\n",
-                        o.scene.c_str(), o.render.width, o.render.height, o.perFrame, double(benchPasses) / wall,
-                        benchRender > 0 ? double(benchPasses) / benchRender : 0.0,
-                        benchRender > 0 ? 100.0 * (wall / benchRender - 1.0) : 0.0);
+            double shownFps = double(benchPasses) / wall;
+            std::printf("drt-view --bench: %s %dx%d, %d spp per frame: %.1f frames/s in the window, %.1f frames/s "
+                        "rendering alone (window overhead %.1f%%)\n",
+                        o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
+                        shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0);
         }
         (void)uiFrames;
     }

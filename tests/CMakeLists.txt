@@ -17,6 +17,10 @@ drt_test(scene_test drt_renderer)
 drt_test(gltf_test drt_renderer)
 drt_test(image_test drt_renderer)
 
+drt_test(batch_test drt_renderer)
+target_compile_definitions(batch_test PRIVATE DRT_RENDER_BIN="$<TARGET_FILE:drt-render>")
+add_dependencies(batch_test drt-render)
+
 drt_test(bad_input_test)
 target_compile_definitions(bad_input_test PRIVATE DRT_RENDER_BIN="$<TARGET_FILE:drt-render>")
 add_dependencies(bad_input_test drt-render)

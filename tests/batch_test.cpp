@@ -1,0 +1,136 @@
+// The batch path render (drt-render --frames) as a long run uses it: killed with SIGKILL and
+// restarted with --resume, it finishes with every frame present and none corrupt (each equal to a
+// run that was never interrupted), and its per-frame CSV log has the documented columns.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fcntl.h>
+#include <set>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "renderer/image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kScene = std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json";
+constexpr int kFrames = 40;
+
+fs::path freshDir(const std::string& name) {
+    fs::path d = fs::path(::testing::TempDir()) / ("drt_batch_" + name + "_" + std::to_string(getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+std::vector<std::string> batchArgs(const fs::path& dir, bool resume) {
+    std::vector<std::string> a = {DRT_RENDER_BIN, kScene, "--frames", "0:" + std::to_string(kFrames - 1), "--res", "48x48",
+                                  "--spp", "4", "-o", (dir / "f.exr").string()};
+    if (resume) a.push_back("--resume");
+    return a;
+}
+
+pid_t spawn(const std::vector<std::string>& args) {
+    pid_t pid = fork();
+    if (pid == 0) {
+        std::vector<char*> argv;
+        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        int devnull = open("/dev/null", 1);
+        dup2(devnull, 1);
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    return pid;
+}
+
+int runToEnd(const std::vector<std::string>& args) {
+    pid_t pid = spawn(args);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string frameFile(const fs::path& dir, int f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "f_%04d.exr", f);
+    return (dir / name).string();
+}
+
+int framesPresent(const fs::path& dir) {
+    int n = 0;
+    for (int f = 0; f < kFrames; ++f) n += fs::exists(frameFile(dir, f)) ? 1 : 0;
+    return n;
+}
+
+} // namespace
+
+TEST(Batch, KilledRunResumesWithEveryFrameWhole) {
+    fs::path ref = freshDir("ref"), run = freshDir("run");
+    ASSERT_EQ(runToEnd(batchArgs(ref, false)), 0);
+    ASSERT_EQ(framesPresent(ref), kFrames);
+    // Kill the run a few frames in.
+    pid_t pid = spawn(batchArgs(run, false));
+    auto start = std::chrono::steady_clock::now();
+    while (framesPresent(run) < 3 && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    kill(pid, SIGKILL);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it could be killed";
+    int before = framesPresent(run);
+    EXPECT_LT(before, kFrames);
+    // Whatever the kill left is whole (images are renamed into place once written).
+    for (int f = 0; f < kFrames; ++f) {
+        if (fs::exists(frameFile(run, f))) {
+            EXPECT_NO_THROW(drt::readImage(frameFile(run, f))) << f;
+        }
+    }
+    // Resume: every frame, each identical to the uninterrupted run's.
+    ASSERT_EQ(runToEnd(batchArgs(run, true)), 0);
+    for (int f = 0; f < kFrames; ++f) {
+        drt::Image a = drt::readImage(frameFile(ref, f)), b = drt::readImage(frameFile(run, f));
+        EXPECT_EQ(drt::maxAbsDiff(a, b), 0.0) << "frame " << f;
+    }
+    // The log: the header, and a line per rendered frame with sane values.
+    std::ifstream log(run / "f_frames.csv");
+    std::string header, line;
+    std::getline(log, header);
+    EXPECT_EQ(header, "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_second");
+    int lines = 0;
+    std::set<int> logged;
+    while (std::getline(log, line)) {
+        std::istringstream ls(line);
+        std::string cell;
+        std::vector<double> v;
+        while (std::getline(ls, cell, ',')) v.push_back(std::stod(cell));
+        ASSERT_EQ(v.size(), 7u) << line;
+        logged.insert(int(v[0]));
+        EXPECT_GT(v[1], 0.0);
+        EXPECT_EQ(v[2], 48.0 * 48.0 * 4.0);
+        EXPECT_GT(v[6], 0.0);
+        ++lines;
+    }
+    EXPECT_EQ(int(logged.size()), kFrames);
+    EXPECT_GE(lines, kFrames);
+}
+
+TEST(Batch, ResumeOfACompleteRunRendersNothing) {
+    fs::path dir = freshDir("done");
+    ASSERT_EQ(runToEnd(batchArgs(dir, false)), 0);
+    auto stamp = fs::last_write_time(frameFile(dir, 5));
+    ASSERT_EQ(runToEnd(batchArgs(dir, true)), 0);
+    EXPECT_EQ(fs::last_write_time(frameFile(dir, 5)), stamp);
+    // A corrupt frame (truncated) is rendered again.
+    fs::resize_file(frameFile(dir, 7), 100);
+    ASSERT_EQ(runToEnd(batchArgs(dir, true)), 0);
+    EXPECT_NO_THROW(drt::readImage(frameFile(dir, 7)));
+}

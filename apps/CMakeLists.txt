@@ -4,6 +4,10 @@ target_link_libraries(drt_apps_common PUBLIC drt_renderer CLI11::CLI11 nlohmann_
 
 add_executable(drt-render drt_render.cpp)
 target_link_libraries(drt-render PRIVATE drt_apps_common)
+if(DRT_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(drt-render PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(drt-render PRIVATE DRT_WITH_MPI=1)
+endif()
 
 add_executable(drt-bench drt_bench.cpp)
 target_link_libraries(drt-bench PRIVATE drt_apps_common)

@@ -10,11 +10,89 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#ifdef DRT_WITH_MPI
+#include <mpi.h>
+#endif
+
 #include "apps/options.h"
 #include "renderer/renderer.h"
 #include "sampling/error.h"
 
 namespace {
+
+/// This process's place in an MPI job (size 1 when not started by mpirun).
+struct Cluster {
+    int rank = 0, size = 1;
+    bool mpi = false;
+    /// Sums a float buffer onto rank 0 (tiles rendered elsewhere are zero here: the sum is exact).
+    void sumToRoot(float* data, size_t n) const {
+#ifdef DRT_WITH_MPI
+        if (size > 1)
+            MPI_Reduce(rank == 0 ? MPI_IN_PLACE : data, data, int(n), MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
+#else
+        (void)data, (void)n;
+#endif
+    }
+    void sumToRoot(uint64_t* data, size_t n) const {
+#ifdef DRT_WITH_MPI
+        if (size > 1)
+            MPI_Reduce(rank == 0 ? MPI_IN_PLACE : data, data, int(n), MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+#else
+        (void)data, (void)n;
+#endif
+    }
+    void broadcast(std::vector<int>& v) const {
+#ifdef DRT_WITH_MPI
+        if (size == 1) return;
+        int n = int(v.size());
+        MPI_Bcast(&n, 1, MPI_INT, 0, MPI_COMM_WORLD);
+        v.resize(size_t(n));
+        if (n > 0) MPI_Bcast(v.data(), n, MPI_INT, 0, MPI_COMM_WORLD);
+#else
+        (void)v;
+#endif
+    }
+};
+
+Cluster cluster;
+
+/// MPI only under a launcher (mpirun sets these): a plain run needs no MPI runtime at all.
+void startCluster(int& argc, char**& argv) {
+#ifdef DRT_WITH_MPI
+    if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK")) {
+        MPI_Init(&argc, &argv);
+        MPI_Comm_rank(MPI_COMM_WORLD, &cluster.rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &cluster.size);
+        cluster.mpi = true;
+    }
+#else
+    (void)argc, (void)argv;
+#endif
+}
+
+/// Ends the job: every rank returns `status`; an error on one rank aborts them all (no hang).
+int finishCluster(int status) {
+#ifdef DRT_WITH_MPI
+    if (cluster.mpi) {
+        if (status != 0 && cluster.size > 1) MPI_Abort(MPI_COMM_WORLD, status);
+        MPI_Finalize();
+    }
+#endif
+    return status;
+}
+
+/// One frame split into tiles across the ranks: each renders every size-th tile, rank 0 sums the
+/// images (pixels of other ranks' tiles are zero) and the ray counts. Rank 0 gets the frame.
+drt::Image renderShared(const drt::Renderer& renderer, drt::RenderSettings rs, drt::RenderStats& stats, size_t& bytesSent) {
+    rs.tileStride = cluster.size;
+    rs.tileOffset = cluster.rank;
+    drt::Image img = renderer.render(rs, &stats);
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
+    cluster.sumToRoot(&img.pixels[0].x, img.pixels.size() * 3);
+    cluster.sumToRoot(stats.rays.data(), stats.rays.size());
+    bytesSent = cluster.size > 1 ? img.pixels.size() * sizeof(glm::vec3) * size_t(cluster.size - 1) : 0;
+    return img;
+}
 
 struct Options {
     std::string scene;
@@ -89,20 +167,41 @@ int run(const Options& o) {
         // Each frame's images are written whole (temporary name, then rename), so a killed run
         // leaves only complete frames; --resume skips those. A CSV log beside the images gets a line
         // per frame; progress goes to stdout (a bar on a terminal, plain lines otherwise).
+        // Across MPI ranks: with at least as many frames as ranks, frame k of the range goes to rank
+        // k % size (static interleave; each rank writes its own frames); with fewer, every frame is
+        // split into tiles across all ranks and rank 0 writes it.
+        int count = lastFrame - firstFrame + 1;
+        bool splitFrames = cluster.size > 1 && count < cluster.size;
         std::vector<int> todo;
         int skipped = 0;
-        for (int f = firstFrame; f <= lastFrame; ++f)
-            if (o.resume && frameComplete(o, f)) ++skipped;
-            else todo.push_back(f);
+        if (!splitFrames || cluster.rank == 0)
+            for (int f = firstFrame; f <= lastFrame; ++f) {
+                if (!splitFrames && (f - firstFrame) % cluster.size != cluster.rank) continue;
+                if (o.resume && frameComplete(o, f)) ++skipped;
+                else todo.push_back(f);
+            }
+        if (splitFrames) cluster.broadcast(todo);
+        bool writer = !splitFrames || cluster.rank == 0; // writes images, logs and progress
         std::filesystem::path first(o.outputs.front());
-        std::string logPath = (first.parent_path() / (first.stem().string() + "_frames.csv")).string();
+        std::string logName = first.stem().string() + "_frames" +
+                              (cluster.size > 1 && !splitFrames ? "_rank" + std::to_string(cluster.rank) : std::string()) + ".csv";
+        std::string logPath = (first.parent_path() / logName).string();
         bool logExists = std::filesystem::exists(logPath);
-        std::ofstream log(logPath, o.resume ? std::ios::app : std::ios::trunc);
-        if (!log) throw drt::Error(logPath, "cannot write the frame log");
-        if (!o.resume || !logExists)
-            log << "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_second\n";
-        if (skipped > 0) std::printf("resume: %d of %d frames already complete\n", skipped, lastFrame - firstFrame + 1);
+        std::ofstream log;
+        if (writer) {
+            log.open(logPath, o.resume ? std::ios::app : std::ios::trunc);
+            if (!log) throw drt::Error(logPath, "cannot write the frame log");
+            if (!o.resume || !logExists)
+                log << "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_second\n";
+        }
+        // Progress from rank 0 only (its share of the frames).
+        bool talk = cluster.rank == 0;
+        if (skipped > 0 && talk) std::printf("resume: %d of %d frames already complete\n", skipped, count);
+        if (cluster.size > 1 && talk)
+            std::printf("mpi: %d ranks, %s\n", cluster.size,
+                        splitFrames ? "each frame split into tiles (rank 0 composites)" : "frames interleaved across ranks");
         bool tty = isatty(fileno(stdout));
+        size_t bytesSent = 0;
         drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
         drt::Display display{0.0f, drt::parseToneMap(o.toneMap, "--tonemap")};
         double total = 0;
@@ -116,8 +215,9 @@ int run(const Options& o) {
             }
             posed = false;
             drt::RenderStats stats;
-            drt::Image img = renderer.render(o.render, &stats);
+            drt::Image img = splitFrames ? renderShared(renderer, o.render, stats, bytesSent) : renderer.render(o.render, &stats);
             display.exposure = renderer.camera().exposure;
+            if (!writer) continue;
             for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f), display);
             total += stats.renderSeconds;
             totalRays += stats.totalRays();
@@ -127,6 +227,7 @@ int run(const Options& o) {
             log.flush();
             size_t done = i + 1;
             double eta = total / double(done) * double(todo.size() - done);
+            if (!talk) continue;
             if (tty) {
                 // One line redrawn in place: a bar, frames done, ETA and the rate.
                 int width = 30, filled = int(double(width) * double(done) / double(todo.size()));
@@ -139,18 +240,25 @@ int run(const Options& o) {
             }
             std::fflush(stdout);
         }
+        if (!talk) return 0;
         if (!todo.empty())
-            std::printf("%zu frames, %.3f s per frame, %.2f Mrays/s; log %s\n", todo.size(), total / double(todo.size()),
+            std::printf("%zu frames%s, %.3f s per frame, %.2f Mrays/s; log %s\n", todo.size(),
+                        cluster.size > 1 && !splitFrames ? " on rank 0" : "", total / double(todo.size()),
                         double(totalRays) / total * 1e-6, logPath.c_str());
         else
             std::printf("nothing to render: every frame is complete\n");
+        if (splitFrames) std::printf("mpi: %zu bytes sent to rank 0 per frame\n", bytesSent);
         return 0;
     }
     drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
     drt::RenderStats stats;
-    std::fprintf(stderr, "drt-render: %s, %dx%d, %d spp, %s mode, trace width %s\n", o.scene.c_str(), o.render.width,
+    if (cluster.rank == 0) std::fprintf(stderr, "drt-render: %s, %dx%d, %d spp, %s mode, trace width %s\n", o.scene.c_str(), o.render.width,
                  o.render.height, o.render.spp, o.mode.c_str(), drt::Tracer::widthName(renderer.tracer().width()));
-    drt::Image img = renderer.render(o.render, &stats);
+    size_t bytesSent = 0;
+    drt::Image img = cluster.size > 1 ? renderShared(renderer, o.render, stats, bytesSent) : renderer.render(o.render, &stats);
+    if (cluster.rank != 0) return 0;
+    if (cluster.size > 1)
+        std::fprintf(stderr, "drt-render: mpi: %d ranks, tiles split, %zu bytes sent to rank 0\n", cluster.size, bytesSent);
     drt::Display display{renderer.camera().exposure, drt::parseToneMap(o.toneMap, "--tonemap")};
     for (const std::string& out : o.outputs) drt::writeImage(img, out, display);
     double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
@@ -168,7 +276,14 @@ int run(const Options& o) {
 
 } // namespace
 
+int runMain(int argc, char** argv);
+
 int main(int argc, char** argv) {
+    startCluster(argc, argv);
+    return finishCluster(runMain(argc, argv));
+}
+
+int runMain(int argc, char** argv) {
     Options o;
     CLI::App app{"drt-render: interactive distribution ray tracer, batch renderer"};
     app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required();

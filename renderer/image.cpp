@@ -50,6 +50,8 @@ void writeImage(const Image& img, const std::string& path, const Display& displa
             data[3 * i + size_t(c)] = floatFormat ? img.pixels[i][c]
                                                   : linearToSrgb(toneMapChannel(img.pixels[i][c] * scale, display.toneMap));
     if (!floatFormat) spec.attribute("oiio:ColorSpace", "sRGB");
+    // No time stamp: the same render gives the same file, byte for byte (across MPI ranks too).
+    spec.attribute("DateTime", "");
     // Temporary name beside the target, renamed once complete.
     std::string tmp = path + ".tmp" + std::to_string(getpid());
     if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !out->close()) {

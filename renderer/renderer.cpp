@@ -337,6 +337,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0 || rs.sampleCount < 0 ||
         uint64_t(rs.firstSample) + uint64_t(rs.sampleCount) > uint64_t(rs.spp))
         throw Error("render", "resolution and spp must be positive, and the sample range within spp");
+    if (rs.tileStride < 1 || rs.tileOffset < 0 || rs.tileOffset >= rs.tileStride)
+        throw Error("render", "tile share must satisfy 0 <= offset < stride");
     // The samples this render takes of each pixel: [first, first + count) of the spp its sampler is made for.
     const int count = rs.sampleCount > 0 ? rs.sampleCount : rs.spp;
     const uint32_t first = uint32_t(rs.firstSample);
@@ -476,7 +478,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     tbb::task_arena arena(threads);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
-            for (int t = r.begin(); t != r.end(); ++t) renderTile(t);
+            for (int t = r.begin(); t != r.end(); ++t)
+                if (t % rs.tileStride == rs.tileOffset) renderTile(t); // this process's share of the tiles
         });
     });
     total.renderSeconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -31,6 +31,8 @@ struct RenderSettings : ShadingSettings {
     bool timeRayTypes = false;       // time the Embree queries per ray type (RenderStats::traceSeconds)
     std::string sampler = "coop-sudoku";
     std::string tiling = "sudoku16"; // for pattern samplers: regular4 or sudoku16
+    int tileStride = 1, tileOffset = 0; // render only the 16x16 tiles t with t % stride == offset (others
+                                        // stay black): one frame split across processes (MPI)
     bool volumes = true;             // march the scene's volumes (false: render as if it had none)
     float volumeStepScale = 1.0f;    // march step relative to the volumes' own (< 1: a finer reference)
 };

@@ -41,6 +41,8 @@ release_needs=(
   "/usr/include/imgui/imgui.h|libimgui-dev|Dear ImGui (drt-view)"
   "/usr/include/GL/gl.h|libgl-dev|OpenGL headers (drt-view)"
   "/usr/bin/xvfb-run|xvfb|the virtual X server drt-view's tests run in"
+  "/usr/include/x86_64-linux-gnu/openmpi/mpi.h|libopenmpi-dev|Open MPI headers (drt-render across processes)"
+  "/usr/bin/mpirun|openmpi-bin|mpirun (the MPI tests)"
   "/usr/bin/xauth|xauth|xauth (xvfb-run)"
   "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so|libgl1-mesa-dri|Mesa's software OpenGL (llvmpipe) for drt-view's tests"
 )

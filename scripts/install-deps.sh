@@ -28,6 +28,9 @@ packages=(
   xvfb
   xauth
   libgl1-mesa-dri
+  # drt-render across processes and machines (MPI), and its tests (mpirun).
+  libopenmpi-dev
+  openmpi-bin
   # The engine scene and the glTF corpus tests read 2CylinderEngine and friends from here.
   assimp-testmodels
   # The sanitizer and fuzz builds: clang, and its runtime (ASan, UBSan, libFuzzer), which clang

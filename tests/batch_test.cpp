@@ -134,3 +134,94 @@ TEST(Batch, ResumeOfACompleteRunRendersNothing) {
     ASSERT_EQ(runToEnd(batchArgs(dir, true)), 0);
     EXPECT_NO_THROW(drt::readImage(frameFile(dir, 7)));
 }
+
+#ifdef DRT_MPIRUN
+namespace {
+
+std::vector<std::string> mpirun(int ranks, std::vector<std::string> args) {
+    std::vector<std::string> a = {DRT_MPIRUN, "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(ranks)};
+    a.insert(a.end(), args.begin(), args.end());
+    return a;
+}
+
+std::string bytesOf(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// The pids of drt-render processes whose command line mentions `marker`.
+std::vector<pid_t> renderProcesses(const std::string& marker) {
+    std::vector<pid_t> pids;
+    for (const auto& e : fs::directory_iterator("/proc")) {
+        std::string name = e.path().filename().string();
+        if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+        std::ifstream in(e.path() / "cmdline", std::ios::binary);
+        std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        if (cmd.find("drt-render") != std::string::npos && cmd.find(marker) != std::string::npos &&
+            cmd.find("mpirun") == std::string::npos)
+            pids.push_back(pid_t(std::stoi(name)));
+    }
+    return pids;
+}
+
+} // namespace
+
+TEST(Mpi, SevenFramesOnThreeRanksEqualOneProcessByteForByte) {
+    fs::path one = freshDir("mpi_one"), three = freshDir("mpi_three");
+    auto args = [](const fs::path& d) {
+        return std::vector<std::string>{DRT_RENDER_BIN, kScene, "--frames", "10:16", "--res", "48x48", "--spp", "4",
+                                        "-o", (d / "f.exr").string(), "-o", (d / "f.png").string()};
+    };
+    ASSERT_EQ(runToEnd(args(one)), 0);
+    ASSERT_EQ(runToEnd(mpirun(3, args(three))), 0);
+    for (int f = 10; f <= 16; ++f)
+        for (const char* ext : {".exr", ".png"}) {
+            char name[32];
+            std::snprintf(name, sizeof name, "f_%04d%s", f, ext);
+            ASSERT_TRUE(fs::exists(three / name)) << name;
+            EXPECT_EQ(bytesOf((one / name).string()), bytesOf((three / name).string())) << name;
+        }
+}
+
+TEST(Mpi, OneFrameSplitIntoTilesOnThreeRanksEqualsOneProcess) {
+    fs::path d = freshDir("mpi_tiles");
+    auto args = [&](const std::string& out) {
+        return std::vector<std::string>{DRT_RENDER_BIN, kScene, "--frame", "20", "--res", "80x48", "--spp", "4", "-o",
+                                        (d / out).string()};
+    };
+    ASSERT_EQ(runToEnd(args("one.exr")), 0);
+    ASSERT_EQ(runToEnd(mpirun(3, args("three.exr"))), 0);
+    EXPECT_EQ(bytesOf((d / "one.exr").string()), bytesOf((d / "three.exr").string()));
+    // Fewer frames than ranks in a batch: each frame split too.
+    ASSERT_EQ(runToEnd(mpirun(3, {DRT_RENDER_BIN, kScene, "--frames", "20:21", "--res", "80x48", "--spp", "4", "-o",
+                                  (d / "b.exr").string()})),
+              0);
+    EXPECT_EQ(bytesOf((d / "one.exr").string()), bytesOf((d / "b_0020.exr").string()));
+}
+
+TEST(Mpi, KilledRankResumesWithNothingLostOrDuplicated) {
+    fs::path ref = freshDir("mpi_kill_ref"), run = freshDir("mpi_kill_run");
+    ASSERT_EQ(runToEnd(batchArgs(ref, false)), 0);
+    pid_t job = spawn(mpirun(3, batchArgs(run, false)));
+    auto start = std::chrono::steady_clock::now();
+    while (framesPresent(run) < 4 && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    std::vector<pid_t> ranks = renderProcesses(run.string());
+    ASSERT_FALSE(ranks.empty());
+    kill(ranks.front(), SIGKILL); // one rank dies: mpirun ends the job
+    int st = 0;
+    waitpid(job, &st, 0);
+    EXPECT_FALSE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "the job must not report success";
+    EXPECT_LT(framesPresent(run), kFrames);
+    ASSERT_EQ(runToEnd(mpirun(3, batchArgs(run, true))), 0);
+    for (int f = 0; f < kFrames; ++f)
+        EXPECT_EQ(bytesOf(frameFile(ref, f)), bytesOf(frameFile(run, f))) << "frame " << f;
+    // Nothing duplicated: each frame is logged by the one rank it belongs to.
+    for (int r = 0; r < 3; ++r) {
+        std::ifstream log(run / ("f_frames_rank" + std::to_string(r) + ".csv"));
+        std::string line;
+        std::getline(log, line);
+        while (std::getline(log, line)) EXPECT_EQ(std::stoi(line) % 3, r) << line;
+    }
+}
+#endif

@@ -12,6 +12,9 @@ endif()
 add_executable(drt-bench drt_bench.cpp)
 target_link_libraries(drt-bench PRIVATE drt_apps_common)
 
+add_executable(drt-stats drt_stats.cpp)
+target_link_libraries(drt-stats PRIVATE drt_apps_common)
+
 add_executable(drt-error drt_error.cpp)
 target_link_libraries(drt-error PRIVATE drt_apps_common)
 

@@ -107,6 +107,7 @@ struct Worker {
                 storeRay(sh, j, from, p - from, time, kShadowTfar);
             }
             uint64_t c0 = __rdtsc();
+            Tracer::countAs(RayType::Shadow);
             if (packet) {
                 tracer.occluded(sh, kVisibilityPoints, false);
                 count(RayType::Shadow, kVisibilityPoints);
@@ -172,6 +173,7 @@ struct Worker {
     /// shadow rays by light, reflection and refraction rays by type.
     void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n) {
         uint64_t c0 = __rdtsc();
+        Tracer::countAs(type);
         tracer.intersect(rh, n, type == RayType::Primary);
         uint64_t c1 = __rdtsc();
         traceCycles[size_t(type)] += c1 - c0;
@@ -207,6 +209,7 @@ struct Worker {
         alignas(64) Ray16 sh;
         for (int i = 0; i < n; ++i) storeRay(sh, i, e[i].org, e[i].dir, e[i].time, kShadowTfar);
         uint64_t c0 = __rdtsc();
+        Tracer::countAs(RayType::Shadow);
         tracer.occluded(sh, n, false); // incoherent traversal: 1.6x faster than coherent here
         traceCycles[size_t(RayType::Shadow)] += __rdtsc() - c0;
         count(RayType::Shadow, n);
@@ -264,6 +267,7 @@ struct Worker {
         r.orgX = org.x; r.orgY = org.y; r.orgZ = org.z; r.tnear = 0.0f;
         r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z; r.time = time;
         r.tfar = INFINITY; r.mask = 0xffffffffu; r.id = 0; r.flags = 0;
+        Tracer::countAs(type);
         timeSingle(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
         PathState state = st;
@@ -288,6 +292,7 @@ struct Worker {
             s.tfar = kShadowTfar; s.mask = 0xffffffffu; s.id = 0; s.flags = 0;
             stats.rays[size_t(RayType::Shadow)] += 1;
             bool blocked = false;
+            Tracer::countAs(RayType::Shadow);
             timeSingle(RayType::Shadow, [&] { blocked = tracer.occluded1(s); });
             if (!blocked) acc += res.shadowContribution;
         }
@@ -297,10 +302,10 @@ struct Worker {
 
 } // namespace
 
-Renderer::Renderer(Scene scene, TraceWidth width) : scene_(std::move(scene)) {
+Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(std::move(scene)) {
     auto t0 = Clock::now();
     scene_.addLightGeometry();
-    tracer_ = std::make_unique<Tracer>(scene_, width);
+    tracer_ = std::make_unique<Tracer>(scene_, width, true, instrumented);
     for (const VolumeDesc& d : scene_.volumes) volumes_.emplace_back(d);
     if (scene_.hasSky) sky_ = std::make_unique<SkyModel>(scene_.sky);
     // The lights for the march, brightest first (the first kMaxVisibilityLights cast shadows on it).
@@ -367,6 +372,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
 
     auto renderTile = [&](int tile) {
         uint64_t tileStart = __rdtsc();
+        uint64_t testsBefore[kRayTypeCount];
+        for (int t = 0; t < kRayTypeCount; ++t) testsBefore[t] = Tracer::triangleTests(RayType(t));
         // Flush denormals on every render thread.
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
@@ -461,6 +468,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
         uint64_t tileCycles = __rdtsc() - tileStart;
         std::lock_guard<std::mutex> lock(statsMutex);
         for (int t = 0; t < kRayTypeCount; ++t) {
+            total.triangleTests[size_t(t)] += Tracer::triangleTests(RayType(t)) - testsBefore[t];
             total.rays[size_t(t)] += w.stats.rays[size_t(t)];
             total.packets[size_t(t)] += w.stats.packets[size_t(t)];
             total.activeLanes[size_t(t)] += w.stats.activeLanes[size_t(t)];

@@ -43,6 +43,7 @@ struct RenderStats {
     std::array<uint64_t, kRayTypeCount> rays{};
     std::array<uint64_t, kRayTypeCount> packets{};
     std::array<uint64_t, kRayTypeCount> activeLanes{}; // sum of active lanes over packets
+    std::array<uint64_t, kRayTypeCount> triangleTests{}; // ray-triangle tests (instrumented renderers only)
     std::array<double, kRayTypeCount> traceSeconds{};  // thread-seconds inside Embree per ray type
     double shadeSeconds = 0.0;   // thread-seconds shading packets (packet mode)
     double tileSeconds = 0.0;    // thread-seconds in tiles: Embree + shading + scheduling
@@ -60,7 +61,8 @@ struct RenderStats {
 /// packet scheduler or the naive per-ray twin, from the same sample values.
 class Renderer {
   public:
-    Renderer(Scene scene, TraceWidth width = TraceWidth::Auto);
+    /// `instrumented`: count ray-triangle tests per ray type (Tracer's instrumented mode; slower).
+    Renderer(Scene scene, TraceWidth width = TraceWidth::Auto, bool instrumented = false);
     ~Renderer();
     Image render(const RenderSettings& settings, RenderStats* stats = nullptr) const;
     /// Poses the scene at an animation frame: only the moving meshes are rewritten and refitted.

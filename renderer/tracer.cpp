@@ -1,5 +1,6 @@
 #include "renderer/tracer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -36,6 +37,107 @@ void onEmbreeError(void* user, RTCError code, const char* str) {
 
 bool hostHasAvx512() { return __builtin_cpu_supports("avx512f"); }
 
+// --- instrumented mode: triangles as user geometry --------------------------------------------
+
+thread_local uint64_t tlTests[kRayTypeCount] = {};
+thread_local int tlType = 0;
+
+/// A mesh as user geometry: its vertices per time step and its triangles.
+struct UserMesh {
+    const Mesh* mesh;
+    unsigned id, steps;
+};
+
+/// The triangle's corners at time `time` (linear between the two time steps around it, as Embree
+/// interpolates triangle meshes).
+inline void cornersAt(const UserMesh& u, unsigned prim, float time, glm::vec3& a, glm::vec3& b, glm::vec3& c) {
+    const glm::uvec3 t = u.mesh->triangles[prim];
+    if (u.steps == 1) {
+        const auto& p = u.mesh->positions;
+        a = p[t.x], b = p[t.y], c = p[t.z];
+        return;
+    }
+    float f = std::clamp(time, 0.0f, 1.0f) * float(u.steps - 1);
+    unsigned k = std::min(unsigned(f), u.steps - 2);
+    float w = f - float(k);
+    const auto& p0 = u.mesh->stepPositions(k);
+    const auto& p1 = u.mesh->stepPositions(k + 1);
+    a = p0[t.x] * (1.0f - w) + p1[t.x] * w;
+    b = p0[t.y] * (1.0f - w) + p1[t.y] * w;
+    c = p0[t.z] * (1.0f - w) + p1[t.z] * w;
+}
+
+void userBounds(const RTCBoundsFunctionArguments* args) {
+    const auto& u = *static_cast<const UserMesh*>(args->geometryUserPtr);
+    const glm::uvec3 t = u.mesh->triangles[args->primID];
+    const auto& p = u.mesh->stepPositions(args->timeStep);
+    glm::vec3 lo = glm::min(p[t.x], glm::min(p[t.y], p[t.z])), hi = glm::max(p[t.x], glm::max(p[t.y], p[t.z]));
+    // A little padding: the test below must not reject hits at the box's faces.
+    glm::vec3 pad = 1e-6f * (glm::abs(lo) + glm::abs(hi)) + 1e-12f;
+    lo -= pad, hi += pad;
+    *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0.0f, hi.x, hi.y, hi.z, 0.0f};
+}
+
+/// Moller-Trumbore: the hit distance and barycentrics (u for b, v for c), false for a miss.
+inline bool rayTriangle(glm::vec3 o, glm::vec3 d, glm::vec3 a, glm::vec3 b, glm::vec3 c, float tnear, float tfar,
+                        float& t, float& u, float& v, glm::vec3& ng) {
+    glm::vec3 e1 = b - a, e2 = c - a;
+    glm::vec3 pv = glm::cross(d, e2);
+    float det = glm::dot(e1, pv);
+    if (det == 0.0f || !std::isfinite(det)) return false;
+    float inv = 1.0f / det;
+    glm::vec3 tv = o - a;
+    u = glm::dot(tv, pv) * inv;
+    if (u < 0.0f || u > 1.0f) return false;
+    glm::vec3 qv = glm::cross(tv, e1);
+    v = glm::dot(d, qv) * inv;
+    if (v < 0.0f || u + v > 1.0f) return false;
+    t = glm::dot(e2, qv) * inv;
+    ng = glm::cross(e1, e2); // Embree's convention for Ng (unnormalised, (b - a) x (c - a))
+    return t > tnear && t < tfar;
+}
+
+void userIntersect(const RTCIntersectFunctionNArguments* args) {
+    const auto& u = *static_cast<const UserMesh*>(args->geometryUserPtr);
+    RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+    RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        tlTests[tlType] += 1;
+        glm::vec3 o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
+        glm::vec3 d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
+        glm::vec3 a, b, c, ng;
+        cornersAt(u, args->primID, RTCRayN_time(ray, args->N, i), a, b, c);
+        float t, bu, bv;
+        if (!rayTriangle(o, d, a, b, c, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, bu, bv, ng)) continue;
+        RTCRayN_tfar(ray, args->N, i) = t;
+        RTCHitN_Ng_x(hit, args->N, i) = ng.x;
+        RTCHitN_Ng_y(hit, args->N, i) = ng.y;
+        RTCHitN_Ng_z(hit, args->N, i) = ng.z;
+        RTCHitN_u(hit, args->N, i) = bu;
+        RTCHitN_v(hit, args->N, i) = bv;
+        RTCHitN_primID(hit, args->N, i) = args->primID;
+        RTCHitN_geomID(hit, args->N, i) = args->geomID;
+        RTCHitN_instID(hit, args->N, i, 0) = RTC_INVALID_GEOMETRY_ID;
+    }
+}
+
+void userOccluded(const RTCOccludedFunctionNArguments* args) {
+    const auto& u = *static_cast<const UserMesh*>(args->geometryUserPtr);
+    RTCRayN* ray = args->ray;
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        tlTests[tlType] += 1;
+        glm::vec3 o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
+        glm::vec3 d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
+        glm::vec3 a, b, c, ng;
+        cornersAt(u, args->primID, RTCRayN_time(ray, args->N, i), a, b, c);
+        float t, bu, bv;
+        if (rayTriangle(o, d, a, b, c, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, bu, bv, ng))
+            RTCRayN_tfar(ray, args->N, i) = -INFINITY;
+    }
+}
+
 } // namespace
 
 struct Tracer::Impl {
@@ -46,13 +148,32 @@ struct Tracer::Impl {
         unsigned id, steps; // geometry id (= mesh index) and its time steps
     };
     std::vector<Moving> moving;
+    bool instrumented = false;
+    std::vector<std::unique_ptr<UserMesh>> userMeshes; // instrumented mode's geometry user data
 
     /// Makes the mesh's Embree geometry and attaches it under `id`. Static meshes get one time step;
     /// moving meshes shutter open, close and any steps between, and Embree interpolates each ray's
     /// triangle at the ray's own time.
     void attach(const Mesh& m, unsigned id) {
-        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
         unsigned steps = m.timeSteps();
+        if (instrumented) {
+            // User geometry with the project's own triangle test (counted per ray type).
+            RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+            if (userMeshes.size() <= id) userMeshes.resize(id + 1);
+            userMeshes[id] = std::make_unique<UserMesh>(UserMesh{&m, id, steps});
+            rtcSetGeometryUserPrimitiveCount(geom, unsigned(m.triangles.size()));
+            rtcSetGeometryTimeStepCount(geom, steps);
+            rtcSetGeometryUserData(geom, userMeshes[id].get());
+            rtcSetGeometryBoundsFunction(geom, userBounds, nullptr);
+            rtcSetGeometryIntersectFunction(geom, userIntersect);
+            rtcSetGeometryOccludedFunction(geom, userOccluded);
+            if (m.moving()) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
+            rtcCommitGeometry(geom);
+            rtcAttachGeometryByID(scene, geom, id);
+            rtcReleaseGeometry(geom);
+            return;
+        }
+        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
         rtcSetGeometryTimeStepCount(geom, steps);
         for (unsigned t = 0; t < steps; ++t) {
             const auto& src = m.stepPositions(t);
@@ -76,9 +197,11 @@ struct Tracer::Impl {
     }
 };
 
-Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust) : impl_(std::make_unique<Impl>()), width_(width) {
+Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust, bool instrumented)
+    : impl_(std::make_unique<Impl>()), width_(width) {
     if (width_ == TraceWidth::Auto) width_ = hostHasAvx512() ? TraceWidth::W16 : TraceWidth::W8x2;
     Impl& s = *impl_;
+    s.instrumented = instrumented;
     s.device = rtcNewDevice("verbose=0");
     if (!s.device) throw Error("embree", "cannot create device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(s.device, onEmbreeError, &s.errors);
@@ -114,6 +237,12 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
             continue;
         }
         RTCGeometry geom = rtcGetGeometry(s.scene, mv.id);
+        if (s.instrumented) {
+            // User geometry reads the mesh itself (the scene's, refreshed): new bounds only.
+            s.userMeshes[mv.id]->mesh = &m;
+            rtcCommitGeometry(geom);
+            continue;
+        }
         for (unsigned t = 0; t < mv.steps; ++t) {
             auto* v = static_cast<float*>(rtcGetGeometryBufferData(geom, RTC_BUFFER_TYPE_VERTEX, t));
             const auto& src = m.stepPositions(t);
@@ -125,6 +254,10 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
     rtcCommitScene(s.scene);
     s.check("updating moving geometry");
 }
+
+bool Tracer::instrumented() const { return impl_->instrumented; }
+void Tracer::countAs(RayType type) { tlType = int(type); }
+uint64_t Tracer::triangleTests(RayType type) { return tlTests[size_t(type)]; }
 
 const char* Tracer::widthName(TraceWidth w) {
     switch (w) {

@@ -21,7 +21,11 @@ enum class TraceWidth { Auto, W16, W8x2, Adaptive };
 /// about 25% of the reflection-ray traversal time on the engine scene.
 class Tracer {
   public:
-    Tracer(const Scene& scene, TraceWidth width, bool robust = true);
+    /// `instrumented`: every mesh is Embree user geometry (per-triangle bounds, motion-blurred
+    /// bounds for moving meshes) whose callbacks run the project's own ray-triangle test, at each
+    /// ray's time, and count the tests per ray type (see countAs, triangleTests). Slower; the same
+    /// hits as the normal mode up to round-off at edges.
+    Tracer(const Scene& scene, TraceWidth width, bool robust = true, bool instrumented = false);
     ~Tracer();
     Tracer(const Tracer&) = delete;
     Tracer& operator=(const Tracer&) = delete;
@@ -38,6 +42,11 @@ class Tracer {
     void updateMovingGeometry(const Scene& scene);
 
     TraceWidth width() const { return width_; }
+    bool instrumented() const;
+    /// Instrumented mode: the ray type this thread's next queries count as, and the thread's total
+    /// of ray-triangle tests per ray type so far.
+    static void countAs(RayType type);
+    static uint64_t triangleTests(RayType type);
     static const char* widthName(TraceWidth w);
 
   private:

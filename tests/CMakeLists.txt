@@ -25,6 +25,10 @@ if(DRT_MPI AND MPI_CXX_FOUND)
   target_compile_definitions(batch_test PRIVATE DRT_MPIRUN="${MPIRUN}")
 endif()
 
+drt_test(stats_test)
+target_compile_definitions(stats_test PRIVATE DRT_STATS_BIN="$<TARGET_FILE:drt-stats>")
+add_dependencies(stats_test drt-stats)
+
 drt_test(bad_input_test)
 target_compile_definitions(bad_input_test PRIVATE DRT_RENDER_BIN="$<TARGET_FILE:drt-render>")
 add_dependencies(bad_input_test drt-render)

@@ -927,3 +927,29 @@ TEST(Render, SampleRangesAccumulateToTheFullRender) {
         EXPECT_THROW(r.render(rs), Error);
     }
 }
+
+TEST(Instrumented, SameImageAsEmbreeTrianglesAndCountsTests) {
+    // Meshes as user geometry with the project's own ray-triangle test: the same hits (so the same
+    // image up to round-off at edges), and triangle-test counts per ray type, equal across thread counts.
+    Scene s = loadScene(kCornell);
+    Renderer normal(s), counted(s, TraceWidth::Auto, true);
+    RenderSettings rs = small(4);
+    RenderStats a, b;
+    Image x = normal.render(rs, &a), y = counted.render(rs, &b);
+    double mean = meanValue(x);
+    EXPECT_LT(meanAbsDiff(x, y), 1e-3 * mean);
+    EXPECT_LE(fractionDiffering(x, y, 0.01, 1e-3 * mean), 2e-3);
+    for (int t = 0; t < 3; ++t) {
+        EXPECT_EQ(a.triangleTests[size_t(t)], 0u);
+        EXPECT_GT(b.triangleTests[size_t(t)], b.rays[size_t(t)]) << t; // at least one test per ray
+    }
+    rs.threads = 1;
+    RenderStats c;
+    counted.render(rs, &c);
+    EXPECT_EQ(c.triangleTests, b.triangleTests);
+    // Moving geometry too: a frame of billiards (motion-blurred balls).
+    Scene bill = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
+    bill.setFrame(20.0f);
+    Image p = Renderer(bill).render(rs), q = Renderer(bill, TraceWidth::Auto, true).render(rs);
+    EXPECT_LT(meanAbsDiff(p, q), 2e-3 * meanValue(p));
+}

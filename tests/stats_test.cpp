@@ -1,0 +1,90 @@
+// drt-stats end to end on billiards: the CSV's documented columns with sane values, counts that do
+// not depend on the thread count, and the paper's trends (Figures 17 and 18): primary rays' triangle
+// tests per ray grow with the aperture, shadow rays' with the luminaire's size.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Row = std::map<std::string, std::string>;
+
+std::vector<Row> stats(const std::string& args, const std::string& name) {
+    std::string csv = ::testing::TempDir() + "drt_stats_" + name + ".csv";
+    std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR + "/scenes/billiards.json --frames 20:20 --res 48x48 --spp 4 " +
+                      args + " --csv " + csv + " > /dev/null";
+    int rc = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> header;
+    std::stringstream hs(line);
+    for (std::string h; std::getline(hs, h, ',');) header.push_back(h);
+    EXPECT_EQ(line, "sweep,value,frame,ray_type,rays,packets,mean_active_lanes,triangle_tests_per_ray,"
+                    "bvh_node_visits_per_ray,ns_per_ray_packet,ns_per_ray_naive,packet_speedup");
+    std::vector<Row> rows;
+    while (std::getline(in, line)) {
+        Row r;
+        std::stringstream ls(line);
+        std::string cell;
+        for (size_t i = 0; i < header.size(); ++i) {
+            std::getline(ls, cell, ',');
+            r[header[i]] = cell;
+        }
+        rows.push_back(r);
+    }
+    return rows;
+}
+
+double at(const std::vector<Row>& rows, double value, const std::string& ray, const std::string& column) {
+    for (const Row& r : rows)
+        if (std::stod(r.at("value")) == value && r.at("ray_type") == ray) return std::stod(r.at(column));
+    ADD_FAILURE() << "no row for " << value << " " << ray;
+    return 0;
+}
+
+} // namespace
+
+TEST(Stats, ApertureSweepHasSaneColumnsAndGrowsPrimaryTests) {
+    auto rows = stats("--sweep aperture --values 0,0.16 --threads 2", "aperture2");
+    ASSERT_EQ(rows.size(), 8u); // 2 values x 4 ray types
+    for (const Row& r : rows) {
+        if (std::stod(r.at("rays")) == 0) continue;
+        EXPECT_GT(std::stod(r.at("triangle_tests_per_ray")), 0.0) << r.at("ray_type");
+        double lanes = std::stod(r.at("mean_active_lanes"));
+        EXPECT_GT(lanes, 0.0);
+        EXPECT_LE(lanes, 16.0);
+        EXPECT_GT(std::stod(r.at("ns_per_ray_packet")), 0.0);
+        EXPECT_GT(std::stod(r.at("ns_per_ray_naive")), 0.0);
+    }
+    EXPECT_EQ(at(rows, 0, "primary", "rays"), 48.0 * 48.0 * 4.0);
+    // Figure 17's trend: defocus spreads the primary rays, so each meets more of the BVH.
+    EXPECT_GT(at(rows, 0.16, "primary", "triangle_tests_per_ray"), 1.05 * at(rows, 0, "primary", "triangle_tests_per_ray"));
+    // Counts do not depend on the thread count.
+    auto one = stats("--sweep aperture --values 0,0.16 --threads 1", "aperture1");
+    ASSERT_EQ(one.size(), rows.size());
+    for (size_t i = 0; i < rows.size(); ++i)
+        for (const char* c : {"rays", "packets", "triangle_tests_per_ray", "mean_active_lanes"})
+            EXPECT_EQ(one[i].at(c), rows[i].at(c)) << c << " " << rows[i].at("ray_type");
+}
+
+TEST(Stats, LightSizeSweepGrowsShadowTests) {
+    // Figure 18's trend: a larger luminaire spreads the shadow rays' origins.
+    auto rows = stats("--sweep light-size --values 0,1.5", "light");
+    EXPECT_GT(at(rows, 1.5, "shadow", "triangle_tests_per_ray"), 1.05 * at(rows, 0, "shadow", "triangle_tests_per_ray"));
+}
+
+TEST(Stats, WhittedAgainstDrtGivesBothRows) {
+    auto rows = stats("--sweep whitted", "whitted");
+    ASSERT_EQ(rows.size(), 8u);
+    EXPECT_GT(at(rows, 0, "primary", "triangle_tests_per_ray"), 0.0);
+    EXPECT_GT(at(rows, 1, "primary", "triangle_tests_per_ray"), 0.0);
+}

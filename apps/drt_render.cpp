@@ -106,7 +106,17 @@ struct Options {
     std::string frames; // "A:B" batch range
     std::string toneMap = "filmic";
     bool resume = false;    // --frames: skip frames whose outputs exist and read back whole
+    std::string aov;        // "depth", "normal" or "depth,normal": EXR images beside each output
+    std::string mp4;        // --frames: an MP4 of the PNG sequence (ffmpeg, when installed)
 };
+
+/// The AOV files of output `out`: <stem>_depth.exr and <stem>_normal.exr beside it.
+void writeAovs(const Options& o, const drt::Aovs& a, const std::string& out) {
+    std::filesystem::path p(out);
+    auto beside = [&](const char* what) { return (p.parent_path() / (p.stem().string() + "_" + what + ".exr")).string(); };
+    if (o.aov.find("depth") != std::string::npos) drt::writeImage(a.depth, beside("depth"));
+    if (o.aov.find("normal") != std::string::npos) drt::writeImage(a.normal, beside("normal"));
+}
 
 /// Output path of frame f: printf-style "%d"/"%04d" in the name, or "_NNNN" before the extension.
 std::string framePath(const std::string& pattern, int f) {
@@ -202,6 +212,7 @@ int run(const Options& o) {
                         splitFrames ? "each frame split into tiles (rank 0 composites)" : "frames interleaved across ranks");
         bool tty = isatty(fileno(stdout));
         size_t bytesSent = 0;
+        float fps = scene.animation.fps;
         drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
         drt::Display display{0.0f, drt::parseToneMap(o.toneMap, "--tonemap")};
         double total = 0;
@@ -215,9 +226,12 @@ int run(const Options& o) {
             }
             posed = false;
             drt::RenderStats stats;
-            drt::Image img = splitFrames ? renderShared(renderer, o.render, stats, bytesSent) : renderer.render(o.render, &stats);
+            drt::Aovs aovs;
+            drt::Image img = splitFrames ? renderShared(renderer, o.render, stats, bytesSent)
+                                         : renderer.render(o.render, &stats, o.aov.empty() ? nullptr : &aovs);
             display.exposure = renderer.camera().exposure;
             if (!writer) continue;
+            if (!o.aov.empty() && !splitFrames) writeAovs(o, aovs, framePath(o.outputs.front(), f));
             for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f), display);
             total += stats.renderSeconds;
             totalRays += stats.totalRays();
@@ -248,6 +262,21 @@ int run(const Options& o) {
         else
             std::printf("nothing to render: every frame is complete\n");
         if (splitFrames) std::printf("mpi: %zu bytes sent to rank 0 per frame\n", bytesSent);
+        if (!o.mp4.empty() && cluster.size == 1) {
+            // The PNG sequence as an MP4, through ffmpeg when it is installed.
+            std::string png;
+            for (const std::string& out : o.outputs)
+                if (std::filesystem::path(out).extension() == ".png") png = out;
+            std::filesystem::path pp(png);
+            std::string pattern = pp.string().find('%') != std::string::npos
+                                      ? pp.string()
+                                      : (pp.parent_path() / (pp.stem().string() + "_%04d.png")).string();
+            std::string cmd = "ffmpeg -y -loglevel error -framerate " + std::to_string(int(std::lround(fps))) +
+                              " -start_number " + std::to_string(firstFrame) + " -i '" + pattern +
+                              "' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" + o.mp4 + "'";
+            if (std::system(cmd.c_str()) != 0) throw drt::Error(o.mp4, "ffmpeg could not make the video");
+            std::printf("%s: video of frames %d-%d\n", o.mp4.c_str(), firstFrame, lastFrame);
+        }
         return 0;
     }
     drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
@@ -255,8 +284,11 @@ int run(const Options& o) {
     if (cluster.rank == 0) std::fprintf(stderr, "drt-render: %s, %dx%d, %d spp, %s mode, trace width %s\n", o.scene.c_str(), o.render.width,
                  o.render.height, o.render.spp, o.mode.c_str(), drt::Tracer::widthName(renderer.tracer().width()));
     size_t bytesSent = 0;
-    drt::Image img = cluster.size > 1 ? renderShared(renderer, o.render, stats, bytesSent) : renderer.render(o.render, &stats);
+    drt::Aovs aovs;
+    drt::Image img = cluster.size > 1 ? renderShared(renderer, o.render, stats, bytesSent)
+                                      : renderer.render(o.render, &stats, o.aov.empty() ? nullptr : &aovs);
     if (cluster.rank != 0) return 0;
+    if (!o.aov.empty() && cluster.size == 1) writeAovs(o, aovs, o.outputs.front());
     if (cluster.size > 1)
         std::fprintf(stderr, "drt-render: mpi: %d ranks, tiles split, %zu bytes sent to rank 0\n", cluster.size, bytesSent);
     drt::Display display{renderer.camera().exposure, drt::parseToneMap(o.toneMap, "--tonemap")};
@@ -295,6 +327,10 @@ int runMain(int argc, char** argv) {
     auto* frameOpt = app.add_option("--frame", o.frame, "Render frame F of the scene's animation")->check(CLI::Range(0, 1000000));
     auto* framesOpt = app.add_option("--frames", o.frames, "Render frames A:B of the animation path; outputs get _NNNN (or a %d pattern)")
         ->excludes(frameOpt);
+    app.add_option("--aov", o.aov, "Also write <output>_depth.exr and/or <output>_normal.exr (camera-ray hit distance, "
+                                   "facing geometric normal)")
+        ->check(CLI::IsMember({"depth", "normal", "depth,normal", "normal,depth"}));
+    app.add_option("--mp4", o.mp4, "With --frames and a .png output: an MP4 of the sequence (needs ffmpeg)")->needs(framesOpt);
     app.add_flag("--resume", o.resume, "With --frames: skip frames whose outputs exist and read back whole")->needs(framesOpt);
     try {
         app.parse(argc, argv);
@@ -308,6 +344,13 @@ int runMain(int argc, char** argv) {
             if (ext != ".exr" && ext != ".png") throw drt::Error(out, "output must end in .exr or .png");
             std::filesystem::path dir = std::filesystem::path(out).parent_path();
             if (!dir.empty() && !std::filesystem::is_directory(dir)) throw drt::Error(out, "output folder does not exist");
+        }
+        if (!o.mp4.empty()) {
+            bool png = false;
+            for (const std::string& out : o.outputs) png |= std::filesystem::path(out).extension() == ".png";
+            if (!png) throw drt::Error("--mp4", "needs a .png output to make the video from");
+            if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0)
+                throw drt::Error("--mp4", "ffmpeg is not installed (Debian package ffmpeg)");
         }
         return run(o);
     } catch (const drt::Error& e) {

@@ -18,6 +18,7 @@ namespace {
 struct Options {
     std::string scene, sweep, values, frames, csv, plot;
     drt::RenderSettings render;
+    int referenceSpp = 1024; // --sweep features: the converged reference
 };
 
 /// A setting applied to a fresh copy of the scene (value v of the sweep).
@@ -124,6 +125,56 @@ fig.tight_layout()
 fig.savefig(sys.argv[2], dpi=110)
 )PY";
 
+/// Speed against error per feature: each distribution effect alone (the others off: pinhole, point
+/// lights, mirrors, no motion blur) at every spp of the list, timed, and its RMSE against the same
+/// scene at the reference spp with independent per-pixel jittered samples.
+int runFeatures(const Options& o, const drt::Scene& base, int frame) {
+    std::vector<float> spps = o.values.empty() ? std::vector<float>{1, 4, 16, 64} : parseValues(o.values);
+    std::string tmp = o.csv + ".tmp";
+    std::ofstream csv(tmp);
+    if (!csv) throw drt::Error(o.csv, "cannot write");
+    csv << "feature,spp,seconds,rmse,relative_rmse,reference_spp\n";
+    for (const char* feature : {"dof", "soft-shadows", "gloss", "motion-blur"}) {
+        drt::Scene s = base;
+        if (frame >= 0) s.setFrame(float(frame));
+        std::string f = feature;
+        // Everything off but this feature.
+        if (f != "dof") s.camera.aperture = 0.0f;
+        if (f != "soft-shadows")
+            for (drt::Light& l : s.lights) l.size = glm::vec2(0.0f);
+        if (f != "gloss")
+            for (drt::Material& m : s.materials) m.glossExponent = 0.0f;
+        if (f != "motion-blur") {
+            s.animation.shutter = 0.0f;
+            if (frame >= 0) s.setFrame(float(frame));
+            s.camera.shutterClose = s.camera.shutterOpen;
+        }
+        if (f != "dof") s.camera.aperture = 0.0f; // posing resets the camera from its path
+        drt::Renderer r(s);
+        drt::RenderSettings rs = o.render;
+        // The reference: many samples from an independent per-pixel jittered sampler (as drt-error's).
+        drt::RenderSettings refSettings = rs;
+        refSettings.spp = o.referenceSpp;
+        refSettings.sampler = "jittered-pixel";
+        drt::Image ref = r.render(refSettings);
+        double mean = drt::meanValue(ref);
+        for (float spp : spps) {
+            rs.spp = int(spp);
+            drt::RenderStats st;
+            drt::Image img = r.render(rs, &st);
+            double e = drt::rmse(img, ref);
+            csv << f << ',' << rs.spp << ',' << st.renderSeconds << ',' << e << ',' << (mean > 0 ? e / mean : 0.0) << ','
+                << o.referenceSpp << '\n';
+            std::printf("%s at %d spp: %.3f s, rmse %.5f\n", feature, rs.spp, st.renderSeconds, e);
+            std::fflush(stdout);
+        }
+    }
+    csv.close();
+    std::filesystem::rename(tmp, o.csv);
+    std::printf("%s written\n", o.csv.c_str());
+    return 0;
+}
+
 int run(const Options& o) {
     drt::Scene base = drt::loadScene(o.scene);
     for (const std::string& w : base.warnings) std::fprintf(stderr, "drt-stats: warning: %s\n", w.c_str());
@@ -138,6 +189,7 @@ int run(const Options& o) {
     } else {
         frames.push_back(base.animation.frames > 0 ? 0 : -1);
     }
+    if (o.sweep == "features") return runFeatures(o, base, frames.front());
     std::vector<float> values = o.values.empty() ? defaultValues(o.sweep, base) : parseValues(o.values);
     std::string tmp = o.csv + ".tmp";
     std::ofstream csv(tmp);
@@ -222,9 +274,11 @@ int main(int argc, char** argv) {
     app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required()->check(CLI::ExistingFile);
     app.add_option("--sweep", o.sweep, "What to sweep")
         ->required()
-        ->check(CLI::IsMember({"aperture", "light-size", "phong-exp", "motion-blur", "volumes", "sky", "whitted"}));
+        ->check(CLI::IsMember({"aperture", "light-size", "phong-exp", "motion-blur", "volumes", "sky", "whitted", "features"}));
+    app.add_option("--reference-spp", o.referenceSpp, "--sweep features: spp of the converged reference (jittered per pixel; default 1024)")
+        ->check(CLI::Range(1, 65536));
     app.add_option("--values", o.values, "Values of the swept setting, comma-separated (default: around the scene's; "
-                                         "on/off sweeps take 0,1)");
+                                         "on/off sweeps take 0,1; features: the spp list, default 1,4,16,64)");
     app.add_option("--frames", o.frames, "Frames A:B[:STEP] of the animation (default: frame 0)");
     drt::addResolutionOption(app, o.render, "Resolution WxH (default 128x128)");
     app.add_option("--spp", o.render.spp, "Samples per pixel (default 16)")->check(CLI::Range(1, 65536));

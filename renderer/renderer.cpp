@@ -82,6 +82,16 @@ struct Worker {
     std::vector<std::vector<QueuedShadow>>& shadowQueue = buffers.shadowQueue;
     const VolumePass* volume = nullptr; // set when the scene's volumes are marched
     const SkyModel* aerial = nullptr;   // set when the analytic sky's aerial perspective applies
+    std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
+
+    /// The camera ray's depth and facing geometric normal into its slot's AOV.
+    void recordAov(uint16_t slot, bool hit, float t, glm::vec3 dir, glm::vec3 ng) {
+        if (!hit) return;
+        float len = glm::length(ng);
+        glm::vec3 n = len > 0.0f ? ng / len : glm::vec3(0.0f);
+        if (glm::dot(n, dir) > 0.0f) n = -n;
+        (*aov)[slot] = glm::vec4(n, t);
+    }
 
     /// The air between the eye and a primary ray's hit (the sky's aerial perspective).
     void applyAerial(glm::vec3 dir, float t, PathState& state, glm::vec3& acc) const {
@@ -92,6 +102,7 @@ struct Worker {
     }
     glm::vec2 marchFilm{0.0f};          // film position of the next primary packet's volume ray
     glm::ivec2 marchPixel{0};           // and the pixel that keys its jitter
+    uint16_t aovSlot = 0;               // naive mode: the slot of the camera ray being traced
 
     /// Geometry's shadow on the media: for each light, whether the march's visibility points see it
     /// (one shadow packet per light, or single rays in naive mode).
@@ -184,6 +195,10 @@ struct Worker {
             volumeCycles += c2 - c1; // includes the march's shadow packets (also in the shadow time)
             c1 = c2;
         }
+        if (type == RayType::Primary && aov)
+            for (int i = 0; i < n; ++i)
+                recordAov(slots[i], rh.hit.geomID[i] != kInvalidId, rh.ray.tfar[i], {rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]},
+                          {rh.hit.ngX[i], rh.hit.ngY[i], rh.hit.ngZ[i]});
         if (type == RayType::Primary && aerial)
             for (int i = 0; i < n; ++i)
                 if (rh.hit.geomID[i] != kInvalidId)
@@ -271,6 +286,8 @@ struct Worker {
         timeSingle(type, [&] { tracer.intersect1(r); });
         stats.rays[size_t(type)] += 1;
         PathState state = st;
+        if (type == RayType::Primary && aov)
+            recordAov(aovSlot, r.geomID != kInvalidId, r.tfar, dir, {r.ngX, r.ngY, r.ngZ});
         if (type == RayType::Primary && volume) {
             // The naive twin marches every ray itself, jittered by its own pixel.
             float tHit = r.geomID == kInvalidId ? INFINITY : r.tfar;
@@ -338,7 +355,7 @@ void Renderer::setFrame(float frame) {
     tracer_->updateMovingGeometry(scene_);
 }
 
-Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
+Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* aovs) const {
     if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0 || rs.sampleCount < 0 ||
         uint64_t(rs.firstSample) + uint64_t(rs.sampleCount) > uint64_t(rs.spp))
         throw Error("render", "resolution and spp must be positive, and the sample range within spp");
@@ -356,6 +373,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
     popt.useTime = scene_.camera.shutterClose > scene_.camera.shutterOpen;
     popt.pinhole = rs.pinhole;
     Image img(rs.width, rs.height);
+    if (aovs) aovs->depth = aovs->normal = Image(rs.width, rs.height);
     int tilesX = (rs.width + kTileSize - 1) / kTileSize, tilesY = (rs.height + kTileSize - 1) / kTileSize;
     // Pixel blocks that make 16-sample primary packets: 4x4 pixels at 1 spp, 2x2 at 4 spp, one pixel at 16.
     int block = count == 1 ? 4 : (count <= 4 ? 2 : 1);
@@ -395,6 +413,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                 for (int y = by; y < std::min(by + block, y1); ++y)
                     for (int x = bx; x < std::min(bx + block, x1); ++x) pix.push_back({x, y});
         std::vector<glm::vec3> sum(pix.size(), glm::vec3(0.0f));
+        std::vector<glm::vec4> aovSlots, aovSum(aovs ? pix.size() : 0, glm::vec4(0.0f));
+        if (aovs) w.aov = &aovSlots;
         // (pixel, sample) pairs in pixel-major, sample-ascending order; a primary packet never
         // crosses a block, and a wave holds whole packets.
         uint64_t totalSamples = uint64_t(pix.size()) * uint64_t(count);
@@ -404,6 +424,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
             uint64_t waveEnd = std::min<uint64_t>(totalSamples, k + kWaveSamples);
             int waveSize = int(waveEnd - k);
             w.radiance.assign(size_t(waveSize), glm::vec3(0.0f));
+            if (aovs) aovSlots.assign(size_t(waveSize), glm::vec4(0.0f));
             uint64_t waveStart = k;
             if (rs.mode == RenderMode::Packet) {
                 while (k < waveEnd) {
@@ -448,6 +469,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                     drawCameraSamples(*sampler, popt, pix[pi], si, 1, 0, cs);
                     alignas(64) Ray16 ray;
                     makePrimaryRays(camera, popt, cs, ray);
+                    w.aovSlot = uint16_t(k - waveStart);
                     w.traceRay(RayType::Primary, {ray.orgX[0], ray.orgY[0], ray.orgZ[0]},
                                {ray.dirX[0], ray.dirY[0], ray.dirZ[0]}, ray.time[0],
                                PathState::start(SampleKey{pix[pi], si, 0}), w.radiance[size_t(k - waveStart)]);
@@ -461,10 +483,17 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut) const {
                     ++w.stats.nonfiniteSamples;
                 }
                 sum[size_t((waveStart + uint64_t(i)) / uint64_t(count))] += c;
+                if (aovs) aovSum[size_t((waveStart + uint64_t(i)) / uint64_t(count))] += aovSlots[size_t(i)];
             }
         }
         // Box filter: the mean of the pixel's samples.
         for (size_t i = 0; i < pix.size(); ++i) img.at(pix[i].x, pix[i].y) = sum[i] / float(count);
+        if (aovs)
+            for (size_t i = 0; i < pix.size(); ++i) {
+                glm::vec4 a = aovSum[i] / float(count);
+                aovs->depth.at(pix[i].x, pix[i].y) = glm::vec3(a.w);
+                aovs->normal.at(pix[i].x, pix[i].y) = glm::vec3(a);
+            }
         uint64_t tileCycles = __rdtsc() - tileStart;
         std::lock_guard<std::mutex> lock(statsMutex);
         for (int t = 0; t < kRayTypeCount; ++t) {

@@ -57,6 +57,13 @@ struct RenderStats {
     double embreeSeconds() const { return traceSeconds[0] + traceSeconds[1] + traceSeconds[2] + traceSeconds[3]; }
 };
 
+/// Arbitrary output variables of a render, box-filtered over each pixel's samples like the image:
+/// the camera ray's hit distance (0 where it misses) and the unit geometric normal facing the camera
+/// (zero where it misses).
+struct Aovs {
+    Image depth, normal;
+};
+
 /// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
 /// packet scheduler or the naive per-ray twin, from the same sample values.
 class Renderer {
@@ -64,7 +71,7 @@ class Renderer {
     /// `instrumented`: count ray-triangle tests per ray type (Tracer's instrumented mode; slower).
     Renderer(Scene scene, TraceWidth width = TraceWidth::Auto, bool instrumented = false);
     ~Renderer();
-    Image render(const RenderSettings& settings, RenderStats* stats = nullptr) const;
+    Image render(const RenderSettings& settings, RenderStats* stats = nullptr, struct Aovs* aovs = nullptr) const;
     /// Poses the scene at an animation frame: only the moving meshes are rewritten and refitted.
     void setFrame(float frame);
     /// Lets the caller change camera settings between frames (aperture, focus, shutter).

@@ -28,6 +28,8 @@ packages=(
   xvfb
   xauth
   libgl1-mesa-dri
+  # drt-render --mp4 (a video of a PNG sequence) and its test.
+  ffmpeg
   # drt-render across processes and machines (MPI), and its tests (mpirun).
   libopenmpi-dev
   openmpi-bin

@@ -225,3 +225,12 @@ TEST(Mpi, KilledRankResumesWithNothingLostOrDuplicated) {
     }
 }
 #endif
+
+TEST(Batch, Mp4OfThePngSequenceWhenFfmpegIsInstalled) {
+    if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
+    fs::path d = freshDir("mp4");
+    ASSERT_EQ(runToEnd({DRT_RENDER_BIN, kScene, "--frames", "0:5", "--res", "48x48", "--spp", "1", "-o",
+                        (d / "f.png").string(), "--mp4", (d / "f.mp4").string()}),
+              0);
+    EXPECT_GT(fs::file_size(d / "f.mp4"), 100u);
+}

@@ -953,3 +953,26 @@ TEST(Instrumented, SameImageAsEmbreeTrianglesAndCountsTests) {
     Image p = Renderer(bill).render(rs), q = Renderer(bill, TraceWidth::Auto, true).render(rs);
     EXPECT_LT(meanAbsDiff(p, q), 2e-3 * meanValue(p));
 }
+
+TEST(Render, AovsGiveDepthAndNormalOfTheCameraRays) {
+    // The plane y = 0 seen from 30 above: the depth AOV is the box-filtered hit distance, the normal
+    // AOV the plane's +y; the image itself is unchanged by asking for them.
+    Scene s = planeUnderLight(0.5f);
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 16;
+    Aovs aovs;
+    Image with = r.render(rs, nullptr, &aovs), without = r.render(rs);
+    EXPECT_EQ(maxAbsDiff(with, without), 0.0);
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) {
+            double expected = pixelMean(s, x, y, 8, 8, [&](glm::dvec3 p) { return glm::length(p - glm::dvec3(s.camera.position)); });
+            EXPECT_NEAR(aovs.depth.at(x, y).x, expected, 2e-3 * expected);
+            EXPECT_NEAR(aovs.normal.at(x, y).y, 1.0f, 1e-5f);
+        }
+    rs.mode = RenderMode::Naive;
+    Aovs naive;
+    r.render(rs, nullptr, &naive);
+    EXPECT_LT(maxAbsDiff(naive.depth, aovs.depth), 1e-4);
+}

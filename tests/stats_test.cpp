@@ -5,6 +5,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -87,4 +88,17 @@ TEST(Stats, WhittedAgainstDrtGivesBothRows) {
     ASSERT_EQ(rows.size(), 8u);
     EXPECT_GT(at(rows, 0, "primary", "triangle_tests_per_ray"), 0.0);
     EXPECT_GT(at(rows, 1, "primary", "triangle_tests_per_ray"), 0.0);
+}
+
+TEST(Stats, BadValuesAreOneErrorLine) {
+    for (const char* args : {"--sweep aperture --values 1,x", "--sweep bogus", "--sweep aperture --frames 5:1"}) {
+        std::string err = ::testing::TempDir() + "drt_stats_err.txt";
+        std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR + "/scenes/billiards.json " + args +
+                          " --csv " + ::testing::TempDir() + "drt_stats_bad.csv > /dev/null 2> " + err;
+        int rc = std::system(cmd.c_str());
+        EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2) << args;
+        std::ifstream in(err);
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << args << ": " << text;
+    }
 }

@@ -123,18 +123,7 @@ int run(const Options& o) {
     }
     drt::writeTextAtomically(o.csv, csv.str());
     std::printf("%s: %zu rows\n", o.csv.c_str(), done);
-    if (!o.plot.empty()) {
-        std::string tmpScript = o.plot + ".plot.py";
-        drt::writeTextAtomically(tmpScript, kPlotScript);
-        // Debian's python3 has python3-matplotlib; another python3 earlier on PATH may not.
-        std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-        std::string cmd = python + " '" + tmpScript + "' '" + o.csv + "' '" + o.plot + ".tmp.png' '" + o.scene + "'";
-        int rc = std::system(cmd.c_str());
-        std::filesystem::remove(tmpScript);
-        if (rc != 0) throw drt::Error(o.plot, "plotting failed (python3 with matplotlib is needed)");
-        std::filesystem::rename(o.plot + ".tmp.png", o.plot);
-        std::printf("%s: plot written\n", o.plot.c_str());
-    }
+    if (!o.plot.empty()) drt::runPlotScript(kPlotScript, o.csv, o.plot, o.scene);
     return 0;
 }
 

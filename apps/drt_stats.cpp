@@ -250,18 +250,7 @@ int run(const Options& o) {
     csv.close();
     std::filesystem::rename(tmp, o.csv);
     std::printf("%s: %zu rows\n", o.csv.c_str(), total * size_t(drt::kRayTypeCount));
-    if (!o.plot.empty()) {
-        std::string script = o.plot + ".plot.py";
-        drt::writeTextAtomically(script, kPlot);
-        std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-        std::string cmd = python + " '" + script + "' '" + o.csv + "' '" + o.plot + ".tmp.png' '" +
-                          std::filesystem::path(o.scene).filename().string() + "'";
-        int rc = std::system(cmd.c_str());
-        std::filesystem::remove(script);
-        if (rc != 0) throw drt::Error(o.plot, "plotting failed (python3 with matplotlib is needed)");
-        std::filesystem::rename(o.plot + ".tmp.png", o.plot);
-        std::printf("%s: plot written\n", o.plot.c_str());
-    }
+    if (!o.plot.empty()) drt::runPlotScript(kPlot, o.csv, o.plot, std::filesystem::path(o.scene).filename().string());
     return 0;
 }
 

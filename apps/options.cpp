@@ -60,6 +60,19 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
 }
 
+void runPlotScript(const std::string& script, const std::string& csv, const std::string& png, const std::string& title) {
+    std::string tmpScript = png + ".plot.py";
+    writeTextAtomically(tmpScript, script);
+    // Debian's python3 has python3-matplotlib; another python3 earlier on PATH may not.
+    std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    std::string cmd = python + " '" + tmpScript + "' '" + csv + "' '" + png + ".tmp.png' '" + title + "'";
+    int rc = std::system(cmd.c_str());
+    std::filesystem::remove(tmpScript);
+    if (rc != 0) throw Error(png, "plotting failed (python3 with matplotlib is needed)");
+    std::filesystem::rename(png + ".tmp.png", png);
+    std::printf("%s: plot written\n", png.c_str());
+}
+
 void finishRenderOptions(RenderSettings& rs, const std::string& mode) {
     rs.mode = mode == "naive" ? RenderMode::Naive : RenderMode::Packet;
     findSampler(rs.sampler); // validates the name (the render builds the sampler, once)

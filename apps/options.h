@@ -29,6 +29,9 @@ TraceWidth parseTraceWidth(const std::string& s);
 nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const RenderStats& stats);
 /// Handles a CLI11 parse outcome: help goes to stdout (exit 0), an error is one line on stderr (exit 2).
 int reportParseError(const CLI::App& app, const CLI::ParseError& e, const std::string& program);
+/// Runs a matplotlib script (Debian's python3) as `python3 script CSV PNG TITLE`, writing the PNG
+/// whole or not at all; throws drt::Error naming the PNG when plotting fails.
+void runPlotScript(const std::string& script, const std::string& csv, const std::string& png, const std::string& title);
 /// Writes text under a temporary name and renames it into place.
 void writeTextAtomically(const std::string& path, const std::string& text);
 

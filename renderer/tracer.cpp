@@ -97,19 +97,26 @@ inline bool rayTriangle(glm::vec3 o, glm::vec3 d, glm::vec3 a, glm::vec3 b, glm:
     return t > tnear && t < tfar;
 }
 
+/// One lane's counted test against triangle `prim` at the lane's time.
+inline bool testLane(const UserMesh& u, unsigned prim, RTCRayN* ray, unsigned N, unsigned i, float& t, float& bu,
+                     float& bv, glm::vec3& ng) {
+    tlTests[tlType] += 1;
+    glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
+    glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
+    glm::vec3 a, b, c;
+    cornersAt(u, prim, RTCRayN_time(ray, N, i), a, b, c);
+    return rayTriangle(o, d, a, b, c, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i), t, bu, bv, ng);
+}
+
 void userIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto& u = *static_cast<const UserMesh*>(args->geometryUserPtr);
     RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
     RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        tlTests[tlType] += 1;
-        glm::vec3 o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
-        glm::vec3 d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
-        glm::vec3 a, b, c, ng;
-        cornersAt(u, args->primID, RTCRayN_time(ray, args->N, i), a, b, c);
         float t, bu, bv;
-        if (!rayTriangle(o, d, a, b, c, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, bu, bv, ng)) continue;
+        glm::vec3 ng;
+        if (!testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng)) continue;
         RTCRayN_tfar(ray, args->N, i) = t;
         RTCHitN_Ng_x(hit, args->N, i) = ng.x;
         RTCHitN_Ng_y(hit, args->N, i) = ng.y;
@@ -127,14 +134,9 @@ void userOccluded(const RTCOccludedFunctionNArguments* args) {
     RTCRayN* ray = args->ray;
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
-        tlTests[tlType] += 1;
-        glm::vec3 o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
-        glm::vec3 d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
-        glm::vec3 a, b, c, ng;
-        cornersAt(u, args->primID, RTCRayN_time(ray, args->N, i), a, b, c);
         float t, bu, bv;
-        if (rayTriangle(o, d, a, b, c, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i), t, bu, bv, ng))
-            RTCRayN_tfar(ray, args->N, i) = -INFINITY;
+        glm::vec3 ng;
+        if (testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng)) RTCRayN_tfar(ray, args->N, i) = -INFINITY;
     }
 }
 

@@ -323,6 +323,7 @@ Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(st
     auto t0 = Clock::now();
     scene_.addLightGeometry();
     tracer_ = std::make_unique<Tracer>(scene_, width, true, instrumented);
+    shutterDiameter_ = shutterDiameter(scene_); // once per pose, not per render
     for (const VolumeDesc& d : scene_.volumes) volumes_.emplace_back(d);
     if (scene_.hasSky) sky_ = std::make_unique<SkyModel>(scene_.sky);
     // The lights for the march, brightest first (the first kMaxVisibilityLights cast shadows on it).
@@ -353,6 +354,7 @@ Renderer::~Renderer() = default;
 void Renderer::setFrame(float frame) {
     scene_.setFrame(frame);
     tracer_->updateMovingGeometry(scene_);
+    shutterDiameter_ = shutterDiameter(scene_);
 }
 
 Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* aovs) const {
@@ -380,7 +382,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
     std::mutex statsMutex;
     RenderStats total;
     uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0, totalVolume = 0;
-    LightSelection lightSelection(scene_);
+    LightSelection lightSelection(scene_, shutterDiameter_);
     bool marching = rs.volumes && !volumes_.empty();
     VolumePass volumePass{volumes_, marchLights_, camera, scene_.seconds(), uint32_t(int32_t(std::floor(scene_.frame))),
                           farDistance_, std::max(rs.volumeStepScale, 1e-3f)};

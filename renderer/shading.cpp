@@ -20,13 +20,18 @@ glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) { return a * (1.0f - t) +
 } // namespace
 
 
-LightSelection::LightSelection(const Scene& scene) {
-    // Bounds of everything the shutter sees: a distant light's square lies beyond them.
+float shutterDiameter(const Scene& scene) {
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const Mesh& m : scene.meshes)
         for (unsigned k = 0; k < m.timeSteps(); ++k)
             for (const glm::vec3& p : m.stepPositions(k)) lo = glm::min(lo, p), hi = glm::max(hi, p);
-    float diameter = lo.x <= hi.x ? glm::length(hi - lo) : 0.0f;
+    return lo.x <= hi.x ? glm::length(hi - lo) : 0.0f;
+}
+
+LightSelection::LightSelection(const Scene& scene) : LightSelection(scene, shutterDiameter(scene)) {}
+
+LightSelection::LightSelection(const Scene& scene, float diameter) {
+    // A distant light's square lies beyond the bounds of everything the shutter sees.
     float far = std::max(2.0f * diameter, 1e-3f);
     double total = 0;
     std::vector<double> power;

@@ -62,8 +62,10 @@ struct LightSelection {
     };
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
     std::vector<Entry> lights;
-    /// The scene's lights, with the scene's bounds over the whole shutter (they size distant lights).
+    /// The scene's lights, with the diameter of the scene's bounds over the whole shutter (it sizes
+    /// distant lights; shutterDiameter when not given).
     explicit LightSelection(const Scene& scene);
+    LightSelection(const Scene& scene, float diameter);
     /// The light that u in [0,1) picks (inverting the cdf).
     uint32_t pick(float u) const {
         uint32_t i = 0;
@@ -71,6 +73,9 @@ struct LightSelection {
         return i;
     }
 };
+
+/// Diameter of the bounds of every mesh at every motion time step.
+float shutterDiameter(const Scene& scene);
 
 /// Everything shading reads, shared by the packet scheduler and the naive renderer.
 struct ShadingContext {

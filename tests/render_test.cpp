@@ -976,3 +976,49 @@ TEST(Render, AovsGiveDepthAndNormalOfTheCameraRays) {
     r.render(rs, nullptr, &naive);
     EXPECT_LT(maxAbsDiff(naive.depth, aovs.depth), 1e-4);
 }
+
+TEST(Instrumented, FindsTheSameHitsAsEmbreeTriangles) {
+    // Rays from the billiards camera in random directions and at random times (moving balls), one
+    // at a time and as packets, through Embree's triangles and through the instrumented user
+    // geometry: the same triangle, distance, barycentrics and normal side for all but edge-grazing
+    // rays (at most 0.1%).
+    Scene s = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
+    s.setFrame(20.0f);
+    Tracer normal(s, TraceWidth::W16), counted(s, TraceWidth::W16, true, true);
+    std::unique_ptr<Sampler> rng = makeSampler("random", 1, "sudoku16");
+    const int n = 4096;
+    int same = 0, hits = 0, packetSame = 0;
+    for (int k = 0; k < n; k += kPacketSize) {
+        alignas(64) RayHit16 a, b;
+        for (int i = 0; i < kPacketSize; ++i) {
+            glm::vec2 u = rng->get2D({{k + i, 0}, 0, 0}, Dim::Pixel), w = rng->get2D({{k + i, 1}, 0, 0}, Dim::Lens);
+            // A uniform direction on the sphere (z = 1 - 2u, azimuth 2 pi v).
+            float z = 1.0f - 2.0f * u.x, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2.0f * kPi * u.y;
+            glm::vec3 d(r * std::cos(phi), r * std::sin(phi), z);
+            glm::vec3 o = s.camera.position + glm::vec3(w.x - 0.5f, 0.0f, w.y - 0.5f);
+            float time = rng->get1D({{k + i, 2}, 0, 0}, Dim::Time);
+            storeRay(a.ray, i, o, d, time, INFINITY);
+            storeRay(b.ray, i, o, d, time, INFINITY);
+            RayHit1 r1{}, r2{};
+            for (RayHit1* r : {&r1, &r2}) {
+                r->orgX = o.x; r->orgY = o.y; r->orgZ = o.z;
+                r->dirX = d.x; r->dirY = d.y; r->dirZ = d.z;
+                r->tfar = INFINITY; r->time = time; r->mask = ~0u;
+            }
+            normal.intersect1(r1);
+            counted.intersect1(r2);
+            hits += r1.geomID != kInvalidId;
+            same += r1.geomID == r2.geomID && r1.primID == r2.primID &&
+                    (r1.geomID == kInvalidId ||
+                     (std::abs(r1.tfar - r2.tfar) <= 1e-4f * r1.tfar && std::abs(r1.u - r2.u) < 1e-3f &&
+                      std::abs(r1.v - r2.v) < 1e-3f && r1.ngX * r2.ngX + r1.ngY * r2.ngY + r1.ngZ * r2.ngZ > 0.0f));
+        }
+        normal.intersect(a, kPacketSize, false);
+        counted.intersect(b, kPacketSize, false);
+        for (int i = 0; i < kPacketSize; ++i)
+            packetSame += a.hit.geomID[i] == b.hit.geomID[i] && a.hit.primID[i] == b.hit.primID[i];
+    }
+    EXPECT_GT(hits, n / 2);
+    EXPECT_GE(same, n - n / 1000) << "single rays";
+    EXPECT_GE(packetSame, n - n / 1000) << "packets";
+}

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <type_traits>
 #include <vector>
 
 #include <unistd.h>
@@ -24,19 +25,14 @@ namespace {
 struct Cluster {
     int rank = 0, size = 1;
     bool mpi = false;
-    /// Sums a float buffer onto rank 0 (tiles rendered elsewhere are zero here: the sum is exact).
-    void sumToRoot(float* data, size_t n) const {
+    /// Sums a buffer (floats or 64-bit counts) onto rank 0 (tiles rendered elsewhere are zero here:
+    /// the sum is exact).
+    template <class T> void sumToRoot(T* data, size_t n) const {
+        static_assert(std::is_same_v<T, float> || std::is_same_v<T, uint64_t>);
 #ifdef DRT_WITH_MPI
         if (size > 1)
-            MPI_Reduce(rank == 0 ? MPI_IN_PLACE : data, data, int(n), MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
-#else
-        (void)data, (void)n;
-#endif
-    }
-    void sumToRoot(uint64_t* data, size_t n) const {
-#ifdef DRT_WITH_MPI
-        if (size > 1)
-            MPI_Reduce(rank == 0 ? MPI_IN_PLACE : data, data, int(n), MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+            MPI_Reduce(rank == 0 ? MPI_IN_PLACE : data, data, int(n), std::is_same_v<T, float> ? MPI_FLOAT : MPI_UINT64_T,
+                       MPI_SUM, 0, MPI_COMM_WORLD);
 #else
         (void)data, (void)n;
 #endif

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gltf_builder.h"
+#include "ground_view.h"
 #include "renderer/image.h"
 #include "renderer/renderer.h"
 #include "renderer/scene.h"
@@ -21,6 +22,8 @@
 
 using namespace drt;
 using json = nlohmann::json;
+using drt::test::groundPoint;
+using drt::test::pixelMean;
 
 namespace {
 
@@ -104,24 +107,6 @@ Scene loadLambertian(const std::string& path, float albedo = 0.5f) {
         m.baseColor = glm::vec3(albedo);
     }
     return s;
-}
-
-/// The point of the plane y = 0 that film position (fx, fy) of a camera straight above (looking
-/// down -y, up -z, vertical field of view fovY) sees.
-glm::dvec3 groundPoint(const Scene& s, double fx, double fy, int w, int h) {
-    double t = std::tan(glm::radians(double(s.camera.fovY)) * 0.5);
-    double sx = (2.0 * fx / w - 1.0) * t, sy = (1.0 - 2.0 * fy / h) * t;
-    glm::dvec3 o(s.camera.position), d(sx, -1.0, -sy);
-    return o + d * (o.y / -d.y);
-}
-
-/// The box-filtered exact pixel value of f over the ground seen by pixel (x, y).
-double pixelMean(const Scene& s, int x, int y, int w, int h, const std::function<double(glm::dvec3)>& f) {
-    double sum = 0;
-    const int n = 16;
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) sum += f(groundPoint(s, x + (i + 0.5) / n, y + (j + 0.5) / n, w, h));
-    return sum / (n * n);
 }
 
 /// What a mesh covers: its triangle count, total area, the set of corners used and the facings

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 
+#include "ground_view.h"
 #include "renderer/camera.h"
 #include "renderer/primary.h"
 #include "renderer/renderer.h"
@@ -18,6 +19,8 @@
 #include "sampling/warps.h"
 
 using namespace drt;
+using drt::test::groundPoint;
+using drt::test::pixelMean;
 
 namespace {
 
@@ -457,26 +460,6 @@ Scene planeUnderLight(float lightSize) {
     s.camera.focusDistance = 30.0f;
     s.camera.shutterClose = 0.0f;
     return s;
-}
-
-/// The plane point seen through film position (fx, fy) of the planeUnderLight camera.
-glm::dvec3 planePoint(const Scene& s, double fx, double fy, int w, int h) {
-    double t = std::tan(glm::radians(double(s.camera.fovY)) * 0.5);
-    double sx = (2.0 * fx / w - 1.0) * t, sy = (1.0 - 2.0 * fy / h) * t;
-    // forward (0,-1,0), up (0,0,-1), right = forward x up = (1,0,0)
-    glm::dvec3 d(sx, -1.0, -sy);
-    glm::dvec3 o(s.camera.position);
-    double k = o.y / -d.y;
-    return o + d * k;
-}
-
-/// Mean of f over the plane points seen by pixel (x, y): the box filter's exact answer.
-double pixelMean(const Scene& s, int x, int y, int w, int h, const std::function<double(glm::dvec3)>& f) {
-    double sum = 0;
-    const int n = 16;
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) sum += f(planePoint(s, x + (i + 0.5) / n, y + (j + 0.5) / n, w, h));
-    return sum / (n * n);
 }
 
 } // namespace
@@ -1000,10 +983,10 @@ TEST(Instrumented, FindsTheSameHitsAsEmbreeTriangles) {
             storeRay(a.ray, i, o, d, time, INFINITY);
             storeRay(b.ray, i, o, d, time, INFINITY);
             RayHit1 r1{}, r2{};
-            for (RayHit1* r : {&r1, &r2}) {
-                r->orgX = o.x; r->orgY = o.y; r->orgZ = o.z;
-                r->dirX = d.x; r->dirY = d.y; r->dirZ = d.z;
-                r->tfar = INFINITY; r->time = time; r->mask = ~0u;
+            for (RayHit1* hitRay : {&r1, &r2}) {
+                hitRay->orgX = o.x; hitRay->orgY = o.y; hitRay->orgZ = o.z;
+                hitRay->dirX = d.x; hitRay->dirY = d.y; hitRay->dirZ = d.z;
+                hitRay->tfar = INFINITY; hitRay->time = time; hitRay->mask = ~0u;
             }
             normal.intersect1(r1);
             counted.intersect1(r2);

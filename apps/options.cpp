@@ -58,6 +58,9 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
         ->check(CLI::Range(-30.0f, 30.0f));
     app.add_flag("--time-rays", rs.timeRayTypes, "Time Embree queries per ray type (reported under traversal)");
     app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
+    app.add_option("--roulette", rs.rouletteWeight,
+                   "Reflection rays with throughput below this go through Russian roulette (0 = off; default 0.1)")
+        ->check(CLI::Range(0.0f, 1.0f));
 }
 
 void runPlotScript(const std::string& script, const std::string& csv, const std::string& png, const std::string& title) {

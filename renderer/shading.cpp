@@ -358,9 +358,15 @@ inline uint32_t pickLight(const LightSelection& L, float u) {
     return li;
 }
 
-/// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
+/// True when a lane's reflection ray goes through Russian roulette (its throughput is weak).
+inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
+    return gl.ok && std::max(gl.r, std::max(gl.g, gl.b)) < rs.rouletteWeight;
+}
+
+/// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit);
+/// `roulette` is the lane's Dim::Roulette value (read only when rouletted()).
 inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const PathState& st, uint32_t light,
-                       const LightLane& ll, const GlossLane& gl, ShadeResult& o) {
+                       const LightLane& ll, const GlossLane& gl, float roulette, ShadeResult& o) {
     if (ll.ok) {
         o.shadow = true;
         o.shadowLight = light;
@@ -373,6 +379,12 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const Path
     if (st.depth + 1 > ctx.settings.maxDepth) {
         o.radiance += weight * environmentRadiance(ctx.scene.environment, r);
         return;
+    }
+    if (rouletted(ctx.settings, gl)) {
+        // Traced with probability w / rouletteWeight, then carrying rouletteWeight's share.
+        float w = std::max(gl.r, std::max(gl.g, gl.b)), q = w / ctx.settings.rouletteWeight;
+        if (!(roulette < q)) return;
+        weight /= q;
     }
     o.child = true;
     o.childType = RayType::Reflection;
@@ -441,7 +453,10 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
         gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x, st.weight.y,
                        st.weight.z, col.reflect.x, col.reflect.y, col.reflect.z, mat.glossExponent, sg.x, sg.y);
     }
-    finishLane(ctx, h, st, li, ll, gl, out);
+    float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
+                         ? ctx.sampler.get1D(st.key, Dim::Roulette)
+                         : 0.0f;
+    finishLane(ctx, h, st, li, ll, gl, roulette, out);
 }
 
 void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, ShadeResult* out) {
@@ -578,8 +593,14 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     } else {
         for (int i = 0; i < n; ++i) gl[i].ok = 0;
     }
+    // Roulette values for the packet when some lane's reflection is weak.
+    alignas(64) float roulette[kPacketSize] = {};
+    bool anyRoulette = false;
     for (int i = 0; i < n; ++i)
-        if (surface[i] == 1) finishLane(ctx, hits[i], st[i], light[i], ll[i], gl[i], out[i]);
+        anyRoulette |= surface[i] == 1 && rouletted(ctx.settings, gl[i]) && st[i].depth + 1 <= ctx.settings.maxDepth;
+    if (anyRoulette) ctx.sampler.get1DLanes(keys, n, Dim::Roulette, roulette);
+    for (int i = 0; i < n; ++i)
+        if (surface[i] == 1) finishLane(ctx, hits[i], st[i], light[i], ll[i], gl[i], roulette[i], out[i]);
 }
 
 glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {

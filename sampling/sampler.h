@@ -12,9 +12,10 @@ namespace drt {
 
 /// The sample dimensions a distribution ray tracer consumes. Each 2D pair gets its own values;
 /// Time is 1D, Split is the 1D choice between reflection and refraction at a dielectric, and
-/// LightChoice the 1D choice of one light among several (by power).
-enum class Dim : uint32_t { Pixel = 0, Lens = 1, Light = 2, Gloss = 3, Time = 4, Split = 5, LightChoice = 6 };
-constexpr uint32_t kDimCount = 7;
+/// LightChoice the 1D choice of one light among several (by power); Roulette decides whether a weak
+/// reflection ray is traced.
+enum class Dim : uint32_t { Pixel = 0, Lens = 1, Light = 2, Gloss = 3, Time = 4, Split = 5, LightChoice = 6, Roulette = 7 };
+constexpr uint32_t kDimCount = 8;
 
 /// Which sample values a ray draws: the pixel, its sample index, the dimension and the bounce
 /// (0 for the camera ray's own hit; deeper bounces draw decorrelated values).

@@ -34,6 +34,16 @@ RenderSettings small(int spp = 16) {
     return s;
 }
 
+/// A ray from (0, 1, 0) along dir with its hit on triangle 0 of mesh 0 (the plane y = 0) at t = 1.
+RayHit1 rayOntoPlane(glm::vec3 dir) {
+    RayHit1 r{};
+    r.orgY = 1.0f;
+    r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z;
+    r.tfar = 1.0f; r.geomID = 0; r.primID = 0; r.u = 0.25f; r.v = 0.25f;
+    r.ngY = 1.0f;
+    return r;
+}
+
 void translateScene(Scene& s, glm::vec3 d) {
     for (Mesh& m : s.meshes) {
         for (auto& p : m.positions) p += d;
@@ -209,6 +219,66 @@ TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
     }
     EXPECT_EQ(children, n);
     EXPECT_NEAR(weight / n, F, 1e-5);
+}
+
+TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
+    // A weak mirror (F = 0.05 at normal incidence) under a roulette threshold of 0.25: about
+    // F / 0.25 of the lanes trace a reflection ray, each carrying 0.25, so the mean weight stays F
+    // (binomial bounds, 4 sigma); the packet path makes the same choices as the per-ray one.
+    Scene scene;
+    scene.materials.push_back(Material{});
+    scene.materials[0].diffuse = glm::vec3(0.0f);
+    scene.materials[0].reflect = glm::vec3(0.05f);
+    scene.meshes.push_back(makeQuad({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}));
+    std::unique_ptr<Sampler> sampler = makeSampler("coop-sudoku", 16, "sudoku16");
+    ShadingSettings settings;
+    settings.rouletteWeight = 0.25f;
+    LightSelection lights(scene);
+    ShadingContext ctx{scene, *sampler, settings, lights};
+    glm::vec3 dir(0.0f, -1.0f, 0.0f);
+    const float F = 0.05f, q = F / settings.rouletteWeight;
+    const int n = 16384;
+    int children = 0;
+    double weight = 0;
+    for (int base = 0; base < n; base += kPacketSize) {
+        alignas(64) RayHit16 rh{};
+        PathState st[kPacketSize];
+        RayHit1 single[kPacketSize];
+        for (int i = 0; i < kPacketSize; ++i) {
+            int k = base + i;
+            const RayHit1& r = single[i] = rayOntoPlane(dir);
+            rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
+            rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
+            rh.ray.tfar[i] = r.tfar;
+            rh.hit.geomID[i] = 0; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
+            rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+            st[i] = PathState::start(SampleKey{{k % 128, k / 128 % 128}, uint32_t(k / 16384), 0});
+        }
+        ShadeResult packet[kPacketSize];
+        shadePacket(ctx, rh, st, kPacketSize, packet);
+        for (int i = 0; i < kPacketSize; ++i) {
+            ShadeResult res;
+            shade(ctx, single[i], st[i], res);
+            ASSERT_EQ(res.child, packet[i].child);
+            if (!res.child) continue;
+            ++children;
+            weight += res.childState.weight.x;
+            EXPECT_FLOAT_EQ(res.childState.weight.x, settings.rouletteWeight);
+            EXPECT_FLOAT_EQ(packet[i].childState.weight.x, res.childState.weight.x);
+        }
+    }
+    double sigma = std::sqrt(double(q) * (1.0 - double(q)) / n);
+    EXPECT_NEAR(double(children) / n, q, 4.0 * sigma);
+    EXPECT_NEAR(weight / n, F, 4.0 * sigma * settings.rouletteWeight);
+    // Throughput at or above the threshold is never rouletted.
+    settings.rouletteWeight = 0.05f;
+    int traced = 0;
+    for (int k = 0; k < 1024; ++k) {
+        ShadeResult res;
+        shade(ctx, rayOntoPlane(dir), PathState::start(SampleKey{{k % 32, k / 32}, 0, 0}), res);
+        traced += res.child ? 1 : 0;
+    }
+    EXPECT_EQ(traced, 1024);
 }
 
 TEST(Lighting, GlossyReflectionOfALightCountsOnce) {

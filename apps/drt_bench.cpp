@@ -1,6 +1,7 @@
 // drt-bench: packet vs naive (and the packet query widths) on the scenes users render, measured
 // in one run with the configurations interleaved; medians, ratios and where the time goes.
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@ struct Config {
     const char* name;
     drt::TraceWidth width;
     drt::RenderMode mode;
+    float roulette = -1.0f;     // >= 0: replaces RenderSettings::rouletteWeight
 };
 
 nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, const drt::SceneOverrides& ov,
@@ -52,13 +54,16 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
     std::vector<std::vector<double>> secs(nc);
     std::vector<drt::RenderStats> stats(nc);
     std::vector<drt::Image> imgs(nc);
+    std::vector<std::array<std::vector<double>, drt::kRayTypeCount>> typeSecs(nc); // Embree thread-seconds per run
     // Interleave the configurations so that machine noise hits them alike.
     for (int run = 0; run < runs; ++run)
         for (size_t c = 0; c < nc; ++c) {
             drt::RenderSettings s = rs;
             s.mode = configs[c].mode;
+            if (configs[c].roulette >= 0.0f) s.rouletteWeight = configs[c].roulette;
             imgs[c] = renderers[c]->render(s, &stats[c]);
             secs[c].push_back(stats[c].renderSeconds);
+            for (int t = 0; t < drt::kRayTypeCount; ++t) typeSecs[c][size_t(t)].push_back(stats[c].traceSeconds[size_t(t)]);
             std::fprintf(stderr, "\r  run %d/%d %-10s %.3f s   ", run + 1, runs, configs[c].name, stats[c].renderSeconds);
         }
     std::fprintf(stderr, "\r%60s\r", "");
@@ -95,6 +100,13 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
             cj["embree_fraction"] = embree / st.tileSeconds;
             cj["frame_over_embree"] = st.tileSeconds / embree;
             cj["thread_seconds"] = {{"embree", embree}, {"shading", st.shadeSeconds}, {"tiles", st.tileSeconds}};
+            // Embree thread-seconds per ray type, median over the runs.
+            std::printf("  embree s");
+            for (int t = 0; t < drt::kRayTypeCount; ++t) {
+                double m = median(typeSecs[c][size_t(t)]);
+                cj["embree_seconds_median"][drt::rayTypeName(drt::RayType(t))] = m;
+                std::printf(" %s %.3f", drt::rayTypeName(drt::RayType(t)), m);
+            }
         }
         std::printf("\n");
         j[configs[c].name] = cj;
@@ -130,7 +142,9 @@ int main(int argc, char** argv) {
     app.add_option("--frame", frame, "Frame of the given scene's animation")->check(CLI::Range(0, 1000000));
     drt::addRenderOptions(app, rs, ov, mode, width);
     app.add_option("--runs", runs, "Runs per configuration (median reported)")->check(CLI::Range(1, 100));
-    app.add_flag("--widths", widths, "Also measure 2x8-wide and adaptive (16/8/4/1 by active lanes) packet queries");
+    app.add_flag("--variants,--widths", widths,
+                 "Also measure 2x8-wide and adaptive (16/8/4/1 by active lanes) packet queries, and packets "
+                 "without reflection roulette");
     app.add_option("--json", json, "Write the figures as JSON");
     try {
         app.parse(argc, argv);
@@ -151,6 +165,7 @@ int main(int argc, char** argv) {
         if (widths) {
             configs.push_back({"packet2x8", drt::TraceWidth::W8x2, drt::RenderMode::Packet});
             configs.push_back({"adaptive", drt::TraceWidth::Adaptive, drt::RenderMode::Packet});
+            configs.push_back({"no-roulette", drt::parseTraceWidth(width), drt::RenderMode::Packet, 0.0f});
         }
         __builtin_cpu_init();
         std::printf("cpu: %s, %s\n", __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2 (no AVX-512)",

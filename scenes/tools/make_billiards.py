@@ -276,7 +276,8 @@ def main():
     objects.append(box("side_table", [2.2, 0.0, -1.6], [2.8, 0.7, -1.0], "wood"))
     ashtray = [(0.0, 0.70), (0.07, 0.70), (0.075, 0.705), (0.075, 0.735), (0.07, 0.74), (0.062, 0.74),
                (0.058, 0.735), (0.05, 0.718), (0.0, 0.715)]
-    objects.append(lathe("ashtray", ashtray, [2.5, 0, -1.3], 160, "glass"))
+    # 1 mm above the table top: coincident faces would make the nearest hit a tie between the two.
+    objects.append(lathe("ashtray", ashtray, [2.5, 0.001, -1.3], 160, "glass"))
 
     # Balls, keyed per frame from the simulation.
     sim = simulate()

@@ -20,6 +20,27 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::i
     }
 }
 
+void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleKey* keys, int count,
+                       CameraSamples& out) {
+    out.count = count;
+    bool onePixel = true;
+    for (int i = 1; i < count; ++i) onePixel &= keys[i].pixel == keys[0].pixel && keys[i].sample == keys[0].sample + uint32_t(i);
+    if (onePixel) return drawCameraSamples(sampler, opt, keys[0].pixel, keys[0].sample, count, 0, out);
+    glm::vec2 film[kPacketSize], lens[kPacketSize];
+    float time[kPacketSize];
+    bool useLens = opt.useLens && !opt.pinhole;
+    sampler.get2DLanes(keys, count, Dim::Pixel, film);
+    if (useLens) sampler.get2DLanes(keys, count, Dim::Lens, lens);
+    if (opt.useTime) sampler.get1DLanes(keys, count, Dim::Time, time);
+    for (int i = 0; i < count; ++i) {
+        out.filmX[i] = float(keys[i].pixel.x) + film[i].x;
+        out.filmY[i] = float(keys[i].pixel.y) + film[i].y;
+        out.lensX[i] = useLens ? lens[i].x : 0.0f;
+        out.lensY[i] = useLens ? lens[i].y : 0.0f;
+        out.time[i] = opt.useTime ? time[i] : 0.0f;
+    }
+}
+
 void makePrimaryRays(const Camera& camera, const PrimaryOptions& opt, const CameraSamples& cs, Ray16& rays) {
     // One loop per camera model, without branches, so that each vectorises.
     if (opt.pinhole) {

@@ -428,32 +428,30 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
             w.radiance.assign(size_t(waveSize), glm::vec3(0.0f));
             if (aovs) aovSlots.assign(size_t(waveSize), glm::vec4(0.0f));
             uint64_t waveStart = k;
+            // The (pixel, sample) of sample k, advanced as k moves (no division per sample).
+            size_t pixelAt = size_t(k / uint64_t(count));
+            int sampleAt = int(k % uint64_t(count));
             if (rs.mode == RenderMode::Packet) {
                 while (k < waveEnd) {
                     // Samples up to the end of the current block or 16, whichever comes first.
                     uint64_t blockEnd = std::min<uint64_t>(waveEnd, (k / uint64_t(perBlock) + 1) * uint64_t(perBlock));
                     int n = int(std::min<uint64_t>(kPacketSize, blockEnd - k));
-                    CameraSamples cs;
-                    cs.count = n;
+                    glm::ivec2 p0 = pix[pixelAt];
+                    SampleKey keys[kPacketSize];
                     PathState states[kPacketSize];
                     uint16_t slots[kPacketSize];
-                    for (int i = 0; i < n;) {
-                        uint64_t kk = k + uint64_t(i);
-                        size_t pi = size_t(kk / uint64_t(count));
-                        uint32_t s0 = uint32_t(kk % uint64_t(count));
-                        int run = std::min(n - i, count - int(s0));
-                        drawCameraSamples(*sampler, popt, pix[pi], first + s0, run, i, cs);
-                        for (int j = 0; j < run; ++j) {
-                            states[i + j] = PathState::start(SampleKey{pix[pi], first + s0 + uint32_t(j), 0});
-                            slots[i + j] = uint16_t(kk + uint64_t(j) - waveStart);
-                        }
-                        i += run;
+                    for (int i = 0; i < n; ++i) {
+                        keys[i] = SampleKey{pix[pixelAt], first + uint32_t(sampleAt), 0};
+                        slots[i] = uint16_t(k + uint64_t(i) - waveStart);
+                        if (++sampleAt == count) sampleAt = 0, ++pixelAt;
                     }
+                    for (int i = 0; i < n; ++i) states[i] = PathState::start(keys[i]);
+                    CameraSamples cs;
+                    drawCameraSamples(*sampler, popt, keys, n, cs);
                     alignas(64) RayHit16 rh;
                     makePrimaryRays(camera, popt, cs, rh.ray);
                     if (marching) {
                         // The volume ray goes through the centre of the packet's pixel block.
-                        glm::ivec2 p0 = pix[size_t(k / uint64_t(count))];
                         glm::ivec2 b0 = p0 - glm::ivec2(p0.x % block, p0.y % block);
                         w.marchFilm = glm::vec2(b0) + 0.5f * float(block);
                         w.marchPixel = b0;
@@ -464,8 +462,9 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                 w.drain();
             } else {
                 for (; k < waveEnd; ++k) {
-                    size_t pi = size_t(k / uint64_t(count));
-                    uint32_t si = first + uint32_t(k % uint64_t(count));
+                    size_t pi = pixelAt;
+                    uint32_t si = first + uint32_t(sampleAt);
+                    if (++sampleAt == count) sampleAt = 0, ++pixelAt;
                     CameraSamples cs;
                     cs.count = 1;
                     drawCameraSamples(*sampler, popt, pix[pi], si, 1, 0, cs);
@@ -478,14 +477,17 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                 }
             }
             // Box filter, part one: sum each pixel's samples in sample order.
+            size_t sumPixel = size_t(waveStart / uint64_t(count));
+            int sumSample = int(waveStart % uint64_t(count));
             for (int i = 0; i < waveSize; ++i) {
                 glm::vec3 c = w.radiance[size_t(i)];
                 if (!(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z))) {
                     c = glm::vec3(0.0f); // no NaN or Inf reaches a pixel; counted in the report
                     ++w.stats.nonfiniteSamples;
                 }
-                sum[size_t((waveStart + uint64_t(i)) / uint64_t(count))] += c;
-                if (aovs) aovSum[size_t((waveStart + uint64_t(i)) / uint64_t(count))] += aovSlots[size_t(i)];
+                sum[sumPixel] += c;
+                if (aovs) aovSum[sumPixel] += aovSlots[size_t(i)];
+                if (++sumSample == count) sumSample = 0, ++sumPixel;
             }
         }
         // Box filter: the mean of the pixel's samples.

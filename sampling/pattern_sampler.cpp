@@ -64,6 +64,9 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
             offset_[d] = d == 0 ? glm::ivec2(0) : glm::ivec2(int(h % 16), int((h >> 8) % 16));
         }
         groupXor_[d] = d == 0 ? 0u : (h >> 16) & 3u;
+        // The tiling is 16-periodic: tabulate it with the dimension's offset (x & 15 is x mod 16).
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) tileOf_[d][y][x] = uint8_t(tilePattern(tiling_, x + offset_[d].x, y + offset_[d].y));
     }
 }
 
@@ -93,10 +96,6 @@ uint32_t PatternSampler::sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, ui
     return computeSlot(j, d, pattern, round);
 }
 
-int PatternSampler::patternOf(int x, int y, Dim dim) const {
-    glm::ivec2 o = offset_[size_t(dim)];
-    return tilePattern(tiling_, x + o.x, y + o.y);
-}
 
 uint32_t PatternSampler::slotOf(const SampleKey& key, uint32_t d, uint32_t pattern, bool oneD) const {
     uint32_t round = key.sample / 16, j = sampleSlot(key.sample % 16, d, pattern, round);

@@ -28,7 +28,7 @@ class PatternSampler final : public Sampler {
     void get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const override;
     void get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const override;
     /// The pattern (0..15) pixel (x, y) uses for 2D dimension `dim` in its first 16 samples.
-    int patternOf(int x, int y, Dim dim) const;
+    int patternOf(int x, int y, Dim dim) const { return tileOf_[size_t(dim)][y & 15][x & 15]; }
 
   private:
     static constexpr uint32_t kSlotRounds = 16; // rounds of 16 samples whose slots are tabulated
@@ -45,6 +45,7 @@ class PatternSampler final : public Sampler {
     std::array<PatternSet, 4> sets_;                    // per 2D dimension
     std::array<std::array<uint8_t, 16>, 16> order_;     // per pattern: prefix-stratified sample order
     std::array<glm::ivec2, kDimCount> offset_;                  // per dimension: tile offset
+    uint8_t tileOf_[kDimCount][16][16];                         // per dimension: pattern of pixel (x, y) mod 16
     uint8_t slots_[kDimCount][kSlotRounds][16][16];             // per dimension, round, pattern: sample slot
     std::array<uint32_t, kDimCount> groupXor_;                  // per dimension: group permutation below 16 spp
     glm::vec2 ordered_[4][16][16]; // per 2D dimension and pattern: the points in block order

@@ -137,6 +137,14 @@ class RenderLoop {
         }
         wake_.notify_all();
     }
+    /// Pauses rendering (returns once the pass in flight is done) or resumes it: --bench measures
+    /// the same passes without the window between the window's phases.
+    void pause(bool on) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        paused_ = on;
+        if (on) idle_.wait(lock, [&] { return !busy_; });
+        else wake_.notify_all();
+    }
     /// Asks for the depth under a film position; answered after the next pass (focusAnswer).
     void requestFocus(glm::vec2 film) {
         {
@@ -201,12 +209,21 @@ class RenderLoop {
                     std::unique_lock<std::mutex> lock(mutex_);
                     // Sleep while the view has converged and nothing changed.
                     wake_.wait(lock, [&] {
-                        return quit_ || controls_.generation != applied_.generation || !progressive_ ||
-                               !progressive_->finished() || hasFocusRequest_;
+                        return quit_ || (!paused_ && (controls_.generation != applied_.generation || !progressive_ ||
+                                                      !progressive_->finished() || hasFocusRequest_));
                     });
                     if (quit_) return;
                     c = controls_;
+                    busy_ = true;
                 }
+                struct Idle { // marks the loop idle again however this turn ends
+                    RenderLoop& loop;
+                    ~Idle() {
+                        std::lock_guard<std::mutex> lock(loop.mutex_);
+                        loop.busy_ = false;
+                        loop.idle_.notify_all();
+                    }
+                } idle{*this};
                 if (!progressive_ || c.generation != applied_.generation) apply(c);
                 if (hasFocusRequest_) {
                     glm::vec2 film;
@@ -254,10 +271,10 @@ class RenderLoop {
     std::unique_ptr<drt::Renderer> renderer_;
     std::unique_ptr<drt::Progressive> progressive_;
     std::mutex mutex_;
-    std::condition_variable wake_;
+    std::condition_variable wake_, idle_;
     Controls controls_, applied_;
     uint64_t generation_ = 0;
-    bool quit_ = false, hasFocusRequest_ = false;
+    bool quit_ = false, hasFocusRequest_ = false, paused_ = false, busy_ = false;
     glm::vec2 focusRequest_{0.0f};
     float focusDepth_ = -1.0f;
     Published published_;
@@ -306,19 +323,19 @@ int runViewer(const Options& o) {
     if (scene.animation.frames > 0) scene.setFrame(0.0f);
     std::vector<Event> events = o.input.empty() ? std::vector<Event>{} : readEvents(o.input);
 
-    // --bench: first the same passes without a window, the baseline of the window's overhead.
-    double aloneFps = 0.0;
+    // --bench: the same passes without the window (the baseline of its overhead), in phases of
+    // one second alternating with the window's, so that the machine's changes of pace hit both alike.
+    std::unique_ptr<drt::Renderer> aloneRenderer;
+    std::unique_ptr<drt::Progressive> alone;
     if (o.bench) {
-        drt::Renderer renderer(scene);
+        aloneRenderer = std::make_unique<drt::Renderer>(scene);
         drt::RenderSettings rs = o.render;
         rs.mode = o.mode == "naive" ? drt::RenderMode::Naive : drt::RenderMode::Packet;
-        drt::Progressive prog(rs, o.perFrame, 1 << 16);
-        prog.pass(renderer); // warm-up
-        auto t0 = Clock::now();
-        int passes = 0;
-        while (std::chrono::duration<double>(Clock::now() - t0).count() < 3.0) prog.pass(renderer), ++passes;
-        aloneFps = passes / std::chrono::duration<double>(Clock::now() - t0).count();
+        alone = std::make_unique<drt::Progressive>(rs, o.perFrame, 1 << 16);
+        alone->pass(*aloneRenderer); // warm-up
     }
+    constexpr double kBenchPhase = 1.0;
+    constexpr int kBenchRounds = 5;
     glfwSetErrorCallback([](int code, const char* msg) { std::fprintf(stderr, "drt-view: GLFW error %d: %s\n", code, msg); });
     if (!glfwInit()) throw drt::Error("drt-view", "cannot initialise GLFW (is there a display? try xvfb-run)");
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -357,12 +374,14 @@ int runViewer(const Options& o) {
         size_t nextEvent = 0;
         double lastX = 0, lastY = 0;
         bool dragging = false, dragged = false;
-        auto start = Clock::now();
         int uiFrames = 0;
         double fps = 0.0;
         auto fpsStart = Clock::now();
         int fpsFrames = 0;
-        uint64_t benchPasses = 0;
+        uint64_t benchPasses = 0, phasePasses0 = 0, windowPasses = 0, alonePasses = 0;
+        double windowSeconds = 0.0, aloneSeconds = 0.0;
+        int benchRound = 0;
+        auto phaseStart = Clock::now();
 
         while (!glfwWindowShouldClose(window)) {
             // Sleep until input or a new pass arrives (the render thread posts an event), so the
@@ -436,7 +455,20 @@ int runViewer(const Options& o) {
                     changed = true;
                 }
             }
-            if (o.bench && std::chrono::duration<double>(Clock::now() - start).count() > 5.0) glfwSetWindowShouldClose(window, GLFW_TRUE);
+            if (o.bench && std::chrono::duration<double>(Clock::now() - phaseStart).count() > kBenchPhase) {
+                // End of a window phase: its shown passes, then a phase of passes without the window.
+                windowSeconds += std::chrono::duration<double>(Clock::now() - phaseStart).count();
+                windowPasses += benchPasses - phasePasses0;
+                loop.pause(true);
+                auto t0 = Clock::now();
+                while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase)
+                    alone->pass(*aloneRenderer), ++alonePasses;
+                aloneSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
+                loop.pause(false);
+                if (++benchRound == kBenchRounds) glfwSetWindowShouldClose(window, GLFW_TRUE);
+                phaseStart = Clock::now();
+                phasePasses0 = benchPasses;
+            }
 
             ImGui_ImplOpenGL3_NewFrame();
             ImGui_ImplGlfw_NewFrame();
@@ -581,12 +613,12 @@ int runViewer(const Options& o) {
         }
         loop.stop(); // waits for the pass in flight
         if (o.bench) {
-            double wall = std::chrono::duration<double>(Clock::now() - start).count();
-            double shownFps = double(benchPasses) / wall;
+            double shownFps = double(windowPasses) / std::max(windowSeconds, 1e-9);
+            double aloneFps = double(alonePasses) / std::max(aloneSeconds, 1e-9);
             std::printf("drt-view --bench: %s %dx%d, %d spp per frame: %.1f frames/s in the window, %.1f frames/s "
-                        "rendering alone (window overhead %.1f%%)\n",
+                        "rendering alone (window overhead %.1f%%; %d alternating phases of %.0f s each)\n",
                         o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
-                        shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0);
+                        shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, kBenchRounds, kBenchPhase);
         }
         (void)uiFrames;
     }
@@ -618,7 +650,7 @@ int main(int argc, char** argv) {
     app.add_option("--capture-window", o.capture, "With --frames: save the whole window, panel included (.png)");
     app.add_option("--input", o.input, "Scripted events: lines \"FRAME ACTION ARGS\" (click X Y, drag DX DY, key K, set NAME V, "
                                        "screenshot PATH, close)")->check(CLI::ExistingFile);
-    app.add_flag("--bench", o.bench, "Render for 5 s and print frames per second and the window's overhead");
+    app.add_flag("--bench", o.bench, "Print frames per second in the window and without it (5 alternating 1-s phases each) and the window's overhead");
     try {
         app.parse(argc, argv);
         drt::findSampler(o.render.sampler);

@@ -207,12 +207,24 @@ struct Worker {
         shadePacket(shading, rh, states, n, res);
         for (int i = 0; i < n; ++i) {
             radiance[slots[i]] += res[i].radiance;
-            if (res[i].shadow)
-                shadowQueue[res[i].shadowLight].push_back(
-                    {res[i].shadowOrg, res[i].shadowDir, rh.ray.time[i], slots[i], res[i].shadowContribution});
-            if (res[i].child)
-                queue[size_t(res[i].childType)].push_back(
-                    {res[i].childOrg, res[i].childDir, rh.ray.time[i], slots[i], res[i].childState});
+            // Field by field into the queue's new entry (a temporary built field by field and
+            // then copied in wide moves stalls on store forwarding).
+            if (res[i].shadow) {
+                QueuedShadow& q = shadowQueue[res[i].shadowLight].emplace_back();
+                q.org = res[i].shadowOrg;
+                q.dir = res[i].shadowDir;
+                q.time = rh.ray.time[i];
+                q.slot = slots[i];
+                q.contribution = res[i].shadowContribution;
+            }
+            if (res[i].child) {
+                QueuedRay& q = queue[size_t(res[i].childType)].emplace_back();
+                q.org = res[i].childOrg;
+                q.dir = res[i].childDir;
+                q.time = rh.ray.time[i];
+                q.slot = slots[i];
+                q.state = res[i].childState;
+            }
         }
         shadeCycles += __rdtsc() - c1;
     }
@@ -445,7 +457,13 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                         slots[i] = uint16_t(k + uint64_t(i) - waveStart);
                         if (++sampleAt == count) sampleAt = 0, ++pixelAt;
                     }
-                    for (int i = 0; i < n; ++i) states[i] = PathState::start(keys[i]);
+                    for (int i = 0; i < n; ++i) {
+                        // PathState::start, field by field (see tracePacket).
+                        states[i].weight = glm::vec3(1.0f);
+                        states[i].key = keys[i];
+                        states[i].depth = states[i].refractions = 0;
+                        states[i].lobePdf = 0.0f;
+                    }
                     CameraSamples cs;
                     drawCameraSamples(*sampler, popt, keys, n, cs);
                     alignas(64) RayHit16 rh;

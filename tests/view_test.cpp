@@ -117,3 +117,22 @@ TEST(View, BadScriptIsOneErrorLine) {
     EXPECT_NE(r.out.find("unknown action \"explode\""), std::string::npos) << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
 }
+
+TEST(View, BenchReportsBothRatesAndTheOverhead) {
+    // --bench alternates phases with and without the window: both rates are positive and the
+    // overhead printed is the one they give (to the printed precision).
+    ViewRun r = view(kCornell + " --res 64x64 --bench");
+    ASSERT_EQ(r.status, 0) << r.out;
+    double shown = 0, alone = 0, overhead = 0;
+    size_t at = r.out.find("per frame: ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    ASSERT_EQ(std::sscanf(r.out.c_str() + at, "per frame: %lf frames/s in the window, %lf frames/s rendering alone "
+                                              "(window overhead %lf%%",
+                          &shown, &alone, &overhead),
+              3)
+        << r.out;
+    EXPECT_GT(shown, 0.0);
+    EXPECT_GT(alone, 0.0);
+    // Rates are printed to 0.05 and the overhead to 0.05 percent: the bound that rounding allows.
+    EXPECT_NEAR(overhead, 100.0 * (alone / shown - 1.0), 0.05 + 100.0 * 0.05 * (1.0 / shown + alone / (shown * shown)));
+}

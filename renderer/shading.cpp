@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "sampling/warps.h"
 
@@ -257,12 +258,18 @@ struct Rgb {
     float r, g, b;
 };
 
+/// Spec = false: the caller knows ks = 0 (the highlight term is exactly zero then, so skipping it
+/// gives the same bits).
+template <bool Spec = true>
 __attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, float wdotd, float kdR, float kdG,
                                                        float kdB, float ksR, float ksG, float ksB, float phongN,
                                                        float rfR, float rfG, float rfB) {
-    float ca = wdotd - 2.0f * cosX * ndotd;
-    ca = ca > 0.0f ? ca : 0.0f;
-    float spec = (phongN + 2.0f) * 0.5f * kInvPi * fastPow(ca, phongN);
+    float spec = 0.0f;
+    if constexpr (Spec) {
+        float ca = wdotd - 2.0f * cosX * ndotd;
+        ca = ca > 0.0f ? ca : 0.0f;
+        spec = (phongN + 2.0f) * 0.5f * kInvPi * fastPow(ca, phongN);
+    }
     bool reflects = (rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f);
     float cosO = -ndotd;
     float fR = reflects ? schlick(cosO, rfR) : 0.0f, fG = reflects ? schlick(cosO, rfG) : 0.0f,
@@ -271,6 +278,9 @@ __attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, f
             (1.0f - fB) * (kdB * kInvPi + ksB * spec)};
 }
 
+/// Spec = false: no lane has a highlight (ks = 0); Gloss = false: no lane has a glossy lobe. Both
+/// only skip terms that are exactly zero, so every variant gives the bits of the full one.
+template <bool Spec = true, bool Gloss = true>
 __attribute__((always_inline)) inline LightLane lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz,
                            float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
                            float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB,
@@ -286,7 +296,7 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     float cosL = -(l.nx * wx + l.ny * wy + l.nz * wz);
     float cosG = gx * wx + gy * wy + gz * wz;
     float ndotd = nx * dx + ny * dy + nz * dz;
-    Rgb f = surfaceBrdf(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN, rfR, rfG, rfB);
+    Rgb f = surfaceBrdf<Spec>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN, rfR, rfG, rfB);
     // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity; a point
     // light's emission follows its spot ramp instead of cosL (1 for an isotropic one).
     float ramp = cosL * l.spotScale + l.spotOffset;
@@ -295,13 +305,16 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     float k = cosX * emit / (dist2 * l.pdf);
     // The glossy lobe seen through the light sample, F p_lobe / cosX, weighted against the reflection
     // ray that could have found the same point (power heuristic; 1 where rays cannot hit the light).
-    bool glossy = (glossN > 0.0f) & ((rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f));
-    float mx = dx - 2.0f * ndotd * nx, my = dy - 2.0f * ndotd * ny, mz = dz - 2.0f * ndotd * nz;
-    float pLobe = glossy ? foldedLobePdf(wx, wy, wz, mx, my, mz, gx, gy, gz, glossN) : 0.0f;
-    float pLight = dist2 * l.pdf / (cosL * l.misArea); // solid angle; +inf for a light rays cannot hit
-    float wLight = l.misArea > 0.0f ? powerHeuristic(pLight, pLobe) : 1.0f;
     float cosO = -ndotd;
-    float g = (glossy & (cosX > 0.0f)) ? pLobe / cosX * wLight : 0.0f;
+    float g = 0.0f;
+    if constexpr (Gloss) {
+        bool glossy = (glossN > 0.0f) & ((rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f));
+        float mx = dx - 2.0f * ndotd * nx, my = dy - 2.0f * ndotd * ny, mz = dz - 2.0f * ndotd * nz;
+        float pLobe = glossy ? foldedLobePdf(wx, wy, wz, mx, my, mz, gx, gy, gz, glossN) : 0.0f;
+        float pLight = dist2 * l.pdf / (cosL * l.misArea); // solid angle; +inf for a light rays cannot hit
+        float wLight = l.misArea > 0.0f ? powerHeuristic(pLight, pLobe) : 1.0f;
+        g = (glossy & (cosX > 0.0f)) ? pLobe / cosX * wLight : 0.0f;
+    }
     LightLane o;
     o.r = wR * (f.r + schlick(cosO, rfR) * g) * l.ir * k;
     o.g = wG * (f.g + schlick(cosO, rfG) * g) * l.ig * k;
@@ -395,6 +408,53 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const Path
     o.childState.depth = uint8_t(st.depth + 1);
     o.childState.key.bounce = st.depth + 1u;
     o.childState.lobePdf = gl.pdf;
+}
+
+/// The SoA inputs of lightLane for a packet (16 lanes each).
+struct LanesIn {
+    const float *px, *py, *pz, *nx, *ny, *nz, *gx, *gy, *gz, *dx, *dy, *dz, *wR, *wG, *wB, *kdR, *kdG, *kdB, *ksR,
+        *ksG, *ksB, *phongN, *rfR, *rfG, *rfB, *glossN, *lu, *lv;
+};
+
+/// lightLane over lanes [0, n), lane i lit by entryOf(i) (the loop vectorises: local copies of the
+/// inputs, no aliasing with the output).
+template <bool Spec, bool Gloss, class EntryOf>
+__attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, LightLane* __restrict ll, EntryOf entryOf) {
+    alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize], nx[kPacketSize], ny[kPacketSize],
+        nz[kPacketSize], gx[kPacketSize], gy[kPacketSize], gz[kPacketSize], dx[kPacketSize], dy[kPacketSize],
+        dz[kPacketSize], wR[kPacketSize], wG[kPacketSize], wB[kPacketSize], kdR[kPacketSize], kdG[kPacketSize],
+        kdB[kPacketSize], ksR[kPacketSize], ksG[kPacketSize], ksB[kPacketSize], phongN[kPacketSize],
+        rfR[kPacketSize], rfG[kPacketSize], rfB[kPacketSize], glossN[kPacketSize], lu[kPacketSize], lv[kPacketSize];
+    std::memcpy(px, in.px, sizeof px); std::memcpy(py, in.py, sizeof py); std::memcpy(pz, in.pz, sizeof pz);
+    std::memcpy(nx, in.nx, sizeof nx); std::memcpy(ny, in.ny, sizeof ny); std::memcpy(nz, in.nz, sizeof nz);
+    std::memcpy(gx, in.gx, sizeof gx); std::memcpy(gy, in.gy, sizeof gy); std::memcpy(gz, in.gz, sizeof gz);
+    std::memcpy(dx, in.dx, sizeof dx); std::memcpy(dy, in.dy, sizeof dy); std::memcpy(dz, in.dz, sizeof dz);
+    std::memcpy(wR, in.wR, sizeof wR); std::memcpy(wG, in.wG, sizeof wG); std::memcpy(wB, in.wB, sizeof wB);
+    std::memcpy(kdR, in.kdR, sizeof kdR); std::memcpy(kdG, in.kdG, sizeof kdG); std::memcpy(kdB, in.kdB, sizeof kdB);
+    std::memcpy(ksR, in.ksR, sizeof ksR); std::memcpy(ksG, in.ksG, sizeof ksG); std::memcpy(ksB, in.ksB, sizeof ksB);
+    std::memcpy(phongN, in.phongN, sizeof phongN);
+    std::memcpy(rfR, in.rfR, sizeof rfR); std::memcpy(rfG, in.rfG, sizeof rfG); std::memcpy(rfB, in.rfB, sizeof rfB);
+    std::memcpy(glossN, in.glossN, sizeof glossN); std::memcpy(lu, in.lu, sizeof lu); std::memcpy(lv, in.lv, sizeof lv);
+    for (int i = 0; i < n; ++i)
+        ll[i] = lightLane<Spec, Gloss>(px[i], py[i], pz[i], nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], dx[i], dy[i], dz[i],
+                                       wR[i], wG[i], wB[i], kdR[i], kdG[i], kdB[i], ksR[i], ksG[i], ksB[i], phongN[i],
+                                       rfR[i], rfG[i], rfB[i], glossN[i], entryOf(i), lu[i], lv[i]);
+}
+
+/// lightLane over a packet's lanes, each with the light it chose: the light's parameters broadcast
+/// when every lane chose the same one, gathered per lane otherwise.
+template <bool Spec, bool Gloss>
+void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, LightLane* ll) {
+    bool one = true;
+    for (int i = 1; i < n; ++i) one &= light[i] == light[0];
+    if (one) {
+        const LightSelection::Entry e = L.lights[light[0]];
+        return lightPass<Spec, Gloss>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
+    }
+    alignas(64) uint32_t lanes[kPacketSize];
+    std::memcpy(lanes, light, sizeof(uint32_t) * size_t(n));
+    const LightSelection::Entry* entries = L.lights.data();
+    lightPass<Spec, Gloss>(in, n, ll, [&](int i) -> const LightSelection::Entry& { return entries[lanes[i]]; });
 }
 
 } // namespace
@@ -577,10 +637,19 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // Direct lighting over the lanes (vectorised): one light per lane, chosen by power.
     LightLane ll[kPacketSize];
     if (lit > 0 && !L.lights.empty()) {
-        for (int i = 0; i < n; ++i)
-            ll[i] = lightLane(px[i], py[i], pz[i], nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i],
-                              ray.dirZ[i], wR[i], wG[i], wB[i], kdR[i], kdG[i], kdB[i], ksR[i], ksG[i], ksB[i],
-                              phongN[i], rfR[i], rfG[i], rfB[i], glossN[i], L.lights[light[i]], lu[i], lv[i]);
+        bool anySpec = false, anyGloss = false;
+        for (int i = 0; i < n; ++i) {
+            anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
+            anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
+        }
+        // With few distinct lights among the lanes, one pass per light with its parameters
+        // broadcast (kept where the lane chose it): gathering a light's values per lane cost more.
+        LanesIn in{px, py, pz, nx, ny, nz, gx, gy, gz, ray.dirX, ray.dirY, ray.dirZ, wR, wG, wB, kdR, kdG, kdB,
+                   ksR, ksG, ksB, phongN, rfR, rfG, rfB, glossN, lu, lv};
+        if (anySpec && anyGloss) lightLanes<true, true>(L, light, n, in, ll);
+        else if (anySpec) lightLanes<true, false>(L, light, n, in, ll);
+        else if (anyGloss) lightLanes<false, true>(L, light, n, in, ll);
+        else lightLanes<false, false>(L, light, n, in, ll);
     } else {
         for (int i = 0; i < n; ++i) ll[i].ok = 0;
     }

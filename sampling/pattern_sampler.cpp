@@ -172,13 +172,18 @@ void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::
     if (anyBounce || d > 3)
         for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
     if (d > 3) return;
-    glm::ivec2 last(-1, -1);
-    int base = 0;
     for (int i = 0; i < count; ++i) {
         const SampleKey& k = keys[i];
         if (k.bounce > 0) continue;
-        if (k.pixel != last) base = patternOf(k.pixel.x, k.pixel.y, dim), last = k.pixel;
-        out[i] = patternValue(base, k, d);
+        if (k.sample >= 16 * kSlotRounds) {
+            out[i] = patternValue(patternOf(k.pixel.x, k.pixel.y, dim), k, d);
+            continue;
+        }
+        // patternValue from the tables (the first 256 samples): the round's pattern, the sample's slot.
+        uint32_t round = k.sample >> 4, pattern = (uint32_t(patternOf(k.pixel.x, k.pixel.y, dim)) + round * 7u) & 15u;
+        uint32_t slot = slots_[d][round][pattern][k.sample & 15u];
+        if (spp_ <= 4) slot += groupOf(k.pixel, d) * 4u;
+        out[i] = ordered_[d][pattern][slot];
     }
 }
 
@@ -189,8 +194,20 @@ void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float
     if (anyBounce || !cooperative)
         for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
     if (!cooperative) return;
-    for (int i = 0; i < count; ++i)
-        if (keys[i].bounce == 0) out[i] = cooperative1D(keys[i], d);
+    const float* strata = strata1D_[dim == Dim::Time ? 0 : 1];
+    for (int i = 0; i < count; ++i) {
+        const SampleKey& k = keys[i];
+        if (k.bounce > 0) continue;
+        if (k.sample >= 16 * kSlotRounds) {
+            out[i] = cooperative1D(k, d);
+            continue;
+        }
+        // cooperative1D from the tables (the first 256 samples).
+        uint32_t round = k.sample >> 4, pattern = (uint32_t(patternOf(k.pixel.x, k.pixel.y, dim)) + round * 7u) & 15u;
+        uint32_t slot = slots_[d][round][pattern][k.sample & 15u];
+        if (spp_ <= 4) slot = slot * 4u + groupOf(k.pixel, d);
+        out[i] = strata[slot * 16u + pattern];
+    }
 }
 
 } // namespace drt

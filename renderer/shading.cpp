@@ -539,7 +539,33 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // and interpolated vertex normal; misses take the environment.
     const Material* mats[kPacketSize];
     alignas(64) float snx[kPacketSize], sny[kPacketSize], snz[kPacketSize];
-    for (int i = 0; i < n; ++i) {
+    // A packet whose lanes all hit one triangle of a still mesh (most camera packets at 16 spp:
+    // one pixel's samples) loads its vertex normals once.
+    bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId;
+    for (int i = 1; i < n && oneTriangle; ++i)
+        oneTriangle = rh.hit.geomID[i] == rh.hit.geomID[0] && rh.hit.primID[i] == rh.hit.primID[0];
+    if (oneTriangle) {
+        const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
+        oneTriangle = !mesh.normals.empty() && mesh.normalsClose.empty();
+    }
+    if (oneTriangle) {
+        const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
+        const Material* m = &scene.materials[mesh.material];
+        const glm::uvec3 tri = mesh.triangles[rh.hit.primID[0]];
+        const glm::vec3 n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
+        for (int i = 0; i < n; ++i) {
+            out[i].radiance = glm::vec3(0.0f);
+            out[i].shadow = false;
+            out[i].child = false;
+            mats[i] = m;
+            // fetchVertexNormal's expression, term for term (the same bits).
+            float u = rh.hit.u[i], v = rh.hit.v[i], w = 1.0f - u - v;
+            snx[i] = n0.x * w + n1.x * u + n2.x * v;
+            sny[i] = n0.y * w + n1.y * u + n2.y * v;
+            snz[i] = n0.z * w + n1.z * u + n2.z * v;
+        }
+    }
+    for (int i = 0; i < n && !oneTriangle; ++i) {
         ShadeResult& o = out[i];
         o.radiance = glm::vec3(0.0f);
         o.shadow = false;

@@ -594,8 +594,29 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         py[i] = ray.orgY[i] + ray.dirY[i] * ray.tfar[i];
         pz[i] = ray.orgZ[i] + ray.dirZ[i] * ray.tfar[i];
     }
-    // Materials: emission, the lane's kind and its parameters in SoA.
-    for (int i = 0; i < n; ++i) {
+    // Materials: emission, the lane's kind and its parameters in SoA. One plain (untextured,
+    // non-emitting, not dielectric) material on every lane: its parameters broadcast.
+    bool oneMaterial = n > 0 && mats[0] && !mats[0]->textured() && !mats[0]->dielectric &&
+                       !(maxComponent(mats[0]->emission) > 0.0f);
+    for (int i = 1; i < n && oneMaterial; ++i) oneMaterial = mats[i] == mats[0];
+    if (oneMaterial) {
+        const Material& m = *mats[0];
+        bool isLit = lightSampled(m), isGlossy = m.reflects() && m.glossExponent > 0.0f;
+        lit = isLit ? n : 0;
+        reflective = m.reflects() ? n : 0;
+        glossy = isGlossy ? n : 0;
+        for (int i = 0; i < n; ++i) {
+            hits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, &m};
+            surface[i] = 1;
+            wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
+            kdR[i] = m.diffuse.x; kdG[i] = m.diffuse.y; kdB[i] = m.diffuse.z;
+            ksR[i] = m.specular.x; ksG[i] = m.specular.y; ksB[i] = m.specular.z;
+            rfR[i] = m.reflect.x; rfG[i] = m.reflect.y; rfB[i] = m.reflect.z;
+            phongN[i] = m.phongExponent;
+            glossN[i] = m.glossExponent;
+        }
+    }
+    for (int i = 0; i < n && !oneMaterial; ++i) {
         const Material* m = mats[i];
         surface[i] = 0;
         SurfaceColors col{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};

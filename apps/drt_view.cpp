@@ -157,8 +157,9 @@ class RenderLoop {
     bool latest(Published& out, uint64_t& seen) {
         std::lock_guard<std::mutex> lock(mutex_);
         if (published_.passes == seen) return false;
-        out = published_;
         seen = published_.passes;
+        out = std::move(published_); // the next pass publishes a whole new one
+        published_.passes = seen;
         return true;
     }
     const drt::Scene& scene() const { return scene_; }
@@ -394,23 +395,7 @@ int runViewer(const Options& o) {
                 std::string err = loop.error();
                 if (!err.empty()) throw drt::Error("drt-view", err);
                 const drt::Image& img = shown.image;
-                rgba.resize(size_t(img.width) * size_t(img.height) * 4);
-                float scale = std::exp2(exposure);
-                // The sRGB curve from a table over the tone-mapped [0, 1) (the tone map itself is a
-                // cheap rational function): what writeImage computes, to within one 8-bit step.
-                static const std::vector<unsigned char> srgbTable = [] {
-                    std::vector<unsigned char> t(4097);
-                    for (size_t j = 0; j < t.size(); ++j)
-                        t[j] = (unsigned char)std::lround(255.0f * drt::linearToSrgb(float(j) / 4096.0f));
-                    return t;
-                }();
-                for (size_t i = 0; i < img.pixels.size(); ++i) {
-                    for (int k = 0; k < 3; ++k) {
-                        float v = drt::toneMapChannel(img.pixels[i][k] * scale, drt::ToneMap::Filmic);
-                        rgba[4 * i + size_t(k)] = srgbTable[size_t(v * 4096.0f + 0.5f)];
-                    }
-                    rgba[4 * i + 3] = 255;
-                }
+                drt::toRgba8(img, drt::Display{exposure, drt::ToneMap::Filmic}, rgba);
                 glBindTexture(GL_TEXTURE_2D, texture);
                 glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
                 if (img.width != textureWidth || img.height != textureHeight) {

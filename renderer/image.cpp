@@ -26,6 +26,36 @@ float toneMapChannel(float x, ToneMap t) {
     return x * (a * x + b) / ((x * (c * x + d) + e) * (a / c));
 }
 
+void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba) {
+    static const std::vector<unsigned char> srgb = [] {
+        std::vector<unsigned char> t(4097);
+        for (size_t j = 0; j < t.size(); ++j) t[j] = (unsigned char)std::lround(255.0f * linearToSrgb(float(j) / 4096.0f));
+        return t;
+    }();
+    rgba.resize(img.pixels.size() * 4);
+    float scale = std::exp2(display.exposure);
+    const float* in = &img.pixels.data()->x;
+    // A row at a time: the tone map over the row's channels (a loop that vectorises), then the table.
+    constexpr size_t kChunk = 3 * 256;
+    float mapped[kChunk];
+    size_t total = img.pixels.size() * 3;
+    for (size_t start = 0; start < total; start += kChunk) {
+        size_t count = std::min(kChunk, total - start);
+        for (size_t k = 0; k < count; ++k) {
+            float x = in[start + k] * scale;
+            x = x >= 0.0f && x <= 3.4e38f ? x : 0.0f; // NaN, negative and infinite values show as black
+            mapped[k] = display.toneMap == ToneMap::Clamp
+                            ? std::min(x, 1.0f)
+                            : x * (2.51f * x + 0.03f) / ((x * (2.43f * x + 0.59f) + 0.14f) * (2.51f / 2.43f));
+        }
+        for (size_t k = 0; k < count; ++k) {
+            size_t c = start + k, pixel = c / 3;
+            rgba[4 * pixel + c % 3] = srgb[size_t(mapped[k] * 4096.0f + 0.5f)];
+        }
+    }
+    for (size_t i = 0; i < img.pixels.size(); ++i) rgba[4 * i + 3] = 255;
+}
+
 bool isFloatFormat(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });

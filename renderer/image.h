@@ -32,6 +32,10 @@ struct Display {
 float toneMapChannel(float x, ToneMap t);
 /// The sRGB transfer function of a linear value in [0, 1].
 float linearToSrgb(float c);
+/// The image through `display` as 8-bit RGBA (alpha 255) into `rgba` (4 bytes per pixel): what
+/// writeImage puts in a PNG, within one 8-bit step (the sRGB curve from a 4096-entry table). For
+/// interactive display, every frame.
+void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba);
 /// True when `path`'s format is written as linear floats (EXR, HDR, TIFF).
 bool isFloatFormat(const std::string& path);
 /// ToneMap by name ("filmic", "clamp"); throws drt::Error naming `what` otherwise.

@@ -1,7 +1,9 @@
 // Display transform of 8-bit outputs: exposure, the filmic tone map, sRGB; float outputs linear.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "renderer/image.h"
 #include "sampling/error.h"
@@ -53,4 +55,31 @@ TEST(Image, ExposureScalesPngAndLeavesExrLinear) {
     EXPECT_EQ(readImage(exr).at(1, 1).x, 0.125f);
     EXPECT_EQ(parseToneMap("filmic", "--tonemap"), ToneMap::Filmic);
     EXPECT_THROW(parseToneMap("aces", "--tonemap"), Error);
+}
+
+TEST(Image, Rgba8ForTheWindowMatchesThePngWithinOneStep) {
+    // The window's display conversion against writeImage's PNG: a ramp over 24 stops, exposure
+    // +1, both tone maps, NaN/Inf/negative as black; at most one 8-bit step apart, alpha 255.
+    Image img(300, 2);
+    for (int x = 0; x < 300; ++x) img.at(x, 0) = glm::vec3(std::exp2(float(x) * 0.08f - 12.0f), float(x) / 300.0f, 0.5f);
+    img.at(0, 1) = glm::vec3(NAN, INFINITY, -1.0f);
+    for (ToneMap t : {ToneMap::Filmic, ToneMap::Clamp}) {
+        Display d{1.0f, t};
+        std::vector<unsigned char> rgba;
+        toRgba8(img, d, rgba);
+        ASSERT_EQ(rgba.size(), img.pixels.size() * 4);
+        std::string path = ::testing::TempDir() + "rgba8.png";
+        writeImage(img, path, d);
+        Image png = readImage(path);
+        int worst = 0;
+        for (size_t i = 0; i < img.pixels.size(); ++i) {
+            for (int c = 0; c < 3; ++c) {
+                int want = int(std::lround(png.pixels[i][c] * 255.0f));
+                worst = std::max(worst, std::abs(int(rgba[4 * i + size_t(c)]) - want));
+            }
+            EXPECT_EQ(rgba[4 * i + 3], 255);
+        }
+        EXPECT_LE(worst, 1);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(rgba[size_t(4 * 300 + c)], 0) << c; // pixel (0, 1): black
+    }
 }

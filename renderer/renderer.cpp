@@ -72,6 +72,8 @@ struct Worker {
     // The wave's radiance per sample slot and the ray queues (reflection, refraction; shadow per light):
     // the thread's buffers, kept across tiles so that they are allocated once.
     struct Buffers {
+        std::vector<glm::ivec2> pixels; // the tile's pixels in block order
+        std::vector<glm::vec3> sum;     // per pixel: the sum of its samples
         std::vector<glm::vec3> radiance;
         std::vector<QueuedRay> queue[kRayTypeCount];
         std::vector<std::vector<QueuedShadow>> shadowQueue;
@@ -421,12 +423,14 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
         // The tile's pixels in block order: each block's pixels row by row, blocks row by row.
-        std::vector<glm::ivec2> pix;
+        std::vector<glm::ivec2>& pix = buffers.pixels;
+        pix.clear();
         for (int by = y0; by < y1; by += block)
             for (int bx = x0; bx < x1; bx += block)
                 for (int y = by; y < std::min(by + block, y1); ++y)
                     for (int x = bx; x < std::min(bx + block, x1); ++x) pix.push_back({x, y});
-        std::vector<glm::vec3> sum(pix.size(), glm::vec3(0.0f));
+        std::vector<glm::vec3>& sum = buffers.sum;
+        sum.assign(pix.size(), glm::vec3(0.0f));
         std::vector<glm::vec4> aovSlots, aovSum(aovs ? pix.size() : 0, glm::vec4(0.0f));
         if (aovs) w.aov = &aovSlots;
         // (pixel, sample) pairs in pixel-major, sample-ascending order; a primary packet never

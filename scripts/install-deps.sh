@@ -3,8 +3,17 @@
 # everything a build or test uses must be listed here or be a hard dependency of something listed
 # (scripts/check-deps.sh closure checks exactly that, reading this array).
 # Idempotent: packages already present are left alone; apt-get runs only when something is missing.
+# --cycles: also Blender (Cycles), for the benchmark comparison scripts/cycles_compare.sh only (nothing builds or
+# tests against it, so the default install leaves it out).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+with_cycles=0
+for a in "$@"; do
+  case "$a" in
+    --cycles) with_cycles=1 ;;
+    *) echo "install-deps: unknown option $a (only --cycles)" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   build-essential
@@ -48,15 +57,22 @@ packages=(
   apt
 )
 
+# The comparison with Blender Cycles (scripts/cycles_compare.sh, with --cycles only).
+cycles_packages=(
+  blender
+)
+wanted=("${packages[@]}")
+if [ "$with_cycles" = 1 ]; then wanted+=("${cycles_packages[@]}"); fi
+
 missing=()
-for p in "${packages[@]}"; do
+for p in "${wanted[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
   fi
 done
 
 if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages present"
+  echo "install-deps: all ${#wanted[@]} packages present"
   exit 0
 fi
 

@@ -416,29 +416,15 @@ struct LanesIn {
         *ksG, *ksB, *phongN, *rfR, *rfG, *rfB, *glossN, *lu, *lv;
 };
 
-/// lightLane over lanes [0, n), lane i lit by entryOf(i) (the loop vectorises: local copies of the
-/// inputs, no aliasing with the output).
+/// lightLane over lanes [0, n), lane i lit by entryOf(i) (the loop vectorises: the output aliases
+/// none of the inputs).
 template <bool Spec, bool Gloss, class EntryOf>
 __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, LightLane* __restrict ll, EntryOf entryOf) {
-    alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize], nx[kPacketSize], ny[kPacketSize],
-        nz[kPacketSize], gx[kPacketSize], gy[kPacketSize], gz[kPacketSize], dx[kPacketSize], dy[kPacketSize],
-        dz[kPacketSize], wR[kPacketSize], wG[kPacketSize], wB[kPacketSize], kdR[kPacketSize], kdG[kPacketSize],
-        kdB[kPacketSize], ksR[kPacketSize], ksG[kPacketSize], ksB[kPacketSize], phongN[kPacketSize],
-        rfR[kPacketSize], rfG[kPacketSize], rfB[kPacketSize], glossN[kPacketSize], lu[kPacketSize], lv[kPacketSize];
-    std::memcpy(px, in.px, sizeof px); std::memcpy(py, in.py, sizeof py); std::memcpy(pz, in.pz, sizeof pz);
-    std::memcpy(nx, in.nx, sizeof nx); std::memcpy(ny, in.ny, sizeof ny); std::memcpy(nz, in.nz, sizeof nz);
-    std::memcpy(gx, in.gx, sizeof gx); std::memcpy(gy, in.gy, sizeof gy); std::memcpy(gz, in.gz, sizeof gz);
-    std::memcpy(dx, in.dx, sizeof dx); std::memcpy(dy, in.dy, sizeof dy); std::memcpy(dz, in.dz, sizeof dz);
-    std::memcpy(wR, in.wR, sizeof wR); std::memcpy(wG, in.wG, sizeof wG); std::memcpy(wB, in.wB, sizeof wB);
-    std::memcpy(kdR, in.kdR, sizeof kdR); std::memcpy(kdG, in.kdG, sizeof kdG); std::memcpy(kdB, in.kdB, sizeof kdB);
-    std::memcpy(ksR, in.ksR, sizeof ksR); std::memcpy(ksG, in.ksG, sizeof ksG); std::memcpy(ksB, in.ksB, sizeof ksB);
-    std::memcpy(phongN, in.phongN, sizeof phongN);
-    std::memcpy(rfR, in.rfR, sizeof rfR); std::memcpy(rfG, in.rfG, sizeof rfG); std::memcpy(rfB, in.rfB, sizeof rfB);
-    std::memcpy(glossN, in.glossN, sizeof glossN); std::memcpy(lu, in.lu, sizeof lu); std::memcpy(lv, in.lv, sizeof lv);
     for (int i = 0; i < n; ++i)
-        ll[i] = lightLane<Spec, Gloss>(px[i], py[i], pz[i], nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], dx[i], dy[i], dz[i],
-                                       wR[i], wG[i], wB[i], kdR[i], kdG[i], kdB[i], ksR[i], ksG[i], ksB[i], phongN[i],
-                                       rfR[i], rfG[i], rfB[i], glossN[i], entryOf(i), lu[i], lv[i]);
+        ll[i] = lightLane<Spec, Gloss>(in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i], in.gy[i],
+                                       in.gz[i], in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i],
+                                       in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i], in.ksB[i], in.phongN[i], in.rfR[i],
+                                       in.rfG[i], in.rfB[i], in.glossN[i], entryOf(i), in.lu[i], in.lv[i]);
 }
 
 /// lightLane over a packet's lanes, each with the light it chose: the light's parameters broadcast

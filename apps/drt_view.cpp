@@ -372,6 +372,10 @@ int runViewer(const Options& o) {
         int textureWidth = 0, textureHeight = 0;
         float exposure = scene.camera.exposure;
         bool playing = false, spaceWasDown = false, pWasDown = false;
+        // Playing or scrubbing moves the camera along the scene's camera path (with the panel's lens)
+        // until the user orbits or flies, which takes the camera over.
+        const bool hasPath = !scene.camera.path.empty();
+        bool followPath = hasPath;
         size_t nextEvent = 0;
         double lastX = 0, lastY = 0;
         bool dragging = false, dragged = false;
@@ -417,13 +421,14 @@ int runViewer(const Options& o) {
                 if (e.action == "close") glfwSetWindowShouldClose(window, GLFW_TRUE);
                 else if (e.action == "screenshot" && shown.image.width > 0) saveScreenshot(shown.image, e.args[0], exposure);
                 else if (e.action == "click") loop.requestFocus({std::stof(e.args[0]) + 0.5f, std::stof(e.args[1]) + 0.5f});
-                else if (e.action == "drag") orbit(c.camera, std::stof(e.args[0]), std::stof(e.args[1])), changed = true;
+                else if (e.action == "drag") orbit(c.camera, std::stof(e.args[0]), std::stof(e.args[1])), changed = true, followPath = false;
                 else if (e.action == "key") {
                     char k = e.args[0][0];
                     glm::vec3 mv(k == 'd' ? 1.0f : (k == 'a' ? -1.0f : 0.0f), k == 'e' ? 1.0f : (k == 'q' ? -1.0f : 0.0f),
                                  k == 'w' ? 1.0f : (k == 's' ? -1.0f : 0.0f));
                     fly(c.camera, mv, 0.0f, 0.0f);
                     changed = true;
+                    followPath = false;
                 } else if (e.action == "set") {
                     const std::string& what = e.args[0];
                     float v = std::stof(e.args[1]);
@@ -434,6 +439,7 @@ int runViewer(const Options& o) {
                     else if (what == "shutter") c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + v);
                     else if (what == "spp") c.perFrame = int(v);
                     else if (what == "frame") c.frame = v;
+                    else if (what == "follow") followPath = hasPath && v != 0.0f;
                     else if (what == "naive") c.naive = v != 0.0f;
                     else if (what == "volumes") c.volumes = v != 0.0f;
                     else throw drt::Error(o.input, "set: unknown control \"" + what + "\"");
@@ -478,6 +484,7 @@ int runViewer(const Options& o) {
                     else fly(c.camera, glm::vec3(0.0f), float(x - lastX), float(y - lastY));
                     dragged = true;
                     changed = true;
+                    followPath = false;
                     lastX = x, lastY = y;
                 }
                 if (dragging && !left && !right) {
@@ -494,7 +501,7 @@ int runViewer(const Options& o) {
                 if (glfwGetKey(window, GLFW_KEY_A) == GLFW_PRESS) mv.x -= 1.0f;
                 if (glfwGetKey(window, GLFW_KEY_E) == GLFW_PRESS) mv.y += 1.0f;
                 if (glfwGetKey(window, GLFW_KEY_Q) == GLFW_PRESS) mv.y -= 1.0f;
-                if (mv != glm::vec3(0.0f)) fly(c.camera, mv, 0.0f, 0.0f), changed = true;
+                if (mv != glm::vec3(0.0f)) fly(c.camera, mv, 0.0f, 0.0f), changed = true, followPath = false;
                 // Edges of the space, P and Escape keys.
                 bool space = glfwGetKey(window, GLFW_KEY_SPACE) == GLFW_PRESS, p = glfwGetKey(window, GLFW_KEY_P) == GLFW_PRESS;
                 if (space && !spaceWasDown && loop.scene().animation.frames > 0) playing = !playing;
@@ -562,6 +569,7 @@ int runViewer(const Options& o) {
                 ImGui::SameLine();
                 int f = int(c.frame);
                 if (ImGui::SliderInt("frame", &f, 0, loop.scene().animation.frames - 1)) c.frame = float(f), changed = true;
+                if (hasPath) changed |= ImGui::Checkbox("follow camera path", &followPath);
             }
             if (ImGui::Button("screenshot")) {
                 saveScreenshot(shown.image, "drt-view.png", exposure);
@@ -569,6 +577,14 @@ int runViewer(const Options& o) {
             }
             ImGui::TextUnformatted("drag: orbit   right drag: look   WASD/QE: fly   click: focus   space: play   P: screenshot");
             ImGui::End();
+            if (changed && followPath) {
+                // The path's pose at the frame, the panel's lens (aperture, focus) kept.
+                drt::CameraDesc posed = drt::cameraAt(scene.camera, c.frame);
+                c.camera.position = posed.position;
+                c.camera.target = posed.target;
+                c.camera.up = posed.up;
+                c.camera.fovY = posed.fovY;
+            }
             if (changed) loop.set(c);
 
             ImGui::Render();

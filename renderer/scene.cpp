@@ -133,23 +133,28 @@ void Scene::setFrame(float frameToPose) {
             transformInto(m, evaluateAnimation(m.animation, f), m.positionsInner[k], m.normalsInner[k]);
         }
     }
-    const auto& path = camera.path;
-    if (!path.empty()) {
-        // Camera at the frame itself (its motion within the shutter is not blurred); keys
-        // interpolate linearly and hold past the ends.
-        size_t k = 0;
-        while (k + 1 < path.size() && path[k + 1].frame <= frame) ++k;
-        CameraKey a = path[k], b = k + 1 < path.size() ? path[k + 1] : path[k];
-        float t = b.frame > a.frame ? std::clamp((frame - a.frame) / (b.frame - a.frame), 0.0f, 1.0f) : 0.0f;
-        camera.position = glm::mix(a.position, b.position, t);
-        camera.target = glm::mix(a.target, b.target, t);
-        camera.up = glm::normalize(glm::mix(a.up, b.up, t));
-        camera.fovY = glm::mix(a.fovY, b.fovY, t);
-        camera.aperture = glm::mix(a.aperture, b.aperture, t);
-        camera.focusDistance = glm::mix(a.focusDistance, b.focusDistance, t);
-    }
+    // Camera at the frame itself (its motion within the shutter is not blurred).
+    camera = cameraAt(camera, frame);
     camera.shutterOpen = 0.0f;
     camera.shutterClose = animation.shutter > 0.0f ? 1.0f : 0.0f;
+}
+
+CameraDesc cameraAt(const CameraDesc& camera, float frame) {
+    CameraDesc c = camera;
+    const auto& path = camera.path;
+    if (path.empty()) return c;
+    // Keys interpolate linearly and hold past the ends.
+    size_t k = 0;
+    while (k + 1 < path.size() && path[k + 1].frame <= frame) ++k;
+    CameraKey a = path[k], b = k + 1 < path.size() ? path[k + 1] : path[k];
+    float t = b.frame > a.frame ? std::clamp((frame - a.frame) / (b.frame - a.frame), 0.0f, 1.0f) : 0.0f;
+    c.position = glm::mix(a.position, b.position, t);
+    c.target = glm::mix(a.target, b.target, t);
+    c.up = glm::normalize(glm::mix(a.up, b.up, t));
+    c.fovY = glm::mix(a.fovY, b.fovY, t);
+    c.aperture = glm::mix(a.aperture, b.aperture, t);
+    c.focusDistance = glm::mix(a.focusDistance, b.focusDistance, t);
+    return c;
 }
 
 void Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {

@@ -107,6 +107,10 @@ struct CameraDesc {
     std::vector<CameraKey> path; // camera path keys (empty: fixed camera)
 };
 
+/// The camera on its path at `frame`: position, target, up, field of view and lens from the keys
+/// (linear between keys, held past the ends); the camera itself when it has no path.
+CameraDesc cameraAt(const CameraDesc& camera, float frame);
+
 /// Frame count, rate and shutter of an animation (frames = 0: a still scene).
 struct AnimationDesc {
     int frames = 0;

@@ -136,3 +136,29 @@ TEST(View, BenchReportsBothRatesAndTheOverhead) {
     // Rates are printed to 0.05 and the overhead to 0.05 percent: the bound that rounding allows.
     EXPECT_NEAR(overhead, 100.0 * (alone / shown - 1.0), 0.05 + 100.0 * 0.05 * (1.0 / shown + alone / (shown * shown)));
 }
+
+TEST(View, ScrubbingFollowsTheCameraPathUntilTurnedOff) {
+    // Billiards has a camera path: a scripted scrub to frame 100 shows what the renderer shows at
+    // frame 100 (same samples; bound as for a still view); with "follow" off the camera stays where
+    // it was and the view differs.
+    const std::string billiards = std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json";
+    std::string follow = temp("follow.exr"), stay = temp("stay.exr");
+    ViewRun a = view(billiards + " --res 48x48 --spp 4 --frames 4 --screenshot " + follow + " --input " +
+                     script("scrub.txt", "0 set frame 100\n"));
+    ASSERT_EQ(a.status, 0) << a.out;
+    ViewRun b = view(billiards + " --res 48x48 --spp 4 --frames 4 --screenshot " + stay + " --input " +
+                     script("scrub_stay.txt", "0 set follow 0\n0 set frame 100\n"));
+    ASSERT_EQ(b.status, 0) << b.out;
+    Scene scene = loadScene(billiards);
+    scene.setFrame(0.0f);
+    Renderer r(scene);
+    r.setFrame(100.0f);
+    RenderSettings rs;
+    rs.width = rs.height = 48;
+    rs.spp = 16;
+    Image ref = r.render(rs);
+    double peak = 0;
+    for (const glm::vec3& p : ref.pixels) peak = std::max(peak, double(std::max(p.x, std::max(p.y, p.z))));
+    EXPECT_LE(maxAbsDiff(readImage(follow), ref), 1e-5 * peak);
+    EXPECT_GT(meanAbsDiff(readImage(stay), ref), 0.05 * meanValue(ref));
+}

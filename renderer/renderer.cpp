@@ -461,13 +461,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                         slots[i] = uint16_t(k + uint64_t(i) - waveStart);
                         if (++sampleAt == count) sampleAt = 0, ++pixelAt;
                     }
-                    for (int i = 0; i < n; ++i) {
-                        // PathState::start, field by field (see tracePacket).
-                        states[i].weight = glm::vec3(1.0f);
-                        states[i].key = keys[i];
-                        states[i].depth = states[i].refractions = 0;
-                        states[i].lobePdf = 0.0f;
-                    }
+                    for (int i = 0; i < n; ++i) states[i].restart(keys[i]);
                     CameraSamples cs;
                     drawCameraSamples(*sampler, popt, keys, n, cs);
                     alignas(64) RayHit16 rh;

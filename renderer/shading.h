@@ -31,7 +31,18 @@ struct PathState {
     uint8_t refractions; // refractions so far
     float lobePdf;       // solid-angle pdf of the glossy lobe that chose this ray (0: none; for MIS)
 
-    static PathState start(const SampleKey& key) { return {glm::vec3(1.0f), key, 0, 0, 0.0f}; }
+    static PathState start(const SampleKey& key) {
+        PathState s;
+        s.restart(key);
+        return s;
+    }
+    /// This state as start(key) makes it, field by field (into a packet's array: no temporary).
+    void restart(const SampleKey& k) {
+        weight = glm::vec3(1.0f);
+        key = k;
+        depth = refractions = 0;
+        lobePdf = 0.0f;
+    }
 };
 
 /// The outcome of shading one hit: radiance added now, at most one shadow ray (from the light

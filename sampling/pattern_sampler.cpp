@@ -77,10 +77,6 @@ float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
     return std::min((float(stratum) + jitter) / 256.0f, kOneMinusEpsilon);
 }
 
-uint32_t PatternSampler::groupOf(glm::ivec2 pixel, uint32_t d) const {
-    glm::ivec2 o = offset_[d];
-    return ((uint32_t(pixel.x + o.x) & 1u) << 1 | (uint32_t(pixel.y + o.y) & 1u)) ^ groupXor_[d];
-}
 
 uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
     // A pseudo-random pairing of sample indices with pattern points, different per dimension,
@@ -91,35 +87,19 @@ uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, u
     return permuteIndex(j, 16, h);
 }
 
-uint32_t PatternSampler::sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
-    if (round < kSlotRounds) return slots_[d][round][pattern][j];
-    return computeSlot(j, d, pattern, round);
+
+
+
+glm::vec2 PatternSampler::jitterPast256(glm::vec2 p, const SampleKey& key, uint32_t d) const {
+    // Past 256 samples the set repeats: jitter each point within a cell-sized neighbourhood,
+    // which turns a lattice into jittered strata.
+    uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, d, seed_ ^ 0x5417u);
+    return {toroidal(p.x, (bitsToUnitFloat(h) - 0.5f) / 16.0f), toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
 }
 
-
-uint32_t PatternSampler::slotOf(const SampleKey& key, uint32_t d, uint32_t pattern, bool oneD) const {
-    uint32_t round = key.sample / 16, j = sampleSlot(key.sample % 16, d, pattern, round);
-    if (spp_ > 4) return j;
-    // Below 16 spp: 2D dimensions take one aligned group of four of the block order (one point per
-    // quadrant; the four pixels of a 2x2 block take the four groups, so together they fill every
-    // 4x4 cell); 1D dimensions take every fourth stratum, offset by the group.
-    uint32_t g = groupOf(key.pixel, d);
-    return oneD ? j * 4u + g : g * 4u + j;
-}
-
-glm::vec2 PatternSampler::patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
-    uint32_t round = key.sample / 16;
-    // Round r of 16 samples uses another pattern of the same set (7 is coprime with 16).
-    uint32_t pattern = uint32_t(basePattern + int(round) * 7) % 16;
-    glm::vec2 p = ordered_[d][pattern][slotOf(key, d, pattern, false)];
-    if (round >= 16) {
-        // Past 256 samples the set repeats: jitter each point within a cell-sized neighbourhood,
-        // which turns a lattice into jittered strata.
-        uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, d, seed_ ^ 0x5417u);
-        p = {toroidal(p.x, (bitsToUnitFloat(h) - 0.5f) / 16.0f),
-             toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
-    }
-    return p;
+float PatternSampler::shiftPast256(float t, const SampleKey& key, uint32_t d) const {
+    uint32_t shiftSalt = d == uint32_t(Dim::Time) ? 0x7u : 0x70u + d;
+    return toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
 }
 
 glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
@@ -142,20 +122,6 @@ float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
     return cooperative1D(key, d);
 }
 
-float PatternSampler::cooperative1D(const SampleKey& key, uint32_t d) const {
-    // Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
-    // 16 values are stratified and the tile's 256 values are too.
-    uint32_t round = key.sample / 16;
-    uint32_t p = uint32_t(patternOf(key.pixel.x, key.pixel.y, Dim(d)) + int(round) * 7) % 16;
-    uint32_t stratum = slotOf(key, d, p, true) * 16 + p;
-    float t = strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][stratum];
-    if (round >= 16) {
-        uint32_t shiftSalt = d == uint32_t(Dim::Time) ? 0x7u : 0x70u + d;
-        t = toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
-    }
-    return t;
-}
-
 void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                                 float* out) const {
     if (bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice))
@@ -166,25 +132,14 @@ void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
 void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
     // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
-    // of the camera-ray lanes, one tile lookup per run of lanes on the same pixel.
+    // of the camera-ray lanes (table lookups, inline).
     bool anyBounce = false;
     for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0;
     if (anyBounce || d > 3)
         for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
     if (d > 3) return;
-    for (int i = 0; i < count; ++i) {
-        const SampleKey& k = keys[i];
-        if (k.bounce > 0) continue;
-        if (k.sample >= 16 * kSlotRounds) {
-            out[i] = patternValue(patternOf(k.pixel.x, k.pixel.y, dim), k, d);
-            continue;
-        }
-        // patternValue from the tables (the first 256 samples): the round's pattern, the sample's slot.
-        uint32_t round = k.sample >> 4, pattern = (uint32_t(patternOf(k.pixel.x, k.pixel.y, dim)) + round * 7u) & 15u;
-        uint32_t slot = slots_[d][round][pattern][k.sample & 15u];
-        if (spp_ <= 4) slot += groupOf(k.pixel, d) * 4u;
-        out[i] = ordered_[d][pattern][slot];
-    }
+    for (int i = 0; i < count; ++i)
+        if (keys[i].bounce == 0) out[i] = patternValue(patternOf(keys[i].pixel.x, keys[i].pixel.y, dim), keys[i], d);
 }
 
 void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
@@ -194,20 +149,8 @@ void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float
     if (anyBounce || !cooperative)
         for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
     if (!cooperative) return;
-    const float* strata = strata1D_[dim == Dim::Time ? 0 : 1];
-    for (int i = 0; i < count; ++i) {
-        const SampleKey& k = keys[i];
-        if (k.bounce > 0) continue;
-        if (k.sample >= 16 * kSlotRounds) {
-            out[i] = cooperative1D(k, d);
-            continue;
-        }
-        // cooperative1D from the tables (the first 256 samples).
-        uint32_t round = k.sample >> 4, pattern = (uint32_t(patternOf(k.pixel.x, k.pixel.y, dim)) + round * 7u) & 15u;
-        uint32_t slot = slots_[d][round][pattern][k.sample & 15u];
-        if (spp_ <= 4) slot = slot * 4u + groupOf(k.pixel, d);
-        out[i] = strata[slot * 16u + pattern];
-    }
+    for (int i = 0; i < count; ++i)
+        if (keys[i].bounce == 0) out[i] = cooperative1D(keys[i], d);
 }
 
 } // namespace drt

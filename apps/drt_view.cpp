@@ -11,6 +11,8 @@
 #include <sstream>
 #include <thread>
 
+#include <time.h>
+
 #define GL_SILENCE_DEPRECATION
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -56,6 +58,13 @@ struct Controls {
 };
 
 /// What the render thread publishes after each pass.
+/// CPU seconds the calling thread has used.
+double threadCpuSeconds() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 struct Published {
     drt::Image image;            // the mean so far (linear)
     int samples = 0, target = 0;
@@ -158,7 +167,7 @@ class RenderLoop {
         std::lock_guard<std::mutex> lock(mutex_);
         if (published_.passes == seen) return false;
         seen = published_.passes;
-        out = std::move(published_); // the next pass publishes a whole new one
+        std::swap(out, published_); // the shown pass's buffers go back to the render thread for reuse
         published_.passes = seen;
         return true;
     }
@@ -250,14 +259,16 @@ class RenderLoop {
                 auto t0 = Clock::now();
                 progressive_->pass(*renderer_, &st);
                 double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+                // Copied outside the lock into a recycled buffer (no allocation per pass), then swapped in.
+                next_.image = progressive_->image();
+                next_.samples = progressive_->samples();
+                next_.target = progressive_->target();
+                next_.stats = st;
+                next_.passSeconds = seconds;
+                next_.generation = applied_.generation;
                 std::lock_guard<std::mutex> lock(mutex_);
-                published_.image = progressive_->image();
-                published_.samples = progressive_->samples();
-                published_.target = progressive_->target();
-                published_.stats = st;
-                published_.passSeconds = seconds;
-                published_.generation = applied_.generation;
-                published_.passes += 1;
+                next_.passes = published_.passes + 1;
+                std::swap(next_, published_);
                 glfwPostEmptyEvent(); // wakes the window thread to show it
             }
         } catch (const std::exception& e) {
@@ -278,7 +289,7 @@ class RenderLoop {
     bool quit_ = false, hasFocusRequest_ = false, paused_ = false, busy_ = false;
     glm::vec2 focusRequest_{0.0f};
     float focusDepth_ = -1.0f;
-    Published published_;
+    Published published_, next_; // the newest pass, and the buffer the next one is copied into
     std::string error_;
     std::thread thread_;
 };
@@ -387,6 +398,7 @@ int runViewer(const Options& o) {
         double windowSeconds = 0.0, aloneSeconds = 0.0;
         int benchRound = 0;
         auto phaseStart = Clock::now();
+        double windowCpu = 0.0, phaseCpu0 = threadCpuSeconds(); // this (the window's) thread, in window phases
 
         while (!glfwWindowShouldClose(window)) {
             // Sleep until input or a new pass arrives (the render thread posts an event), so the
@@ -450,6 +462,7 @@ int runViewer(const Options& o) {
                 // End of a window phase: its shown passes, then a phase of passes without the window.
                 windowSeconds += std::chrono::duration<double>(Clock::now() - phaseStart).count();
                 windowPasses += benchPasses - phasePasses0;
+                windowCpu += threadCpuSeconds() - phaseCpu0;
                 loop.pause(true);
                 auto t0 = Clock::now();
                 while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase)
@@ -458,6 +471,7 @@ int runViewer(const Options& o) {
                 loop.pause(false);
                 if (++benchRound == kBenchRounds) glfwSetWindowShouldClose(window, GLFW_TRUE);
                 phaseStart = Clock::now();
+                phaseCpu0 = threadCpuSeconds();
                 phasePasses0 = benchPasses;
             }
 
@@ -620,6 +634,9 @@ int runViewer(const Options& o) {
                         "rendering alone (window overhead %.1f%%; %d alternating phases of %.0f s each)\n",
                         o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
                         shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, kBenchRounds, kBenchPhase);
+            std::printf("drt-view --bench: the window thread's CPU %.2f ms per shown frame (display conversion, "
+                        "upload, panel, swap; the GL driver's own threads not included)\n",
+                        windowPasses > 0 ? 1e3 * windowCpu / double(windowPasses) : 0.0);
         }
         (void)uiFrames;
     }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <unistd.h>
 
 #include <OpenImageIO/imagebuf.h>
@@ -23,37 +25,51 @@ float toneMapChannel(float x, ToneMap t) {
     // Narkowicz 2015: x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), which tends to 2.51 / 2.43;
     // divided by that, it maps 0.18 to 0.26 (sRGB 0.55) and 16 to 0.986, and reaches 1 only at infinity.
     constexpr float a = 2.51f, b = 0.03f, c = 2.43f, d = 0.59f, e = 0.14f;
+    x = std::min(x, 1e9f); // the curve is 1 to 8 bits there, and x * x stays finite
     return x * (a * x + b) / ((x * (c * x + d) + e) * (a / c));
 }
 
+namespace {
+
+/// Table indices (0..4096) of `count` channel values through the tone map (a loop that vectorises).
+template <ToneMap T> void toneMapIndices(const float* in, size_t count, float scale, int32_t* out) {
+    for (size_t k = 0; k < count; ++k) {
+        float x = in[k] * scale;
+        x = x >= 0.0f && x <= std::numeric_limits<float>::max() ? x : 0.0f; // NaN, negative, infinite: black
+        x = std::min(x, 1e9f);                      // the curve is 1 to 8 bits there, and x * x stays finite
+        float m = T == ToneMap::Clamp ? std::min(x, 1.0f)
+                                      : x * (2.51f * x + 0.03f) / ((x * (2.43f * x + 0.59f) + 0.14f) * (2.51f / 2.43f));
+        out[k] = int32_t(m * 4096.0f + 0.5f);
+    }
+}
+
+} // namespace
+
 void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba) {
-    static const std::vector<unsigned char> srgb = [] {
-        std::vector<unsigned char> t(4097);
-        for (size_t j = 0; j < t.size(); ++j) t[j] = (unsigned char)std::lround(255.0f * linearToSrgb(float(j) / 4096.0f));
+    // The sRGB curve in 8 bits, one 32-bit word per entry so that a pixel is three lookups and ORs.
+    static const std::vector<uint32_t> srgb = [] {
+        std::vector<uint32_t> t(4097);
+        for (size_t j = 0; j < t.size(); ++j) t[j] = uint32_t(std::lround(255.0f * linearToSrgb(float(j) / 4096.0f)));
         return t;
     }();
     rgba.resize(img.pixels.size() * 4);
     float scale = std::exp2(display.exposure);
     const float* in = &img.pixels.data()->x;
-    // A row at a time: the tone map over the row's channels (a loop that vectorises), then the table.
-    constexpr size_t kChunk = 3 * 256;
-    float mapped[kChunk];
-    size_t total = img.pixels.size() * 3;
-    for (size_t start = 0; start < total; start += kChunk) {
-        size_t count = std::min(kChunk, total - start);
-        for (size_t k = 0; k < count; ++k) {
-            float x = in[start + k] * scale;
-            x = x >= 0.0f && x <= 3.4e38f ? x : 0.0f; // NaN, negative and infinite values show as black
-            mapped[k] = display.toneMap == ToneMap::Clamp
-                            ? std::min(x, 1.0f)
-                            : x * (2.51f * x + 0.03f) / ((x * (2.43f * x + 0.59f) + 0.14f) * (2.51f / 2.43f));
-        }
-        for (size_t k = 0; k < count; ++k) {
-            size_t c = start + k, pixel = c / 3;
-            rgba[4 * pixel + c % 3] = srgb[size_t(mapped[k] * 4096.0f + 0.5f)];
+    // 256 pixels at a time: the tone map over their channels into table indices, then one 32-bit
+    // RGBA word per pixel.
+    constexpr size_t kPixels = 256;
+    alignas(64) int32_t idx[3 * kPixels];
+    for (size_t p0 = 0; p0 < img.pixels.size(); p0 += kPixels) {
+        size_t n = std::min(kPixels, img.pixels.size() - p0);
+        if (display.toneMap == ToneMap::Clamp) toneMapIndices<ToneMap::Clamp>(in + 3 * p0, 3 * n, scale, idx);
+        else toneMapIndices<ToneMap::Filmic>(in + 3 * p0, 3 * n, scale, idx);
+        unsigned char* out = rgba.data() + 4 * p0;
+        for (size_t i = 0; i < n; ++i) {
+            uint32_t word = srgb[size_t(idx[3 * i])] | srgb[size_t(idx[3 * i + 1])] << 8 | srgb[size_t(idx[3 * i + 2])] << 16 |
+                            0xff000000u; // little-endian: R, G, B, A in memory
+            std::memcpy(out + 4 * i, &word, 4);
         }
     }
-    for (size_t i = 0; i < img.pixels.size(); ++i) rgba[4 * i + 3] = 255;
 }
 
 bool isFloatFormat(const std::string& path) {

@@ -586,10 +586,19 @@ bool Progressive::pass(const Renderer& renderer, RenderStats* stats) {
     Image img = renderer.render(rs_, stats);
     done_ += perPass_;
     float w = float(perPass_), inv = 1.0f / float(done_);
-    for (size_t i = 0; i < sum_.pixels.size(); ++i) {
-        sum_.pixels[i] += img.pixels[i] * w;
-        mean_.pixels[i] = sum_.pixels[i] * inv;
-    }
+    // Accumulated on the render threads, in rows (a serial pass over the image was a few percent of
+    // a 1-spp frame); each pixel's arithmetic is the same whichever thread does it.
+    int threads = rs_.threads > 0 ? rs_.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, rs_.height, 16), [&](const tbb::blocked_range<int>& r) {
+            size_t a = size_t(r.begin()) * size_t(rs_.width), b = size_t(r.end()) * size_t(rs_.width);
+            for (size_t i = a; i < b; ++i) {
+                sum_.pixels[i] += img.pixels[i] * w;
+                mean_.pixels[i] = sum_.pixels[i] * inv;
+            }
+        });
+    });
     return true;
 }
 

@@ -63,6 +63,7 @@ TEST(Image, Rgba8ForTheWindowMatchesThePngWithinOneStep) {
     Image img(300, 2);
     for (int x = 0; x < 300; ++x) img.at(x, 0) = glm::vec3(std::exp2(float(x) * 0.08f - 12.0f), float(x) / 300.0f, 0.5f);
     img.at(0, 1) = glm::vec3(NAN, INFINITY, -1.0f);
+    img.at(1, 1) = glm::vec3(1e30f, 1e38f, 1e9f); // finite but huge (also after the exposure): white
     for (ToneMap t : {ToneMap::Filmic, ToneMap::Clamp}) {
         Display d{1.0f, t};
         std::vector<unsigned char> rgba;
@@ -81,5 +82,6 @@ TEST(Image, Rgba8ForTheWindowMatchesThePngWithinOneStep) {
         }
         EXPECT_LE(worst, 1);
         for (int c = 0; c < 3; ++c) EXPECT_EQ(rgba[size_t(4 * 300 + c)], 0) << c; // pixel (0, 1): black
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(rgba[size_t(4 * 301 + c)], 255) << c; // pixel (1, 1): white
     }
 }

@@ -1,6 +1,7 @@
 // drt-view: the interactive window. A render thread owns the Renderer and accumulates passes
 // (progressive: still views converge to drt-render at the accumulated spp); the window thread
 // handles events, the ImGui panel and shows the latest image, so rendering never blocks input.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -399,6 +400,7 @@ int runViewer(const Options& o) {
         int benchRound = 0;
         auto phaseStart = Clock::now();
         double windowCpu = 0.0, phaseCpu0 = threadCpuSeconds(); // this (the window's) thread, in window phases
+        std::vector<double> roundOverheads;
 
         while (!glfwWindowShouldClose(window)) {
             // Sleep until input or a new pass arrives (the render thread posts an event), so the
@@ -460,14 +462,20 @@ int runViewer(const Options& o) {
             }
             if (o.bench && std::chrono::duration<double>(Clock::now() - phaseStart).count() > kBenchPhase) {
                 // End of a window phase: its shown passes, then a phase of passes without the window.
-                windowSeconds += std::chrono::duration<double>(Clock::now() - phaseStart).count();
-                windowPasses += benchPasses - phasePasses0;
+                double ws = std::chrono::duration<double>(Clock::now() - phaseStart).count();
+                uint64_t wp = benchPasses - phasePasses0, ap = 0;
+                windowSeconds += ws;
+                windowPasses += wp;
                 windowCpu += threadCpuSeconds() - phaseCpu0;
                 loop.pause(true);
                 auto t0 = Clock::now();
                 while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase)
-                    alone->pass(*aloneRenderer), ++alonePasses;
-                aloneSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
+                    alone->pass(*aloneRenderer), ++ap;
+                double as = std::chrono::duration<double>(Clock::now() - t0).count();
+                alonePasses += ap;
+                aloneSeconds += as;
+                // This round's overhead, from its two adjacent phases.
+                if (wp > 0 && ap > 0) roundOverheads.push_back(100.0 * ((double(ap) / as) / (double(wp) / ws) - 1.0));
                 loop.pause(false);
                 if (++benchRound == kBenchRounds) glfwSetWindowShouldClose(window, GLFW_TRUE);
                 phaseStart = Clock::now();
@@ -634,8 +642,13 @@ int runViewer(const Options& o) {
                         "rendering alone (window overhead %.1f%%; %d alternating phases of %.0f s each)\n",
                         o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
                         shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, kBenchRounds, kBenchPhase);
-            std::printf("drt-view --bench: the window thread's CPU %.2f ms per shown frame (display conversion, "
-                        "upload, panel, swap; the GL driver's own threads not included)\n",
+            std::sort(roundOverheads.begin(), roundOverheads.end());
+            double median = roundOverheads.empty() ? 0.0 : roundOverheads[roundOverheads.size() / 2];
+            std::printf("drt-view --bench: window overhead per round (adjacent phases) median %.1f%%, range %.1f%% to "
+                        "%.1f%%; the window thread's CPU %.2f ms per shown frame (display conversion, upload, panel, "
+                        "swap; the GL driver's own threads not included)\n",
+                        median, roundOverheads.empty() ? 0.0 : roundOverheads.front(),
+                        roundOverheads.empty() ? 0.0 : roundOverheads.back(),
                         windowPasses > 0 ? 1e3 * windowCpu / double(windowPasses) : 0.0);
         }
         (void)uiFrames;

@@ -378,7 +378,7 @@ inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
 
 /// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit);
 /// `roulette` is the lane's Dim::Roulette value (read only when rouletted()).
-inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const PathState& st, uint32_t light,
+inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, const PathState& st, uint32_t light,
                        const LightLane& ll, const GlossLane& gl, float roulette, ShadeResult& o) {
     if (ll.ok) {
         o.shadow = true;
@@ -401,7 +401,7 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& hit, const Path
     }
     o.child = true;
     o.childType = RayType::Reflection;
-    o.childOrg = offsetRayOrigin(hit.p, hit.ngf);
+    o.childOrg = offsetRayOrigin(p, ngf);
     o.childDir = r;
     o.childState = st;
     o.childState.weight = weight;
@@ -502,7 +502,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
                          ? ctx.sampler.get1D(st.key, Dim::Roulette)
                          : 0.0f;
-    finishLane(ctx, h, st, li, ll, gl, roulette, out);
+    finishLane(ctx, h.p, h.ngf, st, li, ll, gl, roulette, out);
 }
 
 void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, ShadeResult* out) {
@@ -510,7 +510,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     const Ray16& ray = rh.ray;
     // Gather (scalar: the loads are per lane): hit geometry, throughput and material parameters
     // into SoA arrays; misses, emission and dielectrics are handled here.
-    LaneHit hits[kPacketSize];
+    LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
     alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize];
     alignas(64) float nx[kPacketSize], ny[kPacketSize], nz[kPacketSize];
     alignas(64) float gx[kPacketSize], gy[kPacketSize], gz[kPacketSize];
@@ -521,6 +521,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     alignas(64) float phongN[kPacketSize], glossN[kPacketSize];
     int32_t surface[kPacketSize];
     int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
+    bool anySpec = false, anyGloss = false; // some lane has a highlight / a glossy lobe
     // Loads first (one short loop, so that the lanes' cache misses overlap): each hit's material
     // and interpolated vertex normal; misses take the environment.
     const Material* mats[kPacketSize];
@@ -591,15 +592,19 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         lit = isLit ? n : 0;
         reflective = m.reflects() ? n : 0;
         glossy = isGlossy ? n : 0;
+        anySpec = maxComponent(m.specular) > 0.0f;
+        anyGloss = isGlossy;
+        // The broadcasts in a loop of their own (vectorised), the per-lane gathers in another.
         for (int i = 0; i < n; ++i) {
-            hits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, &m};
             surface[i] = 1;
-            wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
             kdR[i] = m.diffuse.x; kdG[i] = m.diffuse.y; kdB[i] = m.diffuse.z;
             ksR[i] = m.specular.x; ksG[i] = m.specular.y; ksB[i] = m.specular.z;
             rfR[i] = m.reflect.x; rfG[i] = m.reflect.y; rfB[i] = m.reflect.z;
             phongN[i] = m.phongExponent;
             glossN[i] = m.glossExponent;
+        }
+        for (int i = 0; i < n; ++i) {
+            wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
         }
     }
     for (int i = 0; i < n && !oneMaterial; ++i) {
@@ -607,7 +612,6 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         surface[i] = 0;
         SurfaceColors col{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
         if (m) {
-            hits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, m};
             col = m->textured() ? texturedColors(ctx, scene.meshes[rh.hit.geomID[i]], *m, rh.hit.primID[i], rh.hit.u[i],
                                                  rh.hit.v[i], ray.tfar[i])
                                 : SurfaceColors{m->diffuse, m->reflect, m->emission};
@@ -618,6 +622,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             if (m->dielectric) {
                 surface[i] = 2;
                 dielectric += 1;
+                dielectricHits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, m};
             } else {
                 surface[i] = 1;
                 lit += lightSampled(*m) ? 1 : 0;
@@ -642,8 +647,9 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         ctx.sampler.get1DLanes(keys, n, Dim::Split, split);
         for (int i = 0; i < n; ++i)
             if (surface[i] == 2)
-                shadeDielectric(ctx, *hits[i].mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], hits[i].p,
-                                hits[i].nf, hits[i].ngf, hits[i].front, st[i], split[i], out[i]);
+                shadeDielectric(ctx, *dielectricHits[i].mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i],
+                                dielectricHits[i].p, dielectricHits[i].nf, dielectricHits[i].ngf, dielectricHits[i].front,
+                                st[i], split[i], out[i]);
     }
     if (lit + reflective == 0) return;
     alignas(64) float lu[kPacketSize], lv[kPacketSize], gu[kPacketSize], gv[kPacketSize];
@@ -670,8 +676,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // Direct lighting over the lanes (vectorised): one light per lane, chosen by power.
     LightLane ll[kPacketSize];
     if (lit > 0 && !L.lights.empty()) {
-        bool anySpec = false, anyGloss = false;
-        for (int i = 0; i < n; ++i) {
+        for (int i = 0; i < n && !oneMaterial; ++i) { // (one material: known from it)
             anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
             anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
         }
@@ -702,7 +707,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         anyRoulette |= surface[i] == 1 && rouletted(ctx.settings, gl[i]) && st[i].depth + 1 <= ctx.settings.maxDepth;
     if (anyRoulette) ctx.sampler.get1DLanes(keys, n, Dim::Roulette, roulette);
     for (int i = 0; i < n; ++i)
-        if (surface[i] == 1) finishLane(ctx, hits[i], st[i], light[i], ll[i], gl[i], roulette[i], out[i]);
+        if (surface[i] == 1)
+            finishLane(ctx, {px[i], py[i], pz[i]}, {gx[i], gy[i], gz[i]}, st[i], light[i], ll[i], gl[i], roulette[i], out[i]);
 }
 
 glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {

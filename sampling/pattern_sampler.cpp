@@ -112,6 +112,10 @@ void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
                                 glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
     if (bounce > 0 || d > 3) return Sampler::get2DBatch(pixel, first, count, bounce, dim, out);
+    if (first + count <= 256) {
+        for (uint32_t i = 0; i < count; ++i) out[i] = patternValueFirst256(d, pixel, first + i);
+        return;
+    }
     int base = patternOf(pixel.x, pixel.y, dim); // one pixel: one tile lookup
     for (uint32_t i = 0; i < count; ++i) out[i] = patternValue(base, {pixel, first + i, 0}, d);
 }
@@ -126,6 +130,10 @@ void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
                                 float* out) const {
     if (bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice))
         return Sampler::get1DBatch(pixel, first, count, bounce, dim, out);
+    if (first + count <= 256) {
+        for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1DFirst256(uint32_t(dim), pixel, first + i);
+        return;
+    }
     for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1D({pixel, first + i, 0}, uint32_t(dim));
 }
 
@@ -133,22 +141,30 @@ void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::
     uint32_t d = uint32_t(dim);
     // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
     // of the camera-ray lanes (table lookups, inline).
-    bool anyBounce = false;
-    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0;
+    bool anyBounce = false, first256 = true;
+    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0, first256 &= keys[i].sample < 256;
     if (anyBounce || d > 3)
         for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
     if (d > 3) return;
+    if (first256 && !anyBounce) {
+        for (int i = 0; i < count; ++i) out[i] = patternValueFirst256(d, keys[i].pixel, keys[i].sample);
+        return;
+    }
     for (int i = 0; i < count; ++i)
         if (keys[i].bounce == 0) out[i] = patternValue(patternOf(keys[i].pixel.x, keys[i].pixel.y, dim), keys[i], d);
 }
 
 void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
     uint32_t d = uint32_t(dim);
-    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, anyBounce = false;
-    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0;
+    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, anyBounce = false, first256 = true;
+    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0, first256 &= keys[i].sample < 256;
     if (anyBounce || !cooperative)
         for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
     if (!cooperative) return;
+    if (first256 && !anyBounce) {
+        for (int i = 0; i < count; ++i) out[i] = cooperative1DFirst256(d, keys[i].pixel, keys[i].sample);
+        return;
+    }
     for (int i = 0; i < count; ++i)
         if (keys[i].bounce == 0) out[i] = cooperative1D(keys[i], d);
 }

@@ -64,6 +64,21 @@ class PatternSampler final : public Sampler {
         glm::vec2 p = ordered_[d][pattern][slotOf(key, d, pattern, false)];
         return round >= 16 ? jitterPast256(p, key, d) : p;
     }
+    /// patternValue for a camera-ray key among the first 256 samples, without branches (the lanes
+    /// and batch loops run it over every lane; the same table reads, so the same value).
+    glm::vec2 patternValueFirst256(uint32_t d, glm::ivec2 pixel, uint32_t sample) const {
+        uint32_t round = sample >> 4, pattern = (uint32_t(tileOf_[d][pixel.y & 15][pixel.x & 15]) + round * 7u) & 15u;
+        uint32_t j = slots_[d][round][pattern][sample & 15u];
+        uint32_t slot = spp_ > 4 ? j : groupOf(pixel, d) * 4u + j;
+        return ordered_[d][pattern][slot];
+    }
+    /// cooperative1D for a camera-ray key among the first 256 samples, without branches.
+    float cooperative1DFirst256(uint32_t d, glm::ivec2 pixel, uint32_t sample) const {
+        uint32_t round = sample >> 4, p = (uint32_t(tileOf_[d][pixel.y & 15][pixel.x & 15]) + round * 7u) & 15u;
+        uint32_t j = slots_[d][round][p][sample & 15u];
+        uint32_t slot = spp_ > 4 ? j : j * 4u + groupOf(pixel, d);
+        return strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][slot * 16u + p];
+    }
     /// Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
     /// 16 values are stratified and the tile's 256 values are too.
     float cooperative1D(const SampleKey& key, uint32_t d) const {

@@ -662,7 +662,11 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         if (L.lights.size() > 1) {
             float choice[kPacketSize];
             ctx.sampler.get1DLanes(keys, n, Dim::LightChoice, choice);
-            for (int i = 0; i < n; ++i) light[i] = pickLight(L, choice[i]);
+            // pickLight over the lanes, the cdf's entries in the outer loop (the lane loop vectorises).
+            for (size_t j = 0; j + 1 < L.cdf.size(); ++j) {
+                float c = L.cdf[j];
+                for (int i = 0; i < n; ++i) light[i] += choice[i] >= c ? 1u : 0u;
+            }
         }
     }
     if (glossy > 0) {

@@ -16,6 +16,15 @@ int blockOrderKey(glm::vec2 p) {
     return ((m & 1) << 3) | ((m & 2) << 1) | ((m & 4) >> 1) | ((m & 8) >> 3);
 }
 
+/// Whether some key is past the camera ray, and whether all are among the first 256 samples (OR
+/// reductions: a loop without branches).
+void scanKeys(const SampleKey* keys, int count, bool& anyBounce, bool& first256) {
+    uint32_t bounces = 0, samples = 0;
+    for (int i = 0; i < count; ++i) bounces |= keys[i].bounce, samples |= keys[i].sample;
+    anyBounce = bounces != 0;
+    first256 = samples < 256;
+}
+
 float toroidal(float v, float shift) {
     float r = v + shift;
     r -= std::floor(r);
@@ -141,8 +150,8 @@ void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::
     uint32_t d = uint32_t(dim);
     // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
     // of the camera-ray lanes (table lookups, inline).
-    bool anyBounce = false, first256 = true;
-    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0, first256 &= keys[i].sample < 256;
+    bool anyBounce, first256;
+    scanKeys(keys, count, anyBounce, first256);
     if (anyBounce || d > 3)
         for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
     if (d > 3) return;
@@ -156,8 +165,8 @@ void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::
 
 void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
     uint32_t d = uint32_t(dim);
-    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, anyBounce = false, first256 = true;
-    for (int i = 0; i < count; ++i) anyBounce |= keys[i].bounce > 0, first256 &= keys[i].sample < 256;
+    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, anyBounce, first256;
+    scanKeys(keys, count, anyBounce, first256);
     if (anyBounce || !cooperative)
         for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
     if (!cooperative) return;

@@ -77,6 +77,7 @@ struct Worker {
         std::vector<glm::vec3> radiance;
         std::vector<QueuedRay> queue[kRayTypeCount];
         std::vector<std::vector<QueuedShadow>> shadowQueue;
+        std::vector<float> visibility; // a march's light visibility per point
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
@@ -145,7 +146,8 @@ struct Worker {
     March marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm::ivec2 pixel, bool packet) {
         float t0, t1;
         if (!marchInterval(volume->volumes, org, dir, tMax, t0, t1)) return March{};
-        std::vector<float> vis(volume->lights.size() * kVisibilityPoints, 1.0f);
+        std::vector<float>& vis = buffers.visibility; // reused: no allocation per march
+        vis.assign(volume->lights.size() * kVisibilityPoints, 1.0f);
         marchVisibility(org, dir, t0, t1, time, packet, vis.data());
         float jitter = bitsToUnitFloat(hashWords(uint32_t(pixel.x), uint32_t(pixel.y), volume->frameKey, 0x766f6cu));
         March m = marchVolumes(volume->volumes, org, dir, t0, t1, volume->seconds, jitter, volume->lights, vis.data(),

@@ -684,8 +684,9 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
             anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
         }
-        // With few distinct lights among the lanes, one pass per light with its parameters
-        // broadcast (kept where the lane chose it): gathering a light's values per lane cost more.
+        // One light on every lane: its parameters broadcast (gathering them per lane cost more);
+        // lanes with different lights gather (a broadcast pass per light measured 3.6% slower on
+        // billiards' two lights).
         LanesIn in{px, py, pz, nx, ny, nz, gx, gy, gz, ray.dirX, ray.dirY, ray.dirZ, wR, wG, wB, kdR, kdG, kdB,
                    ksR, ksG, ksB, phongN, rfR, rfG, rfB, glossN, lu, lv};
         if (anySpec && anyGloss) lightLanes<true, true>(L, light, n, in, ll);

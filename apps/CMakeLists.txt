@@ -1,6 +1,6 @@
 add_library(drt_apps_common STATIC options.cpp)
 target_include_directories(drt_apps_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(drt_apps_common PUBLIC drt_renderer CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(drt_apps_common PUBLIC drt_renderer CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 
 add_executable(drt-render drt_render.cpp)
 target_link_libraries(drt-render PRIVATE drt_apps_common)

@@ -129,6 +129,7 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
 } // namespace
 
 int main(int argc, char** argv) {
+    drt::stopIdleBlasThreads();
     std::vector<std::string> scenePaths;
     int frame = -1;
     drt::RenderSettings rs;

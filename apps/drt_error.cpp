@@ -130,6 +130,7 @@ int run(const Options& o) {
 } // namespace
 
 int main(int argc, char** argv) {
+    drt::stopIdleBlasThreads();
     Options o;
     o.render.width = o.render.height = 256;
     CLI::App app{"drt-error: error against render time for each sampler, tiling and sample count"};

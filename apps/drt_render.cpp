@@ -307,6 +307,7 @@ int run(const Options& o) {
 int runMain(int argc, char** argv);
 
 int main(int argc, char** argv) {
+    drt::stopIdleBlasThreads();
     startCluster(argc, argv);
     return finishCluster(runMain(argc, argv));
 }

@@ -257,6 +257,7 @@ int run(const Options& o) {
 } // namespace
 
 int main(int argc, char** argv) {
+    drt::stopIdleBlasThreads();
     Options o;
     o.render.width = o.render.height = 128;
     CLI::App app{"drt-stats: coherence statistics (triangle tests per ray, active lanes, ns per ray) over a sweep, as CSV"};

@@ -665,6 +665,7 @@ int runViewer(const Options& o) {
 } // namespace
 
 int main(int argc, char** argv) {
+    drt::stopIdleBlasThreads();
     Options o;
     o.render.width = 512;
     o.render.height = 512;

@@ -4,11 +4,18 @@
 #include <cstdio>
 #include <fstream>
 #include <thread>
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include "sampling/error.h"
 
 namespace drt {
+
+void stopIdleBlasThreads() {
+    // Looked up at run time: drt does not link OpenBLAS itself (it comes in with OpenImageIO).
+    using Shutdown = int (*)();
+    if (auto shutdown = reinterpret_cast<Shutdown>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"))) shutdown();
+}
 
 void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help) {
     app.add_option_function<std::string>(

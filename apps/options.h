@@ -18,6 +18,13 @@ struct SceneOverrides {
     bool noSky = false;   // the sky's mean colour instead of the sky
 };
 
+/// Stops OpenBLAS's thread pool, which OpenImageIO's dependencies (OpenCV, LAPACK) load into every
+/// drt process: its threads busy-wait for about 0.1 s after start-up (2^28 cycles) before they
+/// sleep, which on two cores took half the machine from a first frame (cornell at 1 spp: 0.063 ->
+/// 0.032 s). drt makes no BLAS calls; OpenBLAS restarts the pool if anything ever does. A no-op
+/// where OpenBLAS is not loaded. The apps call it first thing.
+void stopIdleBlasThreads();
+
 /// --res WxH into rs.width and rs.height.
 void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help);
 void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width);

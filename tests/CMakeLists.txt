@@ -16,6 +16,7 @@ drt_test(render_test drt_renderer)
 drt_test(scene_test drt_renderer)
 drt_test(gltf_test drt_renderer)
 drt_test(image_test drt_renderer)
+drt_test(options_test drt_apps_common)
 
 drt_test(batch_test drt_renderer)
 target_compile_definitions(batch_test PRIVATE DRT_RENDER_BIN="$<TARGET_FILE:drt-render>")

@@ -15,6 +15,7 @@
 #include <time.h>
 
 #define GL_SILENCE_DEPRECATION
+#define GL_GLEXT_PROTOTYPES // glBlitFramebuffer and the framebuffer calls (OpenGL 3.0 core)
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
@@ -368,8 +369,9 @@ int runViewer(const Options& o) {
     ImGui_ImplGlfw_InitForOpenGL(window, true);
     ImGui_ImplOpenGL3_Init("#version 330 core");
 
-    GLuint texture = 0;
+    GLuint texture = 0, imageFramebuffer = 0; // the shown pass, and a framebuffer to blit it from
     glGenTextures(1, &texture);
+    glGenFramebuffers(1, &imageFramebuffer);
     glBindTexture(GL_TEXTURE_2D, texture);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -419,6 +421,9 @@ int runViewer(const Options& o) {
                 if (img.width != textureWidth || img.height != textureHeight) {
                     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
                     textureWidth = img.width, textureHeight = img.height;
+                    glBindFramebuffer(GL_READ_FRAMEBUFFER, imageFramebuffer);
+                    glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
+                    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
                 } else {
                     glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
                 }
@@ -491,9 +496,6 @@ int runViewer(const Options& o) {
             glfwGetFramebufferSize(window, &fbw, &fbh);
             int ww, wh;
             glfwGetWindowSize(window, &ww, &wh);
-            // The image fills the window (a minimised window has no size: nothing to draw).
-            if (ww > 0 && wh > 0 && shown.image.width > 0)
-                ImGui::GetBackgroundDrawList()->AddImage((ImTextureID)(intptr_t)texture, ImVec2(0, 0), ImVec2(float(ww), float(wh)));
             // Mouse: left drag orbits, a left click focuses on the surface under the cursor, right drag flies.
             if (!io.WantCaptureMouse && ww > 0 && wh > 0) {
                 double x, y;
@@ -611,8 +613,18 @@ int runViewer(const Options& o) {
 
             ImGui::Render();
             glViewport(0, 0, fbw, fbh);
-            glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
-            glClear(GL_COLOR_BUFFER_BIT);
+            // The image fills the window, copied by a blit (no shading or blending: with software GL
+            // a textured full-window quad was most of the window's cost), its first row at the top;
+            // the panel is drawn over it. A minimised window has no size: nothing to draw.
+            if (fbw > 0 && fbh > 0 && textureWidth > 0) {
+                glBindFramebuffer(GL_READ_FRAMEBUFFER, imageFramebuffer);
+                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+                glBlitFramebuffer(0, 0, textureWidth, textureHeight, 0, fbh, fbw, 0, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+                glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+            } else {
+                glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+                glClear(GL_COLOR_BUFFER_BIT);
+            }
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
             if (!o.capture.empty() && glfwWindowShouldClose(window) && fbw > 0 && fbh > 0) {
                 // The whole window as drawn (panel included), rows flipped to top-down.
@@ -653,6 +665,7 @@ int runViewer(const Options& o) {
         }
         (void)uiFrames;
     }
+    glDeleteFramebuffers(1, &imageFramebuffer);
     glDeleteTextures(1, &texture);
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();

@@ -16,13 +16,11 @@ int blockOrderKey(glm::vec2 p) {
     return ((m & 1) << 3) | ((m & 2) << 1) | ((m & 4) >> 1) | ((m & 8) >> 3);
 }
 
-/// Whether some key is past the camera ray, and whether all are among the first 256 samples (OR
-/// reductions: a loop without branches).
-void scanKeys(const SampleKey* keys, int count, bool& anyBounce, bool& first256) {
-    uint32_t bounces = 0, samples = 0;
-    for (int i = 0; i < count; ++i) bounces |= keys[i].bounce, samples |= keys[i].sample;
-    anyBounce = bounces != 0;
-    first256 = samples < 256;
+/// Whether some key is past the camera ray (an OR reduction: a loop without branches).
+bool anyBounce(const SampleKey* keys, int count) {
+    uint32_t bounces = 0;
+    for (int i = 0; i < count; ++i) bounces |= keys[i].bounce;
+    return bounces != 0;
 }
 
 float toroidal(float v, float shift) {
@@ -90,7 +88,7 @@ float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
 uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
     // A pseudo-random pairing of sample indices with pattern points, different per dimension,
     // pattern and round, so that dimensions do not correlate within a pixel. Below 16 spp only the
-    // order within the pixel's group of four (see slotOf).
+    // order within the pixel's group of four (see patternValue).
     uint32_t h = hashWords(d, pattern, round, seed_, 0x51075);
     if (spp_ <= 4) return permuteIndex(j, 4, h);
     return permuteIndex(j, 16, h);
@@ -99,14 +97,20 @@ uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, u
 
 
 
-glm::vec2 PatternSampler::jitterPast256(glm::vec2 p, const SampleKey& key, uint32_t d) const {
-    // Past 256 samples the set repeats: jitter each point within a cell-sized neighbourhood,
-    // which turns a lattice into jittered strata.
+glm::vec2 PatternSampler::patternValuePast256(int basePattern, const SampleKey& key, uint32_t d) const {
+    // Past 256 samples (so spp > 4: whole patterns) the set repeats: each point jittered within a
+    // cell-sized neighbourhood, which turns a lattice into jittered strata.
+    uint32_t round = key.sample / 16, pattern = uint32_t(basePattern + int(round) * 7) % 16;
+    glm::vec2 p = ordered_[d][pattern][computeSlot(key.sample % 16, d, pattern, round)];
     uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, d, seed_ ^ 0x5417u);
     return {toroidal(p.x, (bitsToUnitFloat(h) - 0.5f) / 16.0f), toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
 }
 
-float PatternSampler::shiftPast256(float t, const SampleKey& key, uint32_t d) const {
+float PatternSampler::cooperative1DPast256(const SampleKey& key, uint32_t d) const {
+    // Past 256 samples the strata repeat, shifted toroidally by up to half a stratum.
+    uint32_t round = key.sample / 16;
+    uint32_t p = uint32_t(patternOf(key.pixel.x, key.pixel.y, Dim(d)) + int(round) * 7) % 16;
+    float t = strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][computeSlot(key.sample % 16, d, p, round) * 16 + p];
     uint32_t shiftSalt = d == uint32_t(Dim::Time) ? 0x7u : 0x70u + d;
     return toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
 }
@@ -121,10 +125,6 @@ void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
                                 glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
     if (bounce > 0 || d > 3) return Sampler::get2DBatch(pixel, first, count, bounce, dim, out);
-    if (first + count <= 256) {
-        for (uint32_t i = 0; i < count; ++i) out[i] = patternValueFirst256(d, pixel, first + i);
-        return;
-    }
     int base = patternOf(pixel.x, pixel.y, dim); // one pixel: one tile lookup
     for (uint32_t i = 0; i < count; ++i) out[i] = patternValue(base, {pixel, first + i, 0}, d);
 }
@@ -139,10 +139,6 @@ void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
                                 float* out) const {
     if (bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice))
         return Sampler::get1DBatch(pixel, first, count, bounce, dim, out);
-    if (first + count <= 256) {
-        for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1DFirst256(uint32_t(dim), pixel, first + i);
-        return;
-    }
     for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1D({pixel, first + i, 0}, uint32_t(dim));
 }
 
@@ -150,30 +146,20 @@ void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::
     uint32_t d = uint32_t(dim);
     // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
     // of the camera-ray lanes (table lookups, inline).
-    bool anyBounce, first256;
-    scanKeys(keys, count, anyBounce, first256);
-    if (anyBounce || d > 3)
+    bool bounced = anyBounce(keys, count);
+    if (bounced || d > 3)
         for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
     if (d > 3) return;
-    if (first256 && !anyBounce) {
-        for (int i = 0; i < count; ++i) out[i] = patternValueFirst256(d, keys[i].pixel, keys[i].sample);
-        return;
-    }
     for (int i = 0; i < count; ++i)
         if (keys[i].bounce == 0) out[i] = patternValue(patternOf(keys[i].pixel.x, keys[i].pixel.y, dim), keys[i], d);
 }
 
 void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
     uint32_t d = uint32_t(dim);
-    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, anyBounce, first256;
-    scanKeys(keys, count, anyBounce, first256);
-    if (anyBounce || !cooperative)
+    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, bounced = anyBounce(keys, count);
+    if (bounced || !cooperative)
         for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
     if (!cooperative) return;
-    if (first256 && !anyBounce) {
-        for (int i = 0; i < count; ++i) out[i] = cooperative1DFirst256(d, keys[i].pixel, keys[i].sample);
-        return;
-    }
     for (int i = 0; i < count; ++i)
         if (keys[i].bounce == 0) out[i] = cooperative1D(keys[i], d);
 }

@@ -34,58 +34,36 @@ class PatternSampler final : public Sampler {
     static constexpr uint32_t kSlotRounds = 16; // rounds of 16 samples whose slots are tabulated
     float stratumValue(uint32_t stratum, uint32_t d) const;
     uint32_t computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
-    // Samples past 256 (rare): the repeated set jittered (2D) or shifted (1D); out of line.
-    glm::vec2 jitterPast256(glm::vec2 p, const SampleKey& key, uint32_t d) const;
-    float shiftPast256(float t, const SampleKey& key, uint32_t d) const;
+    // Samples past 256 (rare, spp > 256): the repeated set jittered (2D) or shifted (1D); out of line.
+    [[gnu::cold]] glm::vec2 patternValuePast256(int basePattern, const SampleKey& key, uint32_t d) const;
+    [[gnu::cold]] float cooperative1DPast256(const SampleKey& key, uint32_t d) const;
 
     /// The group of four (below 16 spp) a pixel takes for dimension d.
     uint32_t groupOf(glm::ivec2 pixel, uint32_t d) const {
         glm::ivec2 o = offset_[d];
         return ((uint32_t(pixel.x + o.x) & 1u) << 1 | (uint32_t(pixel.y + o.y) & 1u)) ^ groupXor_[d];
     }
-    uint32_t sampleSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
-        if (round < kSlotRounds) return slots_[d][round][pattern][j];
-        return computeSlot(j, d, pattern, round);
-    }
-    /// The slot of a sample in its pattern. Below 16 spp: 2D dimensions take one aligned group of
-    /// four of the block order (one point per quadrant; the four pixels of a 2x2 block take the four
-    /// groups, so together they fill every 4x4 cell); 1D dimensions take every fourth stratum,
-    /// offset by the group.
-    uint32_t slotOf(const SampleKey& key, uint32_t d, uint32_t pattern, bool oneD) const {
-        uint32_t round = key.sample / 16, j = sampleSlot(key.sample % 16, d, pattern, round);
-        if (spp_ > 4) return j;
-        uint32_t g = groupOf(key.pixel, d);
-        return oneD ? j * 4u + g : g * 4u + j;
-    }
     /// A 2D dimension's value: round r of 16 samples uses another pattern of the same set (7 is
-    /// coprime with 16), the sample's slot in it.
+    /// coprime with 16), the sample's slot in it (tabulated for the first 16 rounds). Below 16 spp
+    /// a pixel takes one aligned group of four of the block order (one point per quadrant; the four
+    /// pixels of a 2x2 block take the four groups, so together they fill every 4x4 cell). Inline
+    /// and without branches below 256 samples: the lanes and batch loops run it over every lane.
     glm::vec2 patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
-        uint32_t round = key.sample / 16, pattern = uint32_t(basePattern + int(round) * 7) % 16;
-        glm::vec2 p = ordered_[d][pattern][slotOf(key, d, pattern, false)];
-        return round >= 16 ? jitterPast256(p, key, d) : p;
-    }
-    /// patternValue for a camera-ray key among the first 256 samples, without branches (the lanes
-    /// and batch loops run it over every lane; the same table reads, so the same value).
-    glm::vec2 patternValueFirst256(uint32_t d, glm::ivec2 pixel, uint32_t sample) const {
-        uint32_t round = sample >> 4, pattern = (uint32_t(tileOf_[d][pixel.y & 15][pixel.x & 15]) + round * 7u) & 15u;
-        uint32_t j = slots_[d][round][pattern][sample & 15u];
-        uint32_t slot = spp_ > 4 ? j : groupOf(pixel, d) * 4u + j;
-        return ordered_[d][pattern][slot];
-    }
-    /// cooperative1D for a camera-ray key among the first 256 samples, without branches.
-    float cooperative1DFirst256(uint32_t d, glm::ivec2 pixel, uint32_t sample) const {
-        uint32_t round = sample >> 4, p = (uint32_t(tileOf_[d][pixel.y & 15][pixel.x & 15]) + round * 7u) & 15u;
-        uint32_t j = slots_[d][round][p][sample & 15u];
-        uint32_t slot = spp_ > 4 ? j : j * 4u + groupOf(pixel, d);
-        return strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][slot * 16u + p];
+        if (key.sample >= 256) [[unlikely]]
+            return patternValuePast256(basePattern, key, d);
+        uint32_t round = key.sample >> 4, pattern = (uint32_t(basePattern) + round * 7u) & 15u;
+        uint32_t j = slots_[d][round][pattern][key.sample & 15u];
+        return ordered_[d][pattern][spp_ > 4 ? j : groupOf(key.pixel, d) * 4u + j];
     }
     /// Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
-    /// 16 values are stratified and the tile's 256 values are too.
+    /// 16 values are stratified and the tile's 256 values are too; below 16 spp a pixel takes every
+    /// fourth stratum of its pattern's, offset by its group.
     float cooperative1D(const SampleKey& key, uint32_t d) const {
-        uint32_t round = key.sample / 16;
-        uint32_t p = uint32_t(patternOf(key.pixel.x, key.pixel.y, Dim(d)) + int(round) * 7) % 16;
-        float t = strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][slotOf(key, d, p, true) * 16 + p];
-        return round >= 16 ? shiftPast256(t, key, d) : t;
+        if (key.sample >= 256) [[unlikely]]
+            return cooperative1DPast256(key, d);
+        uint32_t round = key.sample >> 4, p = (uint32_t(patternOf(key.pixel.x, key.pixel.y, Dim(d))) + round * 7u) & 15u;
+        uint32_t j = slots_[d][round][p][key.sample & 15u];
+        return strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][(spp_ > 4 ? j : j * 4u + groupOf(key.pixel, d)) * 16u + p];
     }
     std::string strategy_;
     Tiling tiling_;

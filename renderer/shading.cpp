@@ -437,6 +437,30 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         const LightSelection::Entry e = L.lights[light[0]];
         return lightPass<Spec, Gloss>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
     }
+    // Two lights among the lanes (two-light scenes: most mixed packets): each parameter a select
+    // between the two lights' (the same values as gathering them: the same bits).
+    uint32_t other = light[0]; // the first lane's light other than lane 0's
+    for (int i = 1; i < n; ++i) other = other == light[0] ? light[i] : other;
+    bool two = true;
+    for (int i = 1; i < n; ++i) two &= (light[i] == light[0]) | (light[i] == other);
+    if (two) {
+        const LightSelection::Entry a = L.lights[light[0]], b = L.lights[other];
+        alignas(64) int32_t isB[kPacketSize];
+        for (int i = 0; i < n; ++i) isB[i] = light[i] != light[0];
+        return lightPass<Spec, Gloss>(in, n, ll, [&](int i) {
+            bool s = isB[i] != 0;
+            LightSelection::Entry e;
+            e.cx = s ? b.cx : a.cx; e.cy = s ? b.cy : a.cy; e.cz = s ? b.cz : a.cz;
+            e.ux = s ? b.ux : a.ux; e.uy = s ? b.uy : a.uy; e.uz = s ? b.uz : a.uz;
+            e.vx = s ? b.vx : a.vx; e.vy = s ? b.vy : a.vy; e.vz = s ? b.vz : a.vz;
+            e.nx = s ? b.nx : a.nx; e.ny = s ? b.ny : a.ny; e.nz = s ? b.nz : a.nz;
+            e.ir = s ? b.ir : a.ir; e.ig = s ? b.ig : a.ig; e.ib = s ? b.ib : a.ib; e.pdf = s ? b.pdf : a.pdf;
+            e.misArea = s ? b.misArea : a.misArea; e.follow = s ? b.follow : a.follow;
+            e.lambert = s ? b.lambert : a.lambert;
+            e.spotScale = s ? b.spotScale : a.spotScale; e.spotOffset = s ? b.spotOffset : a.spotOffset;
+            return e;
+        });
+    }
     alignas(64) uint32_t lanes[kPacketSize];
     std::memcpy(lanes, light, sizeof(uint32_t) * size_t(n));
     const LightSelection::Entry* entries = L.lights.data();

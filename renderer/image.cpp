@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <limits>
 #include <unistd.h>
 
 #include <OpenImageIO/imagebuf.h>
@@ -33,14 +32,7 @@ namespace {
 
 /// Table indices (0..4096) of `count` channel values through the tone map (a loop that vectorises).
 template <ToneMap T> void toneMapIndices(const float* in, size_t count, float scale, int32_t* out) {
-    for (size_t k = 0; k < count; ++k) {
-        float x = in[k] * scale;
-        x = x >= 0.0f && x <= std::numeric_limits<float>::max() ? x : 0.0f; // NaN, negative, infinite: black
-        x = std::min(x, 1e9f);                      // the curve is 1 to 8 bits there, and x * x stays finite
-        float m = T == ToneMap::Clamp ? std::min(x, 1.0f)
-                                      : x * (2.51f * x + 0.03f) / ((x * (2.43f * x + 0.59f) + 0.14f) * (2.51f / 2.43f));
-        out[k] = int32_t(m * 4096.0f + 0.5f);
-    }
+    for (size_t k = 0; k < count; ++k) out[k] = int32_t(toneMapChannel(in[k] * scale, T) * 4096.0f + 0.5f);
 }
 
 } // namespace

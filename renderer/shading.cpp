@@ -371,6 +371,15 @@ inline uint32_t pickLight(const LightSelection& L, float u) {
     return li;
 }
 
+/// pickLight over a packet's lanes into `light` (zeroed by the caller), the cdf's entries in the
+/// outer loop so that the lane loop vectorises.
+inline void pickLights(const LightSelection& L, const float* u, int n, uint32_t* light) {
+    for (size_t j = 0; j + 1 < L.cdf.size(); ++j) {
+        float c = L.cdf[j];
+        for (int i = 0; i < n; ++i) light[i] += u[i] >= c ? 1u : 0u;
+    }
+}
+
 /// True when a lane's reflection ray goes through Russian roulette (its throughput is weak).
 inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
     return gl.ok && std::max(gl.r, std::max(gl.g, gl.b)) < rs.rouletteWeight;
@@ -686,11 +695,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         if (L.lights.size() > 1) {
             float choice[kPacketSize];
             ctx.sampler.get1DLanes(keys, n, Dim::LightChoice, choice);
-            // pickLight over the lanes, the cdf's entries in the outer loop (the lane loop vectorises).
-            for (size_t j = 0; j + 1 < L.cdf.size(); ++j) {
-                float c = L.cdf[j];
-                for (int i = 0; i < n; ++i) light[i] += choice[i] >= c ? 1u : 0u;
-            }
+            pickLights(L, choice, n, light);
         }
     }
     if (glossy > 0) {
@@ -708,9 +713,9 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
             anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
         }
-        // One light on every lane: its parameters broadcast (gathering them per lane cost more);
-        // lanes with different lights gather (a broadcast pass per light measured 3.6% slower on
-        // billiards' two lights).
+        // One light on every lane: its parameters broadcast; two: a select per parameter; more: a
+        // gather per lane (gathers cost the most; a broadcast pass per light measured 3.6% slower
+        // on billiards' two lights than gathering).
         LanesIn in{px, py, pz, nx, ny, nz, gx, gy, gz, ray.dirX, ray.dirY, ray.dirZ, wR, wG, wB, kdR, kdG, kdB,
                    ksR, ksG, ksB, phongN, rfR, rfG, rfB, glossN, lu, lv};
         if (anySpec && anyGloss) lightLanes<true, true>(L, light, n, in, ll);

@@ -10,6 +10,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imagecache.h>
+#include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
 
 #include "sampling/error.h"
@@ -111,10 +112,45 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
     static std::atomic<uint64_t> serial{0};
     e.name = OIIO::ustring("drt-texture:" + std::to_string(serial.fetch_add(1)) + ".exr");
     {
-        OIIO::Filesystem::IOVecOutput out(e.exr);
-        lin.set_write_ioproxy(&out);
-        if (!lin.write(e.name.string(), OIIO::TypeDesc::HALF, "openexr"))
+        // Tiled, with its MIP levels made here (each the 2x2 box average of the one above, sizes
+        // rounded down as OpenEXR does): the TextureSystem reads tiles as they are needed instead of
+        // making each level from the full image on first use (most of a first frame's texture time).
+        OIIO::Filesystem::IOVecOutput vec(e.exr);
+        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("openexr");
+        if (!out || !out->set_ioproxy(&vec)) throw Error(source, "cannot prepare image " + name + ": no OpenEXR writer");
+        OIIO::ImageSpec level = lin.spec();
+        level.set_format(OIIO::TypeDesc::HALF);
+        level.tile_width = level.tile_height = 64;
+        level.tile_depth = 1;
+        level.attribute("textureformat", "Plain Texture");
+        level.attribute("openexr:roundingmode", 0); // ROUND_DOWN
+        level.attribute("compression", "none");
+        std::vector<float> pixels(size_t(level.width) * size_t(level.height) * size_t(channels));
+        if (!lin.get_pixels(OIIO::ROI(0, level.width, 0, level.height, 0, 1, 0, channels), OIIO::TypeDesc::FLOAT, pixels.data()))
             throw Error(source, "cannot prepare image " + name + ": " + lin.geterror());
+        for (bool first = true;; first = false) {
+            if (!out->open(e.name.string(), level, first ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) ||
+                !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()))
+                throw Error(source, "cannot prepare image " + name + ": " + out->geterror());
+            if (level.width == 1 && level.height == 1) break;
+            // The next level: each texel the mean of the (up to) 2x2 texels above it.
+            int w = level.width, h = level.height, nw = std::max(1, w / 2), nh = std::max(1, h / 2);
+            int sx = w > 1 ? 2 : 1, sy = h > 1 ? 2 : 1;
+            std::vector<float> next(size_t(nw) * size_t(nh) * size_t(channels));
+            for (int y = 0; y < nh; ++y)
+                for (int x = 0; x < nw; ++x)
+                    for (int c = 0; c < channels; ++c) {
+                        float sum = 0.0f;
+                        for (int j = 0; j < sy; ++j)
+                            for (int i = 0; i < sx; ++i)
+                                sum += pixels[(size_t(y * sy + j) * size_t(w) + size_t(x * sx + i)) * size_t(channels) + size_t(c)];
+                        next[(size_t(y) * size_t(nw) + size_t(x)) * size_t(channels) + size_t(c)] = sum / float(sx * sy);
+                    }
+            pixels = std::move(next);
+            level.width = level.full_width = nw;
+            level.height = level.full_height = nh;
+        }
+        if (!out->close()) throw Error(source, "cannot prepare image " + name + ": " + out->geterror());
     }
     e.reader = std::make_unique<OIIO::Filesystem::IOMemReader>(e.exr.data(), e.exr.size());
     OIIO::ImageSpec config;

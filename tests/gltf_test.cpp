@@ -17,6 +17,7 @@
 #include "renderer/image.h"
 #include "renderer/renderer.h"
 #include "renderer/scene.h"
+#include "renderer/texture.h"
 #include "sampling/error.h"
 #include "sampling/warps.h"
 
@@ -331,6 +332,37 @@ TEST(GltfTextures, CheckerAtOnePixelPerTexelIsReproduced) {
     EXPECT_LT(worstInterior, 0.01) << "interior pixels: worst relative error";
     EXPECT_LT(worstEdge, 0.25 * contrast / loTexel) << "edge pixels";
     EXPECT_LT(sumDiff / (n * n), edgeFraction * contrast / 8.0 + 2e-3) << "mean |difference|";
+}
+
+TEST(GltfTextures, MipLevelsAverageTheTexelsBelow) {
+    // A one-texel checker (linear 0 and 1; a 64x48 image, and a 5x3 one for the rounded-down level
+    // sizes): a footprint of one texel reads the texel itself, one as wide as the image reads a
+    // coarse MIP level, which averages to 1/2 (within the 8-bit PNG and half-float storage).
+    for (glm::ivec2 size : {glm::ivec2(64, 48), glm::ivec2(5, 3)}) {
+        Image tex(size.x, size.y);
+        for (int y = 0; y < size.y; ++y)
+            for (int x = 0; x < size.x; ++x) tex.at(x, y) = glm::vec3(float((x + y) % 2));
+        std::string png = ::testing::TempDir() + "mip.png";
+        writeImage(tex, png, Display{0.0f, ToneMap::Clamp});
+        std::ifstream in(png, std::ios::binary);
+        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        TextureSet set;
+        int id = set.add(png, "mip.png", bytes, false, TextureWrap::Repeat, TextureWrap::Repeat);
+        glm::vec2 texel(1.0f / float(size.x), 1.0f / float(size.y));
+        for (glm::ivec2 t : {glm::ivec2(0, 0), glm::ivec2(1, 0), glm::ivec2(2, 1)}) {
+            glm::vec2 st = (glm::vec2(t) + 0.5f) * texel;
+            EXPECT_NEAR(set.lookup(id, st, 0.01f * texel.x).x, float((t.x + t.y) % 2), 1e-3f) << size.x << " texel " << t.x;
+        }
+        if (size.x % 2 == 0 && size.y % 2 == 0) {
+            // Even sizes: every level is an exact average, 1/2 from the first level down.
+            EXPECT_NEAR(set.lookup(id, {0.5f, 0.5f}, 1.0f).x, 0.5f, 2e-3f);
+            EXPECT_NEAR(set.lookup(id, {0.3f, 0.7f}, 4.0f * texel.x).x, 0.5f, 2e-3f);
+        } else {
+            float v = set.lookup(id, {0.5f, 0.5f}, 1.0f).x;
+            EXPECT_GT(v, 0.2f);
+            EXPECT_LT(v, 0.8f);
+        }
+    }
 }
 
 TEST(GltfTextures, TransformAndWrapFollowKhrTextureTransform) {

@@ -49,8 +49,9 @@ constexpr int64_t kMaxTexturePixels = int64_t(1) << 24; // 16 Mpixels (4096 x 40
 } // namespace
 
 struct TextureSet::Impl {
-    /// One image: its name in the TextureSystem, its linear half-float EXR bytes (which the
-    /// TextureSystem reads through the proxy, so both live as long as the set) and its options.
+    /// One image: its name in the TextureSystem, its linear half-float EXR bytes, tiled and
+    /// MIP-mapped (which the TextureSystem reads through the proxy, so both live as long as the
+    /// set), and its options.
     struct Entry {
         OIIO::ustring name;
         std::vector<unsigned char> exr;
@@ -66,8 +67,8 @@ struct TextureSet::Impl {
 
 TextureSet::TextureSet() : impl_(std::make_unique<Impl>()) {
     // OpenImageIO's process-wide TextureSystem (a private one cannot be destroyed cleanly: 2.4's
-    // TextureSystem::destroy deletes it through the wrong type, which AddressSanitizer reports):
-    // MIP levels made on the fly for the untiled images it is given.
+    // TextureSystem::destroy deletes it through the wrong type, which AddressSanitizer reports).
+    // The set's images come tiled and MIP-mapped (add); automip would make the levels of any other.
     impl_->ts = OIIO::TextureSystem::create(true);
     impl_->ts->attribute("automip", 1);
     impl_->ts->attribute("autotile", 64);

@@ -22,9 +22,9 @@ struct TextureRef {
     }
 };
 
-/// The scene's texture images, filtered through OpenImageIO's TextureSystem (mip-mapped on the fly
-/// and cached). Images are decoded once at load, converted to linear values where they are sRGB
-/// encoded (glTF colour textures), and handed to the TextureSystem from memory. Thread-safe lookups.
+/// The scene's texture images, filtered through OpenImageIO's TextureSystem (tiles cached). Images
+/// are decoded once at load, converted to linear values where they are sRGB encoded (glTF colour
+/// textures), given their MIP levels, and handed to the TextureSystem from memory. Thread-safe lookups.
 class TextureSet {
   public:
     TextureSet();

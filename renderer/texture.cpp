@@ -120,6 +120,9 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("openexr");
         if (!out || !out->set_ioproxy(&vec)) throw Error(source, "cannot prepare image " + name + ": no OpenEXR writer");
         OIIO::ImageSpec level = lin.spec();
+        level.x = level.y = level.full_x = level.full_y = 0; // the data window is the texture
+        level.full_width = level.width;
+        level.full_height = level.height;
         level.set_format(OIIO::TypeDesc::HALF);
         level.tile_width = level.tile_height = 64;
         level.tile_depth = 1;
@@ -127,7 +130,9 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
         level.attribute("openexr:roundingmode", 0); // ROUND_DOWN
         level.attribute("compression", "none");
         std::vector<float> pixels(size_t(level.width) * size_t(level.height) * size_t(channels));
-        if (!lin.get_pixels(OIIO::ROI(0, level.width, 0, level.height, 0, 1, 0, channels), OIIO::TypeDesc::FLOAT, pixels.data()))
+        OIIO::ROI all = lin.roi();
+        all.chbegin = 0, all.chend = channels;
+        if (!lin.get_pixels(all, OIIO::TypeDesc::FLOAT, pixels.data()))
             throw Error(source, "cannot prepare image " + name + ": " + lin.geterror());
         for (bool first = true;; first = false) {
             if (!out->open(e.name.string(), level, first ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) ||

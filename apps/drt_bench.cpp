@@ -14,11 +14,6 @@
 
 namespace {
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
 /// One scene to measure: a file and, for animations, the frame.
 struct BenchScene {
     std::string path;
@@ -73,9 +68,9 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
     size_t naive = 0;
     for (size_t c = 0; c < nc; ++c)
         if (configs[c].mode == drt::RenderMode::Naive) naive = c;
-    double naiveMed = median(secs[naive]);
+    double naiveMed = drt::median(secs[naive]);
     for (size_t c = 0; c < nc; ++c) {
-        double med = median(secs[c]);
+        double med = drt::median(secs[c]);
         const drt::RenderStats& st = stats[c];
         nlohmann::json cj = {{"median_seconds", med},
                              {"all_seconds", secs[c]},
@@ -103,7 +98,7 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
             // Embree thread-seconds per ray type, median over the runs.
             std::printf("  embree s");
             for (int t = 0; t < drt::kRayTypeCount; ++t) {
-                double m = median(typeSecs[c][size_t(t)]);
+                double m = drt::median(typeSecs[c][size_t(t)]);
                 cj["embree_seconds_median"][drt::rayTypeName(drt::RayType(t))] = m;
                 std::printf(" %s %.3f", drt::rayTypeName(drt::RayType(t)), m);
             }

@@ -654,13 +654,12 @@ int runViewer(const Options& o) {
                         "rendering alone (window overhead %.1f%%; %d alternating phases of %.0f s each)\n",
                         o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
                         shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, kBenchRounds, kBenchPhase);
-            std::sort(roundOverheads.begin(), roundOverheads.end());
-            double median = roundOverheads.empty() ? 0.0 : roundOverheads[roundOverheads.size() / 2];
+            auto [lowest, highest] = std::minmax_element(roundOverheads.begin(), roundOverheads.end());
+            bool rounds = !roundOverheads.empty();
             std::printf("drt-view --bench: window overhead per round (adjacent phases) median %.1f%%, range %.1f%% to "
                         "%.1f%%; the window thread's CPU %.2f ms per shown frame (display conversion, upload, panel, "
                         "swap; the GL driver's own threads not included)\n",
-                        median, roundOverheads.empty() ? 0.0 : roundOverheads.front(),
-                        roundOverheads.empty() ? 0.0 : roundOverheads.back(),
+                        rounds ? drt::median(roundOverheads) : 0.0, rounds ? *lowest : 0.0, rounds ? *highest : 0.0,
                         windowPasses > 0 ? 1e3 * windowCpu / double(windowPasses) : 0.0);
         }
         (void)uiFrames;

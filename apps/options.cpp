@@ -1,5 +1,6 @@
 #include "apps/options.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
@@ -15,6 +16,11 @@ void stopIdleBlasThreads() {
     // Looked up at run time: drt does not link OpenBLAS itself (it comes in with OpenImageIO).
     using Shutdown = int (*)();
     if (auto shutdown = reinterpret_cast<Shutdown>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"))) shutdown();
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
 }
 
 void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help) {

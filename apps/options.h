@@ -2,6 +2,7 @@
 // Command-line pieces shared by the apps: render options, scene overrides and the JSON report.
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -24,6 +25,9 @@ struct SceneOverrides {
 /// 0.032 s). drt makes no BLAS calls; OpenBLAS restarts the pool if anything ever does. A no-op
 /// where OpenBLAS is not loaded. The apps call it first thing.
 void stopIdleBlasThreads();
+
+/// The middle value of v (the upper of the two middle ones for an even count); v must not be empty.
+double median(std::vector<double> v);
 
 /// --res WxH into rs.width and rs.height.
 void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help);

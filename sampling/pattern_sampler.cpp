@@ -1,6 +1,7 @@
 #include "pattern_sampler.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "hash.h"
 
@@ -16,11 +17,21 @@ int blockOrderKey(glm::vec2 p) {
     return ((m & 1) << 3) | ((m & 2) << 1) | ((m & 4) >> 1) | ((m & 8) >> 3);
 }
 
-/// Whether some key is past the camera ray (an OR reduction: a loop without branches).
-bool anyBounce(const SampleKey* keys, int count) {
-    uint32_t bounces = 0;
-    for (int i = 0; i < count; ++i) bounces |= keys[i].bounce;
-    return bounces != 0;
+/// What a packet's keys have in common: whether some key is past the camera ray, and whether all
+/// are camera-ray keys of one pixel (OR reductions: a loop without branches). count > 0.
+struct KeysShape {
+    bool bounced, onePixel, consecutive; // consecutive: one pixel, samples keys[0].sample + i
+};
+
+KeysShape shapeOf(const SampleKey* keys, int count) {
+    uint32_t bounces = 0, pixelDiff = 0, sampleDiff = 0;
+    for (int i = 0; i < count; ++i) {
+        bounces |= keys[i].bounce;
+        pixelDiff |= uint32_t(keys[i].pixel.x ^ keys[0].pixel.x) | uint32_t(keys[i].pixel.y ^ keys[0].pixel.y);
+        sampleDiff |= keys[i].sample ^ (keys[0].sample + uint32_t(i));
+    }
+    bool onePixel = (bounces | pixelDiff) == 0;
+    return {bounces != 0, onePixel, onePixel && sampleDiff == 0};
 }
 
 float toroidal(float v, float shift) {
@@ -43,11 +54,6 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         });
         order_[size_t(k)] = idx;
     }
-    // The slot tables of the first rounds (the same values computeSlot gives).
-    for (uint32_t d = 0; d < kDimCount; ++d)
-        for (uint32_t r = 0; r < kSlotRounds; ++r)
-            for (uint32_t p = 0; p < 16; ++p)
-                for (uint32_t j = 0; j < 16; ++j) slots_[d][r][p][j] = uint8_t(computeSlot(j, d, p, r));
     // Each pattern's points in block order, and the 256 jittered strata of the 1D sets.
     for (uint32_t d = 0; d < 4; ++d)
         for (size_t p = 0; p < 16; ++p)
@@ -75,6 +81,30 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         for (int y = 0; y < 16; ++y)
             for (int x = 0; x < 16; ++x) tileOf_[d][y][x] = uint8_t(tilePattern(tiling_, x + offset_[d].x, y + offset_[d].y));
     }
+    // The camera-ray value tables, filled from the values' definition: above 4 spp the rounds the
+    // samples reach (at most 16), below it the one round for each group of four.
+    tableLimit_ = spp_ > 4 ? std::min(256u, (spp_ + 15u) / 16u * 16u) : spp_;
+    uint32_t entries = spp_ > 4 ? tableLimit_ * 16u : 4u * 16u * 4u;
+    for (uint32_t d = 0; d < kDimCount; ++d) {
+        bool is2D = d < 4, is1D = d == uint32_t(Dim::Time) || d == uint32_t(Dim::LightChoice);
+        if (!is2D && !is1D) continue;
+        std::vector<glm::vec2>* v2 = is2D ? &values2D_[d] : nullptr;
+        std::vector<float>* v1 = is1D ? &values1D_[d == uint32_t(Dim::Time) ? 0 : 1] : nullptr;
+        if (v2) v2->assign(entries, glm::vec2(0.0f));
+        if (v1) v1->assign(entries, 0.0f);
+        // A pixel of each group (the group is the pixel's position in a 2x2 block).
+        glm::ivec2 ofGroup[4];
+        for (int y = 0; y < 2; ++y)
+            for (int x = 0; x < 2; ++x) ofGroup[groupOf({x, y}, d)] = {x, y};
+        for (uint32_t s = 0; s < tableLimit_; ++s)
+            for (uint32_t g = 0; g < (spp_ > 4 ? 1u : 4u); ++g)
+                for (int base = 0; base < 16; ++base) {
+                    SampleKey key{ofGroup[g], s, 0};
+                    uint32_t k = tableIndex(base, key.pixel, s, d);
+                    if (v2) (*v2)[k] = patternValueSlow(base, key, d);
+                    if (v1) (*v1)[k] = cooperative1DSlow(base, key, d);
+                }
+    }
 }
 
 float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
@@ -97,22 +127,45 @@ uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, u
 
 
 
-glm::vec2 PatternSampler::patternValuePast256(int basePattern, const SampleKey& key, uint32_t d) const {
+glm::vec2 PatternSampler::patternValueSlow(int basePattern, const SampleKey& key, uint32_t d) const {
+    uint32_t round = key.sample / 16, pattern = (uint32_t(basePattern) + round * 7u) % 16u;
+    uint32_t j = computeSlot(key.sample % 16, d, pattern, round);
+    if (key.sample < 256) return ordered_[d][pattern][spp_ > 4 ? j : groupOf(key.pixel, d) * 4u + j];
     // Past 256 samples (so spp > 4: whole patterns) the set repeats: each point jittered within a
     // cell-sized neighbourhood, which turns a lattice into jittered strata.
-    uint32_t round = key.sample / 16, pattern = uint32_t(basePattern + int(round) * 7) % 16;
-    glm::vec2 p = ordered_[d][pattern][computeSlot(key.sample % 16, d, pattern, round)];
+    glm::vec2 p = ordered_[d][pattern][j];
     uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, d, seed_ ^ 0x5417u);
     return {toroidal(p.x, (bitsToUnitFloat(h) - 0.5f) / 16.0f), toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
 }
 
-float PatternSampler::cooperative1DPast256(const SampleKey& key, uint32_t d) const {
+float PatternSampler::cooperative1DSlow(int basePattern, const SampleKey& key, uint32_t d) const {
+    uint32_t round = key.sample / 16, p = (uint32_t(basePattern) + round * 7u) % 16u;
+    uint32_t j = computeSlot(key.sample % 16, d, p, round);
+    const float* strata = strata1D_[d == uint32_t(Dim::Time) ? 0 : 1];
+    if (key.sample < 256) return strata[(spp_ > 4 ? j : j * 4u + groupOf(key.pixel, d)) * 16u + p];
     // Past 256 samples the strata repeat, shifted toroidally by up to half a stratum.
-    uint32_t round = key.sample / 16;
-    uint32_t p = uint32_t(patternOf(key.pixel.x, key.pixel.y, Dim(d)) + int(round) * 7) % 16;
-    float t = strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][computeSlot(key.sample % 16, d, p, round) * 16 + p];
     uint32_t shiftSalt = d == uint32_t(Dim::Time) ? 0x7u : 0x70u + d;
-    return toroidal(t, (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
+    return toroidal(strata[j * 16u + p],
+                    (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
+}
+
+void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, glm::vec2* out) const {
+    int base = patternOf(pixel.x, pixel.y, Dim(d)); // one pixel: one tile lookup
+    if (contiguous(first, count)) {
+        std::memcpy(out, &values2D_[d][tableIndex(base, pixel, first, d)], sizeof(glm::vec2) * count);
+        return;
+    }
+    for (uint32_t i = 0; i < count; ++i) out[i] = patternValue(base, {pixel, first + i, 0}, d);
+}
+
+void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const {
+    int base = patternOf(pixel.x, pixel.y, Dim(d));
+    if (contiguous(first, count)) {
+        std::memcpy(out, &values1D_[d == uint32_t(Dim::Time) ? 0 : 1][tableIndex(base, pixel, first, d)],
+                    sizeof(float) * count);
+        return;
+    }
+    for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1D(base, {pixel, first + i, 0}, d);
 }
 
 glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
@@ -125,43 +178,57 @@ void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
                                 glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
     if (bounce > 0 || d > 3) return Sampler::get2DBatch(pixel, first, count, bounce, dim, out);
-    int base = patternOf(pixel.x, pixel.y, dim); // one pixel: one tile lookup
-    for (uint32_t i = 0; i < count; ++i) out[i] = patternValue(base, {pixel, first + i, 0}, d);
+    if (count > 0) batch2D(pixel, first, count, d, out);
 }
 
 float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
     uint32_t d = uint32_t(dim);
     if (key.bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice)) return hashedUniform(key, d, 0, seed_);
-    return cooperative1D(key, d);
+    return cooperative1D(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
 }
 
 void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                                 float* out) const {
     if (bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice))
         return Sampler::get1DBatch(pixel, first, count, bounce, dim, out);
-    for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1D({pixel, first + i, 0}, uint32_t(dim));
+    if (count > 0) batch1D(pixel, first, count, uint32_t(dim), out);
 }
 
 void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
+    if (count <= 0) return;
     // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
-    // of the camera-ray lanes (table lookups, inline).
-    bool bounced = anyBounce(keys, count);
-    if (bounced || d > 3)
+    // of the camera-ray lanes (table lookups, inline): one tile lookup when the lanes share a pixel.
+    KeysShape shape = shapeOf(keys, count);
+    if (shape.bounced || d > 3)
         for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
     if (d > 3) return;
+    if (shape.consecutive) return batch2D(keys[0].pixel, keys[0].sample, uint32_t(count), d, out);
+    if (shape.onePixel) {
+        int base = patternOf(keys[0].pixel.x, keys[0].pixel.y, dim);
+        for (int i = 0; i < count; ++i) out[i] = patternValue(base, keys[i], d);
+        return;
+    }
     for (int i = 0; i < count; ++i)
         if (keys[i].bounce == 0) out[i] = patternValue(patternOf(keys[i].pixel.x, keys[i].pixel.y, dim), keys[i], d);
 }
 
 void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
     uint32_t d = uint32_t(dim);
-    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice, bounced = anyBounce(keys, count);
-    if (bounced || !cooperative)
+    if (count <= 0) return;
+    bool cooperative = dim == Dim::Time || dim == Dim::LightChoice;
+    KeysShape shape = shapeOf(keys, count);
+    if (shape.bounced || !cooperative)
         for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
     if (!cooperative) return;
+    if (shape.consecutive) return batch1D(keys[0].pixel, keys[0].sample, uint32_t(count), d, out);
+    if (shape.onePixel) {
+        int base = patternOf(keys[0].pixel.x, keys[0].pixel.y, dim);
+        for (int i = 0; i < count; ++i) out[i] = cooperative1D(base, keys[i], d);
+        return;
+    }
     for (int i = 0; i < count; ++i)
-        if (keys[i].bounce == 0) out[i] = cooperative1D(keys[i], d);
+        if (keys[i].bounce == 0) out[i] = cooperative1D(patternOf(keys[i].pixel.x, keys[i].pixel.y, dim), keys[i], d);
 }
 
 } // namespace drt

@@ -1,6 +1,7 @@
 #pragma once
 #include <array>
 #include <string>
+#include <vector>
 
 #include "patterns.h"
 #include "sampler.h"
@@ -31,39 +32,50 @@ class PatternSampler final : public Sampler {
     int patternOf(int x, int y, Dim dim) const { return tileOf_[size_t(dim)][y & 15][x & 15]; }
 
   private:
-    static constexpr uint32_t kSlotRounds = 16; // rounds of 16 samples whose slots are tabulated
     float stratumValue(uint32_t stratum, uint32_t d) const;
     uint32_t computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
-    // Samples past 256 (rare, spp > 256): the repeated set jittered (2D) or shifted (1D); out of line.
-    [[gnu::cold]] glm::vec2 patternValuePast256(int basePattern, const SampleKey& key, uint32_t d) const;
-    [[gnu::cold]] float cooperative1DPast256(const SampleKey& key, uint32_t d) const;
+    // The values from their definition (slot, then point or stratum; past 256 samples the repeated
+    // set jittered or shifted): out of line, for samples past the value tables and to fill them.
+    [[gnu::cold]] glm::vec2 patternValueSlow(int basePattern, const SampleKey& key, uint32_t d) const;
+    [[gnu::cold]] float cooperative1DSlow(int basePattern, const SampleKey& key, uint32_t d) const;
 
     /// The group of four (below 16 spp) a pixel takes for dimension d.
     uint32_t groupOf(glm::ivec2 pixel, uint32_t d) const {
         glm::ivec2 o = offset_[d];
         return ((uint32_t(pixel.x + o.x) & 1u) << 1 | (uint32_t(pixel.y + o.y) & 1u)) ^ groupXor_[d];
     }
+    /// Where sample s (below tableLimit_) of a pixel whose base pattern is `basePattern` sits in the
+    /// value tables: by round, pattern and slot; below 16 spp (one round) by group, pattern and slot.
+    uint32_t tableIndex(int basePattern, glm::ivec2 pixel, uint32_t s, uint32_t d) const {
+        if (spp_ > 4) return ((s >> 4) * 16u + ((uint32_t(basePattern) + (s >> 4) * 7u) & 15u)) * 16u + (s & 15u);
+        return (groupOf(pixel, d) * 16u + uint32_t(basePattern)) * 4u + s;
+    }
     /// A 2D dimension's value: round r of 16 samples uses another pattern of the same set (7 is
-    /// coprime with 16), the sample's slot in it (tabulated for the first 16 rounds). Below 16 spp
-    /// a pixel takes one aligned group of four of the block order (one point per quadrant; the four
-    /// pixels of a 2x2 block take the four groups, so together they fill every 4x4 cell). Inline
-    /// and without branches below 256 samples: the lanes and batch loops run it over every lane.
+    /// coprime with 16), the sample's slot in it. Below 16 spp a pixel takes one aligned group of
+    /// four of the block order (one point per quadrant; the four pixels of a 2x2 block take the four
+    /// groups, so together they fill every 4x4 cell). Below the table limit one lookup, inline: the
+    /// lanes and batch loops run it over every lane.
     glm::vec2 patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
-        if (key.sample >= 256) [[unlikely]]
-            return patternValuePast256(basePattern, key, d);
-        uint32_t round = key.sample >> 4, pattern = (uint32_t(basePattern) + round * 7u) & 15u;
-        uint32_t j = slots_[d][round][pattern][key.sample & 15u];
-        return ordered_[d][pattern][spp_ > 4 ? j : groupOf(key.pixel, d) * 4u + j];
+        if (key.sample >= tableLimit_) [[unlikely]]
+            return patternValueSlow(basePattern, key, d);
+        return values2D_[d][tableIndex(basePattern, key.pixel, key.sample, d)];
     }
     /// Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
     /// 16 values are stratified and the tile's 256 values are too; below 16 spp a pixel takes every
-    /// fourth stratum of its pattern's, offset by its group.
-    float cooperative1D(const SampleKey& key, uint32_t d) const {
-        if (key.sample >= 256) [[unlikely]]
-            return cooperative1DPast256(key, d);
-        uint32_t round = key.sample >> 4, p = (uint32_t(patternOf(key.pixel.x, key.pixel.y, Dim(d))) + round * 7u) & 15u;
-        uint32_t j = slots_[d][round][p][key.sample & 15u];
-        return strata1D_[d == uint32_t(Dim::Time) ? 0 : 1][(spp_ > 4 ? j : j * 4u + groupOf(key.pixel, d)) * 16u + p];
+    /// fourth stratum of its pattern's, offset by its group. basePattern: the pixel's pattern for d.
+    float cooperative1D(int basePattern, const SampleKey& key, uint32_t d) const {
+        if (key.sample >= tableLimit_) [[unlikely]]
+            return cooperative1DSlow(basePattern, key, d);
+        return values1D_[d == uint32_t(Dim::Time) ? 0 : 1][tableIndex(basePattern, key.pixel, key.sample, d)];
+    }
+    /// Camera-ray values of samples [first, first + count) of one pixel (count > 0): a copy from
+    /// the value table when they lie in one round of it, one value at a time otherwise.
+    void batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, glm::vec2* out) const;
+    void batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const;
+    /// True when samples [first, first + count) sit next to each other in the value tables.
+    bool contiguous(uint32_t first, uint32_t count) const {
+        uint32_t last = first + count - 1;
+        return last < tableLimit_ && (spp_ <= 4 || (first >> 4) == (last >> 4));
     }
     std::string strategy_;
     Tiling tiling_;
@@ -72,10 +84,14 @@ class PatternSampler final : public Sampler {
     std::array<std::array<uint8_t, 16>, 16> order_;     // per pattern: prefix-stratified sample order
     std::array<glm::ivec2, kDimCount> offset_;                  // per dimension: tile offset
     uint8_t tileOf_[kDimCount][16][16];                         // per dimension: pattern of pixel (x, y) mod 16
-    uint8_t slots_[kDimCount][kSlotRounds][16][16];             // per dimension, round, pattern: sample slot
     std::array<uint32_t, kDimCount> groupXor_;                  // per dimension: group permutation below 16 spp
     glm::vec2 ordered_[4][16][16]; // per 2D dimension and pattern: the points in block order
     float strata1D_[2][256];       // Time and LightChoice: the jittered value of each of 256 strata
+    // Camera-ray values of samples below tableLimit_ (256 above 4 spp, else spp) by tableIndex: the
+    // slot and point (or stratum) lookups folded into one, the same values.
+    uint32_t tableLimit_ = 0;
+    std::vector<glm::vec2> values2D_[4]; // Pixel, Lens, Light, Gloss
+    std::vector<float> values1D_[2];     // Time, LightChoice
 };
 
 } // namespace drt

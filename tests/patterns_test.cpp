@@ -286,15 +286,48 @@ TEST(PatternSampler, StableAndDecorrelated) {
 }
 
 TEST(PatternSampler, BatchEqualsOneAtATime) {
-    for (uint32_t spp : {4u, 16u, 64u, 300u}) {
+    for (uint32_t spp : {1u, 2u, 4u, 16u, 64u, 300u}) {
         PatternSampler s("coop-sudoku", Tiling::Sudoku16, spp);
-        for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss})
-            for (uint32_t first : {0u, 16u, 272u}) {
-                if (first >= spp) continue;
-                uint32_t count = std::min(16u, spp - first);
+        // Runs inside one round of 16, across a round's end, and past 256 samples.
+        for (uint32_t first : {0u, 1u, 8u, 16u, 250u, 272u}) {
+            if (first >= spp) continue;
+            uint32_t count = std::min(16u, spp - first);
+            for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
                 glm::vec2 batch[16];
                 s.get2DBatch({5, 11}, first, count, 0, d, batch);
                 for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get2D({{5, 11}, first + i, 0}, d));
             }
+            for (Dim d : {Dim::Time, Dim::LightChoice}) {
+                float batch[16];
+                s.get1DBatch({5, 11}, first, count, 0, d, batch);
+                for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get1D({{5, 11}, first + i, 0}, d));
+            }
+        }
+    }
+}
+
+TEST(PatternSampler, LanesEqualOneAtATime) {
+    // A packet's lanes: one pixel's samples in order, one pixel's out of order, several pixels, and
+    // camera rays mixed with bounced ones; every dimension, 2D and 1D.
+    for (uint32_t spp : {1u, 4u, 16u, 300u}) {
+        PatternSampler s("coop-sudoku", Tiling::Sudoku16, spp);
+        for (int shape = 0; shape < 4; ++shape) {
+            SampleKey keys[16];
+            for (uint32_t i = 0; i < 16; ++i) {
+                uint32_t sample = (shape == 1 ? 15u - i : i) % spp;
+                glm::ivec2 pixel = shape >= 2 ? glm::ivec2(int(i % 4), int(i / 4)) : glm::ivec2(7, 3);
+                keys[i] = {pixel, sample, shape == 3 ? i % 3 : 0u};
+            }
+            for (uint32_t d = 0; d < kDimCount; ++d) {
+                glm::vec2 v2[16];
+                float v1[16];
+                s.get2DLanes(keys, 16, Dim(d), v2);
+                s.get1DLanes(keys, 16, Dim(d), v1);
+                for (int i = 0; i < 16; ++i) {
+                    EXPECT_EQ(v2[i], s.get2D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
+                    EXPECT_EQ(v1[i], s.get1D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
+                }
+            }
+        }
     }
 }

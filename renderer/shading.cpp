@@ -440,18 +440,20 @@ __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, L
 /// when every lane chose the same one, gathered per lane otherwise.
 template <bool Spec, bool Gloss>
 void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, LightLane* ll) {
-    bool one = true;
-    for (int i = 1; i < n; ++i) one &= light[i] == light[0];
-    if (one) {
-        const LightSelection::Entry e = L.lights[light[0]];
+    // The lanes' lowest and highest light (min/max reductions: vectorised loops); two lights when
+    // every lane has one of those two.
+    uint32_t lo = light[0], hi = light[0];
+    for (int i = 1; i < n; ++i) lo = std::min(lo, light[i]), hi = std::max(hi, light[i]);
+    if (lo == hi) {
+        const LightSelection::Entry e = L.lights[lo];
         return lightPass<Spec, Gloss>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
     }
     // Two lights among the lanes (two-light scenes: most mixed packets): each parameter a select
     // between the two lights' (the same values as gathering them: the same bits).
-    uint32_t other = light[0]; // the first lane's light other than lane 0's
-    for (int i = 1; i < n; ++i) other = other == light[0] ? light[i] : other;
-    bool two = true;
-    for (int i = 1; i < n; ++i) two &= (light[i] == light[0]) | (light[i] == other);
+    uint32_t other = light[0] == lo ? hi : lo; // the light other than lane 0's
+    uint32_t third = 0;
+    for (int i = 0; i < n; ++i) third |= uint32_t((light[i] != lo) & (light[i] != hi));
+    bool two = third == 0;
     if (two) {
         const LightSelection::Entry a = L.lights[light[0]], b = L.lights[other];
         alignas(64) int32_t isB[kPacketSize];
@@ -561,9 +563,10 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     alignas(64) float snx[kPacketSize], sny[kPacketSize], snz[kPacketSize];
     // A packet whose lanes all hit one triangle of a still mesh (most camera packets at 16 spp:
     // one pixel's samples) loads its vertex normals once.
-    bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId;
-    for (int i = 1; i < n && oneTriangle; ++i)
-        oneTriangle = rh.hit.geomID[i] == rh.hit.geomID[0] && rh.hit.primID[i] == rh.hit.primID[0];
+    uint32_t otherTriangle = 0; // an OR reduction (vectorised)
+    for (int i = 1; i < n; ++i)
+        otherTriangle |= (rh.hit.geomID[i] ^ rh.hit.geomID[0]) | (rh.hit.primID[i] ^ rh.hit.primID[0]);
+    bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId && otherTriangle == 0;
     if (oneTriangle) {
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
         oneTriangle = !mesh.normals.empty() && mesh.normalsClose.empty();

@@ -29,9 +29,11 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const 
     glm::vec2 film[kPacketSize], lens[kPacketSize];
     float time[kPacketSize];
     bool useLens = opt.useLens && !opt.pinhole;
-    sampler.get2DLanes(keys, count, Dim::Pixel, film);
-    if (useLens) sampler.get2DLanes(keys, count, Dim::Lens, lens);
-    if (opt.useTime) sampler.get1DLanes(keys, count, Dim::Time, time);
+    SampleLanes lanes;
+    lanes.set(keys, count);
+    sampler.get2DLanes(lanes, Dim::Pixel, film);
+    if (useLens) sampler.get2DLanes(lanes, Dim::Lens, lens);
+    if (opt.useTime) sampler.get1DLanes(lanes, Dim::Time, time);
     for (int i = 0; i < count; ++i) {
         out.filmX[i] = float(keys[i].pixel.x) + film[i].x;
         out.filmY[i] = float(keys[i].pixel.y) + film[i].y;

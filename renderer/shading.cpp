@@ -676,25 +676,15 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         glossN[i] = m ? m->glossExponent : 0.0f;
     }
     // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
-    SampleKey keys[kPacketSize];
-    for (int i = 0; i < n; ++i) keys[i] = st[i].key;
-    // A camera packet of one pixel's samples in order (every primary packet at 16 spp) draws each
-    // dimension as one pixel's batch; other packets lane by lane.
-    bool onePixelRun = n > 0 && keys[0].bounce == 0;
-    for (int i = 1; i < n; ++i)
-        onePixelRun &= (keys[i].pixel == keys[0].pixel) & (keys[i].sample == keys[0].sample + uint32_t(i)) &
-                       (keys[i].bounce == 0);
-    auto draw1D = [&](Dim dim, float* v) {
-        if (onePixelRun) ctx.sampler.get1DBatch(keys[0].pixel, keys[0].sample, uint32_t(n), 0, dim, v);
-        else ctx.sampler.get1DLanes(keys, n, dim, v);
-    };
-    auto draw2D = [&](Dim dim, glm::vec2* v) {
-        if (onePixelRun) ctx.sampler.get2DBatch(keys[0].pixel, keys[0].sample, uint32_t(n), 0, dim, v);
-        else ctx.sampler.get2DLanes(keys, n, dim, v);
-    };
+    SampleLanes keys;
+    keys.count = n;
+    for (int i = 0; i < n; ++i)
+        keys.x[i] = st[i].key.pixel.x, keys.y[i] = st[i].key.pixel.y, keys.sample[i] = st[i].key.sample,
+        keys.bounce[i] = st[i].key.bounce;
+    keys.findShared();
     if (dielectric > 0) {
         float split[kPacketSize];
-        draw1D(Dim::Split, split);
+        ctx.sampler.get1DLanes(keys, Dim::Split, split);
         for (int i = 0; i < n; ++i)
             if (surface[i] == 2)
                 shadeDielectric(ctx, *dielectricHits[i].mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i],
@@ -707,17 +697,17 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     uint32_t light[kPacketSize] = {};
     if (lit > 0 && !L.lights.empty()) {
         glm::vec2 u2[kPacketSize];
-        draw2D(Dim::Light, u2);
+        ctx.sampler.get2DLanes(keys, Dim::Light, u2);
         for (int i = 0; i < n; ++i) lu[i] = u2[i].x, lv[i] = u2[i].y;
         if (L.lights.size() > 1) {
             float choice[kPacketSize];
-            draw1D(Dim::LightChoice, choice);
+            ctx.sampler.get1DLanes(keys, Dim::LightChoice, choice);
             pickLights(L, choice, n, light);
         }
     }
     if (glossy > 0) {
         glm::vec2 u2[kPacketSize];
-        draw2D(Dim::Gloss, u2);
+        ctx.sampler.get2DLanes(keys, Dim::Gloss, u2);
         for (int i = 0; i < n; ++i) gu[i] = u2[i].x, gv[i] = u2[i].y;
     } else {
         for (int i = 0; i < n; ++i) gu[i] = gv[i] = 0.0f;
@@ -756,7 +746,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     bool anyRoulette = false;
     for (int i = 0; i < n; ++i)
         anyRoulette |= surface[i] == 1 && rouletted(ctx.settings, gl[i]) && st[i].depth + 1 <= ctx.settings.maxDepth;
-    if (anyRoulette) draw1D(Dim::Roulette, roulette);
+    if (anyRoulette) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
     for (int i = 0; i < n; ++i)
         if (surface[i] == 1)
             finishLane(ctx, {px[i], py[i], pz[i]}, {gx[i], gy[i], gz[i]}, st[i], light[i], ll[i], gl[i], roulette[i], out[i]);

@@ -17,23 +17,6 @@ int blockOrderKey(glm::vec2 p) {
     return ((m & 1) << 3) | ((m & 2) << 1) | ((m & 4) >> 1) | ((m & 8) >> 3);
 }
 
-/// What a packet's keys have in common: whether some key is past the camera ray, and whether all
-/// are camera-ray keys of one pixel (OR reductions: a loop without branches). count > 0.
-struct KeysShape {
-    bool bounced, onePixel, consecutive; // consecutive: one pixel, samples keys[0].sample + i
-};
-
-KeysShape shapeOf(const SampleKey* keys, int count) {
-    uint32_t bounces = 0, pixelDiff = 0, sampleDiff = 0;
-    for (int i = 0; i < count; ++i) {
-        bounces |= keys[i].bounce;
-        pixelDiff |= uint32_t(keys[i].pixel.x ^ keys[0].pixel.x) | uint32_t(keys[i].pixel.y ^ keys[0].pixel.y);
-        sampleDiff |= keys[i].sample ^ (keys[0].sample + uint32_t(i));
-    }
-    bool onePixel = (bounces | pixelDiff) == 0;
-    return {bounces != 0, onePixel, onePixel && sampleDiff == 0};
-}
-
 float toroidal(float v, float shift) {
     float r = v + shift;
     r -= std::floor(r);
@@ -105,6 +88,10 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
                     if (v1) (*v1)[k] = cooperative1DSlow(base, key, d);
                 }
     }
+    for (uint32_t d = 0; d < kDimCount; ++d)
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x)
+                cellBase_[d][y][x] = uint16_t(spp_ > 4 ? tileOf_[d][y][x] : tableIndex(tileOf_[d][y][x], {x, y}, 0, d));
 }
 
 float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
@@ -194,41 +181,42 @@ void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
     if (count > 0) batch1D(pixel, first, count, uint32_t(dim), out);
 }
 
-void PatternSampler::get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {
+void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
-    if (count <= 0) return;
-    // Hashed values for every lane (a loop without branches, vectorised), then the pattern values
-    // of the camera-ray lanes (table lookups, inline): one tile lookup when the lanes share a pixel.
-    KeysShape shape = shapeOf(keys, count);
-    if (shape.bounced || d > 3)
-        for (int i = 0; i < count; ++i) out[i] = {hashedUniform(keys[i], d, 0, seed_), hashedUniform(keys[i], d, 1, seed_)};
+    int n = lanes.count;
+    if (n <= 0) return;
+    if (lanes.onePixelRun && d <= 3)
+        return batch2D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out);
+    // Hashed values for every lane (a loop without branches over SoA keys, vectorised), then the
+    // pattern values of the camera-ray lanes (one table lookup each below the table limit).
+    if (lanes.bounced || d > 3)
+        for (int i = 0; i < n; ++i)
+            out[i] = {hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_),
+                      hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 1, seed_)};
     if (d > 3) return;
-    if (shape.consecutive) return batch2D(keys[0].pixel, keys[0].sample, uint32_t(count), d, out);
-    if (shape.onePixel) {
-        int base = patternOf(keys[0].pixel.x, keys[0].pixel.y, dim);
-        for (int i = 0; i < count; ++i) out[i] = patternValue(base, keys[i], d);
-        return;
+    const glm::vec2* table = values2D_[d].data();
+    for (int i = 0; i < n; ++i) {
+        if (lanes.bounce[i] != 0) continue;
+        out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]
+                                               : patternValueSlow(patternOf(lanes.x[i], lanes.y[i], dim), lanes.key(i), d);
     }
-    for (int i = 0; i < count; ++i)
-        if (keys[i].bounce == 0) out[i] = patternValue(patternOf(keys[i].pixel.x, keys[i].pixel.y, dim), keys[i], d);
 }
 
-void PatternSampler::get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
+void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const {
     uint32_t d = uint32_t(dim);
-    if (count <= 0) return;
+    int n = lanes.count;
+    if (n <= 0) return;
     bool cooperative = dim == Dim::Time || dim == Dim::LightChoice;
-    KeysShape shape = shapeOf(keys, count);
-    if (shape.bounced || !cooperative)
-        for (int i = 0; i < count; ++i) out[i] = hashedUniform(keys[i], d, 0, seed_);
+    if (lanes.onePixelRun && cooperative) return batch1D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out);
+    if (lanes.bounced || !cooperative)
+        for (int i = 0; i < n; ++i) out[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
     if (!cooperative) return;
-    if (shape.consecutive) return batch1D(keys[0].pixel, keys[0].sample, uint32_t(count), d, out);
-    if (shape.onePixel) {
-        int base = patternOf(keys[0].pixel.x, keys[0].pixel.y, dim);
-        for (int i = 0; i < count; ++i) out[i] = cooperative1D(base, keys[i], d);
-        return;
+    const float* table = values1D_[dim == Dim::Time ? 0 : 1].data();
+    for (int i = 0; i < n; ++i) {
+        if (lanes.bounce[i] != 0) continue;
+        out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]
+                                               : cooperative1DSlow(patternOf(lanes.x[i], lanes.y[i], dim), lanes.key(i), d);
     }
-    for (int i = 0; i < count; ++i)
-        if (keys[i].bounce == 0) out[i] = cooperative1D(patternOf(keys[i].pixel.x, keys[i].pixel.y, dim), keys[i], d);
 }
 
 } // namespace drt

@@ -26,8 +26,8 @@ class PatternSampler final : public Sampler {
                     glm::vec2* out) const override;
     void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                     float* out) const override;
-    void get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const override;
-    void get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const override;
+    void get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* out) const override;
+    void get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const override;
     /// The pattern (0..15) pixel (x, y) uses for 2D dimension `dim` in its first 16 samples.
     int patternOf(int x, int y, Dim dim) const { return tileOf_[size_t(dim)][y & 15][x & 15]; }
 
@@ -49,6 +49,12 @@ class PatternSampler final : public Sampler {
     uint32_t tableIndex(int basePattern, glm::ivec2 pixel, uint32_t s, uint32_t d) const {
         if (spp_ > 4) return ((s >> 4) * 16u + ((uint32_t(basePattern) + (s >> 4) * 7u) & 15u)) * 16u + (s & 15u);
         return (groupOf(pixel, d) * 16u + uint32_t(basePattern)) * 4u + s;
+    }
+    /// tableIndex of sample s of pixel (x, y), its pattern and group read from one per-cell table.
+    uint32_t cameraIndex(int x, int y, uint32_t s, uint32_t d) const {
+        uint32_t cell = cellBase_[d][y & 15][x & 15];
+        if (spp_ > 4) return ((s >> 4) * 16u + ((cell + (s >> 4) * 7u) & 15u)) * 16u + (s & 15u);
+        return cell + s;
     }
     /// A 2D dimension's value: round r of 16 samples uses another pattern of the same set (7 is
     /// coprime with 16), the sample's slot in it. Below 16 spp a pixel takes one aligned group of
@@ -90,6 +96,7 @@ class PatternSampler final : public Sampler {
     // Camera-ray values of samples below tableLimit_ (256 above 4 spp, else spp) by tableIndex: the
     // slot and point (or stratum) lookups folded into one, the same values.
     uint32_t tableLimit_ = 0;
+    uint16_t cellBase_[kDimCount][16][16]; // per pixel (x, y) mod 16: its pattern (> 4 spp) or tableIndex(.., 0)
     std::vector<glm::vec2> values2D_[4]; // Pixel, Lens, Light, Gloss
     std::vector<float> values1D_[2];     // Time, LightChoice
 };

@@ -25,6 +25,36 @@ struct SampleKey {
     uint32_t bounce;
 };
 
+constexpr int kSampleLanes = 16; // lanes of a packet
+
+/// A packet's sample keys in SoA, with what they share found once per packet, so that a sampler's
+/// lanes calls run loops without branches over the lanes (one call per dimension).
+struct SampleLanes {
+    alignas(64) int32_t x[kSampleLanes], y[kSampleLanes];
+    alignas(64) uint32_t sample[kSampleLanes], bounce[kSampleLanes];
+    int count = 0;
+    bool bounced = false;     // some lane is past the camera ray
+    bool onePixelRun = false; // every lane is a camera ray of lane 0's pixel, with sample sample[0] + i
+
+    /// The first n (<= 16) keys and what they share.
+    void set(const SampleKey* keys, int n) {
+        count = n;
+        for (int i = 0; i < n; ++i) x[i] = keys[i].pixel.x, y[i] = keys[i].pixel.y, sample[i] = keys[i].sample, bounce[i] = keys[i].bounce;
+        findShared();
+    }
+    /// Sets bounced and onePixelRun from the first `count` lanes (OR reductions, vectorised).
+    void findShared() {
+        uint32_t bounces = 0, apart = 0;
+        for (int i = 0; i < count; ++i) {
+            bounces |= bounce[i];
+            apart |= uint32_t(x[i] ^ x[0]) | uint32_t(y[i] ^ y[0]) | (sample[i] ^ (sample[0] + uint32_t(i)));
+        }
+        bounced = bounces != 0;
+        onePixelRun = count > 0 && (bounces | apart) == 0;
+    }
+    SampleKey key(int i) const { return {{x[i], y[i]}, sample[i], bounce[i]}; }
+};
+
 /// Source of sample values: a pure function of (pixel, sample, dimension, bounce), so a still
 /// camera renders identical frames and no value depends on thread count or work order.
 class Sampler {
@@ -47,14 +77,14 @@ class Sampler {
                             float* out) const {
         for (uint32_t i = 0; i < count; ++i) out[i] = get1D({pixel, first + i, bounce}, dim);
     }
-    /// Values of a 2D dimension for `count` arbitrary keys (a packet's lanes): one call per
-    /// dimension for a whole packet; the same values get2D gives.
-    virtual void get2DLanes(const SampleKey* keys, int count, Dim dim, glm::vec2* out) const {
-        for (int i = 0; i < count; ++i) out[i] = get2D(keys[i], dim);
+    /// Values of a 2D dimension for a packet's lanes: one call per dimension for a whole packet;
+    /// the same values get2D gives.
+    virtual void get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* out) const {
+        for (int i = 0; i < lanes.count; ++i) out[i] = get2D(lanes.key(i), dim);
     }
     /// 1D counterpart of get2DLanes.
-    virtual void get1DLanes(const SampleKey* keys, int count, Dim dim, float* out) const {
-        for (int i = 0; i < count; ++i) out[i] = get1D(keys[i], dim);
+    virtual void get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const {
+        for (int i = 0; i < lanes.count; ++i) out[i] = get1D(lanes.key(i), dim);
     }
     /// Samples per pixel this sampler was made for.
     uint32_t samplesPerPixel() const { return spp_; }
@@ -97,10 +127,12 @@ class JitteredSampler final : public Sampler {
 
 /// Hashed uniform value for dimension `dim` and component `component`; shared by samplers for
 /// dimensions they do not stratify. Inline: packet loops over lanes vectorise it.
+inline float hashedUniform(int32_t x, int32_t y, uint32_t sample, uint32_t bounce, uint32_t dim, uint32_t component,
+                           uint32_t seed) {
+    return bitsToUnitFloat(hashWords(uint32_t(x), uint32_t(y), sample, dim | (bounce << 8) | (component << 16), seed));
+}
 inline float hashedUniform(const SampleKey& key, uint32_t dim, uint32_t component, uint32_t seed) {
-    uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample,
-                           dim | (key.bounce << 8) | (component << 16), seed);
-    return bitsToUnitFloat(h);
+    return hashedUniform(key.pixel.x, key.pixel.y, key.sample, key.bounce, dim, component, seed);
 }
 
 } // namespace drt

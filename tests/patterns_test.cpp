@@ -321,8 +321,10 @@ TEST(PatternSampler, LanesEqualOneAtATime) {
             for (uint32_t d = 0; d < kDimCount; ++d) {
                 glm::vec2 v2[16];
                 float v1[16];
-                s.get2DLanes(keys, 16, Dim(d), v2);
-                s.get1DLanes(keys, 16, Dim(d), v1);
+                SampleLanes lanes;
+                lanes.set(keys, 16);
+                s.get2DLanes(lanes, Dim(d), v2);
+                s.get1DLanes(lanes, Dim(d), v1);
                 for (int i = 0; i < 16; ++i) {
                     EXPECT_EQ(v2[i], s.get2D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
                     EXPECT_EQ(v1[i], s.get1D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;

@@ -1,6 +1,7 @@
 #include "renderer/renderer.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -45,6 +46,25 @@ struct QueuedShadow {
     glm::vec3 contribution;
 };
 
+/// A queue of rays waiting for a packet (packets leave from the back). Room for a packet's lanes is
+/// made once per packet, so that lanes append without a capacity check each.
+template <class T> struct LaneQueue {
+    std::vector<T> items; // storage; the first n are queued
+    size_t n = 0;
+    void makeRoom(size_t k) {
+        if (items.size() < n + k) items.resize(std::max(n + k, 2 * items.size()));
+    }
+    T& append() {
+        assert(n < items.size());
+        return items[n++];
+    }
+    size_t size() const { return n; }
+    bool empty() const { return n == 0; }
+    const T* data() const { return items.data(); }
+    void pop(size_t k) { n -= k; }
+    void clear() { n = 0; }
+};
+
 /// What primary rays need to march the scene's volumes (paper 3.6): one volume ray per primary
 /// packet, through the pixel's (16 spp) or the pixel block's (4, 1 spp) centre; in naive mode, one
 /// per ray.
@@ -75,14 +95,14 @@ struct Worker {
         std::vector<glm::ivec2> pixels; // the tile's pixels in block order
         std::vector<glm::vec3> sum;     // per pixel: the sum of its samples
         std::vector<glm::vec3> radiance;
-        std::vector<QueuedRay> queue[kRayTypeCount];
-        std::vector<std::vector<QueuedShadow>> shadowQueue;
+        LaneQueue<QueuedRay> queue[kRayTypeCount];
+        std::vector<LaneQueue<QueuedShadow>> shadowQueue;
         std::vector<float> visibility; // a march's light visibility per point
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
-    std::vector<QueuedRay> (&queue)[kRayTypeCount] = buffers.queue;
-    std::vector<std::vector<QueuedShadow>>& shadowQueue = buffers.shadowQueue;
+    LaneQueue<QueuedRay> (&queue)[kRayTypeCount] = buffers.queue;
+    std::vector<LaneQueue<QueuedShadow>>& shadowQueue = buffers.shadowQueue;
     const VolumePass* volume = nullptr; // set when the scene's volumes are marched
     const SkyModel* aerial = nullptr;   // set when the analytic sky's aerial perspective applies
     std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
@@ -209,12 +229,15 @@ struct Worker {
                     applyAerial({rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]}, rh.ray.tfar[i], states[i], radiance[slots[i]]);
         ShadeResult res[kPacketSize];
         shadePacket(shading, rh, states, n, res);
+        for (auto& q : shadowQueue) q.makeRoom(size_t(n));
+        queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
+        queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
         for (int i = 0; i < n; ++i) {
             radiance[slots[i]] += res[i].radiance;
             // Field by field into the queue's new entry (a temporary built field by field and
             // then copied in wide moves stalls on store forwarding).
             if (res[i].shadow) {
-                QueuedShadow& q = shadowQueue[res[i].shadowLight].emplace_back();
+                QueuedShadow& q = shadowQueue[res[i].shadowLight].append();
                 q.org = res[i].shadowOrg;
                 q.dir = res[i].shadowDir;
                 q.time = rh.ray.time[i];
@@ -222,7 +245,7 @@ struct Worker {
                 q.contribution = res[i].shadowContribution;
             }
             if (res[i].child) {
-                QueuedRay& q = queue[size_t(res[i].childType)].emplace_back();
+                QueuedRay& q = queue[size_t(res[i].childType)].append();
                 q.org = res[i].childOrg;
                 q.dir = res[i].childDir;
                 q.time = rh.ray.time[i];
@@ -234,7 +257,7 @@ struct Worker {
     }
 
     /// Traces up to 16 shadow rays of one light from the back of its queue.
-    void flushShadows(std::vector<QueuedShadow>& q) {
+    void flushShadows(LaneQueue<QueuedShadow>& q) {
         int n = std::min<int>(kPacketSize, int(q.size()));
         const QueuedShadow* e = q.data() + q.size() - size_t(n);
         alignas(64) Ray16 sh;
@@ -246,12 +269,12 @@ struct Worker {
         count(RayType::Shadow, n);
         for (int i = 0; i < n; ++i)
             if (sh.tfar[i] != -INFINITY) radiance[e[i].slot] += e[i].contribution;
-        q.resize(q.size() - size_t(n));
+        q.pop(size_t(n));
     }
 
     /// Traces up to 16 queued rays of one type from the back of its queue.
     void flushRays(RayType type) {
-        std::vector<QueuedRay>& q = queue[size_t(type)];
+        LaneQueue<QueuedRay>& q = queue[size_t(type)];
         int n = std::min<int>(kPacketSize, int(q.size()));
         alignas(64) RayHit16 rh;
         PathState states[kPacketSize];
@@ -262,7 +285,7 @@ struct Worker {
             states[i] = e[i].state;
             slots[i] = e[i].slot;
         }
-        q.resize(q.size() - size_t(n));
+        q.pop(size_t(n));
         tracePacket(type, rh, states, slots, n);
     }
 

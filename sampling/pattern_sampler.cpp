@@ -195,6 +195,11 @@ void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* ou
                       hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 1, seed_)};
     if (d > 3) return;
     const glm::vec2* table = values2D_[d].data();
+    if (!lanes.bounced && lanes.maxSample < tableLimit_) {
+        // Camera rays only, all in the table: a loop without branches (vectorised gathers).
+        for (int i = 0; i < n; ++i) out[i] = table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)];
+        return;
+    }
     for (int i = 0; i < n; ++i) {
         if (lanes.bounce[i] != 0) continue;
         out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]
@@ -212,6 +217,10 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
         for (int i = 0; i < n; ++i) out[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
     if (!cooperative) return;
     const float* table = values1D_[dim == Dim::Time ? 0 : 1].data();
+    if (!lanes.bounced && lanes.maxSample < tableLimit_) {
+        for (int i = 0; i < n; ++i) out[i] = table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)];
+        return;
+    }
     for (int i = 0; i < n; ++i) {
         if (lanes.bounce[i] != 0) continue;
         out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]

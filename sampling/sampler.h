@@ -35,6 +35,7 @@ struct SampleLanes {
     int count = 0;
     bool bounced = false;     // some lane is past the camera ray
     bool onePixelRun = false; // every lane is a camera ray of lane 0's pixel, with sample sample[0] + i
+    uint32_t maxSample = 0;   // the lanes' largest sample index
 
     /// The first n (<= 16) keys and what they share.
     void set(const SampleKey* keys, int n) {
@@ -42,12 +43,14 @@ struct SampleLanes {
         for (int i = 0; i < n; ++i) x[i] = keys[i].pixel.x, y[i] = keys[i].pixel.y, sample[i] = keys[i].sample, bounce[i] = keys[i].bounce;
         findShared();
     }
-    /// Sets bounced and onePixelRun from the first `count` lanes (OR reductions, vectorised).
+    /// Sets bounced, onePixelRun and maxSample from the first `count` lanes (reductions, vectorised).
     void findShared() {
         uint32_t bounces = 0, apart = 0;
+        maxSample = 0;
         for (int i = 0; i < count; ++i) {
             bounces |= bounce[i];
             apart |= uint32_t(x[i] ^ x[0]) | uint32_t(y[i] ^ y[0]) | (sample[i] ^ (sample[0] + uint32_t(i)));
+            maxSample = maxSample > sample[i] ? maxSample : sample[i];
         }
         bounced = bounces != 0;
         onePixelRun = count > 0 && (bounces | apart) == 0;

@@ -227,30 +227,30 @@ struct Worker {
             for (int i = 0; i < n; ++i)
                 if (rh.hit.geomID[i] != kInvalidId)
                     applyAerial({rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]}, rh.ray.tfar[i], states[i], radiance[slots[i]]);
-        ShadeResult res[kPacketSize];
+        alignas(64) PacketShade res;
         shadePacket(shading, rh, states, n, res);
         for (auto& q : shadowQueue) q.makeRoom(size_t(n));
         queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
         queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
         for (int i = 0; i < n; ++i) {
-            radiance[slots[i]] += res[i].radiance;
+            radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
             // Field by field into the queue's new entry (a temporary built field by field and
             // then copied in wide moves stalls on store forwarding).
-            if (res[i].shadow) {
-                QueuedShadow& q = shadowQueue[res[i].shadowLight].append();
-                q.org = res[i].shadowOrg;
-                q.dir = res[i].shadowDir;
+            if (res.shadow[i]) {
+                QueuedShadow& q = shadowQueue[res.shadowLight[i]].append();
+                q.org = {res.sox[i], res.soy[i], res.soz[i]};
+                q.dir = {res.sdx[i], res.sdy[i], res.sdz[i]};
                 q.time = rh.ray.time[i];
                 q.slot = slots[i];
-                q.contribution = res[i].shadowContribution;
+                q.contribution = {res.scr[i], res.scg[i], res.scb[i]};
             }
-            if (res[i].child) {
-                QueuedRay& q = queue[size_t(res[i].childType)].append();
-                q.org = res[i].childOrg;
-                q.dir = res[i].childDir;
+            if (res.child[i]) {
+                QueuedRay& q = queue[size_t(res.childType[i])].append();
+                q.org = {res.cox[i], res.coy[i], res.coz[i]};
+                q.dir = {res.cdx[i], res.cdy[i], res.cdz[i]};
                 q.time = rh.ray.time[i];
                 q.slot = slots[i];
-                q.state = res[i].childState;
+                q.state = res.childState[i];
             }
         }
         shadeCycles += __rdtsc() - c1;

@@ -385,8 +385,36 @@ inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
     return gl.ok && std::max(gl.r, std::max(gl.g, gl.b)) < rs.rouletteWeight;
 }
 
-/// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit);
-/// `roulette` is the lane's Dim::Roulette value (read only when rouletted()).
+/// The state of a child ray: the parent's, one bounce deeper, with the child's throughput.
+inline PathState childStateOf(const PathState& st, glm::vec3 weight, float lobePdf) {
+    PathState c = st;
+    c.weight = weight;
+    c.depth = uint8_t(st.depth + 1);
+    c.key.bounce = st.depth + 1u;
+    c.lobePdf = lobePdf;
+    return c;
+}
+
+/// What becomes of a lane's reflection: nothing (none, or ended by roulette), the environment seen
+/// with `weight` (past the depth limit), or a traced ray with `weight`. `roulette` is the lane's
+/// Dim::Roulette value (read only when rouletted()).
+enum class ReflectionFate { None, Environment, Traced };
+
+inline ReflectionFate reflectionFate(const ShadingSettings& rs, const PathState& st, const GlossLane& gl, float roulette,
+                                     glm::vec3& weight) {
+    if (!gl.ok) return ReflectionFate::None;
+    weight = glm::vec3(gl.r, gl.g, gl.b);
+    if (st.depth + 1 > rs.maxDepth) return ReflectionFate::Environment;
+    if (rouletted(rs, gl)) {
+        // Traced with probability w / rouletteWeight, then carrying rouletteWeight's share.
+        float w = std::max(gl.r, std::max(gl.g, gl.b)), q = w / rs.rouletteWeight;
+        if (!(roulette < q)) return ReflectionFate::None;
+        weight /= q;
+    }
+    return ReflectionFate::Traced;
+}
+
+/// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
 inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, const PathState& st, uint32_t light,
                        const LightLane& ll, const GlossLane& gl, float roulette, ShadeResult& o) {
     if (ll.ok) {
@@ -396,27 +424,15 @@ inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, co
         o.shadowDir = {ll.dx, ll.dy, ll.dz};
         o.shadowContribution = {ll.r, ll.g, ll.b};
     }
-    if (!gl.ok) return;
-    glm::vec3 weight(gl.r, gl.g, gl.b), r(gl.x, gl.y, gl.z);
-    if (st.depth + 1 > ctx.settings.maxDepth) {
-        o.radiance += weight * environmentRadiance(ctx.scene.environment, r);
-        return;
-    }
-    if (rouletted(ctx.settings, gl)) {
-        // Traced with probability w / rouletteWeight, then carrying rouletteWeight's share.
-        float w = std::max(gl.r, std::max(gl.g, gl.b)), q = w / ctx.settings.rouletteWeight;
-        if (!(roulette < q)) return;
-        weight /= q;
-    }
+    glm::vec3 weight;
+    ReflectionFate fate = reflectionFate(ctx.settings, st, gl, roulette, weight);
+    if (fate == ReflectionFate::Environment) o.radiance += weight * environmentRadiance(ctx.scene.environment, {gl.x, gl.y, gl.z});
+    if (fate != ReflectionFate::Traced) return;
     o.child = true;
     o.childType = RayType::Reflection;
     o.childOrg = offsetRayOrigin(p, ngf);
-    o.childDir = r;
-    o.childState = st;
-    o.childState.weight = weight;
-    o.childState.depth = uint8_t(st.depth + 1);
-    o.childState.key.bounce = st.depth + 1u;
-    o.childState.lobePdf = gl.pdf;
+    o.childDir = {gl.x, gl.y, gl.z};
+    o.childState = childStateOf(st, weight, gl.pdf);
 }
 
 /// The SoA inputs of lightLane for a packet (16 lanes each).
@@ -425,21 +441,27 @@ struct LanesIn {
         *ksG, *ksB, *phongN, *rfR, *rfG, *rfB, *glossN, *lu, *lv;
 };
 
-/// lightLane over lanes [0, n), lane i lit by entryOf(i) (the loop vectorises: the output aliases
-/// none of the inputs).
+/// lightLane over lanes [0, n), lane i lit by entryOf(i), into the packet's shadow rays (SoA
+/// stores: the loop vectorises, the output aliases none of the inputs).
 template <bool Spec, bool Gloss, class EntryOf>
-__attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, LightLane* __restrict ll, EntryOf entryOf) {
-    for (int i = 0; i < n; ++i)
-        ll[i] = lightLane<Spec, Gloss>(in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i], in.gy[i],
-                                       in.gz[i], in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i],
-                                       in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i], in.ksB[i], in.phongN[i], in.rfR[i],
-                                       in.rfG[i], in.rfB[i], in.glossN[i], entryOf(i), in.lu[i], in.lv[i]);
+__attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, PacketShade& __restrict o, EntryOf entryOf) {
+    for (int i = 0; i < n; ++i) {
+        LightLane l = lightLane<Spec, Gloss>(in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i],
+                                             in.gy[i], in.gz[i], in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i],
+                                             in.wB[i], in.kdR[i], in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i], in.ksB[i],
+                                             in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i], in.glossN[i], entryOf(i),
+                                             in.lu[i], in.lv[i]);
+        o.sox[i] = l.ox; o.soy[i] = l.oy; o.soz[i] = l.oz;
+        o.sdx[i] = l.dx; o.sdy[i] = l.dy; o.sdz[i] = l.dz;
+        o.scr[i] = l.r; o.scg[i] = l.g; o.scb[i] = l.b;
+        o.shadow[i] = l.ok;
+    }
 }
 
 /// lightLane over a packet's lanes, each with the light it chose: the light's parameters broadcast
 /// when every lane chose the same one, gathered per lane otherwise.
 template <bool Spec, bool Gloss>
-void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, LightLane* ll) {
+void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, PacketShade& ll) {
     // The lanes' lowest and highest light (min/max reductions: vectorised loops); two lights when
     // every lane has one of those two.
     uint32_t lo = light[0], hi = light[0];
@@ -540,9 +562,10 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     finishLane(ctx, h.p, h.ngf, st, li, ll, gl, roulette, out);
 }
 
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, ShadeResult* out) {
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out) {
     const Scene& scene = ctx.scene;
     const Ray16& ray = rh.ray;
+    for (int i = 0; i < n; ++i) out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
     // Gather (scalar: the loads are per lane): hit geometry, throughput and material parameters
     // into SoA arrays; misses, emission and dielectrics are handled here.
     LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
@@ -577,9 +600,6 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         const glm::uvec3 tri = mesh.triangles[rh.hit.primID[0]];
         const glm::vec3 n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
         for (int i = 0; i < n; ++i) {
-            out[i].radiance = glm::vec3(0.0f);
-            out[i].shadow = false;
-            out[i].child = false;
             mats[i] = m;
             // fetchVertexNormal's expression, term for term (the same bits).
             float u = rh.hit.u[i], v = rh.hit.v[i], w = 1.0f - u - v;
@@ -589,15 +609,12 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         }
     }
     for (int i = 0; i < n && !oneTriangle; ++i) {
-        ShadeResult& o = out[i];
-        o.radiance = glm::vec3(0.0f);
-        o.shadow = false;
-        o.child = false;
         uint32_t g = rh.hit.geomID[i];
         if (g == kInvalidId) {
             mats[i] = nullptr;
             snx[i] = sny[i] = snz[i] = 0.0f;
-            o.radiance = st[i].weight * environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
+            glm::vec3 e = st[i].weight * environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
+            out.r[i] = e.x; out.g[i] = e.y; out.b[i] = e.z;
             continue;
         }
         const Mesh& mesh = scene.meshes[g];
@@ -651,10 +668,12 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             col = m->textured() ? texturedColors(ctx, scene.meshes[rh.hit.geomID[i]], *m, rh.hit.primID[i], rh.hit.u[i],
                                                  rh.hit.v[i], ray.tfar[i])
                                 : SurfaceColors{m->diffuse, m->reflect, m->emission};
-            if (front[i] && maxComponent(col.emission) > 0.0f)
-                out[i].radiance += st[i].weight * col.emission *
-                                   emitterWeight(ctx, scene.meshes[rh.hit.geomID[i]], st[i],
-                                                 {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]);
+            if (front[i] && maxComponent(col.emission) > 0.0f) {
+                glm::vec3 e = st[i].weight * col.emission *
+                              emitterWeight(ctx, scene.meshes[rh.hit.geomID[i]], st[i],
+                                            {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]);
+                out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+            }
             if (m->dielectric) {
                 surface[i] = 2;
                 dielectric += 1;
@@ -686,10 +705,23 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         float split[kPacketSize];
         ctx.sampler.get1DLanes(keys, Dim::Split, split);
         for (int i = 0; i < n; ++i)
-            if (surface[i] == 2)
+            if (surface[i] == 2) {
+                // Scalar (few lanes take it), through a one-lane result.
+                ShadeResult d;
+                d.radiance = {out.r[i], out.g[i], out.b[i]};
+                d.child = false;
                 shadeDielectric(ctx, *dielectricHits[i].mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i],
                                 dielectricHits[i].p, dielectricHits[i].nf, dielectricHits[i].ngf, dielectricHits[i].front,
-                                st[i], split[i], out[i]);
+                                st[i], split[i], d);
+                out.r[i] = d.radiance.x; out.g[i] = d.radiance.y; out.b[i] = d.radiance.z;
+                if (d.child) {
+                    out.child[i] = 1;
+                    out.childType[i] = d.childType;
+                    out.cox[i] = d.childOrg.x; out.coy[i] = d.childOrg.y; out.coz[i] = d.childOrg.z;
+                    out.cdx[i] = d.childDir.x; out.cdy[i] = d.childDir.y; out.cdz[i] = d.childDir.z;
+                    out.childState[i] = d.childState;
+                }
+            }
     }
     if (lit + reflective == 0) return;
     alignas(64) float lu[kPacketSize], lv[kPacketSize], gu[kPacketSize], gv[kPacketSize];
@@ -713,8 +745,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         for (int i = 0; i < n; ++i) gu[i] = gv[i] = 0.0f;
     }
 
-    // Direct lighting over the lanes (vectorised): one light per lane, chosen by power.
-    LightLane ll[kPacketSize];
+    // Direct lighting over the lanes (vectorised): one light per lane, chosen by power; shadow rays
+    // from the plain surface lanes.
     if (lit > 0 && !L.lights.empty()) {
         for (int i = 0; i < n && !oneMaterial; ++i) { // (one material: known from it)
             anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
@@ -725,12 +757,14 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         // on billiards' two lights than gathering).
         LanesIn in{px, py, pz, nx, ny, nz, gx, gy, gz, ray.dirX, ray.dirY, ray.dirZ, wR, wG, wB, kdR, kdG, kdB,
                    ksR, ksG, ksB, phongN, rfR, rfG, rfB, glossN, lu, lv};
-        if (anySpec && anyGloss) lightLanes<true, true>(L, light, n, in, ll);
-        else if (anySpec) lightLanes<true, false>(L, light, n, in, ll);
-        else if (anyGloss) lightLanes<false, true>(L, light, n, in, ll);
-        else lightLanes<false, false>(L, light, n, in, ll);
-    } else {
-        for (int i = 0; i < n; ++i) ll[i].ok = 0;
+        if (anySpec && anyGloss) lightLanes<true, true>(L, light, n, in, out);
+        else if (anySpec) lightLanes<true, false>(L, light, n, in, out);
+        else if (anyGloss) lightLanes<false, true>(L, light, n, in, out);
+        else lightLanes<false, false>(L, light, n, in, out);
+        for (int i = 0; i < n; ++i) {
+            out.shadow[i] &= int32_t(surface[i] == 1);
+            out.shadowLight[i] = light[i];
+        }
     }
     // Glossy reflection over the lanes (vectorised).
     GlossLane gl[kPacketSize];
@@ -747,9 +781,23 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     for (int i = 0; i < n; ++i)
         anyRoulette |= surface[i] == 1 && rouletted(ctx.settings, gl[i]) && st[i].depth + 1 <= ctx.settings.maxDepth;
     if (anyRoulette) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
-    for (int i = 0; i < n; ++i)
-        if (surface[i] == 1)
-            finishLane(ctx, {px[i], py[i], pz[i]}, {gx[i], gy[i], gz[i]}, st[i], light[i], ll[i], gl[i], roulette[i], out[i]);
+    // Each surface lane's reflection: a child ray, the environment past the depth limit, or nothing.
+    for (int i = 0; i < n; ++i) {
+        if (surface[i] != 1) continue;
+        glm::vec3 weight;
+        ReflectionFate fate = reflectionFate(ctx.settings, st[i], gl[i], roulette[i], weight);
+        if (fate == ReflectionFate::Environment) {
+            glm::vec3 e = weight * environmentRadiance(scene.environment, {gl[i].x, gl[i].y, gl[i].z});
+            out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+        }
+        if (fate != ReflectionFate::Traced) continue;
+        glm::vec3 o = offsetRayOrigin({px[i], py[i], pz[i]}, {gx[i], gy[i], gz[i]});
+        out.child[i] = 1;
+        out.childType[i] = RayType::Reflection;
+        out.cox[i] = o.x; out.coy[i] = o.y; out.coz[i] = o.z;
+        out.cdx[i] = gl[i].x; out.cdy[i] = gl[i].y; out.cdz[i] = gl[i].z;
+        out.childState[i] = childStateOf(st[i], weight, gl[i].pdf);
+    }
 }
 
 glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {

@@ -60,6 +60,23 @@ struct ShadeResult {
     PathState childState;
 };
 
+/// What shadePacket produces for a packet, in SoA over its lanes: the radiance added now, at most
+/// one shadow ray per lane (from its light sample toward the hit) and at most one child ray
+/// (reflection or refraction); the fields of a ray only where its flag is set.
+struct PacketShade {
+    alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
+    alignas(64) int32_t shadow[kPacketSize];
+    alignas(64) uint32_t shadowLight[kPacketSize];                 // the light the shadow ray starts on
+    alignas(64) float sox[kPacketSize], soy[kPacketSize], soz[kPacketSize]; // shadow ray origin
+    alignas(64) float sdx[kPacketSize], sdy[kPacketSize], sdz[kPacketSize]; // and direction (ends at kShadowTfar)
+    alignas(64) float scr[kPacketSize], scg[kPacketSize], scb[kPacketSize]; // added when unblocked
+    alignas(64) int32_t child[kPacketSize];
+    RayType childType[kPacketSize];
+    alignas(64) float cox[kPacketSize], coy[kPacketSize], coz[kPacketSize];
+    alignas(64) float cdx[kPacketSize], cdy[kPacketSize], cdz[kPacketSize];
+    PathState childState[kPacketSize];
+};
+
 constexpr float kShadowTfar = 0.9999f;
 
 /// Lights chosen by power: the cumulative distribution over the scene's lights, and each light's
@@ -104,7 +121,7 @@ struct ShadingContext {
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,
 /// a shadow ray and a child ray per lane where they apply. Sample values are drawn for the whole
 /// packet, one call per dimension, and only for the dimensions some lane needs.
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, int n, ShadeResult* out);
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, int n, PacketShade& out);
 
 /// Shades one ray's closest hit (geomID != kInvalidId) or its miss: shadePacket on one lane, so
 /// the naive renderer computes with the same formulas as the packet renderer.

@@ -254,17 +254,17 @@ TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
             rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
             st[i] = PathState::start(SampleKey{{k % 128, k / 128 % 128}, uint32_t(k / 16384), 0});
         }
-        ShadeResult packet[kPacketSize];
+        alignas(64) PacketShade packet;
         shadePacket(ctx, rh, st, kPacketSize, packet);
         for (int i = 0; i < kPacketSize; ++i) {
             ShadeResult res;
             shade(ctx, single[i], st[i], res);
-            ASSERT_EQ(res.child, packet[i].child);
+            ASSERT_EQ(res.child, packet.child[i] != 0);
             if (!res.child) continue;
             ++children;
             weight += res.childState.weight.x;
             EXPECT_FLOAT_EQ(res.childState.weight.x, settings.rouletteWeight);
-            EXPECT_FLOAT_EQ(packet[i].childState.weight.x, res.childState.weight.x);
+            EXPECT_FLOAT_EQ(packet.childState[i].weight.x, res.childState.weight.x);
         }
     }
     double sigma = std::sqrt(double(q) * (1.0 - double(q)) / n);

@@ -577,6 +577,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     alignas(64) float ksR[kPacketSize], ksG[kPacketSize], ksB[kPacketSize];
     alignas(64) float rfR[kPacketSize], rfG[kPacketSize], rfB[kPacketSize];
     alignas(64) float phongN[kPacketSize], glossN[kPacketSize];
+    alignas(64) int32_t depth[kPacketSize]; // bounces so far
     int32_t surface[kPacketSize];
     int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
     bool anySpec = false, anyGloss = false; // some lane has a highlight / a glossy lobe
@@ -658,6 +659,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         }
         for (int i = 0; i < n; ++i) {
             wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
+            depth[i] = st[i].depth;
         }
     }
     for (int i = 0; i < n && !oneMaterial; ++i) {
@@ -688,6 +690,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         // Lanes that are not plain surfaces get harmless values (their results are dropped).
         if (surface[i] != 1) m = nullptr;
         wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
+        depth[i] = st[i].depth;
         kdR[i] = m ? col.diffuse.x : 0.0f; kdG[i] = m ? col.diffuse.y : 0.0f; kdB[i] = m ? col.diffuse.z : 0.0f;
         ksR[i] = m ? m->specular.x : 0.0f; ksG[i] = m ? m->specular.y : 0.0f; ksB[i] = m ? m->specular.z : 0.0f;
         rfR[i] = m ? col.reflect.x : 0.0f; rfG[i] = m ? col.reflect.y : 0.0f; rfB[i] = m ? col.reflect.z : 0.0f;
@@ -766,28 +769,38 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             out.shadowLight[i] = light[i];
         }
     }
-    // Glossy reflection over the lanes (vectorised).
-    GlossLane gl[kPacketSize];
+    // Glossy reflection over the lanes (vectorised, SoA stores), and whether some plain surface
+    // lane's reflection is weak enough for Russian roulette (a reduction in the same loop).
+    alignas(64) float glX[kPacketSize], glY[kPacketSize], glZ[kPacketSize], glR[kPacketSize], glG[kPacketSize],
+        glB[kPacketSize], glPdf[kPacketSize];
+    alignas(64) int32_t glOk[kPacketSize];
+    int32_t anyWeak = 0;
     if (reflective > 0) {
-        for (int i = 0; i < n; ++i)
-            gl[i] = glossLane(nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i], ray.dirZ[i], wR[i],
-                              wG[i], wB[i], rfR[i], rfG[i], rfB[i], glossN[i], gu[i], gv[i]);
+        const ShadingSettings& rs = ctx.settings;
+        for (int i = 0; i < n; ++i) {
+            GlossLane l = glossLane(nx[i], ny[i], nz[i], gx[i], gy[i], gz[i], ray.dirX[i], ray.dirY[i], ray.dirZ[i],
+                                    wR[i], wG[i], wB[i], rfR[i], rfG[i], rfB[i], glossN[i], gu[i], gv[i]);
+            glX[i] = l.x; glY[i] = l.y; glZ[i] = l.z;
+            glR[i] = l.r; glG[i] = l.g; glB[i] = l.b;
+            glPdf[i] = l.pdf;
+            glOk[i] = l.ok;
+            anyWeak |= int32_t(surface[i] == 1) & l.ok & int32_t(std::max(l.r, std::max(l.g, l.b)) < rs.rouletteWeight) &
+                       int32_t(depth[i] + 1 <= rs.maxDepth);
+        }
     } else {
-        for (int i = 0; i < n; ++i) gl[i].ok = 0;
+        for (int i = 0; i < n; ++i) glOk[i] = 0;
     }
     // Roulette values for the packet when some lane's reflection is weak.
     alignas(64) float roulette[kPacketSize] = {};
-    bool anyRoulette = false;
-    for (int i = 0; i < n; ++i)
-        anyRoulette |= surface[i] == 1 && rouletted(ctx.settings, gl[i]) && st[i].depth + 1 <= ctx.settings.maxDepth;
-    if (anyRoulette) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
+    if (anyWeak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
     // Each surface lane's reflection: a child ray, the environment past the depth limit, or nothing.
     for (int i = 0; i < n; ++i) {
-        if (surface[i] != 1) continue;
+        if (surface[i] != 1 || !glOk[i]) continue;
+        GlossLane gl{glX[i], glY[i], glZ[i], glR[i], glG[i], glB[i], glPdf[i], glOk[i]};
         glm::vec3 weight;
-        ReflectionFate fate = reflectionFate(ctx.settings, st[i], gl[i], roulette[i], weight);
+        ReflectionFate fate = reflectionFate(ctx.settings, st[i], gl, roulette[i], weight);
         if (fate == ReflectionFate::Environment) {
-            glm::vec3 e = weight * environmentRadiance(scene.environment, {gl[i].x, gl[i].y, gl[i].z});
+            glm::vec3 e = weight * environmentRadiance(scene.environment, {gl.x, gl.y, gl.z});
             out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
         }
         if (fate != ReflectionFate::Traced) continue;
@@ -795,8 +808,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         out.child[i] = 1;
         out.childType[i] = RayType::Reflection;
         out.cox[i] = o.x; out.coy[i] = o.y; out.coz[i] = o.z;
-        out.cdx[i] = gl[i].x; out.cdy[i] = gl[i].y; out.cdz[i] = gl[i].z;
-        out.childState[i] = childStateOf(st[i], weight, gl[i].pdf);
+        out.cdx[i] = gl.x; out.cdy[i] = gl.y; out.cdz[i] = gl.z;
+        out.childState[i] = childStateOf(st[i], weight, gl.pdf);
     }
 }
 

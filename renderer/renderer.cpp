@@ -478,6 +478,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                     uint64_t blockEnd = std::min<uint64_t>(waveEnd, (k / uint64_t(perBlock) + 1) * uint64_t(perBlock));
                     int n = int(std::min<uint64_t>(kPacketSize, blockEnd - k));
                     glm::ivec2 p0 = pix[pixelAt];
+                    uint32_t s0 = first + uint32_t(sampleAt);
                     SampleKey keys[kPacketSize];
                     PathState states[kPacketSize];
                     uint16_t slots[kPacketSize];
@@ -488,7 +489,13 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                     }
                     for (int i = 0; i < n; ++i) states[i].restart(keys[i]);
                     CameraSamples cs;
-                    drawCameraSamples(*sampler, popt, keys, n, cs);
+                    if (block == 1) {
+                        // One pixel's samples in order (a packet never crosses a block).
+                        cs.count = n;
+                        drawCameraSamples(*sampler, popt, p0, s0, n, 0, cs);
+                    } else {
+                        drawCameraSamples(*sampler, popt, keys, n, cs);
+                    }
                     alignas(64) RayHit16 rh;
                     makePrimaryRays(camera, popt, cs, rh.ray);
                     if (marching) {

@@ -183,6 +183,8 @@ struct Worker {
         glm::vec3 org, dir;
         float time;
         volume->camera.generateRay(marchFilm, {0.0f, 0.0f}, 0.5f, org, dir, time);
+        float t0, t1;
+        if (!marchInterval(volume->volumes, org, dir, INFINITY, t0, t1)) return; // misses every volume
         float tMax = 0.0f;
         for (int i = 0; i < n; ++i) tMax = std::max(tMax, rh.hit.geomID[i] == kInvalidId ? INFINITY : rh.ray.tfar[i]);
         March m = marchRay(org, dir, tMax, time, marchPixel, true);

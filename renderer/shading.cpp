@@ -385,14 +385,15 @@ inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
     return gl.ok && std::max(gl.r, std::max(gl.g, gl.b)) < rs.rouletteWeight;
 }
 
-/// The state of a child ray: the parent's, one bounce deeper, with the child's throughput.
-inline PathState childStateOf(const PathState& st, glm::vec3 weight, float lobePdf) {
-    PathState c = st;
+/// Writes the state of a child ray into c: the parent's, one bounce deeper, with the child's
+/// throughput (in place: a temporary built field by field and copied in wide moves stalls on
+/// store forwarding).
+inline void setChildState(PathState& c, const PathState& st, glm::vec3 weight, float lobePdf) {
+    c = st;
     c.weight = weight;
     c.depth = uint8_t(st.depth + 1);
     c.key.bounce = st.depth + 1u;
     c.lobePdf = lobePdf;
-    return c;
 }
 
 /// What becomes of a lane's reflection: nothing (none, or ended by roulette), the environment seen
@@ -432,7 +433,7 @@ inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, co
     o.childType = RayType::Reflection;
     o.childOrg = offsetRayOrigin(p, ngf);
     o.childDir = {gl.x, gl.y, gl.z};
-    o.childState = childStateOf(st, weight, gl.pdf);
+    setChildState(o.childState, st, weight, gl.pdf);
 }
 
 /// The SoA inputs of lightLane for a packet (16 lanes each).
@@ -699,11 +700,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     }
     // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
     SampleLanes keys;
-    keys.count = n;
-    for (int i = 0; i < n; ++i)
-        keys.x[i] = st[i].key.pixel.x, keys.y[i] = st[i].key.pixel.y, keys.sample[i] = st[i].key.sample,
-        keys.bounce[i] = st[i].key.bounce;
-    keys.findShared();
+    keys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
     if (dielectric > 0) {
         float split[kPacketSize];
         ctx.sampler.get1DLanes(keys, Dim::Split, split);
@@ -809,7 +806,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         out.childType[i] = RayType::Reflection;
         out.cox[i] = o.x; out.coy[i] = o.y; out.coz[i] = o.z;
         out.cdx[i] = gl.x; out.cdy[i] = gl.y; out.cdz[i] = gl.z;
-        out.childState[i] = childStateOf(st[i], weight, gl.pdf);
+        setChildState(out.childState[i], st[i], weight, gl.pdf);
     }
 }
 

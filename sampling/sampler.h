@@ -39,21 +39,25 @@ struct SampleLanes {
 
     /// The first n (<= 16) keys and what they share.
     void set(const SampleKey* keys, int n) {
-        count = n;
-        for (int i = 0; i < n; ++i) x[i] = keys[i].pixel.x, y[i] = keys[i].pixel.y, sample[i] = keys[i].sample, bounce[i] = keys[i].bounce;
-        findShared();
+        fill(n, [&](int i) -> const SampleKey& { return keys[i]; });
     }
-    /// Sets bounced, onePixelRun and maxSample from the first `count` lanes (reductions, vectorised).
-    void findShared() {
+    /// Lanes [0, n) from keyAt(i), with what they share found in the same pass (reading back lanes
+    /// just written one by one would stall on store forwarding).
+    template <class KeyAt> void fill(int n, KeyAt keyAt) {
+        count = n;
         uint32_t bounces = 0, apart = 0;
         maxSample = 0;
-        for (int i = 0; i < count; ++i) {
-            bounces |= bounce[i];
-            apart |= uint32_t(x[i] ^ x[0]) | uint32_t(y[i] ^ y[0]) | (sample[i] ^ (sample[0] + uint32_t(i)));
-            maxSample = maxSample > sample[i] ? maxSample : sample[i];
+        if (n <= 0) return void(bounced = onePixelRun = false);
+        const SampleKey& k0 = keyAt(0);
+        for (int i = 0; i < n; ++i) {
+            const SampleKey& k = keyAt(i);
+            x[i] = k.pixel.x, y[i] = k.pixel.y, sample[i] = k.sample, bounce[i] = k.bounce;
+            bounces |= k.bounce;
+            apart |= uint32_t(k.pixel.x ^ k0.pixel.x) | uint32_t(k.pixel.y ^ k0.pixel.y) | (k.sample ^ (k0.sample + uint32_t(i)));
+            maxSample = maxSample > k.sample ? maxSample : k.sample;
         }
         bounced = bounces != 0;
-        onePixelRun = count > 0 && (bounces | apart) == 0;
+        onePixelRun = (bounces | apart) == 0;
     }
     SampleKey key(int i) const { return {{x[i], y[i]}, sample[i], bounce[i]}; }
 };

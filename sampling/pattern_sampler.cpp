@@ -181,6 +181,21 @@ void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
     if (count > 0) batch1D(pixel, first, count, uint32_t(dim), out);
 }
 
+template <class T, class Slow>
+void PatternSampler::cameraLanes(const SampleLanes& lanes, uint32_t d, const T* table, T* out, Slow slow) const {
+    int n = lanes.count;
+    if (!lanes.bounced && lanes.maxSample < tableLimit_) {
+        // Camera rays only, all in the table: a loop without branches (vectorised gathers).
+        for (int i = 0; i < n; ++i) out[i] = table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)];
+        return;
+    }
+    for (int i = 0; i < n; ++i) {
+        if (lanes.bounce[i] != 0) continue;
+        out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]
+                                               : slow(patternOf(lanes.x[i], lanes.y[i], Dim(d)), lanes.key(i));
+    }
+}
+
 void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* out) const {
     uint32_t d = uint32_t(dim);
     int n = lanes.count;
@@ -194,17 +209,8 @@ void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* ou
             out[i] = {hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_),
                       hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 1, seed_)};
     if (d > 3) return;
-    const glm::vec2* table = values2D_[d].data();
-    if (!lanes.bounced && lanes.maxSample < tableLimit_) {
-        // Camera rays only, all in the table: a loop without branches (vectorised gathers).
-        for (int i = 0; i < n; ++i) out[i] = table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)];
-        return;
-    }
-    for (int i = 0; i < n; ++i) {
-        if (lanes.bounce[i] != 0) continue;
-        out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]
-                                               : patternValueSlow(patternOf(lanes.x[i], lanes.y[i], dim), lanes.key(i), d);
-    }
+    cameraLanes(lanes, d, values2D_[d].data(), out,
+                [&](int base, const SampleKey& key) { return patternValueSlow(base, key, d); });
 }
 
 void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const {
@@ -216,16 +222,8 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
     if (lanes.bounced || !cooperative)
         for (int i = 0; i < n; ++i) out[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
     if (!cooperative) return;
-    const float* table = values1D_[dim == Dim::Time ? 0 : 1].data();
-    if (!lanes.bounced && lanes.maxSample < tableLimit_) {
-        for (int i = 0; i < n; ++i) out[i] = table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)];
-        return;
-    }
-    for (int i = 0; i < n; ++i) {
-        if (lanes.bounce[i] != 0) continue;
-        out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]
-                                               : cooperative1DSlow(patternOf(lanes.x[i], lanes.y[i], dim), lanes.key(i), d);
-    }
+    cameraLanes(lanes, d, values1D_[dim == Dim::Time ? 0 : 1].data(), out,
+                [&](int base, const SampleKey& key) { return cooperative1DSlow(base, key, d); });
 }
 
 } // namespace drt

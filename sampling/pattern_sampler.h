@@ -78,6 +78,10 @@ class PatternSampler final : public Sampler {
     /// the value table when they lie in one round of it, one value at a time otherwise.
     void batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, glm::vec2* out) const;
     void batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const;
+    /// The camera-ray lanes' values of dimension d (the others are left as they are): from `table`
+    /// below the table limit, from `slow(basePattern, key)` past it.
+    template <class T, class Slow>
+    void cameraLanes(const SampleLanes& lanes, uint32_t d, const T* table, T* out, Slow slow) const;
     /// True when samples [first, first + count) sit next to each other in the value tables.
     bool contiguous(uint32_t first, uint32_t count) const {
         uint32_t last = first + count - 1;

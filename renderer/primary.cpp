@@ -6,16 +6,15 @@ namespace drt {
 
 void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::ivec2 pixel, uint32_t first,
                        int count, int lane, CameraSamples& out) {
-    glm::vec2 film[kPacketSize], lens[kPacketSize];
-    float time[kPacketSize];
-    sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Pixel, film);
-    if (opt.useLens && !opt.pinhole) sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Lens, lens);
+    float fu[kPacketSize], fv[kPacketSize], lu[kPacketSize], lv[kPacketSize], time[kPacketSize];
+    sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Pixel, fu, fv);
+    if (opt.useLens && !opt.pinhole) sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Lens, lu, lv);
     if (opt.useTime) sampler.get1DBatch(pixel, first, uint32_t(count), 0, Dim::Time, time);
     for (int i = 0; i < count; ++i) {
-        out.filmX[lane + i] = float(pixel.x) + film[i].x;
-        out.filmY[lane + i] = float(pixel.y) + film[i].y;
-        out.lensX[lane + i] = opt.useLens && !opt.pinhole ? lens[i].x : 0.0f;
-        out.lensY[lane + i] = opt.useLens && !opt.pinhole ? lens[i].y : 0.0f;
+        out.filmX[lane + i] = float(pixel.x) + fu[i];
+        out.filmY[lane + i] = float(pixel.y) + fv[i];
+        out.lensX[lane + i] = opt.useLens && !opt.pinhole ? lu[i] : 0.0f;
+        out.lensY[lane + i] = opt.useLens && !opt.pinhole ? lv[i] : 0.0f;
         out.time[lane + i] = opt.useTime ? time[i] : 0.0f;
     }
 }
@@ -26,19 +25,18 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const 
     bool onePixel = true;
     for (int i = 1; i < count; ++i) onePixel &= keys[i].pixel == keys[0].pixel && keys[i].sample == keys[0].sample + uint32_t(i);
     if (onePixel) return drawCameraSamples(sampler, opt, keys[0].pixel, keys[0].sample, count, 0, out);
-    glm::vec2 film[kPacketSize], lens[kPacketSize];
-    float time[kPacketSize];
+    float fu[kPacketSize], fv[kPacketSize], lu[kPacketSize], lv[kPacketSize], time[kPacketSize];
     bool useLens = opt.useLens && !opt.pinhole;
     SampleLanes lanes;
     lanes.set(keys, count);
-    sampler.get2DLanes(lanes, Dim::Pixel, film);
-    if (useLens) sampler.get2DLanes(lanes, Dim::Lens, lens);
+    sampler.get2DLanes(lanes, Dim::Pixel, fu, fv);
+    if (useLens) sampler.get2DLanes(lanes, Dim::Lens, lu, lv);
     if (opt.useTime) sampler.get1DLanes(lanes, Dim::Time, time);
     for (int i = 0; i < count; ++i) {
-        out.filmX[i] = float(keys[i].pixel.x) + film[i].x;
-        out.filmY[i] = float(keys[i].pixel.y) + film[i].y;
-        out.lensX[i] = useLens ? lens[i].x : 0.0f;
-        out.lensY[i] = useLens ? lens[i].y : 0.0f;
+        out.filmX[i] = float(keys[i].pixel.x) + fu[i];
+        out.filmY[i] = float(keys[i].pixel.y) + fv[i];
+        out.lensX[i] = useLens ? lu[i] : 0.0f;
+        out.lensY[i] = useLens ? lv[i] : 0.0f;
         out.time[i] = opt.useTime ? time[i] : 0.0f;
     }
 }

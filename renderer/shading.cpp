@@ -728,9 +728,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     const LightSelection& L = ctx.lightSelection;
     uint32_t light[kPacketSize] = {};
     if (lit > 0 && !L.lights.empty()) {
-        glm::vec2 u2[kPacketSize];
-        ctx.sampler.get2DLanes(keys, Dim::Light, u2);
-        for (int i = 0; i < n; ++i) lu[i] = u2[i].x, lv[i] = u2[i].y;
+        ctx.sampler.get2DLanes(keys, Dim::Light, lu, lv);
         if (L.lights.size() > 1) {
             float choice[kPacketSize];
             ctx.sampler.get1DLanes(keys, Dim::LightChoice, choice);
@@ -738,9 +736,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         }
     }
     if (glossy > 0) {
-        glm::vec2 u2[kPacketSize];
-        ctx.sampler.get2DLanes(keys, Dim::Gloss, u2);
-        for (int i = 0; i < n; ++i) gu[i] = u2[i].x, gv[i] = u2[i].y;
+        ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv);
     } else {
         for (int i = 0; i < n; ++i) gu[i] = gv[i] = 0.0f;
     }

@@ -71,9 +71,9 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
     for (uint32_t d = 0; d < kDimCount; ++d) {
         bool is2D = d < 4, is1D = d == uint32_t(Dim::Time) || d == uint32_t(Dim::LightChoice);
         if (!is2D && !is1D) continue;
-        std::vector<glm::vec2>* v2 = is2D ? &values2D_[d] : nullptr;
+        bool v2 = is2D;
         std::vector<float>* v1 = is1D ? &values1D_[d == uint32_t(Dim::Time) ? 0 : 1] : nullptr;
-        if (v2) v2->assign(entries, glm::vec2(0.0f));
+        if (v2) valuesU_[d].assign(entries, 0.0f), valuesV_[d].assign(entries, 0.0f);
         if (v1) v1->assign(entries, 0.0f);
         // A pixel of each group (the group is the pixel's position in a 2x2 block).
         glm::ivec2 ofGroup[4];
@@ -84,14 +84,17 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
                 for (int base = 0; base < 16; ++base) {
                     SampleKey key{ofGroup[g], s, 0};
                     uint32_t k = tableIndex(base, key.pixel, s, d);
-                    if (v2) (*v2)[k] = patternValueSlow(base, key, d);
+                    if (v2) {
+                        glm::vec2 p = patternValueSlow(base, key, d);
+                        valuesU_[d][k] = p.x, valuesV_[d][k] = p.y;
+                    }
                     if (v1) (*v1)[k] = cooperative1DSlow(base, key, d);
                 }
     }
     for (uint32_t d = 0; d < kDimCount; ++d)
         for (int y = 0; y < 16; ++y)
             for (int x = 0; x < 16; ++x)
-                cellBase_[d][y][x] = uint16_t(spp_ > 4 ? tileOf_[d][y][x] : tableIndex(tileOf_[d][y][x], {x, y}, 0, d));
+                cellBase_[d][y * 16 + x] = uint32_t(spp_ > 4 ? tileOf_[d][y][x] : tableIndex(tileOf_[d][y][x], {x, y}, 0, d));
 }
 
 float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
@@ -136,13 +139,18 @@ float PatternSampler::cooperative1DSlow(int basePattern, const SampleKey& key, u
                     (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
 }
 
-void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, glm::vec2* out) const {
+void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* u, float* v) const {
     int base = patternOf(pixel.x, pixel.y, Dim(d)); // one pixel: one tile lookup
     if (contiguous(first, count)) {
-        std::memcpy(out, &values2D_[d][tableIndex(base, pixel, first, d)], sizeof(glm::vec2) * count);
+        uint32_t k = tableIndex(base, pixel, first, d);
+        std::memcpy(u, &valuesU_[d][k], sizeof(float) * count);
+        std::memcpy(v, &valuesV_[d][k], sizeof(float) * count);
         return;
     }
-    for (uint32_t i = 0; i < count; ++i) out[i] = patternValue(base, {pixel, first + i, 0}, d);
+    for (uint32_t i = 0; i < count; ++i) {
+        glm::vec2 p = patternValue(base, {pixel, first + i, 0}, d);
+        u[i] = p.x, v[i] = p.y;
+    }
 }
 
 void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const {
@@ -161,11 +169,11 @@ glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
     return patternValue(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
 }
 
-void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
-                                glm::vec2* out) const {
+void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
+                                float* v) const {
     uint32_t d = uint32_t(dim);
-    if (bounce > 0 || d > 3) return Sampler::get2DBatch(pixel, first, count, bounce, dim, out);
-    if (count > 0) batch2D(pixel, first, count, d, out);
+    if (bounce > 0 || d > 3) return Sampler::get2DBatch(pixel, first, count, bounce, dim, u, v);
+    if (count > 0) batch2D(pixel, first, count, d, u, v);
 }
 
 float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
@@ -181,36 +189,41 @@ void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
     if (count > 0) batch1D(pixel, first, count, uint32_t(dim), out);
 }
 
-template <class T, class Slow>
-void PatternSampler::cameraLanes(const SampleLanes& lanes, uint32_t d, const T* table, T* out, Slow slow) const {
+template <class Put, class Slow>
+void PatternSampler::cameraLanes(const SampleLanes& lanes, uint32_t d, Put put, Slow slow) const {
     int n = lanes.count;
     if (!lanes.bounced && lanes.maxSample < tableLimit_) {
         // Camera rays only, all in the table: a loop without branches (vectorised gathers).
-        for (int i = 0; i < n; ++i) out[i] = table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)];
+        for (int i = 0; i < n; ++i) put(i, cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d));
         return;
     }
     for (int i = 0; i < n; ++i) {
         if (lanes.bounce[i] != 0) continue;
-        out[i] = lanes.sample[i] < tableLimit_ ? table[cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d)]
-                                               : slow(patternOf(lanes.x[i], lanes.y[i], Dim(d)), lanes.key(i));
+        if (lanes.sample[i] < tableLimit_) put(i, cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d));
+        else slow(i, patternOf(lanes.x[i], lanes.y[i], Dim(d)));
     }
 }
 
-void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* out) const {
+void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, float* u, float* v) const {
     uint32_t d = uint32_t(dim);
     int n = lanes.count;
     if (n <= 0) return;
-    if (lanes.onePixelRun && d <= 3)
-        return batch2D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out);
+    if (lanes.onePixelRun && d <= 3) return batch2D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, u, v);
     // Hashed values for every lane (a loop without branches over SoA keys, vectorised), then the
     // pattern values of the camera-ray lanes (one table lookup each below the table limit).
     if (lanes.bounced || d > 3)
-        for (int i = 0; i < n; ++i)
-            out[i] = {hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_),
-                      hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 1, seed_)};
+        for (int i = 0; i < n; ++i) {
+            u[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
+            v[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 1, seed_);
+        }
     if (d > 3) return;
-    cameraLanes(lanes, d, values2D_[d].data(), out,
-                [&](int base, const SampleKey& key) { return patternValueSlow(base, key, d); });
+    const float *tu = valuesU_[d].data(), *tv = valuesV_[d].data();
+    cameraLanes(
+        lanes, d, [&](int i, uint32_t k) { u[i] = tu[int32_t(k)], v[i] = tv[int32_t(k)]; },
+        [&](int i, int base) {
+            glm::vec2 p = patternValueSlow(base, lanes.key(i), d);
+            u[i] = p.x, v[i] = p.y;
+        });
 }
 
 void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const {
@@ -222,8 +235,10 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
     if (lanes.bounced || !cooperative)
         for (int i = 0; i < n; ++i) out[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
     if (!cooperative) return;
-    cameraLanes(lanes, d, values1D_[dim == Dim::Time ? 0 : 1].data(), out,
-                [&](int base, const SampleKey& key) { return cooperative1DSlow(base, key, d); });
+    const float* t = values1D_[dim == Dim::Time ? 0 : 1].data();
+    cameraLanes(
+        lanes, d, [&](int i, uint32_t k) { out[i] = t[int32_t(k)]; },
+        [&](int i, int base) { out[i] = cooperative1DSlow(base, lanes.key(i), d); });
 }
 
 } // namespace drt

@@ -22,11 +22,11 @@ class PatternSampler final : public Sampler {
     Tiling tiling() const { return tiling_; }
     glm::vec2 get2D(const SampleKey& key, Dim dim) const override;
     float get1D(const SampleKey& key, Dim dim) const override;
-    void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
-                    glm::vec2* out) const override;
+    void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
+                    float* v) const override;
     void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                     float* out) const override;
-    void get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* out) const override;
+    void get2DLanes(const SampleLanes& lanes, Dim dim, float* u, float* v) const override;
     void get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const override;
     /// The pattern (0..15) pixel (x, y) uses for 2D dimension `dim` in its first 16 samples.
     int patternOf(int x, int y, Dim dim) const { return tileOf_[size_t(dim)][y & 15][x & 15]; }
@@ -52,7 +52,7 @@ class PatternSampler final : public Sampler {
     }
     /// tableIndex of sample s of pixel (x, y), its pattern and group read from one per-cell table.
     uint32_t cameraIndex(int x, int y, uint32_t s, uint32_t d) const {
-        uint32_t cell = cellBase_[d][y & 15][x & 15];
+        uint32_t cell = cellBase_[d][uint32_t(y & 15) * 16u + uint32_t(x & 15)];
         if (spp_ > 4) return ((s >> 4) * 16u + ((cell + (s >> 4) * 7u) & 15u)) * 16u + (s & 15u);
         return cell + s;
     }
@@ -64,7 +64,8 @@ class PatternSampler final : public Sampler {
     glm::vec2 patternValue(int basePattern, const SampleKey& key, uint32_t d) const {
         if (key.sample >= tableLimit_) [[unlikely]]
             return patternValueSlow(basePattern, key, d);
-        return values2D_[d][tableIndex(basePattern, key.pixel, key.sample, d)];
+        uint32_t k = tableIndex(basePattern, key.pixel, key.sample, d);
+        return {valuesU_[d][k], valuesV_[d][k]};
     }
     /// Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
     /// 16 values are stratified and the tile's 256 values are too; below 16 spp a pixel takes every
@@ -76,12 +77,11 @@ class PatternSampler final : public Sampler {
     }
     /// Camera-ray values of samples [first, first + count) of one pixel (count > 0): a copy from
     /// the value table when they lie in one round of it, one value at a time otherwise.
-    void batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, glm::vec2* out) const;
+    void batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* u, float* v) const;
     void batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const;
-    /// The camera-ray lanes' values of dimension d (the others are left as they are): from `table`
-    /// below the table limit, from `slow(basePattern, key)` past it.
-    template <class T, class Slow>
-    void cameraLanes(const SampleLanes& lanes, uint32_t d, const T* table, T* out, Slow slow) const;
+    /// The camera-ray lanes of dimension d (the others are left alone): put(i, k) takes lane i's
+    /// value from entry k of the value tables below their limit, slow(i, basePattern) past it.
+    template <class Put, class Slow> void cameraLanes(const SampleLanes& lanes, uint32_t d, Put put, Slow slow) const;
     /// True when samples [first, first + count) sit next to each other in the value tables.
     bool contiguous(uint32_t first, uint32_t count) const {
         uint32_t last = first + count - 1;
@@ -100,8 +100,8 @@ class PatternSampler final : public Sampler {
     // Camera-ray values of samples below tableLimit_ (256 above 4 spp, else spp) by tableIndex: the
     // slot and point (or stratum) lookups folded into one, the same values.
     uint32_t tableLimit_ = 0;
-    uint16_t cellBase_[kDimCount][16][16]; // per pixel (x, y) mod 16: its pattern (> 4 spp) or tableIndex(.., 0)
-    std::vector<glm::vec2> values2D_[4]; // Pixel, Lens, Light, Gloss
+    uint32_t cellBase_[kDimCount][256]; // per pixel (x, y) mod 16, row by row: its pattern (> 4 spp) or tableIndex(.., 0)
+    std::vector<float> valuesU_[4], valuesV_[4]; // Pixel, Lens, Light, Gloss: the values' components
     std::vector<float> values1D_[2];     // Time, LightChoice
 };
 

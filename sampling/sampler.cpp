@@ -77,11 +77,14 @@ float JitteredSampler::get1D(const SampleKey& key, Dim dim) const {
     return jittered1D(pixelDimSeed(key.pixel, d, seed_), key.sample, spp_);
 }
 
-void JitteredSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
-                                 glm::vec2* out) const {
-    if (bounce > 0 || first + count > spp_) return Sampler::get2DBatch(pixel, first, count, bounce, dim, out);
+void JitteredSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
+                                 float* v) const {
+    if (bounce > 0 || first + count > spp_) return Sampler::get2DBatch(pixel, first, count, bounce, dim, u, v);
     uint32_t seed = pixelDimSeed(pixel, uint32_t(dim), seed_);
-    for (uint32_t i = 0; i < count; ++i) out[i] = jittered2D(seed, first + i, spp_, gridSide_);
+    for (uint32_t i = 0; i < count; ++i) {
+        glm::vec2 p = jittered2D(seed, first + i, spp_, gridSide_);
+        u[i] = p.x, v[i] = p.y;
+    }
 }
 
 void JitteredSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,

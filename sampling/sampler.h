@@ -73,21 +73,28 @@ class Sampler {
     virtual glm::vec2 get2D(const SampleKey& key, Dim dim) const = 0;
     /// A value in [0,1) for a 1D dimension (Time, Split).
     virtual float get1D(const SampleKey& key, Dim dim) const = 0;
-    /// Values of a 2D dimension for samples [first, first + count) of one pixel at one bounce: the
-    /// same values get2D gives one at a time, computed together (the packet renderer's path).
-    virtual void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
-                            glm::vec2* out) const {
-        for (uint32_t i = 0; i < count; ++i) out[i] = get2D({pixel, first + i, bounce}, dim);
+    /// Values of a 2D dimension for samples [first, first + count) of one pixel at one bounce, in
+    /// SoA (components u and v): the same values get2D gives one at a time, computed together (the
+    /// packet renderer's path).
+    virtual void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
+                            float* v) const {
+        for (uint32_t i = 0; i < count; ++i) {
+            glm::vec2 p = get2D({pixel, first + i, bounce}, dim);
+            u[i] = p.x, v[i] = p.y;
+        }
     }
     /// 1D counterpart of get2DBatch.
     virtual void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                             float* out) const {
         for (uint32_t i = 0; i < count; ++i) out[i] = get1D({pixel, first + i, bounce}, dim);
     }
-    /// Values of a 2D dimension for a packet's lanes: one call per dimension for a whole packet;
-    /// the same values get2D gives.
-    virtual void get2DLanes(const SampleLanes& lanes, Dim dim, glm::vec2* out) const {
-        for (int i = 0; i < lanes.count; ++i) out[i] = get2D(lanes.key(i), dim);
+    /// Values of a 2D dimension for a packet's lanes, in SoA: one call per dimension for a whole
+    /// packet; the same values get2D gives.
+    virtual void get2DLanes(const SampleLanes& lanes, Dim dim, float* u, float* v) const {
+        for (int i = 0; i < lanes.count; ++i) {
+            glm::vec2 p = get2D(lanes.key(i), dim);
+            u[i] = p.x, v[i] = p.y;
+        }
     }
     /// 1D counterpart of get2DLanes.
     virtual void get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const {
@@ -122,8 +129,8 @@ class JitteredSampler final : public Sampler {
     std::string name() const override { return "jittered-pixel"; }
     glm::vec2 get2D(const SampleKey& key, Dim dim) const override;
     float get1D(const SampleKey& key, Dim dim) const override;
-    void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
-                    glm::vec2* out) const override;
+    void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
+                    float* v) const override;
     void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                     float* out) const override;
 

@@ -293,9 +293,9 @@ TEST(PatternSampler, BatchEqualsOneAtATime) {
             if (first >= spp) continue;
             uint32_t count = std::min(16u, spp - first);
             for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
-                glm::vec2 batch[16];
-                s.get2DBatch({5, 11}, first, count, 0, d, batch);
-                for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get2D({{5, 11}, first + i, 0}, d));
+                float u[16], v[16];
+                s.get2DBatch({5, 11}, first, count, 0, d, u, v);
+                for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{5, 11}, first + i, 0}, d));
             }
             for (Dim d : {Dim::Time, Dim::LightChoice}) {
                 float batch[16];
@@ -319,14 +319,13 @@ TEST(PatternSampler, LanesEqualOneAtATime) {
                 keys[i] = {pixel, sample, shape == 3 ? i % 3 : 0u};
             }
             for (uint32_t d = 0; d < kDimCount; ++d) {
-                glm::vec2 v2[16];
-                float v1[16];
+                float u[16], v[16], v1[16];
                 SampleLanes lanes;
                 lanes.set(keys, 16);
-                s.get2DLanes(lanes, Dim(d), v2);
+                s.get2DLanes(lanes, Dim(d), u, v);
                 s.get1DLanes(lanes, Dim(d), v1);
                 for (int i = 0; i < 16; ++i) {
-                    EXPECT_EQ(v2[i], s.get2D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
+                    EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
                     EXPECT_EQ(v1[i], s.get1D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
                 }
             }

@@ -103,12 +103,12 @@ TEST(Sampler, BatchEqualsOneAtATime) {
     for (uint32_t spp : {1u, 4u, 16u, 64u, 10u}) {
         JitteredSampler s(spp);
         for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
-            glm::vec2 batch[64];
+            float u[64], v[64];
             uint32_t count = std::min(spp, 16u);
-            s.get2DBatch({3, 7}, 0, count, 0, d, batch);
-            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get2D({{3, 7}, i, 0}, d));
-            s.get2DBatch({3, 7}, 0, count, 2, d, batch);
-            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get2D({{3, 7}, i, 2}, d));
+            s.get2DBatch({3, 7}, 0, count, 0, d, u, v);
+            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 0}, d));
+            s.get2DBatch({3, 7}, 0, count, 2, d, u, v);
+            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 2}, d));
         }
         float t[64];
         s.get1DBatch({3, 7}, 0, std::min(spp, 16u), 0, Dim::Time, t);

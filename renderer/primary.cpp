@@ -19,22 +19,19 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::i
     }
 }
 
-void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleKey* keys, int count,
-                       CameraSamples& out) {
+void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes, CameraSamples& out) {
+    int count = lanes.count;
     out.count = count;
-    bool onePixel = true;
-    for (int i = 1; i < count; ++i) onePixel &= keys[i].pixel == keys[0].pixel && keys[i].sample == keys[0].sample + uint32_t(i);
-    if (onePixel) return drawCameraSamples(sampler, opt, keys[0].pixel, keys[0].sample, count, 0, out);
+    if (lanes.onePixelRun)
+        return drawCameraSamples(sampler, opt, {lanes.x[0], lanes.y[0]}, lanes.sample[0], count, 0, out);
     float fu[kPacketSize], fv[kPacketSize], lu[kPacketSize], lv[kPacketSize], time[kPacketSize];
     bool useLens = opt.useLens && !opt.pinhole;
-    SampleLanes lanes;
-    lanes.set(keys, count);
     sampler.get2DLanes(lanes, Dim::Pixel, fu, fv);
     if (useLens) sampler.get2DLanes(lanes, Dim::Lens, lu, lv);
     if (opt.useTime) sampler.get1DLanes(lanes, Dim::Time, time);
     for (int i = 0; i < count; ++i) {
-        out.filmX[i] = float(keys[i].pixel.x) + fu[i];
-        out.filmY[i] = float(keys[i].pixel.y) + fv[i];
+        out.filmX[i] = float(lanes.x[i]) + fu[i];
+        out.filmY[i] = float(lanes.y[i]) + fv[i];
         out.lensX[i] = useLens ? lu[i] : 0.0f;
         out.lensY[i] = useLens ? lv[i] : 0.0f;
         out.time[i] = opt.useTime ? time[i] : 0.0f;

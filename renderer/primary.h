@@ -27,10 +27,10 @@ struct PrimaryOptions {
 void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::ivec2 pixel, uint32_t first,
                        int count, int lane, CameraSamples& out);
 
-/// Draws the camera samples of `count` camera-ray keys (bounce 0) into lanes [0, count) of `out`:
-/// as the per-pixel call when they share one pixel, else one lanes call per dimension.
-void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleKey* keys, int count,
-                       CameraSamples& out);
+/// Draws the camera samples of a packet's camera-ray keys (bounce 0) into lanes [0, lanes.count) of
+/// `out`: as the per-pixel call when they are one pixel's samples in order, else one lanes call per
+/// dimension.
+void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes, CameraSamples& out);
 
 /// Turns the first cs.count lanes of `cs` into a primary packet (lanes past it are left alone).
 void makePrimaryRays(const Camera& camera, const PrimaryOptions& opt, const CameraSamples& cs, Ray16& rays);

@@ -208,7 +208,8 @@ struct Worker {
 
     /// Traces a packet of one ray type, shades its hits over all lanes and queues what they spawn:
     /// shadow rays by light, reflection and refraction rays by type.
-    void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n) {
+    void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n,
+                     const SampleLanes* cameraKeys = nullptr) {
         uint64_t c0 = __rdtsc();
         Tracer::countAs(type);
         tracer.intersect(rh, n, type == RayType::Primary);
@@ -230,7 +231,7 @@ struct Worker {
                 if (rh.hit.geomID[i] != kInvalidId)
                     applyAerial({rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]}, rh.ray.tfar[i], states[i], radiance[slots[i]]);
         alignas(64) PacketShade res;
-        shadePacket(shading, rh, states, n, res);
+        shadePacket(shading, rh, states, n, res, cameraKeys);
         for (auto& q : shadowQueue) q.makeRoom(size_t(n));
         queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
         queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
@@ -480,7 +481,6 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                     uint64_t blockEnd = std::min<uint64_t>(waveEnd, (k / uint64_t(perBlock) + 1) * uint64_t(perBlock));
                     int n = int(std::min<uint64_t>(kPacketSize, blockEnd - k));
                     glm::ivec2 p0 = pix[pixelAt];
-                    uint32_t s0 = first + uint32_t(sampleAt);
                     SampleKey keys[kPacketSize];
                     PathState states[kPacketSize];
                     uint16_t slots[kPacketSize];
@@ -490,14 +490,11 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                         if (++sampleAt == count) sampleAt = 0, ++pixelAt;
                     }
                     for (int i = 0; i < n; ++i) states[i].restart(keys[i]);
+                    // The packet's keys in SoA, once for the camera and the shading of its hits.
+                    SampleLanes lanes;
+                    lanes.set(keys, n);
                     CameraSamples cs;
-                    if (block == 1) {
-                        // One pixel's samples in order (a packet never crosses a block).
-                        cs.count = n;
-                        drawCameraSamples(*sampler, popt, p0, s0, n, 0, cs);
-                    } else {
-                        drawCameraSamples(*sampler, popt, keys, n, cs);
-                    }
+                    drawCameraSamples(*sampler, popt, lanes, cs);
                     alignas(64) RayHit16 rh;
                     makePrimaryRays(camera, popt, cs, rh.ray);
                     if (marching) {
@@ -506,7 +503,7 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
                         w.marchFilm = glm::vec2(b0) + 0.5f * float(block);
                         w.marchPixel = b0;
                     }
-                    w.tracePacket(RayType::Primary, rh, states, slots, n);
+                    w.tracePacket(RayType::Primary, rh, states, slots, n, &lanes);
                     k += uint64_t(n);
                 }
                 w.drain();

@@ -1,6 +1,7 @@
 #include "renderer/shading.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -563,7 +564,8 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     finishLane(ctx, h.p, h.ngf, st, li, ll, gl, roulette, out);
 }
 
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out) {
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out,
+                 const SampleLanes* cameraKeys) {
     const Scene& scene = ctx.scene;
     const Ray16& ray = rh.ray;
     for (int i = 0; i < n; ++i) out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
@@ -699,8 +701,10 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         glossN[i] = m ? m->glossExponent : 0.0f;
     }
     // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
-    SampleLanes keys;
-    keys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
+    SampleLanes ownKeys;
+    if (!cameraKeys) ownKeys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
+    const SampleLanes& keys = cameraKeys ? *cameraKeys : ownKeys;
+    assert(keys.count == n);
     if (dielectric > 0) {
         float split[kPacketSize];
         ctx.sampler.get1DLanes(keys, Dim::Split, split);

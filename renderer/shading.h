@@ -121,7 +121,9 @@ struct ShadingContext {
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,
 /// a shadow ray and a child ray per lane where they apply. Sample values are drawn for the whole
 /// packet, one call per dimension, and only for the dimensions some lane needs.
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, int n, PacketShade& out);
+/// `keys`: the states' sample keys in SoA when the caller has them (camera packets), else null.
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, int n, PacketShade& out,
+                 const SampleLanes* keys = nullptr);
 
 /// Shades one ray's closest hit (geomID != kInvalidId) or its miss: shadePacket on one lane, so
 /// the naive renderer computes with the same formulas as the packet renderer.

@@ -217,9 +217,12 @@ void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, float* u, flo
             v[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 1, seed_);
         }
     if (d > 3) return;
-    const float *tu = valuesU_[d].data(), *tv = valuesV_[d].data();
+    const float* __restrict tu = valuesU_[d].data();
+    const float* __restrict tv = valuesV_[d].data();
+    float* __restrict ou = u;
+    float* __restrict ov = v;
     cameraLanes(
-        lanes, d, [&](int i, uint32_t k) { u[i] = tu[int32_t(k)], v[i] = tv[int32_t(k)]; },
+        lanes, d, [=](int i, uint32_t k) { ou[i] = tu[int32_t(k)], ov[i] = tv[int32_t(k)]; },
         [&](int i, int base) {
             glm::vec2 p = patternValueSlow(base, lanes.key(i), d);
             u[i] = p.x, v[i] = p.y;
@@ -235,9 +238,10 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
     if (lanes.bounced || !cooperative)
         for (int i = 0; i < n; ++i) out[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
     if (!cooperative) return;
-    const float* t = values1D_[dim == Dim::Time ? 0 : 1].data();
+    const float* __restrict t = values1D_[dim == Dim::Time ? 0 : 1].data();
+    float* __restrict o = out;
     cameraLanes(
-        lanes, d, [&](int i, uint32_t k) { out[i] = t[int32_t(k)]; },
+        lanes, d, [=](int i, uint32_t k) { o[i] = t[int32_t(k)]; },
         [&](int i, int base) { out[i] = cooperative1DSlow(base, lanes.key(i), d); });
 }
 

@@ -53,8 +53,7 @@ class PatternSampler final : public Sampler {
     /// tableIndex of sample s of pixel (x, y), its pattern and group read from one per-cell table.
     uint32_t cameraIndex(int x, int y, uint32_t s, uint32_t d) const {
         uint32_t cell = cellBase_[d][uint32_t(y & 15) * 16u + uint32_t(x & 15)];
-        if (spp_ > 4) return ((s >> 4) * 16u + ((cell + (s >> 4) * 7u) & 15u)) * 16u + (s & 15u);
-        return cell + s;
+        return spp_ > 4 ? tableIndex(int(cell), {x, y}, s, d) : cell + s;
     }
     /// A 2D dimension's value: round r of 16 samples uses another pattern of the same set (7 is
     /// coprime with 16), the sample's slot in it. Below 16 spp a pixel takes one aligned group of

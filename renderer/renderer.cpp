@@ -166,6 +166,11 @@ struct Worker {
     March marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm::ivec2 pixel, bool packet) {
         float t0, t1;
         if (!marchInterval(volume->volumes, org, dir, tMax, t0, t1)) return March{};
+        return marchSpan(org, dir, t0, t1, time, pixel, packet);
+    }
+
+    /// Marches one volume ray over [t0, t1] (marchInterval's span, t0 < t1).
+    March marchSpan(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, glm::ivec2 pixel, bool packet) {
         std::vector<float>& vis = buffers.visibility; // reused: no allocation per march
         vis.assign(volume->lights.size() * kVisibilityPoints, 1.0f);
         marchVisibility(org, dir, t0, t1, time, packet, vis.data());
@@ -183,11 +188,14 @@ struct Worker {
         glm::vec3 org, dir;
         float time;
         volume->camera.generateRay(marchFilm, {0.0f, 0.0f}, 0.5f, org, dir, time);
+        // The volumes' span along the ray first (most packets miss them), then cut at the farthest hit.
         float t0, t1;
-        if (!marchInterval(volume->volumes, org, dir, INFINITY, t0, t1)) return; // misses every volume
+        if (!marchInterval(volume->volumes, org, dir, INFINITY, t0, t1)) return;
         float tMax = 0.0f;
         for (int i = 0; i < n; ++i) tMax = std::max(tMax, rh.hit.geomID[i] == kInvalidId ? INFINITY : rh.ray.tfar[i]);
-        March m = marchRay(org, dir, tMax, time, marchPixel, true);
+        t1 = std::min(t1, tMax); // what marchInterval does with tMax
+        if (!(t0 < t1)) return;
+        March m = marchSpan(org, dir, t0, t1, time, marchPixel, true);
         if (m.empty()) return;
         for (int i = 0; i < n; ++i) {
             float T;

@@ -70,6 +70,12 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--exposure", ov.exposure, "Exposure of PNG output in EV, replacing the scene's (default 0)")
         ->check(CLI::Range(-30.0f, 30.0f));
     app.add_flag("--time-rays", rs.timeRayTypes, "Time Embree queries per ray type (reported under traversal)");
+    app.add_option("--timing-stride", rs.timingStride,
+                   "Time a random 1 in N packets and scale up (a power of two, 1 = every packet; default 16)")
+        ->check(CLI::Range(1, 256) & CLI::Validator([](std::string& v) {
+                    int n = std::stoi(v);
+                    return (n & (n - 1)) == 0 ? std::string() : std::string("must be a power of two");
+                }, "POWER OF TWO"));
     app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
     app.add_option("--roulette", rs.rouletteWeight,
                    "Reflection rays with throughput below this go through Russian roulette (0 = off; default 0.1)")
@@ -174,6 +180,7 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
         }
         j["thread_seconds"] = time;
         j["embree_fraction"] = st.tileSeconds > 0 ? embree / st.tileSeconds : 0.0;
+        j["timing_stride"] = rs.timingStride; // thread-seconds other than tiles are estimates from 1 in this many
     }
     j["mrays_per_second"] = double(st.totalRays()) / st.renderSeconds * 1e-6;
     j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};

@@ -80,14 +80,36 @@ struct VolumePass {
 
 constexpr int kMaxVisibilityLights = 4; // lights whose shadows fall on the media (the brightest first)
 
-/// Per-thread state of a render. Time is counted in TSC cycles (cheap enough per packet) and
+/// TSC cycles of one kind of work (a ray type's queries, shading, marching) measured on some of its
+/// occurrences: the estimate scales the measured cycles by all occurrences over the timed ones.
+struct SampledCycles {
+    /// Longer than any packet's work: an interval past it was cut by the system (the thread was
+    /// descheduled, the VM paused), and one such sample, scaled up, would swamp the estimate.
+    static constexpr uint64_t kInterrupted = 2'000'000;
+    uint64_t cycles = 0, timed = 0, count = 0;
+    void add(bool isTimed, uint64_t c) {
+        count += 1;
+        if (isTimed && c < kInterrupted) timed += 1, cycles += c;
+    }
+    void operator+=(const SampledCycles& o) { cycles += o.cycles, timed += o.timed, count += o.count; }
+    double estimate() const { return timed ? double(cycles) * double(count) / double(timed) : 0.0; }
+};
+
+/// Per-thread state of a render. Time is counted in TSC cycles on a random 1 in timingStride of the
+/// packets (picked by a hash chain seeded per tile, so timing never depends on the image) and
 /// converted to seconds once per render.
 struct Worker {
     const Tracer& tracer;
     ShadingContext shading;
     RenderStats stats;
     bool timedSingle = false; // time single-ray queries too (naive mode with --time-rays)
-    uint64_t traceCycles[kRayTypeCount] = {}, shadeCycles = 0, volumeCycles = 0;
+    uint32_t timingMask = 0;  // timingStride - 1
+    uint32_t timingState = 0; // counter whose hash picks the timed packets
+    SampledCycles traceTime[kRayTypeCount], shadeTime, marchTime;
+
+    /// Whether to time the next packet (or single ray).
+    bool pickTimed() { return (mixBits(++timingState) & timingMask) == 0; }
+    static uint64_t tsc(bool timed) { return timed ? __rdtsc() : 0; }
 
     // The wave's radiance per sample slot and the ray queues (reflection, refraction; shadow per light):
     // the thread's buffers, kept across tiles so that they are allocated once.
@@ -140,7 +162,8 @@ struct Worker {
                 glm::vec3 from = L.distant ? p + L.position * volume->farDistance : L.position;
                 storeRay(sh, j, from, p - from, time, kShadowTfar);
             }
-            uint64_t c0 = __rdtsc();
+            bool timed = pickTimed();
+            uint64_t c0 = tsc(timed);
             Tracer::countAs(RayType::Shadow);
             if (packet) {
                 tracer.occluded(sh, kVisibilityPoints, false);
@@ -155,7 +178,7 @@ struct Worker {
                 }
                 stats.rays[size_t(RayType::Shadow)] += kVisibilityPoints;
             }
-            if (packet || timedSingle) traceCycles[size_t(RayType::Shadow)] += __rdtsc() - c0;
+            if (packet || timedSingle) traceTime[size_t(RayType::Shadow)].add(timed, tsc(timed) - c0);
             for (int j = 0; j < kVisibilityPoints; ++j) vis[l * kVisibilityPoints + size_t(j)] = sh.tfar[j] == -INFINITY ? 0.0f : 1.0f;
         }
         for (size_t l = size_t(kMaxVisibilityLights); l < volume->lights.size(); ++l)
@@ -218,16 +241,17 @@ struct Worker {
     /// shadow rays by light, reflection and refraction rays by type.
     void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n,
                      const SampleLanes* cameraKeys = nullptr) {
-        uint64_t c0 = __rdtsc();
+        bool timed = pickTimed(); // the query, the march and the shading of this packet, or none
+        uint64_t c0 = tsc(timed);
         Tracer::countAs(type);
         tracer.intersect(rh, n, type == RayType::Primary);
-        uint64_t c1 = __rdtsc();
-        traceCycles[size_t(type)] += c1 - c0;
+        uint64_t c1 = tsc(timed);
+        traceTime[size_t(type)].add(timed, c1 - c0);
         count(type, n);
         if (type == RayType::Primary && volume) {
             marchPacket(rh, states, slots, n);
-            uint64_t c2 = __rdtsc();
-            volumeCycles += c2 - c1; // includes the march's shadow packets (also in the shadow time)
+            uint64_t c2 = tsc(timed);
+            marchTime.add(timed, c2 - c1); // includes the march's shadow packets (also in the shadow time)
             c1 = c2;
         }
         if (type == RayType::Primary && aov)
@@ -264,7 +288,7 @@ struct Worker {
                 q.state = res.childState[i];
             }
         }
-        shadeCycles += __rdtsc() - c1;
+        shadeTime.add(timed, tsc(timed) - c1);
     }
 
     /// Traces up to 16 shadow rays of one light from the back of its queue.
@@ -273,10 +297,11 @@ struct Worker {
         const QueuedShadow* e = q.data() + q.size() - size_t(n);
         alignas(64) Ray16 sh;
         for (int i = 0; i < n; ++i) storeRay(sh, i, e[i].org, e[i].dir, e[i].time, kShadowTfar);
-        uint64_t c0 = __rdtsc();
+        bool timed = pickTimed();
+        uint64_t c0 = tsc(timed);
         Tracer::countAs(RayType::Shadow);
         tracer.occluded(sh, n, false); // incoherent traversal: 1.6x faster than coherent here
-        traceCycles[size_t(RayType::Shadow)] += __rdtsc() - c0;
+        traceTime[size_t(RayType::Shadow)].add(timed, tsc(timed) - c0);
         count(RayType::Shadow, n);
         for (int i = 0; i < n; ++i)
             if (sh.tfar[i] != -INFINITY) radiance[e[i].slot] += e[i].contribution;
@@ -321,9 +346,10 @@ struct Worker {
 
     template <class F> void timeSingle(RayType t, F&& f) {
         if (!timedSingle) return f();
-        uint64_t c0 = __rdtsc();
+        bool timed = pickTimed();
+        uint64_t c0 = tsc(timed);
         f();
-        traceCycles[size_t(t)] += __rdtsc() - c0;
+        traceTime[size_t(t)].add(timed, tsc(timed) - c0);
     }
 
     /// One ray at a time, recursion per ray.
@@ -413,6 +439,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
         throw Error("render", "resolution and spp must be positive, and the sample range within spp");
     if (rs.tileStride < 1 || rs.tileOffset < 0 || rs.tileOffset >= rs.tileStride)
         throw Error("render", "tile share must satisfy 0 <= offset < stride");
+    if (rs.timingStride < 1 || rs.timingStride > 256 || (rs.timingStride & (rs.timingStride - 1)) != 0)
+        throw Error("render", "timing stride must be a power of two from 1 to 256");
     // The samples this render takes of each pixel: [first, first + count) of the spp its sampler is made for.
     const int count = rs.sampleCount > 0 ? rs.sampleCount : rs.spp;
     const uint32_t first = uint32_t(rs.firstSample);
@@ -431,7 +459,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
     int block = count == 1 ? 4 : (count <= 4 ? 2 : 1);
     std::mutex statsMutex;
     RenderStats total;
-    uint64_t totalTrace[kRayTypeCount] = {}, totalShade = 0, totalTile = 0, totalVolume = 0;
+    SampledCycles totalTrace[kRayTypeCount], totalShade, totalVolume;
+    uint64_t totalTile = 0;
     LightSelection lightSelection(scene_, shutterDiameter_);
     bool marching = rs.volumes && !volumes_.empty();
     VolumePass volumePass{volumes_, marchLights_, camera, scene_.seconds(), uint32_t(int32_t(std::floor(scene_.frame))),
@@ -452,7 +481,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
         static thread_local Worker::Buffers buffers;
         for (auto& q : buffers.queue) q.clear();
         for (auto& q : buffers.shadowQueue) q.clear();
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread}, {}, rs.timeRayTypes, {}, 0, 0, buffers};
+        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread}, {}, rs.timeRayTypes,
+                 uint32_t(rs.timingStride - 1), hashWords(uint32_t(tile), 0x74696d65u), {}, {}, {}, buffers};
         if (marching) w.volume = &volumePass;
         if (sky_ && scene_.hasSky) w.aerial = sky_.get();
         w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
@@ -560,13 +590,13 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
             total.rays[size_t(t)] += w.stats.rays[size_t(t)];
             total.packets[size_t(t)] += w.stats.packets[size_t(t)];
             total.activeLanes[size_t(t)] += w.stats.activeLanes[size_t(t)];
-            totalTrace[t] += w.traceCycles[t];
+            totalTrace[t] += w.traceTime[t];
         }
         total.nonfiniteSamples += w.stats.nonfiniteSamples;
         total.volumeRays += w.stats.volumeRays;
         total.volumeSteps += w.stats.volumeSteps;
-        totalVolume += w.volumeCycles;
-        totalShade += w.shadeCycles;
+        totalVolume += w.marchTime;
+        totalShade += w.shadeTime;
         totalTile += tileCycles;
     };
 
@@ -582,9 +612,12 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
     // TSC cycles to seconds, calibrated over this render.
     double secondsPerCycle = total.renderSeconds / double(std::max<uint64_t>(1, __rdtsc() - tsc0));
     total.timed = rs.mode == RenderMode::Packet || rs.timeRayTypes;
-    for (int t = 0; t < kRayTypeCount; ++t) total.traceSeconds[size_t(t)] = double(totalTrace[t]) * secondsPerCycle;
-    total.shadeSeconds = double(totalShade) * secondsPerCycle;
-    total.volumeSeconds = double(totalVolume) * secondsPerCycle;
+    for (int t = 0; t < kRayTypeCount; ++t) {
+        total.traceSeconds[size_t(t)] = totalTrace[t].estimate() * secondsPerCycle;
+        total.timedQueries[size_t(t)] = totalTrace[t].timed;
+    }
+    total.shadeSeconds = totalShade.estimate() * secondsPerCycle;
+    total.volumeSeconds = totalVolume.estimate() * secondsPerCycle;
     total.tileSeconds = double(totalTile) * secondsPerCycle;
     if (statsOut) *statsOut = total;
     return img;

@@ -29,6 +29,7 @@ struct RenderSettings : ShadingSettings {
     int threads = 0;                 // 0 = all hardware threads
     bool pinhole = false;            // ignore the lens (testing: must equal aperture 0)
     bool timeRayTypes = false;       // time the Embree queries per ray type (RenderStats::traceSeconds)
+    int timingStride = 16;           // time a random 1 in this many packets (a power of two; 1: every one)
     std::string sampler = "coop-sudoku";
     std::string tiling = "sudoku16"; // for pattern samplers: regular4 or sudoku16
     int tileStride = 1, tileOffset = 0; // render only the 16x16 tiles t with t % stride == offset (others
@@ -38,13 +39,16 @@ struct RenderSettings : ShadingSettings {
 };
 
 /// Counters of one render, summed over threads. Thread-seconds are measured with the TSC: always
-/// in packet mode (per packet, cheap); per single ray in naive mode only with timeRayTypes.
+/// in packet mode, per single ray in naive mode only with timeRayTypes; only a random 1 in
+/// timingStride of the queries (and of the packets shaded) are timed and the sums scaled by their
+/// counts (a TSC read costs ~20 ns on some VMs: a few percent of a frame if taken around every packet).
 struct RenderStats {
     std::array<uint64_t, kRayTypeCount> rays{};
     std::array<uint64_t, kRayTypeCount> packets{};
     std::array<uint64_t, kRayTypeCount> activeLanes{}; // sum of active lanes over packets
     std::array<uint64_t, kRayTypeCount> triangleTests{}; // ray-triangle tests (instrumented renderers only)
     std::array<double, kRayTypeCount> traceSeconds{};  // thread-seconds inside Embree per ray type
+    std::array<uint64_t, kRayTypeCount> timedQueries{}; // queries that were timed (the rest are estimated)
     double shadeSeconds = 0.0;   // thread-seconds shading packets (packet mode)
     double tileSeconds = 0.0;    // thread-seconds in tiles: Embree + shading + scheduling
     double renderSeconds = 0.0;  // wall-clock seconds of the render

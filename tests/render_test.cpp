@@ -107,6 +107,7 @@ TEST(Render, SecondaryPacketsAreFullAndShadowPacketsHoldOneLight) {
     RenderStats st;
     RenderSettings s = small();
     s.width = s.height = 64;
+    s.timingStride = 1; // every packet timed: the parts cannot exceed the whole
     r.render(s, &st);
     for (RayType t : {RayType::Primary, RayType::Shadow, RayType::Reflection}) {
         double mean = double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]);
@@ -114,6 +115,35 @@ TEST(Render, SecondaryPacketsAreFullAndShadowPacketsHoldOneLight) {
     }
     EXPECT_GT(st.embreeSeconds(), 0.0);
     EXPECT_GE(st.tileSeconds, st.embreeSeconds() + st.shadeSeconds);
+}
+
+TEST(Render, TimesARandomOneInStrideOfThePackets) {
+    // Only a random 1 in timingStride of the queries are timed (the rest estimated): the count of
+    // timed queries per ray type is binomial(packets, 1/stride); with stride 1 all are timed but
+    // the few a descheduled thread's interval cut.
+    Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"));
+    RenderSettings s = small();
+    s.width = s.height = 128;
+    for (int stride : {1, 16}) {
+        s.timingStride = stride;
+        RenderStats st;
+        r.render(s, &st);
+        for (RayType t : {RayType::Primary, RayType::Shadow, RayType::Reflection}) {
+            double n = double(st.packets[size_t(t)]), p = 1.0 / stride, timed = double(st.timedQueries[size_t(t)]);
+            ASSERT_GT(n, 2000.0) << rayTypeName(t);
+            if (stride == 1) {
+                EXPECT_LE(timed, n) << rayTypeName(t);
+                EXPECT_GE(timed, 0.99 * n) << rayTypeName(t);
+            } else {
+                double sigma = std::sqrt(n * p * (1.0 - p));
+                EXPECT_NEAR(timed, n * p, 5.0 * sigma) << rayTypeName(t);
+            }
+            EXPECT_GT(st.traceSeconds[size_t(t)], 0.0) << rayTypeName(t);
+        }
+        EXPECT_GT(st.shadeSeconds, 0.0);
+    }
+    s.timingStride = 3;
+    EXPECT_THROW(r.render(s), Error);
 }
 
 TEST(Render, EveryShippedSceneHasNoNonFiniteSamples) {

@@ -42,6 +42,7 @@ struct Options {
     std::string capture;     // with --frames: the whole window, panel included (PNG)
     std::string input;       // scripted events
     bool bench = false;
+    int benchRounds = 5;
     std::string mode = "packet";
 };
 
@@ -59,13 +60,21 @@ struct Controls {
     uint64_t generation = 0;
 };
 
-/// What the render thread publishes after each pass.
 /// CPU seconds the calling thread has used.
 double threadCpuSeconds() {
     timespec t{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
+
+/// CPU seconds every thread of the process has used (the GL driver's threads included).
+double processCpuSeconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+/// What the render thread publishes after each pass.
 
 struct Published {
     drt::Image image;            // the mean so far (linear)
@@ -349,7 +358,7 @@ int runViewer(const Options& o) {
         alone->pass(*aloneRenderer); // warm-up
     }
     constexpr double kBenchPhase = 1.0;
-    constexpr int kBenchRounds = 5;
+    const int benchRounds = o.benchRounds;
     glfwSetErrorCallback([](int code, const char* msg) { std::fprintf(stderr, "drt-view: GLFW error %d: %s\n", code, msg); });
     if (!glfwInit()) throw drt::Error("drt-view", "cannot initialise GLFW (is there a display? try xvfb-run)");
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -385,7 +394,11 @@ int runViewer(const Options& o) {
         std::vector<unsigned char> rgba;
         int textureWidth = 0, textureHeight = 0;
         float exposure = scene.camera.exposure;
-        bool playing = false, spaceWasDown = false, pWasDown = false;
+        bool playing = false, spaceWasDown = false, pWasDown = false, tabWasDown = false;
+        // The panel shows the statistics, and the controls under a header that starts closed: open, the
+        // panel covers most of a 512x512 image, and with software GL drawing it costs ~3 ms a frame.
+        bool showPanel = true;
+        int openControls = -1; // a scripted request to open (1) or close (0) the controls' header
         // Playing or scrubbing moves the camera along the scene's camera path (with the panel's lens)
         // until the user orbits or flies, which takes the camera over.
         const bool hasPath = !scene.camera.path.empty();
@@ -402,6 +415,7 @@ int runViewer(const Options& o) {
         int benchRound = 0;
         auto phaseStart = Clock::now();
         double windowCpu = 0.0, phaseCpu0 = threadCpuSeconds(); // this (the window's) thread, in window phases
+        double windowProcessCpu = 0.0, aloneProcessCpu = 0.0, phaseProcessCpu0 = processCpuSeconds();
         std::vector<double> roundOverheads;
 
         while (!glfwWindowShouldClose(window)) {
@@ -428,11 +442,6 @@ int runViewer(const Options& o) {
                     glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
                 }
                 if (o.bench) benchPasses += 1;
-                if (o.frames > 0 && shown.samples >= o.frames * c.perFrame && shown.generation == c.generation &&
-                    nextEvent >= events.size()) {
-                    if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
-                    glfwSetWindowShouldClose(window, GLFW_TRUE);
-                }
             }
             // Scripted events fire at pass counts (frame 0: at once, while the first pass renders).
             while (nextEvent < events.size() && events[nextEvent].frame <= shown.passes) {
@@ -451,6 +460,11 @@ int runViewer(const Options& o) {
                 } else if (e.action == "set") {
                     const std::string& what = e.args[0];
                     float v = std::stof(e.args[1]);
+                    if (what == "panel" || what == "controls") { // the panel's own state: not a render change
+                        if (what == "panel") showPanel = v != 0.0f;
+                        else openControls = v != 0.0f;
+                        continue;
+                    }
                     if (what == "aperture") c.camera.aperture = v;
                     else if (what == "focus") c.camera.focusDistance = v;
                     else if (what == "light_size") c.lightSize = v;
@@ -465,6 +479,13 @@ int runViewer(const Options& o) {
                     changed = true;
                 }
             }
+            // --frames: done once the script has run and the still view has its passes (checked every turn:
+            // the last events may fire after the last pass arrived).
+            if (o.frames > 0 && !changed && nextEvent >= events.size() && shown.samples >= o.frames * c.perFrame &&
+                shown.generation == c.generation && !glfwWindowShouldClose(window)) {
+                if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
+                glfwSetWindowShouldClose(window, GLFW_TRUE);
+            }
             if (o.bench && std::chrono::duration<double>(Clock::now() - phaseStart).count() > kBenchPhase) {
                 // End of a window phase: its shown passes, then a phase of passes without the window.
                 double ws = std::chrono::duration<double>(Clock::now() - phaseStart).count();
@@ -472,6 +493,8 @@ int runViewer(const Options& o) {
                 windowSeconds += ws;
                 windowPasses += wp;
                 windowCpu += threadCpuSeconds() - phaseCpu0;
+                windowProcessCpu += processCpuSeconds() - phaseProcessCpu0;
+                double aloneCpu0 = processCpuSeconds();
                 loop.pause(true);
                 auto t0 = Clock::now();
                 while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase)
@@ -482,9 +505,11 @@ int runViewer(const Options& o) {
                 // This round's overhead, from its two adjacent phases.
                 if (wp > 0 && ap > 0) roundOverheads.push_back(100.0 * ((double(ap) / as) / (double(wp) / ws) - 1.0));
                 loop.pause(false);
-                if (++benchRound == kBenchRounds) glfwSetWindowShouldClose(window, GLFW_TRUE);
+                aloneProcessCpu += processCpuSeconds() - aloneCpu0;
+                if (++benchRound == benchRounds) glfwSetWindowShouldClose(window, GLFW_TRUE);
                 phaseStart = Clock::now();
                 phaseCpu0 = threadCpuSeconds();
+                phaseProcessCpu0 = processCpuSeconds();
                 phasePasses0 = benchPasses;
             }
 
@@ -532,6 +557,9 @@ int runViewer(const Options& o) {
                 if (p && !pWasDown) saveScreenshot(shown.image, "drt-view.png", exposure);
                 spaceWasDown = space;
                 pWasDown = p;
+                bool tab = glfwGetKey(window, GLFW_KEY_TAB) == GLFW_PRESS;
+                if (tab && !tabWasDown) showPanel = !showPanel;
+                tabWasDown = tab;
                 if (glfwGetKey(window, GLFW_KEY_ESCAPE) == GLFW_PRESS) glfwSetWindowShouldClose(window, GLFW_TRUE);
             }
             if (playing) {
@@ -540,18 +568,21 @@ int runViewer(const Options& o) {
                 changed = true;
             }
 
-            // The panel.
+            // The panel (Tab hides it): statistics, then the controls under their header.
+            if (showPanel) {
             ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
             ImGui::SetNextWindowBgAlpha(0.75f);
             ImGui::Begin("drt", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
             const drt::RenderStats& st = shown.stats;
             double rays = double(st.totalRays());
-            ImGui::Text("%.1f fps (window), %.1f passes/s, %.1f Mrays/s", double(fps),
-                        shown.passSeconds > 0 ? 1.0 / shown.passSeconds : 0.0, shown.passSeconds > 0 ? rays / shown.passSeconds * 1e-6 : 0.0);
-            ImGui::Text("%d / %d spp", shown.samples, shown.target);
+            ImGui::Text("%.1f fps, %.1f Mrays/s, %d / %d spp", double(fps),
+                        shown.passSeconds > 0 ? rays / shown.passSeconds * 1e-6 : 0.0, shown.samples, shown.target);
             for (int t = 0; t < drt::kRayTypeCount; ++t)
-                ImGui::Text("%-10s %9llu rays, %5.2f lanes", drt::rayTypeName(drt::RayType(t)), (unsigned long long)st.rays[size_t(t)],
+                ImGui::Text("%-10s %9llu rays %5.2f lanes", drt::rayTypeName(drt::RayType(t)), (unsigned long long)st.rays[size_t(t)],
                             st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0);
+            if (openControls >= 0) ImGui::SetNextItemOpen(openControls == 1), openControls = -1;
+            if (ImGui::CollapsingHeader("controls")) {
+            ImGui::PushItemWidth(160.0f);
             float sceneSize = std::max(1e-3f, glm::length(c.camera.target - c.camera.position));
             changed |= ImGui::SliderFloat("aperture", &c.camera.aperture, 0.0f, 0.2f * sceneSize, "%.4f");
             changed |= ImGui::SliderFloat("focus", &c.camera.focusDistance, 1e-3f * sceneSize, 4.0f * sceneSize, "%.3f");
@@ -599,8 +630,13 @@ int runViewer(const Options& o) {
                 saveScreenshot(shown.image, "drt-view.png", exposure);
                 drt::writeImage(shown.image, "drt-view.exr");
             }
-            ImGui::TextUnformatted("drag: orbit   right drag: look   WASD/QE: fly   click: focus   space: play   P: screenshot");
+            ImGui::PopItemWidth();
+            ImGui::TextUnformatted("drag: orbit, right drag: look, WASD/QE: fly");
+            ImGui::TextUnformatted("click: focus, space: play, P: screenshot");
+            ImGui::TextUnformatted("Tab: hide or show this panel");
+            }
             ImGui::End();
+            }
             if (changed && followPath) {
                 // The path's pose at the frame, the panel's lens (aperture, focus) kept.
                 drt::CameraDesc posed = drt::cameraAt(scene.camera, c.frame);
@@ -653,7 +689,7 @@ int runViewer(const Options& o) {
             std::printf("drt-view --bench: %s %dx%d, %d spp per frame: %.1f frames/s in the window, %.1f frames/s "
                         "rendering alone (window overhead %.1f%%; %d alternating phases of %.0f s each)\n",
                         o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
-                        shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, kBenchRounds, kBenchPhase);
+                        shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, benchRounds, kBenchPhase);
             auto [lowest, highest] = std::minmax_element(roundOverheads.begin(), roundOverheads.end());
             bool rounds = !roundOverheads.empty();
             std::printf("drt-view --bench: window overhead per round (adjacent phases) median %.1f%%, range %.1f%% to "
@@ -661,6 +697,14 @@ int runViewer(const Options& o) {
                         "swap; the GL driver's own threads not included)\n",
                         rounds ? drt::median(roundOverheads) : 0.0, rounds ? *lowest : 0.0, rounds ? *highest : 0.0,
                         windowPasses > 0 ? 1e3 * windowCpu / double(windowPasses) : 0.0);
+            // What the window costs in CPU, independent of how fast the machine runs at the moment: the
+            // process's CPU per frame in the window phases less that per frame rendered alone.
+            double windowPerFrame = windowPasses > 0 ? 1e3 * windowProcessCpu / double(windowPasses) : 0.0;
+            double alonePerFrame = alonePasses > 0 ? 1e3 * aloneProcessCpu / double(alonePasses) : 0.0;
+            std::printf("drt-view --bench: the process's CPU per frame %.2f ms in the window, %.2f ms alone: the window "
+                        "adds %.2f ms (%.1f%%; the GL driver's threads included, the X server not)\n",
+                        windowPerFrame, alonePerFrame, windowPerFrame - alonePerFrame,
+                        alonePerFrame > 0 ? 100.0 * (windowPerFrame / alonePerFrame - 1.0) : 0.0);
         }
         (void)uiFrames;
     }
@@ -694,7 +738,9 @@ int main(int argc, char** argv) {
     app.add_option("--capture-window", o.capture, "With --frames: save the whole window, panel included (.png)");
     app.add_option("--input", o.input, "Scripted events: lines \"FRAME ACTION ARGS\" (click X Y, drag DX DY, key K, set NAME V, "
                                        "screenshot PATH, close)")->check(CLI::ExistingFile);
-    app.add_flag("--bench", o.bench, "Print frames per second in the window and without it (5 alternating 1-s phases each) and the window's overhead");
+    app.add_flag("--bench", o.bench, "Print frames per second in the window and without it (alternating 1-s phases) and the window's overhead");
+    app.add_option("--bench-rounds", o.benchRounds, "--bench: rounds of a window phase and a phase without it (default 5)")
+        ->check(CLI::Range(1, 1000));
     try {
         app.parse(argc, argv);
         drt::findSampler(o.render.sampler);

@@ -121,7 +121,7 @@ TEST(View, BadScriptIsOneErrorLine) {
 TEST(View, BenchReportsBothRatesAndTheOverhead) {
     // --bench alternates phases with and without the window: both rates are positive and the
     // overhead printed is the one they give (to the printed precision).
-    ViewRun r = view(kCornell + " --res 64x64 --bench");
+    ViewRun r = view(kCornell + " --res 64x64 --bench --bench-rounds 3");
     ASSERT_EQ(r.status, 0) << r.out;
     double shown = 0, alone = 0, overhead = 0;
     size_t at = r.out.find("per frame: ");
@@ -135,6 +135,29 @@ TEST(View, BenchReportsBothRatesAndTheOverhead) {
     EXPECT_GT(alone, 0.0);
     // Rates are printed to 0.05 and the overhead to 0.05 percent: the bound that rounding allows.
     EXPECT_NEAR(overhead, 100.0 * (alone / shown - 1.0), 0.05 + 100.0 * 0.05 * (1.0 / shown + alone / (shown * shown)));
+    EXPECT_NE(r.out.find("(adjacent phases)"), std::string::npos) << r.out;
+    // The process's CPU per frame in both phases, and their difference as printed.
+    double inWindow = 0, aloneCpu = 0, added = 0;
+    at = r.out.find("CPU per frame ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    ASSERT_EQ(std::sscanf(r.out.c_str() + at, "CPU per frame %lf ms in the window, %lf ms alone: the window adds %lf ms",
+                          &inWindow, &aloneCpu, &added),
+              3)
+        << r.out;
+    EXPECT_GT(inWindow, 0.0);
+    EXPECT_GT(aloneCpu, 0.0);
+    EXPECT_NEAR(added, inWindow - aloneCpu, 0.011);
+}
+
+TEST(View, PanelStateIsScriptableAndNotARenderChange) {
+    // Opening the controls and hiding the panel are the window's own state: the still image after
+    // them is the same render as without them.
+    std::string plain = temp("plain.exr"), panel = temp("panel.exr");
+    ASSERT_EQ(view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + plain).status, 0);
+    ViewRun r = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + panel + " --input " +
+                     script("panel.txt", "0 set controls 1\n1 set panel 0\n"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(meanAbsDiff(readImage(plain), readImage(panel)), 0.0);
 }
 
 TEST(View, ScrubbingFollowsTheCameraPathUntilTurnedOff) {

@@ -268,10 +268,10 @@ class RenderLoop {
                 if (progressive_->finished()) continue;
                 drt::RenderStats st;
                 auto t0 = Clock::now();
-                progressive_->pass(*renderer_, &st);
+                // The mean goes straight into the recycled buffer published next (written on the render
+                // threads: no copy, no allocation per pass).
+                progressive_->pass(*renderer_, next_.image, &st);
                 double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-                // Copied outside the lock into a recycled buffer (no allocation per pass), then swapped in.
-                next_.image = progressive_->image();
                 next_.samples = progressive_->samples();
                 next_.target = progressive_->target();
                 next_.stats = st;
@@ -350,12 +350,13 @@ int runViewer(const Options& o) {
     // one second alternating with the window's, so that the machine's changes of pace hit both alike.
     std::unique_ptr<drt::Renderer> aloneRenderer;
     std::unique_ptr<drt::Progressive> alone;
+    drt::Image aloneMean;
     if (o.bench) {
         aloneRenderer = std::make_unique<drt::Renderer>(scene);
         drt::RenderSettings rs = o.render;
         rs.mode = o.mode == "naive" ? drt::RenderMode::Naive : drt::RenderMode::Packet;
         alone = std::make_unique<drt::Progressive>(rs, o.perFrame, 1 << 16);
-        alone->pass(*aloneRenderer); // warm-up
+        alone->pass(*aloneRenderer, aloneMean); // warm-up
     }
     constexpr double kBenchPhase = 1.0;
     const int benchRounds = o.benchRounds;
@@ -498,7 +499,7 @@ int runViewer(const Options& o) {
                 loop.pause(true);
                 auto t0 = Clock::now();
                 while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase)
-                    alone->pass(*aloneRenderer), ++ap;
+                    alone->pass(*aloneRenderer, aloneMean), ++ap;
                 double as = std::chrono::duration<double>(Clock::now() - t0).count();
                 alonePasses += ap;
                 aloneSeconds += as;

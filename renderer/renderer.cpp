@@ -433,7 +433,21 @@ void Renderer::setFrame(float frame) {
     shutterDiameter_ = shutterDiameter(scene_);
 }
 
-Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* aovs) const {
+Image Renderer::render(const RenderSettings& rs, RenderStats* stats, Aovs* aovs) const {
+    Image img(rs.width, rs.height);
+    renderTiles(rs, stats, aovs, &img, nullptr);
+    return img;
+}
+
+void Renderer::renderInto(const RenderSettings& rs, const Accumulation& acc, RenderStats* stats) const {
+    auto sized = [&](const Image* im) { return im && im->width == rs.width && im->height == rs.height; };
+    if (!sized(acc.sum) || !sized(acc.mean)) throw Error("render", "accumulation images must be sized like the render");
+    if (rs.tileStride != 1) throw Error("render", "an accumulated render renders every tile (tile stride 1)");
+    renderTiles(rs, stats, nullptr, nullptr, &acc);
+}
+
+void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs* aovs, Image* out,
+                           const Accumulation* acc) const {
     if (rs.width <= 0 || rs.height <= 0 || rs.spp <= 0 || rs.sampleCount < 0 ||
         uint64_t(rs.firstSample) + uint64_t(rs.sampleCount) > uint64_t(rs.spp))
         throw Error("render", "resolution and spp must be positive, and the sample range within spp");
@@ -452,7 +466,6 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
     popt.useLens = scene_.camera.aperture > 0.0f && !rs.pinhole;
     popt.useTime = scene_.camera.shutterClose > scene_.camera.shutterOpen;
     popt.pinhole = rs.pinhole;
-    Image img(rs.width, rs.height);
     if (aovs) aovs->depth = aovs->normal = Image(rs.width, rs.height);
     int tilesX = (rs.width + kTileSize - 1) / kTileSize, tilesY = (rs.height + kTileSize - 1) / kTileSize;
     // Pixel blocks that make 16-sample primary packets: 4x4 pixels at 1 spp, 2x2 at 4 spp, one pixel at 16.
@@ -576,7 +589,16 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
             }
         }
         // Box filter: the mean of the pixel's samples.
-        for (size_t i = 0; i < pix.size(); ++i) img.at(pix[i].x, pix[i].y) = sum[i] / float(count);
+        for (size_t i = 0; i < pix.size(); ++i) {
+            glm::vec3 v = sum[i] / float(count);
+            if (!acc) {
+                out->at(pix[i].x, pix[i].y) = v;
+                continue;
+            }
+            glm::vec3& s = acc->sum->at(pix[i].x, pix[i].y);
+            s += v * acc->weight;
+            acc->mean->at(pix[i].x, pix[i].y) = s * acc->scale;
+        }
         if (aovs)
             for (size_t i = 0; i < pix.size(); ++i) {
                 glm::vec4 a = aovSum[i] / float(count);
@@ -620,7 +642,6 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* statsOut, Aovs* ao
     total.volumeSeconds = totalVolume.estimate() * secondsPerCycle;
     total.tileSeconds = double(totalTile) * secondsPerCycle;
     if (statsOut) *statsOut = total;
-    return img;
 }
 
 float Renderer::depthAt(glm::vec2 film, int width, int height) const {
@@ -645,32 +666,21 @@ Progressive::Progressive(RenderSettings settings, int perPass, int target)
     rs_.spp = target_;
 }
 
-bool Progressive::pass(const Renderer& renderer, RenderStats* stats) {
+bool Progressive::pass(const Renderer& renderer, Image& mean, RenderStats* stats) {
     if (finished()) return false;
     if (done_ == 0 || sum_.width != rs_.width || sum_.height != rs_.height) {
         sum_ = Image(rs_.width, rs_.height);
-        mean_ = Image(rs_.width, rs_.height);
         done_ = 0;
     }
+    if (mean.width != rs_.width || mean.height != rs_.height) mean = Image(rs_.width, rs_.height);
     rs_.spp = target_;
     rs_.firstSample = done_;
     rs_.sampleCount = perPass_;
-    Image img = renderer.render(rs_, stats);
+    // Accumulated on the render threads as each tile ends (a serial pass over the image was a few
+    // percent of a 1-spp frame, a parallel one still ~2%); each pixel's arithmetic is the same
+    // whichever thread does it.
+    renderer.renderInto(rs_, Accumulation{&sum_, &mean, float(perPass_), 1.0f / float(done_ + perPass_)}, stats);
     done_ += perPass_;
-    float w = float(perPass_), inv = 1.0f / float(done_);
-    // Accumulated on the render threads, in rows (a serial pass over the image was a few percent of
-    // a 1-spp frame); each pixel's arithmetic is the same whichever thread does it.
-    int threads = rs_.threads > 0 ? rs_.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, rs_.height, 16), [&](const tbb::blocked_range<int>& r) {
-            size_t a = size_t(r.begin()) * size_t(rs_.width), b = size_t(r.end()) * size_t(rs_.width);
-            for (size_t i = a; i < b; ++i) {
-                sum_.pixels[i] += img.pixels[i] * w;
-                mean_.pixels[i] = sum_.pixels[i] * inv;
-            }
-        });
-    });
     return true;
 }
 

@@ -68,6 +68,15 @@ struct Aovs {
     Image depth, normal;
 };
 
+/// Where a render's pixels go instead of a returned image (progressive accumulation, on the render
+/// threads as each tile ends): `*sum` += pixel * weight, then `*mean` = `*sum` * scale. Both are
+/// sized like the render; every tile is rendered (tileStride 1).
+struct Accumulation {
+    Image* sum = nullptr;
+    Image* mean = nullptr;
+    float weight = 1.0f, scale = 1.0f;
+};
+
 /// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
 /// packet scheduler or the naive per-ray twin, from the same sample values.
 class Renderer {
@@ -76,6 +85,8 @@ class Renderer {
     Renderer(Scene scene, TraceWidth width = TraceWidth::Auto, bool instrumented = false);
     ~Renderer();
     Image render(const RenderSettings& settings, RenderStats* stats = nullptr, struct Aovs* aovs = nullptr) const;
+    /// The same render, its pixels accumulated into `acc` instead of returned.
+    void renderInto(const RenderSettings& settings, const Accumulation& acc, RenderStats* stats = nullptr) const;
     /// Poses the scene at an animation frame: only the moving meshes are rewritten and refitted.
     void setFrame(float frame);
     /// Lets the caller change camera settings between frames (aperture, focus, shutter).
@@ -90,6 +101,7 @@ class Renderer {
     double buildSeconds() const { return buildSeconds_; }
 
   private:
+    void renderTiles(const RenderSettings& settings, RenderStats* stats, Aovs* aovs, Image* img, const Accumulation* acc) const;
     Scene scene_;
     std::unique_ptr<Tracer> tracer_;
     std::vector<Volume> volumes_;         // the scene's media, made once (noise fields)
@@ -107,19 +119,19 @@ class Progressive {
   public:
     Progressive(RenderSettings settings, int perPass, int target);
     void restart() { done_ = 0; }
-    /// Renders the next pass; false (and nothing done) once the target is reached.
-    bool pass(const Renderer& renderer, RenderStats* stats = nullptr);
+    /// Renders the next pass and writes the mean of the samples so far into `mean` (resized to the
+    /// render; every pixel written, so a recycled buffer will do); false (and nothing done) once
+    /// the target is reached.
+    bool pass(const Renderer& renderer, Image& mean, RenderStats* stats = nullptr);
     int samples() const { return done_; }
     int target() const { return target_; }
     bool finished() const { return done_ >= target_; }
-    /// The mean of the samples so far (black before the first pass).
-    const Image& image() const { return mean_; }
     RenderSettings& settings() { return rs_; }
 
   private:
     RenderSettings rs_;
     int perPass_, target_, done_ = 0;
-    Image sum_, mean_;
+    Image sum_;
 };
 
 /// Seconds to trace a render's primary rays (no shading) on one thread, as packets with the

@@ -1011,6 +1011,31 @@ TEST(Render, SampleRangesAccumulateToTheFullRender) {
     }
 }
 
+TEST(Render, AccumulatedPassesEqualTheirImagesAddedUp) {
+    // renderInto adds each pass into the sum and writes the mean on the render threads: bit for bit
+    // what adding up render()'s images does (the viewer's passes), and it checks its images.
+    Renderer r(loadScene(kCornell));
+    RenderSettings rs = small(8);
+    rs.sampleCount = 2;
+    Image sum(rs.width, rs.height), mean(rs.width, rs.height), refSum(rs.width, rs.height), refMean(rs.width, rs.height);
+    for (int k = 0; k < 4; ++k) {
+        rs.firstSample = 2 * k;
+        float w = 2.0f, scale = 1.0f / float(2 * (k + 1));
+        r.renderInto(rs, Accumulation{&sum, &mean, w, scale});
+        Image pass = r.render(rs);
+        for (size_t i = 0; i < pass.pixels.size(); ++i) {
+            refSum.pixels[i] += pass.pixels[i] * w;
+            refMean.pixels[i] = refSum.pixels[i] * scale;
+        }
+        ASSERT_EQ(maxAbsDiff(mean, refMean), 0.0) << "pass " << k;
+    }
+    EXPECT_GT(meanValue(mean), 0.0);
+    Image small1(rs.width - 1, rs.height);
+    EXPECT_THROW(r.renderInto(rs, Accumulation{&small1, &mean, 1.0f, 1.0f}), Error);
+    rs.tileStride = 2;
+    EXPECT_THROW(r.renderInto(rs, Accumulation{&sum, &mean, 1.0f, 1.0f}), Error);
+}
+
 TEST(Instrumented, SameImageAsEmbreeTrianglesAndCountsTests) {
     // Meshes as user geometry with the project's own ray-triangle test: the same hits (so the same
     // image up to round-off at edges), and triangle-test counts per ray type, equal across thread counts.

@@ -228,10 +228,10 @@ class RenderLoop {
                 Controls c;
                 {
                     std::unique_lock<std::mutex> lock(mutex_);
-                    // Sleep while the view has converged and nothing changed.
+                    // Sleep while the view has converged and nothing changed (--bench: never converged).
                     wake_.wait(lock, [&] {
                         return quit_ || (!paused_ && (controls_.generation != applied_.generation || !progressive_ ||
-                                                      !progressive_->finished() || hasFocusRequest_));
+                                                      !progressive_->finished() || opt_.bench || hasFocusRequest_));
                     });
                     if (quit_) return;
                     c = controls_;
@@ -265,6 +265,9 @@ class RenderLoop {
                     }
                     continue;
                 }
+                // --bench keeps rendering: a converged view starts again, as a user's moving view does
+                // (so the passes stay within the sampler's tables, as they do for a user).
+                if (progressive_->finished() && opt_.bench) progressive_->restart();
                 if (progressive_->finished()) continue;
                 drt::RenderStats st;
                 auto t0 = Clock::now();
@@ -355,7 +358,7 @@ int runViewer(const Options& o) {
         aloneRenderer = std::make_unique<drt::Renderer>(scene);
         drt::RenderSettings rs = o.render;
         rs.mode = o.mode == "naive" ? drt::RenderMode::Naive : drt::RenderMode::Packet;
-        alone = std::make_unique<drt::Progressive>(rs, o.perFrame, 1 << 16);
+        alone = std::make_unique<drt::Progressive>(rs, o.perFrame, o.accumulate > 0 ? o.accumulate : 256);
         alone->pass(*aloneRenderer, aloneMean); // warm-up
     }
     constexpr double kBenchPhase = 1.0;
@@ -498,8 +501,10 @@ int runViewer(const Options& o) {
                 double aloneCpu0 = processCpuSeconds();
                 loop.pause(true);
                 auto t0 = Clock::now();
-                while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase)
+                while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase) {
+                    if (alone->finished()) alone->restart(); // as the window's view does under --bench
                     alone->pass(*aloneRenderer, aloneMean), ++ap;
+                }
                 double as = std::chrono::duration<double>(Clock::now() - t0).count();
                 alonePasses += ap;
                 aloneSeconds += as;
@@ -746,7 +751,6 @@ int main(int argc, char** argv) {
         app.parse(argc, argv);
         drt::findSampler(o.render.sampler);
         if (!o.screenshot.empty() && o.frames == 0) throw drt::Error("--screenshot", "needs --frames N");
-        if (o.bench) o.accumulate = 1 << 16; // keep rendering
         return runViewer(o);
     } catch (const CLI::ParseError& e) {
         return drt::reportParseError(app, e, "drt-view");

@@ -96,7 +96,7 @@ struct SampledCycles {
 };
 
 /// Per-thread state of a render. Time is counted in TSC cycles on a random 1 in timingStride of the
-/// packets (picked by a hash chain seeded per tile, so timing never depends on the image) and
+/// packets (picked by the hash of a counter seeded per tile, so timing never touches the image) and
 /// converted to seconds once per render.
 struct Worker {
     const Tracer& tracer;

@@ -20,7 +20,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
 if(DRT_NATIVE)
-  add_compile_options(-march=native)
+  # On AVX-512 hosts GCC still prefers 256-bit vectors; a packet is 16 floats, one 512-bit register,
+  # and its loops ran 4-11% faster with them (billiards, engine, cornell; same images). Elsewhere a no-op.
+  add_compile_options(-march=native -mprefer-vector-width=512)
 endif()
 if(DRT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

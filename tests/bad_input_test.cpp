@@ -137,7 +137,9 @@ TEST(BadInput, DegenerateButValidInputRenders) {
         EXPECT_EQ(r.status, 0) << f << ": " << r.err;
         EXPECT_TRUE(fs::exists(out)) << f;
         // The empty scene renders, and says so on stderr.
-        if (f == emptyScene) EXPECT_NE(r.err.find("warning: " + f + ": the scene has no objects"), std::string::npos) << r.err;
+        if (f == emptyScene) {
+            EXPECT_NE(r.err.find("warning: " + f + ": the scene has no objects"), std::string::npos) << r.err;
+        }
     }
 }
 

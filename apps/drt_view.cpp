@@ -174,6 +174,12 @@ class RenderLoop {
         }
         wake_.notify_all();
     }
+    /// True when no focus request waits and the controls are still those of generation `g` (a
+    /// pass of generation g shows the view as it now stands).
+    bool settled(uint64_t g) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return !hasFocusRequest_ && controls_.generation == g;
+    }
     bool latest(Published& out, uint64_t& seen) {
         std::lock_guard<std::mutex> lock(mutex_);
         if (published_.passes == seen) return false;
@@ -486,7 +492,7 @@ int runViewer(const Options& o) {
             // --frames: done once the script has run and the still view has its passes (checked every turn:
             // the last events may fire after the last pass arrived).
             if (o.frames > 0 && !changed && nextEvent >= events.size() && shown.samples >= o.frames * c.perFrame &&
-                shown.generation == c.generation && !glfwWindowShouldClose(window)) {
+                loop.settled(shown.generation) && !glfwWindowShouldClose(window)) {
                 if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
                 glfwSetWindowShouldClose(window, GLFW_TRUE);
             }

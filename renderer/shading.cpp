@@ -790,6 +790,13 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // Roulette values for the packet when some lane's reflection is weak.
     alignas(64) float roulette[kPacketSize] = {};
     if (anyWeak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
+    // The reflection rays' origins over all lanes (vectorised; only traced lanes' are used).
+    alignas(64) float rox[kPacketSize], roy[kPacketSize], roz[kPacketSize];
+    if (reflective > 0)
+        for (int i = 0; i < n; ++i) {
+            glm::vec3 o = offsetRayOrigin({px[i], py[i], pz[i]}, {gx[i], gy[i], gz[i]});
+            rox[i] = o.x; roy[i] = o.y; roz[i] = o.z;
+        }
     // Each surface lane's reflection: a child ray, the environment past the depth limit, or nothing.
     for (int i = 0; i < n; ++i) {
         if (surface[i] != 1 || !glOk[i]) continue;
@@ -801,10 +808,9 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
         }
         if (fate != ReflectionFate::Traced) continue;
-        glm::vec3 o = offsetRayOrigin({px[i], py[i], pz[i]}, {gx[i], gy[i], gz[i]});
         out.child[i] = 1;
         out.childType[i] = RayType::Reflection;
-        out.cox[i] = o.x; out.coy[i] = o.y; out.coz[i] = o.z;
+        out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
         out.cdx[i] = gl.x; out.cdy[i] = gl.y; out.cdz[i] = gl.z;
         setChildState(out.childState[i], st[i], weight, gl.pdf);
     }

@@ -75,7 +75,6 @@ double processCpuSeconds() {
 }
 
 /// What the render thread publishes after each pass.
-
 struct Published {
     drt::Image image;            // the mean so far (linear)
     int samples = 0, target = 0;
@@ -582,72 +581,72 @@ int runViewer(const Options& o) {
 
             // The panel (Tab hides it): statistics, then the controls under their header.
             if (showPanel) {
-            ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-            ImGui::SetNextWindowBgAlpha(0.75f);
-            ImGui::Begin("drt", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-            const drt::RenderStats& st = shown.stats;
-            double rays = double(st.totalRays());
-            ImGui::Text("%.1f fps, %.1f Mrays/s, %d / %d spp", double(fps),
-                        shown.passSeconds > 0 ? rays / shown.passSeconds * 1e-6 : 0.0, shown.samples, shown.target);
-            for (int t = 0; t < drt::kRayTypeCount; ++t)
-                ImGui::Text("%-10s %9llu rays %5.2f lanes", drt::rayTypeName(drt::RayType(t)), (unsigned long long)st.rays[size_t(t)],
-                            st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0);
-            if (openControls >= 0) ImGui::SetNextItemOpen(openControls == 1), openControls = -1;
-            if (ImGui::CollapsingHeader("controls")) {
-            ImGui::PushItemWidth(160.0f);
-            float sceneSize = std::max(1e-3f, glm::length(c.camera.target - c.camera.position));
-            changed |= ImGui::SliderFloat("aperture", &c.camera.aperture, 0.0f, 0.2f * sceneSize, "%.4f");
-            changed |= ImGui::SliderFloat("focus", &c.camera.focusDistance, 1e-3f * sceneSize, 4.0f * sceneSize, "%.3f");
-            float size = c.lightSize >= 0.0f ? c.lightSize : (loop.scene().lights.empty() ? 0.0f : loop.scene().lights[0].size.x);
-            if (ImGui::SliderFloat("light size", &size, 0.0f, sceneSize, "%.3f")) c.lightSize = size, changed = true;
-            float pe = c.phongExp > 0.0f ? c.phongExp : 256.0f;
-            if (ImGui::SliderFloat("phong exponent", &pe, 1.0f, 8192.0f, "%.0f", ImGuiSliderFlags_Logarithmic)) c.phongExp = pe, changed = true;
-            float shutter = c.camera.shutterClose - c.camera.shutterOpen;
-            if (ImGui::SliderFloat("shutter", &shutter, 0.0f, 1.0f)) c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + shutter), changed = true;
-            int sppIndex = c.perFrame >= 16 ? 2 : (c.perFrame >= 4 ? 1 : 0);
-            if (ImGui::Combo("spp per frame", &sppIndex, "1\0" "4\0" "16\0")) c.perFrame = sppIndex == 0 ? 1 : (sppIndex == 1 ? 4 : 16), changed = true;
-            if (ImGui::BeginCombo("sampler", c.sampler.c_str())) {
-                for (const drt::SamplerInfo& s : drt::samplerRegistry())
-                    if (ImGui::Selectable(s.name.c_str(), s.name == c.sampler)) c.sampler = s.name, changed = true;
-                ImGui::EndCombo();
-            }
-            bool sudoku = c.tiling == "sudoku16";
-            if (ImGui::Checkbox("sudoku16 tiling", &sudoku)) c.tiling = sudoku ? "sudoku16" : "regular4", changed = true;
-            changed |= ImGui::Checkbox("naive (one ray at a time)", &c.naive);
-            if (!loop.scene().volumes.empty()) changed |= ImGui::Checkbox("volumes", &c.volumes);
-            if (loop.scene().hasSky) {
-                // The sun by elevation and azimuth (degrees), turbidity and pollution.
-                glm::vec3 d = glm::normalize(c.sky.sunDirection);
-                float elevation = glm::degrees(std::asin(std::clamp(d.y, -1.0f, 1.0f)));
-                float azimuth = glm::degrees(std::atan2(d.z, d.x));
-                bool sun = ImGui::SliderFloat("sun elevation", &elevation, -10.0f, 90.0f);
-                sun |= ImGui::SliderFloat("sun azimuth", &azimuth, -180.0f, 180.0f);
-                if (sun) {
-                    float e = glm::radians(elevation), a = glm::radians(azimuth);
-                    c.sky.sunDirection = {std::cos(e) * std::cos(a), std::sin(e), std::cos(e) * std::sin(a)};
-                    changed = true;
+                ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+                ImGui::SetNextWindowBgAlpha(0.75f);
+                ImGui::Begin("drt", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+                const drt::RenderStats& st = shown.stats;
+                double rays = double(st.totalRays());
+                ImGui::Text("%.1f fps, %.1f Mrays/s, %d / %d spp", double(fps),
+                            shown.passSeconds > 0 ? rays / shown.passSeconds * 1e-6 : 0.0, shown.samples, shown.target);
+                for (int t = 0; t < drt::kRayTypeCount; ++t)
+                    ImGui::Text("%-10s %9llu rays %5.2f lanes", drt::rayTypeName(drt::RayType(t)), (unsigned long long)st.rays[size_t(t)],
+                                st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0);
+                if (openControls >= 0) ImGui::SetNextItemOpen(openControls == 1), openControls = -1;
+                if (ImGui::CollapsingHeader("controls")) {
+                    ImGui::PushItemWidth(160.0f);
+                    float sceneSize = std::max(1e-3f, glm::length(c.camera.target - c.camera.position));
+                    changed |= ImGui::SliderFloat("aperture", &c.camera.aperture, 0.0f, 0.2f * sceneSize, "%.4f");
+                    changed |= ImGui::SliderFloat("focus", &c.camera.focusDistance, 1e-3f * sceneSize, 4.0f * sceneSize, "%.3f");
+                    float size = c.lightSize >= 0.0f ? c.lightSize : (loop.scene().lights.empty() ? 0.0f : loop.scene().lights[0].size.x);
+                    if (ImGui::SliderFloat("light size", &size, 0.0f, sceneSize, "%.3f")) c.lightSize = size, changed = true;
+                    float pe = c.phongExp > 0.0f ? c.phongExp : 256.0f;
+                    if (ImGui::SliderFloat("phong exponent", &pe, 1.0f, 8192.0f, "%.0f", ImGuiSliderFlags_Logarithmic)) c.phongExp = pe, changed = true;
+                    float shutter = c.camera.shutterClose - c.camera.shutterOpen;
+                    if (ImGui::SliderFloat("shutter", &shutter, 0.0f, 1.0f)) c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + shutter), changed = true;
+                    int sppIndex = c.perFrame >= 16 ? 2 : (c.perFrame >= 4 ? 1 : 0);
+                    if (ImGui::Combo("spp per frame", &sppIndex, "1\0" "4\0" "16\0")) c.perFrame = sppIndex == 0 ? 1 : (sppIndex == 1 ? 4 : 16), changed = true;
+                    if (ImGui::BeginCombo("sampler", c.sampler.c_str())) {
+                        for (const drt::SamplerInfo& s : drt::samplerRegistry())
+                            if (ImGui::Selectable(s.name.c_str(), s.name == c.sampler)) c.sampler = s.name, changed = true;
+                        ImGui::EndCombo();
+                    }
+                    bool sudoku = c.tiling == "sudoku16";
+                    if (ImGui::Checkbox("sudoku16 tiling", &sudoku)) c.tiling = sudoku ? "sudoku16" : "regular4", changed = true;
+                    changed |= ImGui::Checkbox("naive (one ray at a time)", &c.naive);
+                    if (!loop.scene().volumes.empty()) changed |= ImGui::Checkbox("volumes", &c.volumes);
+                    if (loop.scene().hasSky) {
+                        // The sun by elevation and azimuth (degrees), turbidity and pollution.
+                        glm::vec3 d = glm::normalize(c.sky.sunDirection);
+                        float elevation = glm::degrees(std::asin(std::clamp(d.y, -1.0f, 1.0f)));
+                        float azimuth = glm::degrees(std::atan2(d.z, d.x));
+                        bool sun = ImGui::SliderFloat("sun elevation", &elevation, -10.0f, 90.0f);
+                        sun |= ImGui::SliderFloat("sun azimuth", &azimuth, -180.0f, 180.0f);
+                        if (sun) {
+                            float e = glm::radians(elevation), a = glm::radians(azimuth);
+                            c.sky.sunDirection = {std::cos(e) * std::cos(a), std::sin(e), std::cos(e) * std::sin(a)};
+                            changed = true;
+                        }
+                        changed |= ImGui::SliderFloat("turbidity", &c.sky.turbidity, 1.7f, 10.0f);
+                        changed |= ImGui::SliderFloat("pollution", &c.sky.pollution, 0.0f, 1.0f);
+                    }
+                    ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f);
+                    if (loop.scene().animation.frames > 0) {
+                        if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
+                        ImGui::SameLine();
+                        int f = int(c.frame);
+                        if (ImGui::SliderInt("frame", &f, 0, loop.scene().animation.frames - 1)) c.frame = float(f), changed = true;
+                        if (hasPath) changed |= ImGui::Checkbox("follow camera path", &followPath);
+                    }
+                    if (ImGui::Button("screenshot")) {
+                        saveScreenshot(shown.image, "drt-view.png", exposure);
+                        drt::writeImage(shown.image, "drt-view.exr");
+                    }
+                    ImGui::PopItemWidth();
+                    ImGui::TextUnformatted("drag: orbit, right drag: look, WASD/QE: fly");
+                    ImGui::TextUnformatted("click: focus, space: play, P: screenshot");
+                    ImGui::TextUnformatted("Tab: hide or show this panel");
                 }
-                changed |= ImGui::SliderFloat("turbidity", &c.sky.turbidity, 1.7f, 10.0f);
-                changed |= ImGui::SliderFloat("pollution", &c.sky.pollution, 0.0f, 1.0f);
-            }
-            ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f);
-            if (loop.scene().animation.frames > 0) {
-                if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
-                ImGui::SameLine();
-                int f = int(c.frame);
-                if (ImGui::SliderInt("frame", &f, 0, loop.scene().animation.frames - 1)) c.frame = float(f), changed = true;
-                if (hasPath) changed |= ImGui::Checkbox("follow camera path", &followPath);
-            }
-            if (ImGui::Button("screenshot")) {
-                saveScreenshot(shown.image, "drt-view.png", exposure);
-                drt::writeImage(shown.image, "drt-view.exr");
-            }
-            ImGui::PopItemWidth();
-            ImGui::TextUnformatted("drag: orbit, right drag: look, WASD/QE: fly");
-            ImGui::TextUnformatted("click: focus, space: play, P: screenshot");
-            ImGui::TextUnformatted("Tab: hide or show this panel");
-            }
-            ImGui::End();
+                ImGui::End();
             }
             if (changed && followPath) {
                 // The path's pose at the frame, the panel's lens (aperture, focus) kept.

@@ -44,6 +44,8 @@ struct Options {
     bool bench = false;
     int benchRounds = 5;
     std::string mode = "packet";
+    /// The spp a still view converges to without --frames (--accumulate, or 256).
+    int stillSpp() const { return accumulate > 0 ? accumulate : 256; }
 };
 
 /// Everything the panel and the events change; the render thread applies a copy when `generation` moves.
@@ -60,19 +62,15 @@ struct Controls {
     uint64_t generation = 0;
 };
 
-/// CPU seconds the calling thread has used.
-double threadCpuSeconds() {
+/// CPU seconds used so far by the calling thread (CLOCK_THREAD_CPUTIME_ID) or by every thread of the
+/// process, the GL driver's included (CLOCK_PROCESS_CPUTIME_ID).
+double cpuSeconds(clockid_t clock) {
     timespec t{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    clock_gettime(clock, &t);
     return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
-
-/// CPU seconds every thread of the process has used (the GL driver's threads included).
-double processCpuSeconds() {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
+double threadCpuSeconds() { return cpuSeconds(CLOCK_THREAD_CPUTIME_ID); }
+double processCpuSeconds() { return cpuSeconds(CLOCK_PROCESS_CPUTIME_ID); }
 
 /// What the render thread publishes after each pass.
 struct Published {
@@ -221,7 +219,7 @@ class RenderLoop {
         rs.volumes = c.volumes;
         rs.sampler = c.sampler;
         rs.tiling = c.tiling;
-        int target = opt_.accumulate > 0 ? opt_.accumulate : 256;
+        int target = opt_.stillSpp();
         if (opt_.frames > 0 && opt_.accumulate == 0) target = opt_.frames * c.perFrame;
         progressive_ = std::make_unique<drt::Progressive>(rs, c.perFrame, std::max(target, c.perFrame));
         applied_ = c;
@@ -363,7 +361,7 @@ int runViewer(const Options& o) {
         aloneRenderer = std::make_unique<drt::Renderer>(scene);
         drt::RenderSettings rs = o.render;
         rs.mode = o.mode == "naive" ? drt::RenderMode::Naive : drt::RenderMode::Packet;
-        alone = std::make_unique<drt::Progressive>(rs, o.perFrame, o.accumulate > 0 ? o.accumulate : 256);
+        alone = std::make_unique<drt::Progressive>(rs, o.perFrame, o.stillSpp());
         alone->pass(*aloneRenderer, aloneMean); // warm-up
     }
     constexpr double kBenchPhase = 1.0;

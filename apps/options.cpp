@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <thread>
 #include <dlfcn.h>
@@ -73,8 +74,10 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--timing-stride", rs.timingStride,
                    "Time a random 1 in N packets and scale up (a power of two, 1 = every packet; default 16)")
         ->check(CLI::Range(1, 256) & CLI::Validator([](std::string& v) {
-                    int n = std::stoi(v);
-                    return (n & (n - 1)) == 0 ? std::string() : std::string("must be a power of two");
+                    char* end = nullptr; // the text may be anything: the range check reports it too
+                    long n = std::strtol(v.c_str(), &end, 10);
+                    bool power = end != v.c_str() && *end == '\0' && n > 0 && (n & (n - 1)) == 0;
+                    return power ? std::string() : std::string("must be a power of two");
                 }, "POWER OF TWO"));
     app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
     app.add_option("--roulette", rs.rouletteWeight,

@@ -148,7 +148,8 @@ TEST(BadInput, CommandLineValues) {
     std::string scene = std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json";
     for (const char* args : {"--res 0x5", "--res banana", "--spp 0", "--mode fast", "--threads -1", "--sampler nope",
                              "--tiling hex", "--aperture -1", "--frame 3", "-o out.jpg", "--aov colour", "--resume",
-                             "--mp4 v.mp4", "--exposure 99", "--tonemap aces", "--volume-step 0"}) {
+                             "--mp4 v.mp4", "--exposure 99", "--tonemap aces", "--volume-step 0", "--timing-stride 3",
+                             "--timing-stride abc", "--timing-stride 99999999999999", "--timing-stride 512"}) {
         fs::remove(out);
         RunResult r = runRender("'" + scene + "' -o '" + out.string() + "' " + args);
         EXPECT_EQ(r.status, 2) << args << ": " << r.err;

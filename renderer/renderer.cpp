@@ -4,6 +4,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <mutex>
 #include <pmmintrin.h>
 #include <x86intrin.h>
@@ -30,39 +31,64 @@ constexpr int kWaveSamples = kTileSize * kTileSize * 16;
 
 using Clock = std::chrono::steady_clock;
 
-/// A secondary ray waiting in its type's queue: the ray, its sample slot and its path state.
-struct QueuedRay {
-    glm::vec3 org, dir;
-    float time;
-    uint16_t slot;
-    PathState state;
-};
+/// Rays waiting for a packet, field by field (SoA), so that a packet's lanes leave in wide copies
+/// rather than one scalar store per field and lane. Packets leave from the back; room for a
+/// packet's lanes is made once per packet, so that lanes append without a capacity check each.
+/// `Extra` is what a ray carries besides its geometry and sample slot (a path state, or the
+/// radiance a shadow ray adds when unblocked).
+template <class Extra> struct RayQueue {
+    std::vector<float> ox, oy, oz, dx, dy, dz, time;
+    std::vector<uint16_t> slot;
+    std::vector<Extra> extra;
+    size_t n = 0; // the first n are queued
 
-/// A shadow ray waiting in its light's queue, with what it adds when unblocked.
-struct QueuedShadow {
-    glm::vec3 org, dir;
-    float time;
-    uint16_t slot;
-    glm::vec3 contribution;
-};
-
-/// A queue of rays waiting for a packet (packets leave from the back). Room for a packet's lanes is
-/// made once per packet, so that lanes append without a capacity check each.
-template <class T> struct LaneQueue {
-    std::vector<T> items; // storage; the first n are queued
-    size_t n = 0;
     void makeRoom(size_t k) {
-        if (items.size() < n + k) items.resize(std::max(n + k, 2 * items.size()));
+        if (slot.size() >= n + k) return;
+        size_t c = std::max(n + k, 2 * slot.size());
+        for (auto* v : {&ox, &oy, &oz, &dx, &dy, &dz, &time}) v->resize(c);
+        slot.resize(c);
+        extra.resize(c);
     }
-    T& append() {
-        assert(n < items.size());
-        return items[n++];
+    /// Appends a ray (after makeRoom) and returns its extra, to be written in place.
+    Extra& append(float x, float y, float z, float u, float v, float w, float t, uint16_t s) {
+        assert(n < slot.size());
+        size_t j = n++;
+        ox[j] = x, oy[j] = y, oz[j] = z;
+        dx[j] = u, dy[j] = v, dz[j] = w;
+        time[j] = t;
+        slot[j] = s;
+        return extra[j];
     }
+    /// The last m (<= 16) rays into lanes [0, m) of r, starting at t = 0 and ending at tfar, and
+    /// their slots; lanes past m get the same constants (they are not traced).
+    void copyBack(int m, Ray16& r, float tfar, uint16_t* slots) const {
+        assert(m >= 1 && m <= kPacketSize && size_t(m) <= n);
+        size_t j = n - size_t(m);
+        copyLanes(r.orgX, &ox[j], m), copyLanes(r.orgY, &oy[j], m), copyLanes(r.orgZ, &oz[j], m);
+        copyLanes(r.dirX, &dx[j], m), copyLanes(r.dirY, &dy[j], m), copyLanes(r.dirZ, &dz[j], m);
+        copyLanes(r.time, &time[j], m);
+        for (int i = 0; i < m; ++i) slots[i] = slot[j + size_t(i)];
+        for (int i = 0; i < kPacketSize; ++i) {
+            r.tnear[i] = 0.0f;
+            r.tfar[i] = tfar;
+            r.mask[i] = 0xffffffffu;
+            r.id[i] = uint32_t(i);
+            r.flags[i] = 0;
+        }
+    }
+    /// The extra of the ray m from the back (m = 1: the last).
+    const Extra& back(size_t m) const { return extra[n - m]; }
     size_t size() const { return n; }
     bool empty() const { return n == 0; }
-    const T* data() const { return items.data(); }
     void pop(size_t k) { n -= k; }
     void clear() { n = 0; }
+
+  private:
+    /// m floats, as one fixed 16-lane copy when the packet is full (the common case).
+    static void copyLanes(float* dst, const float* src, int m) {
+        if (m == kPacketSize) std::memcpy(dst, src, sizeof(float) * kPacketSize);
+        else std::memcpy(dst, src, sizeof(float) * size_t(m));
+    }
 };
 
 /// What primary rays need to march the scene's volumes (paper 3.6): one volume ray per primary
@@ -117,14 +143,14 @@ struct Worker {
         std::vector<glm::ivec2> pixels; // the tile's pixels in block order
         std::vector<glm::vec3> sum;     // per pixel: the sum of its samples
         std::vector<glm::vec3> radiance;
-        LaneQueue<QueuedRay> queue[kRayTypeCount];
-        std::vector<LaneQueue<QueuedShadow>> shadowQueue;
+        RayQueue<PathState> queue[kRayTypeCount];
+        std::vector<RayQueue<glm::vec3>> shadowQueue; // per light; extra: the radiance it adds
         std::vector<float> visibility; // a march's light visibility per point
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
-    LaneQueue<QueuedRay> (&queue)[kRayTypeCount] = buffers.queue;
-    std::vector<LaneQueue<QueuedShadow>>& shadowQueue = buffers.shadowQueue;
+    RayQueue<PathState> (&queue)[kRayTypeCount] = buffers.queue;
+    std::vector<RayQueue<glm::vec3>>& shadowQueue = buffers.shadowQueue;
     const VolumePass* volume = nullptr; // set when the scene's volumes are marched
     const SkyModel* aerial = nullptr;   // set when the analytic sky's aerial perspective applies
     std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
@@ -269,34 +295,22 @@ struct Worker {
         queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
         for (int i = 0; i < n; ++i) {
             radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
-            // Field by field into the queue's new entry (a temporary built field by field and
-            // then copied in wide moves stalls on store forwarding).
-            if (res.shadow[i]) {
-                QueuedShadow& q = shadowQueue[res.shadowLight[i]].append();
-                q.org = {res.sox[i], res.soy[i], res.soz[i]};
-                q.dir = {res.sdx[i], res.sdy[i], res.sdz[i]};
-                q.time = rh.ray.time[i];
-                q.slot = slots[i];
-                q.contribution = {res.scr[i], res.scg[i], res.scb[i]};
-            }
-            if (res.child[i]) {
-                QueuedRay& q = queue[size_t(res.childType[i])].append();
-                q.org = {res.cox[i], res.coy[i], res.coz[i]};
-                q.dir = {res.cdx[i], res.cdy[i], res.cdz[i]};
-                q.time = rh.ray.time[i];
-                q.slot = slots[i];
-                q.state = res.childState[i];
-            }
+            if (res.shadow[i])
+                shadowQueue[res.shadowLight[i]].append(res.sox[i], res.soy[i], res.soz[i], res.sdx[i], res.sdy[i],
+                                                       res.sdz[i], rh.ray.time[i], slots[i]) = {res.scr[i], res.scg[i], res.scb[i]};
+            if (res.child[i])
+                queue[size_t(res.childType[i])].append(res.cox[i], res.coy[i], res.coz[i], res.cdx[i], res.cdy[i],
+                                                      res.cdz[i], rh.ray.time[i], slots[i]) = res.childState[i];
         }
         shadeTime.add(timed, tsc(timed) - c1);
     }
 
     /// Traces up to 16 shadow rays of one light from the back of its queue.
-    void flushShadows(LaneQueue<QueuedShadow>& q) {
+    void flushShadows(RayQueue<glm::vec3>& q) {
         int n = std::min<int>(kPacketSize, int(q.size()));
-        const QueuedShadow* e = q.data() + q.size() - size_t(n);
         alignas(64) Ray16 sh;
-        for (int i = 0; i < n; ++i) storeRay(sh, i, e[i].org, e[i].dir, e[i].time, kShadowTfar);
+        uint16_t slots[kPacketSize];
+        q.copyBack(n, sh, kShadowTfar, slots);
         bool timed = pickTimed();
         uint64_t c0 = tsc(timed);
         Tracer::countAs(RayType::Shadow);
@@ -304,23 +318,19 @@ struct Worker {
         traceTime[size_t(RayType::Shadow)].add(timed, tsc(timed) - c0);
         count(RayType::Shadow, n);
         for (int i = 0; i < n; ++i)
-            if (sh.tfar[i] != -INFINITY) radiance[e[i].slot] += e[i].contribution;
+            if (sh.tfar[i] != -INFINITY) radiance[slots[i]] += q.back(size_t(n - i));
         q.pop(size_t(n));
     }
 
     /// Traces up to 16 queued rays of one type from the back of its queue.
     void flushRays(RayType type) {
-        LaneQueue<QueuedRay>& q = queue[size_t(type)];
+        RayQueue<PathState>& q = queue[size_t(type)];
         int n = std::min<int>(kPacketSize, int(q.size()));
         alignas(64) RayHit16 rh;
         PathState states[kPacketSize];
         uint16_t slots[kPacketSize];
-        const QueuedRay* e = q.data() + q.size() - size_t(n);
-        for (int i = 0; i < n; ++i) {
-            storeRay(rh.ray, i, e[i].org, e[i].dir, e[i].time, INFINITY);
-            states[i] = e[i].state;
-            slots[i] = e[i].slot;
-        }
+        q.copyBack(n, rh.ray, INFINITY, slots);
+        for (int i = 0; i < n; ++i) states[i] = q.back(size_t(n - i));
         q.pop(size_t(n));
         tracePacket(type, rh, states, slots, n);
     }

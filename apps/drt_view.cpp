@@ -75,6 +75,8 @@ double processCpuSeconds() { return cpuSeconds(CLOCK_PROCESS_CPUTIME_ID); }
 /// What the render thread publishes after each pass.
 struct Published {
     drt::Image image;            // the mean so far (linear)
+    std::vector<unsigned char> rgba; // and through the display transform at `exposure` (RGBA8)
+    float exposure = 0.0f;
     int samples = 0, target = 0;
     drt::RenderStats stats;      // of the last pass
     double passSeconds = 0.0;
@@ -129,6 +131,7 @@ class RenderLoop {
         controls_.frame = scene_.frame;
         controls_.sky = scene_.sky;
         applied_.sky = scene_.sky;
+        exposure_ = scene_.camera.exposure;
         thread_ = std::thread([this] { run(); });
     }
     ~RenderLoop() { stop(); }
@@ -186,6 +189,8 @@ class RenderLoop {
         return true;
     }
     const drt::Scene& scene() const { return scene_; }
+    /// The exposure the next passes' display images are made with (the panel's).
+    void setExposure(float ev) { exposure_.store(ev, std::memory_order_relaxed); }
     std::string error() {
         std::lock_guard<std::mutex> lock(mutex_);
         return error_;
@@ -274,9 +279,11 @@ class RenderLoop {
                 if (progressive_->finished()) continue;
                 drt::RenderStats st;
                 auto t0 = Clock::now();
-                // The mean goes straight into the recycled buffer published next (written on the render
-                // threads: no copy, no allocation per pass).
-                progressive_->pass(*renderer_, next_.image, &st);
+                // The mean and its display image go straight into the recycled buffers published next
+                // (written on the render threads as each tile ends: no copy, no allocation per pass, and
+                // no pass over the image on the window thread).
+                next_.exposure = exposure_.load(std::memory_order_relaxed);
+                progressive_->pass(*renderer_, next_.image, next_.rgba, drt::Display{next_.exposure, drt::ToneMap::Filmic}, &st);
                 double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
                 next_.samples = progressive_->samples();
                 next_.target = progressive_->target();
@@ -307,6 +314,7 @@ class RenderLoop {
     glm::vec2 focusRequest_{0.0f};
     float focusDepth_ = -1.0f;
     Published published_, next_; // the newest pass, and the buffer the next one is copied into
+    std::atomic<float> exposure_{0.0f};
     std::string error_;
     std::thread thread_;
 };
@@ -400,7 +408,7 @@ int runViewer(const Options& o) {
         uint64_t seen = 0;
         std::vector<unsigned char> rgba;
         int textureWidth = 0, textureHeight = 0;
-        float exposure = scene.camera.exposure;
+        float exposure = scene.camera.exposure, textureExposure = exposure;
         bool playing = false, spaceWasDown = false, pWasDown = false, tabWasDown = false;
         // The panel shows the statistics, and the controls under a header that starts closed: open, the
         // panel covers most of a 512x512 image, and with software GL drawing it costs ~3 ms a frame.
@@ -431,24 +439,34 @@ int runViewer(const Options& o) {
             glfwWaitEventsTimeout(0.25);
             Controls c = loop.controls();
             bool changed = false;
-            // The newest pass, as an RGBA8 texture through the display transform.
-            if (loop.latest(shown, seen)) {
+            // The newest pass (or the shown one at a new exposure), as an RGBA8 texture through the
+            // display transform.
+            bool fresh = loop.latest(shown, seen);
+            if (fresh) {
                 std::string err = loop.error();
                 if (!err.empty()) throw drt::Error("drt-view", err);
+                if (o.bench) benchPasses += 1;
+            }
+            if ((fresh || exposure != textureExposure) && shown.image.width > 0) {
                 const drt::Image& img = shown.image;
-                drt::toRgba8(img, drt::Display{exposure, drt::ToneMap::Filmic}, rgba);
+                // The render threads' display image, unless the exposure moved since the pass began.
+                const std::vector<unsigned char>* shownRgba = &shown.rgba;
+                if (shown.exposure != exposure || shown.rgba.size() != img.pixels.size() * 4) {
+                    drt::toRgba8(img, drt::Display{exposure, drt::ToneMap::Filmic}, rgba);
+                    shownRgba = &rgba;
+                }
                 glBindTexture(GL_TEXTURE_2D, texture);
                 glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
                 if (img.width != textureWidth || img.height != textureHeight) {
-                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, shownRgba->data());
                     textureWidth = img.width, textureHeight = img.height;
                     glBindFramebuffer(GL_READ_FRAMEBUFFER, imageFramebuffer);
                     glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
                     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
                 } else {
-                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE, shownRgba->data());
                 }
-                if (o.bench) benchPasses += 1;
+                textureExposure = exposure;
             }
             // Scripted events fire at pass counts (frame 0: at once, while the first pass renders).
             while (nextEvent < events.size() && events[nextEvent].frame <= shown.passes) {
@@ -467,9 +485,10 @@ int runViewer(const Options& o) {
                 } else if (e.action == "set") {
                     const std::string& what = e.args[0];
                     float v = std::stof(e.args[1]);
-                    if (what == "panel" || what == "controls") { // the panel's own state: not a render change
+                    if (what == "panel" || what == "controls" || what == "exposure") { // the window's own state: not a render change
                         if (what == "panel") showPanel = v != 0.0f;
-                        else openControls = v != 0.0f;
+                        else if (what == "controls") openControls = v != 0.0f;
+                        else exposure = v, loop.setExposure(v);
                         continue;
                     }
                     if (what == "aperture") c.camera.aperture = v;
@@ -489,7 +508,7 @@ int runViewer(const Options& o) {
             // --frames: done once the script has run and the still view has its passes (checked every turn:
             // the last events may fire after the last pass arrived).
             if (o.frames > 0 && !changed && nextEvent >= events.size() && shown.samples >= o.frames * c.perFrame &&
-                loop.settled(shown.generation) && !glfwWindowShouldClose(window)) {
+                exposure == textureExposure && loop.settled(shown.generation) && !glfwWindowShouldClose(window)) {
                 if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
                 glfwSetWindowShouldClose(window, GLFW_TRUE);
             }
@@ -627,7 +646,7 @@ int runViewer(const Options& o) {
                         changed |= ImGui::SliderFloat("turbidity", &c.sky.turbidity, 1.7f, 10.0f);
                         changed |= ImGui::SliderFloat("pollution", &c.sky.pollution, 0.0f, 1.0f);
                     }
-                    ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f);
+                    if (ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f)) loop.setExposure(exposure);
                     if (loop.scene().animation.frames > 0) {
                         if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
                         ImGui::SameLine();

@@ -37,31 +37,35 @@ template <ToneMap T> void toneMapIndices(const float* in, size_t count, float sc
 
 } // namespace
 
-void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba) {
+void toRgba8(const glm::vec3* pixels, size_t count, const Display& display, unsigned char* rgba) {
     // The sRGB curve in 8 bits, one 32-bit word per entry so that a pixel is three lookups and ORs.
     static const std::vector<uint32_t> srgb = [] {
         std::vector<uint32_t> t(4097);
         for (size_t j = 0; j < t.size(); ++j) t[j] = uint32_t(std::lround(255.0f * linearToSrgb(float(j) / 4096.0f)));
         return t;
     }();
-    rgba.resize(img.pixels.size() * 4);
     float scale = std::exp2(display.exposure);
-    const float* in = &img.pixels.data()->x;
+    const float* in = &pixels->x;
     // 256 pixels at a time: the tone map over their channels into table indices, then one 32-bit
     // RGBA word per pixel.
     constexpr size_t kPixels = 256;
     alignas(64) int32_t idx[3 * kPixels];
-    for (size_t p0 = 0; p0 < img.pixels.size(); p0 += kPixels) {
-        size_t n = std::min(kPixels, img.pixels.size() - p0);
+    for (size_t p0 = 0; p0 < count; p0 += kPixels) {
+        size_t n = std::min(kPixels, count - p0);
         if (display.toneMap == ToneMap::Clamp) toneMapIndices<ToneMap::Clamp>(in + 3 * p0, 3 * n, scale, idx);
         else toneMapIndices<ToneMap::Filmic>(in + 3 * p0, 3 * n, scale, idx);
-        unsigned char* out = rgba.data() + 4 * p0;
+        unsigned char* out = rgba + 4 * p0;
         for (size_t i = 0; i < n; ++i) {
             uint32_t word = srgb[size_t(idx[3 * i])] | srgb[size_t(idx[3 * i + 1])] << 8 | srgb[size_t(idx[3 * i + 2])] << 16 |
                             0xff000000u; // little-endian: R, G, B, A in memory
             std::memcpy(out + 4 * i, &word, 4);
         }
     }
+}
+
+void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba) {
+    rgba.resize(img.pixels.size() * 4);
+    toRgba8(img.pixels.data(), img.pixels.size(), display, rgba.data());
 }
 
 bool isFloatFormat(const std::string& path) {

@@ -36,6 +36,9 @@ float linearToSrgb(float c);
 /// writeImage puts in a PNG, within one 8-bit step (the sRGB curve from a 4096-entry table). For
 /// interactive display, every frame.
 void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba);
+/// toRgba8 of `count` pixels at `in` into `rgba` (4 bytes each): the same bytes pixel for pixel,
+/// for callers that convert as they go (the renderer's tiles, for the window).
+void toRgba8(const glm::vec3* in, size_t count, const Display& display, unsigned char* rgba);
 /// True when `path`'s format is written as linear floats (EXR, HDR, TIFF).
 bool isFloatFormat(const std::string& path);
 /// ToneMap by name ("filmic", "clamp"); throws drt::Error naming `what` otherwise.

@@ -146,6 +146,7 @@ struct Worker {
         RayQueue<PathState> queue[kRayTypeCount];
         std::vector<RayQueue<glm::vec3>> shadowQueue; // per light; extra: the radiance it adds
         std::vector<float> visibility; // a march's light visibility per point
+        std::vector<unsigned char> rgba; // the tile's display words (Accumulation::rgba)
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
@@ -607,7 +608,16 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
             }
             glm::vec3& s = acc->sum->at(pix[i].x, pix[i].y);
             s += v * acc->weight;
-            acc->mean->at(pix[i].x, pix[i].y) = s * acc->scale;
+            sum[i] = s * acc->scale; // the accumulated mean, kept for the display conversion
+            acc->mean->at(pix[i].x, pix[i].y) = sum[i];
+        }
+        if (acc && acc->rgba) {
+            // The tile's means through the display transform, then each pixel's word to its place.
+            std::vector<unsigned char>& words = buffers.rgba;
+            words.resize(4 * pix.size());
+            toRgba8(sum.data(), sum.size(), acc->display, words.data());
+            for (size_t i = 0; i < pix.size(); ++i)
+                std::memcpy(acc->rgba + 4 * (size_t(pix[i].y) * size_t(rs.width) + size_t(pix[i].x)), &words[4 * i], 4);
         }
         if (aovs)
             for (size_t i = 0; i < pix.size(); ++i) {
@@ -677,6 +687,17 @@ Progressive::Progressive(RenderSettings settings, int perPass, int target)
 }
 
 bool Progressive::pass(const Renderer& renderer, Image& mean, RenderStats* stats) {
+    return pass(renderer, mean, nullptr, Display{}, stats);
+}
+
+bool Progressive::pass(const Renderer& renderer, Image& mean, std::vector<unsigned char>& rgba, const Display& display,
+                       RenderStats* stats) {
+    rgba.resize(size_t(rs_.width) * size_t(rs_.height) * 4);
+    return pass(renderer, mean, rgba.data(), display, stats);
+}
+
+bool Progressive::pass(const Renderer& renderer, Image& mean, unsigned char* rgba, const Display& display,
+                       RenderStats* stats) {
     if (finished()) return false;
     if (done_ == 0 || sum_.width != rs_.width || sum_.height != rs_.height) {
         sum_ = Image(rs_.width, rs_.height);
@@ -689,7 +710,8 @@ bool Progressive::pass(const Renderer& renderer, Image& mean, RenderStats* stats
     // Accumulated on the render threads as each tile ends (a serial pass over the image was a few
     // percent of a 1-spp frame, a parallel one still ~2%); each pixel's arithmetic is the same
     // whichever thread does it.
-    renderer.renderInto(rs_, Accumulation{&sum_, &mean, float(perPass_), 1.0f / float(done_ + perPass_)}, stats);
+    renderer.renderInto(rs_, Accumulation{&sum_, &mean, float(perPass_), 1.0f / float(done_ + perPass_), rgba, display},
+                        stats);
     done_ += perPass_;
     return true;
 }

@@ -70,11 +70,15 @@ struct Aovs {
 
 /// Where a render's pixels go instead of a returned image (progressive accumulation, on the render
 /// threads as each tile ends): `*sum` += pixel * weight, then `*mean` = `*sum` * scale. Both are
-/// sized like the render; every tile is rendered (tileStride 1).
+/// sized like the render; every tile is rendered (tileStride 1). With `rgba` (4 bytes per pixel,
+/// rows as the image's), the mean through `display` goes there too, as toRgba8 makes it: the
+/// window's texture, converted while the tile's pixels are in cache.
 struct Accumulation {
     Image* sum = nullptr;
     Image* mean = nullptr;
     float weight = 1.0f, scale = 1.0f;
+    unsigned char* rgba = nullptr;
+    Display display{};
 };
 
 /// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
@@ -123,12 +127,16 @@ class Progressive {
     /// render; every pixel written, so a recycled buffer will do); false (and nothing done) once
     /// the target is reached.
     bool pass(const Renderer& renderer, Image& mean, RenderStats* stats = nullptr);
+    /// The same pass, and the mean through `display` into `rgba` (resized; toRgba8's bytes).
+    bool pass(const Renderer& renderer, Image& mean, std::vector<unsigned char>& rgba, const Display& display,
+              RenderStats* stats = nullptr);
     int samples() const { return done_; }
     int target() const { return target_; }
     bool finished() const { return done_ >= target_; }
     RenderSettings& settings() { return rs_; }
 
   private:
+    bool pass(const Renderer& renderer, Image& mean, unsigned char* rgba, const Display& display, RenderStats* stats);
     RenderSettings rs_;
     int perPass_, target_, done_ = 0;
     Image sum_;

@@ -1030,6 +1030,23 @@ TEST(Render, AccumulatedPassesEqualTheirImagesAddedUp) {
         ASSERT_EQ(maxAbsDiff(mean, refMean), 0.0) << "pass " << k;
     }
     EXPECT_GT(meanValue(mean), 0.0);
+    // With a display image: the same mean, and its RGBA8 bytes exactly toRgba8's of that mean.
+    Progressive prog(small(8), 2, 8);
+    Image progMean;
+    std::vector<unsigned char> rgba, want;
+    Display d{1.5f, ToneMap::Filmic};
+    ASSERT_TRUE(prog.pass(r, progMean, rgba, d));
+    ASSERT_TRUE(prog.pass(r, progMean, rgba, d));
+    toRgba8(progMean, d, want);
+    ASSERT_EQ(rgba.size(), want.size());
+    EXPECT_TRUE(rgba == want);
+    RenderSettings four = small(8);
+    four.sampleCount = 4; // the two passes' samples in one render: equal up to float round-off
+    Image ref = r.render(four);
+    EXPECT_LE(maxAbsDiff(progMean, ref), 1e-5 * (1.0 + maxAbsDiff(ref, Image(ref.width, ref.height))));
+    size_t nonBlack = 0;
+    for (size_t i = 0; i < rgba.size(); i += 4) nonBlack += rgba[i] | rgba[i + 1] | rgba[i + 2] ? 1 : 0;
+    EXPECT_GT(nonBlack, rgba.size() / 8); // an image, not a cleared buffer
     Image small1(rs.width - 1, rs.height);
     EXPECT_THROW(r.renderInto(rs, Accumulation{&small1, &mean, 1.0f, 1.0f}), Error);
     rs.tileStride = 2;

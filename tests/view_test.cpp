@@ -160,6 +160,27 @@ TEST(View, PanelStateIsScriptableAndNotARenderChange) {
     EXPECT_EQ(meanAbsDiff(readImage(plain), readImage(panel)), 0.0);
 }
 
+TEST(View, ExposureChangesTheShownImageOfAConvergedView) {
+    // The panel's exposure is display only: set once the view has converged (no pass follows), the
+    // window shows the same render through the new exposure, as a PNG at that exposure has it.
+    std::string exr = temp("exposed.exr"), capture = temp("exposed_window.png"), plain = temp("plain_window.png");
+    ViewRun a = view(kCornell + " --res 64x64 --spp 4 --frames 2 --capture-window " + plain + " --input " +
+                     script("plain_exposure.txt", "0 set panel 0\n"));
+    ASSERT_EQ(a.status, 0) << a.out;
+    ViewRun b = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + exr + " --capture-window " + capture +
+                     " --input " + script("exposure.txt", "0 set panel 0\n2 set exposure 2\n"));
+    ASSERT_EQ(b.status, 0) << b.out;
+    Image shown = readImage(capture), dim = readImage(plain);
+    std::string png = temp("exposed_ref.png");
+    writeImage(readImage(exr), png, Display{2.0f, ToneMap::Filmic});
+    Image want = readImage(png);
+    ASSERT_EQ(shown.width, want.width);
+    ASSERT_EQ(shown.height, want.height);
+    // Both decoded from 8 bits: within two 8-bit steps at the top of the sRGB curve.
+    EXPECT_LE(maxAbsDiff(shown, want), 0.02);
+    EXPECT_GT(meanValue(shown), 1.5 * meanValue(dim)); // two stops up, through the tone map
+}
+
 TEST(View, ScrubbingFollowsTheCameraPathUntilTurnedOff) {
     // Billiards has a camera path: a scripted scrub to frame 100 shows what the renderer shows at
     // frame 100 (same samples; bound as for a still view); with "follow" off the camera stays where

@@ -82,6 +82,7 @@ struct Published {
     double passSeconds = 0.0;
     uint64_t generation = 0;     // of the controls it was rendered with
     uint64_t passes = 0;         // passes completed since start (scripted events count these)
+    Clock::time_point finishedAt; // when the pass was done (--bench times passes by these)
 };
 
 /// One scripted event: at pass count `frame`, an action with arguments.
@@ -290,6 +291,7 @@ class RenderLoop {
                 next_.stats = st;
                 next_.passSeconds = seconds;
                 next_.generation = applied_.generation;
+                next_.finishedAt = Clock::now();
                 std::lock_guard<std::mutex> lock(mutex_);
                 next_.passes = published_.passes + 1;
                 std::swap(next_, published_);
@@ -425,12 +427,22 @@ int runViewer(const Options& o) {
         double fps = 0.0;
         auto fpsStart = Clock::now();
         int fpsFrames = 0;
-        uint64_t benchPasses = 0, phasePasses0 = 0, windowPasses = 0, alonePasses = 0;
+        // --bench: a phase is timed from the first pass done inside it to the last one the window
+        // received, by the passes' own times (a pass finished before the phase began, or while the
+        // phase was ending, counts in none), and the CPU clocks are read as those passes arrive.
+        uint64_t windowPasses = 0, alonePasses = 0;
+        struct PhaseMark {
+            uint64_t passes = 0;
+            Clock::time_point at;
+            double threadCpu = 0.0, processCpu = 0.0;
+        };
+        bool phaseHasFirst = false;
+        PhaseMark phaseFirst, phaseLast;
         double windowSeconds = 0.0, aloneSeconds = 0.0;
         int benchRound = 0;
         auto phaseStart = Clock::now();
-        double windowCpu = 0.0, phaseCpu0 = threadCpuSeconds(); // this (the window's) thread, in window phases
-        double windowProcessCpu = 0.0, aloneProcessCpu = 0.0, phaseProcessCpu0 = processCpuSeconds();
+        double windowCpu = 0.0; // this (the window's) thread, in window phases
+        double windowProcessCpu = 0.0, aloneProcessCpu = 0.0;
         std::vector<double> roundOverheads;
 
         while (!glfwWindowShouldClose(window)) {
@@ -445,7 +457,11 @@ int runViewer(const Options& o) {
             if (fresh) {
                 std::string err = loop.error();
                 if (!err.empty()) throw drt::Error("drt-view", err);
-                if (o.bench) benchPasses += 1;
+                if (o.bench && shown.finishedAt > phaseStart) {
+                    PhaseMark m{shown.passes, shown.finishedAt, threadCpuSeconds(), processCpuSeconds()};
+                    if (!phaseHasFirst) phaseFirst = m, phaseHasFirst = true;
+                    phaseLast = m;
+                }
             }
             if ((fresh || exposure != textureExposure) && shown.image.width > 0) {
                 const drt::Image& img = shown.image;
@@ -514,31 +530,34 @@ int runViewer(const Options& o) {
             }
             if (o.bench && std::chrono::duration<double>(Clock::now() - phaseStart).count() > kBenchPhase) {
                 // End of a window phase: its shown passes, then a phase of passes without the window.
-                double ws = std::chrono::duration<double>(Clock::now() - phaseStart).count();
-                uint64_t wp = benchPasses - phasePasses0, ap = 0;
+                uint64_t wp = phaseHasFirst ? phaseLast.passes - phaseFirst.passes : 0, ap = 0;
+                double ws = phaseHasFirst ? std::chrono::duration<double>(phaseLast.at - phaseFirst.at).count() : 0.0;
                 windowSeconds += ws;
                 windowPasses += wp;
-                windowCpu += threadCpuSeconds() - phaseCpu0;
-                windowProcessCpu += processCpuSeconds() - phaseProcessCpu0;
+                if (wp > 0) {
+                    windowCpu += phaseLast.threadCpu - phaseFirst.threadCpu;
+                    windowProcessCpu += phaseLast.processCpu - phaseFirst.processCpu;
+                }
+                loop.pause(true); // after the pass in flight: its CPU is in neither phase
+                // The first pass alone is not timed (as the window phase's first), the rest are.
+                if (alone->finished()) alone->restart();
+                alone->pass(*aloneRenderer, aloneMean);
                 double aloneCpu0 = processCpuSeconds();
-                loop.pause(true);
                 auto t0 = Clock::now();
                 while (std::chrono::duration<double>(Clock::now() - t0).count() < kBenchPhase) {
                     if (alone->finished()) alone->restart(); // as the window's view does under --bench
                     alone->pass(*aloneRenderer, aloneMean), ++ap;
                 }
                 double as = std::chrono::duration<double>(Clock::now() - t0).count();
+                aloneProcessCpu += processCpuSeconds() - aloneCpu0;
                 alonePasses += ap;
                 aloneSeconds += as;
                 // This round's overhead, from its two adjacent phases.
                 if (wp > 0 && ap > 0) roundOverheads.push_back(100.0 * ((double(ap) / as) / (double(wp) / ws) - 1.0));
-                loop.pause(false);
-                aloneProcessCpu += processCpuSeconds() - aloneCpu0;
                 if (++benchRound == benchRounds) glfwSetWindowShouldClose(window, GLFW_TRUE);
                 phaseStart = Clock::now();
-                phaseCpu0 = threadCpuSeconds();
-                phaseProcessCpu0 = processCpuSeconds();
-                phasePasses0 = benchPasses;
+                phaseHasFirst = false;
+                loop.pause(false);
             }
 
             ImGui_ImplOpenGL3_NewFrame();

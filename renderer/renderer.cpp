@@ -294,14 +294,23 @@ struct Worker {
         for (auto& q : shadowQueue) q.makeRoom(size_t(n));
         queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
         queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
+        for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
+        // The lanes with a shadow ray and with a child as bit masks (vectorised), then queued lane by
+        // lane in lane order without a branch per lane.
+        uint32_t shadows = 0, children = 0;
         for (int i = 0; i < n; ++i) {
-            radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
-            if (res.shadow[i])
-                shadowQueue[res.shadowLight[i]].append(res.sox[i], res.soy[i], res.soz[i], res.sdx[i], res.sdy[i],
-                                                       res.sdz[i], rh.ray.time[i], slots[i]) = {res.scr[i], res.scg[i], res.scb[i]};
-            if (res.child[i])
-                queue[size_t(res.childType[i])].append(res.cox[i], res.coy[i], res.coz[i], res.cdx[i], res.cdy[i],
-                                                      res.cdz[i], rh.ray.time[i], slots[i]) = res.childState[i];
+            shadows |= uint32_t(res.shadow[i] != 0) << i;
+            children |= uint32_t(res.child[i] != 0) << i;
+        }
+        for (uint32_t m = shadows; m; m &= m - 1) {
+            int i = __builtin_ctz(m);
+            shadowQueue[res.shadowLight[i]].append(res.sox[i], res.soy[i], res.soz[i], res.sdx[i], res.sdy[i], res.sdz[i],
+                                                   rh.ray.time[i], slots[i]) = {res.scr[i], res.scg[i], res.scb[i]};
+        }
+        for (uint32_t m = children; m; m &= m - 1) {
+            int i = __builtin_ctz(m);
+            queue[size_t(res.childType[i])].append(res.cox[i], res.coy[i], res.coz[i], res.cdx[i], res.cdy[i], res.cdz[i],
+                                                  rh.ray.time[i], slots[i]) = res.childState[i];
         }
         shadeTime.add(timed, tsc(timed) - c1);
     }

@@ -797,22 +797,38 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             glm::vec3 o = offsetRayOrigin({px[i], py[i], pz[i]}, {gx[i], gy[i], gz[i]});
             rox[i] = o.x; roy[i] = o.y; roz[i] = o.z;
         }
-    // Each surface lane's reflection: a child ray, the environment past the depth limit, or nothing.
-    for (int i = 0; i < n; ++i) {
-        if (surface[i] != 1 || !glOk[i]) continue;
-        GlossLane gl{glX[i], glY[i], glZ[i], glR[i], glG[i], glB[i], glPdf[i], glOk[i]};
-        glm::vec3 weight;
-        ReflectionFate fate = reflectionFate(ctx.settings, st[i], gl, roulette[i], weight);
-        if (fate == ReflectionFate::Environment) {
-            glm::vec3 e = weight * environmentRadiance(scene.environment, {gl.x, gl.y, gl.z});
-            out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+    // Each surface lane's reflection: a child ray, the environment past the depth limit, or nothing:
+    // reflectionFate's arithmetic over all lanes (vectorised, no branch per lane), then the traced
+    // and environment lanes from bit masks.
+    const ShadingSettings& fs = ctx.settings;
+    alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];
+    uint32_t tracedMask = 0, environmentMask = 0;
+    if (reflective > 0)
+        for (int i = 0; i < n; ++i) {
+            int32_t ok = int32_t(surface[i] == 1) & glOk[i];
+            int32_t past = int32_t(depth[i] + 1 > fs.maxDepth);
+            float w = std::max(glR[i], std::max(glG[i], glB[i])), q = w / fs.rouletteWeight;
+            int32_t weak = int32_t(w < fs.rouletteWeight);
+            int32_t survives = (weak ^ 1) | int32_t(roulette[i] < q);
+            bool divide = weak & (past ^ 1);
+            fR[i] = divide ? glR[i] / q : glR[i];
+            fG[i] = divide ? glG[i] / q : glG[i];
+            fB[i] = divide ? glB[i] / q : glB[i];
+            environmentMask |= uint32_t(ok & past) << i;
+            tracedMask |= uint32_t(ok & (past ^ 1) & survives) << i;
         }
-        if (fate != ReflectionFate::Traced) continue;
+    for (uint32_t m = environmentMask; m; m &= m - 1) { // past the depth limit: rare
+        int i = __builtin_ctz(m);
+        glm::vec3 e = glm::vec3(fR[i], fG[i], fB[i]) * environmentRadiance(scene.environment, {glX[i], glY[i], glZ[i]});
+        out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+    }
+    for (uint32_t m = tracedMask; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
         out.child[i] = 1;
         out.childType[i] = RayType::Reflection;
         out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
-        out.cdx[i] = gl.x; out.cdy[i] = gl.y; out.cdz[i] = gl.z;
-        setChildState(out.childState[i], st[i], weight, gl.pdf);
+        out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
+        setChildState(out.childState[i], st[i], {fR[i], fG[i], fB[i]}, glPdf[i]);
     }
 }
 

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <immintrin.h>
+#include <type_traits>
 #include <mutex>
 #include <pmmintrin.h>
 #include <x86intrin.h>
@@ -31,42 +33,59 @@ constexpr int kWaveSamples = kTileSize * kTileSize * 16;
 
 using Clock = std::chrono::steady_clock;
 
-/// Rays waiting for a packet, field by field (SoA), so that a packet's lanes leave in wide copies
-/// rather than one scalar store per field and lane. Packets leave from the back; room for a
-/// packet's lanes is made once per packet, so that lanes append without a capacity check each.
-/// `Extra` is what a ray carries besides its geometry and sample slot (a path state, or the
-/// radiance a shadow ray adds when unblocked).
-template <class Extra> struct RayQueue {
-    std::vector<float> ox, oy, oz, dx, dy, dz, time;
+/// What a queued shadow ray carries besides its fields: nothing (NoPayload).
+struct NoPayload {};
+
+/// Rays waiting for a packet, field by field (SoA): lanes join in compressed vector stores (AVX-512)
+/// or one lane at a time, and a packet leaves in one 64-byte copy per field. Packets leave from the
+/// back; room for a packet's lanes is made once per packet (makeRoom), so that lanes append without
+/// a capacity check each. Each ray has 7 + `Extras` floats (origin, direction, time, then the
+/// extras: a shadow ray's radiance when unblocked), a sample slot and a `Payload` (a child's path
+/// state).
+template <int Extras, class Payload> struct RayQueue {
+    static constexpr int kFields = 7 + Extras;
+    std::vector<float> field[kFields];
     std::vector<uint16_t> slot;
-    std::vector<Extra> extra;
+    std::vector<Payload> payload;
     size_t n = 0; // the first n are queued
 
+    /// Room for k more rays, and for a whole packet's stores past the last of them.
     void makeRoom(size_t k) {
-        if (slot.size() >= n + k) return;
-        size_t c = std::max(n + k, 2 * slot.size());
-        for (auto* v : {&ox, &oy, &oz, &dx, &dy, &dz, &time}) v->resize(c);
+        if (slot.size() >= n + k + kPacketSize) return;
+        size_t c = std::max(n + k + kPacketSize, 2 * slot.size());
+        for (auto& f : field) f.resize(c);
         slot.resize(c);
-        extra.resize(c);
+        if constexpr (!std::is_empty_v<Payload>) payload.resize(c);
     }
-    /// Appends a ray (after makeRoom) and returns its extra, to be written in place.
-    Extra& append(float x, float y, float z, float u, float v, float w, float t, uint16_t s) {
-        assert(n < slot.size());
-        size_t j = n++;
-        ox[j] = x, oy[j] = y, oz[j] = z;
-        dx[j] = u, dy[j] = v, dz[j] = w;
-        time[j] = t;
-        slot[j] = s;
-        return extra[j];
+    /// Appends the lanes set in `lanes` (in lane order) of a packet's SoA fields src[f][lane] and
+    /// slots (16 lanes readable each); returns the queue index of the first.
+    size_t append(uint32_t lanes, const float* const (&src)[kFields], const uint16_t* slots) {
+        assert(slot.size() >= n + kPacketSize);
+        size_t j = n;
+#if defined(__AVX512F__)
+        const __mmask16 k = __mmask16(lanes);
+        for (int f = 0; f < kFields; ++f) _mm512_storeu_ps(&field[f][j], _mm512_maskz_compress_ps(k, _mm512_loadu_ps(src[f])));
+        // (the zero-masked conversions: GCC 12's unmasked ones warn of an undefined operand)
+        __m512i s = _mm512_maskz_cvtepu16_epi32(0xffff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(slots)));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(&slot[j]),
+                            _mm512_maskz_cvtepi32_epi16(0xffff, _mm512_maskz_compress_epi32(k, s)));
+        n += size_t(__builtin_popcount(lanes));
+#else
+        for (uint32_t m = lanes; m; m &= m - 1, ++n) {
+            int i = __builtin_ctz(m);
+            for (int f = 0; f < kFields; ++f) field[f][n] = src[f][i];
+            slot[n] = slots[i];
+        }
+#endif
+        return j;
     }
     /// The last m (<= 16) rays into lanes [0, m) of r, starting at t = 0 and ending at tfar, and
     /// their slots; lanes past m get the same constants (they are not traced).
     void copyBack(int m, Ray16& r, float tfar, uint16_t* slots) const {
         assert(m >= 1 && m <= kPacketSize && size_t(m) <= n);
         size_t j = n - size_t(m);
-        copyLanes(r.orgX, &ox[j], m), copyLanes(r.orgY, &oy[j], m), copyLanes(r.orgZ, &oz[j], m);
-        copyLanes(r.dirX, &dx[j], m), copyLanes(r.dirY, &dy[j], m), copyLanes(r.dirZ, &dz[j], m);
-        copyLanes(r.time, &time[j], m);
+        float* to[7] = {r.orgX, r.orgY, r.orgZ, r.dirX, r.dirY, r.dirZ, r.time};
+        for (int f = 0; f < 7; ++f) copyLanes(to[f], &field[f][j], m);
         for (int i = 0; i < m; ++i) slots[i] = slot[j + size_t(i)];
         for (int i = 0; i < kPacketSize; ++i) {
             r.tnear[i] = 0.0f;
@@ -76,8 +95,9 @@ template <class Extra> struct RayQueue {
             r.flags[i] = 0;
         }
     }
-    /// The extra of the ray m from the back (m = 1: the last).
-    const Extra& back(size_t m) const { return extra[n - m]; }
+    /// Extra float e of the ray m from the back (m = 1: the last), and its payload.
+    float extraBack(int e, size_t m) const { return field[7 + e][n - m]; }
+    const Payload& payloadBack(size_t m) const { return payload[n - m]; }
     size_t size() const { return n; }
     bool empty() const { return n == 0; }
     void pop(size_t k) { n -= k; }
@@ -90,6 +110,8 @@ template <class Extra> struct RayQueue {
         else std::memcpy(dst, src, sizeof(float) * size_t(m));
     }
 };
+using ShadowQueue = RayQueue<3, NoPayload>; // extras: the radiance added when unblocked
+using ChildQueue = RayQueue<0, PathState>;
 
 /// What primary rays need to march the scene's volumes (paper 3.6): one volume ray per primary
 /// packet, through the pixel's (16 spp) or the pixel block's (4, 1 spp) centre; in naive mode, one
@@ -143,15 +165,15 @@ struct Worker {
         std::vector<glm::ivec2> pixels; // the tile's pixels in block order
         std::vector<glm::vec3> sum;     // per pixel: the sum of its samples
         std::vector<glm::vec3> radiance;
-        RayQueue<PathState> queue[kRayTypeCount];
-        std::vector<RayQueue<glm::vec3>> shadowQueue; // per light; extra: the radiance it adds
+        ChildQueue queue[kRayTypeCount];
+        std::vector<ShadowQueue> shadowQueue; // per light
         std::vector<float> visibility; // a march's light visibility per point
         std::vector<unsigned char> rgba; // the tile's display words (Accumulation::rgba)
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
-    RayQueue<PathState> (&queue)[kRayTypeCount] = buffers.queue;
-    std::vector<RayQueue<glm::vec3>>& shadowQueue = buffers.shadowQueue;
+    ChildQueue (&queue)[kRayTypeCount] = buffers.queue;
+    std::vector<ShadowQueue>& shadowQueue = buffers.shadowQueue;
     const VolumePass* volume = nullptr; // set when the scene's volumes are marched
     const SkyModel* aerial = nullptr;   // set when the analytic sky's aerial perspective applies
     std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
@@ -295,28 +317,37 @@ struct Worker {
         queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
         queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
         for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
-        // The lanes with a shadow ray and with a child as bit masks (vectorised), then queued lane by
-        // lane in lane order without a branch per lane.
-        uint32_t shadows = 0, children = 0;
+        // The lanes with a shadow ray and with a child as bit masks (vectorised), queued by light and
+        // by type in lane order.
+        uint32_t shadows = 0, reflections = 0, refractions = 0;
         for (int i = 0; i < n; ++i) {
             shadows |= uint32_t(res.shadow[i] != 0) << i;
-            children |= uint32_t(res.child[i] != 0) << i;
+            reflections |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Reflection)) << i;
+            refractions |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Refraction)) << i;
         }
-        for (uint32_t m = shadows; m; m &= m - 1) {
-            int i = __builtin_ctz(m);
-            shadowQueue[res.shadowLight[i]].append(res.sox[i], res.soy[i], res.soz[i], res.sdx[i], res.sdy[i], res.sdz[i],
-                                                   rh.ray.time[i], slots[i]) = {res.scr[i], res.scg[i], res.scb[i]};
+        const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy, res.soz, res.sdx, res.sdy,
+                                                           res.sdz, rh.ray.time, res.scr, res.scg, res.scb};
+        for (uint32_t rest = shadows; rest;) {
+            // The lanes of the first remaining lane's light (one pass per light in the packet).
+            uint32_t light = res.shadowLight[__builtin_ctz(rest)], same = 0;
+            for (int i = 0; i < n; ++i) same |= uint32_t(res.shadowLight[i] == light) << i;
+            same &= rest;
+            shadowQueue[light].append(same, shadowFields, slots);
+            rest &= ~same;
         }
-        for (uint32_t m = children; m; m &= m - 1) {
-            int i = __builtin_ctz(m);
-            queue[size_t(res.childType[i])].append(res.cox[i], res.coy[i], res.coz[i], res.cdx[i], res.cdy[i], res.cdz[i],
-                                                  rh.ray.time[i], slots[i]) = res.childState[i];
+        const float* childFields[ChildQueue::kFields] = {res.cox, res.coy, res.coz, res.cdx, res.cdy, res.cdz, rh.ray.time};
+        for (RayType t : {RayType::Reflection, RayType::Refraction}) {
+            uint32_t lanes = t == RayType::Reflection ? reflections : refractions;
+            if (!lanes) continue;
+            ChildQueue& q = queue[size_t(t)];
+            size_t j = q.append(lanes, childFields, slots);
+            for (uint32_t m = lanes; m; m &= m - 1) q.payload[j++] = res.childState[__builtin_ctz(m)];
         }
         shadeTime.add(timed, tsc(timed) - c1);
     }
 
     /// Traces up to 16 shadow rays of one light from the back of its queue.
-    void flushShadows(RayQueue<glm::vec3>& q) {
+    void flushShadows(ShadowQueue& q) {
         int n = std::min<int>(kPacketSize, int(q.size()));
         alignas(64) Ray16 sh;
         uint16_t slots[kPacketSize];
@@ -328,19 +359,22 @@ struct Worker {
         traceTime[size_t(RayType::Shadow)].add(timed, tsc(timed) - c0);
         count(RayType::Shadow, n);
         for (int i = 0; i < n; ++i)
-            if (sh.tfar[i] != -INFINITY) radiance[slots[i]] += q.back(size_t(n - i));
+            if (sh.tfar[i] != -INFINITY) {
+                size_t m = size_t(n - i);
+                radiance[slots[i]] += glm::vec3(q.extraBack(0, m), q.extraBack(1, m), q.extraBack(2, m));
+            }
         q.pop(size_t(n));
     }
 
     /// Traces up to 16 queued rays of one type from the back of its queue.
     void flushRays(RayType type) {
-        RayQueue<PathState>& q = queue[size_t(type)];
+        ChildQueue& q = queue[size_t(type)];
         int n = std::min<int>(kPacketSize, int(q.size()));
         alignas(64) RayHit16 rh;
         PathState states[kPacketSize];
         uint16_t slots[kPacketSize];
         q.copyBack(n, rh.ray, INFINITY, slots);
-        for (int i = 0; i < n; ++i) states[i] = q.back(size_t(n - i));
+        for (int i = 0; i < n; ++i) states[i] = q.payloadBack(size_t(n - i));
         q.pop(size_t(n));
         tracePacket(type, rh, states, slots, n);
     }

@@ -807,7 +807,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         for (int i = 0; i < n; ++i) {
             int32_t ok = int32_t(surface[i] == 1) & glOk[i];
             int32_t past = int32_t(depth[i] + 1 > fs.maxDepth);
-            float w = std::max(glR[i], std::max(glG[i], glB[i])), q = w / fs.rouletteWeight;
+            // std::max's expression on values (on the arrays' references it became a gather).
+            float m = glG[i] < glB[i] ? glB[i] : glG[i], w = glR[i] < m ? m : glR[i], q = w / fs.rouletteWeight;
             int32_t weak = int32_t(w < fs.rouletteWeight);
             int32_t survives = (weak ^ 1) | int32_t(roulette[i] < q);
             bool divide = weak & (past ^ 1);

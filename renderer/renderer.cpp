@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstring>
 #include <immintrin.h>
-#include <type_traits>
 #include <mutex>
 #include <pmmintrin.h>
+#include <type_traits>
 #include <x86intrin.h>
 #include <xmmintrin.h>
 

@@ -397,23 +397,36 @@ inline void setChildState(PathState& c, const PathState& st, glm::vec3 weight, f
     c.lobePdf = lobePdf;
 }
 
-/// What becomes of a lane's reflection: nothing (none, or ended by roulette), the environment seen
-/// with `weight` (past the depth limit), or a traced ray with `weight`. `roulette` is the lane's
-/// Dim::Roulette value (read only when rouletted()).
+/// What becomes of a lane's reflection, as plain arithmetic (the packet loop vectorises it, the
+/// naive twin calls it once per ray): the environment seen with weight (r, g, b) past the depth
+/// limit, a traced ray with weight (r, g, b), or nothing (no reflection, or ended by roulette: traced
+/// with probability w / rouletteWeight when its throughput w is below it, then carrying
+/// rouletteWeight's share). `ok`: the lane has a reflection (r, g, b); `roulette` its Dim::Roulette
+/// value (read only when the reflection is rouletted).
+struct FateLane {
+    float r, g, b;
+    int32_t environment, traced;
+};
+
+__attribute__((always_inline)) inline FateLane fateLane(int32_t ok, int32_t depth, int maxDepth, float rouletteWeight,
+                                                         float r, float g, float b, float roulette) {
+    int32_t past = int32_t(depth + 1 > maxDepth);
+    // std::max's expression on values (on array references GCC made it a gather).
+    float m = g < b ? b : g, w = r < m ? m : r, q = w / rouletteWeight;
+    int32_t weak = int32_t(w < rouletteWeight);
+    int32_t survives = (weak ^ 1) | int32_t(roulette < q);
+    bool divide = weak & (past ^ 1);
+    return {divide ? r / q : r, divide ? g / q : g, divide ? b / q : b, ok & past, ok & (past ^ 1) & survives};
+}
+
 enum class ReflectionFate { None, Environment, Traced };
 
+/// fateLane for one lane's GlossLane, as a fate and its weight.
 inline ReflectionFate reflectionFate(const ShadingSettings& rs, const PathState& st, const GlossLane& gl, float roulette,
                                      glm::vec3& weight) {
-    if (!gl.ok) return ReflectionFate::None;
-    weight = glm::vec3(gl.r, gl.g, gl.b);
-    if (st.depth + 1 > rs.maxDepth) return ReflectionFate::Environment;
-    if (rouletted(rs, gl)) {
-        // Traced with probability w / rouletteWeight, then carrying rouletteWeight's share.
-        float w = std::max(gl.r, std::max(gl.g, gl.b)), q = w / rs.rouletteWeight;
-        if (!(roulette < q)) return ReflectionFate::None;
-        weight /= q;
-    }
-    return ReflectionFate::Traced;
+    FateLane f = fateLane(gl.ok, st.depth, rs.maxDepth, rs.rouletteWeight, gl.r, gl.g, gl.b, roulette);
+    weight = glm::vec3(f.r, f.g, f.b);
+    return f.environment ? ReflectionFate::Environment : (f.traced ? ReflectionFate::Traced : ReflectionFate::None);
 }
 
 /// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
@@ -798,25 +811,18 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             rox[i] = o.x; roy[i] = o.y; roz[i] = o.z;
         }
     // Each surface lane's reflection: a child ray, the environment past the depth limit, or nothing:
-    // reflectionFate's arithmetic over all lanes (vectorised, no branch per lane), then the traced
-    // and environment lanes from bit masks.
+    // fateLane over all lanes (vectorised, no branch per lane), then the traced and environment lanes
+    // from bit masks.
     const ShadingSettings& fs = ctx.settings;
     alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];
     uint32_t tracedMask = 0, environmentMask = 0;
     if (reflective > 0)
         for (int i = 0; i < n; ++i) {
-            int32_t ok = int32_t(surface[i] == 1) & glOk[i];
-            int32_t past = int32_t(depth[i] + 1 > fs.maxDepth);
-            // std::max's expression on values (on the arrays' references it became a gather).
-            float m = glG[i] < glB[i] ? glB[i] : glG[i], w = glR[i] < m ? m : glR[i], q = w / fs.rouletteWeight;
-            int32_t weak = int32_t(w < fs.rouletteWeight);
-            int32_t survives = (weak ^ 1) | int32_t(roulette[i] < q);
-            bool divide = weak & (past ^ 1);
-            fR[i] = divide ? glR[i] / q : glR[i];
-            fG[i] = divide ? glG[i] / q : glG[i];
-            fB[i] = divide ? glB[i] / q : glB[i];
-            environmentMask |= uint32_t(ok & past) << i;
-            tracedMask |= uint32_t(ok & (past ^ 1) & survives) << i;
+            FateLane f = fateLane(int32_t(surface[i] == 1) & glOk[i], depth[i], fs.maxDepth, fs.rouletteWeight, glR[i],
+                                  glG[i], glB[i], roulette[i]);
+            fR[i] = f.r; fG[i] = f.g; fB[i] = f.b;
+            environmentMask |= uint32_t(f.environment) << i;
+            tracedMask |= uint32_t(f.traced) << i;
         }
     for (uint32_t m = environmentMask; m; m &= m - 1) { // past the depth limit: rare
         int i = __builtin_ctz(m);

@@ -1,6 +1,7 @@
 // The batch path render (drt-render --frames) as a long run uses it: killed with SIGKILL and
 // restarted with --resume, it finishes with every frame present and none corrupt (each equal to a
-// run that was never interrupted), and its per-frame CSV log has the documented columns.
+// run that was never interrupted), and its per-frame CSV log has the documented columns. Also the
+// build-comparison script that runs drt-render (scripts/compare_builds.sh).
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -8,12 +9,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fcntl.h>
 #include <set>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "renderer/image.h"
 
@@ -233,4 +236,50 @@ TEST(Batch, Mp4OfThePngSequenceWhenFfmpegIsInstalled) {
                         (d / "f.png").string(), "--mp4", (d / "f.mp4").string()}),
               0);
     EXPECT_GT(fs::file_size(d / "f.mp4"), 100u);
+}
+
+namespace {
+
+/// Runs scripts/compare_builds.sh with `args`; its exit status and standard output.
+std::pair<int, std::string> compareBuilds(const std::string& args) {
+    fs::path out = freshDir("compare") / "out.txt";
+    std::string cmd = std::string("timeout 120 ") + DRT_SOURCE_DIR + "/scripts/compare_builds.sh " + args + " > '" +
+                      out.string() + "' 2>&1";
+    int rc = std::system(cmd.c_str());
+    std::ifstream in(out);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text};
+}
+
+} // namespace
+
+TEST(Scripts, CompareBuildsSaysWhetherTheImagesAreTheSame) {
+    // One binary against itself: byte-identical images, a new / old ratio and frame / Embree for both; against a
+    // wrapper that renders with a lens: the images differ. Bad arguments: one error line, exit 2.
+    const std::string cornell = std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json --res 32x32 --spp 4";
+    auto [rc, out] = compareBuilds(std::string("-n 2 ") + DRT_RENDER_BIN + " " + DRT_RENDER_BIN + " " + cornell);
+    ASSERT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("images byte-identical: yes"), std::string::npos) << out;
+    double ratio = 0.0, oldFe = 0.0, newFe = 0.0;
+    size_t at = out.find("new / old ");
+    ASSERT_NE(at, std::string::npos) << out;
+    ASSERT_EQ(std::sscanf(out.c_str() + at, "new / old %lf", &ratio), 1) << out;
+    EXPECT_GT(ratio, 0.0);
+    at = out.find("frame / Embree old ");
+    ASSERT_NE(at, std::string::npos) << out;
+    ASSERT_EQ(std::sscanf(out.c_str() + at, "frame / Embree old %lf, new %lf", &oldFe, &newFe), 2) << out;
+    EXPECT_GE(oldFe, 1.0); // the tiles' time includes Embree's
+    EXPECT_GE(newFe, 1.0);
+    fs::path lens = freshDir("compare_lens") / "lens-render";
+    std::ofstream(lens) << "#!/bin/sh\nexec " << DRT_RENDER_BIN << " \"$@\" --aperture 0.3\n";
+    fs::permissions(lens, fs::perms::owner_all);
+    std::tie(rc, out) = compareBuilds(std::string("-n 1 ") + DRT_RENDER_BIN + " " + lens.string() + " " + cornell);
+    ASSERT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("images byte-identical: no"), std::string::npos) << out;
+    std::tie(rc, out) = compareBuilds("-n 0 a b c");
+    EXPECT_EQ(rc, 2);
+    EXPECT_NE(out.find("compare_builds: -n needs a positive number of rounds"), std::string::npos) << out;
+    std::tie(rc, out) = compareBuilds(std::string("/nonexistent ") + DRT_RENDER_BIN + " " + cornell);
+    EXPECT_EQ(rc, 2);
+    EXPECT_NE(out.find("/nonexistent: not an executable drt-render"), std::string::npos) << out;
 }

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Two drt-render binaries (an old build and a new one) on the same render, alternated A B B A, so that the host's
-# changes of pace and its slot bias (on the shared workplace machine the second of two back-to-back runs tends to
-# run slower: the same binary against itself came out 0.83x in an A B A B comparison) hit both alike. Prints the
-# medians of their render seconds, the median and range of the rounds' new / old ratios, the medians of each
-# one's frame / Embree (thread-seconds of the tiles over those inside Embree, from --report: a ratio inside one
-# render, which the host's pace moves far less than the seconds), and whether their images are byte-identical.
+# changes of pace and its slot bias hit both alike (on the shared workplace machine the second of two back-to-back
+# runs tends to be slower: two builds alternated A B A B, 10 runs each way, came out 1.28x and 1.19x slower in the
+# second place). Prints the medians of their render seconds, the median and range of the rounds' new / old ratios,
+# the medians of each one's frame / Embree (thread-seconds of the tiles over those inside Embree, from --report: a
+# ratio inside one render, which the host's pace moves far less than the seconds), and whether their images are
+# byte-identical.
 # Usage (from the source folder): scripts/compare_builds.sh [-n ROUNDS] OLD NEW SCENE [drt-render options]
 # (default 8 rounds; the options as for drt-render, without --output and --report).
 set -euo pipefail

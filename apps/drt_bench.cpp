@@ -50,9 +50,11 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
     std::vector<drt::RenderStats> stats(nc);
     std::vector<drt::Image> imgs(nc);
     std::vector<std::array<std::vector<double>, drt::kRayTypeCount>> typeSecs(nc); // Embree thread-seconds per run
-    // Interleave the configurations so that machine noise hits them alike.
+    // Interleave the configurations so that machine noise hits them alike, each run starting one further along
+    // (a fixed order would always give the same configuration the place after the same other one).
     for (int run = 0; run < runs; ++run)
-        for (size_t c = 0; c < nc; ++c) {
+        for (size_t k = 0; k < nc; ++k) {
+            size_t c = (k + size_t(run)) % nc;
             drt::RenderSettings s = rs;
             s.mode = configs[c].mode;
             if (configs[c].roulette >= 0.0f) s.rouletteWeight = configs[c].roulette;

@@ -381,9 +381,16 @@ inline void pickLights(const LightSelection& L, const float* u, int n, uint32_t*
     }
 }
 
+/// A reflection's throughput for Russian roulette: its largest channel (std::max's expression,
+/// written on values: on array elements GCC made std::max's references a gather).
+inline float throughput(float r, float g, float b) {
+    float m = g < b ? b : g;
+    return r < m ? m : r;
+}
+
 /// True when a lane's reflection ray goes through Russian roulette (its throughput is weak).
 inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
-    return gl.ok && std::max(gl.r, std::max(gl.g, gl.b)) < rs.rouletteWeight;
+    return gl.ok && throughput(gl.r, gl.g, gl.b) < rs.rouletteWeight;
 }
 
 /// Writes the state of a child ray into c: the parent's, one bounce deeper, with the child's
@@ -411,8 +418,7 @@ struct FateLane {
 __attribute__((always_inline)) inline FateLane fateLane(int32_t ok, int32_t depth, int maxDepth, float rouletteWeight,
                                                          float r, float g, float b, float roulette) {
     int32_t past = int32_t(depth + 1 > maxDepth);
-    // std::max's expression on values (on array references GCC made it a gather).
-    float m = g < b ? b : g, w = r < m ? m : r, q = w / rouletteWeight;
+    float w = throughput(r, g, b), q = w / rouletteWeight;
     int32_t weak = int32_t(w < rouletteWeight);
     int32_t survives = (weak ^ 1) | int32_t(roulette < q);
     bool divide = weak & (past ^ 1);
@@ -794,7 +800,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             glR[i] = l.r; glG[i] = l.g; glB[i] = l.b;
             glPdf[i] = l.pdf;
             glOk[i] = l.ok;
-            anyWeak |= int32_t(surface[i] == 1) & l.ok & int32_t(std::max(l.r, std::max(l.g, l.b)) < rs.rouletteWeight) &
+            anyWeak |= int32_t(surface[i] == 1) & l.ok & int32_t(throughput(l.r, l.g, l.b) < rs.rouletteWeight) &
                        int32_t(depth[i] + 1 <= rs.maxDepth);
         }
     } else {

@@ -32,6 +32,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// The display image's byte order, and the texture's: B, G, R, A with an unsized GL_RGBA texture is
+/// the window's own format with Mesa (llvmpipe), so the upload is a copy and the blit to the window a
+/// memcpy (0.04 ms for 512x512, against 0.5 ms for a sized GL_RGBA8 texture of R, G, B, A bytes).
+constexpr drt::ByteOrder kTextureOrder = drt::ByteOrder::Bgra;
+
 struct Options {
     std::string scene;
     drt::RenderSettings render;
@@ -284,7 +289,7 @@ class RenderLoop {
                 // (written on the render threads as each tile ends: no copy, no allocation per pass, and
                 // no pass over the image on the window thread).
                 next_.exposure = exposure_.load(std::memory_order_relaxed);
-                progressive_->pass(*renderer_, next_.image, next_.rgba, drt::Display{next_.exposure, drt::ToneMap::Filmic}, &st);
+                progressive_->pass(*renderer_, next_.image, next_.rgba, drt::Display{next_.exposure, drt::ToneMap::Filmic, kTextureOrder}, &st);
                 double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
                 next_.samples = progressive_->samples();
                 next_.target = progressive_->target();
@@ -468,19 +473,19 @@ int runViewer(const Options& o) {
                 // The render threads' display image, unless the exposure moved since the pass began.
                 const std::vector<unsigned char>* shownRgba = &shown.rgba;
                 if (shown.exposure != exposure || shown.rgba.size() != img.pixels.size() * 4) {
-                    drt::toRgba8(img, drt::Display{exposure, drt::ToneMap::Filmic}, rgba);
+                    drt::toRgba8(img, drt::Display{exposure, drt::ToneMap::Filmic, kTextureOrder}, rgba);
                     shownRgba = &rgba;
                 }
                 glBindTexture(GL_TEXTURE_2D, texture);
                 glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
                 if (img.width != textureWidth || img.height != textureHeight) {
-                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, shownRgba->data());
+                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, img.width, img.height, 0, GL_BGRA, GL_UNSIGNED_BYTE, shownRgba->data());
                     textureWidth = img.width, textureHeight = img.height;
                     glBindFramebuffer(GL_READ_FRAMEBUFFER, imageFramebuffer);
                     glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
                     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
                 } else {
-                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_RGBA, GL_UNSIGNED_BYTE, shownRgba->data());
+                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_BGRA, GL_UNSIGNED_BYTE, shownRgba->data());
                 }
                 textureExposure = exposure;
             }
@@ -697,8 +702,9 @@ int runViewer(const Options& o) {
             ImGui::Render();
             glViewport(0, 0, fbw, fbh);
             // The image fills the window, copied by a blit (no shading or blending: with software GL
-            // a textured full-window quad was most of the window's cost), its first row at the top;
-            // the panel is drawn over it. A minimised window has no size: nothing to draw.
+            // a textured full-window quad was most of the window's cost), its first row at the top
+            // (the window's own row order: with the texture's format, Mesa's blit is a copy); the
+            // panel is drawn over it. A minimised window has no size: nothing to draw.
             if (fbw > 0 && fbh > 0 && textureWidth > 0) {
                 glBindFramebuffer(GL_READ_FRAMEBUFFER, imageFramebuffer);
                 glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);

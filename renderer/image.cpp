@@ -55,9 +55,11 @@ void toRgba8(const glm::vec3* pixels, size_t count, const Display& display, unsi
         if (display.toneMap == ToneMap::Clamp) toneMapIndices<ToneMap::Clamp>(in + 3 * p0, 3 * n, scale, idx);
         else toneMapIndices<ToneMap::Filmic>(in + 3 * p0, 3 * n, scale, idx);
         unsigned char* out = rgba + 4 * p0;
+        // Little-endian words: the first channel in the lowest byte.
+        int first = display.order == ByteOrder::Bgra ? 2 : 0, last = 2 - first;
         for (size_t i = 0; i < n; ++i) {
-            uint32_t word = srgb[size_t(idx[3 * i])] | srgb[size_t(idx[3 * i + 1])] << 8 | srgb[size_t(idx[3 * i + 2])] << 16 |
-                            0xff000000u; // little-endian: R, G, B, A in memory
+            uint32_t word = srgb[size_t(idx[3 * i + first])] | srgb[size_t(idx[3 * i + 1])] << 8 |
+                            srgb[size_t(idx[3 * i + last])] << 16 | 0xff000000u;
             std::memcpy(out + 4 * i, &word, 4);
         }
     }

@@ -24,15 +24,19 @@ enum class ToneMap {
     Filmic, // Narkowicz's fit of the ACES filmic curve, scaled to approach 1: never clips
     Clamp,  // none: values above 1 clip
 };
+/// Byte order of toRgba8's 8-bit words in memory: R, G, B, A, or B, G, R, A (what OpenGL uploads
+/// and blits to a window without converting, with software GL as with most drivers).
+enum class ByteOrder { Rgba, Bgra };
 struct Display {
     float exposure = 0.0f; // EV: stops above (+) or below (-) the scene's radiance
     ToneMap toneMap = ToneMap::Filmic;
+    ByteOrder order = ByteOrder::Rgba; // of toRgba8's words (files are written as RGBA whatever this says)
 };
 /// The tone map's curve on one linear channel (after exposure); in [0, 1).
 float toneMapChannel(float x, ToneMap t);
 /// The sRGB transfer function of a linear value in [0, 1].
 float linearToSrgb(float c);
-/// The image through `display` as 8-bit RGBA (alpha 255) into `rgba` (4 bytes per pixel): what
+/// The image through `display` as 8-bit RGBA (alpha 255, in display.order) into `rgba` (4 bytes per pixel): what
 /// writeImage puts in a PNG, within one 8-bit step (the sRGB curve from a 4096-entry table). For
 /// interactive display, every frame.
 void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba);

@@ -85,3 +85,23 @@ TEST(Image, Rgba8ForTheWindowMatchesThePngWithinOneStep) {
         for (int c = 0; c < 3; ++c) EXPECT_EQ(rgba[size_t(4 * 301 + c)], 255) << c; // pixel (1, 1): white
     }
 }
+
+TEST(Image, BgraOrderSwapsRedAndBlueOnly) {
+    // The window's texture bytes (B, G, R, A) against the default order, pixel for pixel; a ramp
+    // whose channels differ everywhere, so that a swap that did not happen shows.
+    Image img(256, 1);
+    for (int x = 0; x < 256; ++x) img.at(x, 0) = glm::vec3(float(x) / 255.0f, 0.5f * float(x) / 255.0f, 1.0f - float(x) / 255.0f);
+    std::vector<unsigned char> rgba, bgra;
+    toRgba8(img, Display{0.0f, ToneMap::Clamp, ByteOrder::Rgba}, rgba);
+    toRgba8(img, Display{0.0f, ToneMap::Clamp, ByteOrder::Bgra}, bgra);
+    ASSERT_EQ(bgra.size(), rgba.size());
+    int differing = 0;
+    for (size_t i = 0; i < rgba.size(); i += 4) {
+        EXPECT_EQ(bgra[i], rgba[i + 2]);
+        EXPECT_EQ(bgra[i + 1], rgba[i + 1]);
+        EXPECT_EQ(bgra[i + 2], rgba[i]);
+        EXPECT_EQ(bgra[i + 3], 255);
+        differing += rgba[i] != rgba[i + 2] ? 1 : 0;
+    }
+    EXPECT_GT(differing, 250);
+}

@@ -87,13 +87,12 @@ template <int Extras, class Payload> struct RayQueue {
         float* to[7] = {r.orgX, r.orgY, r.orgZ, r.dirX, r.dirY, r.dirZ, r.time};
         for (int f = 0; f < 7; ++f) copyLanes(to[f], &field[f][j], m);
         for (int i = 0; i < m; ++i) slots[i] = slot[j + size_t(i)];
-        for (int i = 0; i < kPacketSize; ++i) {
-            r.tnear[i] = 0.0f;
-            r.tfar[i] = tfar;
-            r.mask[i] = 0xffffffffu;
-            r.id[i] = uint32_t(i);
-            r.flags[i] = 0;
-        }
+        // One loop per field: each is a vector store (in one loop, GCC 12 stored lane by lane).
+        for (int i = 0; i < kPacketSize; ++i) r.tnear[i] = 0.0f;
+        for (int i = 0; i < kPacketSize; ++i) r.tfar[i] = tfar;
+        for (int i = 0; i < kPacketSize; ++i) r.mask[i] = 0xffffffffu;
+        for (int i = 0; i < kPacketSize; ++i) r.id[i] = uint32_t(i);
+        for (int i = 0; i < kPacketSize; ++i) r.flags[i] = 0;
     }
     /// Extra float e of the ray m from the back (m = 1: the last), and its payload.
     float extraBack(int e, size_t m) const { return field[7 + e][n - m]; }
@@ -536,6 +535,15 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
     float pixelSpread = 2.0f * std::tan(glm::radians(scene_.camera.fovY) * 0.5f) / float(rs.height) /
                         std::sqrt(float(rs.spp));
 
+    // Whether a packet's volume ray (Worker::marchPacket's: pinhole, through a film point of the
+    // tile's rectangle) can meet a volume.
+    auto tileMayMarch = [&](const Camera& cam, int x0, int y0, int x1, int y1) {
+        const glm::vec2 film[4] = {{float(x0), float(y0)}, {float(x1), float(y0)}, {float(x1), float(y1)}, {float(x0), float(y1)}};
+        glm::vec3 eye, edges[4];
+        float time;
+        for (int i = 0; i < 4; ++i) cam.generateRay(film[i], {0.0f, 0.0f}, 0.5f, eye, edges[i], time);
+        return pyramidMayMeetVolumes(volumes_, eye, edges);
+    };
     auto renderTile = [&](int tile) {
         uint64_t tileStart = __rdtsc();
         uint64_t testsBefore[kRayTypeCount];
@@ -550,11 +558,13 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
         for (auto& q : buffers.shadowQueue) q.clear();
         Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread}, {}, rs.timeRayTypes,
                  uint32_t(rs.timingStride - 1), hashWords(uint32_t(tile), 0x74696d65u), {}, {}, {}, buffers};
-        if (marching) w.volume = &volumePass;
-        if (sky_ && scene_.hasSky) w.aerial = sky_.get();
-        w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
+        // Packets march one volume ray each, from the eye through a point of the tile: none where
+        // the pyramid of those rays misses every volume (the naive twin marches every ray).
+        if (marching && (rs.mode != RenderMode::Packet || tileMayMarch(camera, x0, y0, x1, y1))) w.volume = &volumePass;
+        if (sky_ && scene_.hasSky) w.aerial = sky_.get();
+        w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
         // The tile's pixels in block order: each block's pixels row by row, blocks row by row.
         std::vector<glm::ivec2>& pix = buffers.pixels;
         pix.clear();

@@ -213,3 +213,45 @@ TEST(Sky, AerialPerspectiveFadesDistantSurfacesToTheHorizon) {
     sky.aerialPerspective(d, 5000.0f, T, S);
     EXPECT_NEAR(Tk.y, T.y, 1e-5f);
 }
+
+TEST(Volumes, PyramidTestNeverMissesABoxThatARayInsideMeets) {
+    // Random pyramids (apex, four edge directions around a random axis) and random boxes: wherever
+    // a ray with a direction inside the pyramid meets a box (Volume::clip), the test must say it may;
+    // and it must also rule some boxes out (a test that always says yes would pass the first half).
+    uint32_t state = 12345u;
+    auto uniform = [&] {
+        state = state * 1664525u + 1013904223u;
+        return float(state >> 8) / 16777216.0f;
+    };
+    int met = 0, ruledOut = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+        VolumeDesc d = slab(1.0f);
+        glm::vec3 c(uniform() * 8.0f - 4.0f, uniform() * 8.0f - 4.0f, uniform() * 8.0f - 4.0f);
+        glm::vec3 half(0.05f + uniform(), 0.05f + uniform(), 0.05f + uniform());
+        d.boxMin = c - half, d.boxMax = c + half;
+        std::vector<Volume> volumes;
+        volumes.emplace_back(d);
+        glm::vec3 apex(uniform() * 2.0f - 1.0f, uniform() * 2.0f - 1.0f, uniform() * 2.0f - 1.0f);
+        glm::vec3 axis = glm::normalize(glm::vec3(uniform() - 0.5f, uniform() - 0.5f, uniform() - 0.5f));
+        glm::vec3 u = glm::normalize(glm::cross(axis, std::abs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
+        glm::vec3 v = glm::cross(axis, u);
+        float su = 0.01f + 0.5f * uniform(), sv = 0.01f + 0.5f * uniform();
+        const glm::vec3 edges[4] = {glm::normalize(axis - su * u - sv * v), glm::normalize(axis + su * u - sv * v),
+                                    glm::normalize(axis + su * u + sv * v), glm::normalize(axis - su * u + sv * v)};
+        bool may = pyramidMayMeetVolumes(volumes, apex, edges);
+        ruledOut += may ? 0 : 1;
+        // Rays through the pyramid's cross-section (bilinear in the edges), corners and sides included.
+        for (int a = 0; a <= 16; ++a)
+            for (int b = 0; b <= 16; ++b) {
+                float s = float(a) / 16.0f, t = float(b) / 16.0f;
+                glm::vec3 dir = glm::normalize((1 - s) * (1 - t) * edges[0] + s * (1 - t) * edges[1] + s * t * edges[2] +
+                                               (1 - s) * t * edges[3]);
+                float t0, t1;
+                if (!volumes[0].clip(apex, dir, t0, t1)) continue;
+                ++met;
+                ASSERT_TRUE(may) << "trial " << trial << ": a ray inside meets the box";
+            }
+    }
+    EXPECT_GT(met, 100);
+    EXPECT_GT(ruledOut, 1000);
+}

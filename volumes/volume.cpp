@@ -136,6 +136,32 @@ bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 
     return t0 < t1;
 }
 
+bool pyramidMayMeetVolumes(const std::vector<Volume>& volumes, glm::vec3 apex, const glm::vec3 (&edges)[4]) {
+    // The side planes through the apex, their normals facing the pyramid's inside.
+    glm::vec3 mid = edges[0] + edges[1] + edges[2] + edges[3];
+    glm::vec3 normal[4];
+    for (int i = 0; i < 4; ++i) {
+        glm::vec3 n = glm::cross(edges[i], edges[(i + 1) & 3]);
+        float len = glm::length(n);
+        if (!(len > 0.0f)) return true; // a degenerate side: no test
+        normal[i] = glm::dot(n, mid) < 0.0f ? -n / len : n / len;
+    }
+    for (const Volume& v : volumes) {
+        glm::vec3 lo = v.desc().boxMin, hi = v.desc().boxMax;
+        // Grown by a thousandth of its diagonal and of its distance from the apex.
+        float margin = 1e-3f * (glm::length(hi - lo) + glm::length(0.5f * (lo + hi) - apex));
+        lo -= margin, hi += margin;
+        bool outside = false;
+        for (int i = 0; i < 4 && !outside; ++i) {
+            // The box corner farthest along the normal: the box is outside when even it is.
+            glm::vec3 far(normal[i].x > 0.0f ? hi.x : lo.x, normal[i].y > 0.0f ? hi.y : lo.y, normal[i].z > 0.0f ? hi.z : lo.z);
+            outside = glm::dot(normal[i], far - apex) < 0.0f;
+        }
+        if (!outside) return true;
+    }
+    return false;
+}
+
 void visibilityPoints(float t0, float t1, float* t) {
     for (int j = 0; j < kVisibilityPoints; ++j) t[j] = t0 + (float(j) + 0.5f) * (t1 - t0) / float(kVisibilityPoints);
 }

@@ -85,6 +85,12 @@ struct March {
 /// The parameter interval [t0, t1] of the ray inside the union of the volumes' boxes, cut at tMax.
 bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax, float& t0, float& t1);
 
+/// Whether a ray from `apex` with its direction inside the pyramid of the four edge directions
+/// `edges` (in order around it) can meet some volume's box. Conservative: false only when every box,
+/// grown by a margin against round-off, lies outside one of the pyramid's side planes, so that no
+/// such ray's marchInterval finds it (a tile's volume rays are skipped on that answer).
+bool pyramidMayMeetVolumes(const std::vector<Volume>& volumes, glm::vec3 apex, const glm::vec3 (&edges)[4]);
+
 /// Marches the ray through the volumes over [t0, t1] (from marchInterval) with the smallest of
 /// their steps, each step's sample placed `jitter` in [0, 1) into it: single scattering of
 /// `lights` (isotropic phase function), attenuated toward each light by the base density

@@ -139,12 +139,22 @@ float PatternSampler::cooperative1DSlow(int basePattern, const SampleKey& key, u
                     (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
 }
 
+namespace {
+
+/// count floats from src to dst; a packet's 16 as one fixed-size copy (vector moves, not a call).
+inline void copyFloats(float* dst, const float* src, uint32_t count) {
+    if (count == 16) std::memcpy(dst, src, sizeof(float) * 16);
+    else std::memcpy(dst, src, sizeof(float) * count);
+}
+
+} // namespace
+
 void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* u, float* v) const {
     int base = patternOf(pixel.x, pixel.y, Dim(d)); // one pixel: one tile lookup
     if (contiguous(first, count)) {
         uint32_t k = tableIndex(base, pixel, first, d);
-        std::memcpy(u, &valuesU_[d][k], sizeof(float) * count);
-        std::memcpy(v, &valuesV_[d][k], sizeof(float) * count);
+        copyFloats(u, &valuesU_[d][k], count);
+        copyFloats(v, &valuesV_[d][k], count);
         return;
     }
     for (uint32_t i = 0; i < count; ++i) {
@@ -156,8 +166,7 @@ void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, u
 void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const {
     int base = patternOf(pixel.x, pixel.y, Dim(d));
     if (contiguous(first, count)) {
-        std::memcpy(out, &values1D_[d == uint32_t(Dim::Time) ? 0 : 1][tableIndex(base, pixel, first, d)],
-                    sizeof(float) * count);
+        copyFloats(out, &values1D_[d == uint32_t(Dim::Time) ? 0 : 1][tableIndex(base, pixel, first, d)], count);
         return;
     }
     for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1D(base, {pixel, first + i, 0}, d);

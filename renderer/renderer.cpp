@@ -19,6 +19,7 @@
 #include "renderer/primary.h"
 #include "renderer/shading.h"
 #include "sampling/error.h"
+#include "sampling/fastmath.h"
 #include "sampling/hash.h"
 #include "sampling/registry.h"
 
@@ -641,12 +642,16 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
             // Box filter, part one: sum each pixel's samples in sample order.
             size_t sumPixel = size_t(waveStart / uint64_t(count));
             int sumSample = int(waveStart % uint64_t(count));
+            // No NaN or Inf reaches a pixel: such samples count as black (and in the report). Looked
+            // for over the wave's floats first (a vectorised OR), sample by sample only if found.
+            if (!allFinite(&w.radiance[0].x, 3 * size_t(waveSize)))
+                for (glm::vec3& c : w.radiance)
+                    if (!(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z))) {
+                        c = glm::vec3(0.0f);
+                        ++w.stats.nonfiniteSamples;
+                    }
             for (int i = 0; i < waveSize; ++i) {
                 glm::vec3 c = w.radiance[size_t(i)];
-                if (!(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z))) {
-                    c = glm::vec3(0.0f); // no NaN or Inf reaches a pixel; counted in the report
-                    ++w.stats.nonfiniteSamples;
-                }
                 sum[sumPixel] += c;
                 if (aovs) aovSum[sumPixel] += aovSlots[size_t(i)];
                 if (++sumSample == count) sumSample = 0, ++sumPixel;

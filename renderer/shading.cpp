@@ -602,7 +602,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     alignas(64) int32_t depth[kPacketSize]; // bounces so far
     int32_t surface[kPacketSize];
     int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
-    bool anySpec = false, anyGloss = false; // some lane has a highlight / a glossy lobe
+    bool anySpec = false, anyGloss = false; // some lane has a highlight / a glossy lobe (set with the materials)
     // Loads first (one short loop, so that the lanes' cache misses overlap): each hit's material
     // and interpolated vertex normal; misses take the environment.
     const Material* mats[kPacketSize];
@@ -661,7 +661,9 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // non-emitting, not dielectric) material on every lane: its parameters broadcast.
     bool oneMaterial = n > 0 && mats[0] && !mats[0]->textured() && !mats[0]->dielectric &&
                        !(maxComponent(mats[0]->emission) > 0.0f);
-    for (int i = 1; i < n && oneMaterial; ++i) oneMaterial = mats[i] == mats[0];
+    uintptr_t otherMaterial = 0; // an OR reduction (vectorised)
+    for (int i = 1; i < n; ++i) otherMaterial |= reinterpret_cast<uintptr_t>(mats[i]) ^ reinterpret_cast<uintptr_t>(mats[0]);
+    oneMaterial = oneMaterial && otherMaterial == 0;
     if (oneMaterial) {
         const Material& m = *mats[0];
         bool isLit = lightSampled(m), isGlossy = m.reflects() && m.glossExponent > 0.0f;
@@ -718,6 +720,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         rfR[i] = m ? col.reflect.x : 0.0f; rfG[i] = m ? col.reflect.y : 0.0f; rfB[i] = m ? col.reflect.z : 0.0f;
         phongN[i] = m ? m->phongExponent : 1.0f;
         glossN[i] = m ? m->glossExponent : 0.0f;
+        anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
+        anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
     }
     // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
     SampleLanes ownKeys;
@@ -767,10 +771,6 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // Direct lighting over the lanes (vectorised): one light per lane, chosen by power; shadow rays
     // from the plain surface lanes.
     if (lit > 0 && !L.lights.empty()) {
-        for (int i = 0; i < n && !oneMaterial; ++i) { // (one material: known from it)
-            anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
-            anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
-        }
         // One light on every lane: its parameters broadcast; two: a select per parameter; more: a
         // gather per lane (gathers cost the most; a broadcast pass per light measured 3.6% slower
         // on billiards' two lights than gathering).

@@ -2,6 +2,7 @@
 // Deterministic, inlinable float functions used where SIMD loops and scalar code must give the same
 // bits (the packet renderer and its naive twin): plain +, *, / and sqrt only, no library calls.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -60,5 +61,13 @@ inline float fastExp2(float z) {
 /// x^y for x >= 0 and y > 0 (0 for x = 0): the pow of the Phong lobes, written with plain float
 /// arithmetic so packet loops vectorise and the naive twin computes the same bits.
 inline float fastPow(float x, float y) { return x > 0.0f ? fastExp2(y * fastLog2(x)) : 0.0f; }
+
+/// True when none of the n floats at v is NaN or infinite: an OR over comparisons (NaN compares
+/// false), so the loop vectorises.
+inline bool allFinite(const float* v, size_t n) {
+    int32_t bad = 0;
+    for (size_t i = 0; i < n; ++i) bad |= int32_t(!(std::fabs(v[i]) <= 3.40282347e38f));
+    return bad == 0;
+}
 
 } // namespace drt

@@ -215,3 +215,21 @@ TEST(FastMath, SinCos2PiMatchesLibm) {
     EXPECT_EQ(s, 1.0f);
     EXPECT_EQ(c, 0.0f);
 }
+
+TEST(FastMath, AllFiniteFindsEveryNaNAndInfinity) {
+    // Finite values up to the largest float pass; one NaN, +Inf or -Inf anywhere fails, at every
+    // position of arrays longer and shorter than a vector.
+    for (size_t n : {1u, 7u, 16u, 48u, 100u}) {
+        std::vector<float> v(n);
+        for (size_t i = 0; i < n; ++i) v[i] = (i % 2 ? -1.0f : 1.0f) * std::ldexp(1.0f, int(i % 200) - 100);
+        v[0] = 3.40282347e38f;
+        EXPECT_TRUE(allFinite(v.data(), n)) << n;
+        for (float bad : {NAN, INFINITY, -INFINITY})
+            for (size_t at = 0; at < n; ++at) {
+                std::vector<float> w = v;
+                w[at] = bad;
+                EXPECT_FALSE(allFinite(w.data(), n)) << n << " " << at << " " << bad;
+            }
+    }
+    EXPECT_TRUE(allFinite(nullptr, 0));
+}

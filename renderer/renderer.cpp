@@ -608,7 +608,8 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                     for (int i = 0; i < n; ++i) states[i].restart(keys[i]);
                     // The packet's keys in SoA, once for the camera and the shading of its hits.
                     SampleLanes lanes;
-                    lanes.set(keys, n);
+                    if (block == 1) lanes.setRun(p0, keys[0].sample, n); // one pixel's consecutive samples
+                    else lanes.set(keys, n);
                     CameraSamples cs;
                     drawCameraSamples(*sampler, popt, lanes, cs);
                     alignas(64) RayHit16 rh;

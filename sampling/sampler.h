@@ -41,6 +41,15 @@ struct SampleLanes {
     void set(const SampleKey* keys, int n) {
         fill(n, [&](int i) -> const SampleKey& { return keys[i]; });
     }
+    /// Camera-ray samples [first, first + n) of one pixel (n <= 16): set() of those keys, without
+    /// comparing them.
+    void setRun(glm::ivec2 pixel, uint32_t first, int n) {
+        count = n;
+        for (int i = 0; i < n; ++i) x[i] = pixel.x, y[i] = pixel.y, sample[i] = first + uint32_t(i), bounce[i] = 0;
+        bounced = false;
+        onePixelRun = n > 0;
+        maxSample = n > 0 ? first + uint32_t(n - 1) : 0;
+    }
     /// Lanes [0, n) from keyAt(i), with what they share found in the same pass (reading back lanes
     /// just written one by one would stall on store forwarding).
     template <class KeyAt> void fill(int n, KeyAt keyAt) {

@@ -115,3 +115,27 @@ TEST(Sampler, BatchEqualsOneAtATime) {
         for (uint32_t i = 0; i < std::min(spp, 16u); ++i) EXPECT_EQ(t[i], s.get1D({{3, 7}, i, 0}, Dim::Time));
     }
 }
+
+TEST(Sampler, LanesOfARunEqualTheirKeys) {
+    // setRun (the renderer's camera packets at 16 spp and above) against set() of the same keys:
+    // every lane and every shared flag, for full and partial packets.
+    for (int n : {1, 5, 16})
+        for (uint32_t first : {0u, 3u, 250u}) {
+            SampleKey keys[16];
+            for (int i = 0; i < n; ++i) keys[i] = SampleKey{{37, 11}, first + uint32_t(i), 0};
+            SampleLanes a, b;
+            a.set(keys, n);
+            b.setRun({37, 11}, first, n);
+            ASSERT_EQ(a.count, b.count);
+            EXPECT_EQ(a.bounced, b.bounced);
+            EXPECT_TRUE(a.onePixelRun);
+            EXPECT_EQ(a.onePixelRun, b.onePixelRun);
+            EXPECT_EQ(a.maxSample, b.maxSample);
+            for (int i = 0; i < n; ++i) {
+                EXPECT_EQ(a.x[i], b.x[i]);
+                EXPECT_EQ(a.y[i], b.y[i]);
+                EXPECT_EQ(a.sample[i], b.sample[i]);
+                EXPECT_EQ(a.bounce[i], b.bounce[i]);
+            }
+        }
+}

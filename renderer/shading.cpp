@@ -538,6 +538,29 @@ inline bool lightSampled(const Material& m) {
     return maxComponent(m.diffuse) > 0.0f || maxComponent(m.specular) > 0.0f || m.glossy();
 }
 
+std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials) {
+    std::vector<ShadeMaterial> out;
+    for (const Material& m : materials) {
+        ShadeMaterial r{};
+        r.phongN = 1.0f;
+        r.special = m.textured() || maxComponent(m.emission) > 0.0f || m.dielectric;
+        r.surface = m.dielectric ? 2 : 1;
+        if (!m.dielectric) {
+            for (int c = 0; c < 3; ++c) r.kd[c] = m.diffuse[c], r.ks[c] = m.specular[c], r.rf[c] = m.reflect[c];
+            r.phongN = m.phongExponent;
+            r.glossN = m.glossExponent;
+            r.lit = lightSampled(m);
+            r.reflects = m.reflects();
+            r.glossy = m.reflects() && m.glossExponent > 0.0f;
+        }
+        out.push_back(r);
+    }
+    ShadeMaterial miss{};
+    miss.phongN = 1.0f;
+    out.push_back(miss);
+    return out;
+}
+
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
     glm::vec3 dir(r.dirX, r.dirY, r.dirZ);
     float t = r.tfar;
@@ -606,6 +629,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // Loads first (one short loop, so that the lanes' cache misses overlap): each hit's material
     // and interpolated vertex normal; misses take the environment.
     const Material* mats[kPacketSize];
+    alignas(64) int32_t matId[kPacketSize]; // the lane's ShadeMaterial (a miss: the last)
+    const int32_t missId = int32_t(scene.materials.size());
     alignas(64) float snx[kPacketSize], sny[kPacketSize], snz[kPacketSize];
     // A packet whose lanes all hit one triangle of a still mesh (most camera packets at 16 spp:
     // one pixel's samples) loads its vertex normals once.
@@ -624,6 +649,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         const glm::vec3 n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
         for (int i = 0; i < n; ++i) {
             mats[i] = m;
+            matId[i] = int32_t(mesh.material);
             // fetchVertexNormal's expression, term for term (the same bits).
             float u = rh.hit.u[i], v = rh.hit.v[i], w = 1.0f - u - v;
             snx[i] = n0.x * w + n1.x * u + n2.x * v;
@@ -635,6 +661,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         uint32_t g = rh.hit.geomID[i];
         if (g == kInvalidId) {
             mats[i] = nullptr;
+            matId[i] = missId;
             snx[i] = sny[i] = snz[i] = 0.0f;
             glm::vec3 e = st[i].weight * environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
             out.r[i] = e.x; out.g[i] = e.y; out.b[i] = e.z;
@@ -642,6 +669,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         }
         const Mesh& mesh = scene.meshes[g];
         mats[i] = &scene.materials[mesh.material];
+        matId[i] = int32_t(mesh.material);
         glm::vec3 sn = fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]);
         snx[i] = sn.x; sny[i] = sn.y; snz[i] = sn.z;
     }
@@ -657,13 +685,14 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         py[i] = ray.orgY[i] + ray.dirY[i] * ray.tfar[i];
         pz[i] = ray.orgZ[i] + ray.dirZ[i] * ray.tfar[i];
     }
-    // Materials: emission, the lane's kind and its parameters in SoA. One plain (untextured,
-    // non-emitting, not dielectric) material on every lane: its parameters broadcast.
-    bool oneMaterial = n > 0 && mats[0] && !mats[0]->textured() && !mats[0]->dielectric &&
-                       !(maxComponent(mats[0]->emission) > 0.0f);
-    uintptr_t otherMaterial = 0; // an OR reduction (vectorised)
-    for (int i = 1; i < n; ++i) otherMaterial |= reinterpret_cast<uintptr_t>(mats[i]) ^ reinterpret_cast<uintptr_t>(mats[0]);
-    oneMaterial = oneMaterial && otherMaterial == 0;
+    // Materials: the lane's kind and its parameters in SoA. One plain (untextured, non-emitting,
+    // not dielectric) material on every lane: its parameters broadcast.
+    std::vector<ShadeMaterial> own; // (callers that did not make them: made here)
+    if (!ctx.materials) own = shadeMaterials(scene.materials);
+    const ShadeMaterial* records = ctx.materials ? ctx.materials : own.data();
+    int32_t otherMaterial = 0; // an OR reduction (vectorised)
+    for (int i = 1; i < n; ++i) otherMaterial |= matId[i] ^ matId[0];
+    bool oneMaterial = n > 0 && otherMaterial == 0 && records[matId[0]].surface == 1 && !records[matId[0]].special;
     if (oneMaterial) {
         const Material& m = *mats[0];
         bool isLit = lightSampled(m), isGlossy = m.reflects() && m.glossExponent > 0.0f;
@@ -681,19 +710,29 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             phongN[i] = m.phongExponent;
             glossN[i] = m.glossExponent;
         }
+    } else {
+        // Each lane's record, without branches (misses and glass get zeros: their results are
+        // dropped), then the textured, emitting and glass lanes one by one.
+        uint32_t special = 0;
         for (int i = 0; i < n; ++i) {
-            wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
-            depth[i] = st[i].depth;
+            const ShadeMaterial& r = records[matId[i]];
+            surface[i] = r.surface;
+            kdR[i] = r.kd[0]; kdG[i] = r.kd[1]; kdB[i] = r.kd[2];
+            ksR[i] = r.ks[0]; ksG[i] = r.ks[1]; ksB[i] = r.ks[2];
+            rfR[i] = r.rf[0]; rfG[i] = r.rf[1]; rfB[i] = r.rf[2];
+            phongN[i] = r.phongN;
+            glossN[i] = r.glossN;
+            lit += r.lit;
+            reflective += r.reflects;
+            glossy += r.glossy;
+            special |= uint32_t(r.special) << i;
         }
-    }
-    for (int i = 0; i < n && !oneMaterial; ++i) {
-        const Material* m = mats[i];
-        surface[i] = 0;
-        SurfaceColors col{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
-        if (m) {
-            col = m->textured() ? texturedColors(ctx, scene.meshes[rh.hit.geomID[i]], *m, rh.hit.primID[i], rh.hit.u[i],
-                                                 rh.hit.v[i], ray.tfar[i])
-                                : SurfaceColors{m->diffuse, m->reflect, m->emission};
+        for (uint32_t rest = special; rest; rest &= rest - 1) {
+            int i = __builtin_ctz(rest);
+            const Material* m = mats[i];
+            SurfaceColors col = m->textured() ? texturedColors(ctx, scene.meshes[rh.hit.geomID[i]], *m, rh.hit.primID[i],
+                                                               rh.hit.u[i], rh.hit.v[i], ray.tfar[i])
+                                              : SurfaceColors{m->diffuse, m->reflect, m->emission};
             if (front[i] && maxComponent(col.emission) > 0.0f) {
                 glm::vec3 e = st[i].weight * col.emission *
                               emitterWeight(ctx, scene.meshes[rh.hit.geomID[i]], st[i],
@@ -701,27 +740,21 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
                 out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
             }
             if (m->dielectric) {
-                surface[i] = 2;
                 dielectric += 1;
                 dielectricHits[i] = {{px[i], py[i], pz[i]}, {nx[i], ny[i], nz[i]}, {gx[i], gy[i], gz[i]}, front[i] != 0, m};
             } else {
-                surface[i] = 1;
-                lit += lightSampled(*m) ? 1 : 0;
-                reflective += m->reflects() ? 1 : 0;
-                glossy += m->reflects() && m->glossExponent > 0.0f ? 1 : 0;
+                kdR[i] = col.diffuse.x; kdG[i] = col.diffuse.y; kdB[i] = col.diffuse.z;
+                rfR[i] = col.reflect.x; rfG[i] = col.reflect.y; rfB[i] = col.reflect.z;
             }
         }
-        // Lanes that are not plain surfaces get harmless values (their results are dropped).
-        if (surface[i] != 1) m = nullptr;
+        for (int i = 0; i < n; ++i) {
+            anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
+            anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
+        }
+    }
+    for (int i = 0; i < n; ++i) {
         wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
         depth[i] = st[i].depth;
-        kdR[i] = m ? col.diffuse.x : 0.0f; kdG[i] = m ? col.diffuse.y : 0.0f; kdB[i] = m ? col.diffuse.z : 0.0f;
-        ksR[i] = m ? m->specular.x : 0.0f; ksG[i] = m ? m->specular.y : 0.0f; ksB[i] = m ? m->specular.z : 0.0f;
-        rfR[i] = m ? col.reflect.x : 0.0f; rfG[i] = m ? col.reflect.y : 0.0f; rfB[i] = m ? col.reflect.z : 0.0f;
-        phongN[i] = m ? m->phongExponent : 1.0f;
-        glossN[i] = m ? m->glossExponent : 0.0f;
-        anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
-        anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
     }
     // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
     SampleLanes ownKeys;

@@ -109,6 +109,17 @@ struct LightSelection {
 /// Diameter of the bounds of every mesh at every motion time step.
 float shutterDiameter(const Scene& scene);
 
+/// A material as the packet loops read it, lane by lane without branches: its untextured
+/// parameters and what it is. Lanes of a `special` one (textured, emitting or glass) are finished
+/// one at a time. shadeMaterials gives one per material and, last, the record of a miss.
+struct ShadeMaterial {
+    float kd[3], ks[3], rf[3], phongN, glossN; // zero (phongN 1) unless a plain surface
+    int32_t surface;                           // 0: a miss, 1: a plain surface, 2: a dielectric
+    int32_t lit, reflects, glossy;             // plain surfaces: light sampling evaluates it, it reflects, with a lobe
+    int32_t special;                           // textured, emitting or dielectric
+};
+std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials);
+
 /// Everything shading reads, shared by the packet scheduler and the naive renderer.
 struct ShadingContext {
     const Scene& scene;
@@ -116,6 +127,7 @@ struct ShadingContext {
     const ShadingSettings& settings;
     const LightSelection& lightSelection;
     float pixelSpread = 0.0f; // angle between neighbouring samples' camera rays (texture footprints)
+    const ShadeMaterial* materials = nullptr; // shadeMaterials(scene.materials), for shadePacket (null: made per call)
 };
 
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,

@@ -264,7 +264,8 @@ TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
     ShadingSettings settings;
     settings.rouletteWeight = 0.25f;
     LightSelection lights(scene);
-    ShadingContext ctx{scene, *sampler, settings, lights};
+    const std::vector<ShadeMaterial> records = shadeMaterials(scene.materials);
+    ShadingContext ctx{scene, *sampler, settings, lights, 0.0f, records.data()};
     glm::vec3 dir(0.0f, -1.0f, 0.0f);
     const float F = 0.05f, q = F / settings.rouletteWeight;
     const int n = 16384;
@@ -1146,4 +1147,36 @@ TEST(Instrumented, FindsTheSameHitsAsEmbreeTriangles) {
     EXPECT_GT(hits, n / 2);
     EXPECT_GE(same, n - n / 1000) << "single rays";
     EXPECT_GE(packetSame, n - n / 1000) << "packets";
+}
+
+TEST(Shading, MaterialRecordsMarkWhatNeedsTheLaneByLanePath) {
+    // shadePacket's per-material records: a plain glossy metal keeps its parameters; emission, glass
+    // and a texture make a record special; glass and the trailing miss record carry zeros.
+    std::vector<Material> m(4);
+    m[0].diffuse = glm::vec3(0.2f), m[0].specular = glm::vec3(0.1f), m[0].reflect = glm::vec3(0.6f), m[0].glossExponent = 50.0f;
+    m[1].emission = glm::vec3(3.0f);
+    m[2].dielectric = true, m[2].reflect = glm::vec3(0.04f);
+    m[3].diffuse = glm::vec3(0.5f), m[3].baseColorTexture.image = 0;
+    ASSERT_TRUE(m[3].textured());
+    std::vector<ShadeMaterial> r = shadeMaterials(m);
+    ASSERT_EQ(r.size(), 5u);
+    EXPECT_EQ(r[0].surface, 1);
+    EXPECT_EQ(r[0].special, 0);
+    EXPECT_EQ(r[0].kd[1], 0.2f);
+    EXPECT_EQ(r[0].ks[2], 0.1f);
+    EXPECT_EQ(r[0].rf[0], 0.6f);
+    EXPECT_EQ(r[0].glossN, 50.0f);
+    EXPECT_EQ(r[0].lit + r[0].reflects + r[0].glossy, 3);
+    EXPECT_EQ(r[1].special, 1);
+    EXPECT_EQ(r[1].surface, 1);
+    EXPECT_EQ(r[2].special, 1);
+    EXPECT_EQ(r[2].surface, 2);
+    EXPECT_EQ(r[2].rf[0], 0.0f);
+    EXPECT_EQ(r[2].lit + r[2].reflects + r[2].glossy, 0);
+    EXPECT_EQ(r[3].special, 1);
+    EXPECT_EQ(r[3].kd[0], 0.5f); // the untextured value; the lane path multiplies the texture in
+    EXPECT_EQ(r[4].surface, 0);
+    EXPECT_EQ(r[4].special, 0);
+    EXPECT_EQ(r[4].phongN, 1.0f);
+    EXPECT_EQ(r[4].kd[0] + r[4].ks[0] + r[4].rf[0] + r[4].glossN, 0.0f);
 }

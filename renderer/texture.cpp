@@ -165,6 +165,15 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
     if (!impl_->ts->imagecache()->add_file(e.name, nullptr, &config))
         throw Error(source, "cannot add image " + name + " to the texture cache: " + impl_->ts->geterror());
     e.handle = impl_->ts->get_texture_handle(e.name);
+    // Every tile of every level into the cache now, while the scene loads: read on first use they
+    // were ~5% of billiards' first frame (EXR tiles decoded to float in the render's time).
+    OIIO::ImageCache* cache = impl_->ts->imagecache();
+    for (int level = 0, w = spec.width, h = spec.height;; ++level, w = std::max(1, w / 2), h = std::max(1, h / 2)) {
+        for (int y = 0; y < h; y += 64)
+            for (int x = 0; x < w; x += 64)
+                if (OIIO::ImageCache::Tile* tile = cache->get_tile(e.name, 0, level, x, y, 0)) cache->release_tile(tile);
+        if (w == 1 && h == 1) break;
+    }
     e.wrapS = oiioWrap(wrapS);
     e.wrapT = oiioWrap(wrapT);
     e.channels = channels;

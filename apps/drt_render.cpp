@@ -227,14 +227,17 @@ int run(const Options& o) {
                                          : renderer.render(o.render, &stats, o.aov.empty() ? nullptr : &aovs);
             display.exposure = renderer.camera().exposure;
             if (!writer) continue;
-            if (!o.aov.empty() && !splitFrames) writeAovs(o, aovs, framePath(o.outputs.front(), f));
-            for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f), display);
             total += stats.renderSeconds;
             totalRays += stats.totalRays();
             double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
+            // The frame's log line before its images: a run killed between the two renders the frame
+            // again on --resume (and logs it twice), while images written first could leave a
+            // complete frame that --resume skips and the log never lists.
             log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ',' << stats.rays[2]
                 << ',' << stats.rays[3] << ',' << mrays << '\n';
             log.flush();
+            if (!o.aov.empty() && !splitFrames) writeAovs(o, aovs, framePath(o.outputs.front(), f));
+            for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f), display);
             size_t done = i + 1;
             double eta = total / double(done) * double(todo.size() - done);
             if (!talk) continue;

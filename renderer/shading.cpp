@@ -694,21 +694,20 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     for (int i = 1; i < n; ++i) otherMaterial |= matId[i] ^ matId[0];
     bool oneMaterial = n > 0 && otherMaterial == 0 && records[matId[0]].surface == 1 && !records[matId[0]].special;
     if (oneMaterial) {
-        const Material& m = *mats[0];
-        bool isLit = lightSampled(m), isGlossy = m.reflects() && m.glossExponent > 0.0f;
-        lit = isLit ? n : 0;
-        reflective = m.reflects() ? n : 0;
-        glossy = isGlossy ? n : 0;
-        anySpec = maxComponent(m.specular) > 0.0f;
-        anyGloss = isGlossy;
+        const ShadeMaterial& m = records[matId[0]];
+        lit = m.lit ? n : 0;
+        reflective = m.reflects ? n : 0;
+        glossy = m.glossy ? n : 0;
+        anySpec = (m.ks[0] > 0.0f) | (m.ks[1] > 0.0f) | (m.ks[2] > 0.0f);
+        anyGloss = m.glossy != 0;
         // The broadcasts in a loop of their own (vectorised), the per-lane gathers in another.
         for (int i = 0; i < n; ++i) {
             surface[i] = 1;
-            kdR[i] = m.diffuse.x; kdG[i] = m.diffuse.y; kdB[i] = m.diffuse.z;
-            ksR[i] = m.specular.x; ksG[i] = m.specular.y; ksB[i] = m.specular.z;
-            rfR[i] = m.reflect.x; rfG[i] = m.reflect.y; rfB[i] = m.reflect.z;
-            phongN[i] = m.phongExponent;
-            glossN[i] = m.glossExponent;
+            kdR[i] = m.kd[0]; kdG[i] = m.kd[1]; kdB[i] = m.kd[2];
+            ksR[i] = m.ks[0]; ksG[i] = m.ks[1]; ksB[i] = m.ks[2];
+            rfR[i] = m.rf[0]; rfG[i] = m.rf[1]; rfB[i] = m.rf[2];
+            phongN[i] = m.phongN;
+            glossN[i] = m.glossN;
         }
     } else {
         // Each lane's record, without branches (misses and glass get zeros: their results are

@@ -45,6 +45,7 @@ std::string nameForBytes(const std::vector<unsigned char>& b) {
 }
 
 constexpr int64_t kMaxTexturePixels = int64_t(1) << 24; // 16 Mpixels (4096 x 4096)
+constexpr int kTileSize = 64; // texels on a side of a cached tile
 
 } // namespace
 
@@ -71,7 +72,7 @@ TextureSet::TextureSet() : impl_(std::make_unique<Impl>()) {
     // The set's images come tiled and MIP-mapped (add); automip would make the levels of any other.
     impl_->ts = OIIO::TextureSystem::create(true);
     impl_->ts->attribute("automip", 1);
-    impl_->ts->attribute("autotile", 64);
+    impl_->ts->attribute("autotile", kTileSize);
 }
 
 TextureSet::~TextureSet() {
@@ -124,7 +125,7 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
         level.full_width = level.width;
         level.full_height = level.height;
         level.set_format(OIIO::TypeDesc::HALF);
-        level.tile_width = level.tile_height = 64;
+        level.tile_width = level.tile_height = kTileSize;
         level.tile_depth = 1;
         level.attribute("textureformat", "Plain Texture");
         level.attribute("openexr:roundingmode", 0); // ROUND_DOWN
@@ -169,8 +170,8 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
     // were ~5% of billiards' first frame (EXR tiles decoded to float in the render's time).
     OIIO::ImageCache* cache = impl_->ts->imagecache();
     for (int level = 0, w = spec.width, h = spec.height;; ++level, w = std::max(1, w / 2), h = std::max(1, h / 2)) {
-        for (int y = 0; y < h; y += 64)
-            for (int x = 0; x < w; x += 64)
+        for (int y = 0; y < h; y += kTileSize)
+            for (int x = 0; x < w; x += kTileSize)
                 if (OIIO::ImageCache::Tile* tile = cache->get_tile(e.name, 0, level, x, y, 0)) cache->release_tile(tile);
         if (w == 1 && h == 1) break;
     }

@@ -37,6 +37,10 @@ using Clock = std::chrono::steady_clock;
 /// memcpy (0.04 ms for 512x512, against 0.5 ms for a sized GL_RGBA8 texture of R, G, B, A bytes).
 constexpr drt::ByteOrder kTextureOrder = drt::ByteOrder::Bgra;
 
+/// The window's display transform at `exposure` (EV): the render threads' and the window's own
+/// conversions must make the same bytes.
+drt::Display windowDisplay(float exposure) { return drt::Display{exposure, drt::ToneMap::Filmic, kTextureOrder}; }
+
 struct Options {
     std::string scene;
     drt::RenderSettings render;
@@ -289,7 +293,7 @@ class RenderLoop {
                 // (written on the render threads as each tile ends: no copy, no allocation per pass, and
                 // no pass over the image on the window thread).
                 next_.exposure = exposure_.load(std::memory_order_relaxed);
-                progressive_->pass(*renderer_, next_.image, next_.rgba, drt::Display{next_.exposure, drt::ToneMap::Filmic, kTextureOrder}, &st);
+                progressive_->pass(*renderer_, next_.image, next_.rgba, windowDisplay(next_.exposure), &st);
                 double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
                 next_.samples = progressive_->samples();
                 next_.target = progressive_->target();
@@ -473,7 +477,7 @@ int runViewer(const Options& o) {
                 // The render threads' display image, unless the exposure moved since the pass began.
                 const std::vector<unsigned char>* shownRgba = &shown.rgba;
                 if (shown.exposure != exposure || shown.rgba.size() != img.pixels.size() * 4) {
-                    drt::toRgba8(img, drt::Display{exposure, drt::ToneMap::Filmic, kTextureOrder}, rgba);
+                    drt::toRgba8(img, windowDisplay(exposure), rgba);
                     shownRgba = &rgba;
                 }
                 glBindTexture(GL_TEXTURE_2D, texture);

@@ -25,6 +25,10 @@ struct Mesh {
     std::vector<std::vector<glm::vec3>> positionsInner, normalsInner; // time steps strictly between
     std::vector<glm::vec2> uvs;             // per-vertex texture coordinates (optional)
     std::vector<glm::uvec3> triangles;
+    /// Per triangle, its three corners' vertex normals (3 per triangle, in triangle order): a hit
+    /// reads one place instead of an index and three vertices. Only static meshes with normals
+    /// have them (cacheCornerNormals); shading falls back to `normals` without.
+    std::vector<glm::vec3> cornerNormals;
     uint32_t material = 0;
     int32_t light = -1; // the scene light this emitting quad shows (-1: none)
     // Animated meshes: object-space vertices and world transforms by frame (empty when static).
@@ -42,6 +46,17 @@ struct Mesh {
         return k == 0 ? normals : (k + 1 == timeSteps() ? normalsClose : normalsInner[k - 1]);
     }
     bool animated() const { return !animation.empty(); }
+    /// Fills cornerNormals from normals and triangles (static meshes with normals; others get none).
+    void cacheCornerNormals() {
+        cornerNormals.clear();
+        if (normals.empty() || moving() || animated()) return;
+        cornerNormals.reserve(3 * triangles.size());
+        for (const glm::uvec3& t : triangles) {
+            cornerNormals.push_back(normals[t.x]);
+            cornerNormals.push_back(normals[t.y]);
+            cornerNormals.push_back(normals[t.z]);
+        }
+    }
 };
 
 } // namespace drt

@@ -452,6 +452,7 @@ struct Worker {
 Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(std::move(scene)) {
     auto t0 = Clock::now();
     scene_.addLightGeometry();
+    for (Mesh& m : scene_.meshes) m.cacheCornerNormals(); // (static meshes: they never change after this)
     tracer_ = std::make_unique<Tracer>(scene_, width, true, instrumented);
     shutterDiameter_ = shutterDiameter(scene_); // once per pose, not per render
     for (const VolumeDesc& d : scene_.volumes) volumes_.emplace_back(d);

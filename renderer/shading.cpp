@@ -137,6 +137,10 @@ struct LaneHit {
 /// The interpolated vertex normal of a hit (unnormalised; at the ray's time for moving meshes),
 /// or zero for a mesh without normals: the per-lane loads of shading.
 inline glm::vec3 fetchVertexNormal(const Mesh& mesh, uint32_t primID, float u, float v, float time) {
+    if (!mesh.cornerNormals.empty()) {
+        const glm::vec3* c = &mesh.cornerNormals[3 * size_t(primID)];
+        return c[0] * (1.0f - u - v) + c[1] * u + c[2] * v;
+    }
     if (mesh.normals.empty()) return glm::vec3(0.0f);
     const glm::uvec3 tri = mesh.triangles[primID];
     auto at = [&](const std::vector<glm::vec3>& n) { return n[tri.x] * (1.0f - u - v) + n[tri.y] * u + n[tri.z] * v; };
@@ -645,8 +649,14 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     if (oneTriangle) {
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
         const Material* m = &scene.materials[mesh.material];
-        const glm::uvec3 tri = mesh.triangles[rh.hit.primID[0]];
-        const glm::vec3 n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
+        glm::vec3 n0, n1, n2;
+        if (!mesh.cornerNormals.empty()) {
+            const glm::vec3* c = &mesh.cornerNormals[3 * size_t(rh.hit.primID[0])];
+            n0 = c[0], n1 = c[1], n2 = c[2];
+        } else {
+            const glm::uvec3 tri = mesh.triangles[rh.hit.primID[0]];
+            n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
+        }
         for (int i = 0; i < n; ++i) {
             mats[i] = m;
             matId[i] = int32_t(mesh.material);
@@ -694,7 +704,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     for (int i = 1; i < n; ++i) otherMaterial |= matId[i] ^ matId[0];
     bool oneMaterial = n > 0 && otherMaterial == 0 && records[matId[0]].surface == 1 && !records[matId[0]].special;
     if (oneMaterial) {
-        const ShadeMaterial& m = records[matId[0]];
+        const ShadeMaterial m = records[matId[0]]; // a copy: stores to the lanes cannot change it, so the loop vectorises
         lit = m.lit ? n : 0;
         reflective = m.reflects ? n : 0;
         glossy = m.glossy ? n : 0;

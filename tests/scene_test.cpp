@@ -311,3 +311,23 @@ TEST(SceneJson, VolumesAndSkyLoadAndBadOnesNameTheKey) {
         EXPECT_NE(err.find(c.message), std::string::npos) << c.text << " -> " << err;
     }
 }
+
+TEST(Mesh, CornerNormalsAreEachTrianglesVertexNormalsAndOnlyForStaticMeshes) {
+    std::string path = writeTemp("corners.json", R"({"materials": {"m": {}}, "animation": {"frames": 4, "shutter": 0.5},
+        "objects": [{"shape": "sphere", "radius": 1, "segments": 12, "material": "m"},
+                    {"shape": "sphere", "radius": 1, "segments": 12, "material": "m",
+                     "keyframes": [{"frame": 0, "translate": [0, 0, 0]}, {"frame": 3, "translate": [3, 0, 0]}]}]})");
+    Scene s = loadScene(path);
+    ASSERT_EQ(s.meshes.size(), 2u);
+    Mesh& still = s.meshes[0];
+    ASSERT_FALSE(still.normals.empty());
+    still.cacheCornerNormals();
+    ASSERT_EQ(still.cornerNormals.size(), 3 * still.triangles.size());
+    for (size_t t = 0; t < still.triangles.size(); ++t)
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(still.cornerNormals[3 * t + size_t(c)], still.normals[still.triangles[t][c]]);
+    // A moving mesh's normals change with the ray's time: it keeps none (shading reads its vertices).
+    Mesh& moving = s.meshes[1];
+    ASSERT_TRUE(moving.moving());
+    moving.cacheCornerNormals();
+    EXPECT_TRUE(moving.cornerNormals.empty());
+}

@@ -653,12 +653,19 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                         c = glm::vec3(0.0f);
                         ++w.stats.nonfiniteSamples;
                     }
+            // (The pixel's running sum in a register, stored when the pixel ends: adding into memory
+            // chained every sample through a store and a load. The same additions in the same order.)
+            glm::vec3 running = sum[sumPixel];
             for (int i = 0; i < waveSize; ++i) {
-                glm::vec3 c = w.radiance[size_t(i)];
-                sum[sumPixel] += c;
+                running += w.radiance[size_t(i)];
                 if (aovs) aovSum[sumPixel] += aovSlots[size_t(i)];
-                if (++sumSample == count) sumSample = 0, ++sumPixel;
+                if (++sumSample == count) {
+                    sum[sumPixel] = running;
+                    sumSample = 0;
+                    if (++sumPixel < sum.size()) running = sum[sumPixel];
+                }
             }
+            if (sumSample != 0) sum[sumPixel] = running;
         }
         // Box filter: the mean of the pixel's samples.
         for (size_t i = 0; i < pix.size(); ++i) {

@@ -490,7 +490,7 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     // The lanes' lowest and highest light (min/max reductions: vectorised loops); two lights when
     // every lane has one of those two.
     uint32_t lo = light[0], hi = light[0];
-    for (int i = 1; i < n; ++i) lo = std::min(lo, light[i]), hi = std::max(hi, light[i]);
+    for (int i = 0; i < n; ++i) lo = std::min(lo, light[i]), hi = std::max(hi, light[i]); // (from 0: 16 lanes make one vector)
     if (lo == hi) {
         const LightSelection::Entry e = L.lights[lo];
         return lightPass<Spec, Gloss>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
@@ -614,7 +614,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
                  const SampleLanes* cameraKeys) {
     const Scene& scene = ctx.scene;
     const Ray16& ray = rh.ray;
-    for (int i = 0; i < n; ++i) out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
+    // Every lane, not n: a fixed-size fill is a few vector stores (n lanes became memset calls).
+    for (int i = 0; i < kPacketSize; ++i) out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
     // Gather (scalar: the loads are per lane): hit geometry, throughput and material parameters
     // into SoA arrays; misses, emission and dielectrics are handled here.
     LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
@@ -639,7 +640,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // A packet whose lanes all hit one triangle of a still mesh (most camera packets at 16 spp:
     // one pixel's samples) loads its vertex normals once.
     uint32_t otherTriangle = 0; // an OR reduction (vectorised)
-    for (int i = 1; i < n; ++i)
+    for (int i = 0; i < n; ++i) // (from 0, as the reductions below: 16 lanes make one vector)
         otherTriangle |= (rh.hit.geomID[i] ^ rh.hit.geomID[0]) | (rh.hit.primID[i] ^ rh.hit.primID[0]);
     bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId && otherTriangle == 0;
     if (oneTriangle) {
@@ -701,7 +702,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     if (!ctx.materials) own = shadeMaterials(scene.materials);
     const ShadeMaterial* records = ctx.materials ? ctx.materials : own.data();
     int32_t otherMaterial = 0; // an OR reduction (vectorised)
-    for (int i = 1; i < n; ++i) otherMaterial |= matId[i] ^ matId[0];
+    for (int i = 0; i < n; ++i) otherMaterial |= matId[i] ^ matId[0];
     bool oneMaterial = n > 0 && otherMaterial == 0 && records[matId[0]].surface == 1 && !records[matId[0]].special;
     if (oneMaterial) {
         const ShadeMaterial m = records[matId[0]]; // a copy: stores to the lanes cannot change it, so the loop vectorises
@@ -807,7 +808,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     if (glossy > 0) {
         ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv);
     } else {
-        for (int i = 0; i < n; ++i) gu[i] = gv[i] = 0.0f;
+        for (int i = 0; i < kPacketSize; ++i) gu[i] = gv[i] = 0.0f;
     }
 
     // Direct lighting over the lanes (vectorised): one light per lane, chosen by power; shadow rays
@@ -846,7 +847,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
                        int32_t(depth[i] + 1 <= rs.maxDepth);
         }
     } else {
-        for (int i = 0; i < n; ++i) glOk[i] = 0;
+        for (int i = 0; i < kPacketSize; ++i) glOk[i] = 0;
     }
     // Roulette values for the packet when some lane's reflection is weak.
     alignas(64) float roulette[kPacketSize] = {};

@@ -6,17 +6,18 @@ namespace drt {
 
 void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::ivec2 pixel, uint32_t first,
                        int count, int lane, CameraSamples& out) {
-    float fu[kPacketSize], fv[kPacketSize], lu[kPacketSize], lv[kPacketSize], time[kPacketSize];
-    sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Pixel, fu, fv);
-    if (opt.useLens && !opt.pinhole) sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Lens, lu, lv);
-    if (opt.useTime) sampler.get1DBatch(pixel, first, uint32_t(count), 0, Dim::Time, time);
-    for (int i = 0; i < count; ++i) {
-        out.filmX[lane + i] = float(pixel.x) + fu[i];
-        out.filmY[lane + i] = float(pixel.y) + fv[i];
-        out.lensX[lane + i] = opt.useLens && !opt.pinhole ? lu[i] : 0.0f;
-        out.lensY[lane + i] = opt.useLens && !opt.pinhole ? lv[i] : 0.0f;
-        out.time[lane + i] = opt.useTime ? time[i] : 0.0f;
-    }
+    // The values straight into their lanes, then the pixel's corner added (no copies between).
+    float* fx = out.filmX + lane;
+    float* fy = out.filmY + lane;
+    float* lx = out.lensX + lane;
+    float* ly = out.lensY + lane;
+    float* t = out.time + lane;
+    sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Pixel, fx, fy);
+    for (int i = 0; i < count; ++i) fx[i] = float(pixel.x) + fx[i], fy[i] = float(pixel.y) + fy[i];
+    if (opt.useLens && !opt.pinhole) sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Lens, lx, ly);
+    else for (int i = 0; i < count; ++i) lx[i] = ly[i] = 0.0f;
+    if (opt.useTime) sampler.get1DBatch(pixel, first, uint32_t(count), 0, Dim::Time, t);
+    else for (int i = 0; i < count; ++i) t[i] = 0.0f;
 }
 
 void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes, CameraSamples& out) {

@@ -34,11 +34,25 @@ constexpr int kWaveSamples = kTileSize * kTileSize * 16;
 
 using Clock = std::chrono::steady_clock;
 
+/// For each 8-bit lane mask, the lanes it sets in order (then zeros): the permutation that moves
+/// them to the front of an 8-lane vector (the queues' AVX2 compress).
+struct CompressTable {
+    alignas(32) uint32_t index[256][8];
+    constexpr CompressTable() : index{} {
+        for (uint32_t m = 0; m < 256; ++m) {
+            uint32_t k = 0;
+            for (uint32_t i = 0; i < 8; ++i)
+                if (m & (1u << i)) index[m][k++] = i;
+        }
+    }
+};
+[[maybe_unused]] constexpr CompressTable kCompress8{};
+
 /// What a queued shadow ray carries besides its fields: nothing (NoPayload).
 struct NoPayload {};
 
-/// Rays waiting for a packet, field by field (SoA): lanes join in compressed vector stores (AVX-512)
-/// or one lane at a time, and a packet leaves in one 64-byte copy per field. Packets leave from the
+/// Rays waiting for a packet, field by field (SoA): lanes join in compressed vector stores (AVX-512),
+/// permuted ones (AVX2) or one lane at a time, and a packet leaves in one 64-byte copy per field. Packets leave from the
 /// back; room for a packet's lanes is made once per packet (makeRoom), so that lanes append without
 /// a capacity check each. Each ray has 7 + `Extras` floats (origin, direction, time, then the
 /// extras: a shadow ray's radiance when unblocked), a sample slot and a `Payload` (a child's path
@@ -71,6 +85,18 @@ template <int Extras, class Payload> struct RayQueue {
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(&slot[j]),
                             _mm512_maskz_cvtepi32_epi16(0xffff, _mm512_maskz_compress_epi32(k, s)));
         n += size_t(__builtin_popcount(lanes));
+#elif defined(__AVX2__)
+        // No compress instruction: each half's lanes moved to its front by the permutation its 8-bit
+        // mask looks up (stores past the last lane land in the room makeRoom left).
+        const uint32_t lo = lanes & 0xffu, hi = (lanes >> 8) & 0xffu;
+        const __m256i permLo = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompress8.index[lo]));
+        const __m256i permHi = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompress8.index[hi]));
+        const size_t nLo = size_t(__builtin_popcount(lo));
+        for (int f = 0; f < kFields; ++f) {
+            _mm256_storeu_ps(&field[f][j], _mm256_permutevar8x32_ps(_mm256_loadu_ps(src[f]), permLo));
+            _mm256_storeu_ps(&field[f][j + nLo], _mm256_permutevar8x32_ps(_mm256_loadu_ps(src[f] + 8), permHi));
+        }
+        for (uint32_t m = lanes; m; m &= m - 1) slot[n++] = slots[__builtin_ctz(m)];
 #else
         for (uint32_t m = lanes; m; m &= m - 1, ++n) {
             int i = __builtin_ctz(m);

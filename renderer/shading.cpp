@@ -490,7 +490,11 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     // The lanes' lowest and highest light (min/max reductions: vectorised loops); two lights when
     // every lane has one of those two.
     uint32_t lo = light[0], hi = light[0];
-    for (int i = 0; i < n; ++i) lo = std::min(lo, light[i]), hi = std::max(hi, light[i]); // (from 0: 16 lanes make one vector)
+    for (int i = 0; i < n; ++i) { // (from 0: 16 lanes make one vector; selects on values, not std::min's references)
+        uint32_t l = light[i];
+        lo = l < lo ? l : lo;
+        hi = l > hi ? l : hi;
+    }
     if (lo == hi) {
         const LightSelection::Entry e = L.lights[lo];
         return lightPass<Spec, Gloss>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
@@ -757,10 +761,13 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
                 rfR[i] = col.reflect.x; rfG[i] = col.reflect.y; rfB[i] = col.reflect.z;
             }
         }
+        int32_t spec = 0, gloss = 0; // OR reductions in int32 (bools have no vector type: the loop ran lane by lane)
         for (int i = 0; i < n; ++i) {
-            anySpec |= (ksR[i] > 0.0f) | (ksG[i] > 0.0f) | (ksB[i] > 0.0f);
-            anyGloss |= (glossN[i] > 0.0f) & ((rfR[i] > 0.0f) | (rfG[i] > 0.0f) | (rfB[i] > 0.0f));
+            spec |= int32_t(ksR[i] > 0.0f) | int32_t(ksG[i] > 0.0f) | int32_t(ksB[i] > 0.0f);
+            gloss |= int32_t(glossN[i] > 0.0f) & (int32_t(rfR[i] > 0.0f) | int32_t(rfG[i] > 0.0f) | int32_t(rfB[i] > 0.0f));
         }
+        anySpec = spec != 0;
+        anyGloss = gloss != 0;
     }
     for (int i = 0; i < n; ++i) {
         wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;

@@ -51,12 +51,12 @@ struct CompressTable {
 /// What a queued shadow ray carries besides its fields: nothing (NoPayload).
 struct NoPayload {};
 
-/// Rays waiting for a packet, field by field (SoA): lanes join in compressed vector stores (AVX-512),
-/// permuted ones (AVX2) or one lane at a time, and a packet leaves in one 64-byte copy per field. Packets leave from the
-/// back; room for a packet's lanes is made once per packet (makeRoom), so that lanes append without
-/// a capacity check each. Each ray has 7 + `Extras` floats (origin, direction, time, then the
-/// extras: a shadow ray's radiance when unblocked), a sample slot and a `Payload` (a child's path
-/// state).
+/// Rays waiting for a packet, field by field (SoA): lanes join in compressed vector stores
+/// (AVX-512), permuted ones (AVX2) or one lane at a time, and a packet leaves in one 64-byte copy
+/// per field. Packets leave from the back; room for a packet's lanes is made once per packet
+/// (makeRoom), so that lanes append without a capacity check each. Each ray has 7 + `Extras` floats
+/// (origin, direction, time, then the extras: a shadow ray's radiance when unblocked), a sample slot
+/// and a `Payload` (a child's path state).
 template <int Extras, class Payload> struct RayQueue {
     static constexpr int kFields = 7 + Extras;
     std::vector<float> field[kFields];
@@ -94,7 +94,8 @@ template <int Extras, class Payload> struct RayQueue {
         const size_t nLo = size_t(__builtin_popcount(lo));
         for (int f = 0; f < kFields; ++f) {
             _mm256_storeu_ps(&field[f][j], _mm256_permutevar8x32_ps(_mm256_loadu_ps(src[f]), permLo));
-            _mm256_storeu_ps(&field[f][j + nLo], _mm256_permutevar8x32_ps(_mm256_loadu_ps(src[f] + 8), permHi));
+            _mm256_storeu_ps(&field[f][j + nLo],
+                             _mm256_permutevar8x32_ps(_mm256_loadu_ps(src[f] + 8), permHi));
         }
         for (uint32_t m = lanes; m; m &= m - 1) slot[n++] = slots[__builtin_ctz(m)];
 #else

@@ -487,10 +487,11 @@ __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, P
 /// when every lane chose the same one, gathered per lane otherwise.
 template <bool Spec, bool Gloss>
 void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, PacketShade& ll) {
-    // The lanes' lowest and highest light (min/max reductions: vectorised loops); two lights when
-    // every lane has one of those two.
+    // The lanes' lowest and highest light (min/max reductions: vectorised loops, from lane 0 so that
+    // 16 lanes make one vector, by selects on values: std::min's references did not vectorise); two
+    // lights when every lane has one of those two.
     uint32_t lo = light[0], hi = light[0];
-    for (int i = 0; i < n; ++i) { // (from 0: 16 lanes make one vector; selects on values, not std::min's references)
+    for (int i = 0; i < n; ++i) {
         uint32_t l = light[i];
         lo = l < lo ? l : lo;
         hi = l > hi ? l : hi;
@@ -619,7 +620,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     const Scene& scene = ctx.scene;
     const Ray16& ray = rh.ray;
     // Every lane, not n: a fixed-size fill is a few vector stores (n lanes became memset calls).
-    for (int i = 0; i < kPacketSize; ++i) out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
+    for (int i = 0; i < kPacketSize; ++i)
+        out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
     // Gather (scalar: the loads are per lane): hit geometry, throughput and material parameters
     // into SoA arrays; misses, emission and dielectrics are handled here.
     LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
@@ -709,7 +711,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     for (int i = 0; i < n; ++i) otherMaterial |= matId[i] ^ matId[0];
     bool oneMaterial = n > 0 && otherMaterial == 0 && records[matId[0]].surface == 1 && !records[matId[0]].special;
     if (oneMaterial) {
-        const ShadeMaterial m = records[matId[0]]; // a copy: stores to the lanes cannot change it, so the loop vectorises
+        // A copy: the lanes' stores cannot change it, so the broadcast loop vectorises.
+        const ShadeMaterial m = records[matId[0]];
         lit = m.lit ? n : 0;
         reflective = m.reflects ? n : 0;
         glossy = m.glossy ? n : 0;
@@ -761,10 +764,12 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
                 rfR[i] = col.reflect.x; rfG[i] = col.reflect.y; rfB[i] = col.reflect.z;
             }
         }
-        int32_t spec = 0, gloss = 0; // OR reductions in int32 (bools have no vector type: the loop ran lane by lane)
+        // OR reductions in int32 (bools have no vector type: the loop ran lane by lane).
+        int32_t spec = 0, gloss = 0;
         for (int i = 0; i < n; ++i) {
             spec |= int32_t(ksR[i] > 0.0f) | int32_t(ksG[i] > 0.0f) | int32_t(ksB[i] > 0.0f);
-            gloss |= int32_t(glossN[i] > 0.0f) & (int32_t(rfR[i] > 0.0f) | int32_t(rfG[i] > 0.0f) | int32_t(rfB[i] > 0.0f));
+            int32_t reflects = int32_t(rfR[i] > 0.0f) | int32_t(rfG[i] > 0.0f) | int32_t(rfB[i] > 0.0f);
+            gloss |= int32_t(glossN[i] > 0.0f) & reflects;
         }
         anySpec = spec != 0;
         anyGloss = gloss != 0;

@@ -324,7 +324,8 @@ TEST(Mesh, CornerNormalsAreEachTrianglesVertexNormalsAndOnlyForStaticMeshes) {
     still.cacheCornerNormals();
     ASSERT_EQ(still.cornerNormals.size(), 3 * still.triangles.size());
     for (size_t t = 0; t < still.triangles.size(); ++t)
-        for (int c = 0; c < 3; ++c) EXPECT_EQ(still.cornerNormals[3 * t + size_t(c)], still.normals[still.triangles[t][c]]);
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(still.cornerNormals[3 * t + size_t(c)], still.normals[still.triangles[t][c]]);
     // A moving mesh's normals change with the ray's time: it keeps none (shading reads its vertices).
     Mesh& moving = s.meshes[1];
     ASSERT_TRUE(moving.moving());

@@ -134,17 +134,29 @@ struct LaneHit {
     const Material* mat;
 };
 
+/// The vertex normals at triangle primID's corners (`normals`, the shutter-open ones of a moving
+/// mesh): one read from the corner cache of a static mesh, an index and three vertices otherwise.
+inline void cornerNormalsOf(const Mesh& mesh, uint32_t primID, glm::vec3& n0, glm::vec3& n1, glm::vec3& n2) {
+    if (!mesh.cornerNormals.empty()) {
+        const glm::vec3* c = &mesh.cornerNormals[3 * size_t(primID)];
+        n0 = c[0], n1 = c[1], n2 = c[2];
+        return;
+    }
+    const glm::uvec3 tri = mesh.triangles[primID];
+    n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
+}
+
 /// The interpolated vertex normal of a hit (unnormalised; at the ray's time for moving meshes),
 /// or zero for a mesh without normals: the per-lane loads of shading.
 inline glm::vec3 fetchVertexNormal(const Mesh& mesh, uint32_t primID, float u, float v, float time) {
-    if (!mesh.cornerNormals.empty()) {
-        const glm::vec3* c = &mesh.cornerNormals[3 * size_t(primID)];
-        return c[0] * (1.0f - u - v) + c[1] * u + c[2] * v;
-    }
     if (mesh.normals.empty()) return glm::vec3(0.0f);
+    if (mesh.normalsClose.empty() || !(time > 0.0f)) {
+        glm::vec3 n0, n1, n2;
+        cornerNormalsOf(mesh, primID, n0, n1, n2);
+        return n0 * (1.0f - u - v) + n1 * u + n2 * v;
+    }
     const glm::uvec3 tri = mesh.triangles[primID];
     auto at = [&](const std::vector<glm::vec3>& n) { return n[tri.x] * (1.0f - u - v) + n[tri.y] * u + n[tri.z] * v; };
-    if (mesh.normalsClose.empty() || !(time > 0.0f)) return at(mesh.normals);
     // Between the two time steps around the ray's time, as Embree interpolates the positions.
     unsigned last = mesh.timeSteps() - 1;
     float f = std::min(time, 1.0f) * float(last);
@@ -657,13 +669,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
         const Material* m = &scene.materials[mesh.material];
         glm::vec3 n0, n1, n2;
-        if (!mesh.cornerNormals.empty()) {
-            const glm::vec3* c = &mesh.cornerNormals[3 * size_t(rh.hit.primID[0])];
-            n0 = c[0], n1 = c[1], n2 = c[2];
-        } else {
-            const glm::uvec3 tri = mesh.triangles[rh.hit.primID[0]];
-            n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
-        }
+        cornerNormalsOf(mesh, rh.hit.primID[0], n0, n1, n2);
         for (int i = 0; i < n; ++i) {
             mats[i] = m;
             matId[i] = int32_t(mesh.material);

@@ -20,8 +20,13 @@ constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c) { return mixBit
 constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
     return mixBits(hashWords(a, b, c) ^ (d + 0x27d4eb2fU));
 }
+/// hashWords(a, b, c, d, e) continued from h = hashWords(a, b, c): the same bits, so that hashes
+/// sharing their first three words compute those once.
+constexpr uint32_t hashWordsAfter3(uint32_t h, uint32_t d, uint32_t e) {
+    return mixBits(mixBits(h ^ (d + 0x27d4eb2fU)) ^ (e + 0x165667b1U));
+}
 constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uint32_t e) {
-    return mixBits(hashWords(a, b, c, d) ^ (e + 0x165667b1U));
+    return hashWordsAfter3(hashWords(a, b, c), d, e);
 }
 
 /// The largest float below 1: sample values are clamped to it so they stay in [0,1).

@@ -220,11 +220,13 @@ void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, float* u, flo
     if (lanes.onePixelRun && d <= 3) return batch2D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, u, v);
     // Hashed values for every lane (a loop without branches over SoA keys, vectorised), then the
     // pattern values of the camera-ray lanes (one table lookup each below the table limit).
-    if (lanes.bounced || d > 3)
+    if (lanes.bounced || d > 3) {
+        const uint32_t* prefix = lanes.hashPrefixes(); // (shared by the lane's hashed dimensions)
         for (int i = 0; i < n; ++i) {
-            u[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
-            v[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 1, seed_);
+            u[i] = hashedUniformAfter(prefix[i], lanes.bounce[i], d, 0, seed_);
+            v[i] = hashedUniformAfter(prefix[i], lanes.bounce[i], d, 1, seed_);
         }
+    }
     if (d > 3) return;
     const float* __restrict tu = valuesU_[d].data();
     const float* __restrict tv = valuesV_[d].data();
@@ -244,8 +246,10 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
     if (n <= 0) return;
     bool cooperative = dim == Dim::Time || dim == Dim::LightChoice;
     if (lanes.onePixelRun && cooperative) return batch1D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out);
-    if (lanes.bounced || !cooperative)
-        for (int i = 0; i < n; ++i) out[i] = hashedUniform(lanes.x[i], lanes.y[i], lanes.sample[i], lanes.bounce[i], d, 0, seed_);
+    if (lanes.bounced || !cooperative) {
+        const uint32_t* prefix = lanes.hashPrefixes();
+        for (int i = 0; i < n; ++i) out[i] = hashedUniformAfter(prefix[i], lanes.bounce[i], d, 0, seed_);
+    }
     if (!cooperative) return;
     const float* __restrict t = values1D_[dim == Dim::Time ? 0 : 1].data();
     float* __restrict o = out;

@@ -37,6 +37,16 @@ struct SampleLanes {
     bool onePixelRun = false; // every lane is a camera ray of lane 0's pixel, with sample sample[0] + i
     uint32_t maxSample = 0;   // the lanes' largest sample index
 
+    /// Per lane, hashWords(x, y, sample): the start that every hashed value of the lane shares
+    /// (hashedUniformAfter), computed on the first call after the keys are set.
+    const uint32_t* hashPrefixes() const {
+        if (!hasPrefix_) {
+            for (int i = 0; i < count; ++i) prefix_[i] = hashWords(uint32_t(x[i]), uint32_t(y[i]), sample[i]);
+            hasPrefix_ = true;
+        }
+        return prefix_;
+    }
+
     /// The first n (<= 16) keys and what they share.
     void set(const SampleKey* keys, int n) {
         fill(n, [&](int i) -> const SampleKey& { return keys[i]; });
@@ -45,6 +55,7 @@ struct SampleLanes {
     /// comparing them.
     void setRun(glm::ivec2 pixel, uint32_t first, int n) {
         count = n;
+        hasPrefix_ = false;
         for (int i = 0; i < n; ++i) x[i] = pixel.x, y[i] = pixel.y, sample[i] = first + uint32_t(i), bounce[i] = 0;
         bounced = false;
         onePixelRun = n > 0;
@@ -54,6 +65,7 @@ struct SampleLanes {
     /// just written one by one would stall on store forwarding).
     template <class KeyAt> void fill(int n, KeyAt keyAt) {
         count = n;
+        hasPrefix_ = false;
         uint32_t bounces = 0, apart = 0;
         maxSample = 0;
         if (n <= 0) return void(bounced = onePixelRun = false);
@@ -69,6 +81,10 @@ struct SampleLanes {
         onePixelRun = (bounces | apart) == 0;
     }
     SampleKey key(int i) const { return {{x[i], y[i]}, sample[i], bounce[i]}; }
+
+  private:
+    alignas(64) mutable uint32_t prefix_[kSampleLanes];
+    mutable bool hasPrefix_ = false;
 };
 
 /// Source of sample values: a pure function of (pixel, sample, dimension, bounce), so a still
@@ -153,6 +169,10 @@ class JitteredSampler final : public Sampler {
 inline float hashedUniform(int32_t x, int32_t y, uint32_t sample, uint32_t bounce, uint32_t dim, uint32_t component,
                            uint32_t seed) {
     return bitsToUnitFloat(hashWords(uint32_t(x), uint32_t(y), sample, dim | (bounce << 8) | (component << 16), seed));
+}
+/// hashedUniform from its key's hash prefix (SampleLanes::hashPrefixes): the same value.
+inline float hashedUniformAfter(uint32_t prefix, uint32_t bounce, uint32_t dim, uint32_t component, uint32_t seed) {
+    return bitsToUnitFloat(hashWordsAfter3(prefix, dim | (bounce << 8) | (component << 16), seed));
 }
 inline float hashedUniform(const SampleKey& key, uint32_t dim, uint32_t component, uint32_t seed) {
     return hashedUniform(key.pixel.x, key.pixel.y, key.sample, key.bounce, dim, component, seed);

@@ -318,10 +318,17 @@ TEST(PatternSampler, LanesEqualOneAtATime) {
                 glm::ivec2 pixel = shape >= 2 ? glm::ivec2(int(i % 4), int(i / 4)) : glm::ivec2(7, 3);
                 keys[i] = {pixel, sample, shape == 3 ? i % 3 : 0u};
             }
+            // One SampleLanes for every dimension (its hash prefixes are computed once and reused),
+            // first holding other keys, so that set() must drop the prefixes it had.
+            SampleLanes lanes;
+            SampleKey other[16];
+            for (uint32_t i = 0; i < 16; ++i) other[i] = {{int(i) + 20, 9}, i, 1u};
+            lanes.set(other, 16);
+            float scratch[16];
+            s.get1DLanes(lanes, Dim::Roulette, scratch);
+            lanes.set(keys, 16);
             for (uint32_t d = 0; d < kDimCount; ++d) {
                 float u[16], v[16], v1[16];
-                SampleLanes lanes;
-                lanes.set(keys, 16);
                 s.get2DLanes(lanes, Dim(d), u, v);
                 s.get1DLanes(lanes, Dim(d), v1);
                 for (int i = 0; i < 16; ++i) {

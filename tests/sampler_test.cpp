@@ -131,11 +131,20 @@ TEST(Sampler, LanesOfARunEqualTheirKeys) {
             EXPECT_TRUE(a.onePixelRun);
             EXPECT_EQ(a.onePixelRun, b.onePixelRun);
             EXPECT_EQ(a.maxSample, b.maxSample);
+            // Hash prefixes asked for, then a run of other keys set: setRun must drop them.
+            b.hashPrefixes();
+            b.setRun({36, 11}, first, n);
+            b.hashPrefixes();
+            b.setRun({37, 11}, first, n);
+            const uint32_t* pa = a.hashPrefixes();
+            const uint32_t* pb = b.hashPrefixes();
             for (int i = 0; i < n; ++i) {
                 EXPECT_EQ(a.x[i], b.x[i]);
                 EXPECT_EQ(a.y[i], b.y[i]);
                 EXPECT_EQ(a.sample[i], b.sample[i]);
                 EXPECT_EQ(a.bounce[i], b.bounce[i]);
+                EXPECT_EQ(pa[i], hashWords(37u, 11u, first + uint32_t(i)));
+                EXPECT_EQ(pb[i], pa[i]);
             }
         }
 }

@@ -51,8 +51,11 @@ inline float fastExp2(float z) {
     float i = std::floor(z + 0.5f);
     float f = (z - i) * 0.693147180559945309f; // 2^(z - i) = e^f, |f| <= ln2 / 2
     float p = 1.0f + f * (1.0f + f * (0.5f + f * (1.0f / 6.0f + f * (1.0f / 24.0f + f * (1.0f / 120.0f + f * (1.0f / 720.0f))))));
+    // The exponent field, clamped: 0 gives 0 (below -126), 255 gives +inf (above 127); two integer
+    // min/max instead of nested selects.
     int ie = int(i) + 127;
-    uint32_t bits = ie <= 0 ? 0u : (ie >= 255 ? 0x7f800000u : uint32_t(ie) << 23);
+    ie = ie < 0 ? 0 : (ie > 255 ? 255 : ie);
+    uint32_t bits = uint32_t(ie) << 23;
     float scale;
     std::memcpy(&scale, &bits, 4);
     return p * scale;

@@ -216,6 +216,51 @@ TEST(FastMath, SinCos2PiMatchesLibm) {
     EXPECT_EQ(c, 0.0f);
 }
 
+TEST(FastMath, Exp2MatchesLibmAndClampsItsRange) {
+    // Relative error against double exp2 over the normal range, on a grid and at the ends.
+    double worst = 0;
+    for (int i = -126000; i <= 127000; i += 7) {
+        float z = float(i) / 1000.0f;
+        worst = std::max(worst, std::abs(double(fastExp2(z)) / std::exp2(double(z)) - 1.0));
+    }
+    EXPECT_LT(worst, 3e-7);
+    EXPECT_EQ(fastExp2(0.0f), 1.0f);
+    EXPECT_EQ(fastExp2(10.0f), 1024.0f);
+    EXPECT_EQ(fastExp2(-126.0f), std::ldexp(1.0f, -126));
+    // Below -126 (no denormals) 0, above 128 +inf, and the clamp's ends themselves.
+    for (float z : {-126.6f, -127.0f, -500.0f, -1e30f, -INFINITY}) EXPECT_EQ(fastExp2(z), 0.0f) << z;
+    for (float z : {128.0f, 129.0f, 1e30f, INFINITY}) EXPECT_EQ(fastExp2(z), INFINITY) << z;
+    EXPECT_TRUE(std::isfinite(fastExp2(127.4f)));
+}
+
+TEST(FastMath, Log2AndPowMatchLibm) {
+    double worstLog = 0, worstPow = 0;
+    for (int i = 1; i < 200000; ++i) {
+        float x = std::ldexp(float(i) / 200000.0f + 0.5f, (i % 61) - 30); // mantissas of every octave
+        double l = std::log2(double(x));
+        worstLog = std::max(worstLog, std::abs(double(fastLog2(x)) - l) / std::max(1.0, std::abs(l)));
+    }
+    // Near 1, where pow with large exponents needs log2's relative accuracy.
+    for (float x : {1.0f - 0x1p-24f, 1.0f + 0x1p-23f, 0.999f, 1.001f}) {
+        double l = std::log2(double(x));
+        EXPECT_NEAR(fastLog2(x) / l, 1.0, 1e-5) << x;
+    }
+    EXPECT_EQ(fastLog2(1.0f), 0.0f);
+    EXPECT_EQ(fastLog2(8.0f), 3.0f);
+    // The Phong lobes' pow: cosines in (0, 1] to exponents up to 2048.
+    for (float n : {1.0f, 20.0f, 80.0f, 300.0f, 2048.0f})
+        for (int i = 1; i <= 1000; ++i) {
+            float c = 1.0f - float(i) * 1e-4f;
+            double ref = std::pow(double(c), double(n));
+            if (ref < 1e-30) continue;
+            worstPow = std::max(worstPow, std::abs(double(fastPow(c, n)) / ref - 1.0));
+        }
+    EXPECT_LT(worstLog, 2e-7);
+    EXPECT_LT(worstPow, 2e-5);
+    EXPECT_EQ(fastPow(0.0f, 80.0f), 0.0f);
+    EXPECT_EQ(fastPow(1.0f, 2048.0f), 1.0f);
+}
+
 TEST(FastMath, AllFiniteFindsEveryNaNAndInfinity) {
     // Finite values up to the largest float pass; one NaN, +Inf or -Inf anywhere fails, at every
     // position of arrays longer and shorter than a vector.

@@ -31,15 +31,14 @@ namespace drt {
 /// log2(m) = 2 atanh(s) / ln 2 with s = (m - 1) / (m + 1) (m - 1 is exact, so values near 1 keep
 /// their relative accuracy, which pow with large exponents needs).
 inline float fastLog2(float x) {
-    uint32_t bits;
+    int32_t bits;
     std::memcpy(&bits, &x, 4);
-    int e = int((bits >> 23) & 0xffu) - 127;
-    bits = (bits & 0x007fffffu) | 0x3f800000u; // m in [1, 2)
+    // e and m in one subtraction: less the bits of the first float above sqrt(1/2) (0x3f3504f4),
+    // the exponent field is e, one more when the mantissa reaches sqrt(2) (from 0x3fb504f4 on).
+    int32_t e = (bits - 0x3f3504f4) >> 23;
+    bits -= int32_t(uint32_t(e) << 23);
     float m;
     std::memcpy(&m, &bits, 4);
-    bool high = m > 1.41421356f;
-    m = high ? m * 0.5f : m;
-    e = high ? e + 1 : e;
     float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
     float atanh = s * (1.0f + s2 * (1.0f / 3.0f + s2 * (1.0f / 5.0f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
     return float(e) + atanh * 2.88539008177792681f; // 2 / ln 2

@@ -153,11 +153,13 @@ inline glm::vec3 offsetRayOrigin(glm::vec3 p, glm::vec3 n) {
     constexpr float kOffsetUlps = 8.0f, kOffsetAbsolute = 1e-6f;
     // One ulp of the largest coordinate: its exponent, less the 23 mantissa bits (read off the bits).
     float ax = std::abs(p.x), ay = std::abs(p.y), az = std::abs(p.z);
-    float m = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
-    uint32_t bits;
+    float m = ax > ay ? ax : ay;
+    m = m > az ? m : az;
+    int32_t bits;
     std::memcpy(&bits, &m, 4);
-    uint32_t exponent = (bits >> 23) & 0xffu;
-    uint32_t ub = exponent > 23 ? (exponent - 23) << 23 : 0u;
+    // The exponent field less 23, in place (0 when that is below 1: the ulp of 0 or a tiny m).
+    int32_t ub = (bits & 0x7f800000) - (23 << 23);
+    ub = ub > 0 ? ub : 0;
     float ulp;
     std::memcpy(&ulp, &ub, 4);
     return p + n * (kOffsetUlps * ulp + kOffsetAbsolute);

@@ -79,6 +79,7 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
         e.nx = l.normal.x; e.ny = l.normal.y; e.nz = l.normal.z;
         e.ir = in.x; e.ig = in.y; e.ib = in.z;
         e.pdf = float(p);
+        rectsOnly = rectsOnly && e.follow == 0.0f && e.lambert > 0.0f;
         lights.push_back(e);
     }
 }
@@ -295,16 +296,22 @@ __attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, f
             (1.0f - fB) * (kdB * kInvPi + ksB * spec)};
 }
 
-/// Spec = false: no lane has a highlight (ks = 0); Gloss = false: no lane has a glossy lobe. Both
-/// only skip terms that are exactly zero, so every variant gives the bits of the full one.
-template <bool Spec = true, bool Gloss = true>
+/// Spec = false: no lane has a highlight (ks = 0); Gloss = false: no lane has a glossy lobe; Rects =
+/// true: every light is a rectangle (centre not following the hit, cosine emission). Each only skips
+/// terms that are exactly zero or selects that go one way, so every variant gives the full one's values.
+template <bool Spec = true, bool Gloss = true, bool Rects = false>
 __attribute__((always_inline)) inline LightLane lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz,
                            float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
                            float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB,
                            float glossN, const LightSelection::Entry& l, float su, float sv) {
     float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
-    float yx = l.cx + l.follow * px + l.ux * sx + l.vx * sy, yy = l.cy + l.follow * py + l.uy * sx + l.vy * sy,
-          yz = l.cz + l.follow * pz + l.uz * sx + l.vz * sy;
+    float yx, yy, yz;
+    if constexpr (Rects) {
+        yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy, yz = l.cz + l.uz * sx + l.vz * sy;
+    } else {
+        yx = l.cx + l.follow * px + l.ux * sx + l.vx * sy, yy = l.cy + l.follow * py + l.uy * sx + l.vy * sy,
+        yz = l.cz + l.follow * pz + l.uz * sx + l.vz * sy;
+    }
     float tx = yx - px, ty = yy - py, tz = yz - pz;
     float dist2 = tx * tx + ty * ty + tz * tz;
     float inv = 1.0f / std::sqrt(dist2);
@@ -316,9 +323,12 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     Rgb f = surfaceBrdf<Spec>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN, rfR, rfG, rfB);
     // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity; a point
     // light's emission follows its spot ramp instead of cosL (1 for an isotropic one).
-    float ramp = cosL * l.spotScale + l.spotOffset;
-    ramp = ramp < 0.0f ? 0.0f : (ramp > 1.0f ? 1.0f : ramp);
-    float emit = l.lambert > 0.0f ? cosL : ramp * ramp;
+    float emit = cosL;
+    if constexpr (!Rects) {
+        float ramp = cosL * l.spotScale + l.spotOffset;
+        ramp = ramp < 0.0f ? 0.0f : (ramp > 1.0f ? 1.0f : ramp);
+        emit = l.lambert > 0.0f ? cosL : ramp * ramp;
+    }
     float k = cosX * emit / (dist2 * l.pdf);
     // The glossy lobe seen through the light sample, F p_lobe / cosX, weighted against the reflection
     // ray that could have found the same point (power heuristic; 1 where rays cannot hit the light).
@@ -480,10 +490,10 @@ struct LanesIn {
 
 /// lightLane over lanes [0, n), lane i lit by entryOf(i), into the packet's shadow rays (SoA
 /// stores: the loop vectorises, the output aliases none of the inputs).
-template <bool Spec, bool Gloss, class EntryOf>
+template <bool Spec, bool Gloss, bool Rects, class EntryOf>
 __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, PacketShade& __restrict o, EntryOf entryOf) {
     for (int i = 0; i < n; ++i) {
-        LightLane l = lightLane<Spec, Gloss>(in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i],
+        LightLane l = lightLane<Spec, Gloss, Rects>(in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i],
                                              in.gy[i], in.gz[i], in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i],
                                              in.wB[i], in.kdR[i], in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i], in.ksB[i],
                                              in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i], in.glossN[i], entryOf(i),
@@ -497,7 +507,7 @@ __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, P
 
 /// lightLane over a packet's lanes, each with the light it chose: the light's parameters broadcast
 /// when every lane chose the same one, gathered per lane otherwise.
-template <bool Spec, bool Gloss>
+template <bool Spec, bool Gloss, bool Rects>
 void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, PacketShade& ll) {
     // The lanes' lowest and highest light (min/max reductions: vectorised loops, from lane 0 so that
     // 16 lanes make one vector, by selects on values: std::min's references did not vectorise); two
@@ -510,7 +520,7 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     }
     if (lo == hi) {
         const LightSelection::Entry e = L.lights[lo];
-        return lightPass<Spec, Gloss>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
+        return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
     }
     // Two lights among the lanes (two-light scenes: most mixed packets): each parameter a select
     // between the two lights' (the same values as gathering them: the same bits).
@@ -522,7 +532,7 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         const LightSelection::Entry a = L.lights[light[0]], b = L.lights[other];
         alignas(64) int32_t isB[kPacketSize];
         for (int i = 0; i < n; ++i) isB[i] = light[i] != light[0];
-        return lightPass<Spec, Gloss>(in, n, ll, [&](int i) {
+        return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) {
             bool s = isB[i] != 0;
             LightSelection::Entry e;
             e.cx = s ? b.cx : a.cx; e.cy = s ? b.cy : a.cy; e.cz = s ? b.cz : a.cz;
@@ -539,7 +549,17 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     alignas(64) uint32_t lanes[kPacketSize];
     std::memcpy(lanes, light, sizeof(uint32_t) * size_t(n));
     const LightSelection::Entry* entries = L.lights.data();
-    lightPass<Spec, Gloss>(in, n, ll, [&](int i) -> const LightSelection::Entry& { return entries[lanes[i]]; });
+    lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) -> const LightSelection::Entry& { return entries[lanes[i]]; });
+}
+
+/// lightLanes in the variant that skips what no lane or light needs.
+template <bool Rects>
+void lightLanesOf(bool anySpec, bool anyGloss, const LightSelection& L, const uint32_t* light, int n, const LanesIn& in,
+                  PacketShade& out) {
+    if (anySpec && anyGloss) lightLanes<true, true, Rects>(L, light, n, in, out);
+    else if (anySpec) lightLanes<true, false, Rects>(L, light, n, in, out);
+    else if (anyGloss) lightLanes<false, true, Rects>(L, light, n, in, out);
+    else lightLanes<false, false, Rects>(L, light, n, in, out);
 }
 
 } // namespace
@@ -837,10 +857,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         // on billiards' two lights than gathering).
         LanesIn in{px, py, pz, nx, ny, nz, gx, gy, gz, ray.dirX, ray.dirY, ray.dirZ, wR, wG, wB, kdR, kdG, kdB,
                    ksR, ksG, ksB, phongN, rfR, rfG, rfB, glossN, lu, lv};
-        if (anySpec && anyGloss) lightLanes<true, true>(L, light, n, in, out);
-        else if (anySpec) lightLanes<true, false>(L, light, n, in, out);
-        else if (anyGloss) lightLanes<false, true>(L, light, n, in, out);
-        else lightLanes<false, false>(L, light, n, in, out);
+        if (L.rectsOnly) lightLanesOf<true>(anySpec, anyGloss, L, light, n, in, out);
+        else lightLanesOf<false>(anySpec, anyGloss, L, light, n, in, out);
         for (int i = 0; i < n; ++i) {
             out.shadow[i] &= int32_t(surface[i] == 1);
             out.shadowLight[i] = light[i];

@@ -94,6 +94,7 @@ struct LightSelection {
     };
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
     std::vector<Entry> lights;
+    bool rectsOnly = true; // every light a rectangle (shading skips the distant and spot terms)
     /// The scene's lights, with the diameter of the scene's bounds over the whole shutter (it sizes
     /// distant lights; shutterDiameter when not given).
     explicit LightSelection(const Scene& scene);

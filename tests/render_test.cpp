@@ -251,6 +251,70 @@ TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
     EXPECT_NEAR(weight / n, F, 1e-5);
 }
 
+TEST(Shading, RectangleLightsOnlyTakeTheirShortPathWithTheSameValues) {
+    // Two rectangle lights (one glossy, one plain material; lanes choosing either light): the packet
+    // path's rectangles-only variant against the general one (the same selection with the flag
+    // cleared) gives the same shadow rays and contributions, lane for lane and bit for bit.
+    Scene scene;
+    scene.materials.push_back(Material{});
+    scene.materials[0].diffuse = glm::vec3(0.4f, 0.3f, 0.2f);
+    scene.materials[0].reflect = glm::vec3(0.04f);
+    scene.materials[0].glossExponent = 80.0f;
+    scene.materials[0].specular = glm::vec3(0.2f);
+    scene.meshes.push_back(makeQuad({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}));
+    Light a, b;
+    a.center = {0.0f, 2.0f, 0.0f}, a.size = {1.6f, 0.5f}, a.intensity = glm::vec3(14.0f);
+    b.center = {1.0f, 3.0f, 2.0f}, b.size = {0.6f, 0.6f}, b.intensity = glm::vec3(3.0f);
+    scene.lights = {a, b};
+    LightSelection rects(scene), general(scene);
+    ASSERT_TRUE(rects.rectsOnly);
+    general.rectsOnly = false;
+    std::unique_ptr<Sampler> sampler = makeSampler("coop-sudoku", 16, "sudoku16");
+    ShadingSettings settings;
+    const std::vector<ShadeMaterial> records = shadeMaterials(scene.materials);
+    ShadingContext withRects{scene, *sampler, settings, rects, 0.0f, records.data()};
+    ShadingContext withGeneral{scene, *sampler, settings, general, 0.0f, records.data()};
+    int shadows = 0, second = 0;
+    for (int base = 0; base < 1024; base += kPacketSize) {
+        alignas(64) RayHit16 rh{};
+        PathState st[kPacketSize];
+        for (int i = 0; i < kPacketSize; ++i) {
+            int k = base + i;
+            glm::vec3 dir = glm::normalize(glm::vec3(0.3f * std::sin(0.1f * float(k)), -1.0f, 0.2f * std::cos(0.07f * float(k))));
+            RayHit1 r = rayOntoPlane(dir);
+            rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
+            rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
+            rh.ray.tfar[i] = r.tfar;
+            rh.hit.geomID[i] = 0; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
+            rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+            st[i] = PathState::start(SampleKey{{k % 32, k / 32}, uint32_t(i), 0});
+        }
+        alignas(64) PacketShade p, q;
+        shadePacket(withRects, rh, st, kPacketSize, p);
+        shadePacket(withGeneral, rh, st, kPacketSize, q);
+        for (int i = 0; i < kPacketSize; ++i) {
+            ASSERT_EQ(p.shadow[i], q.shadow[i]);
+            if (!p.shadow[i]) continue;
+            ++shadows;
+            second += p.shadowLight[i] == 1;
+            EXPECT_EQ(p.shadowLight[i], q.shadowLight[i]);
+            EXPECT_EQ(p.sox[i], q.sox[i]); EXPECT_EQ(p.soy[i], q.soy[i]); EXPECT_EQ(p.soz[i], q.soz[i]);
+            EXPECT_EQ(p.sdx[i], q.sdx[i]); EXPECT_EQ(p.sdy[i], q.sdy[i]); EXPECT_EQ(p.sdz[i], q.sdz[i]);
+            EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
+        }
+    }
+    EXPECT_GT(shadows, 900);
+    EXPECT_GT(second, 20); // both lights were sampled
+    // A distant or point light anywhere: the general path.
+    Light sun;
+    sun.type = LightType::Distant;
+    scene.lights.push_back(sun);
+    EXPECT_FALSE(LightSelection(scene).rectsOnly);
+    scene.lights = {a};
+    scene.lights[0].type = LightType::Point;
+    EXPECT_FALSE(LightSelection(scene).rectsOnly);
+}
+
 TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
     // A weak mirror (F = 0.05 at normal incidence) under a roulette threshold of 0.25: about
     // F / 0.25 of the lanes trace a reflection ray, each carrying 0.25, so the mean weight stays F

@@ -12,12 +12,13 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::i
     float* lx = out.lensX + lane;
     float* ly = out.lensY + lane;
     float* t = out.time + lane;
-    sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Pixel, fx, fy);
+    bool lens = opt.useLens && !opt.pinhole;
+    sampler.getCameraBatch(pixel, first, uint32_t(count), fx, fy, lens ? lx : nullptr, ly, opt.useTime ? t : nullptr);
     for (int i = 0; i < count; ++i) fx[i] = float(pixel.x) + fx[i], fy[i] = float(pixel.y) + fy[i];
-    if (opt.useLens && !opt.pinhole) sampler.get2DBatch(pixel, first, uint32_t(count), 0, Dim::Lens, lx, ly);
-    else for (int i = 0; i < count; ++i) lx[i] = ly[i] = 0.0f;
-    if (opt.useTime) sampler.get1DBatch(pixel, first, uint32_t(count), 0, Dim::Time, t);
-    else for (int i = 0; i < count; ++i) t[i] = 0.0f;
+    if (!lens)
+        for (int i = 0; i < count; ++i) lx[i] = ly[i] = 0.0f;
+    if (!opt.useTime)
+        for (int i = 0; i < count; ++i) t[i] = 0.0f;
 }
 
 void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes, CameraSamples& out) {

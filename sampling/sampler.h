@@ -113,6 +113,15 @@ class Sampler {
                             float* out) const {
         for (uint32_t i = 0; i < count; ++i) out[i] = get1D({pixel, first + i, bounce}, dim);
     }
+    /// The camera-ray values of samples [first, first + count) of one pixel at bounce 0, in one call:
+    /// Pixel into (pixelU, pixelV), Lens into (lensU, lensV) unless lensU is null, Time into `time`
+    /// unless it is null; the values get2DBatch and get1DBatch give.
+    virtual void getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, float* pixelU, float* pixelV,
+                                float* lensU, float* lensV, float* time) const {
+        get2DBatch(pixel, first, count, 0, Dim::Pixel, pixelU, pixelV);
+        if (lensU) get2DBatch(pixel, first, count, 0, Dim::Lens, lensU, lensV);
+        if (time) get1DBatch(pixel, first, count, 0, Dim::Time, time);
+    }
     /// Values of a 2D dimension for a packet's lanes, in SoA: one call per dimension for a whole
     /// packet; the same values get2D gives.
     virtual void get2DLanes(const SampleLanes& lanes, Dim dim, float* u, float* v) const {

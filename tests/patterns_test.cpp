@@ -306,6 +306,30 @@ TEST(PatternSampler, BatchEqualsOneAtATime) {
     }
 }
 
+TEST(PatternSampler, CameraBatchEqualsOneAtATime) {
+    // The camera rays' one call (Pixel, Lens, Time) against get2D and get1D, with and without the
+    // lens and time, inside a round, across a round's end and past the value tables.
+    for (uint32_t spp : {1u, 2u, 4u, 16u, 64u, 300u}) {
+        PatternSampler s("coop-sudoku", Tiling::Sudoku16, spp);
+        for (uint32_t first : {0u, 1u, 8u, 16u, 250u, 272u}) {
+            if (first >= spp) continue;
+            uint32_t count = std::min(16u, spp - first);
+            for (glm::ivec2 pixel : {glm::ivec2(5, 11), glm::ivec2(16, 3), glm::ivec2(1023, 77)})
+                for (int parts = 0; parts < 4; ++parts) {
+                    float fu[16], fv[16], lu[16], lv[16], t[16];
+                    bool lens = parts & 1, time = parts & 2;
+                    s.getCameraBatch(pixel, first, count, fu, fv, lens ? lu : nullptr, lv, time ? t : nullptr);
+                    for (uint32_t i = 0; i < count; ++i) {
+                        SampleKey k{pixel, first + i, 0};
+                        EXPECT_EQ(glm::vec2(fu[i], fv[i]), s.get2D(k, Dim::Pixel)) << spp << " " << first << " " << i;
+                        if (lens) EXPECT_EQ(glm::vec2(lu[i], lv[i]), s.get2D(k, Dim::Lens)) << spp << " " << first;
+                        if (time) EXPECT_EQ(t[i], s.get1D(k, Dim::Time)) << spp << " " << first;
+                    }
+                }
+        }
+    }
+}
+
 TEST(PatternSampler, LanesEqualOneAtATime) {
     // A packet's lanes: one pixel's samples in order, one pixel's out of order, several pixels, and
     // camera rays mixed with bounced ones; every dimension, 2D and 1D.

@@ -626,19 +626,27 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                     uint64_t blockEnd = std::min<uint64_t>(waveEnd, (k / uint64_t(perBlock) + 1) * uint64_t(perBlock));
                     int n = int(std::min<uint64_t>(kPacketSize, blockEnd - k));
                     glm::ivec2 p0 = pix[pixelAt];
-                    SampleKey keys[kPacketSize];
                     PathState states[kPacketSize];
                     uint16_t slots[kPacketSize];
-                    for (int i = 0; i < n; ++i) {
-                        keys[i] = SampleKey{pix[pixelAt], first + uint32_t(sampleAt), 0};
-                        slots[i] = uint16_t(k + uint64_t(i) - waveStart);
-                        if (++sampleAt == count) sampleAt = 0, ++pixelAt;
-                    }
-                    for (int i = 0; i < n; ++i) states[i].restart(keys[i]);
+                    for (int i = 0; i < n; ++i) slots[i] = uint16_t(k + uint64_t(i) - waveStart);
                     // The packet's keys in SoA, once for the camera and the shading of its hits.
                     SampleLanes lanes;
-                    if (block == 1) lanes.setRun(p0, keys[0].sample, n); // one pixel's consecutive samples
-                    else lanes.set(keys, n);
+                    if (block == 1) {
+                        // One pixel's consecutive samples (a packet never leaves its block).
+                        uint32_t s0 = first + uint32_t(sampleAt);
+                        for (int i = 0; i < n; ++i) states[i].restart(SampleKey{p0, s0 + uint32_t(i), 0});
+                        lanes.setRun(p0, s0, n);
+                        sampleAt += n;
+                        if (sampleAt == count) sampleAt = 0, ++pixelAt;
+                    } else {
+                        SampleKey keys[kPacketSize];
+                        for (int i = 0; i < n; ++i) {
+                            keys[i] = SampleKey{pix[pixelAt], first + uint32_t(sampleAt), 0};
+                            if (++sampleAt == count) sampleAt = 0, ++pixelAt;
+                        }
+                        for (int i = 0; i < n; ++i) states[i].restart(keys[i]);
+                        lanes.set(keys, n);
+                    }
                     CameraSamples cs;
                     drawCameraSamples(*sampler, popt, lanes, cs);
                     alignas(64) RayHit16 rh;

@@ -122,8 +122,8 @@ template <int Extras, class Payload> struct RayQueue {
         for (int i = 0; i < kPacketSize; ++i) r.id[i] = uint32_t(i);
         for (int i = 0; i < kPacketSize; ++i) r.flags[i] = 0;
     }
-    /// Extra float e of the ray m from the back (m = 1: the last), and its payload.
-    float extraBack(int e, size_t m) const { return field[7 + e][n - m]; }
+    /// Extra float e of the last m rays, in queue order.
+    const float* extrasBack(int e, int m) const { return &field[7 + e][n - size_t(m)]; }
     const Payload& payloadBack(size_t m) const { return payload[n - m]; }
     size_t size() const { return n; }
     bool empty() const { return n == 0; }
@@ -385,11 +385,19 @@ struct Worker {
         tracer.occluded(sh, n, false); // incoherent traversal: 1.6x faster than coherent here
         traceTime[size_t(RayType::Shadow)].add(timed, tsc(timed) - c0);
         count(RayType::Shadow, n);
-        for (int i = 0; i < n; ++i)
-            if (sh.tfar[i] != -INFINITY) {
-                size_t m = size_t(n - i);
-                radiance[slots[i]] += glm::vec3(q.extraBack(0, m), q.extraBack(1, m), q.extraBack(2, m));
-            }
+        // The unblocked lanes' radiance, zero for the blocked ones (selects over the lanes: a branch per
+        // lane on visibility mispredicts), then added to every lane's sample.
+        const float* cr = q.extrasBack(0, n);
+        const float* cg = q.extrasBack(1, n);
+        const float* cb = q.extrasBack(2, n);
+        alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
+        for (int i = 0; i < n; ++i) {
+            bool open = sh.tfar[i] != -INFINITY;
+            r[i] = open ? cr[i] : 0.0f;
+            g[i] = open ? cg[i] : 0.0f;
+            b[i] = open ? cb[i] : 0.0f;
+        }
+        for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(r[i], g[i], b[i]);
         q.pop(size_t(n));
     }
 

@@ -48,6 +48,44 @@ struct CompressTable {
 };
 [[maybe_unused]] constexpr CompressTable kCompress8{};
 
+/// Where the 48 floats of 16 consecutive vec3s come from in three SoA channels: for each 16-float
+/// vector of the run, the lane of each float and which of its floats are green and blue.
+struct Interleave3 {
+    alignas(64) int32_t lane[3][16];
+    uint16_t green[3], blue[3];
+    constexpr Interleave3() : lane{}, green{}, blue{} {
+        for (int v = 0; v < 3; ++v)
+            for (int j = 0; j < 16; ++j) {
+                int p = 16 * v + j;
+                lane[v][j] = p / 3;
+                if (p % 3 == 1) green[v] = uint16_t(green[v] | (1u << j));
+                if (p % 3 == 2) blue[v] = uint16_t(blue[v] | (1u << j));
+            }
+    }
+};
+[[maybe_unused]] constexpr Interleave3 kInterleave3{};
+
+/// Adds the colours of n (<= 16) lanes, in SoA (64-byte aligned), to n consecutive vec3s at dst: a
+/// full packet with AVX-512 in three vector adds, its channels interleaved by permutes; otherwise
+/// lane by lane. The same sums either way.
+inline void addColorRun(glm::vec3* dst, const float* r, const float* g, const float* b, int n) {
+#if defined(__AVX512F__)
+    if (n == kPacketSize) {
+        float* d = &dst[0].x;
+        const __m512 vr = _mm512_load_ps(r), vg = _mm512_load_ps(g), vb = _mm512_load_ps(b);
+        for (int v = 0; v < 3; ++v) {
+            const __m512i lane = _mm512_load_si512(kInterleave3.lane[v]);
+            __m512 x = _mm512_maskz_permutexvar_ps(0xffff, lane, vr); // (zero-masked: see append)
+            x = _mm512_mask_permutexvar_ps(x, __mmask16(kInterleave3.green[v]), lane, vg);
+            x = _mm512_mask_permutexvar_ps(x, __mmask16(kInterleave3.blue[v]), lane, vb);
+            _mm512_storeu_ps(d + 16 * v, _mm512_add_ps(_mm512_loadu_ps(d + 16 * v), x));
+        }
+        return;
+    }
+#endif
+    for (int i = 0; i < n; ++i) dst[i] += glm::vec3(r[i], g[i], b[i]);
+}
+
 /// What a queued shadow ray carries besides its fields: nothing (NoPayload).
 struct NoPayload {};
 
@@ -343,7 +381,13 @@ struct Worker {
         for (auto& q : shadowQueue) q.makeRoom(size_t(n));
         queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
         queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
-        for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
+        // Camera packets' samples are consecutive slots (renderTiles): one run; others scatter.
+        if (type == RayType::Primary) {
+            assert(slots[n - 1] == slots[0] + n - 1);
+            addColorRun(&radiance[slots[0]], res.r, res.g, res.b, n);
+        } else {
+            for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
+        }
         // The lanes with a shadow ray and with a child as bit masks (vectorised), queued by light and
         // by type in lane order.
         uint32_t shadows = 0, reflections = 0, refractions = 0;

@@ -900,12 +900,14 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // from bit masks.
     const ShadingSettings& fs = ctx.settings;
     alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];
+    alignas(64) int32_t traced[kPacketSize];
     uint32_t tracedMask = 0, environmentMask = 0;
     if (reflective > 0)
         for (int i = 0; i < n; ++i) {
             FateLane f = fateLane(int32_t(surface[i] == 1) & glOk[i], depth[i], fs.maxDepth, fs.rouletteWeight, glR[i],
                                   glG[i], glB[i], roulette[i]);
             fR[i] = f.r; fG[i] = f.g; fB[i] = f.b;
+            traced[i] = f.traced;
             environmentMask |= uint32_t(f.environment) << i;
             tracedMask |= uint32_t(f.traced) << i;
         }
@@ -913,6 +915,21 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         int i = __builtin_ctz(m);
         glm::vec3 e = glm::vec3(fR[i], fG[i], fB[i]) * environmentRadiance(scene.environment, {glX[i], glY[i], glZ[i]});
         out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+    }
+    if (tracedMask && dielectric == 0) {
+        // No glass lane's child to keep: every lane's reflection ray written (vectorised; only
+        // those with child set are read), the path states of the traced lanes one by one.
+        for (int i = 0; i < n; ++i) {
+            out.child[i] = traced[i];
+            out.childType[i] = RayType::Reflection;
+            out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
+            out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
+        }
+        for (uint32_t m = tracedMask; m; m &= m - 1) {
+            int i = __builtin_ctz(m);
+            setChildState(out.childState[i], st[i], {fR[i], fG[i], fB[i]}, glPdf[i]);
+        }
+        return;
     }
     for (uint32_t m = tracedMask; m; m &= m - 1) {
         int i = __builtin_ctz(m);

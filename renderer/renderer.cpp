@@ -610,6 +610,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
     uint64_t totalTile = 0;
     LightSelection lightSelection(scene_, shutterDiameter_);
     const std::vector<ShadeMaterial> shadeRecords = shadeMaterials(scene_.materials); // (materials may change between renders)
+    const ShadeMaterialLanes shadeLanes(shadeRecords);
     bool marching = rs.volumes && !volumes_.empty();
     VolumePass volumePass{volumes_, marchLights_, camera, scene_.seconds(), uint32_t(int32_t(std::floor(scene_.frame))),
                           farDistance_, std::max(rs.volumeStepScale, 1e-3f)};
@@ -638,7 +639,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
         static thread_local Worker::Buffers buffers;
         for (auto& q : buffers.queue) q.clear();
         for (auto& q : buffers.shadowQueue) q.clear();
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread, shadeRecords.data()}, {}, rs.timeRayTypes,
+        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread, shadeRecords.data(), &shadeLanes}, {}, rs.timeRayTypes,
                  uint32_t(rs.timingStride - 1), hashWords(uint32_t(tile), 0x74696d65u), {}, {}, {}, buffers};
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);

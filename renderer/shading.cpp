@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#include <immintrin.h>
 #include <limits>
 #include <type_traits>
 
@@ -602,6 +603,18 @@ std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials
     return out;
 }
 
+static_assert(sizeof(ShadeMaterial) == 16 * sizeof(uint32_t), "ShadeMaterialLanes copies a record as 16 words");
+
+ShadeMaterialLanes::ShadeMaterialLanes(const std::vector<ShadeMaterial>& records) : word{} {
+    if (records.size() > size_t(kMax)) return;
+    count = int(records.size());
+    for (size_t r = 0; r < records.size(); ++r) {
+        uint32_t w[16];
+        std::memcpy(w, &records[r], sizeof(w));
+        for (int k = 0; k < 16; ++k) word[k][r] = w[k];
+    }
+}
+
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
     glm::vec3 dir(r.dirX, r.dirY, r.dirZ);
     float t = r.tfar;
@@ -757,6 +770,28 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         // Each lane's record, without branches (misses and glass get zeros: their results are
         // dropped), then the textured, emitting and glass lanes one by one.
         uint32_t special = 0;
+#if defined(__AVX512F__)
+        if (n == kPacketSize && ctx.materialLanes && ctx.materialLanes->count > 0) {
+            // Each word of the lanes' records by one permute across the table's two vectors.
+            const ShadeMaterialLanes& T = *ctx.materialLanes;
+            const __m512i id = _mm512_load_si512(matId);
+            auto lanesOf = [&](int w) {
+                return _mm512_maskz_permutex2var_epi32(0xffff, _mm512_load_si512(T.word[w]), id, _mm512_load_si512(T.word[w] + 16));
+            };
+            float* floats[11] = {kdR, kdG, kdB, ksR, ksG, ksB, rfR, rfG, rfB, phongN, glossN};
+            for (int w = 0; w < 11; ++w) _mm512_store_si512(floats[w], lanesOf(w));
+            _mm512_storeu_si512(surface, lanesOf(11));
+            // The flags are 0 or 1: their sums are the counts of lanes with them set.
+            auto setLanes = [&](int w) {
+                const __m512i v = lanesOf(w);
+                return uint32_t(_mm512_test_epi32_mask(v, v));
+            };
+            lit = __builtin_popcount(setLanes(12));
+            reflective = __builtin_popcount(setLanes(13));
+            glossy = __builtin_popcount(setLanes(14));
+            special = setLanes(15);
+        } else
+#endif
         for (int i = 0; i < n; ++i) {
             const ShadeMaterial& r = records[matId[i]];
             surface[i] = r.surface;

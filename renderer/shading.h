@@ -121,6 +121,16 @@ struct ShadeMaterial {
 };
 std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials);
 
+/// Up to 32 ShadeMaterial records word by word (each of the 16 words' 32 values: two 16-lane
+/// vectors), so that a packet's lanes look up their records with one two-register permute per word
+/// (AVX-512) instead of a scalar copy per lane and word.
+struct ShadeMaterialLanes {
+    static constexpr int kMax = 32;
+    alignas(64) uint32_t word[16][kMax]; // word w of record r: word[w][r] (the bits of the float or int)
+    int count = 0;                       // records held; 0 when there are more than kMax
+    explicit ShadeMaterialLanes(const std::vector<ShadeMaterial>& records);
+};
+
 /// Everything shading reads, shared by the packet scheduler and the naive renderer.
 struct ShadingContext {
     const Scene& scene;
@@ -129,6 +139,7 @@ struct ShadingContext {
     const LightSelection& lightSelection;
     float pixelSpread = 0.0f; // angle between neighbouring samples' camera rays (texture footprints)
     const ShadeMaterial* materials = nullptr; // shadeMaterials(scene.materials), for shadePacket (null: made per call)
+    const ShadeMaterialLanes* materialLanes = nullptr; // the same records word by word (null: not used)
 };
 
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,

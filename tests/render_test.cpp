@@ -1244,3 +1244,79 @@ TEST(Shading, MaterialRecordsMarkWhatNeedsTheLaneByLanePath) {
     EXPECT_EQ(r[4].phongN, 1.0f);
     EXPECT_EQ(r[4].kd[0] + r[4].ks[0] + r[4].rf[0] + r[4].glossN, 0.0f);
 }
+
+TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
+    // Up to 32 records word by word; more than 32: none (the packet path copies lane by lane then).
+    std::vector<Material> many(40);
+    for (size_t i = 0; i < many.size(); ++i) many[i].diffuse = glm::vec3(0.01f * float(i)), many[i].phongExponent = float(i);
+    EXPECT_EQ(ShadeMaterialLanes(shadeMaterials(many)).count, 0);
+    many.resize(31); // 31 and the miss record: 32
+    std::vector<ShadeMaterial> records = shadeMaterials(many);
+    ShadeMaterialLanes table(records);
+    ASSERT_EQ(table.count, 32);
+    for (size_t r = 0; r < records.size(); ++r) {
+        uint32_t w[16];
+        std::memcpy(w, &records[r], sizeof(w));
+        for (int k = 0; k < 16; ++k) EXPECT_EQ(table.word[k][r], w[k]) << r << " " << k;
+    }
+    // A packet whose lanes hit quads of four materials (glossy metal, plain, glass, and misses):
+    // shadePacket with the table gives the copy path's results, lane for lane and bit for bit.
+    Scene scene;
+    scene.materials.resize(3);
+    scene.materials[0].diffuse = glm::vec3(0.2f), scene.materials[0].specular = glm::vec3(0.3f);
+    scene.materials[0].phongExponent = 40.0f, scene.materials[0].reflect = glm::vec3(0.5f);
+    scene.materials[0].glossExponent = 60.0f;
+    scene.materials[1].diffuse = glm::vec3(0.6f, 0.5f, 0.4f);
+    scene.materials[2].dielectric = true;
+    for (uint32_t m = 0; m < 3; ++m) {
+        scene.meshes.push_back(makeQuad({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}));
+        scene.meshes.back().material = m;
+    }
+    Light light;
+    light.center = {0.0f, 3.0f, 0.0f};
+    scene.lights = {light};
+    std::unique_ptr<Sampler> sampler = makeSampler("coop-sudoku", 16, "sudoku16");
+    ShadingSettings settings;
+    LightSelection lights(scene);
+    std::vector<ShadeMaterial> sceneRecords = shadeMaterials(scene.materials);
+    ShadeMaterialLanes sceneTable(sceneRecords);
+    ShadingContext copied{scene, *sampler, settings, lights, 0.0f, sceneRecords.data()};
+    ShadingContext permuted{scene, *sampler, settings, lights, 0.0f, sceneRecords.data(), &sceneTable};
+    int children = 0, shadows = 0;
+    for (int base = 0; base < 512; base += kPacketSize) {
+        alignas(64) RayHit16 rh{};
+        PathState st[kPacketSize];
+        for (int i = 0; i < kPacketSize; ++i) {
+            int k = base + i;
+            glm::vec3 dir = glm::normalize(glm::vec3(0.2f * std::sin(0.3f * float(k)), -1.0f, 0.1f));
+            RayHit1 r = rayOntoPlane(dir);
+            rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
+            rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
+            rh.ray.tfar[i] = r.tfar;
+            rh.hit.geomID[i] = k % 4 == 3 ? kInvalidId : uint32_t(k % 4); rh.hit.primID[i] = 0;
+            rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
+            rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+            st[i] = PathState::start(SampleKey{{k % 16, k / 16}, uint32_t(i), 0});
+        }
+        alignas(64) PacketShade p, q;
+        shadePacket(permuted, rh, st, kPacketSize, p);
+        shadePacket(copied, rh, st, kPacketSize, q);
+        for (int i = 0; i < kPacketSize; ++i) {
+            EXPECT_EQ(p.r[i], q.r[i]); EXPECT_EQ(p.g[i], q.g[i]); EXPECT_EQ(p.b[i], q.b[i]);
+            ASSERT_EQ(p.shadow[i], q.shadow[i]);
+            ASSERT_EQ(p.child[i], q.child[i]);
+            if (p.shadow[i]) {
+                ++shadows;
+                EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
+            }
+            if (p.child[i]) {
+                ++children;
+                EXPECT_EQ(p.childType[i], q.childType[i]);
+                EXPECT_EQ(p.cdx[i], q.cdx[i]); EXPECT_EQ(p.cdy[i], q.cdy[i]); EXPECT_EQ(p.cdz[i], q.cdz[i]);
+                EXPECT_EQ(p.childState[i].weight, q.childState[i].weight);
+            }
+        }
+    }
+    EXPECT_GT(shadows, 150);
+    EXPECT_GT(children, 150);
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <immintrin.h>
 #include <limits>
@@ -835,13 +836,44 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         anySpec = spec != 0;
         anyGloss = gloss != 0;
     }
-    for (int i = 0; i < n; ++i) {
-        wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
-        depth[i] = st[i].depth;
+    // The states' throughput, depth and (unless the caller has them) sample keys in SoA: a full packet
+    // with AVX-512 gathers (the same words), else lane by lane (scalar stores that the vector loops
+    // then read back stalled on store forwarding).
+    SampleLanes ownKeys;
+    bool gathered = false;
+#if defined(__AVX512F__)
+    static_assert(sizeof(PathState) == 36 && offsetof(PathState, key) == 12 && offsetof(PathState, depth) == 28,
+                  "the gathers read PathState as 9 words: weight 0-2, key 3-6, depth in the low byte of 7");
+    if (n == kPacketSize) {
+        const __m512i word = _mm512_mullo_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
+                                                _mm512_set1_epi32(9));
+        const float* base = reinterpret_cast<const float*>(st);
+        auto gatherWord = [&](int w) { // (masked: GCC 12's unmasked gather warns of an undefined operand)
+            return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, _mm512_add_epi32(word, _mm512_set1_epi32(w)),
+                                               base, 4);
+        };
+        _mm512_store_si512(wR, gatherWord(0));
+        _mm512_store_si512(wG, gatherWord(1));
+        _mm512_store_si512(wB, gatherWord(2));
+        _mm512_store_si512(depth, _mm512_and_si512(gatherWord(7), _mm512_set1_epi32(0xff)));
+        if (!cameraKeys) {
+            _mm512_store_si512(ownKeys.x, gatherWord(3));
+            _mm512_store_si512(ownKeys.y, gatherWord(4));
+            _mm512_store_si512(ownKeys.sample, gatherWord(5));
+            _mm512_store_si512(ownKeys.bounce, gatherWord(6));
+            ownKeys.summarize(n);
+        }
+        gathered = true;
+    }
+#endif
+    if (!gathered) {
+        for (int i = 0; i < n; ++i) {
+            wR[i] = st[i].weight.x; wG[i] = st[i].weight.y; wB[i] = st[i].weight.z;
+            depth[i] = st[i].depth;
+        }
+        if (!cameraKeys) ownKeys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
     }
     // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
-    SampleLanes ownKeys;
-    if (!cameraKeys) ownKeys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
     const SampleLanes& keys = cameraKeys ? *cameraKeys : ownKeys;
     assert(keys.count == n);
     if (dielectric > 0) {

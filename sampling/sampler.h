@@ -80,6 +80,21 @@ struct SampleLanes {
         bounced = bounces != 0;
         onePixelRun = (bounces | apart) == 0;
     }
+    /// What fill() finds, for n lanes whose x, y, sample and bounce the caller has written (with
+    /// vector stores: reading lanes written one by one would stall on store forwarding).
+    void summarize(int n) {
+        count = n;
+        hasPrefix_ = false;
+        uint32_t bounces = 0, apart = 0, top = 0;
+        for (int i = 0; i < n; ++i) {
+            bounces |= bounce[i];
+            apart |= uint32_t(x[i] ^ x[0]) | uint32_t(y[i] ^ y[0]) | (sample[i] ^ (sample[0] + uint32_t(i)));
+            top = top > sample[i] ? top : sample[i];
+        }
+        maxSample = top;
+        bounced = bounces != 0;
+        onePixelRun = n > 0 && (bounces | apart) == 0;
+    }
     SampleKey key(int i) const { return {{x[i], y[i]}, sample[i], bounce[i]}; }
 
   private:

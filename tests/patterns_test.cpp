@@ -322,8 +322,12 @@ TEST(PatternSampler, CameraBatchEqualsOneAtATime) {
                     for (uint32_t i = 0; i < count; ++i) {
                         SampleKey k{pixel, first + i, 0};
                         EXPECT_EQ(glm::vec2(fu[i], fv[i]), s.get2D(k, Dim::Pixel)) << spp << " " << first << " " << i;
-                        if (lens) EXPECT_EQ(glm::vec2(lu[i], lv[i]), s.get2D(k, Dim::Lens)) << spp << " " << first;
-                        if (time) EXPECT_EQ(t[i], s.get1D(k, Dim::Time)) << spp << " " << first;
+                        if (lens) {
+                            EXPECT_EQ(glm::vec2(lu[i], lv[i]), s.get2D(k, Dim::Lens)) << spp << " " << first;
+                        }
+                        if (time) {
+                            EXPECT_EQ(t[i], s.get1D(k, Dim::Time)) << spp << " " << first;
+                        }
                     }
                 }
         }

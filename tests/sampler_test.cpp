@@ -148,3 +148,39 @@ TEST(Sampler, LanesOfARunEqualTheirKeys) {
             }
         }
 }
+
+TEST(Sampler, LanesSummarizedEqualLanesFilled) {
+    // summarize() over keys written lane by lane finds what fill() finds: a run of one pixel, a run
+    // with a gap, two pixels, a bounced lane, and partial packets.
+    auto check = [](const std::vector<SampleKey>& keys) {
+        SampleLanes a, b;
+        int n = int(keys.size());
+        a.fill(n, [&](int i) -> const SampleKey& { return keys[size_t(i)]; });
+        for (int i = 0; i < n; ++i)
+            b.x[i] = keys[size_t(i)].pixel.x, b.y[i] = keys[size_t(i)].pixel.y, b.sample[i] = keys[size_t(i)].sample,
+            b.bounce[i] = keys[size_t(i)].bounce;
+        b.summarize(n);
+        EXPECT_EQ(a.count, b.count);
+        EXPECT_EQ(a.bounced, b.bounced);
+        EXPECT_EQ(a.onePixelRun, b.onePixelRun);
+        EXPECT_EQ(a.maxSample, b.maxSample);
+        const uint32_t* pa = a.hashPrefixes();
+        const uint32_t* pb = b.hashPrefixes();
+        for (int i = 0; i < n; ++i) EXPECT_EQ(pa[i], pb[i]);
+        return b;
+    };
+    std::vector<SampleKey> run, gap, pixels, bounced;
+    for (uint32_t i = 0; i < 16; ++i) {
+        run.push_back({{4, 9}, 32 + i, 0});
+        gap.push_back({{4, 9}, i < 8 ? i : i + 1, 0});
+        pixels.push_back({{int(i % 2), 9}, i, 0});
+        bounced.push_back({{4, 9}, i, i == 5 ? 2u : 0u});
+    }
+    EXPECT_TRUE(check(run).onePixelRun);
+    EXPECT_FALSE(check(gap).onePixelRun);
+    EXPECT_FALSE(check(pixels).onePixelRun);
+    SampleLanes b = check(bounced);
+    EXPECT_TRUE(b.bounced);
+    EXPECT_FALSE(b.onePixelRun);
+    EXPECT_EQ(check(std::vector<SampleKey>(run.begin(), run.begin() + 5)).maxSample, 36u);
+}

@@ -84,6 +84,17 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
         rectsOnly = rectsOnly && e.follow == 0.0f && e.lambert > 0.0f;
         lights.push_back(e);
     }
+    if (!lights.empty() && lights.size() <= size_t(kTabled)) {
+        table.resize(1);
+        Words& t = table[0];
+        for (int w = 0; w < kEntryWords; ++w)
+            for (int l = 0; l < kTabled; ++l) t.word[w][l] = 0.0f;
+        for (size_t l = 0; l < lights.size(); ++l) {
+            float w[kEntryWords];
+            std::memcpy(w, &lights[l], sizeof(w));
+            for (int k = 0; k < kEntryWords; ++k) t.word[k][l] = w[k];
+        }
+    }
 }
 
 
@@ -524,6 +535,27 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         const LightSelection::Entry e = L.lights[lo];
         return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
     }
+#if defined(__AVX512F__)
+    if (!L.table.empty()) {
+        // Each lane's light parameters by one permute per entry word from the lights' word table
+        // (the same values as reading the entries), in SoA for the pass.
+        alignas(64) float words[LightSelection::kEntryWords][kPacketSize];
+        const __m512i id = _mm512_loadu_si512(light);
+        for (int w = 0; w < LightSelection::kEntryWords; ++w)
+            _mm512_store_ps(words[w], _mm512_maskz_permutexvar_ps(0xffff, id, _mm512_load_ps(L.table[0].word[w])));
+        return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) {
+            LightSelection::Entry e;
+            e.cx = words[0][i]; e.cy = words[1][i]; e.cz = words[2][i];
+            e.ux = words[3][i]; e.uy = words[4][i]; e.uz = words[5][i];
+            e.vx = words[6][i]; e.vy = words[7][i]; e.vz = words[8][i];
+            e.nx = words[9][i]; e.ny = words[10][i]; e.nz = words[11][i];
+            e.ir = words[12][i]; e.ig = words[13][i]; e.ib = words[14][i]; e.pdf = words[15][i];
+            e.misArea = words[16][i]; e.follow = words[17][i]; e.lambert = words[18][i];
+            e.spotScale = words[19][i]; e.spotOffset = words[20][i];
+            return e;
+        });
+    }
+#endif
     // Two lights among the lanes (two-light scenes: most mixed packets): each parameter a select
     // between the two lights' (the same values as gathering them: the same bits).
     uint32_t other = light[0] == lo ? hi : lo; // the light other than lane 0's

@@ -92,8 +92,17 @@ struct LightSelection {
         float lambert;                                       // 1: cosine emitter (Rect); 0: spot ramp
         float spotScale, spotOffset;                         // emission = clamp(cos * scale + offset, 0, 1)^2
     };
+    static constexpr int kEntryWords = 21;
+    static_assert(sizeof(Entry) == kEntryWords * sizeof(float), "an Entry is its floats");
+    static constexpr int kTabled = 16; // lights the word table holds
     std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
     std::vector<Entry> lights;
+    /// The lights' entries word by word (word w of light l at word[w][l]) when there are at most 16:
+    /// a packet's lanes take their lights' parameters by one permute per word.
+    struct Words {
+        alignas(64) float word[kEntryWords][kTabled];
+    };
+    std::vector<Words> table; // one element when tabled, else empty (a vector keeps it 64-byte aligned)
     bool rectsOnly = true; // every light a rectangle (shading skips the distant and spot terms)
     /// The scene's lights, with the diameter of the scene's bounds over the whole shutter (it sizes
     /// distant lights; shutterDiameter when not given).

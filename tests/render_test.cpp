@@ -315,6 +315,72 @@ TEST(Shading, RectangleLightsOnlyTakeTheirShortPathWithTheSameValues) {
     EXPECT_FALSE(LightSelection(scene).rectsOnly);
 }
 
+TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
+    // Up to 16 lights word by word; with two and three lights (the lanes choosing among them) the
+    // packet path through the table gives what it gives without it, lane for lane and bit for bit.
+    for (int count : {2, 3}) {
+        Scene scene;
+        scene.materials.push_back(Material{});
+        scene.materials[0].diffuse = glm::vec3(0.4f, 0.3f, 0.2f);
+        scene.materials[0].reflect = glm::vec3(0.04f);
+        scene.materials[0].glossExponent = 80.0f;
+        scene.meshes.push_back(makeQuad({-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}));
+        for (int l = 0; l < count; ++l) {
+            Light light;
+            light.center = {float(l) - 1.0f, 2.0f + float(l), 0.5f * float(l)};
+            light.size = {0.5f + 0.2f * float(l), 0.4f};
+            light.intensity = {4.0f + 3.0f * float(l), 3.0f + 2.0f * float(l), 2.0f + float(l)};
+            scene.lights.push_back(light);
+        }
+        LightSelection tabled(scene), untabled(scene);
+        ASSERT_EQ(tabled.table.size(), 1u);
+        for (int l = 0; l < count; ++l) {
+            float w[LightSelection::kEntryWords];
+            std::memcpy(w, &tabled.lights[size_t(l)], sizeof(w));
+            for (int k = 0; k < LightSelection::kEntryWords; ++k) EXPECT_EQ(tabled.table[0].word[k][l], w[k]);
+        }
+        untabled.table.clear();
+        std::unique_ptr<Sampler> sampler = makeSampler("coop-sudoku", 16, "sudoku16");
+        ShadingSettings settings;
+        const std::vector<ShadeMaterial> records = shadeMaterials(scene.materials);
+        ShadingContext a{scene, *sampler, settings, tabled, 0.0f, records.data()};
+        ShadingContext b{scene, *sampler, settings, untabled, 0.0f, records.data()};
+        std::vector<int> perLight(size_t(count), 0);
+        for (int base = 0; base < 1024; base += kPacketSize) {
+            alignas(64) RayHit16 rh{};
+            PathState st[kPacketSize];
+            for (int i = 0; i < kPacketSize; ++i) {
+                int k = base + i;
+                glm::vec3 dir = glm::normalize(glm::vec3(0.3f * std::sin(0.1f * float(k)), -1.0f, 0.2f));
+                RayHit1 r = rayOntoPlane(dir);
+                rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
+                rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
+                rh.ray.tfar[i] = r.tfar;
+                rh.hit.geomID[i] = 0; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
+                rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+                st[i] = PathState::start(SampleKey{{k % 32, k / 32}, uint32_t(i), 0});
+            }
+            alignas(64) PacketShade p, q;
+            shadePacket(a, rh, st, kPacketSize, p);
+            shadePacket(b, rh, st, kPacketSize, q);
+            for (int i = 0; i < kPacketSize; ++i) {
+                ASSERT_EQ(p.shadow[i], q.shadow[i]);
+                if (!p.shadow[i]) continue;
+                ASSERT_EQ(p.shadowLight[i], q.shadowLight[i]);
+                perLight[p.shadowLight[i]] += 1;
+                EXPECT_EQ(p.sox[i], q.sox[i]); EXPECT_EQ(p.soy[i], q.soy[i]); EXPECT_EQ(p.soz[i], q.soz[i]);
+                EXPECT_EQ(p.sdx[i], q.sdx[i]); EXPECT_EQ(p.sdy[i], q.sdy[i]); EXPECT_EQ(p.sdz[i], q.sdz[i]);
+                EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
+            }
+        }
+        for (int l = 0; l < count; ++l) EXPECT_GT(perLight[size_t(l)], 20) << count << " lights, light " << l;
+    }
+    // More than 16 lights: no table (the lanes' entries are read one by one).
+    Scene many;
+    many.lights.resize(17);
+    EXPECT_TRUE(LightSelection(many).table.empty());
+}
+
 TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
     // A weak mirror (F = 0.05 at normal incidence) under a roulette threshold of 0.25: about
     // F / 0.25 of the lanes trace a reflection ray, each carrying 0.25, so the mean weight stays F

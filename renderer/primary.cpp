@@ -13,7 +13,8 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::i
     float* ly = out.lensY + lane;
     float* t = out.time + lane;
     bool lens = opt.useLens && !opt.pinhole;
-    sampler.getCameraBatch(pixel, first, uint32_t(count), fx, fy, lens ? lx : nullptr, ly, opt.useTime ? t : nullptr);
+    sampler.getCameraBatch(pixel, first, uint32_t(count), fx, fy, lens ? lx : nullptr, ly,
+                           opt.useTime ? t : nullptr);
     for (int i = 0; i < count; ++i) fx[i] = float(pixel.x) + fx[i], fy[i] = float(pixel.y) + fy[i];
     if (!lens)
         for (int i = 0; i < count; ++i) lx[i] = ly[i] = 0.0f;

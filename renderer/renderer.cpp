@@ -639,8 +639,10 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
         static thread_local Worker::Buffers buffers;
         for (auto& q : buffers.queue) q.clear();
         for (auto& q : buffers.shadowQueue) q.clear();
-        Worker w{*tracer_, ShadingContext{scene_, *sampler, rs, lightSelection, pixelSpread, shadeRecords.data(), &shadeLanes}, {}, rs.timeRayTypes,
-                 uint32_t(rs.timingStride - 1), hashWords(uint32_t(tile), 0x74696d65u), {}, {}, {}, buffers};
+        ShadingContext shading{scene_, *sampler, rs, lightSelection, pixelSpread, shadeRecords.data(),
+                               &shadeLanes};
+        Worker w{*tracer_, shading, {}, rs.timeRayTypes, uint32_t(rs.timingStride - 1),
+                 hashWords(uint32_t(tile), 0x74696d65u), {}, {}, {}, buffers};
         int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
         int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
         // Packets march one volume ray each, from the eye through a point of the tile: none where

@@ -320,7 +320,8 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
     float yx, yy, yz;
     if constexpr (Rects) {
-        yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy, yz = l.cz + l.uz * sx + l.vz * sy;
+        yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy;
+        yz = l.cz + l.uz * sx + l.vz * sy;
     } else {
         yx = l.cx + l.follow * px + l.ux * sx + l.vx * sy, yy = l.cy + l.follow * py + l.uy * sx + l.vy * sy,
         yz = l.cz + l.follow * pz + l.uz * sx + l.vz * sy;
@@ -506,11 +507,10 @@ struct LanesIn {
 template <bool Spec, bool Gloss, bool Rects, class EntryOf>
 __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, PacketShade& __restrict o, EntryOf entryOf) {
     for (int i = 0; i < n; ++i) {
-        LightLane l = lightLane<Spec, Gloss, Rects>(in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i],
-                                             in.gy[i], in.gz[i], in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i],
-                                             in.wB[i], in.kdR[i], in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i], in.ksB[i],
-                                             in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i], in.glossN[i], entryOf(i),
-                                             in.lu[i], in.lv[i]);
+        LightLane l = lightLane<Spec, Gloss, Rects>(
+            in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i], in.gy[i], in.gz[i], in.dx[i],
+            in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i], in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i],
+            in.ksB[i], in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i], in.glossN[i], entryOf(i), in.lu[i], in.lv[i]);
         o.sox[i] = l.ox; o.soy[i] = l.oy; o.soz[i] = l.oz;
         o.sdx[i] = l.dx; o.sdy[i] = l.dy; o.sdz[i] = l.dz;
         o.scr[i] = l.r; o.scg[i] = l.g; o.scb[i] = l.b;
@@ -533,7 +533,8 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     }
     if (lo == hi) {
         const LightSelection::Entry e = L.lights[lo];
-        return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int) -> const LightSelection::Entry& { return e; });
+        auto same = [&](int) -> const LightSelection::Entry& { return e; };
+        return lightPass<Spec, Gloss, Rects>(in, n, ll, same);
     }
 #if defined(__AVX512F__)
     if (!L.table.empty()) {
@@ -542,7 +543,8 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         alignas(64) float words[LightSelection::kEntryWords][kPacketSize];
         const __m512i id = _mm512_loadu_si512(light);
         for (int w = 0; w < LightSelection::kEntryWords; ++w)
-            _mm512_store_ps(words[w], _mm512_maskz_permutexvar_ps(0xffff, id, _mm512_load_ps(L.table[0].word[w])));
+            _mm512_store_ps(words[w],
+                            _mm512_maskz_permutexvar_ps(0xffff, id, _mm512_load_ps(L.table[0].word[w])));
         return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) {
             LightSelection::Entry e;
             e.cx = words[0][i]; e.cy = words[1][i]; e.cz = words[2][i];
@@ -583,13 +585,14 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     alignas(64) uint32_t lanes[kPacketSize];
     std::memcpy(lanes, light, sizeof(uint32_t) * size_t(n));
     const LightSelection::Entry* entries = L.lights.data();
-    lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) -> const LightSelection::Entry& { return entries[lanes[i]]; });
+    auto own = [&](int i) -> const LightSelection::Entry& { return entries[lanes[i]]; };
+    lightPass<Spec, Gloss, Rects>(in, n, ll, own);
 }
 
 /// lightLanes in the variant that skips what no lane or light needs.
 template <bool Rects>
-void lightLanesOf(bool anySpec, bool anyGloss, const LightSelection& L, const uint32_t* light, int n, const LanesIn& in,
-                  PacketShade& out) {
+void lightLanesOf(bool anySpec, bool anyGloss, const LightSelection& L, const uint32_t* light, int n,
+                  const LanesIn& in, PacketShade& out) {
     if (anySpec && anyGloss) lightLanes<true, true, Rects>(L, light, n, in, out);
     else if (anySpec) lightLanes<true, false, Rects>(L, light, n, in, out);
     else if (anyGloss) lightLanes<false, true, Rects>(L, light, n, in, out);
@@ -636,7 +639,8 @@ std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials
     return out;
 }
 
-static_assert(sizeof(ShadeMaterial) == 16 * sizeof(uint32_t), "ShadeMaterialLanes copies a record as 16 words");
+static_assert(sizeof(ShadeMaterial) == 16 * sizeof(uint32_t),
+              "ShadeMaterialLanes copies a record as 16 words");
 
 ShadeMaterialLanes::ShadeMaterialLanes(const std::vector<ShadeMaterial>& records) : word{} {
     if (records.size() > size_t(kMax)) return;
@@ -809,7 +813,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             const ShadeMaterialLanes& T = *ctx.materialLanes;
             const __m512i id = _mm512_load_si512(matId);
             auto lanesOf = [&](int w) {
-                return _mm512_maskz_permutex2var_epi32(0xffff, _mm512_load_si512(T.word[w]), id, _mm512_load_si512(T.word[w] + 16));
+                return _mm512_maskz_permutex2var_epi32(0xffff, _mm512_load_si512(T.word[w]), id,
+                                                       _mm512_load_si512(T.word[w] + 16));
             };
             float* floats[11] = {kdR, kdG, kdB, ksR, ksG, ksB, rfR, rfG, rfB, phongN, glossN};
             for (int w = 0; w < 11; ++w) _mm512_store_si512(floats[w], lanesOf(w));
@@ -874,15 +879,16 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     SampleLanes ownKeys;
     bool gathered = false;
 #if defined(__AVX512F__)
-    static_assert(sizeof(PathState) == 36 && offsetof(PathState, key) == 12 && offsetof(PathState, depth) == 28,
+    static_assert(sizeof(PathState) == 36 && offsetof(PathState, key) == 12 &&
+                      offsetof(PathState, depth) == 28,
                   "the gathers read PathState as 9 words: weight 0-2, key 3-6, depth in the low byte of 7");
     if (n == kPacketSize) {
-        const __m512i word = _mm512_mullo_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
-                                                _mm512_set1_epi32(9));
+        const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+        const __m512i word = _mm512_mullo_epi32(lane, _mm512_set1_epi32(9));
         const float* base = reinterpret_cast<const float*>(st);
         auto gatherWord = [&](int w) { // (masked: GCC 12's unmasked gather warns of an undefined operand)
-            return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, _mm512_add_epi32(word, _mm512_set1_epi32(w)),
-                                               base, 4);
+            const __m512i at = _mm512_add_epi32(word, _mm512_set1_epi32(w));
+            return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, at, base, 4);
         };
         _mm512_store_si512(wR, gatherWord(0));
         _mm512_store_si512(wG, gatherWord(1));

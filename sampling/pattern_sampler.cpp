@@ -185,12 +185,13 @@ void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count
     if (count > 0) batch2D(pixel, first, count, d, u, v);
 }
 
-void PatternSampler::getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, float* pixelU, float* pixelV,
-                                    float* lensU, float* lensV, float* time) const {
+void PatternSampler::getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, float* pixelU,
+                                    float* pixelV, float* lensU, float* lensV, float* time) const {
     if (count == 0) return;
     // Samples in one round of the value tables (a packet's at 16 spp and any count below): a table
     // copy per component; otherwise one value at a time, through batch2D and batch1D.
-    if (!contiguous(first, count)) return Sampler::getCameraBatch(pixel, first, count, pixelU, pixelV, lensU, lensV, time);
+    if (!contiguous(first, count))
+        return Sampler::getCameraBatch(pixel, first, count, pixelU, pixelV, lensU, lensV, time);
     auto index = [&](Dim d) { return cameraIndex(pixel.x, pixel.y, first, uint32_t(d)); };
     uint32_t k = index(Dim::Pixel);
     copyFloats(pixelU, &valuesU_[0][k], count);

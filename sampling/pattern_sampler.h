@@ -26,8 +26,8 @@ class PatternSampler final : public Sampler {
                     float* v) const override;
     void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                     float* out) const override;
-    void getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, float* pixelU, float* pixelV, float* lensU,
-                        float* lensV, float* time) const override;
+    void getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, float* pixelU, float* pixelV,
+                        float* lensU, float* lensV, float* time) const override;
     void get2DLanes(const SampleLanes& lanes, Dim dim, float* u, float* v) const override;
     void get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const override;
     /// The pattern (0..15) pixel (x, y) uses for 2D dimension `dim` in its first 16 samples.

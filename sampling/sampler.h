@@ -131,8 +131,8 @@ class Sampler {
     /// The camera-ray values of samples [first, first + count) of one pixel at bounce 0, in one call:
     /// Pixel into (pixelU, pixelV), Lens into (lensU, lensV) unless lensU is null, Time into `time`
     /// unless it is null; the values get2DBatch and get1DBatch give.
-    virtual void getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, float* pixelU, float* pixelV,
-                                float* lensU, float* lensV, float* time) const {
+    virtual void getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, float* pixelU,
+                                float* pixelV, float* lensU, float* lensV, float* time) const {
         get2DBatch(pixel, first, count, 0, Dim::Pixel, pixelU, pixelV);
         if (lensU) get2DBatch(pixel, first, count, 0, Dim::Lens, lensU, lensV);
         if (time) get1DBatch(pixel, first, count, 0, Dim::Time, time);
@@ -195,7 +195,8 @@ inline float hashedUniform(int32_t x, int32_t y, uint32_t sample, uint32_t bounc
     return bitsToUnitFloat(hashWords(uint32_t(x), uint32_t(y), sample, dim | (bounce << 8) | (component << 16), seed));
 }
 /// hashedUniform from its key's hash prefix (SampleLanes::hashPrefixes): the same value.
-inline float hashedUniformAfter(uint32_t prefix, uint32_t bounce, uint32_t dim, uint32_t component, uint32_t seed) {
+inline float hashedUniformAfter(uint32_t prefix, uint32_t bounce, uint32_t dim, uint32_t component,
+                                uint32_t seed) {
     return bitsToUnitFloat(hashWordsAfter3(prefix, dim | (bounce << 8) | (component << 16), seed));
 }
 inline float hashedUniform(const SampleKey& key, uint32_t dim, uint32_t component, uint32_t seed) {

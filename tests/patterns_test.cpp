@@ -318,10 +318,12 @@ TEST(PatternSampler, CameraBatchEqualsOneAtATime) {
                 for (int parts = 0; parts < 4; ++parts) {
                     float fu[16], fv[16], lu[16], lv[16], t[16];
                     bool lens = parts & 1, time = parts & 2;
-                    s.getCameraBatch(pixel, first, count, fu, fv, lens ? lu : nullptr, lv, time ? t : nullptr);
+                    s.getCameraBatch(pixel, first, count, fu, fv, lens ? lu : nullptr, lv,
+                                     time ? t : nullptr);
                     for (uint32_t i = 0; i < count; ++i) {
                         SampleKey k{pixel, first + i, 0};
-                        EXPECT_EQ(glm::vec2(fu[i], fv[i]), s.get2D(k, Dim::Pixel)) << spp << " " << first << " " << i;
+                        EXPECT_EQ(glm::vec2(fu[i], fv[i]), s.get2D(k, Dim::Pixel))
+                            << spp << " " << first << " " << i;
                         if (lens) {
                             EXPECT_EQ(glm::vec2(lu[i], lv[i]), s.get2D(k, Dim::Lens)) << spp << " " << first;
                         }

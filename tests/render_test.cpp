@@ -44,6 +44,27 @@ RayHit1 rayOntoPlane(glm::vec3 dir) {
     return r;
 }
 
+/// Lane i of a packet: rayOntoPlane(dir), its hit on mesh geomID (kInvalidId: a miss).
+void setPlaneLane(RayHit16& rh, int i, glm::vec3 dir, uint32_t geomID = 0) {
+    RayHit1 r = rayOntoPlane(dir);
+    rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
+    rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
+    rh.ray.tfar[i] = r.tfar;
+    rh.hit.geomID[i] = geomID; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
+    rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+}
+
+/// Expects lane i's shadow rays of p and q to be the same, bit for bit; true when it has one.
+bool expectSameShadowRay(const PacketShade& p, const PacketShade& q, int i) {
+    EXPECT_EQ(p.shadow[i], q.shadow[i]) << i;
+    if (!p.shadow[i]) return false;
+    EXPECT_EQ(p.shadowLight[i], q.shadowLight[i]);
+    EXPECT_EQ(p.sox[i], q.sox[i]); EXPECT_EQ(p.soy[i], q.soy[i]); EXPECT_EQ(p.soz[i], q.soz[i]);
+    EXPECT_EQ(p.sdx[i], q.sdx[i]); EXPECT_EQ(p.sdy[i], q.sdy[i]); EXPECT_EQ(p.sdz[i], q.sdz[i]);
+    EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
+    return true;
+}
+
 void translateScene(Scene& s, glm::vec3 d) {
     for (Mesh& m : s.meshes) {
         for (auto& p : m.positions) p += d;
@@ -280,28 +301,15 @@ TEST(Shading, RectangleLightsOnlyTakeTheirShortPathWithTheSameValues) {
         PathState st[kPacketSize];
         for (int i = 0; i < kPacketSize; ++i) {
             int k = base + i;
-            glm::vec3 dir = glm::normalize(glm::vec3(0.3f * std::sin(0.1f * float(k)), -1.0f, 0.2f * std::cos(0.07f * float(k))));
-            RayHit1 r = rayOntoPlane(dir);
-            rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
-            rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
-            rh.ray.tfar[i] = r.tfar;
-            rh.hit.geomID[i] = 0; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
-            rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+            float wobble = 0.3f * std::sin(0.1f * float(k)), tilt = 0.2f * std::cos(0.07f * float(k));
+            setPlaneLane(rh, i, glm::normalize(glm::vec3(wobble, -1.0f, tilt)));
             st[i] = PathState::start(SampleKey{{k % 32, k / 32}, uint32_t(i), 0});
         }
         alignas(64) PacketShade p, q;
         shadePacket(withRects, rh, st, kPacketSize, p);
         shadePacket(withGeneral, rh, st, kPacketSize, q);
-        for (int i = 0; i < kPacketSize; ++i) {
-            ASSERT_EQ(p.shadow[i], q.shadow[i]);
-            if (!p.shadow[i]) continue;
-            ++shadows;
-            second += p.shadowLight[i] == 1;
-            EXPECT_EQ(p.shadowLight[i], q.shadowLight[i]);
-            EXPECT_EQ(p.sox[i], q.sox[i]); EXPECT_EQ(p.soy[i], q.soy[i]); EXPECT_EQ(p.soz[i], q.soz[i]);
-            EXPECT_EQ(p.sdx[i], q.sdx[i]); EXPECT_EQ(p.sdy[i], q.sdy[i]); EXPECT_EQ(p.sdz[i], q.sdz[i]);
-            EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
-        }
+        for (int i = 0; i < kPacketSize; ++i)
+            if (expectSameShadowRay(p, q, i)) ++shadows, second += p.shadowLight[i] == 1;
     }
     EXPECT_GT(shadows, 900);
     EXPECT_GT(second, 20); // both lights were sampled
@@ -351,27 +359,14 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
             PathState st[kPacketSize];
             for (int i = 0; i < kPacketSize; ++i) {
                 int k = base + i;
-                glm::vec3 dir = glm::normalize(glm::vec3(0.3f * std::sin(0.1f * float(k)), -1.0f, 0.2f));
-                RayHit1 r = rayOntoPlane(dir);
-                rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
-                rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
-                rh.ray.tfar[i] = r.tfar;
-                rh.hit.geomID[i] = 0; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
-                rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+                setPlaneLane(rh, i, glm::normalize(glm::vec3(0.3f * std::sin(0.1f * float(k)), -1.0f, 0.2f)));
                 st[i] = PathState::start(SampleKey{{k % 32, k / 32}, uint32_t(i), 0});
             }
             alignas(64) PacketShade p, q;
             shadePacket(a, rh, st, kPacketSize, p);
             shadePacket(b, rh, st, kPacketSize, q);
-            for (int i = 0; i < kPacketSize; ++i) {
-                ASSERT_EQ(p.shadow[i], q.shadow[i]);
-                if (!p.shadow[i]) continue;
-                ASSERT_EQ(p.shadowLight[i], q.shadowLight[i]);
-                perLight[p.shadowLight[i]] += 1;
-                EXPECT_EQ(p.sox[i], q.sox[i]); EXPECT_EQ(p.soy[i], q.soy[i]); EXPECT_EQ(p.soz[i], q.soz[i]);
-                EXPECT_EQ(p.sdx[i], q.sdx[i]); EXPECT_EQ(p.sdy[i], q.sdy[i]); EXPECT_EQ(p.sdz[i], q.sdz[i]);
-                EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
-            }
+            for (int i = 0; i < kPacketSize; ++i)
+                if (expectSameShadowRay(p, q, i)) perLight[p.shadowLight[i] % uint32_t(count)] += 1;
         }
         for (int l = 0; l < count; ++l) EXPECT_GT(perLight[size_t(l)], 20) << count << " lights, light " << l;
     }
@@ -1314,7 +1309,8 @@ TEST(Shading, MaterialRecordsMarkWhatNeedsTheLaneByLanePath) {
 TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
     // Up to 32 records word by word; more than 32: none (the packet path copies lane by lane then).
     std::vector<Material> many(40);
-    for (size_t i = 0; i < many.size(); ++i) many[i].diffuse = glm::vec3(0.01f * float(i)), many[i].phongExponent = float(i);
+    for (size_t i = 0; i < many.size(); ++i)
+        many[i].diffuse = glm::vec3(0.01f * float(i)), many[i].phongExponent = float(i);
     EXPECT_EQ(ShadeMaterialLanes(shadeMaterials(many)).count, 0);
     many.resize(31); // 31 and the miss record: 32
     std::vector<ShadeMaterial> records = shadeMaterials(many);
@@ -1354,14 +1350,8 @@ TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
         PathState st[kPacketSize];
         for (int i = 0; i < kPacketSize; ++i) {
             int k = base + i;
-            glm::vec3 dir = glm::normalize(glm::vec3(0.2f * std::sin(0.3f * float(k)), -1.0f, 0.1f));
-            RayHit1 r = rayOntoPlane(dir);
-            rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
-            rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
-            rh.ray.tfar[i] = r.tfar;
-            rh.hit.geomID[i] = k % 4 == 3 ? kInvalidId : uint32_t(k % 4); rh.hit.primID[i] = 0;
-            rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
-            rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+            setPlaneLane(rh, i, glm::normalize(glm::vec3(0.2f * std::sin(0.3f * float(k)), -1.0f, 0.1f)),
+                         k % 4 == 3 ? kInvalidId : uint32_t(k % 4));
             st[i] = PathState::start(SampleKey{{k % 16, k / 16}, uint32_t(i), 0});
         }
         alignas(64) PacketShade p, q;
@@ -1369,12 +1359,8 @@ TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
         shadePacket(copied, rh, st, kPacketSize, q);
         for (int i = 0; i < kPacketSize; ++i) {
             EXPECT_EQ(p.r[i], q.r[i]); EXPECT_EQ(p.g[i], q.g[i]); EXPECT_EQ(p.b[i], q.b[i]);
-            ASSERT_EQ(p.shadow[i], q.shadow[i]);
             ASSERT_EQ(p.child[i], q.child[i]);
-            if (p.shadow[i]) {
-                ++shadows;
-                EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
-            }
+            shadows += expectSameShadowRay(p, q, i);
             if (p.child[i]) {
                 ++children;
                 EXPECT_EQ(p.childType[i], q.childType[i]);

@@ -156,9 +156,10 @@ TEST(Sampler, LanesSummarizedEqualLanesFilled) {
         SampleLanes a, b;
         int n = int(keys.size());
         a.fill(n, [&](int i) -> const SampleKey& { return keys[size_t(i)]; });
-        for (int i = 0; i < n; ++i)
-            b.x[i] = keys[size_t(i)].pixel.x, b.y[i] = keys[size_t(i)].pixel.y, b.sample[i] = keys[size_t(i)].sample,
-            b.bounce[i] = keys[size_t(i)].bounce;
+        for (int i = 0; i < n; ++i) {
+            const SampleKey& k = keys[size_t(i)];
+            b.x[i] = k.pixel.x, b.y[i] = k.pixel.y, b.sample[i] = k.sample, b.bounce[i] = k.bounce;
+        }
         b.summarize(n);
         EXPECT_EQ(a.count, b.count);
         EXPECT_EQ(a.bounced, b.bounced);

@@ -249,10 +249,12 @@ TEST(FastMath, Log2AndPowMatchLibm) {
     EXPECT_EQ(fastLog2(1.0f), 0.0f);
     EXPECT_EQ(fastLog2(8.0f), 3.0f);
     // Either side of sqrt(2), where the mantissa moves to the next octave, and a denormal-free low end.
-    for (uint32_t b : {0x3fb504f2u, 0x3fb504f3u, 0x3fb504f4u, 0x3f3504f3u, 0x3f3504f4u, 0x00800000u, 0x7f7fffffu}) {
+    for (uint32_t b : {0x3fb504f2u, 0x3fb504f3u, 0x3fb504f4u, 0x3f3504f3u, 0x3f3504f4u, 0x00800000u,
+                       0x7f7fffffu}) {
         float x;
         std::memcpy(&x, &b, 4);
-        EXPECT_NEAR(fastLog2(x), std::log2(double(x)), 2e-7 * std::max(1.0, std::abs(std::log2(double(x))))) << b;
+        double l = std::log2(double(x));
+        EXPECT_NEAR(fastLog2(x), l, 2e-7 * std::max(1.0, std::abs(l))) << b;
     }
     // The Phong lobes' pow: cosines in (0, 1] to exponents up to 2048.
     for (float n : {1.0f, 20.0f, 80.0f, 300.0f, 2048.0f})

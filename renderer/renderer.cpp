@@ -4,6 +4,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <immintrin.h>
 #include <mutex>
@@ -84,6 +85,50 @@ inline void addColorRun(glm::vec3* dst, const float* r, const float* g, const fl
     }
 #endif
     for (int i = 0; i < n; ++i) dst[i] += glm::vec3(r[i], g[i], b[i]);
+}
+
+/// The 144 words of 16 consecutive camera-ray path states as restart() writes them, with each
+/// state's sample index for its sample word (0 to 15) and the pixel left out: per 16-word vector,
+/// the words and which of them are the sample, the pixel's x and its y.
+struct StateRun {
+    static constexpr int kWords = 9; // a PathState: weight 0-2, pixel 3-4, sample 5, bounce 6, counts 7, pdf 8
+    alignas(64) int32_t word[kWords][16];
+    uint16_t sample[kWords], x[kWords], y[kWords];
+    constexpr StateRun() : word{}, sample{}, x{}, y{} {
+        for (int v = 0; v < kWords; ++v)
+            for (int j = 0; j < 16; ++j) {
+                int w = 16 * v + j, state = w / kWords, field = w % kWords;
+                word[v][j] = field <= 2 ? 0x3f800000 : (field == 5 ? state : 0); // 1.0f, sample offset, zeros
+                if (field == 5) sample[v] = uint16_t(sample[v] | (1u << j));
+                if (field == 3) x[v] = uint16_t(x[v] | (1u << j));
+                if (field == 4) y[v] = uint16_t(y[v] | (1u << j));
+            }
+    }
+};
+[[maybe_unused]] constexpr StateRun kStateRun{};
+
+/// The path states of camera rays for samples s0, s0 + 1, ... of one pixel, as restart() makes them:
+/// a full packet with AVX-512 in nine vector stores, otherwise state by state.
+inline void restartRun(PathState* states, glm::ivec2 pixel, uint32_t s0, int n) {
+#if defined(__AVX512F__)
+    static_assert(sizeof(PathState) == StateRun::kWords * 4 && offsetof(PathState, key) == 12 &&
+                      offsetof(PathState, depth) == 28 && offsetof(PathState, lobePdf) == 32,
+                  "StateRun lays a PathState out as 9 words");
+    if (n == kPacketSize) {
+        const __m512i first = _mm512_set1_epi32(int32_t(s0)), px = _mm512_set1_epi32(pixel.x),
+                      py = _mm512_set1_epi32(pixel.y);
+        char* out = reinterpret_cast<char*>(states);
+        for (int v = 0; v < StateRun::kWords; ++v) {
+            __m512i w = _mm512_load_si512(kStateRun.word[v]);
+            w = _mm512_mask_add_epi32(w, __mmask16(kStateRun.sample[v]), w, first);
+            w = _mm512_mask_mov_epi32(w, __mmask16(kStateRun.x[v]), px);
+            w = _mm512_mask_mov_epi32(w, __mmask16(kStateRun.y[v]), py);
+            _mm512_storeu_si512(out + 64 * v, w);
+        }
+        return;
+    }
+#endif
+    for (int i = 0; i < n; ++i) states[i].restart(SampleKey{pixel, s0 + uint32_t(i), 0});
 }
 
 /// What a queued shadow ray carries besides its fields: nothing (NoPayload).
@@ -689,7 +734,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                     if (block == 1) {
                         // One pixel's consecutive samples (a packet never leaves its block).
                         uint32_t s0 = first + uint32_t(sampleAt);
-                        for (int i = 0; i < n; ++i) states[i].restart(SampleKey{p0, s0 + uint32_t(i), 0});
+                        restartRun(states, p0, s0, n);
                         lanes.setRun(p0, s0, n);
                         sampleAt += n;
                         if (sampleAt == count) sampleAt = 0, ++pixelAt;

@@ -256,7 +256,10 @@ std::pair<int, std::string> compareBuilds(const std::string& args) {
 TEST(Scripts, CompareBuildsSaysWhetherTheImagesAreTheSame) {
     // One binary against itself: byte-identical images, a new / old ratio and frame / Embree for both; against a
     // wrapper that renders with a lens: the images differ. Bad arguments: one error line, exit 2.
-    const std::string cornell = std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json --res 32x32 --spp 4";
+    // (Every packet timed: a sampled estimate of Embree's share, from the few packets of so small a render,
+    // can come out above the tiles' time.)
+    const std::string cornell =
+        std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json --res 32x32 --spp 4 --timing-stride 1";
     auto [rc, out] = compareBuilds(std::string("-n 2 ") + DRT_RENDER_BIN + " " + DRT_RENDER_BIN + " " + cornell);
     ASSERT_EQ(rc, 0) << out;
     EXPECT_NE(out.find("images byte-identical: yes"), std::string::npos) << out;

@@ -388,6 +388,11 @@ struct Worker {
         }
     }
 
+    /// Adds n lanes' colours (SoA) to their samples' radiance.
+    void addToSlots(const uint16_t* slots, const float* r, const float* g, const float* b, int n) {
+        for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(r[i], g[i], b[i]);
+    }
+
     void count(RayType t, int active) {
         stats.rays[size_t(t)] += uint64_t(active);
         stats.packets[size_t(t)] += 1;
@@ -431,7 +436,7 @@ struct Worker {
             assert(slots[n - 1] == slots[0] + n - 1);
             addColorRun(&radiance[slots[0]], res.r, res.g, res.b, n);
         } else {
-            for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(res.r[i], res.g[i], res.b[i]);
+            addToSlots(slots, res.r, res.g, res.b, n);
         }
         // The lanes with a shadow ray and with a child as bit masks (vectorised), queued by light and
         // by type in lane order.
@@ -486,7 +491,7 @@ struct Worker {
             g[i] = open ? cg[i] : 0.0f;
             b[i] = open ? cb[i] : 0.0f;
         }
-        for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(r[i], g[i], b[i]);
+        addToSlots(slots, r, g, b, n);
         q.pop(size_t(n));
     }
 

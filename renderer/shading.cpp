@@ -21,6 +21,19 @@ float maxComponent(glm::vec3 v) { return std::max(v.x, std::max(v.y, v.z)); }
 
 glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) { return a * (1.0f - t) + b * t; }
 
+/// Lays records of 4-byte words out word by word, word w of record r at table[w][r], for the
+/// packet loops' permutes (ShadeMaterialLanes, LightSelection::table).
+template <class Record, class Word, int Words, int Columns>
+void layOutByWord(const std::vector<Record>& records, Word (&table)[Words][Columns]) {
+    static_assert(sizeof(Record) == Words * sizeof(Word), "a record is its words");
+    assert(records.size() <= size_t(Columns));
+    for (size_t r = 0; r < records.size(); ++r) {
+        Word w[Words];
+        std::memcpy(w, &records[r], sizeof(w));
+        for (int k = 0; k < Words; ++k) table[k][r] = w[k];
+    }
+}
+
 } // namespace
 
 
@@ -85,15 +98,8 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
         lights.push_back(e);
     }
     if (!lights.empty() && lights.size() <= size_t(kTabled)) {
-        table.resize(1);
-        Words& t = table[0];
-        for (int w = 0; w < kEntryWords; ++w)
-            for (int l = 0; l < kTabled; ++l) t.word[w][l] = 0.0f;
-        for (size_t l = 0; l < lights.size(); ++l) {
-            float w[kEntryWords];
-            std::memcpy(w, &lights[l], sizeof(w));
-            for (int k = 0; k < kEntryWords; ++k) t.word[k][l] = w[k];
-        }
+        table.resize(1); // (zeroed)
+        layOutByWord(lights, table[0].word);
     }
 }
 
@@ -639,17 +645,10 @@ std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials
     return out;
 }
 
-static_assert(sizeof(ShadeMaterial) == 16 * sizeof(uint32_t),
-              "ShadeMaterialLanes copies a record as 16 words");
-
 ShadeMaterialLanes::ShadeMaterialLanes(const std::vector<ShadeMaterial>& records) : word{} {
     if (records.size() > size_t(kMax)) return;
     count = int(records.size());
-    for (size_t r = 0; r < records.size(); ++r) {
-        uint32_t w[16];
-        std::memcpy(w, &records[r], sizeof(w));
-        for (int k = 0; k < 16; ++k) word[k][r] = w[k];
-    }
+    layOutByWord(records, word);
 }
 
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
@@ -1021,27 +1020,26 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         glm::vec3 e = glm::vec3(fR[i], fG[i], fB[i]) * environmentRadiance(scene.environment, {glX[i], glY[i], glZ[i]});
         out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
     }
+    // The traced lanes' rays: without a glass lane's child to keep, written over every lane
+    // (vectorised; only those with child set are read), else lane by lane; then their path states.
     if (tracedMask && dielectric == 0) {
-        // No glass lane's child to keep: every lane's reflection ray written (vectorised; only
-        // those with child set are read), the path states of the traced lanes one by one.
         for (int i = 0; i < n; ++i) {
             out.child[i] = traced[i];
             out.childType[i] = RayType::Reflection;
             out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
             out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
         }
+    } else {
         for (uint32_t m = tracedMask; m; m &= m - 1) {
             int i = __builtin_ctz(m);
-            setChildState(out.childState[i], st[i], {fR[i], fG[i], fB[i]}, glPdf[i]);
+            out.child[i] = 1;
+            out.childType[i] = RayType::Reflection;
+            out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
+            out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
         }
-        return;
     }
     for (uint32_t m = tracedMask; m; m &= m - 1) {
         int i = __builtin_ctz(m);
-        out.child[i] = 1;
-        out.childType[i] = RayType::Reflection;
-        out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
-        out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
         setChildState(out.childState[i], st[i], {fR[i], fG[i], fB[i]}, glPdf[i]);
     }
 }

@@ -57,6 +57,7 @@ if(DRT_BUILD_VIEWER)
   pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 endif()
 
+add_subdirectory(common)
 add_subdirectory(sampling)
 add_subdirectory(volumes)
 add_subdirectory(renderer)

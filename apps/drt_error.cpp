@@ -6,9 +6,9 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/options.h"
-#include "renderer/metrics.h"
+#include "renderer/film/metrics.h"
 #include "renderer/renderer.h"
-#include "sampling/error.h"
+#include "common/error.h"
 #include "sampling/patterns.h"
 
 namespace {

@@ -17,7 +17,7 @@
 
 #include "apps/options.h"
 #include "renderer/renderer.h"
-#include "sampling/error.h"
+#include "common/error.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
-#include "sampling/error.h"
+#include "common/error.h"
 
 namespace drt {
 

@@ -1,7 +1,17 @@
+# The render core, in folders by stage (docs/architecture.md): scene/ (model and loaders, no Embree),
+# trace/ (the Embree boundary), kernels/ (lane formulas both twins run), integrator/ (packet and naive),
+# film/ (filter, accumulation, images), and the facade renderer.{h,cpp}.
 add_library(drt_renderer STATIC
-  scene.cpp scene_json.cpp scene_gltf.cpp shapes.cpp environment.cpp image.cpp
-  camera.cpp primary.cpp tracer.cpp shading.cpp renderer.cpp metrics.cpp texture.cpp)
+  scene/scene.cpp scene/scene_json.cpp scene/scene_gltf.cpp scene/shapes.cpp scene/environment.cpp
+  scene/texture.cpp scene/camera.cpp
+  trace/tracer.cpp
+  kernels/light.cpp kernels/material.cpp
+  integrator/camera_stage.cpp integrator/volume_stage.cpp integrator/traversal.cpp
+  integrator/packet/shade_stage.cpp integrator/packet/scheduler.cpp
+  integrator/naive/naive_shade.cpp integrator/naive/recursion.cpp
+  film/image.cpp film/metrics.cpp film/film.cpp film/progressive.cpp
+  renderer.cpp)
 target_include_directories(drt_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drt_renderer
-  PUBLIC drt_sampling drt_volumes glm::glm
+  PUBLIC drt_common drt_sampling drt_volumes glm::glm
   PRIVATE embree TBB::tbb PkgConfig::OIIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "error.h"
+#include "common/error.h"
 #include "hash.h"
 #include "sudoku.h"
 

@@ -1,6 +1,6 @@
 #include "registry.h"
 
-#include "error.h"
+#include "common/error.h"
 #include "pattern_sampler.h"
 
 namespace drt {

@@ -18,7 +18,7 @@
 #include <thread>
 #include <tuple>
 
-#include "renderer/image.h"
+#include "renderer/film/image.h"
 
 namespace fs = std::filesystem;
 

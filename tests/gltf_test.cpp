@@ -14,11 +14,11 @@
 
 #include "gltf_builder.h"
 #include "ground_view.h"
-#include "renderer/image.h"
+#include "renderer/film/image.h"
 #include "renderer/renderer.h"
-#include "renderer/scene.h"
-#include "renderer/texture.h"
-#include "sampling/error.h"
+#include "renderer/scene/scene.h"
+#include "renderer/scene/texture.h"
+#include "common/error.h"
 #include "sampling/warps.h"
 
 using namespace drt;

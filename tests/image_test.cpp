@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "renderer/image.h"
-#include "sampling/error.h"
+#include "renderer/film/image.h"
+#include "common/error.h"
 
 using namespace drt;
 

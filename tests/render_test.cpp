@@ -10,12 +10,12 @@
 #include <functional>
 
 #include "ground_view.h"
-#include "renderer/camera.h"
-#include "renderer/primary.h"
+#include "renderer/scene/camera.h"
+#include "renderer/integrator/camera_stage.h"
 #include "renderer/renderer.h"
-#include "renderer/shading.h"
-#include "renderer/shapes.h"
-#include "sampling/error.h"
+#include "renderer/integrator/shading.h"
+#include "renderer/scene/shapes.h"
+#include "common/error.h"
 #include "sampling/warps.h"
 
 using namespace drt;
@@ -345,7 +345,7 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
         for (int l = 0; l < count; ++l) {
             float w[LightSelection::kEntryWords];
             std::memcpy(w, &tabled.lights[size_t(l)], sizeof(w));
-            for (int k = 0; k < LightSelection::kEntryWords; ++k) EXPECT_EQ(tabled.table[0].word[k][l], w[k]);
+            for (int k = 0; k < LightSelection::kEntryWords; ++k) EXPECT_EQ(tabled.table[0].field(k)[l], w[k]);
         }
         untabled.table.clear();
         std::unique_ptr<Sampler> sampler = makeSampler("coop-sudoku", 16, "sudoku16");

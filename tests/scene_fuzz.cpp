@@ -6,8 +6,8 @@
 #include <string>
 #include <unistd.h>
 
-#include "renderer/scene.h"
-#include "sampling/error.h"
+#include "renderer/scene/scene.h"
+#include "common/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < 1) return 0;

@@ -6,8 +6,8 @@
 #include <fstream>
 
 #include "gltf_builder.h"
-#include "renderer/scene.h"
-#include "sampling/error.h"
+#include "renderer/scene/scene.h"
+#include "common/error.h"
 
 using namespace drt;
 using namespace drt::test;

@@ -1,0 +1,27 @@
+#pragma once
+#include "renderer/film/image.h"
+
+namespace drt {
+
+/// Cut-off of lowFrequencyPower, in cycles per pixel.
+constexpr double kLowFrequencyCutoff = 0.125;
+
+/// How far an image is from a reference.
+struct ImageError {
+    double rmse = 0;          // root-mean-square error over pixels and channels (OpenImageIO's compare)
+    double relmse = 0;        // mean of (a - r)^2 / (r^2 + 0.01) over pixels and channels
+    double ssim = 0;          // structural similarity of luminance (11x11 Gaussian window, sigma 1.5)
+    double lowfreqPower = 0;  // mean power spectrum of the luminance error below kLowFrequencyCutoff
+};
+
+/// Compares `img` with `ref` (same size; throws drt::Error otherwise).
+ImageError compareImages(const Image& img, const Image& ref);
+
+/// Structural similarity (Wang et al. 2004) of the luminance of two images clamped to [0, 1].
+double ssim(const Image& a, const Image& b);
+/// Radially averaged power spectrum of the luminance of (a - b) over frequencies 0 < |f| < cutoff
+/// (cycles/pixel), normalised so that white noise of variance s^2 gives s^2. Lower means the error
+/// is less blotchy (more blue-noise-like) at the same RMSE.
+double lowFrequencyPower(const Image& a, const Image& b, double cutoff = kLowFrequencyCutoff);
+
+} // namespace drt

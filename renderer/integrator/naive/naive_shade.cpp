@@ -1,0 +1,99 @@
+#include "renderer/integrator/dielectric.h"
+#include "renderer/integrator/shading.h"
+#include "renderer/kernels/bsdf.h"
+#include "renderer/kernels/fate.h"
+#include "renderer/kernels/light.h"
+#include "renderer/kernels/offset.h"
+#include "renderer/kernels/surface.h"
+
+namespace drt {
+
+namespace {
+
+/// True when a lane's reflection ray goes through Russian roulette (its throughput is weak).
+inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
+    return gl.ok && throughput(gl.r, gl.g, gl.b) < rs.rouletteWeight;
+}
+
+
+enum class ReflectionFate { None, Environment, Traced };
+
+/// fateLane for one lane's GlossLane, as a fate and its weight.
+inline ReflectionFate reflectionFate(const ShadingSettings& rs, const PathState& st, const GlossLane& gl, float roulette,
+                                     glm::vec3& weight) {
+    FateLane f = fateLane(gl.ok, st.depth, rs.maxDepth, rs.rouletteWeight, gl.r, gl.g, gl.b, roulette);
+    weight = glm::vec3(f.r, f.g, f.b);
+    return f.environment ? ReflectionFate::Environment : (f.traced ? ReflectionFate::Traced : ReflectionFate::None);
+}
+
+/// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
+inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, const PathState& st, uint32_t light,
+                       const LightLane& ll, const GlossLane& gl, float roulette, ShadeResult& o) {
+    if (ll.ok) {
+        o.shadow = true;
+        o.shadowLight = light;
+        o.shadowOrg = {ll.ox, ll.oy, ll.oz};
+        o.shadowDir = {ll.dx, ll.dy, ll.dz};
+        o.shadowContribution = {ll.r, ll.g, ll.b};
+    }
+    glm::vec3 weight;
+    ReflectionFate fate = reflectionFate(ctx.settings, st, gl, roulette, weight);
+    if (fate == ReflectionFate::Environment) o.radiance += weight * environmentRadiance(ctx.scene.environment, {gl.x, gl.y, gl.z});
+    if (fate != ReflectionFate::Traced) return;
+    o.child = true;
+    o.childType = RayType::Reflection;
+    o.childOrg = offsetRayOrigin(p, ngf);
+    o.childDir = {gl.x, gl.y, gl.z};
+    setChildState(o.childState, st, weight, gl.pdf);
+}
+
+
+} // namespace
+
+void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
+    glm::vec3 dir(r.dirX, r.dirY, r.dirZ);
+    float t = r.tfar;
+    out.radiance = glm::vec3(0.0f);
+    out.shadow = false;
+    out.child = false;
+    const Scene& scene = ctx.scene;
+    if (r.geomID == kInvalidId) {
+        out.radiance = st.weight * environmentRadiance(scene.environment, dir);
+        return;
+    }
+    LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.primID, r.u, r.v,
+                          {r.ngX, r.ngY, r.ngZ});
+    const Material& mat = *h.mat;
+    const Mesh& mesh = scene.meshes[r.geomID];
+    SurfaceColors col = mat.textured() ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v, t)
+                                       : SurfaceColors{mat.diffuse, mat.reflect, mat.emission};
+    if (h.front && maxComponent(col.emission) > 0.0f)
+        out.radiance += st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);
+    if (mat.dielectric)
+        return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st, ctx.sampler.get1D(st.key, Dim::Split), out);
+    // The packet path's lane formulas, once; sample values only for what the material uses.
+    LightLane ll{};
+    uint32_t li = 0;
+    const LightSelection& L = ctx.lightSelection;
+    if (!L.lights.empty() && lightSampled(mat)) {
+        if (L.lights.size() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
+        glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
+        ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
+                       st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
+                       mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, col.reflect.x,
+                       col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
+    }
+    GlossLane gl{};
+    if (mat.reflects()) {
+        glm::vec2 sg = mat.glossExponent > 0.0f ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f);
+        gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x, st.weight.y,
+                       st.weight.z, col.reflect.x, col.reflect.y, col.reflect.z, mat.glossExponent, sg.x, sg.y);
+    }
+    float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
+                         ? ctx.sampler.get1D(st.key, Dim::Roulette)
+                         : 0.0f;
+    finishLane(ctx, h.p, h.ngf, st, li, ll, gl, roulette, out);
+}
+
+
+} // namespace drt

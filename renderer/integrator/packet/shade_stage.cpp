@@ -1,0 +1,392 @@
+#include <cassert>
+#include <cstddef>
+#include <cstring>
+
+#include "renderer/integrator/packet/light_stage.h"
+#include "renderer/integrator/packet/simd.h"
+#include "renderer/integrator/dielectric.h"
+#include "renderer/integrator/shading.h"
+#include "renderer/kernels/bsdf.h"
+#include "renderer/kernels/fate.h"
+#include "renderer/kernels/offset.h"
+#include "renderer/kernels/surface.h"
+
+/// The packet shade stage: a traced packet's hits in SoA, then its lanes' materials, path states,
+/// dielectric splits, direct lighting and reflections, each a pass over the lanes (vectorised) with
+/// the few per-lane cases (misses, textures, emission, glass) finished one lane at a time.
+namespace drt {
+
+namespace {
+
+/// A packet's lanes as shading reads them: hit points, normals, throughput and material parameters
+/// in SoA (16 lanes each), and what the lanes need (counts of lanes that are lit, reflect, ...).
+struct ShadeLanes {
+    LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
+    alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize];
+    alignas(64) float nx[kPacketSize], ny[kPacketSize], nz[kPacketSize];
+    alignas(64) float gx[kPacketSize], gy[kPacketSize], gz[kPacketSize];
+    alignas(64) float wR[kPacketSize], wG[kPacketSize], wB[kPacketSize];
+    alignas(64) float kdR[kPacketSize], kdG[kPacketSize], kdB[kPacketSize];
+    alignas(64) float ksR[kPacketSize], ksG[kPacketSize], ksB[kPacketSize];
+    alignas(64) float rfR[kPacketSize], rfG[kPacketSize], rfB[kPacketSize];
+    alignas(64) float phongN[kPacketSize], glossN[kPacketSize];
+    alignas(64) int32_t depth[kPacketSize]; // bounces so far
+    alignas(64) int32_t surface[kPacketSize];
+    alignas(64) int32_t front[kPacketSize];
+    const Material* mats[kPacketSize];
+    alignas(64) int32_t matId[kPacketSize]; // the lane's ShadeMaterial (a miss: the last)
+    int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
+    bool anySpec = false, anyGloss = false; // some lane has a highlight / a glossy lobe
+};
+
+/// The lanes' materials and interpolated vertex normals (loads first, in one short loop, so that the
+/// lanes' cache misses overlap), then the normals facing the rays and the hit points (vectorised).
+/// Misses take the environment here.
+void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, ShadeLanes& L,
+                PacketShade& out) {
+    const Scene& scene = ctx.scene;
+    const Ray16& ray = rh.ray;
+    const int32_t missId = int32_t(scene.materials.size());
+    alignas(64) float snx[kPacketSize], sny[kPacketSize], snz[kPacketSize];
+    // A packet whose lanes all hit one triangle of a still mesh (most camera packets at 16 spp:
+    // one pixel's samples) loads its vertex normals once.
+    uint32_t otherTriangle = 0; // an OR reduction (vectorised)
+    for (int i = 0; i < n; ++i) // (from 0, as the reductions below: 16 lanes make one vector)
+        otherTriangle |= (rh.hit.geomID[i] ^ rh.hit.geomID[0]) | (rh.hit.primID[i] ^ rh.hit.primID[0]);
+    bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId && otherTriangle == 0;
+    if (oneTriangle) {
+        const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
+        oneTriangle = !mesh.normals.empty() && mesh.normalsClose.empty();
+    }
+    if (oneTriangle) {
+        const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
+        const Material* m = &scene.materials[mesh.material];
+        glm::vec3 n0, n1, n2;
+        cornerNormalsOf(mesh, rh.hit.primID[0], n0, n1, n2);
+        for (int i = 0; i < n; ++i) {
+            L.mats[i] = m;
+            L.matId[i] = int32_t(mesh.material);
+            // fetchVertexNormal's expression, term for term (the same bits).
+            float u = rh.hit.u[i], v = rh.hit.v[i], w = 1.0f - u - v;
+            snx[i] = n0.x * w + n1.x * u + n2.x * v;
+            sny[i] = n0.y * w + n1.y * u + n2.y * v;
+            snz[i] = n0.z * w + n1.z * u + n2.z * v;
+        }
+    }
+    for (int i = 0; i < n && !oneTriangle; ++i) {
+        uint32_t g = rh.hit.geomID[i];
+        if (g == kInvalidId) {
+            L.mats[i] = nullptr;
+            L.matId[i] = missId;
+            snx[i] = sny[i] = snz[i] = 0.0f;
+            glm::vec3 e = st[i].weight * environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
+            out.r[i] = e.x; out.g[i] = e.y; out.b[i] = e.z;
+            continue;
+        }
+        const Mesh& mesh = scene.meshes[g];
+        L.mats[i] = &scene.materials[mesh.material];
+        L.matId[i] = int32_t(mesh.material);
+        glm::vec3 sn = fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]);
+        snx[i] = sn.x; sny[i] = sn.y; snz[i] = sn.z;
+    }
+    for (int i = 0; i < n; ++i) {
+        LaneFrame f = laneFrame(ray.dirX[i], ray.dirY[i], ray.dirZ[i], rh.hit.ngX[i], rh.hit.ngY[i], rh.hit.ngZ[i],
+                                snx[i], sny[i], snz[i]);
+        L.nx[i] = f.nx; L.ny[i] = f.ny; L.nz[i] = f.nz;
+        L.gx[i] = f.gx; L.gy[i] = f.gy; L.gz[i] = f.gz;
+        L.front[i] = f.front;
+        L.px[i] = ray.orgX[i] + ray.dirX[i] * ray.tfar[i];
+        L.py[i] = ray.orgY[i] + ray.dirY[i] * ray.tfar[i];
+        L.pz[i] = ray.orgZ[i] + ray.dirZ[i] * ray.tfar[i];
+    }
+}
+
+/// One plain material on every lane: its parameters broadcast (a copy: the lanes' stores cannot
+/// change it, so the broadcast loop vectorises).
+void broadcastMaterial(const ShadeMaterial m, int n, ShadeLanes& L) {
+    L.lit = m.lit ? n : 0;
+    L.reflective = m.reflects ? n : 0;
+    L.glossy = m.glossy ? n : 0;
+    L.anySpec = (m.ks[0] > 0.0f) | (m.ks[1] > 0.0f) | (m.ks[2] > 0.0f);
+    L.anyGloss = m.glossy != 0;
+    for (int i = 0; i < n; ++i) {
+        L.surface[i] = 1;
+        L.kdR[i] = m.kd[0]; L.kdG[i] = m.kd[1]; L.kdB[i] = m.kd[2];
+        L.ksR[i] = m.ks[0]; L.ksG[i] = m.ks[1]; L.ksB[i] = m.ks[2];
+        L.rfR[i] = m.rf[0]; L.rfG[i] = m.rf[1]; L.rfB[i] = m.rf[2];
+        L.phongN[i] = m.phongN;
+        L.glossN[i] = m.glossN;
+    }
+}
+
+/// Each lane's material record, without branches (misses and glass get zeros: their results are
+/// dropped): by permutes from the records' columns (AVX-512, up to 32 records) or a copy per lane.
+/// Returns the mask of lanes whose material is special (textured, emitting or glass).
+uint32_t lookUpMaterials(const ShadeMaterial* records, const ShadeMaterialLanes* columns, int n, ShadeLanes& L) {
+    using Lanes = ShadeMaterialLanes;
+    if (simd::kPermutes && n == kPacketSize && columns && columns->count > 0) {
+        float* floats[Lanes::kFloatWords] = {L.kdR, L.kdG, L.kdB, L.ksR, L.ksG, L.ksB,
+                                             L.rfR, L.rfG, L.rfB, L.phongN, L.glossN};
+        uint32_t* bits[Lanes::kFloatWords];
+        std::memcpy(bits, floats, sizeof(bits)); // (the permute moves words: a float's bits)
+        for (int w = 0; w < Lanes::kFloatWords; ++w) simd::permute32(columns->word[Lanes::kKd + w], L.matId, bits[w]);
+        simd::permute32(columns->word[Lanes::kSurface], L.matId, reinterpret_cast<uint32_t*>(L.surface));
+        // The flags are 0 or 1: the counts of lanes with them set.
+        alignas(64) uint32_t flag[kPacketSize];
+        L.lit = __builtin_popcount(simd::permute32(columns->word[Lanes::kLit], L.matId, flag));
+        L.reflective = __builtin_popcount(simd::permute32(columns->word[Lanes::kReflects], L.matId, flag));
+        L.glossy = __builtin_popcount(simd::permute32(columns->word[Lanes::kGlossy], L.matId, flag));
+        return simd::permute32(columns->word[Lanes::kSpecial], L.matId, flag);
+    }
+    uint32_t special = 0;
+    for (int i = 0; i < n; ++i) {
+        const ShadeMaterial& r = records[L.matId[i]];
+        L.surface[i] = r.surface;
+        L.kdR[i] = r.kd[0]; L.kdG[i] = r.kd[1]; L.kdB[i] = r.kd[2];
+        L.ksR[i] = r.ks[0]; L.ksG[i] = r.ks[1]; L.ksB[i] = r.ks[2];
+        L.rfR[i] = r.rf[0]; L.rfG[i] = r.rf[1]; L.rfB[i] = r.rf[2];
+        L.phongN[i] = r.phongN;
+        L.glossN[i] = r.glossN;
+        L.lit += r.lit;
+        L.reflective += r.reflects;
+        L.glossy += r.glossy;
+        special |= uint32_t(r.special) << i;
+    }
+    return special;
+}
+
+/// The special lanes one by one: textured colours, emission (with its MIS weight) and glass.
+void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, uint32_t special,
+                        ShadeLanes& L, PacketShade& out) {
+    const Scene& scene = ctx.scene;
+    const Ray16& ray = rh.ray;
+    for (uint32_t rest = special; rest; rest &= rest - 1) {
+        int i = __builtin_ctz(rest);
+        const Material* m = L.mats[i];
+        const Mesh& mesh = scene.meshes[rh.hit.geomID[i]];
+        SurfaceColors col = m->textured() ? texturedColors(scene, ctx.pixelSpread, mesh, *m, rh.hit.primID[i],
+                                                           rh.hit.u[i], rh.hit.v[i], ray.tfar[i])
+                                          : SurfaceColors{m->diffuse, m->reflect, m->emission};
+        if (L.front[i] && maxComponent(col.emission) > 0.0f) {
+            glm::vec3 e = st[i].weight * col.emission *
+                          emitterWeight(ctx.lightSelection, mesh.light, st[i].lobePdf,
+                                        {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]);
+            out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+        }
+        if (m->dielectric) {
+            L.dielectric += 1;
+            L.dielectricHits[i] = {{L.px[i], L.py[i], L.pz[i]}, {L.nx[i], L.ny[i], L.nz[i]},
+                                   {L.gx[i], L.gy[i], L.gz[i]}, L.front[i] != 0, m};
+        } else {
+            L.kdR[i] = col.diffuse.x; L.kdG[i] = col.diffuse.y; L.kdB[i] = col.diffuse.z;
+            L.rfR[i] = col.reflect.x; L.rfG[i] = col.reflect.y; L.rfB[i] = col.reflect.z;
+        }
+    }
+}
+
+/// The lanes' materials: their kind and parameters in SoA, and what the packet needs.
+void gatherMaterials(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, ShadeLanes& L,
+                     PacketShade& out) {
+    std::vector<ShadeMaterial> own; // (callers that did not make them: made here)
+    if (!ctx.materials) own = shadeMaterials(ctx.scene.materials);
+    const ShadeMaterial* records = ctx.materials ? ctx.materials : own.data();
+    int32_t otherMaterial = 0; // an OR reduction (vectorised)
+    for (int i = 0; i < n; ++i) otherMaterial |= L.matId[i] ^ L.matId[0];
+    if (n > 0 && otherMaterial == 0 && records[L.matId[0]].surface == 1 && !records[L.matId[0]].special)
+        return broadcastMaterial(records[L.matId[0]], n, L);
+    uint32_t special = lookUpMaterials(records, ctx.materialLanes, n, L);
+    finishSpecialLanes(ctx, rh, st, special, L, out);
+    // OR reductions in int32 (bools have no vector type: the loop ran lane by lane).
+    int32_t spec = 0, gloss = 0;
+    for (int i = 0; i < n; ++i) {
+        spec |= int32_t(L.ksR[i] > 0.0f) | int32_t(L.ksG[i] > 0.0f) | int32_t(L.ksB[i] > 0.0f);
+        int32_t reflects = int32_t(L.rfR[i] > 0.0f) | int32_t(L.rfG[i] > 0.0f) | int32_t(L.rfB[i] > 0.0f);
+        gloss |= int32_t(L.glossN[i] > 0.0f) & reflects;
+    }
+    L.anySpec = spec != 0;
+    L.anyGloss = gloss != 0;
+}
+
+/// The states' throughput, depth and (unless the caller has them) sample keys in SoA: a full packet
+/// by strided gathers (AVX-512: the same words), else lane by lane (scalar stores that the vector
+/// loops then read back stalled on store forwarding).
+void gatherStates(const PathState* st, int n, bool haveKeys, ShadeLanes& L, SampleLanes& keys) {
+    static_assert(sizeof(PathState) % 4 == 0 && offsetof(PathState, weight) == 0 &&
+                      offsetof(PathState, key) + offsetof(SampleKey, pixel) == 12 &&
+                      offsetof(PathState, key) + offsetof(SampleKey, sample) == 20 &&
+                      offsetof(PathState, key) + offsetof(SampleKey, bounce) == 24,
+                  "the gathers read a PathState's weight, key and depth as words");
+    constexpr int kStride = int(sizeof(PathState) / 4), kKey = int(offsetof(PathState, key) / 4);
+    constexpr int kDepth = int(offsetof(PathState, depth) / 4);
+    if (simd::kPermutes && n == kPacketSize) {
+        simd::gatherWords(st, kStride, 0, ~0u, reinterpret_cast<uint32_t*>(L.wR));
+        simd::gatherWords(st, kStride, 1, ~0u, reinterpret_cast<uint32_t*>(L.wG));
+        simd::gatherWords(st, kStride, 2, ~0u, reinterpret_cast<uint32_t*>(L.wB));
+        simd::gatherWords(st, kStride, kDepth, 0xffu, reinterpret_cast<uint32_t*>(L.depth)); // depth: the low byte
+        if (haveKeys) return;
+        simd::gatherWords(st, kStride, kKey, ~0u, reinterpret_cast<uint32_t*>(keys.x));
+        simd::gatherWords(st, kStride, kKey + 1, ~0u, reinterpret_cast<uint32_t*>(keys.y));
+        simd::gatherWords(st, kStride, kKey + 2, ~0u, reinterpret_cast<uint32_t*>(keys.sample));
+        simd::gatherWords(st, kStride, kKey + 3, ~0u, reinterpret_cast<uint32_t*>(keys.bounce));
+        keys.summarize(n);
+        return;
+    }
+    for (int i = 0; i < n; ++i) {
+        L.wR[i] = st[i].weight.x; L.wG[i] = st[i].weight.y; L.wB[i] = st[i].weight.z;
+        L.depth[i] = st[i].depth;
+    }
+    if (!haveKeys) keys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
+}
+
+/// The dielectric lanes' splits, scalar (few lanes take it), through a one-lane result.
+void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n,
+                          const SampleLanes& keys, const ShadeLanes& L, PacketShade& out) {
+    const Ray16& ray = rh.ray;
+    float split[kPacketSize];
+    ctx.sampler.get1DLanes(keys, Dim::Split, split);
+    for (int i = 0; i < n; ++i) {
+        if (L.surface[i] != 2) continue;
+        const LaneHit& h = L.dielectricHits[i];
+        ShadeResult d;
+        d.radiance = {out.r[i], out.g[i], out.b[i]};
+        d.child = false;
+        shadeDielectric(ctx, *h.mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], h.p, h.nf, h.ngf, h.front,
+                        st[i], split[i], d);
+        out.r[i] = d.radiance.x; out.g[i] = d.radiance.y; out.b[i] = d.radiance.z;
+        if (!d.child) continue;
+        out.child[i] = 1;
+        out.childType[i] = d.childType;
+        out.cox[i] = d.childOrg.x; out.coy[i] = d.childOrg.y; out.coz[i] = d.childOrg.z;
+        out.cdx[i] = d.childDir.x; out.cdy[i] = d.childDir.y; out.cdz[i] = d.childDir.z;
+        out.childState[i] = d.childState;
+    }
+}
+
+/// Direct lighting over the lanes (vectorised): one light per lane, chosen by power, and the shadow
+/// rays from the plain surface lanes.
+void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, const SampleLanes& keys,
+                       const ShadeLanes& L, PacketShade& out) {
+    const LightSelection& S = ctx.lightSelection;
+    if (L.lit == 0 || S.lights.empty()) return;
+    alignas(64) float lu[kPacketSize], lv[kPacketSize];
+    alignas(64) uint32_t light[kPacketSize] = {};
+    ctx.sampler.get2DLanes(keys, Dim::Light, lu, lv);
+    if (S.lights.size() > 1) {
+        float choice[kPacketSize];
+        ctx.sampler.get1DLanes(keys, Dim::LightChoice, choice);
+        pickLights(S, choice, n, light);
+    }
+    const Ray16& ray = rh.ray;
+    LanesIn in{L.px,  L.py,  L.pz,  L.nx,  L.ny,  L.nz,  L.gx,     L.gy,  L.gz,  ray.dirX, ray.dirY, ray.dirZ,
+               L.wR,  L.wG,  L.wB,  L.kdR, L.kdG, L.kdB, L.ksR,    L.ksG, L.ksB, L.phongN, L.rfR,    L.rfG,
+               L.rfB, L.glossN, lu, lv};
+    if (S.rectsOnly) lightLanesOf<true>(L.anySpec, L.anyGloss, S, light, n, in, out);
+    else lightLanesOf<false>(L.anySpec, L.anyGloss, S, light, n, in, out);
+    for (int i = 0; i < n; ++i) {
+        out.shadow[i] &= int32_t(L.surface[i] == 1);
+        out.shadowLight[i] = light[i];
+    }
+}
+
+/// The lanes' glossy reflections (paper 3.3) over all lanes (vectorised, SoA): each surface lane's
+/// lobe sample, then its fate: a child ray, the environment past the depth limit, or nothing (no
+/// reflection, or ended by Russian roulette), the traced and environment lanes from bit masks.
+void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n, const SampleLanes& keys,
+                         const ShadeLanes& L, const float* gu, const float* gv, PacketShade& out) {
+    const ShadingSettings& rs = ctx.settings;
+    // The lobe samples, and whether some plain surface lane's reflection is weak enough for Russian
+    // roulette (a reduction in the same loop).
+    alignas(64) float glX[kPacketSize], glY[kPacketSize], glZ[kPacketSize], glR[kPacketSize], glG[kPacketSize],
+        glB[kPacketSize], glPdf[kPacketSize];
+    alignas(64) int32_t glOk[kPacketSize];
+    int32_t anyWeak = 0;
+    for (int i = 0; i < n; ++i) {
+        GlossLane l = glossLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i], ray.dirY[i],
+                                ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.rfR[i], L.rfG[i], L.rfB[i], L.glossN[i],
+                                gu[i], gv[i]);
+        glX[i] = l.x; glY[i] = l.y; glZ[i] = l.z;
+        glR[i] = l.r; glG[i] = l.g; glB[i] = l.b;
+        glPdf[i] = l.pdf;
+        glOk[i] = l.ok;
+        anyWeak |= int32_t(L.surface[i] == 1) & l.ok & int32_t(throughput(l.r, l.g, l.b) < rs.rouletteWeight) &
+                   int32_t(L.depth[i] + 1 <= rs.maxDepth);
+    }
+    // Roulette values for the packet when some lane's reflection is weak.
+    alignas(64) float roulette[kPacketSize] = {};
+    if (anyWeak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
+    // The reflection rays' origins over all lanes (vectorised; only traced lanes' are used).
+    alignas(64) float rox[kPacketSize], roy[kPacketSize], roz[kPacketSize];
+    for (int i = 0; i < n; ++i) {
+        glm::vec3 o = offsetRayOrigin({L.px[i], L.py[i], L.pz[i]}, {L.gx[i], L.gy[i], L.gz[i]});
+        rox[i] = o.x; roy[i] = o.y; roz[i] = o.z;
+    }
+    // fateLane over all lanes (vectorised, no branch per lane).
+    alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];
+    alignas(64) int32_t traced[kPacketSize];
+    uint32_t tracedMask = 0, environmentMask = 0;
+    for (int i = 0; i < n; ++i) {
+        FateLane f = fateLane(int32_t(L.surface[i] == 1) & glOk[i], L.depth[i], rs.maxDepth, rs.rouletteWeight,
+                              glR[i], glG[i], glB[i], roulette[i]);
+        fR[i] = f.r; fG[i] = f.g; fB[i] = f.b;
+        traced[i] = f.traced;
+        environmentMask |= uint32_t(f.environment) << i;
+        tracedMask |= uint32_t(f.traced) << i;
+    }
+    for (uint32_t m = environmentMask; m; m &= m - 1) { // past the depth limit: rare
+        int i = __builtin_ctz(m);
+        glm::vec3 e =
+            glm::vec3(fR[i], fG[i], fB[i]) * environmentRadiance(ctx.scene.environment, {glX[i], glY[i], glZ[i]});
+        out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+    }
+    // The traced lanes' rays: without a glass lane's child to keep, written over every lane
+    // (vectorised; only those with child set are read), else lane by lane; then their path states.
+    if (tracedMask && L.dielectric == 0) {
+        for (int i = 0; i < n; ++i) {
+            out.child[i] = traced[i];
+            out.childType[i] = RayType::Reflection;
+            out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
+            out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
+        }
+    } else {
+        for (uint32_t m = tracedMask; m; m &= m - 1) {
+            int i = __builtin_ctz(m);
+            out.child[i] = 1;
+            out.childType[i] = RayType::Reflection;
+            out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
+            out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
+        }
+    }
+    for (uint32_t m = tracedMask; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        setChildState(out.childState[i], st[i], {fR[i], fG[i], fB[i]}, glPdf[i]);
+    }
+}
+
+} // namespace
+
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out,
+                 const SampleLanes* cameraKeys) {
+    // Every lane, not n: a fixed-size fill is a few vector stores (n lanes became memset calls).
+    for (int i = 0; i < kPacketSize; ++i)
+        out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
+    ShadeLanes L;
+    gatherHits(ctx, rh, st, n, L, out);
+    gatherMaterials(ctx, rh, st, n, L, out);
+    SampleLanes ownKeys;
+    gatherStates(st, n, cameraKeys != nullptr, L, ownKeys);
+    // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
+    const SampleLanes& keys = cameraKeys ? *cameraKeys : ownKeys;
+    assert(keys.count == n);
+    if (L.dielectric > 0) shadeDielectricLanes(ctx, rh, st, n, keys, L, out);
+    if (L.lit + L.reflective == 0) return;
+    alignas(64) float gu[kPacketSize], gv[kPacketSize];
+    if (L.glossy > 0) {
+        ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv);
+    } else {
+        for (int i = 0; i < kPacketSize; ++i) gu[i] = gv[i] = 0.0f;
+    }
+    lightSurfaceLanes(ctx, rh, n, keys, L, out);
+    if (L.reflective > 0) reflectSurfaceLanes(ctx, rh.ray, st, n, keys, L, gu, gv, out);
+}
+
+} // namespace drt

@@ -1,0 +1,74 @@
+#pragma once
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+#include "renderer/trace/packet.h"
+#include "sampling/sampler.h"
+
+namespace drt {
+
+/// The settings shading reads (RenderSettings extends them).
+struct ShadingSettings {
+    int maxDepth = 5;                 // reflection/refraction bounces before the environment lookup
+    int maxRefractionDepth = 3;       // refractions before the environment lookup (paper 3.5)
+    float reflectProbability = 0.25f; // P of the dielectric reflect/refract split (paper 3.5)
+    /// Russian roulette on reflection rays: a ray whose throughput (largest channel) is w < this is
+    /// traced with probability w / this and then carries this throughput (unbiased ray-tree pruning,
+    /// after Hall and Greenberg's adaptive tree depth). 0: every reflection ray is traced.
+    float rouletteWeight = 0.1f;
+};
+
+/// What a path carries from hit to hit: its throughput, its sample key and bounce counts.
+/// Trivially constructible (packets hold arrays of them); start() makes a camera ray's state.
+struct PathState {
+    glm::vec3 weight;
+    SampleKey key;
+    uint8_t depth;       // bounces so far (also the sample key's bounce)
+    uint8_t refractions; // refractions so far
+    float lobePdf;       // solid-angle pdf of the glossy lobe that chose this ray (0: none; for MIS)
+
+    static PathState start(const SampleKey& key) {
+        PathState s;
+        s.restart(key);
+        return s;
+    }
+    /// This state as start(key) makes it, field by field (into a packet's array: no temporary).
+    void restart(const SampleKey& k) {
+        weight = glm::vec3(1.0f);
+        key = k;
+        depth = refractions = 0;
+        lobePdf = 0.0f;
+    }
+};
+
+/// The outcome of shading one hit: radiance added now, at most one shadow ray (from the light
+/// sample toward the hit) and at most one child ray (reflection or refraction). shade() sets
+/// radiance, shadow and child; the other fields only where their flag is set.
+struct ShadeResult {
+    glm::vec3 radiance;
+    bool shadow;
+    uint32_t shadowLight;           // index of the light the shadow ray starts on
+    glm::vec3 shadowOrg, shadowDir; // the ray ends at t = kShadowTfar
+    glm::vec3 shadowContribution;   // added when the shadow ray is unblocked
+    bool child;
+    RayType childType;
+    glm::vec3 childOrg, childDir;
+    PathState childState;
+};
+
+/// A shadow ray ends this short of its light sample's offset point (as a fraction of its direction).
+constexpr float kShadowTfar = 0.9999f;
+
+/// Writes the state of a child ray into c: the parent's, one bounce deeper, with the child's
+/// throughput (in place: a temporary built field by field and copied in wide moves stalls on
+/// store forwarding).
+inline void setChildState(PathState& c, const PathState& st, glm::vec3 weight, float lobePdf) {
+    c = st;
+    c.weight = weight;
+    c.depth = uint8_t(st.depth + 1);
+    c.key.bounce = st.depth + 1u;
+    c.lobePdf = lobePdf;
+}
+
+} // namespace drt

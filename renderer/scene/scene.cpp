@@ -1,0 +1,250 @@
+#include "renderer/scene/scene.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "renderer/scene/shapes.h"
+#include "common/error.h"
+#include "sampling/warps.h"
+
+namespace drt {
+
+glm::vec3 Light::edgeU() const { return Frame::aroundDirection(normal).u * size.x; }
+glm::vec3 Light::edgeV() const { return Frame::aroundDirection(normal).v * size.y; }
+
+float Light::power(float sceneRadius) const {
+    float lum = std::max(0.0f, 0.2126f * intensity.x + 0.7152f * intensity.y + 0.0722f * intensity.z);
+    switch (type) {
+    case LightType::Rect: return kPi * lum; // one-sided Lambertian
+    case LightType::Point: return 4.0f * kPi * lum;
+    case LightType::Spot: // the cone out to the middle of its ramp
+        return 2.0f * kPi * (1.0f - std::cos(0.5f * (spotInner + spotOuter))) * lum;
+    case LightType::Distant: return kPi * sceneRadius * sceneRadius * lum; // what falls on the scene
+    }
+    return lum;
+}
+
+SpotRamp SpotRamp::of(float inner, float outer) {
+    float ci = std::cos(inner), co = std::cos(outer);
+    float scale = 1.0f / std::max(1e-3f, ci - co);
+    return {scale, -co * scale};
+}
+
+glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale) {
+    return glm::translate(glm::mat4(1.0f), translate) * glm::mat4_cast(rotate) * glm::scale(glm::mat4(1.0f), scale);
+}
+
+namespace {
+
+/// A key's world matrix as translation, rotation and scale (rigid motion plus scale; no shear).
+struct Pose {
+    glm::vec3 t, s;
+    glm::quat r;
+};
+
+Pose decomposePose(const glm::mat4& m) {
+    Pose p;
+    p.t = glm::vec3(m[3]);
+    glm::vec3 c0(m[0]), c1(m[1]), c2(m[2]);
+    p.s = {glm::length(c0), glm::length(c1), glm::length(c2)};
+    if (glm::dot(glm::cross(c0, c1), c2) < 0.0f) p.s.x = -p.s.x; // a mirroring key keeps its sign
+    glm::mat3 rot(c0 / p.s.x, c1 / p.s.y, c2 / p.s.z);
+    p.r = glm::normalize(glm::quat_cast(rot));
+    return p;
+}
+
+/// The pose between keys a and b at t in [0, 1]: translation and scale linear, rotation along the
+/// shortest great arc (slerp), so a turning object stays rigid.
+Pose interpolatePose(const MatrixKey& a, const MatrixKey& b, float t) {
+    Pose pa = decomposePose(a.world), pb = decomposePose(b.world);
+    if (glm::dot(pa.r, pb.r) < 0.0f) pb.r = -pb.r;
+    return {glm::mix(pa.t, pb.t, t), glm::mix(pa.s, pb.s, t), glm::slerp(pa.r, pb.r, t)};
+}
+
+/// Index of the key pair around `frame` (keys.size() >= 2) and the fraction between them.
+size_t keyPair(const std::vector<MatrixKey>& keys, float frame, float& t) {
+    auto it = std::upper_bound(keys.begin(), keys.end(), frame, [](float f, const MatrixKey& k) { return f < k.frame; });
+    size_t i = size_t(it - keys.begin()) - 1;
+    t = (frame - keys[i].frame) / std::max(keys[i + 1].frame - keys[i].frame, 1e-6f);
+    return i;
+}
+
+} // namespace
+
+glm::mat4 evaluateAnimation(const std::vector<MatrixKey>& keys, float frame) {
+    if (keys.empty()) return glm::mat4(1.0f);
+    if (frame <= keys.front().frame) return keys.front().world;
+    if (frame >= keys.back().frame) return keys.back().world;
+    float t;
+    size_t i = keyPair(keys, frame, t);
+    Pose p = interpolatePose(keys[i], keys[i + 1], t);
+    return composeTransform(p.t, p.r, p.s);
+}
+
+float animationTurn(const std::vector<MatrixKey>& keys, float from, float to) {
+    // Sum of the rotation angles between the poses at the keys inside [from, to] and its ends.
+    std::vector<float> frames = {from};
+    for (const MatrixKey& k : keys)
+        if (k.frame > from && k.frame < to) frames.push_back(k.frame);
+    frames.push_back(to);
+    float turn = 0.0f;
+    for (size_t i = 0; i + 1 < frames.size(); ++i) {
+        glm::quat a = decomposePose(evaluateAnimation(keys, frames[i])).r;
+        glm::quat b = decomposePose(evaluateAnimation(keys, frames[i + 1])).r;
+        float c = std::min(1.0f, std::abs(glm::dot(a, b)));
+        turn += 2.0f * std::acos(c);
+    }
+    return turn;
+}
+
+namespace {
+
+void transformInto(const Mesh& m, const glm::mat4& world, std::vector<glm::vec3>& pos, std::vector<glm::vec3>& nrm) {
+    pos.resize(m.basePositions.size());
+    for (size_t i = 0; i < pos.size(); ++i) pos[i] = glm::vec3(world * glm::vec4(m.basePositions[i], 1.0f));
+    glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(world)));
+    nrm.resize(m.baseNormals.size());
+    for (size_t i = 0; i < nrm.size(); ++i) {
+        glm::vec3 n = nm * m.baseNormals[i];
+        float len = glm::length(n);
+        nrm[i] = len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
+    }
+}
+
+} // namespace
+
+void Scene::setFrame(float frameToPose) {
+    frame = frameToPose;
+    float close = frame + animation.shutter;
+    for (Mesh& m : meshes) {
+        if (!m.animated()) continue;
+        transformInto(m, evaluateAnimation(m.animation, frame), m.positions, m.normals);
+        transformInto(m, evaluateAnimation(m.animation, close), m.positionsClose, m.normalsClose);
+        // Turning motion gets time steps in between, at most kMaxStepTurn apart, so that Embree's
+        // linear interpolation between steps follows arcs (a chord of 10 degrees is 0.4% short).
+        float turn = animationTurn(m.animation, frame, close);
+        size_t inner = std::min<size_t>(kMaxInnerSteps, size_t(std::ceil(turn / kMaxStepTurn)) - (turn > 0.0f ? 1 : 0));
+        m.positionsInner.resize(inner);
+        m.normalsInner.resize(inner);
+        for (size_t k = 0; k < inner; ++k) {
+            float f = frame + animation.shutter * float(k + 1) / float(inner + 1);
+            transformInto(m, evaluateAnimation(m.animation, f), m.positionsInner[k], m.normalsInner[k]);
+        }
+    }
+    // Camera at the frame itself (its motion within the shutter is not blurred).
+    camera = cameraAt(camera, frame);
+    camera.shutterOpen = 0.0f;
+    camera.shutterClose = animation.shutter > 0.0f ? 1.0f : 0.0f;
+}
+
+CameraDesc cameraAt(const CameraDesc& camera, float frame) {
+    CameraDesc c = camera;
+    const auto& path = camera.path;
+    if (path.empty()) return c;
+    // Keys interpolate linearly and hold past the ends.
+    size_t k = 0;
+    while (k + 1 < path.size() && path[k + 1].frame <= frame) ++k;
+    CameraKey a = path[k], b = k + 1 < path.size() ? path[k + 1] : path[k];
+    float t = b.frame > a.frame ? std::clamp((frame - a.frame) / (b.frame - a.frame), 0.0f, 1.0f) : 0.0f;
+    c.position = glm::mix(a.position, b.position, t);
+    c.target = glm::mix(a.target, b.target, t);
+    c.up = glm::normalize(glm::mix(a.up, b.up, t));
+    c.fovY = glm::mix(a.fovY, b.fovY, t);
+    c.aperture = glm::mix(a.aperture, b.aperture, t);
+    c.focusDistance = glm::mix(a.focusDistance, b.focusDistance, t);
+    return c;
+}
+
+void Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {
+    lo = glm::vec3(std::numeric_limits<float>::max());
+    hi = -lo;
+    for (const Mesh& m : meshes)
+        for (const glm::vec3& p : m.positions) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+    if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);
+}
+
+size_t Scene::triangleCount(bool moving) const {
+    size_t n = 0;
+    for (const Mesh& m : meshes)
+        if (m.moving() == moving) n += m.triangles.size();
+    return n;
+}
+
+void Scene::addLightGeometry() {
+    for (size_t li = 0; li < lights.size(); ++li) {
+        const Light& l = lights[li];
+        if (l.type != LightType::Rect || !l.visible || l.area() <= 0.0f) continue;
+        Material emitter;
+        emitter.name = "light";
+        emitter.emission = l.intensity / l.area();
+        materials.push_back(emitter);
+        glm::vec3 eu = l.edgeU(), ev = l.edgeV();
+        glm::vec3 a = l.center - 0.5f * eu - 0.5f * ev;
+        Mesh q = makeQuad(a, a + eu, a + eu + ev, a + ev);
+        q.name = "light";
+        q.material = uint32_t(materials.size() - 1);
+        q.light = int32_t(li);
+        meshes.push_back(std::move(q));
+    }
+}
+
+std::vector<std::string> Scene::features() const {
+    std::vector<std::string> f;
+    bool moving = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m.moving(); });
+    if (moving && camera.shutterClose > camera.shutterOpen) f.push_back("motion_blur");
+    if (moving) f.push_back("moving_geometry");
+    if (camera.aperture > 0.0f) f.push_back("thin_lens");
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.area() > 0.0f; }))
+        f.push_back("area_lights");
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) {
+            return l.area() <= 0.0f && (l.type == LightType::Rect || l.type == LightType::Point);
+        }))
+        f.push_back("point_lights");
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.type == LightType::Spot; }))
+        f.push_back("spot_lights");
+    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.type == LightType::Distant; }))
+        f.push_back("distant_lights");
+    if (std::any_of(materials.begin(), materials.end(), [](const Material& m) { return m.glossy(); }))
+        f.push_back("gloss");
+    if (std::any_of(materials.begin(), materials.end(),
+                    [](const Material& m) { return m.reflects() && !m.glossy(); }))
+        f.push_back("mirror");
+    if (std::any_of(materials.begin(), materials.end(), [](const Material& m) { return m.dielectric; }))
+        f.push_back("dielectric");
+    if (!environment.mapPath.empty()) f.push_back("environment_map");
+    if (textures && textures->size() > 0) f.push_back("textures");
+    if (!volumes.empty()) f.push_back("volumes");
+    if (hasSky) f.push_back("sky");
+    return f;
+}
+
+Scene loadScene(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    Scene s = (ext == ".gltf" || ext == ".glb") ? loadGltfScene(path) : loadJsonScene(path);
+    // No material reflects more than it receives: diffuse plus highlight at most 1 per channel
+    // (reflection then takes its Schlick share of that, see surfaceBrdf in shading.cpp).
+    for (Material& m : s.materials) {
+        glm::vec3 sum = m.diffuse + m.specular;
+        float peak = std::max(sum.x, std::max(sum.y, sum.z));
+        if (peak > 1.0f) {
+            m.diffuse /= peak;
+            m.specular /= peak;
+        }
+    }
+    // A scene without triangles renders only its background: refused when it declared geometry
+    // (the loaders name the file), said on stderr when it declared none.
+    if (s.triangleCount(false) + s.triangleCount(true) == 0)
+        s.warnings.push_back(path + ": the scene has no objects; the image shows only the background and lights");
+    if (!s.environment.mapPath.empty())
+        loadEnvironmentMap(s.environment, std::filesystem::path(path).parent_path().string());
+    if (s.hasSky) applySky(s);
+    return s;
+}
+
+} // namespace drt

@@ -9,8 +9,8 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/options.h"
-#include "renderer/renderer.h"
 #include "common/error.h"
+#include "renderer/renderer.h"
 
 namespace {
 
@@ -25,33 +25,38 @@ struct Config {
     const char* name;
     drt::TraceWidth width;
     drt::RenderMode mode;
-    float roulette = -1.0f;     // >= 0: replaces RenderSettings::rouletteWeight
+    float roulette = -1.0f; // >= 0: replaces RenderSettings::rouletteWeight
 };
 
 nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, const drt::SceneOverrides& ov,
                           int runs, const std::vector<Config>& configs) {
     drt::Scene scene = drt::loadScene(bs.path);
     if (bs.frame >= 0) {
-        if (scene.animation.frames == 0) throw drt::Error(bs.path, "the scene has no animation (--frame needs one)");
-        if (bs.frame >= scene.animation.frames) throw drt::Error("--frame", "frame past the scene's animation");
+        if (scene.animation.frames == 0)
+            throw drt::Error(bs.path, "the scene has no animation (--frame needs one)");
+        if (bs.frame >= scene.animation.frames)
+            throw drt::Error("--frame", "frame past the scene's animation");
         scene.setFrame(float(bs.frame));
     }
     drt::applyOverrides(scene, ov);
     std::vector<std::unique_ptr<drt::Renderer>> renderers;
-    for (const Config& c : configs) renderers.push_back(std::make_unique<drt::Renderer>(scene, c.width));
+    for (const Config& c : configs)
+        renderers.push_back(std::make_unique<drt::Renderer>(scene, c.width));
     const drt::Scene& s0 = renderers.front()->scene();
     std::printf("== %s: %zu triangles (%zu moving), %dx%d, %d spp, %s threads, features:", bs.label().c_str(),
-                s0.triangleCount(false) + s0.triangleCount(true), s0.triangleCount(true), rs.width, rs.height, rs.spp,
-                rs.threads > 0 ? std::to_string(rs.threads).c_str() : "all");
-    for (auto& f : s0.features()) std::printf(" %s", f.c_str());
+                s0.triangleCount(false) + s0.triangleCount(true), s0.triangleCount(true), rs.width, rs.height,
+                rs.spp, rs.threads > 0 ? std::to_string(rs.threads).c_str() : "all");
+    for (auto& f : s0.features())
+        std::printf(" %s", f.c_str());
     std::printf("\n");
     size_t nc = configs.size();
     std::vector<std::vector<double>> secs(nc);
     std::vector<drt::RenderStats> stats(nc);
     std::vector<drt::Image> imgs(nc);
-    std::vector<std::array<std::vector<double>, drt::kRayTypeCount>> typeSecs(nc); // Embree thread-seconds per run
-    // Interleave the configurations so that machine noise hits them alike, each run starting one further along
-    // (a fixed order would always give the same configuration the place after the same other one).
+    std::vector<std::array<std::vector<double>, drt::kRayTypeCount>> typeSecs(
+        nc); // Embree thread-seconds per run
+    // Interleave the configurations so that machine noise hits them alike, each run starting one further
+    // along (a fixed order would always give the same configuration the place after the same other one).
     for (int run = 0; run < runs; ++run)
         for (size_t k = 0; k < nc; ++k) {
             size_t c = (k + size_t(run)) % nc;
@@ -60,8 +65,10 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
             if (configs[c].roulette >= 0.0f) s.rouletteWeight = configs[c].roulette;
             imgs[c] = renderers[c]->render(s, &stats[c]);
             secs[c].push_back(stats[c].renderSeconds);
-            for (int t = 0; t < drt::kRayTypeCount; ++t) typeSecs[c][size_t(t)].push_back(stats[c].traceSeconds[size_t(t)]);
-            std::fprintf(stderr, "\r  run %d/%d %-10s %.3f s   ", run + 1, runs, configs[c].name, stats[c].renderSeconds);
+            for (int t = 0; t < drt::kRayTypeCount; ++t)
+                typeSecs[c][size_t(t)].push_back(stats[c].traceSeconds[size_t(t)]);
+            std::fprintf(stderr, "\r  run %d/%d %-10s %.3f s   ", run + 1, runs, configs[c].name,
+                         stats[c].renderSeconds);
         }
     std::fprintf(stderr, "\r%60s\r", "");
     nlohmann::json j;
@@ -84,19 +91,22 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
         if (configs[c].mode == drt::RenderMode::Packet) {
             // Where the time of the last run went, and how full the packets were.
             double embree = st.embreeSeconds();
-            std::printf("  embree %.0f%% shading %.0f%% scheduling %.0f%%  lanes", 100 * embree / st.tileSeconds,
-                        100 * st.shadeSeconds / st.tileSeconds,
+            std::printf("  embree %.0f%% shading %.0f%% scheduling %.0f%%  lanes",
+                        100 * embree / st.tileSeconds, 100 * st.shadeSeconds / st.tileSeconds,
                         100 * std::max(0.0, st.tileSeconds - embree - st.shadeSeconds) / st.tileSeconds);
             nlohmann::json lanes;
             for (int t = 0; t < drt::kRayTypeCount; ++t) {
-                double mean = st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0;
+                double mean = st.packets[size_t(t)]
+                                  ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)])
+                                  : 0;
                 std::printf(" %s %.1f", drt::rayTypeName(drt::RayType(t)), mean);
                 lanes[drt::rayTypeName(drt::RayType(t))] = mean;
             }
             cj["mean_active_lanes"] = lanes;
             cj["embree_fraction"] = embree / st.tileSeconds;
             cj["frame_over_embree"] = st.tileSeconds / embree;
-            cj["thread_seconds"] = {{"embree", embree}, {"shading", st.shadeSeconds}, {"tiles", st.tileSeconds}};
+            cj["thread_seconds"] = {
+                {"embree", embree}, {"shading", st.shadeSeconds}, {"tiles", st.tileSeconds}};
             // Embree thread-seconds per ray type, median over the runs.
             std::printf("  embree s");
             for (int t = 0; t < drt::kRayTypeCount; ++t) {
@@ -110,16 +120,18 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
     }
     double rms = drt::rmse(imgs[0], imgs[naive]);
     double mad = drt::meanAbsDiff(imgs[0], imgs[naive]), mean = drt::meanValue(imgs[naive]);
-    std::printf("packet vs naive image: rmse %.3g, mean |diff| %.3g (%.2g of the mean pixel value)\n", rms, mad,
-                mean > 0 ? mad / mean : 0.0);
+    std::printf("packet vs naive image: rmse %.3g, mean |diff| %.3g (%.2g of the mean pixel value)\n", rms,
+                mad, mean > 0 ? mad / mean : 0.0);
     j["rmse_packet_vs_naive"] = rms;
     j["mean_abs_diff_over_mean_packet_vs_naive"] = mean > 0 ? mad / mean : 0.0;
     // Traversal alone: the render's primary packets as 16-wide queries and as single rays, one thread.
     drt::TraversalTimes tt = drt::measurePrimaryTraversal(*renderers.front(), rs);
     double mr = double(tt.rays) * 1e-6;
-    std::printf("traversal only (the render's primary packets, 1 thread): packets %.2f, single rays %.2f Mrays/s (%.2fx)\n",
+    std::printf("traversal only (the render's primary packets, 1 thread): packets %.2f, single rays %.2f "
+                "Mrays/s (%.2fx)\n",
                 mr / tt.packetSeconds, mr / tt.singleSeconds, tt.singleSeconds / tt.packetSeconds);
-    j["traversal_only_mrays_per_second"] = {{"packet", mr / tt.packetSeconds}, {"single", mr / tt.singleSeconds}};
+    j["traversal_only_mrays_per_second"] = {{"packet", mr / tt.packetSeconds},
+                                            {"single", mr / tt.singleSeconds}};
     return j;
 }
 
@@ -134,8 +146,9 @@ int main(int argc, char** argv) {
     std::string mode = "packet", width = "auto", json;
     int runs = 3;
     bool widths = false;
-    CLI::App app{"drt-bench: packet vs naive renderer on the same scenes and samples, median of interleaved runs.\n"
-                 "Default: scenes/engine.json and scenes/billiards.json --frame 20 (run from the source folder)."};
+    CLI::App app{
+        "drt-bench: packet vs naive renderer on the same scenes and samples, median of interleaved runs.\n"
+        "Default: scenes/engine.json and scenes/billiards.json --frame 20 (run from the source folder)."};
     app.add_option("scene", scenePaths, "Scene files (default: the two default scenes)");
     app.add_option("--frame", frame, "Frame of the given scene's animation")->check(CLI::Range(0, 1000000));
     drt::addRenderOptions(app, rs, ov, mode, width);
@@ -156,7 +169,8 @@ int main(int argc, char** argv) {
             scenes = {{"scenes/engine.json", -1}, {"scenes/billiards.json", 20}};
             if (frame >= 0) throw drt::Error("--frame", "needs a scene file");
         } else {
-            for (const std::string& p : scenePaths) scenes.push_back({p, frame});
+            for (const std::string& p : scenePaths)
+                scenes.push_back({p, frame});
         }
         std::vector<Config> configs = {{"packet", drt::parseTraceWidth(width), drt::RenderMode::Packet},
                                        {"naive", drt::TraceWidth::W16, drt::RenderMode::Naive}};
@@ -166,10 +180,12 @@ int main(int argc, char** argv) {
             configs.push_back({"no-roulette", drt::parseTraceWidth(width), drt::RenderMode::Packet, 0.0f});
         }
         __builtin_cpu_init();
-        std::printf("cpu: %s, %s\n", __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2 (no AVX-512)",
-                    drt::Tracer::widthName(drt::Renderer(drt::loadScene(scenes.front().path)).tracer().width()));
+        std::printf(
+            "cpu: %s, %s\n", __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2 (no AVX-512)",
+            drt::Tracer::widthName(drt::Renderer(drt::loadScene(scenes.front().path)).tracer().width()));
         nlohmann::json all = nlohmann::json::array();
-        for (const BenchScene& bs : scenes) all.push_back(benchScene(bs, rs, ov, runs, configs));
+        for (const BenchScene& bs : scenes)
+            all.push_back(benchScene(bs, rs, ov, runs, configs));
         if (!json.empty()) drt::writeTextAtomically(json, all.dump(2) + "\n");
         return 0;
     } catch (const std::exception& e) {

@@ -6,9 +6,9 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/options.h"
+#include "common/error.h"
 #include "renderer/film/metrics.h"
 #include "renderer/renderer.h"
-#include "common/error.h"
 #include "sampling/patterns.h"
 
 namespace {
@@ -54,8 +54,8 @@ fig.savefig(sys.argv[2], dpi=110)
 
 int run(const Options& o) {
     std::vector<std::string> samplers = o.samplers == "all" ? drt::samplerNames() : splitList(o.samplers);
-    std::vector<std::string> tilings = o.tilings == "all" ? std::vector<std::string>{"regular4", "sudoku16"}
-                                                          : splitList(o.tilings);
+    std::vector<std::string> tilings =
+        o.tilings == "all" ? std::vector<std::string>{"regular4", "sudoku16"} : splitList(o.tilings);
     std::vector<int> spps;
     for (const std::string& s : splitList(o.sppList)) {
         try {
@@ -64,13 +64,17 @@ int run(const Options& o) {
             if (used != s.size() || v < 1 || v > 65536) throw std::invalid_argument(s);
             spps.push_back(v);
         } catch (const std::exception&) {
-            throw drt::Error("--spp", "expected a comma-separated list of sample counts, got \"" + o.sppList + "\"");
+            throw drt::Error("--spp",
+                             "expected a comma-separated list of sample counts, got \"" + o.sppList + "\"");
         }
     }
-    for (const auto& s : samplers) drt::findSampler(s);
-    for (const auto& t : tilings) drt::parseTiling(t);
+    for (const auto& s : samplers)
+        drt::findSampler(s);
+    for (const auto& t : tilings)
+        drt::parseTiling(t);
     std::filesystem::path csvDir = std::filesystem::path(o.csv).parent_path();
-    if (!csvDir.empty() && !std::filesystem::is_directory(csvDir)) throw drt::Error(o.csv, "output folder does not exist");
+    if (!csvDir.empty() && !std::filesystem::is_directory(csvDir))
+        throw drt::Error(o.csv, "output folder does not exist");
 
     drt::Renderer renderer(drt::loadScene(o.scene));
     // The reference: a high-spp render with per-pixel jittered samples, cached as EXR.
@@ -78,15 +82,16 @@ int run(const Options& o) {
     if (refPath.empty()) {
         std::string stem = std::filesystem::path(o.scene).stem().string();
         refPath = ((csvDir.empty() ? std::filesystem::path(".") : csvDir) /
-                   (stem + "-ref-" + std::to_string(o.render.width) + "x" + std::to_string(o.render.height) + "-" +
-                    std::to_string(o.referenceSpp) + ".exr")).string();
+                   (stem + "-ref-" + std::to_string(o.render.width) + "x" + std::to_string(o.render.height) +
+                    "-" + std::to_string(o.referenceSpp) + ".exr"))
+                      .string();
     }
     drt::Image ref;
     if (std::filesystem::exists(refPath)) {
         ref = drt::readImage(refPath);
         if (ref.width != o.render.width || ref.height != o.render.height)
-            throw drt::Error(refPath, "reference is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
-                                          ", not the requested resolution");
+            throw drt::Error(refPath, "reference is " + std::to_string(ref.width) + "x" +
+                                          std::to_string(ref.height) + ", not the requested resolution");
         std::fprintf(stderr, "drt-error: reference %s (cached)\n", refPath.c_str());
     } else {
         drt::RenderSettings rs = o.render;
@@ -101,7 +106,8 @@ int run(const Options& o) {
     std::ostringstream csv;
     csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power\n";
     size_t total = 0, done = 0;
-    for (const auto& s : samplers) total += drt::findSampler(s).tiled ? tilings.size() : 1;
+    for (const auto& s : samplers)
+        total += drt::findSampler(s).tiled ? tilings.size() : 1;
     total *= spps.size();
     for (const std::string& sampler : samplers) {
         bool tiled = drt::findSampler(sampler).tiled;
@@ -115,8 +121,9 @@ int run(const Options& o) {
                 drt::Image img = renderer.render(rs, &st);
                 drt::ImageError e = drt::compareImages(img, ref);
                 char line[512];
-                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g\n", sampler.c_str(), tiling.c_str(),
-                              spp, st.renderSeconds, e.rmse, e.relmse, e.ssim, e.lowfreqPower);
+                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g\n", sampler.c_str(),
+                              tiling.c_str(), spp, st.renderSeconds, e.rmse, e.relmse, e.ssim,
+                              e.lowfreqPower);
                 csv << line;
                 std::fprintf(stderr, "[%zu/%zu] %s", ++done, total, line);
             }
@@ -135,16 +142,20 @@ int main(int argc, char** argv) {
     o.render.width = o.render.height = 256;
     CLI::App app{"drt-error: error against render time for each sampler, tiling and sample count"};
     app.add_option("scene", o.scene, "Scene file")->required();
-    app.add_option("--csv", o.csv, "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power")->required();
+    app.add_option("--csv", o.csv, "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power")
+        ->required();
     drt::addResolutionOption(app, o.render, "Resolution WxH (default 256x256)");
     app.add_option("--spp", o.sppList, "Comma-separated sample counts (default 1,4,16,64)");
-    app.add_option("--samplers", o.samplers, "all, or a comma-separated list (see drt-render --list-samplers)");
+    app.add_option("--samplers", o.samplers,
+                   "all, or a comma-separated list (see drt-render --list-samplers)");
     app.add_option("--tilings", o.tilings, "all, or a comma-separated list of regular4, sudoku16");
-    auto* ref = app.add_option("--reference", o.reference, "Reference EXR (rendered and cached there when missing)");
+    auto* ref =
+        app.add_option("--reference", o.reference, "Reference EXR (rendered and cached there when missing)");
     app.add_option("--reference-spp", o.referenceSpp, "Samples per pixel of the reference (default 1024)")
         ->check(CLI::Range(1, 1 << 20))
         ->excludes(ref);
-    app.add_option("--threads", o.render.threads, "Render threads (default: all)")->check(CLI::Range(1, 1024));
+    app.add_option("--threads", o.render.threads, "Render threads (default: all)")
+        ->check(CLI::Range(1, 1024));
     app.add_option("--plot", o.plot, "PNG plot of error against seconds (python3-matplotlib)");
     try {
         app.parse(argc, argv);

@@ -16,8 +16,8 @@
 #endif
 
 #include "apps/options.h"
-#include "renderer/renderer.h"
 #include "common/error.h"
+#include "renderer/renderer.h"
 
 namespace {
 
@@ -31,8 +31,8 @@ struct Cluster {
         static_assert(std::is_same_v<T, float> || std::is_same_v<T, uint64_t>);
 #ifdef DRT_WITH_MPI
         if (size > 1)
-            MPI_Reduce(rank == 0 ? MPI_IN_PLACE : data, data, int(n), std::is_same_v<T, float> ? MPI_FLOAT : MPI_UINT64_T,
-                       MPI_SUM, 0, MPI_COMM_WORLD);
+            MPI_Reduce(rank == 0 ? MPI_IN_PLACE : data, data, int(n),
+                       std::is_same_v<T, float> ? MPI_FLOAT : MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
 #else
         (void)data, (void)n;
 #endif
@@ -79,7 +79,8 @@ int finishCluster(int status) {
 
 /// One frame split into tiles across the ranks: each renders every size-th tile, rank 0 sums the
 /// images (pixels of other ranks' tiles are zero) and the ray counts. Rank 0 gets the frame.
-drt::Image renderShared(const drt::Renderer& renderer, drt::RenderSettings rs, drt::RenderStats& stats, size_t& bytesSent) {
+drt::Image renderShared(const drt::Renderer& renderer, drt::RenderSettings rs, drt::RenderStats& stats,
+                        size_t& bytesSent) {
     rs.tileStride = cluster.size;
     rs.tileOffset = cluster.rank;
     drt::Image img = renderer.render(rs, &stats);
@@ -101,15 +102,17 @@ struct Options {
     int frame = -1;
     std::string frames; // "A:B" batch range
     std::string toneMap = "filmic";
-    bool resume = false;    // --frames: skip frames whose outputs exist and read back whole
-    std::string aov;        // "depth", "normal" or "depth,normal": EXR images beside each output
-    std::string mp4;        // --frames: an MP4 of the PNG sequence (ffmpeg, when installed)
+    bool resume = false; // --frames: skip frames whose outputs exist and read back whole
+    std::string aov;     // "depth", "normal" or "depth,normal": EXR images beside each output
+    std::string mp4;     // --frames: an MP4 of the PNG sequence (ffmpeg, when installed)
 };
 
 /// The AOV files of output `out`: <stem>_depth.exr and <stem>_normal.exr beside it.
 void writeAovs(const Options& o, const drt::Aovs& a, const std::string& out) {
     std::filesystem::path p(out);
-    auto beside = [&](const char* what) { return (p.parent_path() / (p.stem().string() + "_" + what + ".exr")).string(); };
+    auto beside = [&](const char* what) {
+        return (p.parent_path() / (p.stem().string() + "_" + what + ".exr")).string();
+    };
     if (o.aov.find("depth") != std::string::npos) drt::writeImage(a.depth, beside("depth"));
     if (o.aov.find("normal") != std::string::npos) drt::writeImage(a.normal, beside("normal"));
 }
@@ -135,7 +138,8 @@ bool frameComplete(const Options& o, int f) {
         if (!std::filesystem::is_regular_file(path, ec)) return false;
         try {
             drt::Image img = drt::readImage(path);
-            if (img.width != o.render.width || img.height != o.render.height || !drt::allFinite(img)) return false;
+            if (img.width != o.render.width || img.height != o.render.height || !drt::allFinite(img))
+                return false;
         } catch (const drt::Error&) {
             return false;
         }
@@ -147,21 +151,26 @@ bool frameComplete(const Options& o, int f) {
 std::string clock(double seconds) {
     long s = long(seconds + 0.5);
     char buf[32];
-    if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-    else std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+    if (s >= 3600)
+        std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
     return buf;
 }
 
 int run(const Options& o) {
     drt::Scene scene = drt::loadScene(o.scene);
-    for (const std::string& w : scene.warnings) std::fprintf(stderr, "drt-render: warning: %s\n", w.c_str());
+    for (const std::string& w : scene.warnings)
+        std::fprintf(stderr, "drt-render: warning: %s\n", w.c_str());
     int firstFrame = o.frame, lastFrame = o.frame;
     if (!o.frames.empty()) {
-        if (std::sscanf(o.frames.c_str(), "%d:%d", &firstFrame, &lastFrame) != 2 || firstFrame < 0 || lastFrame < firstFrame)
+        if (std::sscanf(o.frames.c_str(), "%d:%d", &firstFrame, &lastFrame) != 2 || firstFrame < 0 ||
+            lastFrame < firstFrame)
             throw drt::Error("--frames", "expected A:B with 0 <= A <= B, got " + o.frames);
     }
     if (firstFrame >= 0) {
-        if (scene.animation.frames == 0) throw drt::Error(o.scene, "the scene has no animation (--frame needs one)");
+        if (scene.animation.frames == 0)
+            throw drt::Error(o.scene, "the scene has no animation (--frame needs one)");
         if (lastFrame >= scene.animation.frames)
             throw drt::Error("--frame", "frame " + std::to_string(lastFrame) + " is past the scene's " +
                                             std::to_string(scene.animation.frames) + " frames");
@@ -183,14 +192,18 @@ int run(const Options& o) {
         if (!splitFrames || cluster.rank == 0)
             for (int f = firstFrame; f <= lastFrame; ++f) {
                 if (!splitFrames && (f - firstFrame) % cluster.size != cluster.rank) continue;
-                if (o.resume && frameComplete(o, f)) ++skipped;
-                else todo.push_back(f);
+                if (o.resume && frameComplete(o, f))
+                    ++skipped;
+                else
+                    todo.push_back(f);
             }
         if (splitFrames) cluster.broadcast(todo);
         bool writer = !splitFrames || cluster.rank == 0; // writes images, logs and progress
         std::filesystem::path first(o.outputs.front());
-        std::string logName = first.stem().string() + "_frames" +
-                              (cluster.size > 1 && !splitFrames ? "_rank" + std::to_string(cluster.rank) : std::string()) + ".csv";
+        std::string logName =
+            first.stem().string() + "_frames" +
+            (cluster.size > 1 && !splitFrames ? "_rank" + std::to_string(cluster.rank) : std::string()) +
+            ".csv";
         std::string logPath = (first.parent_path() / logName).string();
         bool logExists = std::filesystem::exists(logPath);
         std::ofstream log;
@@ -198,14 +211,16 @@ int run(const Options& o) {
             log.open(logPath, o.resume ? std::ios::app : std::ios::trunc);
             if (!log) throw drt::Error(logPath, "cannot write the frame log");
             if (!o.resume || !logExists)
-                log << "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_second\n";
+                log << "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_"
+                       "second\n";
         }
         // Progress from rank 0 only (its share of the frames).
         bool talk = cluster.rank == 0;
         if (skipped > 0 && talk) std::printf("resume: %d of %d frames already complete\n", skipped, count);
         if (cluster.size > 1 && talk)
             std::printf("mpi: %d ranks, %s\n", cluster.size,
-                        splitFrames ? "each frame split into tiles (rank 0 composites)" : "frames interleaved across ranks");
+                        splitFrames ? "each frame split into tiles (rank 0 composites)"
+                                    : "frames interleaved across ranks");
         bool tty = isatty(fileno(stdout));
         size_t bytesSent = 0;
         float fps = scene.animation.fps;
@@ -233,23 +248,27 @@ int run(const Options& o) {
             // The frame's log line before its images: a run killed between the two renders the frame
             // again on --resume (and logs it twice), while images written first could leave a
             // complete frame that --resume skips and the log never lists.
-            log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ',' << stats.rays[2]
-                << ',' << stats.rays[3] << ',' << mrays << '\n';
+            log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ','
+                << stats.rays[2] << ',' << stats.rays[3] << ',' << mrays << '\n';
             log.flush();
             if (!o.aov.empty() && !splitFrames) writeAovs(o, aovs, framePath(o.outputs.front(), f));
-            for (const std::string& out : o.outputs) drt::writeImage(img, framePath(out, f), display);
+            for (const std::string& out : o.outputs)
+                drt::writeImage(img, framePath(out, f), display);
             size_t done = i + 1;
             double eta = total / double(done) * double(todo.size() - done);
             if (!talk) continue;
             if (tty) {
                 // One line redrawn in place: a bar, frames done, ETA and the rate.
                 int width = 30, filled = int(double(width) * double(done) / double(todo.size()));
-                std::printf("\r[%s%s] %zu/%zu frames, ETA %s, %.1f Mrays/s   ", std::string(size_t(filled), '#').c_str(),
-                            std::string(size_t(width - filled), '.').c_str(), done, todo.size(), clock(eta).c_str(), mrays);
+                std::printf("\r[%s%s] %zu/%zu frames, ETA %s, %.1f Mrays/s   ",
+                            std::string(size_t(filled), '#').c_str(),
+                            std::string(size_t(width - filled), '.').c_str(), done, todo.size(),
+                            clock(eta).c_str(), mrays);
                 if (done == todo.size()) std::printf("\n");
             } else {
                 std::printf("frame %d (%zu/%zu): %.3f s, %.2f Mrays/s, ETA %s -> %s\n", f, done, todo.size(),
-                            stats.renderSeconds, mrays, clock(eta).c_str(), framePath(o.outputs.front(), f).c_str());
+                            stats.renderSeconds, mrays, clock(eta).c_str(),
+                            framePath(o.outputs.front(), f).c_str());
             }
             std::fflush(stdout);
         }
@@ -270,8 +289,9 @@ int run(const Options& o) {
             std::string pattern = pp.string().find('%') != std::string::npos
                                       ? pp.string()
                                       : (pp.parent_path() / (pp.stem().string() + "_%04d.png")).string();
-            std::string cmd = "ffmpeg -y -loglevel error -framerate " + std::to_string(int(std::lround(fps))) +
-                              " -start_number " + std::to_string(firstFrame) + " -i '" + pattern +
+            std::string cmd = "ffmpeg -y -loglevel error -framerate " +
+                              std::to_string(int(std::lround(fps))) + " -start_number " +
+                              std::to_string(firstFrame) + " -i '" + pattern +
                               "' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" + o.mp4 + "'";
             if (std::system(cmd.c_str()) != 0) throw drt::Error(o.mp4, "ffmpeg could not make the video");
             std::printf("%s: video of frames %d-%d\n", o.mp4.c_str(), firstFrame, lastFrame);
@@ -280,8 +300,10 @@ int run(const Options& o) {
     }
     drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
     drt::RenderStats stats;
-    if (cluster.rank == 0) std::fprintf(stderr, "drt-render: %s, %dx%d, %d spp, %s mode, trace width %s\n", o.scene.c_str(), o.render.width,
-                 o.render.height, o.render.spp, o.mode.c_str(), drt::Tracer::widthName(renderer.tracer().width()));
+    if (cluster.rank == 0)
+        std::fprintf(stderr, "drt-render: %s, %dx%d, %d spp, %s mode, trace width %s\n", o.scene.c_str(),
+                     o.render.width, o.render.height, o.render.spp, o.mode.c_str(),
+                     drt::Tracer::widthName(renderer.tracer().width()));
     size_t bytesSent = 0;
     drt::Aovs aovs;
     drt::Image img = cluster.size > 1 ? renderShared(renderer, o.render, stats, bytesSent)
@@ -289,15 +311,19 @@ int run(const Options& o) {
     if (cluster.rank != 0) return 0;
     if (!o.aov.empty() && cluster.size == 1) writeAovs(o, aovs, o.outputs.front());
     if (cluster.size > 1)
-        std::fprintf(stderr, "drt-render: mpi: %d ranks, tiles split, %zu bytes sent to rank 0\n", cluster.size, bytesSent);
+        std::fprintf(stderr, "drt-render: mpi: %d ranks, tiles split, %zu bytes sent to rank 0\n",
+                     cluster.size, bytesSent);
     drt::Display display{renderer.camera().exposure, drt::parseToneMap(o.toneMap, "--tonemap")};
-    for (const std::string& out : o.outputs) drt::writeImage(img, out, display);
+    for (const std::string& out : o.outputs)
+        drt::writeImage(img, out, display);
     double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
-    std::printf("%s: build %.3f s, render %.3f s, %.2f Mrays/s (%llu rays: %llu primary, %llu shadow, %llu reflection, "
+    std::printf("%s: build %.3f s, render %.3f s, %.2f Mrays/s (%llu rays: %llu primary, %llu shadow, %llu "
+                "reflection, "
                 "%llu refraction)\n",
                 o.outputs.front().c_str(), renderer.buildSeconds(), stats.renderSeconds, mrays,
-                (unsigned long long)stats.totalRays(), (unsigned long long)stats.rays[0], (unsigned long long)stats.rays[1],
-                (unsigned long long)stats.rays[2], (unsigned long long)stats.rays[3]);
+                (unsigned long long)stats.totalRays(), (unsigned long long)stats.rays[0],
+                (unsigned long long)stats.rays[1], (unsigned long long)stats.rays[2],
+                (unsigned long long)stats.rays[3]);
     if (!o.report.empty()) {
         nlohmann::json j = drt::makeReport(renderer, o.render, stats);
         drt::writeTextAtomically(o.report, j.dump(2) + "\n");
@@ -319,19 +345,26 @@ int runMain(int argc, char** argv) {
     Options o;
     CLI::App app{"drt-render: interactive distribution ray tracer, batch renderer"};
     app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required();
-    app.add_option("-o,--output", o.outputs, "Output image (.exr or .png); repeat for several formats")->required();
+    app.add_option("-o,--output", o.outputs, "Output image (.exr or .png); repeat for several formats")
+        ->required();
     drt::addRenderOptions(app, o.render, o.overrides, o.mode, o.width);
     app.add_option("--tonemap", o.toneMap, "Tone map of PNG output: filmic (default; never clips) or clamp")
         ->check(CLI::IsMember({"filmic", "clamp"}));
     app.add_option("--report", o.report, "Write a JSON report of the render");
-    auto* frameOpt = app.add_option("--frame", o.frame, "Render frame F of the scene's animation")->check(CLI::Range(0, 1000000));
-    auto* framesOpt = app.add_option("--frames", o.frames, "Render frames A:B of the animation path; outputs get _NNNN (or a %d pattern)")
-        ->excludes(frameOpt);
-    app.add_option("--aov", o.aov, "Also write <output>_depth.exr and/or <output>_normal.exr (camera-ray hit distance, "
-                                   "facing geometric normal)")
+    auto* frameOpt = app.add_option("--frame", o.frame, "Render frame F of the scene's animation")
+                         ->check(CLI::Range(0, 1000000));
+    auto* framesOpt =
+        app.add_option("--frames", o.frames,
+                       "Render frames A:B of the animation path; outputs get _NNNN (or a %d pattern)")
+            ->excludes(frameOpt);
+    app.add_option("--aov", o.aov,
+                   "Also write <output>_depth.exr and/or <output>_normal.exr (camera-ray hit distance, "
+                   "facing geometric normal)")
         ->check(CLI::IsMember({"depth", "normal", "depth,normal", "normal,depth"}));
-    app.add_option("--mp4", o.mp4, "With --frames and a .png output: an MP4 of the sequence (needs ffmpeg)")->needs(framesOpt);
-    app.add_flag("--resume", o.resume, "With --frames: skip frames whose outputs exist and read back whole")->needs(framesOpt);
+    app.add_option("--mp4", o.mp4, "With --frames and a .png output: an MP4 of the sequence (needs ffmpeg)")
+        ->needs(framesOpt);
+    app.add_flag("--resume", o.resume, "With --frames: skip frames whose outputs exist and read back whole")
+        ->needs(framesOpt);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -343,11 +376,13 @@ int runMain(int argc, char** argv) {
             std::string ext = std::filesystem::path(out).extension().string();
             if (ext != ".exr" && ext != ".png") throw drt::Error(out, "output must end in .exr or .png");
             std::filesystem::path dir = std::filesystem::path(out).parent_path();
-            if (!dir.empty() && !std::filesystem::is_directory(dir)) throw drt::Error(out, "output folder does not exist");
+            if (!dir.empty() && !std::filesystem::is_directory(dir))
+                throw drt::Error(out, "output folder does not exist");
         }
         if (!o.mp4.empty()) {
             bool png = false;
-            for (const std::string& out : o.outputs) png |= std::filesystem::path(out).extension() == ".png";
+            for (const std::string& out : o.outputs)
+                png |= std::filesystem::path(out).extension() == ".png";
             if (!png) throw drt::Error("--mp4", "needs a .png output to make the video from");
             if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0)
                 throw drt::Error("--mp4", "ffmpeg is not installed (Debian package ffmpeg)");

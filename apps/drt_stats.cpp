@@ -10,8 +10,8 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/options.h"
-#include "renderer/renderer.h"
 #include "common/error.h"
+#include "renderer/renderer.h"
 
 namespace {
 
@@ -23,7 +23,8 @@ struct Options {
 
 /// A setting applied to a fresh copy of the scene (value v of the sweep).
 void applySetting(drt::Scene& s, const std::string& sweep, float v, drt::RenderSettings& rs) {
-    if (sweep == "aperture") s.camera.aperture = v;
+    if (sweep == "aperture")
+        s.camera.aperture = v;
     else if (sweep == "light-size") {
         for (drt::Light& l : s.lights)
             if (l.type == drt::LightType::Rect) l.size = glm::vec2(v);
@@ -37,7 +38,8 @@ void applySetting(drt::Scene& s, const std::string& sweep, float v, drt::RenderS
     } else if (sweep == "sky") {
         if (v == 0.0f && s.hasSky) {
             glm::vec3 mean(0.0f);
-            for (const glm::vec3& c : s.environment.map) mean += c;
+            for (const glm::vec3& c : s.environment.map)
+                mean += c;
             if (!s.environment.map.empty()) s.environment.color = mean / float(s.environment.map.size());
             s.environment.map.clear();
             s.hasSky = false;
@@ -48,8 +50,10 @@ void applySetting(drt::Scene& s, const std::string& sweep, float v, drt::RenderS
             s.camera.aperture = 0.0f;
             s.animation.shutter = 0.0f;
             s.camera.shutterClose = s.camera.shutterOpen;
-            for (drt::Light& l : s.lights) l.size = glm::vec2(0.0f);
-            for (drt::Material& m : s.materials) m.glossExponent = 0.0f;
+            for (drt::Light& l : s.lights)
+                l.size = glm::vec2(0.0f);
+            for (drt::Material& m : s.materials)
+                m.glossExponent = 0.0f;
         }
     }
 }
@@ -69,7 +73,8 @@ std::vector<float> defaultValues(const std::string& sweep, const drt::Scene& s) 
     }
     if (sweep == "light-size") {
         float l = 0.0f;
-        for (const drt::Light& x : s.lights) l = std::max(l, std::max(x.size.x, x.size.y));
+        for (const drt::Light& x : s.lights)
+            l = std::max(l, std::max(x.size.x, x.size.y));
         glm::vec3 lo, hi;
         s.bounds(lo, hi);
         float scene = glm::length(hi - lo);
@@ -141,9 +146,11 @@ int runFeatures(const Options& o, const drt::Scene& base, int frame) {
         // Everything off but this feature.
         if (f != "dof") s.camera.aperture = 0.0f;
         if (f != "soft-shadows")
-            for (drt::Light& l : s.lights) l.size = glm::vec2(0.0f);
+            for (drt::Light& l : s.lights)
+                l.size = glm::vec2(0.0f);
         if (f != "gloss")
-            for (drt::Material& m : s.materials) m.glossExponent = 0.0f;
+            for (drt::Material& m : s.materials)
+                m.glossExponent = 0.0f;
         if (f != "motion-blur") {
             s.animation.shutter = 0.0f;
             if (frame >= 0) s.setFrame(float(frame));
@@ -163,8 +170,8 @@ int runFeatures(const Options& o, const drt::Scene& base, int frame) {
             drt::RenderStats st;
             drt::Image img = r.render(rs, &st);
             double e = drt::rmse(img, ref);
-            csv << f << ',' << rs.spp << ',' << st.renderSeconds << ',' << e << ',' << (mean > 0 ? e / mean : 0.0) << ','
-                << o.referenceSpp << '\n';
+            csv << f << ',' << rs.spp << ',' << st.renderSeconds << ',' << e << ','
+                << (mean > 0 ? e / mean : 0.0) << ',' << o.referenceSpp << '\n';
             std::printf("%s at %d spp: %.3f s, rmse %.5f\n", feature, rs.spp, st.renderSeconds, e);
             std::fflush(stdout);
         }
@@ -177,15 +184,21 @@ int runFeatures(const Options& o, const drt::Scene& base, int frame) {
 
 int run(const Options& o) {
     drt::Scene base = drt::loadScene(o.scene);
-    for (const std::string& w : base.warnings) std::fprintf(stderr, "drt-stats: warning: %s\n", w.c_str());
+    for (const std::string& w : base.warnings)
+        std::fprintf(stderr, "drt-stats: warning: %s\n", w.c_str());
     std::vector<int> frames;
     if (!o.frames.empty()) {
         int a = 0, b = 0, step = 1;
         int n = std::sscanf(o.frames.c_str(), "%d:%d:%d", &a, &b, &step);
-        if (n < 2 || a < 0 || b < a || step < 1) throw drt::Error("--frames", "expected A:B or A:B:STEP, got " + o.frames);
-        if (base.animation.frames == 0) throw drt::Error(o.scene, "the scene has no animation (--frames needs one)");
-        if (b >= base.animation.frames) throw drt::Error("--frames", "past the scene's " + std::to_string(base.animation.frames) + " frames");
-        for (int f = a; f <= b; f += step) frames.push_back(f);
+        if (n < 2 || a < 0 || b < a || step < 1)
+            throw drt::Error("--frames", "expected A:B or A:B:STEP, got " + o.frames);
+        if (base.animation.frames == 0)
+            throw drt::Error(o.scene, "the scene has no animation (--frames needs one)");
+        if (b >= base.animation.frames)
+            throw drt::Error("--frames",
+                             "past the scene's " + std::to_string(base.animation.frames) + " frames");
+        for (int f = a; f <= b; f += step)
+            frames.push_back(f);
     } else {
         frames.push_back(base.animation.frames > 0 ? 0 : -1);
     }
@@ -194,7 +207,8 @@ int run(const Options& o) {
     std::string tmp = o.csv + ".tmp";
     std::ofstream csv(tmp);
     if (!csv) throw drt::Error(o.csv, "cannot write");
-    csv << "sweep,value,frame,ray_type,rays,packets,mean_active_lanes,triangle_tests_per_ray,bvh_node_visits_per_ray,"
+    csv << "sweep,value,frame,ray_type,rays,packets,mean_active_lanes,triangle_tests_per_ray,bvh_node_visits_"
+           "per_ray,"
            "ns_per_ray_packet,ns_per_ray_naive,packet_speedup\n";
     size_t done = 0, total = values.size() * frames.size();
     for (float v : values) {
@@ -210,7 +224,8 @@ int run(const Options& o) {
                 timed.setFrame(float(f));
             }
             // Posing a frame sets the camera from its path: the camera's part of the setting again.
-            for (drt::Renderer* r : {&counted, &timed}) applyCameraSetting(r->camera(), o.sweep, v);
+            for (drt::Renderer* r : {&counted, &timed})
+                applyCameraSetting(r->camera(), o.sweep, v);
             if (!warm) {
                 // One untimed render of each mode first (page faults, caches).
                 drt::RenderSettings w = rs;
@@ -234,23 +249,25 @@ int run(const Options& o) {
                 double tests = rays > 0 ? double(c.triangleTests[i]) / rays : 0.0;
                 double nsP = p.rays[i] ? p.traceSeconds[i] * 1e9 / double(p.rays[i]) : 0.0;
                 double nsN = n.rays[i] ? n.traceSeconds[i] * 1e9 / double(n.rays[i]) : 0.0;
-                csv << o.sweep << ',' << v << ',' << f << ',' << drt::rayTypeName(drt::RayType(t)) << ',' << c.rays[i] << ','
-                    << c.packets[i] << ',' << lanes << ',' << tests << ",," << nsP << ',' << nsN << ','
-                    << (nsP > 0 ? nsN / nsP : 0.0) << '\n';
+                csv << o.sweep << ',' << v << ',' << f << ',' << drt::rayTypeName(drt::RayType(t)) << ','
+                    << c.rays[i] << ',' << c.packets[i] << ',' << lanes << ',' << tests << ",," << nsP << ','
+                    << nsN << ',' << (nsP > 0 ? nsN / nsP : 0.0) << '\n';
             }
             ++done;
-            std::printf("%s = %g, frame %d (%zu/%zu): primary %.1f, shadow %.1f, reflection %.1f tests per ray\n",
-                        o.sweep.c_str(), double(v), f, done, total,
-                        c.rays[0] ? double(c.triangleTests[0]) / double(c.rays[0]) : 0.0,
-                        c.rays[1] ? double(c.triangleTests[1]) / double(c.rays[1]) : 0.0,
-                        c.rays[2] ? double(c.triangleTests[2]) / double(c.rays[2]) : 0.0);
+            std::printf(
+                "%s = %g, frame %d (%zu/%zu): primary %.1f, shadow %.1f, reflection %.1f tests per ray\n",
+                o.sweep.c_str(), double(v), f, done, total,
+                c.rays[0] ? double(c.triangleTests[0]) / double(c.rays[0]) : 0.0,
+                c.rays[1] ? double(c.triangleTests[1]) / double(c.rays[1]) : 0.0,
+                c.rays[2] ? double(c.triangleTests[2]) / double(c.rays[2]) : 0.0);
             std::fflush(stdout);
         }
     }
     csv.close();
     std::filesystem::rename(tmp, o.csv);
     std::printf("%s: %zu rows\n", o.csv.c_str(), total * size_t(drt::kRayTypeCount));
-    if (!o.plot.empty()) drt::runPlotScript(kPlot, o.csv, o.plot, std::filesystem::path(o.scene).filename().string());
+    if (!o.plot.empty())
+        drt::runPlotScript(kPlot, o.csv, o.plot, std::filesystem::path(o.scene).filename().string());
     return 0;
 }
 
@@ -260,21 +277,27 @@ int main(int argc, char** argv) {
     drt::stopIdleBlasThreads();
     Options o;
     o.render.width = o.render.height = 128;
-    CLI::App app{"drt-stats: coherence statistics (triangle tests per ray, active lanes, ns per ray) over a sweep, as CSV"};
+    CLI::App app{"drt-stats: coherence statistics (triangle tests per ray, active lanes, ns per ray) over a "
+                 "sweep, as CSV"};
     app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required()->check(CLI::ExistingFile);
     app.add_option("--sweep", o.sweep, "What to sweep")
         ->required()
-        ->check(CLI::IsMember({"aperture", "light-size", "phong-exp", "motion-blur", "volumes", "sky", "whitted", "features"}));
-    app.add_option("--reference-spp", o.referenceSpp, "--sweep features: spp of the converged reference (jittered per pixel; default 1024)")
+        ->check(CLI::IsMember(
+            {"aperture", "light-size", "phong-exp", "motion-blur", "volumes", "sky", "whitted", "features"}));
+    app.add_option("--reference-spp", o.referenceSpp,
+                   "--sweep features: spp of the converged reference (jittered per pixel; default 1024)")
         ->check(CLI::Range(1, 65536));
-    app.add_option("--values", o.values, "Values of the swept setting, comma-separated (default: around the scene's; "
-                                         "on/off sweeps take 0,1; features: the spp list, default 1,4,16,64)");
+    app.add_option("--values", o.values,
+                   "Values of the swept setting, comma-separated (default: around the scene's; "
+                   "on/off sweeps take 0,1; features: the spp list, default 1,4,16,64)");
     app.add_option("--frames", o.frames, "Frames A:B[:STEP] of the animation (default: frame 0)");
     drt::addResolutionOption(app, o.render, "Resolution WxH (default 128x128)");
     app.add_option("--spp", o.render.spp, "Samples per pixel (default 16)")->check(CLI::Range(1, 65536));
-    app.add_option("--threads", o.render.threads, "Render threads (default: all)")->check(CLI::Range(1, 1024));
+    app.add_option("--threads", o.render.threads, "Render threads (default: all)")
+        ->check(CLI::Range(1, 1024));
     app.add_option("--csv", o.csv, "CSV output (columns in docs/stats.md)")->required();
-    app.add_option("--plot", o.plot, "PNG plot: tests per ray and active lanes against the swept value, a line per ray type");
+    app.add_option("--plot", o.plot,
+                   "PNG plot: tests per ray and active lanes against the swept value, a line per ray type");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -17,16 +17,16 @@
 #define GL_SILENCE_DEPRECATION
 #define GL_GLEXT_PROTOTYPES // glBlitFramebuffer and the framebuffer calls (OpenGL 3.0 core)
 #include <GLFW/glfw3.h>
-#include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
 
 #include <CLI/CLI.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "apps/options.h"
-#include "renderer/renderer.h"
 #include "common/error.h"
+#include "renderer/renderer.h"
 
 namespace {
 
@@ -39,17 +39,19 @@ constexpr drt::ByteOrder kTextureOrder = drt::ByteOrder::Bgra;
 
 /// The window's display transform at `exposure` (EV): the render threads' and the window's own
 /// conversions must make the same bytes.
-drt::Display windowDisplay(float exposure) { return drt::Display{exposure, drt::ToneMap::Filmic, kTextureOrder}; }
+drt::Display windowDisplay(float exposure) {
+    return drt::Display{exposure, drt::ToneMap::Filmic, kTextureOrder};
+}
 
 struct Options {
     std::string scene;
     drt::RenderSettings render;
-    int perFrame = 1;        // samples per pass: 1, 4 or 16
-    int accumulate = 0;      // target spp of a still view (0: 256, or frames x perFrame with --frames)
-    int frames = 0;          // render this many passes of a still view, save --screenshot, exit
-    std::string screenshot;  // with --frames: where to save what the window shows
-    std::string capture;     // with --frames: the whole window, panel included (PNG)
-    std::string input;       // scripted events
+    int perFrame = 1;       // samples per pass: 1, 4 or 16
+    int accumulate = 0;     // target spp of a still view (0: 256, or frames x perFrame with --frames)
+    int frames = 0;         // render this many passes of a still view, save --screenshot, exit
+    std::string screenshot; // with --frames: where to save what the window shows
+    std::string capture;    // with --frames: the whole window, panel included (PNG)
+    std::string input;      // scripted events
     bool bench = false;
     int benchRounds = 5;
     std::string mode = "packet";
@@ -60,14 +62,14 @@ struct Options {
 /// Everything the panel and the events change; the render thread applies a copy when `generation` moves.
 struct Controls {
     drt::CameraDesc camera;
-    float lightSize = -1.0f;  // -1: as loaded
-    float phongExp = -1.0f;   // -1: as loaded
+    float lightSize = -1.0f; // -1: as loaded
+    float phongExp = -1.0f;  // -1: as loaded
     int perFrame = 1;
     bool naive = false;
     bool volumes = true;
     std::string sampler = "coop-sudoku", tiling = "sudoku16";
     float frame = 0.0f;
-    drt::SkyDesc sky;         // the analytic sky, when the scene has one
+    drt::SkyDesc sky; // the analytic sky, when the scene has one
     uint64_t generation = 0;
 };
 
@@ -78,19 +80,23 @@ double cpuSeconds(clockid_t clock) {
     clock_gettime(clock, &t);
     return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
-double threadCpuSeconds() { return cpuSeconds(CLOCK_THREAD_CPUTIME_ID); }
-double processCpuSeconds() { return cpuSeconds(CLOCK_PROCESS_CPUTIME_ID); }
+double threadCpuSeconds() {
+    return cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
+}
+double processCpuSeconds() {
+    return cpuSeconds(CLOCK_PROCESS_CPUTIME_ID);
+}
 
 /// What the render thread publishes after each pass.
 struct Published {
-    drt::Image image;            // the mean so far (linear)
+    drt::Image image;                // the mean so far (linear)
     std::vector<unsigned char> rgba; // and through the display transform at `exposure` (RGBA8)
     float exposure = 0.0f;
     int samples = 0, target = 0;
-    drt::RenderStats stats;      // of the last pass
+    drt::RenderStats stats; // of the last pass
     double passSeconds = 0.0;
-    uint64_t generation = 0;     // of the controls it was rendered with
-    uint64_t passes = 0;         // passes completed since start (scripted events count these)
+    uint64_t generation = 0;      // of the controls it was rendered with
+    uint64_t passes = 0;          // passes completed since start (scripted events count these)
     Clock::time_point finishedAt; // when the pass was done (--bench times passes by these)
 };
 
@@ -116,13 +122,17 @@ std::vector<Event> readEvents(const std::string& path) {
         if (!(ls >> frame >> e.action) || frame < 0)
             throw drt::Error(path, "line " + std::to_string(lineNo) + ": expected \"FRAME ACTION [ARGS]\"");
         e.frame = uint64_t(frame);
-        for (std::string a; ls >> a;) e.args.push_back(a);
-        static const std::map<std::string, size_t> arity = {{"click", 2}, {"drag", 2}, {"key", 1}, {"set", 2},
-                                                            {"screenshot", 1}, {"close", 0}};
+        for (std::string a; ls >> a;)
+            e.args.push_back(a);
+        static const std::map<std::string, size_t> arity = {{"click", 2}, {"drag", 2},       {"key", 1},
+                                                            {"set", 2},   {"screenshot", 1}, {"close", 0}};
         auto it = arity.find(e.action);
-        if (it == arity.end()) throw drt::Error(path, "line " + std::to_string(lineNo) + ": unknown action \"" + e.action + "\"");
+        if (it == arity.end())
+            throw drt::Error(path,
+                             "line " + std::to_string(lineNo) + ": unknown action \"" + e.action + "\"");
         if (e.args.size() != it->second)
-            throw drt::Error(path, "line " + std::to_string(lineNo) + ": " + e.action + " takes " + std::to_string(it->second) + " arguments");
+            throw drt::Error(path, "line " + std::to_string(lineNo) + ": " + e.action + " takes " +
+                                       std::to_string(it->second) + " arguments");
         events.push_back(e);
     }
     return events;
@@ -172,8 +182,10 @@ class RenderLoop {
     void pause(bool on) {
         std::unique_lock<std::mutex> lock(mutex_);
         paused_ = on;
-        if (on) idle_.wait(lock, [&] { return !busy_; });
-        else wake_.notify_all();
+        if (on)
+            idle_.wait(lock, [&] { return !busy_; });
+        else
+            wake_.notify_all();
     }
     /// Asks for the depth under a film position; answered after the next pass (focusAnswer).
     void requestFocus(glm::vec2 film) {
@@ -211,7 +223,8 @@ class RenderLoop {
         // Light size changes the emitters' geometry and the sky its sun: rebuild; everything else
         // is applied in place.
         bool skyChanged = scene_.hasSky && (c.sky.sunDirection != applied_.sky.sunDirection ||
-                                            c.sky.turbidity != applied_.sky.turbidity || c.sky.pollution != applied_.sky.pollution);
+                                            c.sky.turbidity != applied_.sky.turbidity ||
+                                            c.sky.pollution != applied_.sky.pollution);
         if ((c.lightSize != applied_.lightSize && c.lightSize >= 0.0f) || skyChanged) {
             drt::Scene s = scene_;
             if (skyChanged) {
@@ -219,7 +232,8 @@ class RenderLoop {
                 drt::applySky(s);
             }
             if (c.lightSize >= 0.0f)
-                for (drt::Light& l : s.lights) l.size = glm::vec2(c.lightSize);
+                for (drt::Light& l : s.lights)
+                    l.size = glm::vec2(c.lightSize);
             s.camera = c.camera;
             renderer_ = std::make_unique<drt::Renderer>(std::move(s));
             renderer_->setFrame(c.frame);
@@ -248,8 +262,9 @@ class RenderLoop {
                     std::unique_lock<std::mutex> lock(mutex_);
                     // Sleep while the view has converged and nothing changed (--bench: never converged).
                     wake_.wait(lock, [&] {
-                        return quit_ || (!paused_ && (controls_.generation != applied_.generation || !progressive_ ||
-                                                      !progressive_->finished() || opt_.bench || hasFocusRequest_));
+                        return quit_ ||
+                               (!paused_ && (controls_.generation != applied_.generation || !progressive_ ||
+                                             !progressive_->finished() || opt_.bench || hasFocusRequest_));
                     });
                     if (quit_) return;
                     c = controls_;
@@ -277,8 +292,8 @@ class RenderLoop {
                     if (depth > 0.0f) {
                         controls_.camera.focusDistance = depth;
                         controls_.generation = ++generation_;
-                        std::printf("drt-view: focus distance %.6g (pixel %.0f,%.0f)\n", double(depth), double(film.x),
-                                    double(film.y));
+                        std::printf("drt-view: focus distance %.6g (pixel %.0f,%.0f)\n", double(depth),
+                                    double(film.x), double(film.y));
                         std::fflush(stdout);
                     }
                     continue;
@@ -367,7 +382,8 @@ void saveScreenshot(const drt::Image& img, const std::string& path, float exposu
 
 int runViewer(const Options& o) {
     drt::Scene scene = drt::loadScene(o.scene);
-    for (const std::string& w : scene.warnings) std::fprintf(stderr, "drt-view: warning: %s\n", w.c_str());
+    for (const std::string& w : scene.warnings)
+        std::fprintf(stderr, "drt-view: warning: %s\n", w.c_str());
     if (scene.animation.frames > 0) scene.setFrame(0.0f);
     std::vector<Event> events = o.input.empty() ? std::vector<Event>{} : readEvents(o.input);
 
@@ -385,13 +401,16 @@ int runViewer(const Options& o) {
     }
     constexpr double kBenchPhase = 1.0;
     const int benchRounds = o.benchRounds;
-    glfwSetErrorCallback([](int code, const char* msg) { std::fprintf(stderr, "drt-view: GLFW error %d: %s\n", code, msg); });
-    if (!glfwInit()) throw drt::Error("drt-view", "cannot initialise GLFW (is there a display? try xvfb-run)");
+    glfwSetErrorCallback(
+        [](int code, const char* msg) { std::fprintf(stderr, "drt-view: GLFW error %d: %s\n", code, msg); });
+    if (!glfwInit())
+        throw drt::Error("drt-view", "cannot initialise GLFW (is there a display? try xvfb-run)");
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-    GLFWwindow* window = glfwCreateWindow(o.render.width, o.render.height, ("drt-view: " + o.scene).c_str(), nullptr, nullptr);
+    GLFWwindow* window =
+        glfwCreateWindow(o.render.width, o.render.height, ("drt-view: " + o.scene).c_str(), nullptr, nullptr);
     if (!window) {
         glfwTerminate();
         throw drt::Error("drt-view", "cannot open a window with OpenGL 3.3 core");
@@ -483,26 +502,35 @@ int runViewer(const Options& o) {
                 glBindTexture(GL_TEXTURE_2D, texture);
                 glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
                 if (img.width != textureWidth || img.height != textureHeight) {
-                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, img.width, img.height, 0, GL_BGRA, GL_UNSIGNED_BYTE, shownRgba->data());
+                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, img.width, img.height, 0, GL_BGRA,
+                                 GL_UNSIGNED_BYTE, shownRgba->data());
                     textureWidth = img.width, textureHeight = img.height;
                     glBindFramebuffer(GL_READ_FRAMEBUFFER, imageFramebuffer);
-                    glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
+                    glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture,
+                                           0);
                     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
                 } else {
-                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_BGRA, GL_UNSIGNED_BYTE, shownRgba->data());
+                    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, img.width, img.height, GL_BGRA, GL_UNSIGNED_BYTE,
+                                    shownRgba->data());
                 }
                 textureExposure = exposure;
             }
             // Scripted events fire at pass counts (frame 0: at once, while the first pass renders).
             while (nextEvent < events.size() && events[nextEvent].frame <= shown.passes) {
                 const Event& e = events[nextEvent++];
-                if (e.action == "close") glfwSetWindowShouldClose(window, GLFW_TRUE);
-                else if (e.action == "screenshot" && shown.image.width > 0) saveScreenshot(shown.image, e.args[0], exposure);
-                else if (e.action == "click") loop.requestFocus({std::stof(e.args[0]) + 0.5f, std::stof(e.args[1]) + 0.5f});
-                else if (e.action == "drag") orbit(c.camera, std::stof(e.args[0]), std::stof(e.args[1])), changed = true, followPath = false;
+                if (e.action == "close")
+                    glfwSetWindowShouldClose(window, GLFW_TRUE);
+                else if (e.action == "screenshot" && shown.image.width > 0)
+                    saveScreenshot(shown.image, e.args[0], exposure);
+                else if (e.action == "click")
+                    loop.requestFocus({std::stof(e.args[0]) + 0.5f, std::stof(e.args[1]) + 0.5f});
+                else if (e.action == "drag")
+                    orbit(c.camera, std::stof(e.args[0]), std::stof(e.args[1])), changed = true,
+                                                                                 followPath = false;
                 else if (e.action == "key") {
                     char k = e.args[0][0];
-                    glm::vec3 mv(k == 'd' ? 1.0f : (k == 'a' ? -1.0f : 0.0f), k == 'e' ? 1.0f : (k == 'q' ? -1.0f : 0.0f),
+                    glm::vec3 mv(k == 'd' ? 1.0f : (k == 'a' ? -1.0f : 0.0f),
+                                 k == 'e' ? 1.0f : (k == 'q' ? -1.0f : 0.0f),
                                  k == 'w' ? 1.0f : (k == 's' ? -1.0f : 0.0f));
                     fly(c.camera, mv, 0.0f, 0.0f);
                     changed = true;
@@ -510,37 +538,54 @@ int runViewer(const Options& o) {
                 } else if (e.action == "set") {
                     const std::string& what = e.args[0];
                     float v = std::stof(e.args[1]);
-                    if (what == "panel" || what == "controls" || what == "exposure") { // the window's own state: not a render change
-                        if (what == "panel") showPanel = v != 0.0f;
-                        else if (what == "controls") openControls = v != 0.0f;
-                        else exposure = v, loop.setExposure(v);
+                    if (what == "panel" || what == "controls" ||
+                        what == "exposure") { // the window's own state: not a render change
+                        if (what == "panel")
+                            showPanel = v != 0.0f;
+                        else if (what == "controls")
+                            openControls = v != 0.0f;
+                        else
+                            exposure = v, loop.setExposure(v);
                         continue;
                     }
-                    if (what == "aperture") c.camera.aperture = v;
-                    else if (what == "focus") c.camera.focusDistance = v;
-                    else if (what == "light_size") c.lightSize = v;
-                    else if (what == "phong_exp") c.phongExp = v;
-                    else if (what == "shutter") c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + v);
-                    else if (what == "spp") c.perFrame = int(v);
-                    else if (what == "frame") c.frame = v;
-                    else if (what == "follow") followPath = hasPath && v != 0.0f;
-                    else if (what == "naive") c.naive = v != 0.0f;
-                    else if (what == "volumes") c.volumes = v != 0.0f;
-                    else throw drt::Error(o.input, "set: unknown control \"" + what + "\"");
+                    if (what == "aperture")
+                        c.camera.aperture = v;
+                    else if (what == "focus")
+                        c.camera.focusDistance = v;
+                    else if (what == "light_size")
+                        c.lightSize = v;
+                    else if (what == "phong_exp")
+                        c.phongExp = v;
+                    else if (what == "shutter")
+                        c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + v);
+                    else if (what == "spp")
+                        c.perFrame = int(v);
+                    else if (what == "frame")
+                        c.frame = v;
+                    else if (what == "follow")
+                        followPath = hasPath && v != 0.0f;
+                    else if (what == "naive")
+                        c.naive = v != 0.0f;
+                    else if (what == "volumes")
+                        c.volumes = v != 0.0f;
+                    else
+                        throw drt::Error(o.input, "set: unknown control \"" + what + "\"");
                     changed = true;
                 }
             }
             // --frames: done once the script has run and the still view has its passes (checked every turn:
             // the last events may fire after the last pass arrived).
-            if (o.frames > 0 && !changed && nextEvent >= events.size() && shown.samples >= o.frames * c.perFrame &&
-                exposure == textureExposure && loop.settled(shown.generation) && !glfwWindowShouldClose(window)) {
+            if (o.frames > 0 && !changed && nextEvent >= events.size() &&
+                shown.samples >= o.frames * c.perFrame && exposure == textureExposure &&
+                loop.settled(shown.generation) && !glfwWindowShouldClose(window)) {
                 if (!o.screenshot.empty()) saveScreenshot(shown.image, o.screenshot, exposure);
                 glfwSetWindowShouldClose(window, GLFW_TRUE);
             }
             if (o.bench && std::chrono::duration<double>(Clock::now() - phaseStart).count() > kBenchPhase) {
                 // End of a window phase: its shown passes, then a phase of passes without the window.
                 uint64_t wp = phaseHasFirst ? phaseLast.passes - phaseFirst.passes : 0, ap = 0;
-                double ws = phaseHasFirst ? std::chrono::duration<double>(phaseLast.at - phaseFirst.at).count() : 0.0;
+                double ws =
+                    phaseHasFirst ? std::chrono::duration<double>(phaseLast.at - phaseFirst.at).count() : 0.0;
                 windowSeconds += ws;
                 windowPasses += wp;
                 if (wp > 0) {
@@ -562,7 +607,8 @@ int runViewer(const Options& o) {
                 alonePasses += ap;
                 aloneSeconds += as;
                 // This round's overhead, from its two adjacent phases.
-                if (wp > 0 && ap > 0) roundOverheads.push_back(100.0 * ((double(ap) / as) / (double(wp) / ws) - 1.0));
+                if (wp > 0 && ap > 0)
+                    roundOverheads.push_back(100.0 * ((double(ap) / as) / (double(wp) / ws) - 1.0));
                 if (++benchRound == benchRounds) glfwSetWindowShouldClose(window, GLFW_TRUE);
                 phaseStart = Clock::now();
                 phaseHasFirst = false;
@@ -577,7 +623,8 @@ int runViewer(const Options& o) {
             glfwGetFramebufferSize(window, &fbw, &fbh);
             int ww, wh;
             glfwGetWindowSize(window, &ww, &wh);
-            // Mouse: left drag orbits, a left click focuses on the surface under the cursor, right drag flies.
+            // Mouse: left drag orbits, a left click focuses on the surface under the cursor, right drag
+            // flies.
             if (!io.WantCaptureMouse && ww > 0 && wh > 0) {
                 double x, y;
                 glfwGetCursorPos(window, &x, &y);
@@ -585,8 +632,10 @@ int runViewer(const Options& o) {
                 bool right = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
                 if ((left || right) && !dragging) dragging = true, dragged = false, lastX = x, lastY = y;
                 if (dragging && (left || right) && (x != lastX || y != lastY)) {
-                    if (left) orbit(c.camera, float(x - lastX), float(y - lastY));
-                    else fly(c.camera, glm::vec3(0.0f), float(x - lastX), float(y - lastY));
+                    if (left)
+                        orbit(c.camera, float(x - lastX), float(y - lastY));
+                    else
+                        fly(c.camera, glm::vec3(0.0f), float(x - lastX), float(y - lastY));
                     dragged = true;
                     changed = true;
                     followPath = false;
@@ -594,7 +643,8 @@ int runViewer(const Options& o) {
                 }
                 if (dragging && !left && !right) {
                     if (!dragged)
-                        loop.requestFocus({float(x) * float(o.render.width) / float(ww), float(y) * float(o.render.height) / float(wh)});
+                        loop.requestFocus({float(x) * float(o.render.width) / float(ww),
+                                           float(y) * float(o.render.height) / float(wh)});
                     dragging = false;
                 }
             }
@@ -608,7 +658,8 @@ int runViewer(const Options& o) {
                 if (glfwGetKey(window, GLFW_KEY_Q) == GLFW_PRESS) mv.y -= 1.0f;
                 if (mv != glm::vec3(0.0f)) fly(c.camera, mv, 0.0f, 0.0f), changed = true, followPath = false;
                 // Edges of the space, P and Escape keys.
-                bool space = glfwGetKey(window, GLFW_KEY_SPACE) == GLFW_PRESS, p = glfwGetKey(window, GLFW_KEY_P) == GLFW_PRESS;
+                bool space = glfwGetKey(window, GLFW_KEY_SPACE) == GLFW_PRESS,
+                     p = glfwGetKey(window, GLFW_KEY_P) == GLFW_PRESS;
                 if (space && !spaceWasDown && loop.scene().animation.frames > 0) playing = !playing;
                 if (p && !pWasDown) saveScreenshot(shown.image, "drt-view.png", exposure);
                 spaceWasDown = space;
@@ -616,7 +667,8 @@ int runViewer(const Options& o) {
                 bool tab = glfwGetKey(window, GLFW_KEY_TAB) == GLFW_PRESS;
                 if (tab && !tabWasDown) showPanel = !showPanel;
                 tabWasDown = tab;
-                if (glfwGetKey(window, GLFW_KEY_ESCAPE) == GLFW_PRESS) glfwSetWindowShouldClose(window, GLFW_TRUE);
+                if (glfwGetKey(window, GLFW_KEY_ESCAPE) == GLFW_PRESS)
+                    glfwSetWindowShouldClose(window, GLFW_TRUE);
             }
             if (playing) {
                 c.frame += 1.0f;
@@ -632,31 +684,50 @@ int runViewer(const Options& o) {
                 const drt::RenderStats& st = shown.stats;
                 double rays = double(st.totalRays());
                 ImGui::Text("%.1f fps, %.1f Mrays/s, %d / %d spp", double(fps),
-                            shown.passSeconds > 0 ? rays / shown.passSeconds * 1e-6 : 0.0, shown.samples, shown.target);
+                            shown.passSeconds > 0 ? rays / shown.passSeconds * 1e-6 : 0.0, shown.samples,
+                            shown.target);
                 for (int t = 0; t < drt::kRayTypeCount; ++t)
-                    ImGui::Text("%-10s %9llu rays %5.2f lanes", drt::rayTypeName(drt::RayType(t)), (unsigned long long)st.rays[size_t(t)],
-                                st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0);
+                    ImGui::Text("%-10s %9llu rays %5.2f lanes", drt::rayTypeName(drt::RayType(t)),
+                                (unsigned long long)st.rays[size_t(t)],
+                                st.packets[size_t(t)]
+                                    ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)])
+                                    : 0.0);
                 if (openControls >= 0) ImGui::SetNextItemOpen(openControls == 1), openControls = -1;
                 if (ImGui::CollapsingHeader("controls")) {
                     ImGui::PushItemWidth(160.0f);
                     float sceneSize = std::max(1e-3f, glm::length(c.camera.target - c.camera.position));
-                    changed |= ImGui::SliderFloat("aperture", &c.camera.aperture, 0.0f, 0.2f * sceneSize, "%.4f");
-                    changed |= ImGui::SliderFloat("focus", &c.camera.focusDistance, 1e-3f * sceneSize, 4.0f * sceneSize, "%.3f");
-                    float size = c.lightSize >= 0.0f ? c.lightSize : (loop.scene().lights.empty() ? 0.0f : loop.scene().lights[0].size.x);
-                    if (ImGui::SliderFloat("light size", &size, 0.0f, sceneSize, "%.3f")) c.lightSize = size, changed = true;
+                    changed |=
+                        ImGui::SliderFloat("aperture", &c.camera.aperture, 0.0f, 0.2f * sceneSize, "%.4f");
+                    changed |= ImGui::SliderFloat("focus", &c.camera.focusDistance, 1e-3f * sceneSize,
+                                                  4.0f * sceneSize, "%.3f");
+                    float size = c.lightSize >= 0.0f
+                                     ? c.lightSize
+                                     : (loop.scene().lights.empty() ? 0.0f : loop.scene().lights[0].size.x);
+                    if (ImGui::SliderFloat("light size", &size, 0.0f, sceneSize, "%.3f"))
+                        c.lightSize = size, changed = true;
                     float pe = c.phongExp > 0.0f ? c.phongExp : 256.0f;
-                    if (ImGui::SliderFloat("phong exponent", &pe, 1.0f, 8192.0f, "%.0f", ImGuiSliderFlags_Logarithmic)) c.phongExp = pe, changed = true;
+                    if (ImGui::SliderFloat("phong exponent", &pe, 1.0f, 8192.0f, "%.0f",
+                                           ImGuiSliderFlags_Logarithmic))
+                        c.phongExp = pe, changed = true;
                     float shutter = c.camera.shutterClose - c.camera.shutterOpen;
-                    if (ImGui::SliderFloat("shutter", &shutter, 0.0f, 1.0f)) c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + shutter), changed = true;
+                    if (ImGui::SliderFloat("shutter", &shutter, 0.0f, 1.0f))
+                        c.camera.shutterClose = std::min(1.0f, c.camera.shutterOpen + shutter),
+                        changed = true;
                     int sppIndex = c.perFrame >= 16 ? 2 : (c.perFrame >= 4 ? 1 : 0);
-                    if (ImGui::Combo("spp per frame", &sppIndex, "1\0" "4\0" "16\0")) c.perFrame = sppIndex == 0 ? 1 : (sppIndex == 1 ? 4 : 16), changed = true;
+                    if (ImGui::Combo("spp per frame", &sppIndex,
+                                     "1\0"
+                                     "4\0"
+                                     "16\0"))
+                        c.perFrame = sppIndex == 0 ? 1 : (sppIndex == 1 ? 4 : 16), changed = true;
                     if (ImGui::BeginCombo("sampler", c.sampler.c_str())) {
                         for (const drt::SamplerInfo& s : drt::samplerRegistry())
-                            if (ImGui::Selectable(s.name.c_str(), s.name == c.sampler)) c.sampler = s.name, changed = true;
+                            if (ImGui::Selectable(s.name.c_str(), s.name == c.sampler))
+                                c.sampler = s.name, changed = true;
                         ImGui::EndCombo();
                     }
                     bool sudoku = c.tiling == "sudoku16";
-                    if (ImGui::Checkbox("sudoku16 tiling", &sudoku)) c.tiling = sudoku ? "sudoku16" : "regular4", changed = true;
+                    if (ImGui::Checkbox("sudoku16 tiling", &sudoku))
+                        c.tiling = sudoku ? "sudoku16" : "regular4", changed = true;
                     changed |= ImGui::Checkbox("naive (one ray at a time)", &c.naive);
                     if (!loop.scene().volumes.empty()) changed |= ImGui::Checkbox("volumes", &c.volumes);
                     if (loop.scene().hasSky) {
@@ -668,18 +739,21 @@ int runViewer(const Options& o) {
                         sun |= ImGui::SliderFloat("sun azimuth", &azimuth, -180.0f, 180.0f);
                         if (sun) {
                             float e = glm::radians(elevation), a = glm::radians(azimuth);
-                            c.sky.sunDirection = {std::cos(e) * std::cos(a), std::sin(e), std::cos(e) * std::sin(a)};
+                            c.sky.sunDirection = {std::cos(e) * std::cos(a), std::sin(e),
+                                                  std::cos(e) * std::sin(a)};
                             changed = true;
                         }
                         changed |= ImGui::SliderFloat("turbidity", &c.sky.turbidity, 1.7f, 10.0f);
                         changed |= ImGui::SliderFloat("pollution", &c.sky.pollution, 0.0f, 1.0f);
                     }
-                    if (ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f)) loop.setExposure(exposure);
+                    if (ImGui::SliderFloat("exposure (EV)", &exposure, -10.0f, 10.0f))
+                        loop.setExposure(exposure);
                     if (loop.scene().animation.frames > 0) {
                         if (ImGui::Button(playing ? "pause" : "play")) playing = !playing;
                         ImGui::SameLine();
                         int f = int(c.frame);
-                        if (ImGui::SliderInt("frame", &f, 0, loop.scene().animation.frames - 1)) c.frame = float(f), changed = true;
+                        if (ImGui::SliderInt("frame", &f, 0, loop.scene().animation.frames - 1))
+                            c.frame = float(f), changed = true;
                         if (hasPath) changed |= ImGui::Checkbox("follow camera path", &followPath);
                     }
                     if (ImGui::Button("screenshot")) {
@@ -712,7 +786,8 @@ int runViewer(const Options& o) {
             if (fbw > 0 && fbh > 0 && textureWidth > 0) {
                 glBindFramebuffer(GL_READ_FRAMEBUFFER, imageFramebuffer);
                 glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-                glBlitFramebuffer(0, 0, textureWidth, textureHeight, 0, fbh, fbw, 0, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+                glBlitFramebuffer(0, 0, textureWidth, textureHeight, 0, fbh, fbw, 0, GL_COLOR_BUFFER_BIT,
+                                  GL_NEAREST);
                 glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
             } else {
                 glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
@@ -728,8 +803,11 @@ int runViewer(const Options& o) {
                 for (int y = 0; y < fbh; ++y)
                     for (int x = 0; x < fbw; ++x)
                         for (int k = 0; k < 3; ++k) {
-                            float v = float(px[(size_t(fbh - 1 - y) * size_t(fbw) + size_t(x)) * 3 + size_t(k)]) / 255.0f;
-                            win.at(x, y)[k] = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+                            float v =
+                                float(px[(size_t(fbh - 1 - y) * size_t(fbw) + size_t(x)) * 3 + size_t(k)]) /
+                                255.0f;
+                            win.at(x, y)[k] =
+                                v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
                         }
                 drt::writeImage(win, o.capture, drt::Display{0.0f, drt::ToneMap::Clamp});
             }
@@ -743,22 +821,26 @@ int runViewer(const Options& o) {
         if (o.bench) {
             double shownFps = double(windowPasses) / std::max(windowSeconds, 1e-9);
             double aloneFps = double(alonePasses) / std::max(aloneSeconds, 1e-9);
-            std::printf("drt-view --bench: %s %dx%d, %d spp per frame: %.1f frames/s in the window, %.1f frames/s "
-                        "rendering alone (window overhead %.1f%%; %d alternating phases of %.0f s each)\n",
-                        o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
-                        shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, benchRounds, kBenchPhase);
+            std::printf(
+                "drt-view --bench: %s %dx%d, %d spp per frame: %.1f frames/s in the window, %.1f frames/s "
+                "rendering alone (window overhead %.1f%%; %d alternating phases of %.0f s each)\n",
+                o.scene.c_str(), o.render.width, o.render.height, o.perFrame, shownFps, aloneFps,
+                shownFps > 0 ? 100.0 * (aloneFps / shownFps - 1.0) : 0.0, benchRounds, kBenchPhase);
             auto [lowest, highest] = std::minmax_element(roundOverheads.begin(), roundOverheads.end());
             bool rounds = !roundOverheads.empty();
-            std::printf("drt-view --bench: window overhead per round (adjacent phases) median %.1f%%, range %.1f%% to "
-                        "%.1f%%; the window thread's CPU %.2f ms per shown frame (display conversion, upload, panel, "
-                        "swap; the GL driver's own threads not included)\n",
-                        rounds ? drt::median(roundOverheads) : 0.0, rounds ? *lowest : 0.0, rounds ? *highest : 0.0,
-                        windowPasses > 0 ? 1e3 * windowCpu / double(windowPasses) : 0.0);
+            std::printf(
+                "drt-view --bench: window overhead per round (adjacent phases) median %.1f%%, range %.1f%% "
+                "to "
+                "%.1f%%; the window thread's CPU %.2f ms per shown frame (display conversion, upload, panel, "
+                "swap; the GL driver's own threads not included)\n",
+                rounds ? drt::median(roundOverheads) : 0.0, rounds ? *lowest : 0.0, rounds ? *highest : 0.0,
+                windowPasses > 0 ? 1e3 * windowCpu / double(windowPasses) : 0.0);
             // What the window costs in CPU, independent of how fast the machine runs at the moment: the
             // process's CPU per frame in the window phases less that per frame rendered alone.
             double windowPerFrame = windowPasses > 0 ? 1e3 * windowProcessCpu / double(windowPasses) : 0.0;
             double alonePerFrame = alonePasses > 0 ? 1e3 * aloneProcessCpu / double(alonePasses) : 0.0;
-            std::printf("drt-view --bench: the process's CPU per frame %.2f ms in the window, %.2f ms alone: the window "
+            std::printf("drt-view --bench: the process's CPU per frame %.2f ms in the window, %.2f ms alone: "
+                        "the window "
                         "adds %.2f ms (%.1f%%; the GL driver's threads included, the X server not)\n",
                         windowPerFrame, alonePerFrame, windowPerFrame - alonePerFrame,
                         alonePerFrame > 0 ? 100.0 * (windowPerFrame / alonePerFrame - 1.0) : 0.0);
@@ -785,18 +867,28 @@ int main(int argc, char** argv) {
     CLI::App app{"drt-view: interactive distribution ray tracing in a window"};
     app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required()->check(CLI::ExistingFile);
     drt::addResolutionOption(app, o.render, "Window and image size WxH (default 512x512)");
-    app.add_option("--spp", o.perFrame, "Samples per pixel per frame: 1 (default), 4 or 16")->check(CLI::IsMember({1, 4, 16}));
-    app.add_option("--accumulate", o.accumulate, "Samples per pixel a still view converges to (default 256)")->check(CLI::Range(1, 65536));
-    app.add_option("--threads", o.render.threads, "Render threads (default: all)")->check(CLI::Range(1, 1024));
+    app.add_option("--spp", o.perFrame, "Samples per pixel per frame: 1 (default), 4 or 16")
+        ->check(CLI::IsMember({1, 4, 16}));
+    app.add_option("--accumulate", o.accumulate, "Samples per pixel a still view converges to (default 256)")
+        ->check(CLI::Range(1, 65536));
+    app.add_option("--threads", o.render.threads, "Render threads (default: all)")
+        ->check(CLI::Range(1, 1024));
     app.add_option("--mode", o.mode, "packet or naive")->check(CLI::IsMember({"packet", "naive"}));
     app.add_option("--sampler", o.render.sampler, "Sample pattern (default coop-sudoku)");
-    app.add_option("--frames", o.frames, "Render N frames of the still view, save --screenshot and exit")->check(CLI::Range(1, 1000000));
+    app.add_option("--frames", o.frames, "Render N frames of the still view, save --screenshot and exit")
+        ->check(CLI::Range(1, 1000000));
     app.add_option("--screenshot", o.screenshot, "With --frames: save what the window shows (.png or .exr)");
-    app.add_option("--capture-window", o.capture, "With --frames: save the whole window, panel included (.png)");
-    app.add_option("--input", o.input, "Scripted events: lines \"FRAME ACTION ARGS\" (click X Y, drag DX DY, key K, set NAME V, "
-                                       "screenshot PATH, close)")->check(CLI::ExistingFile);
-    app.add_flag("--bench", o.bench, "Print frames per second in the window and without it (alternating 1-s phases) and the window's overhead");
-    app.add_option("--bench-rounds", o.benchRounds, "--bench: rounds of a window phase and a phase without it (default 5)")
+    app.add_option("--capture-window", o.capture,
+                   "With --frames: save the whole window, panel included (.png)");
+    app.add_option("--input", o.input,
+                   "Scripted events: lines \"FRAME ACTION ARGS\" (click X Y, drag DX DY, key K, set NAME V, "
+                   "screenshot PATH, close)")
+        ->check(CLI::ExistingFile);
+    app.add_flag("--bench", o.bench,
+                 "Print frames per second in the window and without it (alternating 1-s phases) and the "
+                 "window's overhead");
+    app.add_option("--bench-rounds", o.benchRounds,
+                   "--bench: rounds of a window phase and a phase without it (default 5)")
         ->check(CLI::Range(1, 1000));
     try {
         app.parse(argc, argv);

@@ -1,12 +1,12 @@
 #include "apps/options.h"
 
 #include <algorithm>
-#include <filesystem>
 #include <cstdio>
 #include <cstdlib>
+#include <dlfcn.h>
+#include <filesystem>
 #include <fstream>
 #include <thread>
-#include <dlfcn.h>
 #include <unistd.h>
 
 #include "common/error.h"
@@ -30,8 +30,8 @@ void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& h
         [&rs](const std::string& v) {
             int w = 0, h = 0;
             char x = 0;
-            if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0 ||
-                w > 16384 || h > 16384)
+            if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w <= 0 ||
+                h <= 0 || w > 16384 || h > 16384)
                 throw CLI::ValidationError("--res", "expected WxH with 1 <= W, H <= 16384, got " + v);
             rs.width = w;
             rs.height = h;
@@ -39,7 +39,8 @@ void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& h
         help);
 }
 
-void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width) {
+void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode,
+                      std::string& width) {
     addResolutionOption(app, rs, "Resolution WxH (default 512x512)");
     app.add_option("--spp", rs.spp, "Samples per pixel (default 16)")->check(CLI::Range(1, 65536));
     app.add_option("--mode", mode, "packet (Embree 16-ray packets) or naive (one ray at a time)")
@@ -58,34 +59,48 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
         "Print the sampler names and exit");
     app.add_option("--trace-width", width, "Packet query width: auto, 16, 2x8 or adaptive")
         ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive"}));
-    app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")->check(CLI::Range(0.0f, 1.0f));
-    app.add_option("--shutter", ov.shutter, "Shutter length in [0,1] (0 = no motion blur)")->check(CLI::Range(0.0f, 1.0f));
+    app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")
+        ->check(CLI::Range(0.0f, 1.0f));
+    app.add_option("--shutter", ov.shutter, "Shutter length in [0,1] (0 = no motion blur)")
+        ->check(CLI::Range(0.0f, 1.0f));
     app.add_option("--aperture", ov.aperture, "Lens diameter (0 = pinhole)")->check(CLI::Range(0.0f, 1e6f));
     app.add_option("--focus", ov.focus, "Focus distance")->check(CLI::Range(1e-6f, 1e9f));
-    app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")->check(CLI::Range(0.0f, 1e6f));
-    app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")->check(CLI::Range(1.0f, 1e7f));
-    app.add_flag_callback("--no-volumes", [&rs] { rs.volumes = false; }, "Render without the scene's volumes");
-    app.add_option("--volume-step", rs.volumeStepScale, "March step relative to the volumes' own (< 1: finer; default 1)")
+    app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")
+        ->check(CLI::Range(0.0f, 1e6f));
+    app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")
+        ->check(CLI::Range(1.0f, 1e7f));
+    app.add_flag_callback(
+        "--no-volumes", [&rs] { rs.volumes = false; }, "Render without the scene's volumes");
+    app.add_option("--volume-step", rs.volumeStepScale,
+                   "March step relative to the volumes' own (< 1: finer; default 1)")
         ->check(CLI::Range(1e-3f, 100.0f));
     app.add_flag("--no-sky", ov.noSky, "Replace the analytic sky by its mean colour (the sun stays)");
-    app.add_option("--exposure", ov.exposure, "Exposure of PNG output in EV, replacing the scene's (default 0)")
+    app.add_option("--exposure", ov.exposure,
+                   "Exposure of PNG output in EV, replacing the scene's (default 0)")
         ->check(CLI::Range(-30.0f, 30.0f));
-    app.add_flag("--time-rays", rs.timeRayTypes, "Time Embree queries per ray type (reported under traversal)");
+    app.add_flag("--time-rays", rs.timeRayTypes,
+                 "Time Embree queries per ray type (reported under traversal)");
     app.add_option("--timing-stride", rs.timingStride,
                    "Time a random 1 in N packets and scale up (a power of two, 1 = every packet; default 16)")
-        ->check(CLI::Range(1, 256) & CLI::Validator([](std::string& v) {
-                    char* end = nullptr; // the text may be anything: the range check reports it too
-                    long n = std::strtol(v.c_str(), &end, 10);
-                    bool power = end != v.c_str() && *end == '\0' && n > 0 && (n & (n - 1)) == 0;
-                    return power ? std::string() : std::string("must be a power of two");
-                }, "POWER OF TWO"));
-    app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")->check(CLI::Range(0, 64));
-    app.add_option("--roulette", rs.rouletteWeight,
-                   "Reflection rays with throughput below this go through Russian roulette (0 = off; default 0.1)")
+        ->check(CLI::Range(1, 256) &
+                CLI::Validator(
+                    [](std::string& v) {
+                        char* end = nullptr; // the text may be anything: the range check reports it too
+                        long n = std::strtol(v.c_str(), &end, 10);
+                        bool power = end != v.c_str() && *end == '\0' && n > 0 && (n & (n - 1)) == 0;
+                        return power ? std::string() : std::string("must be a power of two");
+                    },
+                    "POWER OF TWO"));
+    app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")
+        ->check(CLI::Range(0, 64));
+    app.add_option(
+           "--roulette", rs.rouletteWeight,
+           "Reflection rays with throughput below this go through Russian roulette (0 = off; default 0.1)")
         ->check(CLI::Range(0.0f, 1.0f));
 }
 
-void runPlotScript(const std::string& script, const std::string& csv, const std::string& png, const std::string& title) {
+void runPlotScript(const std::string& script, const std::string& csv, const std::string& png,
+                   const std::string& title) {
     std::string tmpScript = png + ".plot.py";
     writeTextAtomically(tmpScript, script);
     // Debian's python3 has python3-matplotlib; another python3 earlier on PATH may not.
@@ -126,10 +141,12 @@ void applyCameraOverrides(CameraDesc& c, const SceneOverrides& ov) {
 void applyOverrides(Scene& scene, const SceneOverrides& ov) {
     applyCameraOverrides(scene.camera, ov);
     if (ov.lightSize >= 0.0f)
-        for (Light& l : scene.lights) l.size = glm::vec2(ov.lightSize);
+        for (Light& l : scene.lights)
+            l.size = glm::vec2(ov.lightSize);
     if (ov.noSky && scene.hasSky && !scene.environment.map.empty()) {
         glm::vec3 mean(0.0f);
-        for (const glm::vec3& c : scene.environment.map) mean += c;
+        for (const glm::vec3& c : scene.environment.map)
+            mean += c;
         scene.environment.color = mean / float(scene.environment.map.size());
         scene.environment.map.clear();
         scene.hasSky = false;
@@ -157,18 +174,22 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
     for (int t = 0; t < kRayTypeCount; ++t) {
         const char* name = rayTypeName(RayType(t));
         rays[name] = st.rays[size_t(t)];
-        double mean = st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0;
+        double mean =
+            st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0.0;
         packets[name] = {{"count", st.packets[size_t(t)]}, {"mean_active", mean}};
         if (st.timed) {
             double s = st.traceSeconds[size_t(t)];
-            traversal[name] = {{"thread_seconds", s}, {"mrays_per_thread_second", s > 0 ? double(st.rays[size_t(t)]) / s * 1e-6 : 0.0}};
+            traversal[name] = {
+                {"thread_seconds", s},
+                {"mrays_per_thread_second", s > 0 ? double(st.rays[size_t(t)]) / s * 1e-6 : 0.0}};
         }
     }
     j["rays"] = rays;
     j["packets"] = packets;
     j["nonfinite_samples"] = st.nonfiniteSamples;
     if (st.volumeRays > 0)
-        j["volumes"] = {{"rays", st.volumeRays}, {"steps", st.volumeSteps},
+        j["volumes"] = {{"rays", st.volumeRays},
+                        {"steps", st.volumeSteps},
                         {"steps_per_ray", double(st.volumeSteps) / double(st.volumeRays)}};
     if (st.timed) {
         j["traversal"] = traversal;
@@ -183,7 +204,8 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
         }
         j["thread_seconds"] = time;
         j["embree_fraction"] = st.tileSeconds > 0 ? embree / st.tileSeconds : 0.0;
-        j["timing_stride"] = rs.timingStride; // thread-seconds other than tiles are estimates from 1 in this many
+        j["timing_stride"] =
+            rs.timingStride; // thread-seconds other than tiles are estimates from 1 in this many
     }
     j["mrays_per_second"] = double(st.totalRays()) / st.renderSeconds * 1e-6;
     j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};
@@ -196,7 +218,8 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
 
 int reportParseError(const CLI::App& app, const CLI::ParseError& e, const std::string& program) {
     if (e.get_exit_code() == 0) {
-        if (e.get_name() == "CallForHelp" || e.get_name() == "CallForAllHelp") std::fputs(app.help().c_str(), stdout);
+        if (e.get_name() == "CallForHelp" || e.get_name() == "CallForAllHelp")
+            std::fputs(app.help().c_str(), stdout);
         return 0;
     }
     std::fprintf(stderr, "%s: %s (see --help)\n", program.c_str(), e.what());

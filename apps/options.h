@@ -31,7 +31,8 @@ double median(std::vector<double> v);
 
 /// --res WxH into rs.width and rs.height.
 void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help);
-void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode, std::string& width);
+void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode,
+                      std::string& width);
 /// Turns the parsed strings into settings; throws drt::Error for bad values.
 void finishRenderOptions(RenderSettings& rs, const std::string& mode);
 void applyOverrides(Scene& scene, const SceneOverrides& ov);
@@ -42,7 +43,8 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
 int reportParseError(const CLI::App& app, const CLI::ParseError& e, const std::string& program);
 /// Runs a matplotlib script (Debian's python3) as `python3 script CSV PNG TITLE`, writing the PNG
 /// whole or not at all; throws drt::Error naming the PNG when plotting fails.
-void runPlotScript(const std::string& script, const std::string& csv, const std::string& png, const std::string& title);
+void runPlotScript(const std::string& script, const std::string& csv, const std::string& png,
+                   const std::string& title);
 /// Writes text under a temporary name and renames it into place.
 void writeTextAtomically(const std::string& path, const std::string& text);
 

@@ -6,11 +6,11 @@ add_library(drt_renderer STATIC
   scene/texture.cpp scene/camera.cpp
   trace/tracer.cpp
   kernels/light.cpp kernels/material.cpp
-  integrator/camera_stage.cpp integrator/volume_stage.cpp integrator/traversal.cpp
+  integrator/camera_stage.cpp integrator/volume_stage.cpp
   integrator/packet/shade_stage.cpp integrator/packet/scheduler.cpp
   integrator/naive/naive_shade.cpp integrator/naive/recursion.cpp
-  film/image.cpp film/metrics.cpp film/film.cpp film/progressive.cpp
-  renderer.cpp)
+  film/image.cpp film/metrics.cpp film/film.cpp
+  renderer.cpp progressive.cpp traversal.cpp)
 target_include_directories(drt_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drt_renderer
   PUBLIC drt_common drt_sampling drt_volumes glm::glm

@@ -96,10 +96,12 @@ struct Renderer::Totals {
 Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(std::move(scene)) {
     auto t0 = Clock::now();
     scene_.addLightGeometry();
-    for (Mesh& m : scene_.meshes) m.cacheCornerNormals(); // (static meshes: they never change after this)
+    for (Mesh& m : scene_.meshes)
+        m.cacheCornerNormals(); // (static meshes: they never change after this)
     tracer_ = std::make_unique<Tracer>(scene_, width, true, instrumented);
     shutterDiameter_ = shutterDiameter(scene_); // once per pose, not per render
-    for (const VolumeDesc& d : scene_.volumes) volumes_.emplace_back(d);
+    for (const VolumeDesc& d : scene_.volumes)
+        volumes_.emplace_back(d);
     if (scene_.hasSky) sky_ = std::make_unique<SkyModel>(scene_.sky);
     // The lights for the march, brightest first (the first kMaxVisibilityLights cast shadows on it).
     glm::vec3 lo, hi;
@@ -107,8 +109,9 @@ Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(st
     float diameter = glm::length(hi - lo);
     farDistance_ = std::max(2.0f * diameter, 1e-3f);
     std::vector<Light> lights = scene_.lights;
-    std::stable_sort(lights.begin(), lights.end(),
-                     [&](const Light& a, const Light& b) { return a.power(0.5f * diameter) > b.power(0.5f * diameter); });
+    std::stable_sort(lights.begin(), lights.end(), [&](const Light& a, const Light& b) {
+        return a.power(0.5f * diameter) > b.power(0.5f * diameter);
+    });
     for (const Light& l : lights) {
         MarchLight m;
         m.distant = l.type == LightType::Distant;
@@ -116,7 +119,8 @@ Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(st
         m.normal = l.normal;
         m.intensity = l.intensity;
         m.lambert = l.type == LightType::Rect;
-        SpotRamp ramp = l.type == LightType::Spot ? SpotRamp::of(l.spotInner, l.spotOuter) : SpotRamp{0.0f, 1.0f};
+        SpotRamp ramp =
+            l.type == LightType::Spot ? SpotRamp::of(l.spotInner, l.spotOuter) : SpotRamp{0.0f, 1.0f};
         m.spotScale = ramp.scale;
         m.spotOffset = ramp.offset;
         marchLights_.push_back(m);
@@ -140,7 +144,8 @@ Image Renderer::render(const RenderSettings& rs, RenderStats* stats, Aovs* aovs)
 
 void Renderer::renderInto(const RenderSettings& rs, const Accumulation& acc, RenderStats* stats) const {
     auto sized = [&](const Image* im) { return im && im->width == rs.width && im->height == rs.height; };
-    if (!sized(acc.sum) || !sized(acc.mean)) throw Error("render", "accumulation images must be sized like the render");
+    if (!sized(acc.sum) || !sized(acc.mean))
+        throw Error("render", "accumulation images must be sized like the render");
     if (rs.tileStride != 1) throw Error("render", "an accumulated render renders every tile (tile stride 1)");
     renderTiles(rs, stats, nullptr, nullptr, &acc);
 }
@@ -150,10 +155,12 @@ namespace {
 /// Whether a packet's volume ray (Worker::marchPacket's: pinhole, through a film point of the
 /// tile's rectangle) can meet a volume.
 bool tileMayMarch(const std::vector<Volume>& volumes, const Camera& cam, int x0, int y0, int x1, int y1) {
-    const glm::vec2 film[4] = {{float(x0), float(y0)}, {float(x1), float(y0)}, {float(x1), float(y1)}, {float(x0), float(y1)}};
+    const glm::vec2 film[4] = {
+        {float(x0), float(y0)}, {float(x1), float(y0)}, {float(x1), float(y1)}, {float(x0), float(y1)}};
     glm::vec3 eye, edges[4];
     float time;
-    for (int i = 0; i < 4; ++i) cam.generateRay(film[i], {0.0f, 0.0f}, 0.5f, eye, edges[i], time);
+    for (int i = 0; i < 4; ++i)
+        cam.generateRay(film[i], {0.0f, 0.0f}, 0.5f, eye, edges[i], time);
     return pyramidMayMeetVolumes(volumes, eye, edges);
 }
 
@@ -171,19 +178,30 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
     const RenderSettings& rs = f.rs;
     uint64_t tileStart = __rdtsc();
     uint64_t testsBefore[kRayTypeCount];
-    for (int t = 0; t < kRayTypeCount; ++t) testsBefore[t] = Tracer::triangleTests(RayType(t));
+    for (int t = 0; t < kRayTypeCount; ++t)
+        testsBefore[t] = Tracer::triangleTests(RayType(t));
     // Flush denormals on every render thread.
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
     // One set of buffers per render thread, kept across tiles and renders (emptied here, in case a
     // render ended by an exception; waves leave them drained).
     static thread_local Worker::Buffers buffers;
-    for (auto& q : buffers.queue) q.clear();
-    for (auto& q : buffers.shadowQueue) q.clear();
-    ShadingContext shading{scene_, *f.sampler, rs, f.lightSelection, f.pixelSpread, f.shadeRecords.data(),
-                           &f.shadeLanes};
-    Worker w{*tracer_, shading, {}, rs.timeRayTypes, uint32_t(rs.timingStride - 1),
-             hashWords(uint32_t(tile), 0x74696d65u), {}, {}, {}, buffers};
+    for (auto& q : buffers.queue)
+        q.clear();
+    for (auto& q : buffers.shadowQueue)
+        q.clear();
+    ShadingContext shading{
+        scene_, *f.sampler, rs, f.lightSelection, f.pixelSpread, f.shadeRecords.data(), &f.shadeLanes};
+    Worker w{*tracer_,
+             shading,
+             {},
+             rs.timeRayTypes,
+             uint32_t(rs.timingStride - 1),
+             hashWords(uint32_t(tile), 0x74696d65u),
+             {},
+             {},
+             {},
+             buffers};
     int x0 = (tile % f.tilesX) * kTileSize, y0 = (tile / f.tilesX) * kTileSize;
     int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
     // Packets march one volume ray each, from the eye through a point of the tile: none where
@@ -203,8 +221,10 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
         w.radiance.assign(size_t(waveEnd - k), glm::vec3(0.0f));
         if (f.aovs) aovSlots.assign(size_t(waveEnd - k), glm::vec4(0.0f));
         const CameraWave wave{film.pixels(), k, waveEnd, f.count, f.first, f.block};
-        if (rs.mode == RenderMode::Packet) tracePacketWave(w, setup, wave);
-        else traceNaiveWave(w, setup, wave);
+        if (rs.mode == RenderMode::Packet)
+            tracePacketWave(w, setup, wave);
+        else
+            traceNaiveWave(w, setup, wave);
         w.stats.nonfiniteSamples += film.addWave(k, w.radiance, aovSlots);
         k = waveEnd;
     }
@@ -272,9 +292,15 @@ float Renderer::depthAt(glm::vec2 film, int width, int height) const {
     float time;
     camera.generateRay(film, {0.0f, 0.0f}, 0.5f, org, dir, time);
     RayHit1 r{};
-    r.orgX = org.x; r.orgY = org.y; r.orgZ = org.z;
-    r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z;
-    r.tfar = INFINITY; r.time = time; r.mask = ~0u;
+    r.orgX = org.x;
+    r.orgY = org.y;
+    r.orgZ = org.z;
+    r.dirX = dir.x;
+    r.dirY = dir.y;
+    r.dirZ = dir.z;
+    r.tfar = INFINITY;
+    r.time = time;
+    r.mask = ~0u;
     tracer_->intersect1(r);
     if (r.geomID == kInvalidId) return -1.0f;
     // Focus distance is measured along the view direction.

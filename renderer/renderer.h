@@ -6,14 +6,14 @@
 
 #include "renderer/film/film.h"
 #include "renderer/film/image.h"
-#include "renderer/film/progressive.h"
 #include "renderer/integrator/settings.h"
 #include "renderer/integrator/stats.h"
-#include "renderer/integrator/traversal.h"
+#include "renderer/progressive.h"
 #include "renderer/scene/camera.h"
 #include "renderer/scene/scene.h"
 #include "renderer/trace/packet.h"
 #include "renderer/trace/tracer.h"
+#include "renderer/traversal.h"
 #include "sampling/registry.h"
 #include "sampling/sampler.h"
 #include "volumes/sky.h"
@@ -31,9 +31,11 @@ class Renderer {
     /// `instrumented`: count ray-triangle tests per ray type (Tracer's instrumented mode; slower).
     Renderer(Scene scene, TraceWidth width = TraceWidth::Auto, bool instrumented = false);
     ~Renderer();
-    Image render(const RenderSettings& settings, RenderStats* stats = nullptr, struct Aovs* aovs = nullptr) const;
+    Image render(const RenderSettings& settings, RenderStats* stats = nullptr,
+                 struct Aovs* aovs = nullptr) const;
     /// The same render, its pixels accumulated into `acc` instead of returned.
-    void renderInto(const RenderSettings& settings, const Accumulation& acc, RenderStats* stats = nullptr) const;
+    void renderInto(const RenderSettings& settings, const Accumulation& acc,
+                    RenderStats* stats = nullptr) const;
     /// Poses the scene at an animation frame: only the moving meshes are rewritten and refitted.
     void setFrame(float frame);
     /// Lets the caller change camera settings between frames (aperture, focus, shutter).
@@ -50,7 +52,8 @@ class Renderer {
   private:
     struct Frame;  // what every tile of one render shares (renderer.cpp)
     struct Totals; // the tiles' counters, merged as each tile ends
-    void renderTiles(const RenderSettings& settings, RenderStats* stats, Aovs* aovs, Image* img, const Accumulation* acc) const;
+    void renderTiles(const RenderSettings& settings, RenderStats* stats, Aovs* aovs, Image* img,
+                     const Accumulation* acc) const;
     void renderTile(const Frame& frame, int tile, Totals& totals) const;
     Scene scene_;
     std::unique_ptr<Tracer> tracer_;

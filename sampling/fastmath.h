@@ -15,7 +15,8 @@ inline void sinCos2Pi(float u, float& s, float& c) {
     float q = std::floor(x + 0.5f);
     float a = (x - q) * 1.57079632679489662f;
     float a2 = a * a;
-    float sa = a * (1.0f + a2 * (-1.0f / 6.0f + a2 * (1.0f / 120.0f + a2 * (-1.0f / 5040.0f + a2 * (1.0f / 362880.0f)))));
+    float sa = a * (1.0f + a2 * (-1.0f / 6.0f +
+                                 a2 * (1.0f / 120.0f + a2 * (-1.0f / 5040.0f + a2 * (1.0f / 362880.0f)))));
     float ca = 1.0f + a2 * (-0.5f + a2 * (1.0f / 24.0f + a2 * (-1.0f / 720.0f + a2 * (1.0f / 40320.0f))));
     int quadrant = int(q) & 3;
     // Rotate (cos a, sin a) by the quarter turns.
@@ -40,7 +41,8 @@ inline float fastLog2(float x) {
     float m;
     std::memcpy(&m, &bits, 4);
     float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
-    float atanh = s * (1.0f + s2 * (1.0f / 3.0f + s2 * (1.0f / 5.0f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
+    float atanh =
+        s * (1.0f + s2 * (1.0f / 3.0f + s2 * (1.0f / 5.0f + s2 * (1.0f / 7.0f + s2 * (1.0f / 9.0f)))));
     return float(e) + atanh * 2.88539008177792681f; // 2 / ln 2
 }
 
@@ -49,7 +51,9 @@ inline float fastExp2(float z) {
     z = z < -126.0f ? -127.0f : (z > 128.0f ? 128.0f : z);
     float i = std::floor(z + 0.5f);
     float f = (z - i) * 0.693147180559945309f; // 2^(z - i) = e^f, |f| <= ln2 / 2
-    float p = 1.0f + f * (1.0f + f * (0.5f + f * (1.0f / 6.0f + f * (1.0f / 24.0f + f * (1.0f / 120.0f + f * (1.0f / 720.0f))))));
+    float p =
+        1.0f + f * (1.0f + f * (0.5f + f * (1.0f / 6.0f +
+                                            f * (1.0f / 24.0f + f * (1.0f / 120.0f + f * (1.0f / 720.0f))))));
     // The exponent field, clamped: 0 gives 0 (below -126), 255 gives +inf (above 127); two integer
     // min/max instead of nested selects.
     int ie = int(i) + 127;
@@ -62,13 +66,16 @@ inline float fastExp2(float z) {
 
 /// x^y for x >= 0 and y > 0 (0 for x = 0): the pow of the Phong lobes, written with plain float
 /// arithmetic so packet loops vectorise and the naive twin computes the same bits.
-inline float fastPow(float x, float y) { return x > 0.0f ? fastExp2(y * fastLog2(x)) : 0.0f; }
+inline float fastPow(float x, float y) {
+    return x > 0.0f ? fastExp2(y * fastLog2(x)) : 0.0f;
+}
 
 /// True when none of the n floats at v is NaN or infinite: an OR over comparisons (NaN compares
 /// false), so the loop vectorises.
 inline bool allFinite(const float* v, size_t n) {
     int32_t bad = 0;
-    for (size_t i = 0; i < n; ++i) bad |= int32_t(!(std::fabs(v[i]) <= 3.40282347e38f));
+    for (size_t i = 0; i < n; ++i)
+        bad |= int32_t(!(std::fabs(v[i]) <= 3.40282347e38f));
     return bad == 0;
 }
 

@@ -14,9 +14,15 @@ constexpr uint32_t mixBits(uint32_t x) {
 }
 
 /// Hashes a sequence of words into one; order matters. One mixing round per word.
-constexpr uint32_t hashWords(uint32_t a) { return mixBits(a + 0x9e3779b9U); }
-constexpr uint32_t hashWords(uint32_t a, uint32_t b) { return mixBits(hashWords(a) ^ (b + 0x85ebca6bU)); }
-constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c) { return mixBits(hashWords(a, b) ^ (c + 0xc2b2ae35U)); }
+constexpr uint32_t hashWords(uint32_t a) {
+    return mixBits(a + 0x9e3779b9U);
+}
+constexpr uint32_t hashWords(uint32_t a, uint32_t b) {
+    return mixBits(hashWords(a) ^ (b + 0x85ebca6bU));
+}
+constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c) {
+    return mixBits(hashWords(a, b) ^ (c + 0xc2b2ae35U));
+}
 constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
     return mixBits(hashWords(a, b, c) ^ (d + 0x27d4eb2fU));
 }
@@ -33,7 +39,9 @@ constexpr uint32_t hashWords(uint32_t a, uint32_t b, uint32_t c, uint32_t d, uin
 constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;
 
 /// Maps 32 random bits to a float in [0,1), never 1.
-inline float bitsToUnitFloat(uint32_t bits) { return float(bits >> 8) * 0x1p-24f; }
+inline float bitsToUnitFloat(uint32_t bits) {
+    return float(bits >> 8) * 0x1p-24f;
+}
 
 /// One round of the bijection on [0, mask] behind permuteIndex.
 inline uint32_t permuteRound(uint32_t i, uint32_t mask, uint32_t seed) {

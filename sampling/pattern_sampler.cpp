@@ -27,20 +27,24 @@ float toroidal(float v, float shift) {
 
 PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint32_t spp, uint32_t seed)
     : Sampler(spp), strategy_(strategy), tiling_(tiling), seed_(seed) {
-    for (uint32_t d = 0; d < 4; ++d) sets_[d] = makePatternSet(strategy, hashWords(seed, d, 0x5e7));
+    for (uint32_t d = 0; d < 4; ++d)
+        sets_[d] = makePatternSet(strategy, hashWords(seed, d, 0x5e7));
     // Sample order within a pattern, from the pixel dimension's set (the others share its layout).
     for (int k = 0; k < 16; ++k) {
         std::array<uint8_t, 16> idx;
-        for (int j = 0; j < 16; ++j) idx[size_t(j)] = uint8_t(j);
+        for (int j = 0; j < 16; ++j)
+            idx[size_t(j)] = uint8_t(j);
         std::stable_sort(idx.begin(), idx.end(), [&](uint8_t a, uint8_t b) {
-            return blockOrderKey(sets_[0].points[size_t(k)][a]) < blockOrderKey(sets_[0].points[size_t(k)][b]);
+            return blockOrderKey(sets_[0].points[size_t(k)][a]) <
+                   blockOrderKey(sets_[0].points[size_t(k)][b]);
         });
         order_[size_t(k)] = idx;
     }
     // Each pattern's points in block order, and the 256 jittered strata of the 1D sets.
     for (uint32_t d = 0; d < 4; ++d)
         for (size_t p = 0; p < 16; ++p)
-            for (size_t k = 0; k < 16; ++k) ordered_[d][p][k] = sets_[d].points[p][order_[p][k]];
+            for (size_t k = 0; k < 16; ++k)
+                ordered_[d][p][k] = sets_[d].points[p][order_[p][k]];
     for (uint32_t stratum = 0; stratum < 256; ++stratum) {
         strata1D_[0][stratum] = stratumValue(stratum, uint32_t(Dim::Time));
         strata1D_[1][stratum] = stratumValue(stratum, uint32_t(Dim::LightChoice));
@@ -62,7 +66,8 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         groupXor_[d] = d == 0 ? 0u : (h >> 16) & 3u;
         // The tiling is 16-periodic: tabulate it with the dimension's offset (x & 15 is x mod 16).
         for (int y = 0; y < 16; ++y)
-            for (int x = 0; x < 16; ++x) tileOf_[d][y][x] = uint8_t(tilePattern(tiling_, x + offset_[d].x, y + offset_[d].y));
+            for (int x = 0; x < 16; ++x)
+                tileOf_[d][y][x] = uint8_t(tilePattern(tiling_, x + offset_[d].x, y + offset_[d].y));
     }
     // The camera-ray value tables, filled from the values' definition: above 4 spp the rounds the
     // samples reach (at most 16), below it the one round for each group of four.
@@ -78,7 +83,8 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
         // A pixel of each group (the group is the pixel's position in a 2x2 block).
         glm::ivec2 ofGroup[4];
         for (int y = 0; y < 2; ++y)
-            for (int x = 0; x < 2; ++x) ofGroup[groupOf({x, y}, d)] = {x, y};
+            for (int x = 0; x < 2; ++x)
+                ofGroup[groupOf({x, y}, d)] = {x, y};
         for (uint32_t s = 0; s < tableLimit_; ++s)
             for (uint32_t g = 0; g < (spp_ > 4 ? 1u : 4u); ++g)
                 for (int base = 0; base < 16; ++base) {
@@ -94,7 +100,8 @@ PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint3
     for (uint32_t d = 0; d < kDimCount; ++d)
         for (int y = 0; y < 16; ++y)
             for (int x = 0; x < 16; ++x)
-                cellBase_[d][y * 16 + x] = uint32_t(spp_ > 4 ? tileOf_[d][y][x] : tableIndex(tileOf_[d][y][x], {x, y}, 0, d));
+                cellBase_[d][y * 16 + x] =
+                    uint32_t(spp_ > 4 ? tileOf_[d][y][x] : tableIndex(tileOf_[d][y][x], {x, y}, 0, d));
 }
 
 float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
@@ -103,7 +110,6 @@ float PatternSampler::stratumValue(uint32_t stratum, uint32_t d) const {
     float jitter = bitsToUnitFloat(hashWords(stratum, seed_, salt));
     return std::min((float(stratum) + jitter) / 256.0f, kOneMinusEpsilon);
 }
-
 
 uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const {
     // A pseudo-random pairing of sample indices with pattern points, different per dimension,
@@ -114,9 +120,6 @@ uint32_t PatternSampler::computeSlot(uint32_t j, uint32_t d, uint32_t pattern, u
     return permuteIndex(j, 16, h);
 }
 
-
-
-
 glm::vec2 PatternSampler::patternValueSlow(int basePattern, const SampleKey& key, uint32_t d) const {
     uint32_t round = key.sample / 16, pattern = (uint32_t(basePattern) + round * 7u) % 16u;
     uint32_t j = computeSlot(key.sample % 16, d, pattern, round);
@@ -125,7 +128,8 @@ glm::vec2 PatternSampler::patternValueSlow(int basePattern, const SampleKey& key
     // cell-sized neighbourhood, which turns a lattice into jittered strata.
     glm::vec2 p = ordered_[d][pattern][j];
     uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, d, seed_ ^ 0x5417u);
-    return {toroidal(p.x, (bitsToUnitFloat(h) - 0.5f) / 16.0f), toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
+    return {toroidal(p.x, (bitsToUnitFloat(h) - 0.5f) / 16.0f),
+            toroidal(p.y, (bitsToUnitFloat(mixBits(h)) - 0.5f) / 16.0f)};
 }
 
 float PatternSampler::cooperative1DSlow(int basePattern, const SampleKey& key, uint32_t d) const {
@@ -135,21 +139,27 @@ float PatternSampler::cooperative1DSlow(int basePattern, const SampleKey& key, u
     if (key.sample < 256) return strata[(spp_ > 4 ? j : j * 4u + groupOf(key.pixel, d)) * 16u + p];
     // Past 256 samples the strata repeat, shifted toroidally by up to half a stratum.
     uint32_t shiftSalt = d == uint32_t(Dim::Time) ? 0x7u : 0x70u + d;
-    return toroidal(strata[j * 16u + p],
-                    (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) - 0.5f) / 256.0f);
+    return toroidal(
+        strata[j * 16u + p],
+        (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) -
+         0.5f) /
+            256.0f);
 }
 
 namespace {
 
 /// count floats from src to dst; a packet's 16 as one fixed-size copy (vector moves, not a call).
 inline void copyFloats(float* dst, const float* src, uint32_t count) {
-    if (count == 16) std::memcpy(dst, src, sizeof(float) * 16);
-    else std::memcpy(dst, src, sizeof(float) * count);
+    if (count == 16)
+        std::memcpy(dst, src, sizeof(float) * 16);
+    else
+        std::memcpy(dst, src, sizeof(float) * count);
 }
 
 } // namespace
 
-void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* u, float* v) const {
+void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* u,
+                             float* v) const {
     int base = patternOf(pixel.x, pixel.y, Dim(d)); // one pixel: one tile lookup
     if (contiguous(first, count)) {
         uint32_t k = tableIndex(base, pixel, first, d);
@@ -166,10 +176,12 @@ void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, u
 void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const {
     int base = patternOf(pixel.x, pixel.y, Dim(d));
     if (contiguous(first, count)) {
-        copyFloats(out, &values1D_[d == uint32_t(Dim::Time) ? 0 : 1][tableIndex(base, pixel, first, d)], count);
+        copyFloats(out, &values1D_[d == uint32_t(Dim::Time) ? 0 : 1][tableIndex(base, pixel, first, d)],
+                   count);
         return;
     }
-    for (uint32_t i = 0; i < count; ++i) out[i] = cooperative1D(base, {pixel, first + i, 0}, d);
+    for (uint32_t i = 0; i < count; ++i)
+        out[i] = cooperative1D(base, {pixel, first + i, 0}, d);
 }
 
 glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
@@ -178,8 +190,8 @@ glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
     return patternValue(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
 }
 
-void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
-                                float* v) const {
+void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                                float* u, float* v) const {
     uint32_t d = uint32_t(dim);
     if (bounce > 0 || d > 3) return Sampler::get2DBatch(pixel, first, count, bounce, dim, u, v);
     if (count > 0) batch2D(pixel, first, count, d, u, v);
@@ -206,7 +218,8 @@ void PatternSampler::getCameraBatch(glm::ivec2 pixel, uint32_t first, uint32_t c
 
 float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
     uint32_t d = uint32_t(dim);
-    if (key.bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice)) return hashedUniform(key, d, 0, seed_);
+    if (key.bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice))
+        return hashedUniform(key, d, 0, seed_);
     return cooperative1D(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
 }
 
@@ -222,13 +235,16 @@ void PatternSampler::cameraLanes(const SampleLanes& lanes, uint32_t d, Put put, 
     int n = lanes.count;
     if (!lanes.bounced && lanes.maxSample < tableLimit_) {
         // Camera rays only, all in the table: a loop without branches (vectorised gathers).
-        for (int i = 0; i < n; ++i) put(i, cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d));
+        for (int i = 0; i < n; ++i)
+            put(i, cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d));
         return;
     }
     for (int i = 0; i < n; ++i) {
         if (lanes.bounce[i] != 0) continue;
-        if (lanes.sample[i] < tableLimit_) put(i, cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d));
-        else slow(i, patternOf(lanes.x[i], lanes.y[i], Dim(d)));
+        if (lanes.sample[i] < tableLimit_)
+            put(i, cameraIndex(lanes.x[i], lanes.y[i], lanes.sample[i], d));
+        else
+            slow(i, patternOf(lanes.x[i], lanes.y[i], Dim(d)));
     }
 }
 
@@ -236,7 +252,8 @@ void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, float* u, flo
     uint32_t d = uint32_t(dim);
     int n = lanes.count;
     if (n <= 0) return;
-    if (lanes.onePixelRun && d <= 3) return batch2D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, u, v);
+    if (lanes.onePixelRun && d <= 3)
+        return batch2D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, u, v);
     // Hashed values for every lane (a loop without branches over SoA keys, vectorised), then the
     // pattern values of the camera-ray lanes (one table lookup each below the table limit).
     if (lanes.bounced || d > 3) {
@@ -264,10 +281,12 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
     int n = lanes.count;
     if (n <= 0) return;
     bool cooperative = dim == Dim::Time || dim == Dim::LightChoice;
-    if (lanes.onePixelRun && cooperative) return batch1D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out);
+    if (lanes.onePixelRun && cooperative)
+        return batch1D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out);
     if (lanes.bounced || !cooperative) {
         const uint32_t* prefix = lanes.hashPrefixes();
-        for (int i = 0; i < n; ++i) out[i] = hashedUniformAfter(prefix[i], lanes.bounce[i], d, 0, seed_);
+        for (int i = 0; i < n; ++i)
+            out[i] = hashedUniformAfter(prefix[i], lanes.bounce[i], d, 0, seed_);
     }
     if (!cooperative) return;
     const float* __restrict t = values1D_[dim == Dim::Time ? 0 : 1].data();

@@ -49,7 +49,8 @@ class PatternSampler final : public Sampler {
     /// Where sample s (below tableLimit_) of a pixel whose base pattern is `basePattern` sits in the
     /// value tables: by round, pattern and slot; below 16 spp (one round) by group, pattern and slot.
     uint32_t tableIndex(int basePattern, glm::ivec2 pixel, uint32_t s, uint32_t d) const {
-        if (spp_ > 4) return ((s >> 4) * 16u + ((uint32_t(basePattern) + (s >> 4) * 7u) & 15u)) * 16u + (s & 15u);
+        if (spp_ > 4)
+            return ((s >> 4) * 16u + ((uint32_t(basePattern) + (s >> 4) * 7u) & 15u)) * 16u + (s & 15u);
         return (groupOf(pixel, d) * 16u + uint32_t(basePattern)) * 4u + s;
     }
     /// tableIndex of sample s of pixel (x, y), its pattern and group read from one per-cell table.
@@ -82,7 +83,8 @@ class PatternSampler final : public Sampler {
     void batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const;
     /// The camera-ray lanes of dimension d (the others are left alone): put(i, k) takes lane i's
     /// value from entry k of the value tables below their limit, slow(i, basePattern) past it.
-    template <class Put, class Slow> void cameraLanes(const SampleLanes& lanes, uint32_t d, Put put, Slow slow) const;
+    template <class Put, class Slow>
+    void cameraLanes(const SampleLanes& lanes, uint32_t d, Put put, Slow slow) const;
     /// True when samples [first, first + count) sit next to each other in the value tables.
     bool contiguous(uint32_t first, uint32_t count) const {
         uint32_t last = first + count - 1;
@@ -91,19 +93,20 @@ class PatternSampler final : public Sampler {
     std::string strategy_;
     Tiling tiling_;
     uint32_t seed_;
-    std::array<PatternSet, 4> sets_;                    // per 2D dimension
-    std::array<std::array<uint8_t, 16>, 16> order_;     // per pattern: prefix-stratified sample order
-    std::array<glm::ivec2, kDimCount> offset_;                  // per dimension: tile offset
-    uint8_t tileOf_[kDimCount][16][16];                         // per dimension: pattern of pixel (x, y) mod 16
-    std::array<uint32_t, kDimCount> groupXor_;                  // per dimension: group permutation below 16 spp
-    glm::vec2 ordered_[4][16][16]; // per 2D dimension and pattern: the points in block order
-    float strata1D_[2][256];       // Time and LightChoice: the jittered value of each of 256 strata
+    std::array<PatternSet, 4> sets_;                // per 2D dimension
+    std::array<std::array<uint8_t, 16>, 16> order_; // per pattern: prefix-stratified sample order
+    std::array<glm::ivec2, kDimCount> offset_;      // per dimension: tile offset
+    uint8_t tileOf_[kDimCount][16][16];             // per dimension: pattern of pixel (x, y) mod 16
+    std::array<uint32_t, kDimCount> groupXor_;      // per dimension: group permutation below 16 spp
+    glm::vec2 ordered_[4][16][16];                  // per 2D dimension and pattern: the points in block order
+    float strata1D_[2][256]; // Time and LightChoice: the jittered value of each of 256 strata
     // Camera-ray values of samples below tableLimit_ (256 above 4 spp, else spp) by tableIndex: the
     // slot and point (or stratum) lookups folded into one, the same values.
     uint32_t tableLimit_ = 0;
-    uint32_t cellBase_[kDimCount][256]; // per pixel (x, y) mod 16, row by row: its pattern (> 4 spp) or tableIndex(.., 0)
+    uint32_t cellBase_[kDimCount][256]; // per pixel (x, y) mod 16, row by row: its pattern (> 4 spp) or
+                                        // tableIndex(.., 0)
     std::vector<float> valuesU_[4], valuesV_[4]; // Pixel, Lens, Light, Gloss: the values' components
-    std::vector<float> values1D_[2];     // Time, LightChoice
+    std::vector<float> values1D_[2];             // Time, LightChoice
 };
 
 } // namespace drt

@@ -40,7 +40,9 @@ uint32_t sobolDim1(uint32_t i) {
     return x;
 }
 
-glm::vec2 cellCenter(int col, int row) { return {(float(col) + 0.5f) / 16.0f, (float(row) + 0.5f) / 16.0f}; }
+glm::vec2 cellCenter(int col, int row) {
+    return {(float(col) + 0.5f) / 16.0f, (float(row) + 0.5f) / 16.0f};
+}
 
 /// The 16 cells (col, row) that hold digit d of a solution: a Latin-square pattern, stratified in 2D.
 std::array<glm::ivec2, 16> digitCells(const Sudoku4& s, int d) {
@@ -54,11 +56,14 @@ std::array<glm::ivec2, 16> digitCells(const Sudoku4& s, int d) {
 
 } // namespace
 
-float radicalInverse2(uint32_t i) { return float(reverseBits(i) >> 8) * 0x1p-24f; }
+float radicalInverse2(uint32_t i) {
+    return float(reverseBits(i) >> 8) * 0x1p-24f;
+}
 
 std::vector<glm::vec2> hammersley(uint32_t n) {
     std::vector<glm::vec2> p(n);
-    for (uint32_t i = 0; i < n; ++i) p[i] = {float(i) / float(n), radicalInverse2(i)};
+    for (uint32_t i = 0; i < n; ++i)
+        p[i] = {float(i) / float(n), radicalInverse2(i)};
     return p;
 }
 
@@ -75,7 +80,8 @@ PatternSet makePatternSet(const std::string& strategy, uint32_t seed) {
         // 256-point Hammersley set split by its 4x4 cells; each cell's points in index order.
         std::vector<glm::vec2> h = hammersley(256);
         std::array<std::vector<glm::vec2>, 16> cells;
-        for (const glm::vec2& p : h) cells[size_t(int(p.y * 4) * 4 + int(p.x * 4))].push_back(p);
+        for (const glm::vec2& p : h)
+            cells[size_t(int(p.y * 4) * 4 + int(p.x * 4))].push_back(p);
         for (int k = 0; k < 16; ++k)
             for (int j = 0; j < 16; ++j) {
                 if (strategy == "uncoop-hammersley") {
@@ -116,11 +122,13 @@ PatternSet makePatternSet(const std::string& strategy, uint32_t seed) {
         for (uint32_t k = 0; k < 16; ++k) {
             Sudoku4 s = transformSudoku(kPaperSudoku4, hashWords(seed, k, 77) | 1u);
             std::array<glm::ivec2, 16> cells = digitCells(s, 0);
-            for (int j = 0; j < 16; ++j) set.points[k][size_t(j)] = cellCenter(cells[size_t(j)].x, cells[size_t(j)].y);
+            for (int j = 0; j < 16; ++j)
+                set.points[k][size_t(j)] = cellCenter(cells[size_t(j)].x, cells[size_t(j)].y);
         }
     } else if (strategy == "owen-sobol") {
         for (uint32_t k = 0; k < 16; ++k)
-            for (uint32_t j = 0; j < 16; ++j) set.points[k][j] = owenSobol(k * 16 + j, seed);
+            for (uint32_t j = 0; j < 16; ++j)
+                set.points[k][j] = owenSobol(k * 16 + j, seed);
     } else {
         std::string known;
         for (const SamplerInfo& s : samplerRegistry())
@@ -136,7 +144,9 @@ Tiling parseTiling(const std::string& name) {
     throw Error("--tiling", "unknown tiling \"" + name + "\" (known: regular4, sudoku16)");
 }
 
-const char* tilingName(Tiling t) { return t == Tiling::Regular4 ? "regular4" : "sudoku16"; }
+const char* tilingName(Tiling t) {
+    return t == Tiling::Regular4 ? "regular4" : "sudoku16";
+}
 
 int tilePattern(Tiling t, int x, int y) {
     int mx = ((x % 16) + 16) % 16, my = ((y % 16) + 16) % 16;

@@ -7,12 +7,16 @@ namespace drt {
 
 const std::vector<SamplerInfo>& samplerRegistry() {
     static const std::vector<SamplerInfo> registry = {
-        {"uncoop-hammersley", true, "pattern k: one 4x4 cell of a 256-point Hammersley set, rescaled (not cooperative)"},
+        {"uncoop-hammersley", true,
+         "pattern k: one 4x4 cell of a 256-point Hammersley set, rescaled (not cooperative)"},
         {"jittered", true, "16 independently jittered 4x4 grids"},
         {"indep-sudoku", true, "16 sudoku patterns, each from a solution of its own (not cooperative)"},
-        {"coop-sudoku", true, "the 16 digits of one sudoku solution, cell centres: together a 16x16 grid (default)"},
-        {"coop-latin-sudoku", true, "coop-sudoku perturbed in its cells so the merged 256 points form a Latin square"},
-        {"coop-hammersley", true, "pattern k: the k-th point of every cell of a 256-point Hammersley set (cooperative)"},
+        {"coop-sudoku", true,
+         "the 16 digits of one sudoku solution, cell centres: together a 16x16 grid (default)"},
+        {"coop-latin-sudoku", true,
+         "coop-sudoku perturbed in its cells so the merged 256 points form a Latin square"},
+        {"coop-hammersley", true,
+         "pattern k: the k-th point of every cell of a 256-point Hammersley set (cooperative)"},
         {"random-patterns", true, "16 patterns of uniform random points"},
         {"owen-sobol", true, "16 cooperating (0,4,2)-nets of one Owen-scrambled (0,8,2)-net"},
         {"random", false, "independent uniform values per pixel (baseline)"},
@@ -23,7 +27,8 @@ const std::vector<SamplerInfo>& samplerRegistry() {
 
 std::vector<std::string> samplerNames() {
     std::vector<std::string> names;
-    for (const SamplerInfo& s : samplerRegistry()) names.push_back(s.name);
+    for (const SamplerInfo& s : samplerRegistry())
+        names.push_back(s.name);
     return names;
 }
 
@@ -31,7 +36,8 @@ const SamplerInfo& findSampler(const std::string& name) {
     for (const SamplerInfo& s : samplerRegistry())
         if (s.name == name) return s;
     std::string known;
-    for (const SamplerInfo& s : samplerRegistry()) known += (known.empty() ? "" : ", ") + s.name;
+    for (const SamplerInfo& s : samplerRegistry())
+        known += (known.empty() ? "" : ", ") + s.name;
     throw Error("--sampler", "unknown sampler \"" + name + "\" (known: " + known + ")");
 }
 

@@ -6,18 +6,20 @@
 
 namespace drt {
 
-
 namespace {
 
 /// Two hashed uniforms for one (pixel, sample, dimension, bounce): one full hash, one extra round.
 glm::vec2 hashedPair(const SampleKey& key, uint32_t dim, uint32_t seed) {
-    uint32_t h = hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, dim | (key.bounce << 8), seed);
+    uint32_t h =
+        hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, dim | (key.bounce << 8), seed);
     return {bitsToUnitFloat(h), bitsToUnitFloat(mixBits(h ^ 0x632be5abU))};
 }
 
 } // namespace
 
-glm::vec2 RandomSampler::get2D(const SampleKey& key, Dim dim) const { return hashedPair(key, uint32_t(dim), seed_); }
+glm::vec2 RandomSampler::get2D(const SampleKey& key, Dim dim) const {
+    return hashedPair(key, uint32_t(dim), seed_);
+}
 
 float RandomSampler::get1D(const SampleKey& key, Dim dim) const {
     return hashedUniform(key, uint32_t(dim), 0, seed_);
@@ -30,7 +32,9 @@ JitteredSampler::JitteredSampler(uint32_t spp, uint32_t seed) : Sampler(spp), se
 
 namespace {
 
-inline float minf(float a, float b) { return a < b ? a : b; }
+inline float minf(float a, float b) {
+    return a < b ? a : b;
+}
 
 uint32_t pixelDimSeed(glm::ivec2 pixel, uint32_t dim, uint32_t seed) {
     return hashWords(uint32_t(pixel.x), uint32_t(pixel.y), dim | (seed << 8));
@@ -49,7 +53,8 @@ inline glm::vec2 jittered2D(uint32_t pixelSeed, uint32_t sample, uint32_t spp, u
         // A shuffled stratum index, then the jitter inside the cell.
         uint32_t s = permuteIndex(sample, spp, pixelSeed);
         float inv = 1.0f / float(side);
-        return {minf((float(s % side) + jx) * inv, kOneMinusEpsilon), minf((float(s / side) + jy) * inv, kOneMinusEpsilon)};
+        return {minf((float(s % side) + jx) * inv, kOneMinusEpsilon),
+                minf((float(s / side) + jy) * inv, kOneMinusEpsilon)};
     }
     // N-rooks: independent shuffles of the two axes.
     uint32_t sx = permuteIndex(sample, spp, pixelSeed);
@@ -77,9 +82,10 @@ float JitteredSampler::get1D(const SampleKey& key, Dim dim) const {
     return jittered1D(pixelDimSeed(key.pixel, d, seed_), key.sample, spp_);
 }
 
-void JitteredSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
-                                 float* v) const {
-    if (bounce > 0 || first + count > spp_) return Sampler::get2DBatch(pixel, first, count, bounce, dim, u, v);
+void JitteredSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                                 float* u, float* v) const {
+    if (bounce > 0 || first + count > spp_)
+        return Sampler::get2DBatch(pixel, first, count, bounce, dim, u, v);
     uint32_t seed = pixelDimSeed(pixel, uint32_t(dim), seed_);
     for (uint32_t i = 0; i < count; ++i) {
         glm::vec2 p = jittered2D(seed, first + i, spp_, gridSide_);
@@ -92,7 +98,8 @@ void JitteredSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t coun
     if (bounce > 0 || first + count > spp_ || dim == Dim::Split)
         return Sampler::get1DBatch(pixel, first, count, bounce, dim, out);
     uint32_t seed = pixelDimSeed(pixel, uint32_t(dim), seed_);
-    for (uint32_t i = 0; i < count; ++i) out[i] = jittered1D(seed, first + i, spp_);
+    for (uint32_t i = 0; i < count; ++i)
+        out[i] = jittered1D(seed, first + i, spp_);
 }
 
 } // namespace drt

@@ -14,7 +14,16 @@ namespace drt {
 /// Time is 1D, Split is the 1D choice between reflection and refraction at a dielectric, and
 /// LightChoice the 1D choice of one light among several (by power); Roulette decides whether a weak
 /// reflection ray is traced.
-enum class Dim : uint32_t { Pixel = 0, Lens = 1, Light = 2, Gloss = 3, Time = 4, Split = 5, LightChoice = 6, Roulette = 7 };
+enum class Dim : uint32_t {
+    Pixel = 0,
+    Lens = 1,
+    Light = 2,
+    Gloss = 3,
+    Time = 4,
+    Split = 5,
+    LightChoice = 6,
+    Roulette = 7
+};
 constexpr uint32_t kDimCount = 8;
 
 /// Which sample values a ray draws: the pixel, its sample index, the dimension and the bounce
@@ -41,7 +50,8 @@ struct SampleLanes {
     /// (hashedUniformAfter), computed on the first call after the keys are set.
     const uint32_t* hashPrefixes() const {
         if (!hasPrefix_) {
-            for (int i = 0; i < count; ++i) prefix_[i] = hashWords(uint32_t(x[i]), uint32_t(y[i]), sample[i]);
+            for (int i = 0; i < count; ++i)
+                prefix_[i] = hashWords(uint32_t(x[i]), uint32_t(y[i]), sample[i]);
             hasPrefix_ = true;
         }
         return prefix_;
@@ -56,7 +66,8 @@ struct SampleLanes {
     void setRun(glm::ivec2 pixel, uint32_t first, int n) {
         count = n;
         hasPrefix_ = false;
-        for (int i = 0; i < n; ++i) x[i] = pixel.x, y[i] = pixel.y, sample[i] = first + uint32_t(i), bounce[i] = 0;
+        for (int i = 0; i < n; ++i)
+            x[i] = pixel.x, y[i] = pixel.y, sample[i] = first + uint32_t(i), bounce[i] = 0;
         bounced = false;
         onePixelRun = n > 0;
         maxSample = n > 0 ? first + uint32_t(n - 1) : 0;
@@ -74,7 +85,8 @@ struct SampleLanes {
             const SampleKey& k = keyAt(i);
             x[i] = k.pixel.x, y[i] = k.pixel.y, sample[i] = k.sample, bounce[i] = k.bounce;
             bounces |= k.bounce;
-            apart |= uint32_t(k.pixel.x ^ k0.pixel.x) | uint32_t(k.pixel.y ^ k0.pixel.y) | (k.sample ^ (k0.sample + uint32_t(i)));
+            apart |= uint32_t(k.pixel.x ^ k0.pixel.x) | uint32_t(k.pixel.y ^ k0.pixel.y) |
+                     (k.sample ^ (k0.sample + uint32_t(i)));
             maxSample = maxSample > k.sample ? maxSample : k.sample;
         }
         bounced = bounces != 0;
@@ -116,8 +128,8 @@ class Sampler {
     /// Values of a 2D dimension for samples [first, first + count) of one pixel at one bounce, in
     /// SoA (components u and v): the same values get2D gives one at a time, computed together (the
     /// packet renderer's path).
-    virtual void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim, float* u,
-                            float* v) const {
+    virtual void get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
+                            float* u, float* v) const {
         for (uint32_t i = 0; i < count; ++i) {
             glm::vec2 p = get2D({pixel, first + i, bounce}, dim);
             u[i] = p.x, v[i] = p.y;
@@ -126,7 +138,8 @@ class Sampler {
     /// 1D counterpart of get2DBatch.
     virtual void get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
                             float* out) const {
-        for (uint32_t i = 0; i < count; ++i) out[i] = get1D({pixel, first + i, bounce}, dim);
+        for (uint32_t i = 0; i < count; ++i)
+            out[i] = get1D({pixel, first + i, bounce}, dim);
     }
     /// The camera-ray values of samples [first, first + count) of one pixel at bounce 0, in one call:
     /// Pixel into (pixelU, pixelV), Lens into (lensU, lensV) unless lensU is null, Time into `time`
@@ -147,7 +160,8 @@ class Sampler {
     }
     /// 1D counterpart of get2DLanes.
     virtual void get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const {
-        for (int i = 0; i < lanes.count; ++i) out[i] = get1D(lanes.key(i), dim);
+        for (int i = 0; i < lanes.count; ++i)
+            out[i] = get1D(lanes.key(i), dim);
     }
     /// Samples per pixel this sampler was made for.
     uint32_t samplesPerPixel() const { return spp_; }
@@ -190,9 +204,10 @@ class JitteredSampler final : public Sampler {
 
 /// Hashed uniform value for dimension `dim` and component `component`; shared by samplers for
 /// dimensions they do not stratify. Inline: packet loops over lanes vectorise it.
-inline float hashedUniform(int32_t x, int32_t y, uint32_t sample, uint32_t bounce, uint32_t dim, uint32_t component,
-                           uint32_t seed) {
-    return bitsToUnitFloat(hashWords(uint32_t(x), uint32_t(y), sample, dim | (bounce << 8) | (component << 16), seed));
+inline float hashedUniform(int32_t x, int32_t y, uint32_t sample, uint32_t bounce, uint32_t dim,
+                           uint32_t component, uint32_t seed) {
+    return bitsToUnitFloat(
+        hashWords(uint32_t(x), uint32_t(y), sample, dim | (bounce << 8) | (component << 16), seed));
 }
 /// hashedUniform from its key's hash prefix (SampleLanes::hashPrefixes): the same value.
 inline float hashedUniformAfter(uint32_t prefix, uint32_t bounce, uint32_t dim, uint32_t component,

@@ -48,7 +48,8 @@ namespace {
 /// A permutation of 0..n-1 from a seed.
 std::vector<int> permutation(int n, uint32_t seed) {
     std::vector<int> p(n);
-    for (int i = 0; i < n; ++i) p[i] = int(permuteIndex(uint32_t(i), uint32_t(n), seed));
+    for (int i = 0; i < n; ++i)
+        p[i] = int(permuteIndex(uint32_t(i), uint32_t(n), seed));
     return p;
 }
 

@@ -17,8 +17,12 @@ extern const Sudoku2 kSudoku2;
 
 /// True when every row, column and n x n block of the n^2 x n^2 grid is a permutation of 0..n^2-1.
 bool isValidSudoku(const uint8_t* grid, int order);
-inline bool isValidSudoku(const Sudoku4& s) { return isValidSudoku(&s[0][0], 4); }
-inline bool isValidSudoku(const Sudoku2& s) { return isValidSudoku(&s[0][0], 2); }
+inline bool isValidSudoku(const Sudoku4& s) {
+    return isValidSudoku(&s[0][0], 4);
+}
+inline bool isValidSudoku(const Sudoku2& s) {
+    return isValidSudoku(&s[0][0], 2);
+}
 
 /// A further valid solution made from `base` by validity-preserving transforms chosen by `seed`:
 /// relabel digits, permute rows within bands, bands, columns within stacks, stacks, and transpose.

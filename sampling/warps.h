@@ -11,15 +11,23 @@ constexpr float kInvPi = 0.31830988618379067154f;
 /// Polar map of [0,1)^2 onto the unit disc (paper 3.1: theta = 2 pi u0, r = sqrt(u1)); uniform in area.
 glm::vec2 sampleUniformDisk(glm::vec2 u);
 /// Density of sampleUniformDisk with respect to area on the unit disc.
-inline float uniformDiskPdf() { return kInvPi; }
+inline float uniformDiskPdf() {
+    return kInvPi;
+}
 /// Inverse of sampleUniformDisk: the [0,1)^2 point that maps onto p.
 glm::vec2 invertUniformDisk(glm::vec2 p);
 
 /// Maps [0,1)^2 onto the centred unit square [-1/2, 1/2)^2 (the rectangle light's local coordinates).
-inline glm::vec2 sampleCenteredSquare(glm::vec2 u) { return u - 0.5f; }
+inline glm::vec2 sampleCenteredSquare(glm::vec2 u) {
+    return u - 0.5f;
+}
 /// Density of sampleCenteredSquare with respect to area.
-inline float centeredSquarePdf() { return 1.0f; }
-inline glm::vec2 invertCenteredSquare(glm::vec2 p) { return p + 0.5f; }
+inline float centeredSquarePdf() {
+    return 1.0f;
+}
+inline glm::vec2 invertCenteredSquare(glm::vec2 p) {
+    return p + 0.5f;
+}
 
 /// Phong lobe around +z (paper 3.3): phi = 2 pi u0, cos(theta) = u1^(1/(n+1)). Inline, plain
 /// float arithmetic: packet loops vectorise it.
@@ -53,7 +61,9 @@ struct Frame {
 };
 
 /// Perfect mirror direction of incident direction d about unit normal n: d - 2 n (n . d).
-inline glm::vec3 reflectDirection(glm::vec3 d, glm::vec3 n) { return d - n * (2.0f * glm::dot(n, d)); }
+inline glm::vec3 reflectDirection(glm::vec3 d, glm::vec3 n) {
+    return d - n * (2.0f * glm::dot(n, d));
+}
 
 /// Refracted direction of unit incident d through unit normal n (facing against d) for the ratio
 /// eta = n_incident / n_transmitted. Returns false on total internal reflection.

@@ -48,6 +48,7 @@ release_needs=(
 )
 san_needs=(
   "/usr/bin/clang++|clang|clang (sanitizer and fuzz builds)"
+  "/usr/bin/clang-format|clang-format|clang-format (the formatting check)"
   "@asan-x86_64.a|libclang-rt-14-dev|clang's AddressSanitizer runtime"
   "@asan_static-x86_64.a|libclang-rt-14-dev|clang's AddressSanitizer runtime"
   "@asan_cxx-x86_64.a|libclang-rt-14-dev|clang's AddressSanitizer C++ runtime"

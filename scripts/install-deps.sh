@@ -47,6 +47,8 @@ packages=(
   # The sanitizer and fuzz builds: clang, and its runtime (ASan, UBSan, libFuzzer), which clang
   # only recommends.
   clang
+  # The formatting check (clang-format --dry-run -Werror over the sources, .clang-format).
+  clang-format
   libclang-rt-14-dev
   # drt-error --plot
   python3

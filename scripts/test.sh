@@ -4,7 +4,8 @@
 #  2. an AddressSanitizer + UndefinedBehaviorSanitizer build (clang) running the loader tests;
 #  3. the dependency check: every system file both builds used comes from scripts/install-deps.sh or a
 #     hard dependency of it (and the check itself fails when clang's runtime is left off the list);
-#  4. the libFuzzer target of the scene and glTF loaders for a bounded time (DRT_FUZZ_SECONDS,
+#  4. the formatting (clang-format, .clang-format) and size rules (scripts/check-size.py) of the sources;
+#  5. the libFuzzer target of the scene and glTF loaders for a bounded time (DRT_FUZZ_SECONDS,
 #     default 60; 0 skips it, and the summary says so).
 # Every stage runs even when an earlier one fails; the last line counts passed, failed and skipped,
 # and the exit status is non-zero when anything failed.
@@ -45,6 +46,15 @@ fi
 echo "== Release tests"
 ctest --test-dir build --output-on-failure --parallel 2 2>&1 | tee "$work/ctest.log"
 ctest_stage "Release tests" "$work/ctest.log" "${PIPESTATUS[0]}"
+
+echo "== formatting (clang-format --dry-run -Werror, .clang-format) and sizes (scripts/check-size.py)"
+sources=$(git ls-files '*.cpp' '*.h' 2>/dev/null | grep -v '^scenes/' ||
+  find apps common renderer sampling tests volumes -name '*.cpp' -o -name '*.h')
+# shellcheck disable=SC2086
+if clang-format --dry-run -Werror $sources >"$work/format.log" 2>&1; then ok "formatting"
+else head -n 20 "$work/format.log"; bad "formatting: $(grep -c 'error:' "$work/format.log") lines differ from clang-format's"; fi
+# shellcheck disable=SC2086
+if python3 scripts/check-size.py $sources; then ok "sizes (files <= 600 lines, functions <= 120)"; else bad "sizes"; fi
 
 echo "== sanitizer build (ASan + UBSan) and loader tests"
 san_built=0

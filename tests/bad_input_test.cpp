@@ -40,7 +40,8 @@ const fs::path& corpusDir() {
 
 RunResult runRender(const std::string& args) {
     fs::path errFile = corpusDir() / "stderr.txt";
-    std::string cmd = std::string("timeout 60 ") + DRT_RENDER_BIN + " " + args + " 2> '" + errFile.string() + "' > /dev/null";
+    std::string cmd = std::string("timeout 60 ") + DRT_RENDER_BIN + " " + args + " 2> '" + errFile.string() +
+                      "' > /dev/null";
     int rc = std::system(cmd.c_str());
     std::ifstream in(errFile);
     std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -76,13 +77,20 @@ TEST(BadInput, SceneFiles) {
     expectRejected(write("garbage.json", "\x89PNG\r\n\x1a\n...."), "invalid JSON");
     expectRejected(write("type.json", R"({"camera": {"fov": "wide"}})"), "camera.fov: expected a number");
     expectRejected(write("unknown.json", R"({"camra": {}})"), "camra: unknown key");
-    expectRejected(write("range.json", R"({"objects": [{"shape": "sphere", "segments": 100000000, "material": "x"}]})"),
-                   "objects[0].segments: value out of range");
-    expectRejected(write("keys.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m",
-        "keyframes": [{"frame": 2}, {"frame": 1}]}]})"), "increasing frames");
-    expectRejected(write("singular.json", R"({"materials": {"m": {}}, "objects": [{"shape": "box", "material": "m", "scale": [1, 0, 1]}]})"),
-                   "scale: must not be zero");
-    expectRejected(write("gltfref.json", R"({"objects": [{"shape": "gltf", "file": "missing.glb"}]})"), "missing.glb");
+    expectRejected(
+        write("range.json", R"({"objects": [{"shape": "sphere", "segments": 100000000, "material": "x"}]})"),
+        "objects[0].segments: value out of range");
+    expectRejected(
+        write("keys.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m",
+        "keyframes": [{"frame": 2}, {"frame": 1}]}]})"),
+        "increasing frames");
+    expectRejected(
+        write(
+            "singular.json",
+            R"({"materials": {"m": {}}, "objects": [{"shape": "box", "material": "m", "scale": [1, 0, 1]}]})"),
+        "scale: must not be zero");
+    expectRejected(write("gltfref.json", R"({"objects": [{"shape": "gltf", "file": "missing.glb"}]})"),
+                   "missing.glb");
     expectRejected((corpusDir() / "does-not-exist.json").string(), "cannot open");
 }
 
@@ -98,19 +106,30 @@ TEST(BadInput, GltfFiles) {
     expectRejected(write("truncated.glb", whole.substr(0, whole.size() / 2)), "invalid glTF");
     expectRejected(write("accessor_range.gltf", gltf(tri, "3", "7")), "accessor");
     expectRejected(write("accessor_count.gltf", gltf(tri, "4000000000")), "exceed");
-    expectRejected(write("index_range.gltf", gltf(triangleBuffer().replace(36, 2, std::string("\x09\x00", 2)))),
-                   "index 9 out of range");
-    expectRejected(write("missing_buffer.gltf", gltf(tri, "3", "1", R"([{"mesh":0}])", "", "nothere.bin")), "invalid glTF");
+    expectRejected(
+        write("index_range.gltf", gltf(triangleBuffer().replace(36, 2, std::string("\x09\x00", 2)))),
+        "index 9 out of range");
+    expectRejected(write("missing_buffer.gltf", gltf(tri, "3", "1", R"([{"mesh":0}])", "", "nothere.bin")),
+                   "invalid glTF");
     fs::create_directories(corpusDir() / "a_directory");
-    expectRejected(write("dir_buffer.gltf", gltf(tri, "3", "1", R"([{"mesh":0}])", "", "a_directory")), "invalid glTF");
-    expectRejected(write("cycle.gltf", gltf(tri, "3", "1", R"([{"mesh":0,"children":[1]},{"children":[0]}])")), "cycle");
+    expectRejected(write("dir_buffer.gltf", gltf(tri, "3", "1", R"([{"mesh":0}])", "", "a_directory")),
+                   "invalid glTF");
+    expectRejected(
+        write("cycle.gltf", gltf(tri, "3", "1", R"([{"mesh":0,"children":[1]},{"children":[0]}])")), "cycle");
     expectRejected(write("nan.gltf", gltf(triangleBuffer(std::nanf("")))), "NaN or Inf");
-    expectRejected(write("inf_matrix.gltf", gltf(tri, "3", "1", R"([{"mesh":0,"matrix":[1,0,0,0,0,1,0,0,0,0,1,0,1e39,0,0,1]}])")),
-                   "NaN or Inf in its transform");
-    expectRejected(write("singular.gltf", gltf(tri, "3", "1", R"([{"mesh":0,"scale":[1,0,1]}])")), "singular transform");
-    expectRejected(write("draco.gltf", gltf(tri, "3", "1", R"([{"mesh":0}])",
-                                            R"(,"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])")),
-                   "unsupported required extension KHR_draco_mesh_compression");
+    expectRejected(
+        write("inf_matrix.gltf",
+              gltf(tri, "3", "1", R"([{"mesh":0,"matrix":[1,0,0,0,0,1,0,0,0,0,1,0,1e39,0,0,1]}])")),
+        "NaN or Inf in its transform");
+    expectRejected(write("singular.gltf", gltf(tri, "3", "1", R"([{"mesh":0,"scale":[1,0,1]}])")),
+                   "singular transform");
+    expectRejected(
+        write(
+            "draco.gltf",
+            gltf(
+                tri, "3", "1", R"([{"mesh":0}])",
+                R"(,"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])")),
+        "unsupported required extension KHR_draco_mesh_compression");
     fs::path unreadable = corpusDir() / "unreadable.gltf";
     std::ofstream(unreadable) << gltf(tri);
     fs::permissions(unreadable, fs::perms::none);
@@ -146,10 +165,26 @@ TEST(BadInput, DegenerateButValidInputRenders) {
 TEST(BadInput, CommandLineValues) {
     fs::path out = corpusDir() / "cli.png";
     std::string scene = std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json";
-    for (const char* args : {"--res 0x5", "--res banana", "--spp 0", "--mode fast", "--threads -1", "--sampler nope",
-                             "--tiling hex", "--aperture -1", "--frame 3", "-o out.jpg", "--aov colour", "--resume",
-                             "--mp4 v.mp4", "--exposure 99", "--tonemap aces", "--volume-step 0", "--timing-stride 3",
-                             "--timing-stride abc", "--timing-stride 99999999999999", "--timing-stride 512"}) {
+    for (const char* args : {"--res 0x5",
+                             "--res banana",
+                             "--spp 0",
+                             "--mode fast",
+                             "--threads -1",
+                             "--sampler nope",
+                             "--tiling hex",
+                             "--aperture -1",
+                             "--frame 3",
+                             "-o out.jpg",
+                             "--aov colour",
+                             "--resume",
+                             "--mp4 v.mp4",
+                             "--exposure 99",
+                             "--tonemap aces",
+                             "--volume-step 0",
+                             "--timing-stride 3",
+                             "--timing-stride abc",
+                             "--timing-stride 99999999999999",
+                             "--timing-stride 512"}) {
         fs::remove(out);
         RunResult r = runRender("'" + scene + "' -o '" + out.string() + "' " + args);
         EXPECT_EQ(r.status, 2) << args << ": " << r.err;

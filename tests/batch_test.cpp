@@ -11,9 +11,9 @@
 #include <chrono>
 #include <cstdio>
 #include <fcntl.h>
-#include <set>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <tuple>
@@ -35,8 +35,11 @@ fs::path freshDir(const std::string& name) {
 }
 
 std::vector<std::string> batchArgs(const fs::path& dir, bool resume) {
-    std::vector<std::string> a = {DRT_RENDER_BIN, kScene, "--frames", "0:" + std::to_string(kFrames - 1), "--res", "48x48",
-                                  "--spp", "4", "-o", (dir / "f.exr").string()};
+    std::vector<std::string> a = {DRT_RENDER_BIN, kScene,
+                                  "--frames",     "0:" + std::to_string(kFrames - 1),
+                                  "--res",        "48x48",
+                                  "--spp",        "4",
+                                  "-o",           (dir / "f.exr").string()};
     if (resume) a.push_back("--resume");
     return a;
 }
@@ -45,7 +48,8 @@ pid_t spawn(const std::vector<std::string>& args) {
     pid_t pid = fork();
     if (pid == 0) {
         std::vector<char*> argv;
-        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        for (const std::string& a : args)
+            argv.push_back(const_cast<char*>(a.c_str()));
         argv.push_back(nullptr);
         int devnull = open("/dev/null", 1);
         dup2(devnull, 1);
@@ -70,7 +74,8 @@ std::string frameFile(const fs::path& dir, int f) {
 
 int framesPresent(const fs::path& dir) {
     int n = 0;
-    for (int f = 0; f < kFrames; ++f) n += fs::exists(frameFile(dir, f)) ? 1 : 0;
+    for (int f = 0; f < kFrames; ++f)
+        n += fs::exists(frameFile(dir, f)) ? 1 : 0;
     return n;
 }
 
@@ -107,14 +112,16 @@ TEST(Batch, KilledRunResumesWithEveryFrameWhole) {
     std::ifstream log(run / "f_frames.csv");
     std::string header, line;
     std::getline(log, header);
-    EXPECT_EQ(header, "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_second");
+    EXPECT_EQ(header,
+              "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_second");
     int lines = 0;
     std::set<int> logged;
     while (std::getline(log, line)) {
         std::istringstream ls(line);
         std::string cell;
         std::vector<double> v;
-        while (std::getline(ls, cell, ',')) v.push_back(std::stod(cell));
+        while (std::getline(ls, cell, ','))
+            v.push_back(std::stod(cell));
         ASSERT_EQ(v.size(), 7u) << line;
         logged.insert(int(v[0]));
         EXPECT_GT(v[1], 0.0);
@@ -142,7 +149,8 @@ TEST(Batch, ResumeOfACompleteRunRendersNothing) {
 namespace {
 
 std::vector<std::string> mpirun(int ranks, std::vector<std::string> args) {
-    std::vector<std::string> a = {DRT_MPIRUN, "--allow-run-as-root", "--oversubscribe", "-np", std::to_string(ranks)};
+    std::vector<std::string> a = {DRT_MPIRUN, "--allow-run-as-root", "--oversubscribe", "-np",
+                                  std::to_string(ranks)};
     a.insert(a.end(), args.begin(), args.end());
     return a;
 }
@@ -172,8 +180,12 @@ std::vector<pid_t> renderProcesses(const std::string& marker) {
 TEST(Mpi, SevenFramesOnThreeRanksEqualOneProcessByteForByte) {
     fs::path one = freshDir("mpi_one"), three = freshDir("mpi_three");
     auto args = [](const fs::path& d) {
-        return std::vector<std::string>{DRT_RENDER_BIN, kScene, "--frames", "10:16", "--res", "48x48", "--spp", "4",
-                                        "-o", (d / "f.exr").string(), "-o", (d / "f.png").string()};
+        return std::vector<std::string>{DRT_RENDER_BIN, kScene,
+                                        "--frames",     "10:16",
+                                        "--res",        "48x48",
+                                        "--spp",        "4",
+                                        "-o",           (d / "f.exr").string(),
+                                        "-o",           (d / "f.png").string()};
     };
     ASSERT_EQ(runToEnd(args(one)), 0);
     ASSERT_EQ(runToEnd(mpirun(3, args(three))), 0);
@@ -189,15 +201,15 @@ TEST(Mpi, SevenFramesOnThreeRanksEqualOneProcessByteForByte) {
 TEST(Mpi, OneFrameSplitIntoTilesOnThreeRanksEqualsOneProcess) {
     fs::path d = freshDir("mpi_tiles");
     auto args = [&](const std::string& out) {
-        return std::vector<std::string>{DRT_RENDER_BIN, kScene, "--frame", "20", "--res", "80x48", "--spp", "4", "-o",
-                                        (d / out).string()};
+        return std::vector<std::string>{DRT_RENDER_BIN, kScene,  "--frame", "20", "--res",
+                                        "80x48",        "--spp", "4",       "-o", (d / out).string()};
     };
     ASSERT_EQ(runToEnd(args("one.exr")), 0);
     ASSERT_EQ(runToEnd(mpirun(3, args("three.exr"))), 0);
     EXPECT_EQ(bytesOf((d / "one.exr").string()), bytesOf((d / "three.exr").string()));
     // Fewer frames than ranks in a batch: each frame split too.
-    ASSERT_EQ(runToEnd(mpirun(3, {DRT_RENDER_BIN, kScene, "--frames", "20:21", "--res", "80x48", "--spp", "4", "-o",
-                                  (d / "b.exr").string()})),
+    ASSERT_EQ(runToEnd(mpirun(3, {DRT_RENDER_BIN, kScene, "--frames", "20:21", "--res", "80x48", "--spp", "4",
+                                  "-o", (d / "b.exr").string()})),
               0);
     EXPECT_EQ(bytesOf((d / "one.exr").string()), bytesOf((d / "b_0020.exr").string()));
 }
@@ -224,7 +236,8 @@ TEST(Mpi, KilledRankResumesWithNothingLostOrDuplicated) {
         std::ifstream log(run / ("f_frames_rank" + std::to_string(r) + ".csv"));
         std::string line;
         std::getline(log, line);
-        while (std::getline(log, line)) EXPECT_EQ(std::stoi(line) % 3, r) << line;
+        while (std::getline(log, line))
+            EXPECT_EQ(std::stoi(line) % 3, r) << line;
     }
 }
 #endif
@@ -243,8 +256,8 @@ namespace {
 /// Runs scripts/compare_builds.sh with `args`; its exit status and standard output.
 std::pair<int, std::string> compareBuilds(const std::string& args) {
     fs::path out = freshDir("compare") / "out.txt";
-    std::string cmd = std::string("timeout 120 ") + DRT_SOURCE_DIR + "/scripts/compare_builds.sh " + args + " > '" +
-                      out.string() + "' 2>&1";
+    std::string cmd = std::string("timeout 120 ") + DRT_SOURCE_DIR + "/scripts/compare_builds.sh " + args +
+                      " > '" + out.string() + "' 2>&1";
     int rc = std::system(cmd.c_str());
     std::ifstream in(out);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -254,13 +267,14 @@ std::pair<int, std::string> compareBuilds(const std::string& args) {
 } // namespace
 
 TEST(Scripts, CompareBuildsSaysWhetherTheImagesAreTheSame) {
-    // One binary against itself: byte-identical images, a new / old ratio and frame / Embree for both; against a
-    // wrapper that renders with a lens: the images differ. Bad arguments: one error line, exit 2.
+    // One binary against itself: byte-identical images, a new / old ratio and frame / Embree for both;
+    // against a wrapper that renders with a lens: the images differ. Bad arguments: one error line, exit 2.
     // (Every packet timed: a sampled estimate of Embree's share, from the few packets of so small a render,
     // can come out above the tiles' time.)
     const std::string cornell =
         std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json --res 32x32 --spp 4 --timing-stride 1";
-    auto [rc, out] = compareBuilds(std::string("-n 2 ") + DRT_RENDER_BIN + " " + DRT_RENDER_BIN + " " + cornell);
+    auto [rc, out] =
+        compareBuilds(std::string("-n 2 ") + DRT_RENDER_BIN + " " + DRT_RENDER_BIN + " " + cornell);
     ASSERT_EQ(rc, 0) << out;
     EXPECT_NE(out.find("images byte-identical: yes"), std::string::npos) << out;
     double ratio = 0.0, oldFe = 0.0, newFe = 0.0;
@@ -276,7 +290,8 @@ TEST(Scripts, CompareBuildsSaysWhetherTheImagesAreTheSame) {
     fs::path lens = freshDir("compare_lens") / "lens-render";
     std::ofstream(lens) << "#!/bin/sh\nexec " << DRT_RENDER_BIN << " \"$@\" --aperture 0.3\n";
     fs::permissions(lens, fs::perms::owner_all);
-    std::tie(rc, out) = compareBuilds(std::string("-n 1 ") + DRT_RENDER_BIN + " " + lens.string() + " " + cornell);
+    std::tie(rc, out) =
+        compareBuilds(std::string("-n 1 ") + DRT_RENDER_BIN + " " + lens.string() + " " + cornell);
     ASSERT_EQ(rc, 0) << out;
     EXPECT_NE(out.find("images byte-identical: no"), std::string::npos) << out;
     std::tie(rc, out) = compareBuilds("-n 0 a b c");

@@ -45,7 +45,8 @@ inline double chi2PValue(double x, int dof) {
 /// Returns the p-value.
 inline double chi2Test(const std::vector<double>& observed, const std::vector<double>& expected) {
     std::vector<size_t> order(observed.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    for (size_t i = 0; i < order.size(); ++i)
+        order[i] = i;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return expected[a] < expected[b]; });
     double pooledObs = 0, pooledExp = 0, chi2 = 0;
     int dof = 0;

@@ -12,13 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/error.h"
 #include "gltf_builder.h"
 #include "ground_view.h"
 #include "renderer/film/image.h"
 #include "renderer/renderer.h"
 #include "renderer/scene/scene.h"
 #include "renderer/scene/texture.h"
-#include "common/error.h"
 #include "sampling/warps.h"
 
 using namespace drt;
@@ -38,7 +38,8 @@ struct TestGltf {
     std::string bin;
 
     int addView(const void* data, size_t bytes) {
-        while (bin.size() % 4) bin += '\0';
+        while (bin.size() % 4)
+            bin += '\0';
         size_t offset = bin.size();
         bin.append(static_cast<const char*>(data), bytes);
         doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}});
@@ -46,7 +47,8 @@ struct TestGltf {
     }
     int addAccessor(const void* data, size_t bytes, int count, const char* type, int componentType) {
         int view = addView(data, bytes);
-        doc["accessors"].push_back({{"bufferView", view}, {"componentType", componentType}, {"count", count}, {"type", type}});
+        doc["accessors"].push_back(
+            {{"bufferView", view}, {"componentType", componentType}, {"count", count}, {"type", type}});
         return int(doc["accessors"].size() - 1);
     }
 
@@ -65,13 +67,18 @@ struct TestGltf {
         doc["accessors"][size_t(a)]["max"] = {half, facingZ ? half : 0.0f, facingZ ? 0.0f : half};
         int t = addAccessor(uv.data(), uv.size() * 4, 4, "VEC2", 5126);
         int i = addAccessor(idx, sizeof idx, 6, "SCALAR", 5123);
-        doc["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", a}, {"TEXCOORD_0", t}}}, {"indices", i}, {"material", 0}}}}}};
-        doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}};
+        doc["meshes"] = {
+            {{"primitives",
+              {{{"attributes", {{"POSITION", a}, {"TEXCOORD_0", t}}}, {"indices", i}, {"material", 0}}}}}};
+        doc["materials"] = {
+            {{"pbrMetallicRoughness",
+              {{"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}};
         // The camera looks down its -Z: straight down (-y, up -z) or along -z (up +y).
         json cam = {{"camera", 0}, {"translation", {camera.x, camera.y, camera.z}}};
         if (!facingZ) cam["rotation"] = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};
-        doc["cameras"] = {{{"type", "perspective"},
-                           {"perspective", {{"yfov", glm::radians(yfovDegrees)}, {"znear", 0.01}, {"aspectRatio", 1.0}}}}};
+        doc["cameras"] = {
+            {{"type", "perspective"},
+             {"perspective", {{"yfov", glm::radians(yfovDegrees)}, {"znear", 0.01}, {"aspectRatio", 1.0}}}}};
         doc["nodes"] = {{{"mesh", 0}}, cam};
         doc["scenes"] = {{{"nodes", {0, 1}}}};
     }
@@ -123,16 +130,20 @@ Surface surfaceOf(const Scene& s) {
     Surface out;
     for (const Mesh& m : s.meshes)
         for (glm::uvec3 t : m.triangles) {
-            glm::vec3 n = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+            glm::vec3 n =
+                glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
             out.triangles += 1;
             out.area += 0.5 * glm::length(glm::dvec3(n));
             out.facing.insert(n.z > 0 ? 1 : -1);
-            for (uint32_t k : {t.x, t.y, t.z}) out.corners.insert({m.positions[k].x, m.positions[k].y, m.positions[k].z});
+            for (uint32_t k : {t.x, t.y, t.z})
+                out.corners.insert({m.positions[k].x, m.positions[k].y, m.positions[k].z});
         }
     return out;
 }
 
-float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
+float srgbToLinear(float c) {
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
 
 } // namespace
 
@@ -239,7 +250,8 @@ TEST(GltfLights, DirectionalLightInLuxGivesCosineIrradiance) {
     Image img = Renderer(s).render(rs);
     double expected = 0.5 / M_PI * 3.0 * std::cos(double(a));
     for (int y = 0; y < 8; ++y)
-        for (int x = 0; x < 8; ++x) EXPECT_NEAR(img.at(x, y).x, expected, 0.01 * expected) << x << "," << y;
+        for (int x = 0; x < 8; ++x)
+            EXPECT_NEAR(img.at(x, y).x, expected, 0.01 * expected) << x << "," << y;
 }
 
 TEST(GltfLights, SpotConeEdgeFallsWhereItsAngleSays) {
@@ -248,7 +260,9 @@ TEST(GltfLights, SpotConeEdgeFallsWhereItsAngleSays) {
     TestGltf g(20.0f, false, {0.0f, 30.0f, 0.0f}, 2.0f * glm::degrees(std::atan(0.8f / 30.0f)));
     float inner = glm::radians(20.0f), outer = glm::radians(30.0f);
     glm::quat down = glm::angleAxis(-0.5f * kPi, glm::vec3(1, 0, 0));
-    g.addLight({{"type", "spot"}, {"intensity", 683.0}, {"spot", {{"innerConeAngle", inner}, {"outerConeAngle", outer}}}},
+    g.addLight({{"type", "spot"},
+                {"intensity", 683.0},
+                {"spot", {{"innerConeAngle", inner}, {"outerConeAngle", outer}}}},
                {0, 1, 0}, {down.x, down.y, down.z, down.w});
     Scene s = loadLambertian(g.save("spot"));
     ASSERT_EQ(s.lights.size(), 1u);
@@ -293,7 +307,8 @@ TEST(GltfTextures, CheckerAtOnePixelPerTexelIsReproduced) {
     Image tex(n, n);
     const float hi = 0.8f, lo = 0.1f;
     for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) tex.at(x, y) = glm::vec3(((x / square + y / square) % 2) ? lo : hi);
+        for (int x = 0; x < n; ++x)
+            tex.at(x, y) = glm::vec3(((x / square + y / square) % 2) ? lo : hi);
     std::string png = ::testing::TempDir() + "checker.png";
     writeImage(tex, png, Display{0.0f, ToneMap::Clamp});
     float d = 10.0f;
@@ -305,7 +320,8 @@ TEST(GltfTextures, CheckerAtOnePixelPerTexelIsReproduced) {
     g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5});
     Scene s = loadScene(g.save("checker"));
     s.environment.color = glm::vec3(0.0f);
-    for (Material& m : s.materials) m.reflect = glm::vec3(0.0f);
+    for (Material& m : s.materials)
+        m.reflect = glm::vec3(0.0f);
     ASSERT_TRUE(s.textures);
     ASSERT_EQ(s.textures->size(), 1u);
     EXPECT_EQ(s.textures->resolution(0), glm::ivec2(n, n));
@@ -323,7 +339,8 @@ TEST(GltfTextures, CheckerAtOnePixelPerTexelIsReproduced) {
             double diff = std::abs(img.at(x, y).x - want);
             sumDiff += diff;
             // Next to a square's edge, bilinear filtering mixes in up to 1/8 of the neighbour.
-            bool edge = x % square == 0 || x % square == square - 1 || y % square == 0 || y % square == square - 1;
+            bool edge =
+                x % square == 0 || x % square == square - 1 || y % square == 0 || y % square == square - 1;
             (edge ? worstEdge : worstInterior) = std::max(edge ? worstEdge : worstInterior, diff / want);
         }
     // Interior pixels within 1%; a pixel on an edge mixes in at most 1/8 of the contrast per
@@ -341,17 +358,20 @@ TEST(GltfTextures, MipLevelsAverageTheTexelsBelow) {
     for (glm::ivec2 size : {glm::ivec2(64, 48), glm::ivec2(5, 3)}) {
         Image tex(size.x, size.y);
         for (int y = 0; y < size.y; ++y)
-            for (int x = 0; x < size.x; ++x) tex.at(x, y) = glm::vec3(float((x + y) % 2));
+            for (int x = 0; x < size.x; ++x)
+                tex.at(x, y) = glm::vec3(float((x + y) % 2));
         std::string png = ::testing::TempDir() + "mip.png";
         writeImage(tex, png, Display{0.0f, ToneMap::Clamp});
         std::ifstream in(png, std::ios::binary);
-        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
         TextureSet set;
         int id = set.add(png, "mip.png", bytes, false, TextureWrap::Repeat, TextureWrap::Repeat);
         glm::vec2 texel(1.0f / float(size.x), 1.0f / float(size.y));
         for (glm::ivec2 t : {glm::ivec2(0, 0), glm::ivec2(1, 0), glm::ivec2(2, 1)}) {
             glm::vec2 st = (glm::vec2(t) + 0.5f) * texel;
-            EXPECT_NEAR(set.lookup(id, st, 0.01f * texel.x).x, float((t.x + t.y) % 2), 1e-3f) << size.x << " texel " << t.x;
+            EXPECT_NEAR(set.lookup(id, st, 0.01f * texel.x).x, float((t.x + t.y) % 2), 1e-3f)
+                << size.x << " texel " << t.x;
         }
         if (size.x % 2 == 0 && size.y % 2 == 0) {
             // Even sizes: every level is an exact average, 1/2 from the first level down.
@@ -374,7 +394,9 @@ TEST(GltfTextures, TransformAndWrapFollowKhrTextureTransform) {
     g.doc["textures"] = {{{"source", 0}}};
     g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {
         {"index", 0},
-        {"extensions", {{"KHR_texture_transform", {{"offset", {0.25, 0.5}}, {"rotation", 0.5 * M_PI}, {"scale", {2, 3}}}}}}};
+        {"extensions",
+         {{"KHR_texture_transform",
+           {{"offset", {0.25, 0.5}}, {"rotation", 0.5 * M_PI}, {"scale", {2, 3}}}}}}};
     g.doc["extensionsUsed"] = {"KHR_texture_transform"};
     Scene s = loadScene(g.save("transform"));
     const TextureRef& r = s.materials[0].baseColorTexture;
@@ -402,7 +424,8 @@ TEST(GltfTextures, EmbeddedImagesOfRealFilesDecode) {
         EXPECT_TRUE(c.x >= 0.0f && c.x <= 1.0f && c.y >= 0.0f && c.y <= 1.0f && c.z >= 0.0f && c.z <= 1.0f);
         seen.push_back(c);
     }
-    for (const glm::vec4& c : seen) EXPECT_NEAR(glm::length(c - seen[0]), 0.0f, 1e-6f);
+    for (const glm::vec4& c : seen)
+        EXPECT_NEAR(glm::length(c - seen[0]), 0.0f, 1e-6f);
 }
 
 TEST(GltfTextures, BadImageIsOneErrorNamingTheFile) {
@@ -428,8 +451,9 @@ TEST(GltfUnmodelled, SkinsAndMorphTargetsAreNamedOnce) {
     // one in its base shape; each says so in one line.
     const std::string dir = "/usr/share/assimp/models/glTF2/";
     auto count = [](const Scene& s, const std::string& what) {
-        return std::count_if(s.warnings.begin(), s.warnings.end(),
-                             [&](const std::string& w) { return w.find("ignored: " + what) != std::string::npos; });
+        return std::count_if(s.warnings.begin(), s.warnings.end(), [&](const std::string& w) {
+            return w.find("ignored: " + what) != std::string::npos;
+        });
     };
     Scene skin = loadScene(dir + "simple_skin/simple_skin.gltf");
     EXPECT_EQ(count(skin, "skins"), 1);

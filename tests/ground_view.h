@@ -20,11 +20,13 @@ inline glm::dvec3 groundPoint(const Scene& s, double fx, double fy, int w, int h
 }
 
 /// Mean of f over the plane points seen by pixel (x, y) (16 x 16 points): the box filter's exact answer.
-inline double pixelMean(const Scene& s, int x, int y, int w, int h, const std::function<double(glm::dvec3)>& f) {
+inline double pixelMean(const Scene& s, int x, int y, int w, int h,
+                        const std::function<double(glm::dvec3)>& f) {
     double sum = 0;
     const int n = 16;
     for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) sum += f(groundPoint(s, x + (i + 0.5) / n, y + (j + 0.5) / n, w, h));
+        for (int i = 0; i < n; ++i)
+            sum += f(groundPoint(s, x + (i + 0.5) / n, y + (j + 0.5) / n, w, h));
     return sum / (n * n);
 }
 

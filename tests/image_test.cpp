@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "renderer/film/image.h"
 #include "common/error.h"
+#include "renderer/film/image.h"
 
 using namespace drt;
 
@@ -33,20 +33,24 @@ TEST(Image, OverBrightPngKeepsItsGradationUnderTheDefaultToneMap) {
     // Whole stops from 1/16 to 16x white: with the default tone map each stays a distinct 8-bit
     // value below 255; clamped, every value from 1 up is 255.
     Image ramp(9, 1);
-    for (int x = 0; x < 9; ++x) ramp.at(x, 0) = glm::vec3(std::exp2(float(x - 4)));
+    for (int x = 0; x < 9; ++x)
+        ramp.at(x, 0) = glm::vec3(std::exp2(float(x - 4)));
     std::string path = ::testing::TempDir() + "ramp.png";
     writeImage(ramp, path);
     Image back = readImage(path);
-    for (int x = 1; x < 9; ++x) EXPECT_GT(back.at(x, 0).x, back.at(x - 1, 0).x) << x;
+    for (int x = 1; x < 9; ++x)
+        EXPECT_GT(back.at(x, 0).x, back.at(x - 1, 0).x) << x;
     EXPECT_LT(back.at(8, 0).x, 1.0f);
     writeImage(ramp, path, Display{0.0f, ToneMap::Clamp});
     Image clamped = readImage(path);
-    for (int x = 0; x < 9; ++x) EXPECT_EQ(clamped.at(x, 0).x == 1.0f, x >= 4) << x;
+    for (int x = 0; x < 9; ++x)
+        EXPECT_EQ(clamped.at(x, 0).x == 1.0f, x >= 4) << x;
 }
 
 TEST(Image, ExposureScalesPngAndLeavesExrLinear) {
     Image img(4, 4);
-    for (auto& p : img.pixels) p = glm::vec3(0.125f);
+    for (auto& p : img.pixels)
+        p = glm::vec3(0.125f);
     std::string png = ::testing::TempDir() + "exposure.png", exr = ::testing::TempDir() + "exposure.exr";
     // +2 EV on 0.125 clamps to 0.5 linear: sRGB 0.7354 (188/255).
     writeImage(img, png, Display{2.0f, ToneMap::Clamp});
@@ -61,7 +65,8 @@ TEST(Image, Rgba8ForTheWindowMatchesThePngWithinOneStep) {
     // The window's display conversion against writeImage's PNG: a ramp over 24 stops, exposure
     // +1, both tone maps, NaN/Inf/negative as black; at most one 8-bit step apart, alpha 255.
     Image img(300, 2);
-    for (int x = 0; x < 300; ++x) img.at(x, 0) = glm::vec3(std::exp2(float(x) * 0.08f - 12.0f), float(x) / 300.0f, 0.5f);
+    for (int x = 0; x < 300; ++x)
+        img.at(x, 0) = glm::vec3(std::exp2(float(x) * 0.08f - 12.0f), float(x) / 300.0f, 0.5f);
     img.at(0, 1) = glm::vec3(NAN, INFINITY, -1.0f);
     img.at(1, 1) = glm::vec3(1e30f, 1e38f, 1e9f); // finite but huge (also after the exposure): white
     for (ToneMap t : {ToneMap::Filmic, ToneMap::Clamp}) {
@@ -81,8 +86,10 @@ TEST(Image, Rgba8ForTheWindowMatchesThePngWithinOneStep) {
             EXPECT_EQ(rgba[4 * i + 3], 255);
         }
         EXPECT_LE(worst, 1);
-        for (int c = 0; c < 3; ++c) EXPECT_EQ(rgba[size_t(4 * 300 + c)], 0) << c; // pixel (0, 1): black
-        for (int c = 0; c < 3; ++c) EXPECT_EQ(rgba[size_t(4 * 301 + c)], 255) << c; // pixel (1, 1): white
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(rgba[size_t(4 * 300 + c)], 0) << c; // pixel (0, 1): black
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(rgba[size_t(4 * 301 + c)], 255) << c; // pixel (1, 1): white
     }
 }
 
@@ -90,7 +97,8 @@ TEST(Image, BgraOrderSwapsRedAndBlueOnly) {
     // The window's texture bytes (B, G, R, A) against the default order, pixel for pixel; a ramp
     // whose channels differ everywhere, so that a swap that did not happen shows.
     Image img(256, 1);
-    for (int x = 0; x < 256; ++x) img.at(x, 0) = glm::vec3(float(x) / 255.0f, 0.5f * float(x) / 255.0f, 1.0f - float(x) / 255.0f);
+    for (int x = 0; x < 256; ++x)
+        img.at(x, 0) = glm::vec3(float(x) / 255.0f, 0.5f * float(x) / 255.0f, 1.0f - float(x) / 255.0f);
     std::vector<unsigned char> rgba, bgra;
     toRgba8(img, Display{0.0f, ToneMap::Clamp, ByteOrder::Rgba}, rgba);
     toRgba8(img, Display{0.0f, ToneMap::Clamp, ByteOrder::Bgra}, bgra);

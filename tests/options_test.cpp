@@ -12,7 +12,8 @@ namespace {
 
 int processThreads() {
     int n = 0;
-    for (const auto& e : std::filesystem::directory_iterator("/proc/self/task")) n += e.is_directory() ? 1 : 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/self/task"))
+        n += e.is_directory() ? 1 : 0;
     return n;
 }
 

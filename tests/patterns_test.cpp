@@ -17,7 +17,8 @@ bool isZeroNet(const std::vector<glm::vec2>& pts, int m) {
     for (int a = 0; a <= m; ++a) {
         int nx = 1 << a, ny = 1 << (m - a);
         std::vector<int> count(size_t(nx * ny), 0);
-        for (const glm::vec2& p : pts) ++count[size_t(int(p.y * float(ny)) * nx + int(p.x * float(nx)))];
+        for (const glm::vec2& p : pts)
+            ++count[size_t(int(p.y * float(ny)) * nx + int(p.x * float(nx)))];
         for (int c : count)
             if (c != 1) return false;
     }
@@ -26,7 +27,8 @@ bool isZeroNet(const std::vector<glm::vec2>& pts, int m) {
 
 std::vector<glm::vec2> merged(const PatternSet& s) {
     std::vector<glm::vec2> out;
-    for (const auto& pat : s.points) out.insert(out.end(), pat.begin(), pat.end());
+    for (const auto& pat : s.points)
+        out.insert(out.end(), pat.begin(), pat.end());
     return out;
 }
 
@@ -81,13 +83,16 @@ TEST(Patterns, CoopHammersleyMergesIntoHammersley) {
     std::vector<glm::vec2> m = merged(makePatternSet("coop-hammersley", 0)), h = hammersley(256);
     auto key = [](glm::vec2 p) { return std::make_pair(p.x, p.y); };
     std::set<std::pair<float, float>> a, b;
-    for (auto p : m) a.insert(key(p));
-    for (auto p : h) b.insert(key(p));
+    for (auto p : m)
+        a.insert(key(p));
+    for (auto p : h)
+        b.insert(key(p));
     EXPECT_EQ(a, b);
     // And each pattern holds one point of every 4x4 cell.
     for (const auto& pat : makePatternSet("coop-hammersley", 0).points) {
         std::set<int> cells;
-        for (auto p : pat) cells.insert(int(p.y * 4) * 4 + int(p.x * 4));
+        for (auto p : pat)
+            cells.insert(int(p.y * 4) * 4 + int(p.x * 4));
         EXPECT_EQ(cells.size(), 16u);
     }
 }
@@ -96,29 +101,35 @@ TEST(Patterns, UncoopHammersleyPatternsShareOneCell) {
     // Every pattern is one cell of the 256-point set rescaled, so all patterns look alike: the
     // merged set piles up (it is not 256 distinct 1/256 strata in x).
     std::set<int> xs;
-    for (auto p : merged(makePatternSet("uncoop-hammersley", 0))) xs.insert(int(p.x * 256));
+    for (auto p : merged(makePatternSet("uncoop-hammersley", 0)))
+        xs.insert(int(p.x * 256));
     EXPECT_LT(xs.size(), 200u);
 }
 
 TEST(Patterns, OwenSobolKeepsNetProperty) {
     for (uint32_t seed : {0u, 1u, 42u, 0xabcdefu}) {
         std::vector<glm::vec2> pts;
-        for (uint32_t i = 0; i < 256; ++i) pts.push_back(owenSobol(i, seed));
+        for (uint32_t i = 0; i < 256; ++i)
+            pts.push_back(owenSobol(i, seed));
         EXPECT_TRUE(isZeroNet(pts, 8)) << "seed " << seed;
         // Every aligned block of 16 is a (0,4,2)-net: the 16 patterns are each stratified.
         for (int b = 0; b < 16; ++b)
-            EXPECT_TRUE(isZeroNet(std::vector<glm::vec2>(pts.begin() + b * 16, pts.begin() + b * 16 + 16), 4));
+            EXPECT_TRUE(
+                isZeroNet(std::vector<glm::vec2>(pts.begin() + b * 16, pts.begin() + b * 16 + 16), 4));
     }
     // Scrambling changes the points.
     EXPECT_NE(owenSobol(5, 1).x, owenSobol(5, 2).x);
     // A test that can fail: plain random points are not a net.
     std::vector<glm::vec2> random;
     PatternSet r = makePatternSet("random-patterns", 3);
-    for (auto p : merged(r)) random.push_back(p);
+    for (auto p : merged(r))
+        random.push_back(p);
     EXPECT_FALSE(isZeroNet(random, 8));
 }
 
-TEST(Patterns, HammersleyIsNet) { EXPECT_TRUE(isZeroNet(hammersley(256), 8)); }
+TEST(Patterns, HammersleyIsNet) {
+    EXPECT_TRUE(isZeroNet(hammersley(256), 8));
+}
 
 TEST(Patterns, IndepSudokuPatternsComeFromDifferentPuzzles) {
     PatternSet s = makePatternSet("indep-sudoku", 0);
@@ -159,7 +170,8 @@ TEST(Tiling, SudokuTilingFollowsSolution) {
         }
     // Every 16x16 tile, and every row of it, uses each pattern once.
     std::set<int> row;
-    for (int x = 0; x < 16; ++x) row.insert(tilePattern(Tiling::Sudoku16, x, 3));
+    for (int x = 0; x < 16; ++x)
+        row.insert(tilePattern(Tiling::Sudoku16, x, 3));
     EXPECT_EQ(row.size(), 16u);
 }
 
@@ -172,7 +184,8 @@ TEST(PatternSampler, PixelUsesItsWholePatternAt16spp) {
             glm::vec2 p = s.get2D({{x, 2}, i, 0}, Dim::Pixel);
             got.insert({p.x, p.y});
         }
-        for (auto p : set.points[size_t(s.patternOf(x, 2, Dim::Pixel))]) want.insert({p.x, p.y});
+        for (auto p : set.points[size_t(s.patternOf(x, 2, Dim::Pixel))])
+            want.insert({p.x, p.y});
         EXPECT_EQ(got, want);
     }
 }
@@ -230,8 +243,10 @@ TEST(PatternSampler, AlignedBlocksCooperateBelow16spp) {
                 for (Dim d : all) {
                     std::set<int> patterns;
                     for (int y = by; y < by + 4; ++y)
-                        for (int x = bx; x < bx + 4; ++x) patterns.insert(one.patternOf(x, y, d));
-                    ASSERT_EQ(patterns.size(), 16u) << tilingName(t) << " dim " << int(d) << " block " << bx << "," << by;
+                        for (int x = bx; x < bx + 4; ++x)
+                            patterns.insert(one.patternOf(x, y, d));
+                    ASSERT_EQ(patterns.size(), 16u)
+                        << tilingName(t) << " dim " << int(d) << " block " << bx << "," << by;
                 }
         PatternSampler four("coop-sudoku", t, 4);
         for (int by = 0; by < 64; by += 2)
@@ -252,7 +267,8 @@ TEST(PatternSampler, AlignedBlocksCooperateBelow16spp) {
                             }
                         }
                     ASSERT_EQ(patterns.size(), 4u) << tilingName(t) << " dim " << int(d);
-                    ASSERT_EQ(cells.size(), 16u) << tilingName(t) << " dim " << int(d) << " block " << bx << "," << by;
+                    ASSERT_EQ(cells.size(), 16u)
+                        << tilingName(t) << " dim " << int(d) << " block " << bx << "," << by;
                 }
     }
 }
@@ -295,12 +311,14 @@ TEST(PatternSampler, BatchEqualsOneAtATime) {
             for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
                 float u[16], v[16];
                 s.get2DBatch({5, 11}, first, count, 0, d, u, v);
-                for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{5, 11}, first + i, 0}, d));
+                for (uint32_t i = 0; i < count; ++i)
+                    EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{5, 11}, first + i, 0}, d));
             }
             for (Dim d : {Dim::Time, Dim::LightChoice}) {
                 float batch[16];
                 s.get1DBatch({5, 11}, first, count, 0, d, batch);
-                for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(batch[i], s.get1D({{5, 11}, first + i, 0}, d));
+                for (uint32_t i = 0; i < count; ++i)
+                    EXPECT_EQ(batch[i], s.get1D({{5, 11}, first + i, 0}, d));
             }
         }
     }
@@ -352,7 +370,8 @@ TEST(PatternSampler, LanesEqualOneAtATime) {
             // first holding other keys, so that set() must drop the prefixes it had.
             SampleLanes lanes;
             SampleKey other[16];
-            for (uint32_t i = 0; i < 16; ++i) other[i] = {{int(i) + 20, 9}, i, 1u};
+            for (uint32_t i = 0; i < 16; ++i)
+                other[i] = {{int(i) + 20, 9}, i, 1u};
             lanes.set(other, 16);
             float scratch[16];
             s.get1DLanes(lanes, Dim::Roulette, scratch);
@@ -362,8 +381,10 @@ TEST(PatternSampler, LanesEqualOneAtATime) {
                 s.get2DLanes(lanes, Dim(d), u, v);
                 s.get1DLanes(lanes, Dim(d), v1);
                 for (int i = 0; i < 16; ++i) {
-                    EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
-                    EXPECT_EQ(v1[i], s.get1D(keys[i], Dim(d))) << "spp " << spp << " shape " << shape << " dim " << d;
+                    EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D(keys[i], Dim(d)))
+                        << "spp " << spp << " shape " << shape << " dim " << d;
+                    EXPECT_EQ(v1[i], s.get1D(keys[i], Dim(d)))
+                        << "spp " << spp << " shape " << shape << " dim " << d;
                 }
             }
         }

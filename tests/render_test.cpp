@@ -9,13 +9,13 @@
 #include <fstream>
 #include <functional>
 
-#include "ground_view.h"
-#include "renderer/scene/camera.h"
-#include "renderer/integrator/camera_stage.h"
-#include "renderer/renderer.h"
-#include "renderer/integrator/shading.h"
-#include "renderer/scene/shapes.h"
 #include "common/error.h"
+#include "ground_view.h"
+#include "renderer/integrator/camera_stage.h"
+#include "renderer/integrator/shading.h"
+#include "renderer/renderer.h"
+#include "renderer/scene/camera.h"
+#include "renderer/scene/shapes.h"
 #include "sampling/warps.h"
 
 using namespace drt;
@@ -38,8 +38,14 @@ RenderSettings small(int spp = 16) {
 RayHit1 rayOntoPlane(glm::vec3 dir) {
     RayHit1 r{};
     r.orgY = 1.0f;
-    r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z;
-    r.tfar = 1.0f; r.geomID = 0; r.primID = 0; r.u = 0.25f; r.v = 0.25f;
+    r.dirX = dir.x;
+    r.dirY = dir.y;
+    r.dirZ = dir.z;
+    r.tfar = 1.0f;
+    r.geomID = 0;
+    r.primID = 0;
+    r.u = 0.25f;
+    r.v = 0.25f;
     r.ngY = 1.0f;
     return r;
 }
@@ -47,11 +53,20 @@ RayHit1 rayOntoPlane(glm::vec3 dir) {
 /// Lane i of a packet: rayOntoPlane(dir), its hit on mesh geomID (kInvalidId: a miss).
 void setPlaneLane(RayHit16& rh, int i, glm::vec3 dir, uint32_t geomID = 0) {
     RayHit1 r = rayOntoPlane(dir);
-    rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
-    rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
+    rh.ray.orgX[i] = r.orgX;
+    rh.ray.orgY[i] = r.orgY;
+    rh.ray.orgZ[i] = r.orgZ;
+    rh.ray.dirX[i] = r.dirX;
+    rh.ray.dirY[i] = r.dirY;
+    rh.ray.dirZ[i] = r.dirZ;
     rh.ray.tfar[i] = r.tfar;
-    rh.hit.geomID[i] = geomID; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
-    rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+    rh.hit.geomID[i] = geomID;
+    rh.hit.primID[i] = 0;
+    rh.hit.u[i] = r.u;
+    rh.hit.v[i] = r.v;
+    rh.hit.ngX[i] = 0.0f;
+    rh.hit.ngY[i] = 1.0f;
+    rh.hit.ngZ[i] = 0.0f;
 }
 
 /// Expects lane i's shadow rays of p and q to be the same, bit for bit; true when it has one.
@@ -59,18 +74,27 @@ bool expectSameShadowRay(const PacketShade& p, const PacketShade& q, int i) {
     EXPECT_EQ(p.shadow[i], q.shadow[i]) << i;
     if (!p.shadow[i]) return false;
     EXPECT_EQ(p.shadowLight[i], q.shadowLight[i]);
-    EXPECT_EQ(p.sox[i], q.sox[i]); EXPECT_EQ(p.soy[i], q.soy[i]); EXPECT_EQ(p.soz[i], q.soz[i]);
-    EXPECT_EQ(p.sdx[i], q.sdx[i]); EXPECT_EQ(p.sdy[i], q.sdy[i]); EXPECT_EQ(p.sdz[i], q.sdz[i]);
-    EXPECT_EQ(p.scr[i], q.scr[i]); EXPECT_EQ(p.scg[i], q.scg[i]); EXPECT_EQ(p.scb[i], q.scb[i]);
+    EXPECT_EQ(p.sox[i], q.sox[i]);
+    EXPECT_EQ(p.soy[i], q.soy[i]);
+    EXPECT_EQ(p.soz[i], q.soz[i]);
+    EXPECT_EQ(p.sdx[i], q.sdx[i]);
+    EXPECT_EQ(p.sdy[i], q.sdy[i]);
+    EXPECT_EQ(p.sdz[i], q.sdz[i]);
+    EXPECT_EQ(p.scr[i], q.scr[i]);
+    EXPECT_EQ(p.scg[i], q.scg[i]);
+    EXPECT_EQ(p.scb[i], q.scb[i]);
     return true;
 }
 
 void translateScene(Scene& s, glm::vec3 d) {
     for (Mesh& m : s.meshes) {
-        for (auto& p : m.positions) p += d;
-        for (auto& p : m.positionsClose) p += d;
+        for (auto& p : m.positions)
+            p += d;
+        for (auto& p : m.positionsClose)
+            p += d;
     }
-    for (Light& l : s.lights) l.center += d;
+    for (Light& l : s.lights)
+        l.center += d;
     s.camera.position += d;
     s.camera.target += d;
 }
@@ -93,7 +117,8 @@ void expectPacketEqualsNaive(Renderer& r, RenderSettings s, RenderStats& ps, Ren
     EXPECT_LT(meanAbsDiff(packet, naive), 1e-4 * mean) << "mean |diff| " << meanAbsDiff(packet, naive);
     EXPECT_LE(fractionDiffering(packet, naive, 0.01, 1e-3 * mean), 1e-4);
     for (int t = 0; t < kRayTypeCount; ++t)
-        EXPECT_NEAR(double(ps.rays[size_t(t)]), double(ns.rays[size_t(t)]), 1e-3 * double(ps.rays[size_t(t)]) + 1)
+        EXPECT_NEAR(double(ps.rays[size_t(t)]), double(ns.rays[size_t(t)]),
+                    1e-3 * double(ps.rays[size_t(t)]) + 1)
             << rayTypeName(RayType(t));
     EXPECT_EQ(ps.nonfiniteSamples, 0u);
     EXPECT_EQ(ns.nonfiniteSamples, 0u);
@@ -150,7 +175,8 @@ TEST(Render, TimesARandomOneInStrideOfThePackets) {
         RenderStats st;
         r.render(s, &st);
         for (RayType t : {RayType::Primary, RayType::Shadow, RayType::Reflection}) {
-            double n = double(st.packets[size_t(t)]), p = 1.0 / stride, timed = double(st.timedQueries[size_t(t)]);
+            double n = double(st.packets[size_t(t)]), p = 1.0 / stride,
+                   timed = double(st.timedQueries[size_t(t)]);
             ASSERT_GT(n, 2000.0) << rayTypeName(t);
             if (stride == 1) {
                 EXPECT_LE(timed, n) << rayTypeName(t);
@@ -221,7 +247,8 @@ TEST(Shading, NoShippedMaterialReflectsMoreThanItReceives) {
             if (m.dielectric) continue;
             for (float cosO : {1.0f, 0.7f, 0.3f, 0.05f}) {
                 glm::vec3 a = materialAlbedo(m, cosO);
-                EXPECT_LE(std::max(a.x, std::max(a.y, a.z)), 1.0f + 2e-3f) << entry.path() << " " << m.name << " cos " << cosO;
+                EXPECT_LE(std::max(a.x, std::max(a.y, a.z)), 1.0f + 2e-3f)
+                    << entry.path() << " " << m.name << " cos " << cosO;
             }
             ++materials;
         }
@@ -256,11 +283,20 @@ TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
     const int n = 4096;
     for (int i = 0; i < n; ++i) {
         RayHit1 r{};
-        r.orgX = -dir.x; r.orgY = -dir.y; r.orgZ = 0.0f;
-        r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z;
+        r.orgX = -dir.x;
+        r.orgY = -dir.y;
+        r.orgZ = 0.0f;
+        r.dirX = dir.x;
+        r.dirY = dir.y;
+        r.dirZ = dir.z;
         r.tfar = 1.0f;
-        r.geomID = 0; r.primID = 0; r.u = 0.25f; r.v = 0.25f;
-        r.ngX = 0.0f; r.ngY = 1.0f; r.ngZ = 0.0f;
+        r.geomID = 0;
+        r.primID = 0;
+        r.u = 0.25f;
+        r.v = 0.25f;
+        r.ngX = 0.0f;
+        r.ngY = 1.0f;
+        r.ngZ = 0.0f;
         ShadeResult res;
         shade(ctx, r, PathState::start(SampleKey{{i % 64, i / 64}, 0, 0}), res);
         if (!res.child) continue;
@@ -345,7 +381,8 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
         for (int l = 0; l < count; ++l) {
             float w[LightSelection::kEntryWords];
             std::memcpy(w, &tabled.lights[size_t(l)], sizeof(w));
-            for (int k = 0; k < LightSelection::kEntryWords; ++k) EXPECT_EQ(tabled.table[0].field(k)[l], w[k]);
+            for (int k = 0; k < LightSelection::kEntryWords; ++k)
+                EXPECT_EQ(tabled.table[0].field(k)[l], w[k]);
         }
         untabled.table.clear();
         std::unique_ptr<Sampler> sampler = makeSampler("coop-sudoku", 16, "sudoku16");
@@ -368,7 +405,8 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
             for (int i = 0; i < kPacketSize; ++i)
                 if (expectSameShadowRay(p, q, i)) perLight[p.shadowLight[i] % uint32_t(count)] += 1;
         }
-        for (int l = 0; l < count; ++l) EXPECT_GT(perLight[size_t(l)], 20) << count << " lights, light " << l;
+        for (int l = 0; l < count; ++l)
+            EXPECT_GT(perLight[size_t(l)], 20) << count << " lights, light " << l;
     }
     // More than 16 lights: no table (the lanes' entries are read one by one).
     Scene many;
@@ -403,11 +441,20 @@ TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
         for (int i = 0; i < kPacketSize; ++i) {
             int k = base + i;
             const RayHit1& r = single[i] = rayOntoPlane(dir);
-            rh.ray.orgX[i] = r.orgX; rh.ray.orgY[i] = r.orgY; rh.ray.orgZ[i] = r.orgZ;
-            rh.ray.dirX[i] = r.dirX; rh.ray.dirY[i] = r.dirY; rh.ray.dirZ[i] = r.dirZ;
+            rh.ray.orgX[i] = r.orgX;
+            rh.ray.orgY[i] = r.orgY;
+            rh.ray.orgZ[i] = r.orgZ;
+            rh.ray.dirX[i] = r.dirX;
+            rh.ray.dirY[i] = r.dirY;
+            rh.ray.dirZ[i] = r.dirZ;
             rh.ray.tfar[i] = r.tfar;
-            rh.hit.geomID[i] = 0; rh.hit.primID[i] = 0; rh.hit.u[i] = r.u; rh.hit.v[i] = r.v;
-            rh.hit.ngX[i] = 0.0f; rh.hit.ngY[i] = 1.0f; rh.hit.ngZ[i] = 0.0f;
+            rh.hit.geomID[i] = 0;
+            rh.hit.primID[i] = 0;
+            rh.hit.u[i] = r.u;
+            rh.hit.v[i] = r.v;
+            rh.hit.ngX[i] = 0.0f;
+            rh.hit.ngY[i] = 1.0f;
+            rh.hit.ngZ[i] = 0.0f;
             st[i] = PathState::start(SampleKey{{k % 128, k / 128 % 128}, uint32_t(k / 16384), 0});
         }
         alignas(64) PacketShade packet;
@@ -481,8 +528,10 @@ TEST(Lighting, GlossyReflectionOfALightCountsOnce) {
     double viaLight = meanValue(Renderer(lightOnly).render(s));
     double viaRays = meanValue(Renderer(raysOnly).render(s));
     ASSERT_GT(viaRays, 1e-3);
-    EXPECT_NEAR(mis, viaRays, 0.01 * viaRays) << "mis " << mis << " rays " << viaRays << " light " << viaLight;
-    EXPECT_NEAR(viaLight, viaRays, 0.01 * viaRays) << "mis " << mis << " rays " << viaRays << " light " << viaLight;
+    EXPECT_NEAR(mis, viaRays, 0.01 * viaRays)
+        << "mis " << mis << " rays " << viaRays << " light " << viaLight;
+    EXPECT_NEAR(viaLight, viaRays, 0.01 * viaRays)
+        << "mis " << mis << " rays " << viaRays << " light " << viaLight;
 }
 
 TEST(Render, TraceWidthsGiveTheSameImage) {
@@ -530,7 +579,8 @@ TEST(Render, NoNanOrInfInTestScenes) {
         for (float lightSize : {0.0f, 1.3f, 5.0f}) {
             Scene scene = loadScene(kCornell);
             scene.camera.aperture = aperture;
-            for (auto& l : scene.lights) l.size = glm::vec2(lightSize);
+            for (auto& l : scene.lights)
+                l.size = glm::vec2(lightSize);
             for (auto& m : scene.materials)
                 if (m.reflects()) m.glossExponent = 1.0f; // widest lobe: most rays below the horizon
             Renderer r(scene);
@@ -618,10 +668,12 @@ TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
             glm::vec3 center = sphere ? glm::vec3(0.3f, -0.2f, 0.1f) : glm::vec3(0.0f);
             std::vector<std::pair<glm::vec3, glm::vec3>> rays;
             for (const glm::vec3& target : targets)
-                for (glm::vec3 from : {center + glm::vec3(7.0f, 3.0f, 5.0f), center + glm::vec3(-4.0f, 6.0f, -3.0f),
-                                       center + glm::vec3(0.01f, -0.02f, 0.03f)}) {
+                for (glm::vec3 from :
+                     {center + glm::vec3(7.0f, 3.0f, 5.0f), center + glm::vec3(-4.0f, 6.0f, -3.0f),
+                      center + glm::vec3(0.01f, -0.02f, 0.03f)}) {
                     glm::vec3 d = glm::normalize(target - from);
-                    if (glm::length(from - center) > 2.0f && glm::dot(d, glm::normalize(target - center)) > -0.2f)
+                    if (glm::length(from - center) > 2.0f &&
+                        glm::dot(d, glm::normalize(target - center)) > -0.2f)
                         continue; // from outside, only points clearly facing the eye: a ray that only
                                   // grazes a silhouette vertex does not pass through the mesh
                     rays.push_back({from, d});
@@ -630,19 +682,27 @@ TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
             for (size_t k = 0; k < rays.size(); ++k) {
                 auto [from, d] = rays[k];
                 RayHit1 r{};
-                r.orgX = from.x; r.orgY = from.y; r.orgZ = from.z;
-                r.dirX = d.x; r.dirY = d.y; r.dirZ = d.z;
-                r.tfar = INFINITY; r.mask = ~0u;
+                r.orgX = from.x;
+                r.orgY = from.y;
+                r.orgZ = from.z;
+                r.dirX = d.x;
+                r.dirY = d.y;
+                r.dirZ = d.z;
+                r.tfar = INFINITY;
+                r.mask = ~0u;
                 tracer.intersect1(r);
                 if (r.geomID == kInvalidId && ++misses < 5)
-                    ADD_FAILURE() << "miss from " << from.x << "," << from.y << "," << from.z << " dir " << d.x << "," << d.y << "," << d.z;
+                    ADD_FAILURE() << "miss from " << from.x << "," << from.y << "," << from.z << " dir "
+                                  << d.x << "," << d.y << "," << d.z;
             }
             for (size_t k = 0; k < rays.size(); k += kPacketSize) {
                 alignas(64) RayHit16 p;
                 int n = int(std::min<size_t>(kPacketSize, rays.size() - k));
-                for (int i = 0; i < n; ++i) storeRay(p.ray, i, rays[k + size_t(i)].first, rays[k + size_t(i)].second, 0.0f, INFINITY);
+                for (int i = 0; i < n; ++i)
+                    storeRay(p.ray, i, rays[k + size_t(i)].first, rays[k + size_t(i)].second, 0.0f, INFINITY);
                 tracer.intersect(p, n, false);
-                for (int i = 0; i < n; ++i) packetMisses += p.hit.geomID[i] == kInvalidId ? 1 : 0;
+                for (int i = 0; i < n; ++i)
+                    packetMisses += p.hit.geomID[i] == kInvalidId ? 1 : 0;
             }
             EXPECT_GT(rays.size(), 100u);
             const char* name = shape == 0 ? "box" : (shape == 1 ? "sphere" : "textured sphere");
@@ -706,8 +766,8 @@ TEST_P(LambertTest, RectangleLightMatchesLambertFormula) {
     Image img = r.render(rs);
     const Light& l = s.lights[0];
     glm::dvec3 c(l.center), eu(l.edgeU()), ev(l.edgeV());
-    std::vector<glm::dvec3> verts = {c - 0.5 * eu - 0.5 * ev, c + 0.5 * eu - 0.5 * ev, c + 0.5 * eu + 0.5 * ev,
-                                     c - 0.5 * eu + 0.5 * ev};
+    std::vector<glm::dvec3> verts = {c - 0.5 * eu - 0.5 * ev, c + 0.5 * eu - 0.5 * ev,
+                                     c + 0.5 * eu + 0.5 * ev, c - 0.5 * eu + 0.5 * ev};
     double L = 2.0 / double(l.area());
     double worst = 0;
     for (int y = 0; y < 8; ++y)
@@ -723,8 +783,8 @@ TEST_P(LambertTest, RectangleLightMatchesLambertFormula) {
 
 // Converged means within 1% at every pixel; less stratified samplers need more samples for it.
 INSTANTIATE_TEST_SUITE_P(Samplers, LambertTest,
-                         ::testing::Values(LambertCase{"jittered-pixel", 1024}, LambertCase{"coop-sudoku", 4096},
-                                           LambertCase{"random", 16384}));
+                         ::testing::Values(LambertCase{"jittered-pixel", 1024},
+                                           LambertCase{"coop-sudoku", 4096}, LambertCase{"random", 16384}));
 
 TEST(Lighting, LightSizeZeroIsPointLight) {
     // A zero-size light is exactly a point light of the same intensity with cosine falloff:
@@ -776,7 +836,8 @@ std::pair<double, double> coopAndRandomError(const Scene& scene) {
 
 TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
     // Section 4's claim on the soft-shadow/defocus/gloss scene at 16 spp.
-    auto [coop, random] = coopAndRandomError(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json"));
+    auto [coop, random] =
+        coopAndRandomError(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json"));
     EXPECT_LT(coop, random) << "coop-sudoku " << coop << " random " << random;
     EXPECT_LT(coop, 0.8 * random);
 }
@@ -809,7 +870,8 @@ TEST(Animation, SpinningSphereRendersLikeTheStillSphere) {
             "environment": {"color": [0, 0, 0]}, "animation": {"frames": 4, "shutter": 0.5},
             "materials": {"m": {"diffuse": [0.8, 0.8, 0.8]}},
             "lights": [{"center": [2, 3, 4], "normal": [-0.4, -0.6, -0.7], "size": 1, "intensity": [30, 30, 30]}],
-            "objects": [{"shape": "sphere", "radius": 1, "segments": 48, "material": "m", "keyframes": [)") + keys + "]}]}";
+            "objects": [{"shape": "sphere", "radius": 1, "segments": 48, "material": "m", "keyframes": [)") +
+               keys + "]}]}";
     };
     auto render = [&](float degrees) {
         std::string path = ::testing::TempDir() + "spin" + std::to_string(int(degrees)) + ".json";
@@ -823,7 +885,8 @@ TEST(Animation, SpinningSphereRendersLikeTheStillSphere) {
     Image spin = render(170.0f), still = render(0.0f);
     auto covered = [](const Image& img) {
         int n = 0;
-        for (const auto& p : img.pixels) n += p.x + p.y + p.z > 0.0f ? 1 : 0;
+        for (const auto& p : img.pixels)
+            n += p.x + p.y + p.z > 0.0f ? 1 : 0;
         return n;
     };
     // Same silhouette to within the anti-aliased rim (a third squashed would lose ~20% of it), and
@@ -858,7 +921,8 @@ TEST(Animation, BilliardsSceneMatchesThePaper) {
     EXPECT_NEAR(double(scene.triangleCount(true)), 16000.0, 1000.0);
     EXPECT_NEAR(double(scene.triangleCount(false)), 280000.0, 15000.0);
     auto f = scene.features();
-    for (const char* want : {"moving_geometry", "motion_blur", "area_lights", "gloss", "dielectric", "thin_lens"})
+    for (const char* want :
+         {"moving_geometry", "motion_blur", "area_lights", "gloss", "dielectric", "thin_lens"})
         EXPECT_NE(std::find(f.begin(), f.end(), want), f.end()) << want;
     // The break: the cue ball moves fast at frame 0, and balls are spread later.
     Renderer r(scene);
@@ -885,10 +949,12 @@ TEST(Animation, BilliardsSceneMatchesThePaper) {
                 // The centre: the middle of the bounds (the vertex set is point-symmetric, and
                 // textured spheres repeat their seam and pole vertices, which would bias a mean).
                 glm::vec3 bl(1e9f), bh(-1e9f);
-                for (const glm::vec3& p : pos) bl = glm::min(bl, p), bh = glm::max(bh, p);
+                for (const glm::vec3& p : pos)
+                    bl = glm::min(bl, p), bh = glm::max(bh, p);
                 glm::vec3 c = 0.5f * (bl + bh);
                 float lo = 1e9f, hi = 0.0f;
-                for (const glm::vec3& p : pos) lo = std::min(lo, glm::length(p - c)), hi = std::max(hi, glm::length(p - c));
+                for (const glm::vec3& p : pos)
+                    lo = std::min(lo, glm::length(p - c)), hi = std::max(hi, glm::length(p - c));
                 ASSERT_LT(hi - lo, 1e-3f * hi) << m.name << " frame " << frame << " step " << k;
             }
         }
@@ -941,14 +1007,17 @@ TEST_P(ReferenceImage, MatchesStoredReference) {
 TEST(ReferenceImages, EveryShippedSceneHasOne) {
     for (const auto& entry : std::filesystem::directory_iterator(std::string(DRT_SOURCE_DIR) + "/scenes")) {
         if (entry.path().extension() != ".json") continue;
-        std::string ref = std::string(DRT_SOURCE_DIR) + "/tests/references/" + entry.path().stem().string() + ".exr";
+        std::string ref =
+            std::string(DRT_SOURCE_DIR) + "/tests/references/" + entry.path().stem().string() + ".exr";
         EXPECT_TRUE(std::filesystem::exists(ref)) << entry.path() << " has no reference image";
     }
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceImage,
-                         ::testing::Values(ReferenceCase{"cornell", "cornell", -1}, ReferenceCase{"sampling", "sampling", -1},
-                                           ReferenceCase{"checker", "checker", -1}, ReferenceCase{"engine", "engine", -1},
+                         ::testing::Values(ReferenceCase{"cornell", "cornell", -1},
+                                           ReferenceCase{"sampling", "sampling", -1},
+                                           ReferenceCase{"checker", "checker", -1},
+                                           ReferenceCase{"engine", "engine", -1},
                                            ReferenceCase{"billiards", "billiards", 20},
                                            // The frame where the ashtray's smoke is in view.
                                            ReferenceCase{"billiards_smoke", "billiards", 0},
@@ -961,7 +1030,7 @@ TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
         glm::vec3 q = offsetRayOrigin(p, n);
         float ulp = std::nextafter(scale, INFINITY) - scale;
         float moved = q.y - p.y;
-        EXPECT_GE(moved, 4.0f * ulp) << scale; // clear of the surface's rounding
+        EXPECT_GE(moved, 4.0f * ulp) << scale;          // clear of the surface's rounding
         EXPECT_LE(moved, 16.0f * ulp + 2e-6f) << scale; // but no more than a few ulps
         EXPECT_EQ(q.x, p.x);
     }
@@ -1069,14 +1138,16 @@ TEST(Volumes, PacketMarchMatchesAFinePerRayMarch) {
     // The medium changes the image by more than 5% (7.3% measured); the packet march differs from the
     // fine per-ray march by less than 5% of that change (0.5% measured).
     EXPECT_GT(meanAbsDiff(reference, none), 0.05 * mean) << "the medium must show";
-    EXPECT_LT(meanAbsDiff(packet, reference), 0.05 * meanAbsDiff(reference, none)) << "packet vs fine per-ray march";
+    EXPECT_LT(meanAbsDiff(packet, reference), 0.05 * meanAbsDiff(reference, none))
+        << "packet vs fine per-ray march";
     // One volume ray per primary packet (per ray in naive mode) whose ray meets the medium's box.
     EXPECT_LE(ps.volumeRays, ps.packets[0]);
     EXPECT_GT(ps.volumeRays, ps.packets[0] / 2);
     EXPECT_LE(ns.volumeRays, ns.rays[0]);
     EXPECT_GT(ns.volumeRays, ns.rays[0] / 2);
-    std::printf("packet vs fine per-ray march: mean |diff| %.4f%% of the mean; medium changes the image by %.2f%%\n",
-                100.0 * meanAbsDiff(packet, reference) / mean, 100.0 * meanAbsDiff(reference, none) / mean);
+    std::printf(
+        "packet vs fine per-ray march: mean |diff| %.4f%% of the mean; medium changes the image by %.2f%%\n",
+        100.0 * meanAbsDiff(packet, reference) / mean, 100.0 * meanAbsDiff(reference, none) / mean);
     EXPECT_TRUE(allFinite(packet));
 }
 
@@ -1128,7 +1199,8 @@ TEST(Render, SampleRangesAccumulateToTheFullRender) {
             rs.firstSample = 4 * k;
             rs.sampleCount = 4;
             Image pass = r.render(rs);
-            for (size_t i = 0; i < acc.pixels.size(); ++i) acc.pixels[i] += 0.25f * pass.pixels[i];
+            for (size_t i = 0; i < acc.pixels.size(); ++i)
+                acc.pixels[i] += 0.25f * pass.pixels[i];
         }
         EXPECT_LT(maxAbsDiff(full, acc), 1e-5 * (1.0 + meanValue(full) * 10.0));
         rs.firstSample = 12;
@@ -1143,7 +1215,8 @@ TEST(Render, AccumulatedPassesEqualTheirImagesAddedUp) {
     Renderer r(loadScene(kCornell));
     RenderSettings rs = small(8);
     rs.sampleCount = 2;
-    Image sum(rs.width, rs.height), mean(rs.width, rs.height), refSum(rs.width, rs.height), refMean(rs.width, rs.height);
+    Image sum(rs.width, rs.height), mean(rs.width, rs.height), refSum(rs.width, rs.height),
+        refMean(rs.width, rs.height);
     for (int k = 0; k < 4; ++k) {
         rs.firstSample = 2 * k;
         float w = 2.0f, scale = 1.0f / float(2 * (k + 1));
@@ -1171,7 +1244,8 @@ TEST(Render, AccumulatedPassesEqualTheirImagesAddedUp) {
     Image ref = r.render(four);
     EXPECT_LE(maxAbsDiff(progMean, ref), 1e-5 * (1.0 + maxAbsDiff(ref, Image(ref.width, ref.height))));
     size_t nonBlack = 0;
-    for (size_t i = 0; i < rgba.size(); i += 4) nonBlack += rgba[i] | rgba[i + 1] | rgba[i + 2] ? 1 : 0;
+    for (size_t i = 0; i < rgba.size(); i += 4)
+        nonBlack += rgba[i] | rgba[i + 1] | rgba[i + 2] ? 1 : 0;
     EXPECT_GT(nonBlack, rgba.size() / 8); // an image, not a cleared buffer
     Image small1(rs.width - 1, rs.height);
     EXPECT_THROW(r.renderInto(rs, Accumulation{&small1, &mean, 1.0f, 1.0f}), Error);
@@ -1218,7 +1292,8 @@ TEST(Render, AovsGiveDepthAndNormalOfTheCameraRays) {
     EXPECT_EQ(maxAbsDiff(with, without), 0.0);
     for (int y = 0; y < 8; ++y)
         for (int x = 0; x < 8; ++x) {
-            double expected = pixelMean(s, x, y, 8, 8, [&](glm::dvec3 p) { return glm::length(p - glm::dvec3(s.camera.position)); });
+            double expected = pixelMean(
+                s, x, y, 8, 8, [&](glm::dvec3 p) { return glm::length(p - glm::dvec3(s.camera.position)); });
             EXPECT_NEAR(aovs.depth.at(x, y).x, expected, 2e-3 * expected);
             EXPECT_NEAR(aovs.normal.at(x, y).y, 1.0f, 1e-5f);
         }
@@ -1242,7 +1317,8 @@ TEST(Instrumented, FindsTheSameHitsAsEmbreeTriangles) {
     for (int k = 0; k < n; k += kPacketSize) {
         alignas(64) RayHit16 a, b;
         for (int i = 0; i < kPacketSize; ++i) {
-            glm::vec2 u = rng->get2D({{k + i, 0}, 0, 0}, Dim::Pixel), w = rng->get2D({{k + i, 1}, 0, 0}, Dim::Lens);
+            glm::vec2 u = rng->get2D({{k + i, 0}, 0, 0}, Dim::Pixel),
+                      w = rng->get2D({{k + i, 1}, 0, 0}, Dim::Lens);
             // A uniform direction on the sphere (z = 1 - 2u, azimuth 2 pi v).
             float z = 1.0f - 2.0f * u.x, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2.0f * kPi * u.y;
             glm::vec3 d(r * std::cos(phi), r * std::sin(phi), z);
@@ -1252,17 +1328,24 @@ TEST(Instrumented, FindsTheSameHitsAsEmbreeTriangles) {
             storeRay(b.ray, i, o, d, time, INFINITY);
             RayHit1 r1{}, r2{};
             for (RayHit1* hitRay : {&r1, &r2}) {
-                hitRay->orgX = o.x; hitRay->orgY = o.y; hitRay->orgZ = o.z;
-                hitRay->dirX = d.x; hitRay->dirY = d.y; hitRay->dirZ = d.z;
-                hitRay->tfar = INFINITY; hitRay->time = time; hitRay->mask = ~0u;
+                hitRay->orgX = o.x;
+                hitRay->orgY = o.y;
+                hitRay->orgZ = o.z;
+                hitRay->dirX = d.x;
+                hitRay->dirY = d.y;
+                hitRay->dirZ = d.z;
+                hitRay->tfar = INFINITY;
+                hitRay->time = time;
+                hitRay->mask = ~0u;
             }
             normal.intersect1(r1);
             counted.intersect1(r2);
             hits += r1.geomID != kInvalidId;
-            same += r1.geomID == r2.geomID && r1.primID == r2.primID &&
-                    (r1.geomID == kInvalidId ||
-                     (std::abs(r1.tfar - r2.tfar) <= 1e-4f * r1.tfar && std::abs(r1.u - r2.u) < 1e-3f &&
-                      std::abs(r1.v - r2.v) < 1e-3f && r1.ngX * r2.ngX + r1.ngY * r2.ngY + r1.ngZ * r2.ngZ > 0.0f));
+            same +=
+                r1.geomID == r2.geomID && r1.primID == r2.primID &&
+                (r1.geomID == kInvalidId || (std::abs(r1.tfar - r2.tfar) <= 1e-4f * r1.tfar &&
+                                             std::abs(r1.u - r2.u) < 1e-3f && std::abs(r1.v - r2.v) < 1e-3f &&
+                                             r1.ngX * r2.ngX + r1.ngY * r2.ngY + r1.ngZ * r2.ngZ > 0.0f));
         }
         normal.intersect(a, kPacketSize, false);
         counted.intersect(b, kPacketSize, false);
@@ -1278,7 +1361,8 @@ TEST(Shading, MaterialRecordsMarkWhatNeedsTheLaneByLanePath) {
     // shadePacket's per-material records: a plain glossy metal keeps its parameters; emission, glass
     // and a texture make a record special; glass and the trailing miss record carry zeros.
     std::vector<Material> m(4);
-    m[0].diffuse = glm::vec3(0.2f), m[0].specular = glm::vec3(0.1f), m[0].reflect = glm::vec3(0.6f), m[0].glossExponent = 50.0f;
+    m[0].diffuse = glm::vec3(0.2f), m[0].specular = glm::vec3(0.1f), m[0].reflect = glm::vec3(0.6f),
+    m[0].glossExponent = 50.0f;
     m[1].emission = glm::vec3(3.0f);
     m[2].dielectric = true, m[2].reflect = glm::vec3(0.04f);
     m[3].diffuse = glm::vec3(0.5f), m[3].baseColorTexture.image = 0;
@@ -1319,7 +1403,8 @@ TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
     for (size_t r = 0; r < records.size(); ++r) {
         uint32_t w[16];
         std::memcpy(w, &records[r], sizeof(w));
-        for (int k = 0; k < 16; ++k) EXPECT_EQ(table.word[k][r], w[k]) << r << " " << k;
+        for (int k = 0; k < 16; ++k)
+            EXPECT_EQ(table.word[k][r], w[k]) << r << " " << k;
     }
     // A packet whose lanes hit quads of four materials (glossy metal, plain, glass, and misses):
     // shadePacket with the table gives the copy path's results, lane for lane and bit for bit.
@@ -1358,13 +1443,17 @@ TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
         shadePacket(permuted, rh, st, kPacketSize, p);
         shadePacket(copied, rh, st, kPacketSize, q);
         for (int i = 0; i < kPacketSize; ++i) {
-            EXPECT_EQ(p.r[i], q.r[i]); EXPECT_EQ(p.g[i], q.g[i]); EXPECT_EQ(p.b[i], q.b[i]);
+            EXPECT_EQ(p.r[i], q.r[i]);
+            EXPECT_EQ(p.g[i], q.g[i]);
+            EXPECT_EQ(p.b[i], q.b[i]);
             ASSERT_EQ(p.child[i], q.child[i]);
             shadows += expectSameShadowRay(p, q, i);
             if (p.child[i]) {
                 ++children;
                 EXPECT_EQ(p.childType[i], q.childType[i]);
-                EXPECT_EQ(p.cdx[i], q.cdx[i]); EXPECT_EQ(p.cdy[i], q.cdy[i]); EXPECT_EQ(p.cdz[i], q.cdz[i]);
+                EXPECT_EQ(p.cdx[i], q.cdx[i]);
+                EXPECT_EQ(p.cdy[i], q.cdy[i]);
+                EXPECT_EQ(p.cdz[i], q.cdz[i]);
                 EXPECT_EQ(p.childState[i].weight, q.childState[i].weight);
             }
         }

@@ -52,7 +52,8 @@ TEST(Sampler, JitteredNRooksForNonSquareCounts) {
 TEST(Sampler, JitteredTimeIsStratified1D) {
     JitteredSampler s(16);
     std::set<int> cells;
-    for (uint32_t i = 0; i < 16; ++i) cells.insert(int(s.get1D({{1, 2}, i, 0}, Dim::Time) * 16));
+    for (uint32_t i = 0; i < 16; ++i)
+        cells.insert(int(s.get1D({{1, 2}, i, 0}, Dim::Time) * 16));
     EXPECT_EQ(cells.size(), 16u);
 }
 
@@ -106,13 +107,16 @@ TEST(Sampler, BatchEqualsOneAtATime) {
             float u[64], v[64];
             uint32_t count = std::min(spp, 16u);
             s.get2DBatch({3, 7}, 0, count, 0, d, u, v);
-            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 0}, d));
+            for (uint32_t i = 0; i < count; ++i)
+                EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 0}, d));
             s.get2DBatch({3, 7}, 0, count, 2, d, u, v);
-            for (uint32_t i = 0; i < count; ++i) EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 2}, d));
+            for (uint32_t i = 0; i < count; ++i)
+                EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 2}, d));
         }
         float t[64];
         s.get1DBatch({3, 7}, 0, std::min(spp, 16u), 0, Dim::Time, t);
-        for (uint32_t i = 0; i < std::min(spp, 16u); ++i) EXPECT_EQ(t[i], s.get1D({{3, 7}, i, 0}, Dim::Time));
+        for (uint32_t i = 0; i < std::min(spp, 16u); ++i)
+            EXPECT_EQ(t[i], s.get1D({{3, 7}, i, 0}, Dim::Time));
     }
 }
 
@@ -122,7 +126,8 @@ TEST(Sampler, LanesOfARunEqualTheirKeys) {
     for (int n : {1, 5, 16})
         for (uint32_t first : {0u, 3u, 250u}) {
             SampleKey keys[16];
-            for (int i = 0; i < n; ++i) keys[i] = SampleKey{{37, 11}, first + uint32_t(i), 0};
+            for (int i = 0; i < n; ++i)
+                keys[i] = SampleKey{{37, 11}, first + uint32_t(i), 0};
             SampleLanes a, b;
             a.set(keys, n);
             b.setRun({37, 11}, first, n);
@@ -167,7 +172,8 @@ TEST(Sampler, LanesSummarizedEqualLanesFilled) {
         EXPECT_EQ(a.maxSample, b.maxSample);
         const uint32_t* pa = a.hashPrefixes();
         const uint32_t* pb = b.hashPrefixes();
-        for (int i = 0; i < n; ++i) EXPECT_EQ(pa[i], pb[i]);
+        for (int i = 0; i < n; ++i)
+            EXPECT_EQ(pa[i], pb[i]);
         return b;
     };
     std::vector<SampleKey> run, gap, pixels, bounced;

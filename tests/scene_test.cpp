@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/error.h"
 #include "gltf_builder.h"
 #include "renderer/scene/scene.h"
-#include "common/error.h"
 
 using namespace drt;
 using namespace drt::test;
@@ -48,8 +48,9 @@ TEST(SceneGltf, RoughnessMapsToReflectionLobeExponent) {
     EXPECT_NEAR(gltfRoughnessToGlossExponent(0.1f), 4999.5f, 0.5f);
     EXPECT_FLOAT_EQ(gltfRoughnessToGlossExponent(1.0f), 1.0f);
     // Through the loader: a metal of roughness 0.5.
-    std::string text = gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])",
-                            R"(,"materials":[{"pbrMetallicRoughness":{"roughnessFactor":0.5,"metallicFactor":1}}])");
+    std::string text =
+        gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])",
+             R"(,"materials":[{"pbrMetallicRoughness":{"roughnessFactor":0.5,"metallicFactor":1}}])");
     text.replace(text.find(R"("indices":1)"), 11, R"("indices":1,"material":0)");
     Scene s = loadScene(writeTemp("rough.gltf", text));
     ASSERT_EQ(s.meshes.size(), 1u);
@@ -73,9 +74,11 @@ TEST(SceneJson, ErrorsNameFileAndKey) {
         {"[]", "expected an object"},
         {R"({"camera": {"fov": "wide"}})", "camera.fov: expected a number"},
         {R"({"camera": {"fvo": 40}})", "camera.fvo: unknown key"},
-        {R"({"objects": [{"shape": "sphere", "material": "nope"}]})", "objects[0].material: unknown material"},
+        {R"({"objects": [{"shape": "sphere", "material": "nope"}]})",
+         "objects[0].material: unknown material"},
         {R"({"objects": [{"shape": "cone"}]})", "objects[0].shape: expected"},
-        {R"({"materials": {"a": {"ior": 0.5, "type": "dielectric"}}})", "materials.a.ior: value out of range"},
+        {R"({"materials": {"a": {"ior": 0.5, "type": "dielectric"}}})",
+         "materials.a.ior: value out of range"},
         {R"({"lights": [{"size": -1}]})", "lights[0].size: value out of range"},
         {R"({"camera": {"position": [0, 0, 1e999]}})", "invalid JSON"},
         {R"({"camera": {"position": [0, 0]}})", "camera.position: expected an array of 3 numbers"},
@@ -117,9 +120,14 @@ TEST(SceneGltf, BadFilesGiveOneLineErrors) {
     std::string glbMagicWrong = writeTemp("wrong.glb", "NOTGLTF-this-is-not-a-binary-gltf-file");
     std::string empty = writeTemp("empty.gltf", "");
     std::string badJson = writeTemp("bad.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [");
-    std::string badIndex = writeTemp("index.gltf", R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[5]}],"scene":0})");
-    std::string cycle = writeTemp("cycle.gltf", R"({"asset":{"version":"2.0"},"nodes":[{"children":[1]},{"children":[0]}],"scenes":[{"nodes":[0]}]})");
-    std::string draco = writeTemp("draco.gltf", R"({"asset":{"version":"2.0"},"extensionsRequired":["KHR_draco_mesh_compression"],"extensionsUsed":["KHR_draco_mesh_compression"]})");
+    std::string badIndex =
+        writeTemp("index.gltf", R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[5]}],"scene":0})");
+    std::string cycle = writeTemp(
+        "cycle.gltf",
+        R"({"asset":{"version":"2.0"},"nodes":[{"children":[1]},{"children":[0]}],"scenes":[{"nodes":[0]}]})");
+    std::string draco = writeTemp(
+        "draco.gltf",
+        R"({"asset":{"version":"2.0"},"extensionsRequired":["KHR_draco_mesh_compression"],"extensionsUsed":["KHR_draco_mesh_compression"]})");
     for (const std::string& p : {glbMagicWrong, empty, badJson, badIndex, cycle, draco}) {
         std::string err = loadError(p);
         EXPECT_FALSE(err.empty()) << p;
@@ -140,7 +148,8 @@ TEST(SceneGltf, AssimpTestModelsLoadOrFailCleanly) {
     for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
         std::string ext = e.path().extension().string();
         if (ext != ".gltf" && ext != ".glb") continue;
-        if (std::filesystem::file_size(e.path()) > (8u << 20)) continue; // big models: the engine test covers one
+        if (std::filesystem::file_size(e.path()) > (8u << 20))
+            continue; // big models: the engine test covers one
         try {
             Scene s = loadScene(e.path().string());
             ++loaded;
@@ -157,7 +166,8 @@ TEST(SceneGltf, AssimpTestModelsLoadOrFailCleanly) {
 }
 
 TEST(SceneJson, KeyframesInterpolateAndBlur) {
-    std::string path = writeTemp("keys.json", R"({"materials": {"m": {}}, "animation": {"frames": 10, "shutter": 0.5},
+    std::string path =
+        writeTemp("keys.json", R"({"materials": {"m": {}}, "animation": {"frames": 10, "shutter": 0.5},
         "camera": {"position": [0, 0, 9], "path": [{"frame": 0, "fov": 30, "aperture": 0}, {"frame": 8, "fov": 50, "aperture": 0.4,
                    "position": [0, 4, 9]}]},
         "objects": [{"shape": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "material": "m",
@@ -171,7 +181,8 @@ TEST(SceneJson, KeyframesInterpolateAndBlur) {
     EXPECT_NEAR(lo.x, 1.0f, 1e-5f); // translated by 2 at frame 2
     // Shutter close at frame 2.5: translated by 2.5.
     float minClose = 1e9f;
-    for (auto p : s.meshes[0].positionsClose) minClose = std::min(minClose, p.x);
+    for (auto p : s.meshes[0].positionsClose)
+        minClose = std::min(minClose, p.x);
     EXPECT_NEAR(minClose, 1.5f, 1e-5f);
     EXPECT_NEAR(s.camera.fovY, 35.0f, 1e-4f); // camera keys interpolate too
     EXPECT_NEAR(s.camera.aperture, 0.1f, 1e-6f);
@@ -188,10 +199,12 @@ namespace {
 std::string spinningSphere(float degreesPerFrame, float shutter) {
     std::string keys;
     for (int f = 0; f <= 4; ++f)
-        keys += std::string(f ? "," : "") + R"({"frame": )" + std::to_string(f) + R"(, "translate": [1, 2, 3], "rotate": [0, 1, 0, )" +
+        keys += std::string(f ? "," : "") + R"({"frame": )" + std::to_string(f) +
+                R"(, "translate": [1, 2, 3], "rotate": [0, 1, 0, )" +
                 std::to_string(degreesPerFrame * float(f)) + "]}";
     return R"({"materials": {"m": {}}, "animation": {"frames": 5, "shutter": )" + std::to_string(shutter) +
-           R"(}, "objects": [{"shape": "sphere", "radius": 1, "segments": 32, "material": "m", "keyframes": [)" + keys + "]}]}";
+           R"(}, "objects": [{"shape": "sphere", "radius": 1, "segments": 32, "material": "m", "keyframes": [)" +
+           keys + "]}]}";
 }
 
 } // namespace
@@ -235,15 +248,17 @@ TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {
     float keys[8] = {0.0f, 1.0f, 0, 0, 0, 2, 0, 0}; // times, then two VEC3 values
     std::string anim(reinterpret_cast<const char*>(keys), sizeof keys);
     std::string buf = test::triangleBuffer() + anim;
-    std::string j = test::gltf(buf, "3", "1", R"([{"mesh":0}])",
-        R"(,"animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}}],)"
-        R"("samplers":[{"input":2,"output":3,"interpolation":"LINEAR"}]}])");
+    std::string j =
+        test::gltf(buf, "3", "1", R"([{"mesh":0}])",
+                   R"(,"animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}}],)"
+                   R"("samplers":[{"input":2,"output":3,"interpolation":"LINEAR"}]}])");
     // Append the animation's accessors and buffer views to the builder's.
     j.replace(j.find("\"type\":\"SCALAR\"}]"), std::string("\"type\":\"SCALAR\"}]").size(),
               R"("type":"SCALAR"},{"bufferView":2,"componentType":5126,"count":2,"type":"SCALAR"},)"
               R"({"bufferView":3,"componentType":5126,"count":2,"type":"VEC3"}])");
-    j.replace(j.find("\"byteLength\":6}]"), std::string("\"byteLength\":6}]").size(),
-              R"("byteLength":6},{"buffer":0,"byteOffset":44,"byteLength":8},{"buffer":0,"byteOffset":52,"byteLength":24}])");
+    j.replace(
+        j.find("\"byteLength\":6}]"), std::string("\"byteLength\":6}]").size(),
+        R"("byteLength":6},{"buffer":0,"byteOffset":44,"byteLength":8},{"buffer":0,"byteOffset":52,"byteLength":24}])");
     Scene s = loadScene(writeTemp("animated.gltf", j));
     ASSERT_EQ(s.meshes.size(), 1u);
     EXPECT_TRUE(s.meshes[0].animated());
@@ -255,7 +270,8 @@ TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {
 
 TEST(SceneJson, TexturedMaterialGivesItsSpheresTexcoords) {
     std::string dir = std::string(DRT_SOURCE_DIR) + "/scenes/textures/";
-    std::string text = R"({"materials": {"ball": {"diffuse": 1, "texture": ")" + dir + R"(ball9.png"}, "plain": {}},
+    std::string text =
+        R"({"materials": {"ball": {"diffuse": 1, "texture": ")" + dir + R"(ball9.png"}, "plain": {}},
         "objects": [{"shape": "sphere", "material": "ball", "segments": 16},
                     {"shape": "sphere", "material": "plain", "segments": 16}]})";
     Scene s = loadScene(writeTemp("textured.json", text));
@@ -267,17 +283,20 @@ TEST(SceneJson, TexturedMaterialGivesItsSpheresTexcoords) {
     EXPECT_TRUE(s.materials[0].baseColorTexture.used());
     // Texture coordinates span the image: u over [0, 1] around, v from the north pole (0) to the south (1).
     float umax = 0, vmax = 0;
-    for (glm::vec2 uv : s.meshes[0].uvs) umax = std::max(umax, uv.x), vmax = std::max(vmax, uv.y);
+    for (glm::vec2 uv : s.meshes[0].uvs)
+        umax = std::max(umax, uv.x), vmax = std::max(vmax, uv.y);
     EXPECT_FLOAT_EQ(umax, 1.0f);
     EXPECT_FLOAT_EQ(vmax, 1.0f);
     // A missing texture is one error naming the key and the file.
-    std::string missing = loadError(writeTemp("missing_texture.json", R"({"materials": {"m": {"texture": "nothere.png"}}})"));
+    std::string missing =
+        loadError(writeTemp("missing_texture.json", R"({"materials": {"m": {"texture": "nothere.png"}}})"));
     EXPECT_NE(missing.find("materials.m.texture: cannot open"), std::string::npos) << missing;
     EXPECT_NE(missing.find("nothere.png"), std::string::npos) << missing;
 }
 
 TEST(SceneJson, VolumesAndSkyLoadAndBadOnesNameTheKey) {
-    Scene s = loadScene(writeTemp("volumes.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m"}],
+    Scene s = loadScene(writeTemp(
+        "volumes.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m"}],
         "environment": {"sky": {"sun_direction": [0.3, 0.5, 0.2], "turbidity": 4}},
         "volumes": [{"type": "mist", "box": {"min": [-1, 0, -1], "max": [1, 1, 1]}, "sigma_t": 0.5, "falloff": 0.3}]})"));
     ASSERT_EQ(s.volumes.size(), 1u);
@@ -292,7 +311,8 @@ TEST(SceneJson, VolumesAndSkyLoadAndBadOnesNameTheKey) {
     EXPECT_NE(std::find(f.begin(), f.end(), "volumes"), f.end());
     EXPECT_NE(std::find(f.begin(), f.end(), "sky"), f.end());
     // The sun below the horizon: a black sky, no sun light.
-    Scene night = loadScene(writeTemp("night.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m"}],
+    Scene night = loadScene(
+        writeTemp("night.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m"}],
         "environment": {"sky": {"sun_direction": [0.3, -0.5, 0.2]}}})"));
     EXPECT_TRUE(night.lights.empty());
     struct Case {
@@ -300,12 +320,17 @@ TEST(SceneJson, VolumesAndSkyLoadAndBadOnesNameTheKey) {
         const char* message;
     };
     for (const Case& c : std::initializer_list<Case>{
-             {R"({"volumes": [{"type": "fog", "box": {"min": [0,0,0], "max": [1,1,1]}}]})", "volumes[0].type: expected"},
-             {R"({"volumes": [{"box": {"min": [0,0,0], "max": [1,0,1]}}]})", "volumes[0].box: max must exceed min"},
+             {R"({"volumes": [{"type": "fog", "box": {"min": [0,0,0], "max": [1,1,1]}}]})",
+              "volumes[0].type: expected"},
+             {R"({"volumes": [{"box": {"min": [0,0,0], "max": [1,0,1]}}]})",
+              "volumes[0].box: max must exceed min"},
              {R"({"volumes": [{"type": "smoke"}]})", "volumes[0].box: missing"},
-             {R"({"volumes": [{"box": {"min": [0,0,0], "max": [1,1,1]}, "sigma_t": -1}]})", "volumes[0].sigma_t: value out of range"},
-             {R"({"environment": {"sky": {"sun_direction": [0, 0, 0]}}})", "environment.sky.sun_direction: must not be zero"},
-             {R"({"environment": {"sky": {"turbidity": 30}}})", "environment.sky.turbidity: value out of range"},
+             {R"({"volumes": [{"box": {"min": [0,0,0], "max": [1,1,1]}, "sigma_t": -1}]})",
+              "volumes[0].sigma_t: value out of range"},
+             {R"({"environment": {"sky": {"sun_direction": [0, 0, 0]}}})",
+              "environment.sky.sun_direction: must not be zero"},
+             {R"({"environment": {"sky": {"turbidity": 30}}})",
+              "environment.sky.turbidity: value out of range"},
          }) {
         std::string err = loadError(writeTemp("badvolume.json", c.text));
         EXPECT_NE(err.find(c.message), std::string::npos) << c.text << " -> " << err;
@@ -313,7 +338,8 @@ TEST(SceneJson, VolumesAndSkyLoadAndBadOnesNameTheKey) {
 }
 
 TEST(Mesh, CornerNormalsAreEachTrianglesVertexNormalsAndOnlyForStaticMeshes) {
-    std::string path = writeTemp("corners.json", R"({"materials": {"m": {}}, "animation": {"frames": 4, "shutter": 0.5},
+    std::string path =
+        writeTemp("corners.json", R"({"materials": {"m": {}}, "animation": {"frames": 4, "shutter": 0.5},
         "objects": [{"shape": "sphere", "radius": 1, "segments": 12, "material": "m"},
                     {"shape": "sphere", "radius": 1, "segments": 12, "material": "m",
                      "keyframes": [{"frame": 0, "translate": [0, 0, 0]}, {"frame": 3, "translate": [3, 0, 0]}]}]})");

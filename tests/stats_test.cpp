@@ -19,8 +19,9 @@ using Row = std::map<std::string, std::string>;
 
 std::vector<Row> stats(const std::string& args, const std::string& name) {
     std::string csv = ::testing::TempDir() + "drt_stats_" + name + ".csv";
-    std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR + "/scenes/billiards.json --frames 20:20 --res 48x48 --spp 4 " +
-                      args + " --csv " + csv + " > /dev/null";
+    std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR +
+                      "/scenes/billiards.json --frames 20:20 --res 48x48 --spp 4 " + args + " --csv " + csv +
+                      " > /dev/null";
     int rc = std::system(cmd.c_str());
     EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
     std::ifstream in(csv);
@@ -28,7 +29,8 @@ std::vector<Row> stats(const std::string& args, const std::string& name) {
     std::getline(in, line);
     std::vector<std::string> header;
     std::stringstream hs(line);
-    for (std::string h; std::getline(hs, h, ',');) header.push_back(h);
+    for (std::string h; std::getline(hs, h, ',');)
+        header.push_back(h);
     EXPECT_EQ(line, "sweep,value,frame,ray_type,rays,packets,mean_active_lanes,triangle_tests_per_ray,"
                     "bvh_node_visits_per_ray,ns_per_ray_packet,ns_per_ray_naive,packet_speedup");
     std::vector<Row> rows;
@@ -68,7 +70,8 @@ TEST(Stats, ApertureSweepHasSaneColumnsAndGrowsPrimaryTests) {
     }
     EXPECT_EQ(at(rows, 0, "primary", "rays"), 48.0 * 48.0 * 4.0);
     // Figure 17's trend: defocus spreads the primary rays, so each meets more of the BVH.
-    EXPECT_GT(at(rows, 0.16, "primary", "triangle_tests_per_ray"), 1.05 * at(rows, 0, "primary", "triangle_tests_per_ray"));
+    EXPECT_GT(at(rows, 0.16, "primary", "triangle_tests_per_ray"),
+              1.05 * at(rows, 0, "primary", "triangle_tests_per_ray"));
     // Counts do not depend on the thread count.
     auto one = stats("--sweep aperture --values 0,0.16 --threads 1", "aperture1");
     ASSERT_EQ(one.size(), rows.size());
@@ -80,7 +83,8 @@ TEST(Stats, ApertureSweepHasSaneColumnsAndGrowsPrimaryTests) {
 TEST(Stats, LightSizeSweepGrowsShadowTests) {
     // Figure 18's trend: a larger luminaire spreads the shadow rays' origins.
     auto rows = stats("--sweep light-size --values 0,1.5", "light");
-    EXPECT_GT(at(rows, 1.5, "shadow", "triangle_tests_per_ray"), 1.05 * at(rows, 0, "shadow", "triangle_tests_per_ray"));
+    EXPECT_GT(at(rows, 1.5, "shadow", "triangle_tests_per_ray"),
+              1.05 * at(rows, 0, "shadow", "triangle_tests_per_ray"));
 }
 
 TEST(Stats, WhittedAgainstDrtGivesBothRows) {
@@ -91,10 +95,11 @@ TEST(Stats, WhittedAgainstDrtGivesBothRows) {
 }
 
 TEST(Stats, BadValuesAreOneErrorLine) {
-    for (const char* args : {"--sweep aperture --values 1,x", "--sweep bogus", "--sweep aperture --frames 5:1"}) {
+    for (const char* args :
+         {"--sweep aperture --values 1,x", "--sweep bogus", "--sweep aperture --frames 5:1"}) {
         std::string err = ::testing::TempDir() + "drt_stats_err.txt";
-        std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR + "/scenes/billiards.json " + args +
-                          " --csv " + ::testing::TempDir() + "drt_stats_bad.csv > /dev/null 2> " + err;
+        std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR + "/scenes/billiards.json " +
+                          args + " --csv " + ::testing::TempDir() + "drt_stats_bad.csv > /dev/null 2> " + err;
         int rc = std::system(cmd.c_str());
         EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2) << args;
         std::ifstream in(err);

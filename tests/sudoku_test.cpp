@@ -33,7 +33,8 @@ const char* kFigure14 = R"(
 std::vector<int> parseDigits(std::istream& in, size_t count) {
     std::vector<int> d;
     int v;
-    while (d.size() < count && in >> v) d.push_back(v);
+    while (d.size() < count && in >> v)
+        d.push_back(v);
     return d;
 }
 
@@ -44,13 +45,15 @@ TEST(Sudoku, Figure14CopiedExactly) {
     std::vector<int> digits = parseDigits(in, 256);
     ASSERT_EQ(digits.size(), 256u);
     for (int r = 0; r < 16; ++r)
-        for (int c = 0; c < 16; ++c) EXPECT_EQ(int(kPaperSudoku4[r][c]), digits[size_t(r * 16 + c)]) << r << "," << c;
+        for (int c = 0; c < 16; ++c)
+            EXPECT_EQ(int(kPaperSudoku4[r][c]), digits[size_t(r * 16 + c)]) << r << "," << c;
 }
 
 TEST(Sudoku, Figure14MatchesPaperText) {
     // The paper's text, where the checkout has shared/ beside it: find the figure's first row and
     // read 256 numbers from there.
-    std::ifstream paper(std::string(DRT_SOURCE_DIR) + "/../shared/paper/interactive-distribution-ray-tracing-2006.txt");
+    std::ifstream paper(std::string(DRT_SOURCE_DIR) +
+                        "/../shared/paper/interactive-distribution-ray-tracing-2006.txt");
     if (!paper) GTEST_SKIP() << "paper text not beside the checkout";
     std::stringstream ss;
     ss << paper.rdbuf();
@@ -60,7 +63,8 @@ TEST(Sudoku, Figure14MatchesPaperText) {
     std::istringstream in(text.substr(at));
     std::vector<int> digits = parseDigits(in, 256);
     ASSERT_EQ(digits.size(), 256u);
-    for (int i = 0; i < 256; ++i) EXPECT_EQ(int(kPaperSudoku4[size_t(i / 16)][size_t(i % 16)]), digits[size_t(i)]);
+    for (int i = 0; i < 256; ++i)
+        EXPECT_EQ(int(kPaperSudoku4[size_t(i / 16)][size_t(i % 16)]), digits[size_t(i)]);
 }
 
 TEST(Sudoku, ValidityCheckAcceptsSolutionsAndRejectsDefects) {
@@ -75,7 +79,8 @@ TEST(Sudoku, ValidityCheckAcceptsSolutionsAndRejectsDefects) {
     // A Latin square that is not a sudoku: the cyclic square (r + c) mod 16.
     Sudoku4 latin;
     for (int r = 0; r < 16; ++r)
-        for (int c = 0; c < 16; ++c) latin[r][c] = uint8_t((r + c) % 16);
+        for (int c = 0; c < 16; ++c)
+            latin[r][c] = uint8_t((r + c) % 16);
     EXPECT_FALSE(isValidSudoku(latin));
 }
 

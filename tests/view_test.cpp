@@ -30,13 +30,16 @@ ViewRun view(const std::string& args) {
     ViewRun r{-1, ""};
     if (!p) return r;
     char buf[4096];
-    while (size_t n = fread(buf, 1, sizeof buf, p)) r.out.append(buf, n);
+    while (size_t n = fread(buf, 1, sizeof buf, p))
+        r.out.append(buf, n);
     int st = pclose(p);
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
 }
 
-std::string temp(const std::string& name) { return ::testing::TempDir() + "drt_view_" + name; }
+std::string temp(const std::string& name) {
+    return ::testing::TempDir() + "drt_view_" + name;
+}
 
 std::string script(const std::string& name, const std::string& text) {
     std::string path = temp(name);
@@ -68,7 +71,8 @@ TEST(View, StillScreenshotEqualsTheRendererAtTheAccumulatedSpp) {
     rs.spp = 16;
     Image ref = Renderer(loadScene(kCornell)).render(rs);
     double peak = 0;
-    for (const glm::vec3& p : ref.pixels) peak = std::max(peak, double(std::max(p.x, std::max(p.y, p.z))));
+    for (const glm::vec3& p : ref.pixels)
+        peak = std::max(peak, double(std::max(p.x, std::max(p.y, p.z))));
     EXPECT_LE(maxAbsDiff(shown, ref), 1e-5 * peak);
 }
 
@@ -76,11 +80,11 @@ TEST(View, ClickToFocusFocusesOnTheDepthUnderTheCursor) {
     // With an aperture, a click at (20, 44) sets the focus to the depth seen there: the value the
     // window prints equals the renderer's depth at that pixel, and the image changes.
     std::string before = temp("focus_before.exr"), after = temp("focus_after.exr");
-    ViewRun a = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + before +
-                 " --input " + script("aperture.txt", "0 set aperture 0.4\n"));
+    ViewRun a = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + before + " --input " +
+                     script("aperture.txt", "0 set aperture 0.4\n"));
     ASSERT_EQ(a.status, 0) << a.out;
-    ViewRun b = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + after +
-                 " --input " + script("click.txt", "0 set aperture 0.4\n1 click 20 44\n"));
+    ViewRun b = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + after + " --input " +
+                     script("click.txt", "0 set aperture 0.4\n1 click 20 44\n"));
     ASSERT_EQ(b.status, 0) << b.out;
     double printed = 0;
     auto at = b.out.find("focus distance ");
@@ -91,23 +95,28 @@ TEST(View, ClickToFocusFocusesOnTheDepthUnderTheCursor) {
     double depth = r.depthAt({20.5f, 44.5f}, 64, 64);
     ASSERT_GT(depth, 0.0);
     EXPECT_NEAR(printed, depth, 1e-4 * depth);
-    EXPECT_GT(std::abs(depth - double(s.camera.focusDistance)), 0.05 * depth) << "pick a pixel off the focus plane";
+    EXPECT_GT(std::abs(depth - double(s.camera.focusDistance)), 0.05 * depth)
+        << "pick a pixel off the focus plane";
     EXPECT_GT(meanAbsDiff(readImage(before), readImage(after)), 1e-3);
 }
 
 TEST(View, ApertureChangeChangesTheImage) {
     std::string pinhole = temp("pinhole.exr"), lens = temp("lens.exr");
-    ASSERT_EQ(view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + pinhole +
-                   " --input " + script("pin.txt", "0 set aperture 0\n")).status, 0);
-    ASSERT_EQ(view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + lens +
-                   " --input " + script("lens.txt", "0 set aperture 0.6\n")).status, 0);
+    ASSERT_EQ(view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + pinhole + " --input " +
+                   script("pin.txt", "0 set aperture 0\n"))
+                  .status,
+              0);
+    ASSERT_EQ(view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + lens + " --input " +
+                   script("lens.txt", "0 set aperture 0.6\n"))
+                  .status,
+              0);
     EXPECT_GT(meanAbsDiff(readImage(pinhole), readImage(lens)), 1e-3);
 }
 
 TEST(View, ClosingMidFrameExitsCleanly) {
     // A close while a long pass renders: the window waits for it and exits with status 0.
     ViewRun r = view(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json --res 256x256 --spp 16 --input " +
-                 script("close.txt", "0 close\n"));
+                     script("close.txt", "0 close\n"));
     EXPECT_EQ(r.status, 0) << r.out;
 }
 
@@ -126,21 +135,24 @@ TEST(View, BenchReportsBothRatesAndTheOverhead) {
     double shown = 0, alone = 0, overhead = 0;
     size_t at = r.out.find("per frame: ");
     ASSERT_NE(at, std::string::npos) << r.out;
-    ASSERT_EQ(std::sscanf(r.out.c_str() + at, "per frame: %lf frames/s in the window, %lf frames/s rendering alone "
-                                              "(window overhead %lf%%",
+    ASSERT_EQ(std::sscanf(r.out.c_str() + at,
+                          "per frame: %lf frames/s in the window, %lf frames/s rendering alone "
+                          "(window overhead %lf%%",
                           &shown, &alone, &overhead),
               3)
         << r.out;
     EXPECT_GT(shown, 0.0);
     EXPECT_GT(alone, 0.0);
     // Rates are printed to 0.05 and the overhead to 0.05 percent: the bound that rounding allows.
-    EXPECT_NEAR(overhead, 100.0 * (alone / shown - 1.0), 0.05 + 100.0 * 0.05 * (1.0 / shown + alone / (shown * shown)));
+    EXPECT_NEAR(overhead, 100.0 * (alone / shown - 1.0),
+                0.05 + 100.0 * 0.05 * (1.0 / shown + alone / (shown * shown)));
     EXPECT_NE(r.out.find("(adjacent phases)"), std::string::npos) << r.out;
     // The process's CPU per frame in both phases, and their difference as printed.
     double inWindow = 0, aloneCpu = 0, added = 0;
     at = r.out.find("CPU per frame ");
     ASSERT_NE(at, std::string::npos) << r.out;
-    ASSERT_EQ(std::sscanf(r.out.c_str() + at, "CPU per frame %lf ms in the window, %lf ms alone: the window adds %lf ms",
+    ASSERT_EQ(std::sscanf(r.out.c_str() + at,
+                          "CPU per frame %lf ms in the window, %lf ms alone: the window adds %lf ms",
                           &inWindow, &aloneCpu, &added),
               3)
         << r.out;
@@ -163,12 +175,13 @@ TEST(View, PanelStateIsScriptableAndNotARenderChange) {
 TEST(View, ExposureChangesTheShownImageOfAConvergedView) {
     // The panel's exposure is display only: set once the view has converged (no pass follows), the
     // window shows the same render through the new exposure, as a PNG at that exposure has it.
-    std::string exr = temp("exposed.exr"), capture = temp("exposed_window.png"), plain = temp("plain_window.png");
+    std::string exr = temp("exposed.exr"), capture = temp("exposed_window.png"),
+                plain = temp("plain_window.png");
     ViewRun a = view(kCornell + " --res 64x64 --spp 4 --frames 2 --capture-window " + plain + " --input " +
                      script("plain_exposure.txt", "0 set panel 0\n"));
     ASSERT_EQ(a.status, 0) << a.out;
-    ViewRun b = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + exr + " --capture-window " + capture +
-                     " --input " + script("exposure.txt", "0 set panel 0\n2 set exposure 2\n"));
+    ViewRun b = view(kCornell + " --res 64x64 --spp 4 --frames 2 --screenshot " + exr + " --capture-window " +
+                     capture + " --input " + script("exposure.txt", "0 set panel 0\n2 set exposure 2\n"));
     ASSERT_EQ(b.status, 0) << b.out;
     Image shown = readImage(capture), dim = readImage(plain);
     std::string png = temp("exposed_ref.png");
@@ -202,7 +215,8 @@ TEST(View, ScrubbingFollowsTheCameraPathUntilTurnedOff) {
     rs.spp = 16;
     Image ref = r.render(rs);
     double peak = 0;
-    for (const glm::vec3& p : ref.pixels) peak = std::max(peak, double(std::max(p.x, std::max(p.y, p.z))));
+    for (const glm::vec3& p : ref.pixels)
+        peak = std::max(peak, double(std::max(p.x, std::max(p.y, p.z))));
     EXPECT_LE(maxAbsDiff(readImage(follow), ref), 1e-5 * peak);
     EXPECT_GT(meanAbsDiff(readImage(stay), ref), 0.05 * meanValue(ref));
 }

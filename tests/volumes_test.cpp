@@ -81,8 +81,10 @@ TEST(Volumes, VisibilityShadowsTheScatteredLight) {
     glm::vec3 org(0.0f, 0.0f, -3.0f), dir(0.0f, 0.0f, 1.0f);
     float t0, t1;
     ASSERT_TRUE(marchInterval(v, org, dir, INFINITY, t0, t1));
-    std::vector<float> lit(kVisibilityPoints, 1.0f), dark(kVisibilityPoints, 0.0f), half(kVisibilityPoints, 1.0f);
-    for (int j = kVisibilityPoints / 2; j < kVisibilityPoints; ++j) half[size_t(j)] = 0.0f;
+    std::vector<float> lit(kVisibilityPoints, 1.0f), dark(kVisibilityPoints, 0.0f),
+        half(kVisibilityPoints, 1.0f);
+    for (int j = kVisibilityPoints / 2; j < kVisibilityPoints; ++j)
+        half[size_t(j)] = 0.0f;
     auto scattered = [&](const std::vector<float>& vis) {
         float T;
         glm::vec3 S;
@@ -135,8 +137,10 @@ TEST(Sky, FiniteAndNonNegativeForEverySunPosition) {
             }
             for (int i = 0; i < 64; ++i)
                 for (int j = 0; j < 32; ++j) {
-                    float th = float(M_PI) * (float(j) + 0.5f) / 32.0f, ph = 2.0f * float(M_PI) * float(i) / 64.0f;
-                    glm::vec3 L = sky.radiance({std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)});
+                    float th = float(M_PI) * (float(j) + 0.5f) / 32.0f,
+                          ph = 2.0f * float(M_PI) * float(i) / 64.0f;
+                    glm::vec3 L = sky.radiance(
+                        {std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)});
                     ASSERT_TRUE(std::isfinite(L.x) && std::isfinite(L.y) && std::isfinite(L.z)) << sunY;
                     ASSERT_GE(std::min(L.x, std::min(L.y, L.z)), 0.0f);
                 }
@@ -176,13 +180,15 @@ TEST(Volumes, MistOpticalDepthIsExactInDepthAndAngle) {
     d.falloff = 0.25f;
     Volume mist(d);
     glm::vec3 p(0.0f, 3.0f, 0.0f);
-    for (glm::vec3 w : {glm::vec3(0.6f, 0.8f, 0.0f), glm::vec3(1.0f, 0.0f, 0.0f), glm::vec3(0.8f, -0.1f, 0.59f)}) {
+    for (glm::vec3 w :
+         {glm::vec3(0.6f, 0.8f, 0.0f), glm::vec3(1.0f, 0.0f, 0.0f), glm::vec3(0.8f, -0.1f, 0.59f)}) {
         w = glm::normalize(w);
         float a, b;
         ASSERT_TRUE(mist.clip(p, w, a, b));
         double sum = 0;
         const int n = 100000;
-        for (int i = 0; i < n; ++i) sum += d.sigmaT * mist.baseDensity(p + w * (a + (float(i) + 0.5f) * (b - a) / n)) * (b - a) / n;
+        for (int i = 0; i < n; ++i)
+            sum += d.sigmaT * mist.baseDensity(p + w * (a + (float(i) + 0.5f) * (b - a) / n)) * (b - a) / n;
         EXPECT_NEAR(mist.baseOpticalDepth(p, w, a, b), sum, 1e-4 * sum + 1e-7);
     }
 }
@@ -200,8 +206,8 @@ TEST(Sky, AerialPerspectiveFadesDistantSurfacesToTheHorizon) {
     EXPECT_LT(T.z, T.x); // blue is scattered out first
     EXPECT_GT(T.x, 0.0f);
     // Far away, what is left is the horizon sky.
-    glm::vec3 horizon = sky.radiance(glm::normalize(glm::vec3(d.x, 0.0f, d.z) / glm::length(glm::vec2(d.x, d.z)) +
-                                                    glm::vec3(0.0f, 0.05f, 0.0f)));
+    glm::vec3 horizon = sky.radiance(glm::normalize(
+        glm::vec3(d.x, 0.0f, d.z) / glm::length(glm::vec2(d.x, d.z)) + glm::vec3(0.0f, 0.05f, 0.0f)));
     sky.aerialPerspective(d, 1e8f, T, S);
     EXPECT_NEAR(S.y, horizon.y, 1e-3f * horizon.y);
     EXPECT_LT(T.y, 1e-3f);
@@ -233,19 +239,21 @@ TEST(Volumes, PyramidTestNeverMissesABoxThatARayInsideMeets) {
         volumes.emplace_back(d);
         glm::vec3 apex(uniform() * 2.0f - 1.0f, uniform() * 2.0f - 1.0f, uniform() * 2.0f - 1.0f);
         glm::vec3 axis = glm::normalize(glm::vec3(uniform() - 0.5f, uniform() - 0.5f, uniform() - 0.5f));
-        glm::vec3 u = glm::normalize(glm::cross(axis, std::abs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
+        glm::vec3 u = glm::normalize(
+            glm::cross(axis, std::abs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0)));
         glm::vec3 v = glm::cross(axis, u);
         float su = 0.01f + 0.5f * uniform(), sv = 0.01f + 0.5f * uniform();
-        const glm::vec3 edges[4] = {glm::normalize(axis - su * u - sv * v), glm::normalize(axis + su * u - sv * v),
-                                    glm::normalize(axis + su * u + sv * v), glm::normalize(axis - su * u + sv * v)};
+        const glm::vec3 edges[4] = {
+            glm::normalize(axis - su * u - sv * v), glm::normalize(axis + su * u - sv * v),
+            glm::normalize(axis + su * u + sv * v), glm::normalize(axis - su * u + sv * v)};
         bool may = pyramidMayMeetVolumes(volumes, apex, edges);
         ruledOut += may ? 0 : 1;
         // Rays through the pyramid's cross-section (bilinear in the edges), corners and sides included.
         for (int a = 0; a <= 16; ++a)
             for (int b = 0; b <= 16; ++b) {
                 float s = float(a) / 16.0f, t = float(b) / 16.0f;
-                glm::vec3 dir = glm::normalize((1 - s) * (1 - t) * edges[0] + s * (1 - t) * edges[1] + s * t * edges[2] +
-                                               (1 - s) * t * edges[3]);
+                glm::vec3 dir = glm::normalize((1 - s) * (1 - t) * edges[0] + s * (1 - t) * edges[1] +
+                                               s * t * edges[2] + (1 - s) * t * edges[3]);
                 float t0, t1;
                 if (!volumes[0].clip(apex, dir, t0, t1)) continue;
                 ++met;

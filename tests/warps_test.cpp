@@ -16,10 +16,12 @@ constexpr int kSamples = 200000;
 constexpr double kSignificance = 0.01;
 
 /// Integrates f over the rectangle [x0,x1]x[y0,y1] with an n x n midpoint rule.
-double integrate(const std::function<double(double, double)>& f, double x0, double x1, double y0, double y1, int n = 16) {
+double integrate(const std::function<double(double, double)>& f, double x0, double x1, double y0, double y1,
+                 int n = 16) {
     double sum = 0, dx = (x1 - x0) / n, dy = (y1 - y0) / n;
     for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) sum += f(x0 + (i + 0.5) * dx, y0 + (j + 0.5) * dy);
+        for (int j = 0; j < n; ++j)
+            sum += f(x0 + (i + 0.5) * dx, y0 + (j + 0.5) * dy);
     return sum * dx * dy;
 }
 
@@ -39,22 +41,29 @@ double diskChi2(const std::function<glm::vec2(glm::vec2)>& warp, uint32_t seed) 
     for (int i = 0; i < kSamples; ++i) {
         glm::vec2 p = warp(uniform2(rng));
         EXPECT_LE(glm::length(p), 1.0f + 1e-6f);
-        int cx = std::clamp(int((p.x + 1) * 0.5 * n), 0, n - 1), cy = std::clamp(int((p.y + 1) * 0.5 * n), 0, n - 1);
+        int cx = std::clamp(int((p.x + 1) * 0.5 * n), 0, n - 1),
+            cy = std::clamp(int((p.y + 1) * 0.5 * n), 0, n - 1);
         obs[cy * n + cx] += 1;
     }
     for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x)
-            exp[y * n + x] = kSamples * integrate([](double a, double b) { return a * a + b * b <= 1 ? uniformDiskPdf() : 0.0; },
-                                                  -1 + 2.0 * x / n, -1 + 2.0 * (x + 1) / n, -1 + 2.0 * y / n,
-                                                  -1 + 2.0 * (y + 1) / n, 64);
+            exp[y * n + x] =
+                kSamples *
+                integrate([](double a, double b) { return a * a + b * b <= 1 ? uniformDiskPdf() : 0.0; },
+                          -1 + 2.0 * x / n, -1 + 2.0 * (x + 1) / n, -1 + 2.0 * y / n, -1 + 2.0 * (y + 1) / n,
+                          64);
     return test::chi2Test(obs, exp);
 }
 
-TEST(Warps, DiskMatchesPdfChiSquare) { EXPECT_GT(diskChi2(sampleUniformDisk, 1), kSignificance); }
+TEST(Warps, DiskMatchesPdfChiSquare) {
+    EXPECT_GT(diskChi2(sampleUniformDisk, 1), kSignificance);
+}
 
 TEST(Warps, DiskRejectsWrongPdf) {
     // The test itself must fail a wrong warp: r = u1 (not sqrt) concentrates samples at the centre.
-    auto wrong = [](glm::vec2 u) { return u.y * glm::vec2(std::cos(2 * kPi * u.x), std::sin(2 * kPi * u.x)); };
+    auto wrong = [](glm::vec2 u) {
+        return u.y * glm::vec2(std::cos(2 * kPi * u.x), std::sin(2 * kPi * u.x));
+    };
     EXPECT_LT(diskChi2(wrong, 2), 1e-6);
 }
 
@@ -78,7 +87,8 @@ TEST(Warps, RectangleMatchesPdfChiSquare) {
         glm::vec2 p = sampleCenteredSquare(uniform2(rng));
         ASSERT_GE(p.x, -0.5f);
         ASSERT_LT(p.x, 0.5f);
-        obs[std::clamp(int((p.y + 0.5f) * n), 0, n - 1) * n + std::clamp(int((p.x + 0.5f) * n), 0, n - 1)] += 1;
+        obs[std::clamp(int((p.y + 0.5f) * n), 0, n - 1) * n + std::clamp(int((p.x + 0.5f) * n), 0, n - 1)] +=
+            1;
         glm::vec2 u = invertCenteredSquare(p);
         ASSERT_NEAR(sampleCenteredSquare(u).x, p.x, 1e-6f);
     }
@@ -111,9 +121,11 @@ TEST_P(PhongLobe, MatchesPdfChiSquare) {
     for (int t = 0; t < nTheta; ++t) {
         const int steps = 4096;
         double a = edge(t), b = edge(t + 1), band = 0;
-        for (int k = 0; k < steps; ++k) band += phongLobePdf(float(a + (k + 0.5) * (b - a) / steps), exponent);
+        for (int k = 0; k < steps; ++k)
+            band += phongLobePdf(float(a + (k + 0.5) * (b - a) / steps), exponent);
         band *= (b - a) / steps * 2 * kPi;
-        for (int p = 0; p < nPhi; ++p) exp[t * nPhi + p] = kSamples * band / nPhi;
+        for (int p = 0; p < nPhi; ++p)
+            exp[t * nPhi + p] = kSamples * band / nPhi;
     }
     EXPECT_GT(test::chi2Test(obs, exp), kSignificance) << "exponent " << exponent;
 }
@@ -124,7 +136,8 @@ TEST(Warps, PhongLobePdfIntegratesToOne) {
     for (float n : {0.0f, 1.0f, 32.0f, 2048.0f}) {
         double sum = 0;
         const int steps = 200000;
-        for (int i = 0; i < steps; ++i) sum += phongLobePdf(float((i + 0.5) / steps), n) * 2 * kPi / steps;
+        for (int i = 0; i < steps; ++i)
+            sum += phongLobePdf(float((i + 0.5) / steps), n) * 2 * kPi / steps;
         EXPECT_NEAR(sum, 1.0, 1e-3) << "exponent " << n;
     }
 }
@@ -139,9 +152,15 @@ TEST(Warps, PhongLobeInverseRoundTrips) {
 }
 
 TEST(Frame, OrthonormalAroundEveryAxisAndNearE0) {
-    std::vector<glm::vec3> hard = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, -1},
-                                   glm::normalize(glm::vec3(1, 1e-7f, 0)), glm::normalize(glm::vec3(1, 0, 1e-4f)),
-                                   glm::normalize(glm::vec3(-1, 1e-6f, 1e-6f)), glm::normalize(glm::vec3(0.9f, 0.43589f, 0))};
+    std::vector<glm::vec3> hard = {{1, 0, 0},
+                                   {-1, 0, 0},
+                                   {0, 1, 0},
+                                   {0, 0, 1},
+                                   {0, 0, -1},
+                                   glm::normalize(glm::vec3(1, 1e-7f, 0)),
+                                   glm::normalize(glm::vec3(1, 0, 1e-4f)),
+                                   glm::normalize(glm::vec3(-1, 1e-6f, 1e-6f)),
+                                   glm::normalize(glm::vec3(0.9f, 0.43589f, 0))};
     std::mt19937 rng(7);
     for (int i = 0; i < 1000; ++i) {
         std::normal_distribution<float> g;
@@ -165,10 +184,10 @@ TEST(Frame, OrthonormalAroundEveryAxisAndNearE0) {
 TEST(Fresnel, SchlickLimits) {
     float r0 = fresnelR0(1.0f, 1.5f);
     EXPECT_NEAR(r0, 0.04f, 1e-6f);
-    EXPECT_FLOAT_EQ(schlick(1.0f, r0), r0);           // normal incidence
-    EXPECT_FLOAT_EQ(schlick(0.0f, r0), 1.0f);         // grazing incidence
-    EXPECT_FLOAT_EQ(schlick(-0.1f, r0), 1.0f);        // below the horizon clamps to grazing
-    EXPECT_FLOAT_EQ(schlick(1.5f, r0), r0);           // round-off above 1 clamps
+    EXPECT_FLOAT_EQ(schlick(1.0f, r0), r0);    // normal incidence
+    EXPECT_FLOAT_EQ(schlick(0.0f, r0), 1.0f);  // grazing incidence
+    EXPECT_FLOAT_EQ(schlick(-0.1f, r0), 1.0f); // below the horizon clamps to grazing
+    EXPECT_FLOAT_EQ(schlick(1.5f, r0), r0);    // round-off above 1 clamps
     float prev = 1.0f;
     for (int i = 0; i <= 100; ++i) { // monotone in the angle
         float f = schlick(i / 100.0f, r0);
@@ -208,7 +227,8 @@ TEST(FastMath, SinCos2PiMatchesLibm) {
     for (int i = 0; i < 100000; ++i) {
         float u = float(i) / 100000.0f, s, c;
         sinCos2Pi(u, s, c);
-        worst = std::max({worst, std::abs(double(s) - std::sin(2 * M_PI * u)), std::abs(double(c) - std::cos(2 * M_PI * u))});
+        worst = std::max({worst, std::abs(double(s) - std::sin(2 * M_PI * u)),
+                          std::abs(double(c) - std::cos(2 * M_PI * u))});
     }
     EXPECT_LT(worst, 5e-7);
     float s, c;
@@ -229,8 +249,10 @@ TEST(FastMath, Exp2MatchesLibmAndClampsItsRange) {
     EXPECT_EQ(fastExp2(10.0f), 1024.0f);
     EXPECT_EQ(fastExp2(-126.0f), std::ldexp(1.0f, -126));
     // Below -126 (no denormals) 0, above 128 +inf, and the clamp's ends themselves.
-    for (float z : {-126.6f, -127.0f, -500.0f, -1e30f, -INFINITY}) EXPECT_EQ(fastExp2(z), 0.0f) << z;
-    for (float z : {128.0f, 129.0f, 1e30f, INFINITY}) EXPECT_EQ(fastExp2(z), INFINITY) << z;
+    for (float z : {-126.6f, -127.0f, -500.0f, -1e30f, -INFINITY})
+        EXPECT_EQ(fastExp2(z), 0.0f) << z;
+    for (float z : {128.0f, 129.0f, 1e30f, INFINITY})
+        EXPECT_EQ(fastExp2(z), INFINITY) << z;
     EXPECT_TRUE(std::isfinite(fastExp2(127.4f)));
 }
 
@@ -249,8 +271,8 @@ TEST(FastMath, Log2AndPowMatchLibm) {
     EXPECT_EQ(fastLog2(1.0f), 0.0f);
     EXPECT_EQ(fastLog2(8.0f), 3.0f);
     // Either side of sqrt(2), where the mantissa moves to the next octave, and a denormal-free low end.
-    for (uint32_t b : {0x3fb504f2u, 0x3fb504f3u, 0x3fb504f4u, 0x3f3504f3u, 0x3f3504f4u, 0x00800000u,
-                       0x7f7fffffu}) {
+    for (uint32_t b :
+         {0x3fb504f2u, 0x3fb504f3u, 0x3fb504f4u, 0x3f3504f3u, 0x3f3504f4u, 0x00800000u, 0x7f7fffffu}) {
         float x;
         std::memcpy(&x, &b, 4);
         double l = std::log2(double(x));
@@ -275,7 +297,8 @@ TEST(FastMath, AllFiniteFindsEveryNaNAndInfinity) {
     // position of arrays longer and shorter than a vector.
     for (size_t n : {1u, 7u, 16u, 48u, 100u}) {
         std::vector<float> v(n);
-        for (size_t i = 0; i < n; ++i) v[i] = (i % 2 ? -1.0f : 1.0f) * std::ldexp(1.0f, int(i % 200) - 100);
+        for (size_t i = 0; i < n; ++i)
+            v[i] = (i % 2 ? -1.0f : 1.0f) * std::ldexp(1.0f, int(i % 200) - 100);
         v[0] = 3.40282347e38f;
         EXPECT_TRUE(allFinite(v.data(), n)) << n;
         for (float bad : {NAN, INFINITY, -INFINITY})

@@ -12,7 +12,8 @@ constexpr float kPi = 3.14159265358979323846f;
 /// Perez et al.'s sky distribution at view zenith angle cos theta and angle gamma to the sun.
 float perez(const float* c, float cosTheta, float gamma) {
     float cg = std::cos(gamma);
-    return (1.0f + c[0] * std::exp(c[1] / std::max(cosTheta, 0.01f))) * (1.0f + c[2] * std::exp(c[3] * gamma) + c[4] * cg * cg);
+    return (1.0f + c[0] * std::exp(c[1] / std::max(cosTheta, 0.01f))) *
+           (1.0f + c[2] * std::exp(c[3] * gamma) + c[4] * cg * cg);
 }
 
 glm::vec3 xyYToLinearSrgb(float x, float y, float Y) {
@@ -31,12 +32,24 @@ SkyModel::SkyModel(const SkyDesc& desc) : desc_(desc) {
     thetaS_ = std::acos(std::clamp(sun_.y, -1.0f, 1.0f));
     float T = std::clamp(desc.turbidity, 1.7f, 10.0f);
     // Preetham et al. 1999, appendix A.2: distribution coefficients, linear in turbidity.
-    const float coef[3][5][2] = {
-        {{0.1787f, -1.4630f}, {-0.3554f, 0.4275f}, {-0.0227f, 5.3251f}, {0.1206f, -2.5771f}, {-0.0670f, 0.3703f}},
-        {{-0.0193f, -0.2592f}, {-0.0665f, 0.0008f}, {-0.0004f, 0.2125f}, {-0.0641f, -0.8989f}, {-0.0033f, 0.0452f}},
-        {{-0.0167f, -0.2608f}, {-0.0950f, 0.0092f}, {-0.0079f, 0.2102f}, {-0.0441f, -1.6537f}, {-0.0109f, 0.0529f}}};
+    const float coef[3][5][2] = {{{0.1787f, -1.4630f},
+                                  {-0.3554f, 0.4275f},
+                                  {-0.0227f, 5.3251f},
+                                  {0.1206f, -2.5771f},
+                                  {-0.0670f, 0.3703f}},
+                                 {{-0.0193f, -0.2592f},
+                                  {-0.0665f, 0.0008f},
+                                  {-0.0004f, 0.2125f},
+                                  {-0.0641f, -0.8989f},
+                                  {-0.0033f, 0.0452f}},
+                                 {{-0.0167f, -0.2608f},
+                                  {-0.0950f, 0.0092f},
+                                  {-0.0079f, 0.2102f},
+                                  {-0.0441f, -1.6537f},
+                                  {-0.0109f, 0.0529f}}};
     for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 5; ++j) perez_[i][j] = coef[i][j][0] * T + coef[i][j][1];
+        for (int j = 0; j < 5; ++j)
+            perez_[i][j] = coef[i][j][0] * T + coef[i][j][1];
     // Zenith luminance and chromaticity (the sun's zenith angle held at the horizon when below it).
     float ts = std::min(thetaS_, 0.5f * kPi), ts2 = ts * ts, ts3 = ts2 * ts;
     float chi = (4.0f / 9.0f - T / 120.0f) * (kPi - 2.0f * ts);
@@ -60,7 +73,8 @@ glm::vec3 SkyModel::radiance(glm::vec3 d) const {
     float cosTheta = v.y;
     float gamma = std::acos(std::clamp(glm::dot(v, sun_), -1.0f, 1.0f));
     float value[3];
-    for (int i = 0; i < 3; ++i) value[i] = zenith_[i] * perez(perez_[i], cosTheta, gamma) / perez(perez_[i], 1.0f, thetaS_);
+    for (int i = 0; i < 3; ++i)
+        value[i] = zenith_[i] * perez(perez_[i], cosTheta, gamma) / perez(perez_[i], 1.0f, thetaS_);
     // kcd/m^2 to W/(sr m^2).
     glm::vec3 rgb = xyYToLinearSrgb(value[1], value[2], value[0] * (1000.0f / 683.0f));
     // Pollution: a grey-brown veil with the sky's luminance.
@@ -76,7 +90,8 @@ glm::vec3 SkyModel::sunIrradiance() const {
     // Relative air mass (Kasten and Young 1989) and per-channel optical depths: Rayleigh (about
     // lambda^-4 at 610, 550, 465 nm), haze growing with turbidity and pollution (Angstrom-like, grey).
     float zenithDeg = thetaS_ * 180.0f / kPi;
-    float m = 1.0f / (std::cos(thetaS_) + 0.50572f * std::pow(std::max(96.07995f - zenithDeg, 1e-3f), -1.6364f));
+    float m =
+        1.0f / (std::cos(thetaS_) + 0.50572f * std::pow(std::max(96.07995f - zenithDeg, 1e-3f), -1.6364f));
     float T = std::clamp(desc_.turbidity, 1.7f, 10.0f);
     float haze = 0.04f * (T - 1.0f) + 0.5f * std::clamp(desc_.pollution, 0.0f, 1.0f);
     glm::vec3 tau = glm::vec3(0.065f, 0.098f, 0.196f) + glm::vec3(haze * 0.9f, haze, haze * 1.1f);

@@ -9,9 +9,9 @@ namespace drt {
 struct SkyDesc {
     glm::vec3 sunDirection{0.3f, 0.8f, 0.5f}; // toward the sun (normalised by the model)
     float turbidity = 3.0f;                   // 1.7 (very clear) .. 10 (hazy)
-    float pollution = 0.0f;                   // 0 .. 1: more haze in the sun's path and a grey-brown veil over the sky
-    float intensity = 1.0f;                   // scales sky and sun together
-    float metersPerUnit = 1.0f;               // scene scale, for aerial perspective
+    float pollution = 0.0f;     // 0 .. 1: more haze in the sun's path and a grey-brown veil over the sky
+    float intensity = 1.0f;     // scales sky and sun together
+    float metersPerUnit = 1.0f; // scene scale, for aerial perspective
 };
 
 class SkyModel {
@@ -36,8 +36,8 @@ class SkyModel {
     SkyDesc desc_;
     glm::vec3 sun_;
     float thetaS_;
-    float perez_[3][5];  // Y, x, y coefficients A..E
-    float zenith_[3];    // Y (kcd/m^2), x, y at the zenith
+    float perez_[3][5]; // Y, x, y coefficients A..E
+    float zenith_[3];   // Y (kcd/m^2), x, y at the zenith
 };
 
 } // namespace drt

@@ -30,7 +30,10 @@ Volume::Volume(const VolumeDesc& desc) : desc_(desc) {
             for (int x = 0; x < kNoiseSize; ++x) {
                 glm::vec3 v;
                 for (int c = 0; c < 3; ++c)
-                    v[c] = bitsToUnitFloat(hashWords(desc.seed, uint32_t(x), uint32_t(y), uint32_t(z), uint32_t(c))) * 2.0f - 1.0f;
+                    v[c] = bitsToUnitFloat(
+                               hashWords(desc.seed, uint32_t(x), uint32_t(y), uint32_t(z), uint32_t(c))) *
+                               2.0f -
+                           1.0f;
                 noise_[size_t((z * kNoiseSize + y) * kNoiseSize + x)] = v;
             }
 }
@@ -42,7 +45,9 @@ glm::vec3 Volume::noiseAt(glm::vec3 q) const {
     w = w * w * (3.0f - 2.0f * w);
     int ix = int(f.x), iy = int(f.y), iz = int(f.z);
     auto at = [&](int x, int y, int z) {
-        x &= kNoiseSize - 1; y &= kNoiseSize - 1; z &= kNoiseSize - 1;
+        x &= kNoiseSize - 1;
+        y &= kNoiseSize - 1;
+        z &= kNoiseSize - 1;
         return noise_[size_t((z * kNoiseSize + y) * kNoiseSize + x)];
     };
     glm::vec3 x00 = glm::mix(at(ix, iy, iz), at(ix + 1, iy, iz), w.x);
@@ -58,7 +63,8 @@ float Volume::baseDensity(glm::vec3 p) const {
         p.z > d.boxMax.z)
         return 0.0f;
     switch (d.type) {
-    case VolumeType::Homogeneous: return 1.0f;
+    case VolumeType::Homogeneous:
+        return 1.0f;
     case VolumeType::Smoke: {
         glm::vec3 c = 0.5f * (d.boxMin + d.boxMax), r = 0.5f * (d.boxMax - d.boxMin);
         float dist = glm::length((p - c) / r);
@@ -80,7 +86,8 @@ float Volume::density(glm::vec3 p, float seconds) const {
     if (d.type == VolumeType::Homogeneous || d.noise == 0.0f) return baseDensity(p);
     // The base density read at a point displaced by two octaves of the drifting noise field.
     glm::vec3 size = d.boxMax - d.boxMin;
-    float largest = std::max(size.x, std::max(size.y, size.z)), smallest = std::min(size.x, std::min(size.y, size.z));
+    float largest = std::max(size.x, std::max(size.y, size.z)),
+          smallest = std::min(size.x, std::min(size.y, size.z));
     glm::vec3 q = (p - d.boxMin) / largest * d.noiseScale + d.drift * seconds;
     glm::vec3 n = noiseAt(q) + 0.5f * noiseAt(2.03f * q + glm::vec3(11.5f, 7.25f, 3.125f));
     glm::vec3 displaced = p + d.noise * smallest * n;
@@ -103,7 +110,8 @@ float Volume::baseOpticalDepth(glm::vec3 p, glm::vec3 w, float a, float b) const
         return d.sigmaT * len * (std::exp(-ha) - std::exp(-hb)) / slope;
     }
     float h = len * 0.25f, sum = 0.0f;
-    for (int q = 0; q < 4; ++q) sum += baseDensity(p + w * (a + (float(q) + 0.5f) * h));
+    for (int q = 0; q < 4; ++q)
+        sum += baseDensity(p + w * (a + (float(q) + 0.5f) * h));
     return d.sigmaT * sum * h;
 }
 
@@ -123,7 +131,8 @@ bool Volume::clip(glm::vec3 org, glm::vec3 dir, float& t0, float& t1) const {
     return t0 < t1;
 }
 
-bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax, float& t0, float& t1) {
+bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax, float& t0,
+                   float& t1) {
     t0 = INFINITY;
     t1 = 0.0f;
     for (const Volume& v : volumes) {
@@ -154,7 +163,8 @@ bool pyramidMayMeetVolumes(const std::vector<Volume>& volumes, glm::vec3 apex, c
         bool outside = false;
         for (int i = 0; i < 4 && !outside; ++i) {
             // The box corner farthest along the normal: the box is outside when even it is.
-            glm::vec3 far(normal[i].x > 0.0f ? hi.x : lo.x, normal[i].y > 0.0f ? hi.y : lo.y, normal[i].z > 0.0f ? hi.z : lo.z);
+            glm::vec3 far(normal[i].x > 0.0f ? hi.x : lo.x, normal[i].y > 0.0f ? hi.y : lo.y,
+                          normal[i].z > 0.0f ? hi.z : lo.z);
             outside = glm::dot(normal[i], far - apex) < 0.0f;
         }
         if (!outside) return true;
@@ -163,7 +173,8 @@ bool pyramidMayMeetVolumes(const std::vector<Volume>& volumes, glm::vec3 apex, c
 }
 
 void visibilityPoints(float t0, float t1, float* t) {
-    for (int j = 0; j < kVisibilityPoints; ++j) t[j] = t0 + (float(j) + 0.5f) * (t1 - t0) / float(kVisibilityPoints);
+    for (int j = 0; j < kVisibilityPoints; ++j)
+        t[j] = t0 + (float(j) + 0.5f) * (t1 - t0) / float(kVisibilityPoints);
 }
 
 void March::at(float t, float& T, glm::vec3& S) const {
@@ -185,12 +196,14 @@ void March::at(float t, float& T, glm::vec3& S) const {
     S = scattered[k] + (scattered[k + 1] - scattered[k]) * f;
 }
 
-March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float t0, float t1, float seconds,
-                   float jitter, const std::vector<MarchLight>& lights, const float* visibility, float stepScale) {
+March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float t0, float t1,
+                   float seconds, float jitter, const std::vector<MarchLight>& lights,
+                   const float* visibility, float stepScale) {
     March m;
     if (volumes.empty() || !(t1 > t0)) return m;
     float dt = INFINITY;
-    for (const Volume& v : volumes) dt = std::min(dt, v.step());
+    for (const Volume& v : volumes)
+        dt = std::min(dt, v.step());
     dt *= stepScale;
     int steps = int(std::min(float(kMaxSteps), std::ceil((t1 - t0) / dt)));
     steps = std::max(steps, 1);

@@ -24,9 +24,10 @@ struct VolumeDesc {
     float noise = 0.35f;               // displacement amplitude, as a fraction of the box's smallest side
     float noiseScale = 3.0f;           // noise periods across the box's largest side
     glm::vec3 drift{0.0f, 0.3f, 0.0f}; // noise-space motion per second
-    float falloff = 0.5f;              // Smoke: soft edge, fraction of the radius; Mist: height scale, fraction of box height
-    float steps = 200.0f;              // march steps across the box diagonal
-    uint32_t seed = 1;                 // of the noise field
+    float falloff =
+        0.5f; // Smoke: soft edge, fraction of the radius; Mist: height scale, fraction of box height
+    float steps = 200.0f; // march steps across the box diagonal
+    uint32_t seed = 1;    // of the noise field
 };
 
 /// A volume primitive: its density at a point and time, and its box. The noise field is made once,
@@ -58,11 +59,11 @@ class Volume {
 /// A light as the march sees it: a point (or, with `distant`, a direction toward the light) and
 /// the radiant intensity (W/sr) or irradiance (W/m^2, distant) arriving unattenuated.
 struct MarchLight {
-    glm::vec3 position;         // point lights: where; distant: unit direction toward the light
-    glm::vec3 normal{0.0f};     // the direction it shines (rectangles and spots)
+    glm::vec3 position;     // point lights: where; distant: unit direction toward the light
+    glm::vec3 normal{0.0f}; // the direction it shines (rectangles and spots)
     glm::vec3 intensity;
     bool distant = false;
-    bool lambert = false;       // cosine emitter (a rectangle seen from afar)
+    bool lambert = false;                      // cosine emitter (a rectangle seen from afar)
     float spotScale = 0.0f, spotOffset = 1.0f; // emission = clamp(cos * scale + offset, 0, 1)^2 otherwise
 };
 
@@ -74,16 +75,17 @@ constexpr int kVisibilityPoints = 16;
 /// radiance from the ray's origin to each step boundary, so any distance along it can be looked up.
 struct March {
     float t0 = 0.0f, dt = 0.0f;
-    std::vector<float> transmittance;  // at t0 + k dt, k = 0..steps (1 at k = 0)
-    std::vector<glm::vec3> scattered;  // in-scattered radiance accumulated up to the same boundaries
-    int stepsTaken = 0;                // density lookups (early termination stops sooner)
+    std::vector<float> transmittance; // at t0 + k dt, k = 0..steps (1 at k = 0)
+    std::vector<glm::vec3> scattered; // in-scattered radiance accumulated up to the same boundaries
+    int stepsTaken = 0;               // density lookups (early termination stops sooner)
     /// Transmittance and in-scattered radiance between the origin and distance t.
     void at(float t, float& T, glm::vec3& S) const;
     bool empty() const { return transmittance.empty(); }
 };
 
 /// The parameter interval [t0, t1] of the ray inside the union of the volumes' boxes, cut at tMax.
-bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax, float& t0, float& t1);
+bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax, float& t0,
+                   float& t1);
 
 /// Whether a ray from `apex` with its direction inside the pyramid of the four edge directions
 /// `edges` (in order around it) can meet some volume's box. Conservative: false only when every box,
@@ -96,8 +98,9 @@ bool pyramidMayMeetVolumes(const std::vector<Volume>& volumes, glm::vec3 apex, c
 /// `lights` (isotropic phase function), attenuated toward each light by the base density
 /// (Volume::baseOpticalDepth to the box's edge) and by `visibility` (lights x kVisibilityPoints, or
 /// empty: all lit). Stops when the transmittance falls below 1e-3. `stepScale` < 1 marches finer.
-March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float t0, float t1, float seconds,
-                   float jitter, const std::vector<MarchLight>& lights, const float* visibility, float stepScale = 1.0f);
+March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float t0, float t1,
+                   float seconds, float jitter, const std::vector<MarchLight>& lights,
+                   const float* visibility, float stepScale = 1.0f);
 
 /// The distances along the ray at which marchVolumes reads visibility (kVisibilityPoints of them).
 void visibilityPoints(float t0, float t1, float* t);

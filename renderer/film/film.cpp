@@ -8,19 +8,21 @@
 
 namespace drt {
 
-TileFilm::TileFilm(int x0, int y0, int x1, int y1, int block, int count, bool aovs, std::vector<glm::ivec2>& pixels,
-                   std::vector<glm::vec3>& sums)
+TileFilm::TileFilm(int x0, int y0, int x1, int y1, int block, int count, bool aovs,
+                   std::vector<glm::ivec2>& pixels, std::vector<glm::vec3>& sums)
     : count_(count), pix_(pixels), sum_(sums) {
     pix_.clear();
     for (int by = y0; by < y1; by += block)
         for (int bx = x0; bx < x1; bx += block)
             for (int y = by; y < std::min(by + block, y1); ++y)
-                for (int x = bx; x < std::min(bx + block, x1); ++x) pix_.push_back({x, y});
+                for (int x = bx; x < std::min(bx + block, x1); ++x)
+                    pix_.push_back({x, y});
     sum_.assign(pix_.size(), glm::vec3(0.0f));
     if (aovs) aovSum_.assign(pix_.size(), glm::vec4(0.0f));
 }
 
-uint64_t TileFilm::addWave(uint64_t begin, std::vector<glm::vec3>& radiance, const std::vector<glm::vec4>& aovSlots) {
+uint64_t TileFilm::addWave(uint64_t begin, std::vector<glm::vec3>& radiance,
+                           const std::vector<glm::vec4>& aovSlots) {
     const int waveSize = int(radiance.size());
     const bool aovs = !aovSum_.empty();
     size_t sumPixel = size_t(begin / uint64_t(count_));
@@ -50,7 +52,8 @@ uint64_t TileFilm::addWave(uint64_t begin, std::vector<glm::vec3>& radiance, con
     return nonfinite;
 }
 
-void TileFilm::write(int width, Image* out, const Accumulation* acc, Aovs* aovs, std::vector<unsigned char>& words) {
+void TileFilm::write(int width, Image* out, const Accumulation* acc, Aovs* aovs,
+                     std::vector<unsigned char>& words) {
     // Box filter: the mean of the pixel's samples.
     for (size_t i = 0; i < pix_.size(); ++i) {
         glm::vec3 v = sum_[i] / float(count_);
@@ -68,7 +71,8 @@ void TileFilm::write(int width, Image* out, const Accumulation* acc, Aovs* aovs,
         words.resize(4 * pix_.size());
         toRgba8(sum_.data(), sum_.size(), acc->display, words.data());
         for (size_t i = 0; i < pix_.size(); ++i)
-            std::memcpy(acc->rgba + 4 * (size_t(pix_[i].y) * size_t(width) + size_t(pix_[i].x)), &words[4 * i], 4);
+            std::memcpy(acc->rgba + 4 * (size_t(pix_[i].y) * size_t(width) + size_t(pix_[i].x)),
+                        &words[4 * i], 4);
     }
     if (aovs)
         for (size_t i = 0; i < pix_.size(); ++i) {

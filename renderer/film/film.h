@@ -44,7 +44,8 @@ class TileFilm {
     uint64_t samples() const { return uint64_t(pix_.size()) * uint64_t(count_); }
     /// Adds the radiance of pairs [begin, begin + radiance.size()) (and their AOV slots). NaN or Inf
     /// samples count as black: returns how many there were.
-    uint64_t addWave(uint64_t begin, std::vector<glm::vec3>& radiance, const std::vector<glm::vec4>& aovSlots);
+    uint64_t addWave(uint64_t begin, std::vector<glm::vec3>& radiance,
+                     const std::vector<glm::vec4>& aovSlots);
     /// The tile's pixels into `out` (or accumulated into `acc`, with its display words), and its
     /// AOVs into `aovs`; `words` is scratch for the display conversion.
     void write(int width, Image* out, const Accumulation* acc, Aovs* aovs, std::vector<unsigned char>& words);

@@ -32,7 +32,8 @@ namespace {
 
 /// Table indices (0..4096) of `count` channel values through the tone map (a loop that vectorises).
 template <ToneMap T> void toneMapIndices(const float* in, size_t count, float scale, int32_t* out) {
-    for (size_t k = 0; k < count; ++k) out[k] = int32_t(toneMapChannel(in[k] * scale, T) * 4096.0f + 0.5f);
+    for (size_t k = 0; k < count; ++k)
+        out[k] = int32_t(toneMapChannel(in[k] * scale, T) * 4096.0f + 0.5f);
 }
 
 } // namespace
@@ -41,7 +42,8 @@ void toRgba8(const glm::vec3* pixels, size_t count, const Display& display, unsi
     // The sRGB curve in 8 bits, one 32-bit word per entry so that a pixel is three lookups and ORs.
     static const std::vector<uint32_t> srgb = [] {
         std::vector<uint32_t> t(4097);
-        for (size_t j = 0; j < t.size(); ++j) t[j] = uint32_t(std::lround(255.0f * linearToSrgb(float(j) / 4096.0f)));
+        for (size_t j = 0; j < t.size(); ++j)
+            t[j] = uint32_t(std::lround(255.0f * linearToSrgb(float(j) / 4096.0f)));
         return t;
     }();
     float scale = std::exp2(display.exposure);
@@ -52,8 +54,10 @@ void toRgba8(const glm::vec3* pixels, size_t count, const Display& display, unsi
     alignas(64) int32_t idx[3 * kPixels];
     for (size_t p0 = 0; p0 < count; p0 += kPixels) {
         size_t n = std::min(kPixels, count - p0);
-        if (display.toneMap == ToneMap::Clamp) toneMapIndices<ToneMap::Clamp>(in + 3 * p0, 3 * n, scale, idx);
-        else toneMapIndices<ToneMap::Filmic>(in + 3 * p0, 3 * n, scale, idx);
+        if (display.toneMap == ToneMap::Clamp)
+            toneMapIndices<ToneMap::Clamp>(in + 3 * p0, 3 * n, scale, idx);
+        else
+            toneMapIndices<ToneMap::Filmic>(in + 3 * p0, 3 * n, scale, idx);
         unsigned char* out = rgba + 4 * p0;
         // Little-endian words: the first channel in the lowest byte.
         int first = display.order == ByteOrder::Bgra ? 2 : 0, last = 2 - first;
@@ -72,7 +76,8 @@ void toRgba8(const Image& img, const Display& display, std::vector<unsigned char
 
 bool isFloatFormat(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     return ext == ".exr" || ext == ".hdr" || ext == ".tif" || ext == ".tiff";
 }
 
@@ -86,13 +91,15 @@ void writeImage(const Image& img, const std::string& path, const Display& displa
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw Error(path, "cannot write this image format: " + OIIO::geterror());
     bool floatFormat = isFloatFormat(path);
-    OIIO::ImageSpec spec(img.width, img.height, 3, floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    OIIO::ImageSpec spec(img.width, img.height, 3,
+                         floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
     std::vector<float> data(size_t(img.width) * size_t(img.height) * 3);
     float scale = std::exp2(display.exposure);
     for (size_t i = 0; i < img.pixels.size(); ++i)
         for (int c = 0; c < 3; ++c)
-            data[3 * i + size_t(c)] = floatFormat ? img.pixels[i][c]
-                                                  : linearToSrgb(toneMapChannel(img.pixels[i][c] * scale, display.toneMap));
+            data[3 * i + size_t(c)] =
+                floatFormat ? img.pixels[i][c]
+                            : linearToSrgb(toneMapChannel(img.pixels[i][c] * scale, display.toneMap));
     if (!floatFormat) spec.attribute("oiio:ColorSpace", "sRGB");
     // No time stamp: the same render gives the same file, byte for byte (across MPI ranks too).
     spec.attribute("DateTime", "");
@@ -114,12 +121,14 @@ void writeImage(const Image& img, const std::string& path, const Display& displa
 
 Image readImage(const std::string& path) {
     OIIO::ImageBuf buf(path);
-    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) throw Error(path, "cannot read image: " + buf.geterror());
+    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT))
+        throw Error(path, "cannot read image: " + buf.geterror());
     const OIIO::ImageSpec& spec = buf.spec();
     Image img(spec.width, spec.height);
     std::vector<float> px(size_t(spec.width) * size_t(spec.height) * 3, 0.0f);
     buf.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, px.data());
-    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = {px[3 * i], px[3 * i + 1], px[3 * i + 2]};
+    for (size_t i = 0; i < img.pixels.size(); ++i)
+        img.pixels[i] = {px[3 * i], px[3 * i + 1], px[3 * i + 2]};
     return img;
 }
 
@@ -138,7 +147,8 @@ double maxAbsDiff(const Image& a, const Image& b) {
     if (a.width != b.width || a.height != b.height) throw Error("maxAbsDiff", "images differ in size");
     double m = 0.0;
     for (size_t i = 0; i < a.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c])));
+        for (int c = 0; c < 3; ++c)
+            m = std::max(m, std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c])));
     return m;
 }
 
@@ -146,13 +156,15 @@ double meanAbsDiff(const Image& a, const Image& b) {
     if (a.width != b.width || a.height != b.height) throw Error("meanAbsDiff", "images differ in size");
     double sum = 0.0;
     for (size_t i = 0; i < a.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) sum += std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c]));
+        for (int c = 0; c < 3; ++c)
+            sum += std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c]));
     return a.pixels.empty() ? 0.0 : sum / double(a.pixels.size() * 3);
 }
 
 double meanValue(const Image& img) {
     double sum = 0.0;
-    for (const auto& p : img.pixels) sum += double(p.x) + double(p.y) + double(p.z);
+    for (const auto& p : img.pixels)
+        sum += double(p.x) + double(p.y) + double(p.z);
     return img.pixels.empty() ? 0.0 : sum / double(img.pixels.size() * 3);
 }
 

@@ -36,8 +36,8 @@ struct Display {
 float toneMapChannel(float x, ToneMap t);
 /// The sRGB transfer function of a linear value in [0, 1].
 float linearToSrgb(float c);
-/// The image through `display` as 8-bit RGBA (alpha 255, in display.order) into `rgba` (4 bytes per pixel): what
-/// writeImage puts in a PNG, within one 8-bit step (the sRGB curve from a 4096-entry table). For
+/// The image through `display` as 8-bit RGBA (alpha 255, in display.order) into `rgba` (4 bytes per pixel):
+/// what writeImage puts in a PNG, within one 8-bit step (the sRGB curve from a 4096-entry table). For
 /// interactive display, every frame.
 void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba);
 /// toRgba8 of `count` pixels at `in` into `rgba` (4 bytes each): the same bytes pixel for pixel,

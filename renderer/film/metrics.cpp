@@ -13,18 +13,22 @@ namespace drt {
 
 namespace {
 
-double luminance(glm::vec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+double luminance(glm::vec3 c) {
+    return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+}
 
 OIIO::ImageBuf toBuf(const Image& img) {
     OIIO::ImageBuf buf(OIIO::ImageSpec(img.width, img.height, 3, OIIO::TypeDesc::FLOAT));
-    buf.set_pixels(OIIO::ROI(0, img.width, 0, img.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, img.pixels.data());
+    buf.set_pixels(OIIO::ROI(0, img.width, 0, img.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT,
+                   img.pixels.data());
     return buf;
 }
 
 void checkSizes(const Image& a, const Image& b) {
     if (a.width != b.width || a.height != b.height)
-        throw Error("compare", "images differ in size (" + std::to_string(a.width) + "x" + std::to_string(a.height) +
-                                   " vs " + std::to_string(b.width) + "x" + std::to_string(b.height) + ")");
+        throw Error("compare", "images differ in size (" + std::to_string(a.width) + "x" +
+                                   std::to_string(a.height) + " vs " + std::to_string(b.width) + "x" +
+                                   std::to_string(b.height) + ")");
 }
 
 /// In-place iterative radix-2 FFT of a power-of-two length.
@@ -32,7 +36,8 @@ void fft(std::vector<std::complex<double>>& x) {
     size_t n = x.size();
     for (size_t i = 1, j = 0; i < n; ++i) {
         size_t bit = n >> 1;
-        for (; j & bit; bit >>= 1) j ^= bit;
+        for (; j & bit; bit >>= 1)
+            j ^= bit;
         j ^= bit;
         if (i < j) std::swap(x[i], x[j]);
     }
@@ -51,7 +56,8 @@ void fft(std::vector<std::complex<double>>& x) {
 
 size_t nextPow2(size_t n) {
     size_t p = 1;
-    while (p < n) p <<= 1;
+    while (p < n)
+        p <<= 1;
     return p;
 }
 
@@ -67,8 +73,10 @@ double ssim(const Image& a, const Image& b) {
     }
     const int r = 5;
     double kernel[11], ksum = 0;
-    for (int i = -r; i <= r; ++i) ksum += kernel[i + r] = std::exp(-0.5 * i * i / (1.5 * 1.5));
-    for (double& k : kernel) k /= ksum;
+    for (int i = -r; i <= r; ++i)
+        ksum += kernel[i + r] = std::exp(-0.5 * i * i / (1.5 * 1.5));
+    for (double& k : kernel)
+        k /= ksum;
     const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
     double total = 0;
     int count = 0;
@@ -101,12 +109,14 @@ double lowFrequencyPower(const Image& a, const Image& b, double cutoff) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             rows[size_t(y)][size_t(x)] = luminance(a.at(x, y)) - luminance(b.at(x, y));
-    for (auto& row : rows) fft(row);
+    for (auto& row : rows)
+        fft(row);
     std::vector<std::complex<double>> col(ph);
     double sum = 0;
     int bins = 0;
     for (size_t x = 0; x < pw; ++x) {
-        for (size_t y = 0; y < ph; ++y) col[y] = rows[y][x];
+        for (size_t y = 0; y < ph; ++y)
+            col[y] = rows[y][x];
         fft(col);
         double fx = double(x < pw / 2 ? x : pw - x) / double(pw);
         for (size_t y = 0; y < ph; ++y) {

@@ -8,10 +8,10 @@ constexpr double kLowFrequencyCutoff = 0.125;
 
 /// How far an image is from a reference.
 struct ImageError {
-    double rmse = 0;          // root-mean-square error over pixels and channels (OpenImageIO's compare)
-    double relmse = 0;        // mean of (a - r)^2 / (r^2 + 0.01) over pixels and channels
-    double ssim = 0;          // structural similarity of luminance (11x11 Gaussian window, sigma 1.5)
-    double lowfreqPower = 0;  // mean power spectrum of the luminance error below kLowFrequencyCutoff
+    double rmse = 0;         // root-mean-square error over pixels and channels (OpenImageIO's compare)
+    double relmse = 0;       // mean of (a - r)^2 / (r^2 + 0.01) over pixels and channels
+    double ssim = 0;         // structural similarity of luminance (11x11 Gaussian window, sigma 1.5)
+    double lowfreqPower = 0; // mean power spectrum of the luminance error below kLowFrequencyCutoff
 };
 
 /// Compares `img` with `ref` (same size; throws drt::Error otherwise).

@@ -15,14 +15,18 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::i
     bool lens = opt.useLens && !opt.pinhole;
     sampler.getCameraBatch(pixel, first, uint32_t(count), fx, fy, lens ? lx : nullptr, ly,
                            opt.useTime ? t : nullptr);
-    for (int i = 0; i < count; ++i) fx[i] = float(pixel.x) + fx[i], fy[i] = float(pixel.y) + fy[i];
+    for (int i = 0; i < count; ++i)
+        fx[i] = float(pixel.x) + fx[i], fy[i] = float(pixel.y) + fy[i];
     if (!lens)
-        for (int i = 0; i < count; ++i) lx[i] = ly[i] = 0.0f;
+        for (int i = 0; i < count; ++i)
+            lx[i] = ly[i] = 0.0f;
     if (!opt.useTime)
-        for (int i = 0; i < count; ++i) t[i] = 0.0f;
+        for (int i = 0; i < count; ++i)
+            t[i] = 0.0f;
 }
 
-void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes, CameraSamples& out) {
+void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes,
+                       CameraSamples& out) {
     int count = lanes.count;
     out.count = count;
     if (lanes.onePixelRun)
@@ -55,7 +59,8 @@ void makePrimaryRays(const Camera& camera, const PrimaryOptions& opt, const Came
     for (int i = 0; i < cs.count; ++i) {
         glm::vec3 org, dir;
         float time;
-        camera.generateRay({cs.filmX[i], cs.filmY[i]}, {cs.lensX[i], cs.lensY[i]}, cs.time[i], org, dir, time);
+        camera.generateRay({cs.filmX[i], cs.filmY[i]}, {cs.lensX[i], cs.lensY[i]}, cs.time[i], org, dir,
+                           time);
         storeRay(rays, i, org, dir, time, INFINITY);
     }
 }

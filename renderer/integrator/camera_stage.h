@@ -30,15 +30,20 @@ void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, glm::i
 /// Draws the camera samples of a packet's camera-ray keys (bounce 0) into lanes [0, lanes.count) of
 /// `out`: as the per-pixel call when they are one pixel's samples in order, else one lanes call per
 /// dimension.
-void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes, CameraSamples& out);
+void drawCameraSamples(const Sampler& sampler, const PrimaryOptions& opt, const SampleLanes& lanes,
+                       CameraSamples& out);
 
 /// Turns the first cs.count lanes of `cs` into a primary packet (lanes past it are left alone).
 void makePrimaryRays(const Camera& camera, const PrimaryOptions& opt, const CameraSamples& cs, Ray16& rays);
 
 /// Writes lane i of a packet: origin, direction, time, [0, tfar], all mask bits.
 inline void storeRay(Ray16& r, int i, glm::vec3 org, glm::vec3 dir, float time, float tfar) {
-    r.orgX[i] = org.x; r.orgY[i] = org.y; r.orgZ[i] = org.z;
-    r.dirX[i] = dir.x; r.dirY[i] = dir.y; r.dirZ[i] = dir.z;
+    r.orgX[i] = org.x;
+    r.orgY[i] = org.y;
+    r.orgZ[i] = org.z;
+    r.dirX[i] = dir.x;
+    r.dirY[i] = dir.y;
+    r.dirZ[i] = dir.z;
     r.tnear[i] = 0.0f;
     r.tfar[i] = tfar;
     r.time[i] = time;

@@ -11,20 +11,20 @@ enum class RenderMode { Packet, Naive };
 /// Scene before the Renderer is made.
 struct RenderSettings : ShadingSettings {
     int width = 512, height = 512;
-    int spp = 16;                    // samples per pixel the sampler is made for
+    int spp = 16;                         // samples per pixel the sampler is made for
     int firstSample = 0, sampleCount = 0; // render samples [first, first + count) of those (0: all);
                                           // the image is their mean (progressive accumulation)
     RenderMode mode = RenderMode::Packet;
-    int threads = 0;                 // 0 = all hardware threads
-    bool pinhole = false;            // ignore the lens (testing: must equal aperture 0)
-    bool timeRayTypes = false;       // time the Embree queries per ray type (RenderStats::traceSeconds)
-    int timingStride = 16;           // time a random 1 in this many packets (a power of two; 1: every one)
+    int threads = 0;           // 0 = all hardware threads
+    bool pinhole = false;      // ignore the lens (testing: must equal aperture 0)
+    bool timeRayTypes = false; // time the Embree queries per ray type (RenderStats::traceSeconds)
+    int timingStride = 16;     // time a random 1 in this many packets (a power of two; 1: every one)
     std::string sampler = "coop-sudoku";
-    std::string tiling = "sudoku16"; // for pattern samplers: regular4 or sudoku16
+    std::string tiling = "sudoku16";    // for pattern samplers: regular4 or sudoku16
     int tileStride = 1, tileOffset = 0; // render only the 16x16 tiles t with t % stride == offset (others
                                         // stay black): one frame split across processes (MPI)
-    bool volumes = true;             // march the scene's volumes (false: render as if it had none)
-    float volumeStepScale = 1.0f;    // march step relative to the volumes' own (< 1: a finer reference)
+    bool volumes = true;                // march the scene's volumes (false: render as if it had none)
+    float volumeStepScale = 1.0f;       // march step relative to the volumes' own (< 1: a finer reference)
 };
 
 } // namespace drt

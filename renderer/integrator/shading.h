@@ -10,16 +10,16 @@
 
 namespace drt {
 
-
 /// What shadePacket produces for a packet, in SoA over its lanes: the radiance added now, at most
 /// one shadow ray per lane (from its light sample toward the hit) and at most one child ray
 /// (reflection or refraction); the fields of a ray only where its flag is set.
 struct PacketShade {
     alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
     alignas(64) int32_t shadow[kPacketSize];
-    alignas(64) uint32_t shadowLight[kPacketSize];                 // the light the shadow ray starts on
+    alignas(64) uint32_t shadowLight[kPacketSize]; // the light the shadow ray starts on
     alignas(64) float sox[kPacketSize], soy[kPacketSize], soz[kPacketSize]; // shadow ray origin
-    alignas(64) float sdx[kPacketSize], sdy[kPacketSize], sdz[kPacketSize]; // and direction (ends at kShadowTfar)
+    alignas(64) float sdx[kPacketSize], sdy[kPacketSize],
+        sdz[kPacketSize]; // and direction (ends at kShadowTfar)
     alignas(64) float scr[kPacketSize], scg[kPacketSize], scb[kPacketSize]; // added when unblocked
     alignas(64) int32_t child[kPacketSize];
     RayType childType[kPacketSize];
@@ -35,7 +35,8 @@ struct ShadingContext {
     const ShadingSettings& settings;
     const LightSelection& lightSelection;
     float pixelSpread = 0.0f; // angle between neighbouring samples' camera rays (texture footprints)
-    const ShadeMaterial* materials = nullptr; // shadeMaterials(scene.materials), for shadePacket (null: made per call)
+    const ShadeMaterial* materials =
+        nullptr; // shadeMaterials(scene.materials), for shadePacket (null: made per call)
     const ShadeMaterialLanes* materialLanes = nullptr; // the same records word by word (null: not used)
 };
 
@@ -43,8 +44,8 @@ struct ShadingContext {
 /// a shadow ray and a child ray per lane where they apply. Sample values are drawn for the whole
 /// packet, one call per dimension, and only for the dimensions some lane needs.
 /// `keys`: the states' sample keys in SoA when the caller has them (camera packets), else null.
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, int n, PacketShade& out,
-                 const SampleLanes* keys = nullptr);
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* states, int n,
+                 PacketShade& out, const SampleLanes* keys = nullptr);
 
 /// Shades one ray's closest hit (geomID != kInvalidId) or its miss: shadePacket on one lane, so
 /// the naive renderer computes with the same formulas as the packet renderer.

@@ -13,20 +13,22 @@ namespace drt {
 struct RenderStats {
     std::array<uint64_t, kRayTypeCount> rays{};
     std::array<uint64_t, kRayTypeCount> packets{};
-    std::array<uint64_t, kRayTypeCount> activeLanes{}; // sum of active lanes over packets
+    std::array<uint64_t, kRayTypeCount> activeLanes{};   // sum of active lanes over packets
     std::array<uint64_t, kRayTypeCount> triangleTests{}; // ray-triangle tests (instrumented renderers only)
-    std::array<double, kRayTypeCount> traceSeconds{};  // thread-seconds inside Embree per ray type
-    std::array<uint64_t, kRayTypeCount> timedQueries{}; // queries that were timed (the rest are estimated)
-    double shadeSeconds = 0.0;   // thread-seconds shading packets (packet mode)
-    double tileSeconds = 0.0;    // thread-seconds in tiles: Embree + shading + scheduling
-    double renderSeconds = 0.0;  // wall-clock seconds of the render
+    std::array<double, kRayTypeCount> traceSeconds{};    // thread-seconds inside Embree per ray type
+    std::array<uint64_t, kRayTypeCount> timedQueries{};  // queries that were timed (the rest are estimated)
+    double shadeSeconds = 0.0;                           // thread-seconds shading packets (packet mode)
+    double tileSeconds = 0.0;      // thread-seconds in tiles: Embree + shading + scheduling
+    double renderSeconds = 0.0;    // wall-clock seconds of the render
     uint64_t nonfiniteSamples = 0; // samples whose radiance was NaN or Inf (written as black)
-    uint64_t volumeRays = 0;     // volume marches (one per primary packet; one per ray in naive mode)
-    uint64_t volumeSteps = 0;    // density lookups of those marches
-    double volumeSeconds = 0.0;  // thread-seconds marching (packet mode; with its shadow packets)
-    bool timed = false;          // traceSeconds were measured
+    uint64_t volumeRays = 0;       // volume marches (one per primary packet; one per ray in naive mode)
+    uint64_t volumeSteps = 0;      // density lookups of those marches
+    double volumeSeconds = 0.0;    // thread-seconds marching (packet mode; with its shadow packets)
+    bool timed = false;            // traceSeconds were measured
     uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
-    double embreeSeconds() const { return traceSeconds[0] + traceSeconds[1] + traceSeconds[2] + traceSeconds[3]; }
+    double embreeSeconds() const {
+        return traceSeconds[0] + traceSeconds[1] + traceSeconds[2] + traceSeconds[3];
+    }
 };
 
 /// TSC cycles of one kind of work (a ray type's queries, shading, marching) measured on some of its

@@ -15,7 +15,8 @@ void Worker::applyAerial(glm::vec3 dir, float t, PathState& state, glm::vec3& ac
     state.weight *= T;
 }
 
-void Worker::marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, bool packet, float* vis) {
+void Worker::marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, bool packet,
+                             float* vis) {
     float tv[kVisibilityPoints];
     visibilityPoints(t0, t1, tv);
     for (size_t l = 0; l < volume->lights.size() && l < size_t(kMaxVisibilityLights); ++l) {
@@ -35,18 +36,26 @@ void Worker::marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, f
         } else {
             for (int j = 0; j < kVisibilityPoints; ++j) {
                 RayHit1 s{};
-                s.orgX = sh.orgX[j]; s.orgY = sh.orgY[j]; s.orgZ = sh.orgZ[j];
-                s.dirX = sh.dirX[j]; s.dirY = sh.dirY[j]; s.dirZ = sh.dirZ[j];
-                s.tfar = kShadowTfar; s.time = time; s.mask = ~0u;
+                s.orgX = sh.orgX[j];
+                s.orgY = sh.orgY[j];
+                s.orgZ = sh.orgZ[j];
+                s.dirX = sh.dirX[j];
+                s.dirY = sh.dirY[j];
+                s.dirZ = sh.dirZ[j];
+                s.tfar = kShadowTfar;
+                s.time = time;
+                s.mask = ~0u;
                 sh.tfar[j] = tracer.occluded1(s) ? -INFINITY : kShadowTfar;
             }
             stats.rays[size_t(RayType::Shadow)] += kVisibilityPoints;
         }
         if (packet || timedSingle) traceTime[size_t(RayType::Shadow)].add(timed, tsc(timed) - c0);
-        for (int j = 0; j < kVisibilityPoints; ++j) vis[l * kVisibilityPoints + size_t(j)] = sh.tfar[j] == -INFINITY ? 0.0f : 1.0f;
+        for (int j = 0; j < kVisibilityPoints; ++j)
+            vis[l * kVisibilityPoints + size_t(j)] = sh.tfar[j] == -INFINITY ? 0.0f : 1.0f;
     }
     for (size_t l = size_t(kMaxVisibilityLights); l < volume->lights.size(); ++l)
-        for (int j = 0; j < kVisibilityPoints; ++j) vis[l * kVisibilityPoints + size_t(j)] = 1.0f;
+        for (int j = 0; j < kVisibilityPoints; ++j)
+            vis[l * kVisibilityPoints + size_t(j)] = 1.0f;
 }
 
 March Worker::marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm::ivec2 pixel, bool packet) {
@@ -55,13 +64,15 @@ March Worker::marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm
     return marchSpan(org, dir, t0, t1, time, pixel, packet);
 }
 
-March Worker::marchSpan(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, glm::ivec2 pixel, bool packet) {
+March Worker::marchSpan(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, glm::ivec2 pixel,
+                        bool packet) {
     std::vector<float>& vis = buffers.visibility; // reused: no allocation per march
     vis.assign(volume->lights.size() * kVisibilityPoints, 1.0f);
     marchVisibility(org, dir, t0, t1, time, packet, vis.data());
-    float jitter = bitsToUnitFloat(hashWords(uint32_t(pixel.x), uint32_t(pixel.y), volume->frameKey, 0x766f6cu));
-    March m = marchVolumes(volume->volumes, org, dir, t0, t1, volume->seconds, jitter, volume->lights, vis.data(),
-                           volume->stepScale);
+    float jitter =
+        bitsToUnitFloat(hashWords(uint32_t(pixel.x), uint32_t(pixel.y), volume->frameKey, 0x766f6cu));
+    March m = marchVolumes(volume->volumes, org, dir, t0, t1, volume->seconds, jitter, volume->lights,
+                           vis.data(), volume->stepScale);
     stats.volumeRays += 1;
     stats.volumeSteps += uint64_t(m.stepsTaken);
     return m;
@@ -75,7 +86,8 @@ void Worker::marchPacket(const RayHit16& rh, PathState* states, const uint16_t* 
     float t0, t1;
     if (!marchInterval(volume->volumes, org, dir, INFINITY, t0, t1)) return;
     float tMax = 0.0f;
-    for (int i = 0; i < n; ++i) tMax = std::max(tMax, rh.hit.geomID[i] == kInvalidId ? INFINITY : rh.ray.tfar[i]);
+    for (int i = 0; i < n; ++i)
+        tMax = std::max(tMax, rh.hit.geomID[i] == kInvalidId ? INFINITY : rh.ray.tfar[i]);
     t1 = std::min(t1, tMax); // what marchInterval does with tMax
     if (!(t0 < t1)) return;
     March m = marchSpan(org, dir, t0, t1, time, marchPixel, true);

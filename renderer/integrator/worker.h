@@ -85,7 +85,8 @@ struct Worker {
     }
     /// Adds n lanes' colours (SoA) to their samples' radiance.
     void addToSlots(const uint16_t* slots, const float* r, const float* g, const float* b, int n) {
-        for (int i = 0; i < n; ++i) radiance[slots[i]] += glm::vec3(r[i], g[i], b[i]);
+        for (int i = 0; i < n; ++i)
+            radiance[slots[i]] += glm::vec3(r[i], g[i], b[i]);
     }
     void count(RayType t, int active) {
         stats.rays[size_t(t)] += uint64_t(active);
@@ -99,11 +100,13 @@ struct Worker {
     void applyAerial(glm::vec3 dir, float t, PathState& state, glm::vec3& acc) const;
     /// Geometry's shadow on the media: for each light, whether the march's visibility points see it
     /// (one shadow packet per light, or single rays in naive mode).
-    void marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, bool packet, float* vis);
+    void marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, bool packet,
+                         float* vis);
     /// Marches one volume ray from org along dir up to tMax (jittered by `pixel` and the frame).
     March marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm::ivec2 pixel, bool packet);
     /// Marches one volume ray over [t0, t1] (marchInterval's span, t0 < t1).
-    March marchSpan(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, glm::ivec2 pixel, bool packet);
+    March marchSpan(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, glm::ivec2 pixel,
+                    bool packet);
     /// The packet's volume ray, composited into every lane at its own hit distance (the whole march
     /// for lanes that miss): the in-scattered light is added now, the transmittance scales the path.
     void marchPacket(const RayHit16& rh, PathState* states, const uint16_t* slots, int n);
@@ -124,7 +127,8 @@ struct Worker {
     // --- naive per-ray twin (naive/recursion.cpp) --------------------------------------------
 
     /// One ray at a time, recursion per ray.
-    void traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, const PathState& st, glm::vec3& acc);
+    void traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, const PathState& st,
+                  glm::vec3& acc);
     /// Runs f, timing it as a query of type t when single rays are timed.
     template <class F> void timeSingle(RayType t, F&& f) {
         if (!timedSingle) return f();

@@ -22,8 +22,8 @@ namespace drt {
 /// Density (solid angle) of the folded glossy lobe at direction w above the surface: the Phong
 /// lobe of exponent n around the unit mirror direction m, plus its part below the surface that
 /// glossLane folds onto w (the lobe at w mirrored in the tangent plane of unit normal g).
-__attribute__((always_inline)) inline float foldedLobePdf(float wx, float wy, float wz, float mx, float my, float mz,
-                                                          float gx, float gy, float gz, float n) {
+__attribute__((always_inline)) inline float foldedLobePdf(float wx, float wy, float wz, float mx, float my,
+                                                          float mz, float gx, float gy, float gz, float n) {
     float wg = wx * gx + wy * gy + wz * gz;
     float c1 = wx * mx + wy * my + wz * mz;
     float c2 = c1 - 2.0f * wg * (gx * mx + gy * my + gz * mz); // (w - 2 (w.g) g) . m
@@ -38,9 +38,9 @@ __attribute__((always_inline)) inline float foldedLobePdf(float wx, float wy, fl
 /// Spec = false: the caller knows ks = 0 (the highlight term is exactly zero then, so skipping it
 /// gives the same bits).
 template <bool Spec = true>
-__attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, float wdotd, float kdR, float kdG,
-                                                       float kdB, float ksR, float ksG, float ksB, float phongN,
-                                                       float rfR, float rfG, float rfB) {
+__attribute__((always_inline)) inline Rgb surfaceBrdf(float cosX, float ndotd, float wdotd, float kdR,
+                                                      float kdG, float kdB, float ksR, float ksG, float ksB,
+                                                      float phongN, float rfR, float rfG, float rfB) {
     float spec = 0.0f;
     if constexpr (Spec) {
         float ca = wdotd - 2.0f * cosX * ndotd;
@@ -63,9 +63,10 @@ struct GlossLane {
     int32_t ok;
 };
 
-__attribute__((always_inline)) inline GlossLane glossLane(float nx, float ny, float nz, float gx, float gy, float gz, float dx, float dy, float dz,
-                           float wR, float wG, float wB, float rfR, float rfG, float rfB, float glossN, float su,
-                           float sv) {
+__attribute__((always_inline)) inline GlossLane glossLane(float nx, float ny, float nz, float gx, float gy,
+                                                          float gz, float dx, float dy, float dz, float wR,
+                                                          float wG, float wB, float rfR, float rfG, float rfB,
+                                                          float glossN, float su, float sv) {
     float ndotd = nx * dx + ny * dy + nz * dz;
     glm::vec3 m(dx - 2.0f * ndotd * nx, dy - 2.0f * ndotd * ny, dz - 2.0f * ndotd * nz);
     glm::vec3 w = m * (1.0f / std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z));
@@ -84,7 +85,9 @@ __attribute__((always_inline)) inline GlossLane glossLane(float nx, float ny, fl
     // the lobe keeps all its energy at grazing angles and low exponents: the weight stays F.
     float below = o.x * gx + o.y * gy + o.z * gz;
     float fold = below < 0.0f ? -2.0f * below : 0.0f;
-    o.x += fold * gx; o.y += fold * gy; o.z += fold * gz;
+    o.x += fold * gx;
+    o.y += fold * gy;
+    o.z += fold * gz;
     o.pdf = glossy ? foldedLobePdf(o.x, o.y, o.z, w.x, w.y, w.z, gx, gy, gz, glossN) : 0.0f;
     int32_t reflects = (rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f);
     int32_t strong = (o.r >= kMinWeight) | (o.g >= kMinWeight) | (o.b >= kMinWeight);

@@ -11,9 +11,13 @@ namespace drt {
 /// Throughput below which a path is dropped (its contribution is lost in the film's round-off).
 constexpr float kMinWeight = 1e-5f;
 
-inline float maxComponent(glm::vec3 v) { return std::max(v.x, std::max(v.y, v.z)); }
+inline float maxComponent(glm::vec3 v) {
+    return std::max(v.x, std::max(v.y, v.z));
+}
 
-inline glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) { return a * (1.0f - t) + b * t; }
+inline glm::vec3 lerpPoint(glm::vec3 a, glm::vec3 b, float t) {
+    return a * (1.0f - t) + b * t;
+}
 
 /// A colour as three lane values (kernels return it by value: it stays in registers).
 struct Rgb {
@@ -42,7 +46,8 @@ void layOutByWord(const std::vector<Record>& records, Word (&table)[Words][Colum
     for (size_t r = 0; r < records.size(); ++r) {
         Word w[Words];
         std::memcpy(w, &records[r], sizeof(w));
-        for (int k = 0; k < Words; ++k) table[k][r] = w[k];
+        for (int k = 0; k < Words; ++k)
+            table[k][r] = w[k];
     }
 }
 

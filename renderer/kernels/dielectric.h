@@ -19,8 +19,9 @@ struct DielectricSplit {
 /// nf facing it (`front`: it arrives from outside): total internal reflection reflects with
 /// probability 1; otherwise it reflects when split < reflectProbability and the weight is Schlick's
 /// R over that probability (1 - R over the rest when it refracts). Scalar: few lanes take it.
-inline DielectricSplit dielectricSplit(glm::vec3 weight, glm::vec3 dir, float t, glm::vec3 nf, bool front, float ior,
-                                       glm::vec3 absorption, float reflectProbability, float split) {
+inline DielectricSplit dielectricSplit(glm::vec3 weight, glm::vec3 dir, float t, glm::vec3 nf, bool front,
+                                       float ior, glm::vec3 absorption, float reflectProbability,
+                                       float split) {
     // Beer's law over the distance travelled inside (the ray is leaving through a back face).
     if (!front) weight *= glm::exp(-absorption * t);
     float eta = front ? 1.0f / ior : ior;

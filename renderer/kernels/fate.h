@@ -16,14 +16,16 @@ struct FateLane {
     int32_t environment, traced;
 };
 
-__attribute__((always_inline)) inline FateLane fateLane(int32_t ok, int32_t depth, int maxDepth, float rouletteWeight,
-                                                         float r, float g, float b, float roulette) {
+__attribute__((always_inline)) inline FateLane fateLane(int32_t ok, int32_t depth, int maxDepth,
+                                                        float rouletteWeight, float r, float g, float b,
+                                                        float roulette) {
     int32_t past = int32_t(depth + 1 > maxDepth);
     float w = throughput(r, g, b), q = w / rouletteWeight;
     int32_t weak = int32_t(w < rouletteWeight);
     int32_t survives = (weak ^ 1) | int32_t(roulette < q);
     bool divide = weak & (past ^ 1);
-    return {divide ? r / q : r, divide ? g / q : g, divide ? b / q : b, ok & past, ok & (past ^ 1) & survives};
+    return {divide ? r / q : r, divide ? g / q : g, divide ? b / q : b, ok & past,
+            ok & (past ^ 1) & survives};
 }
 
 } // namespace drt

@@ -12,7 +12,8 @@ float shutterDiameter(const Scene& scene) {
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const Mesh& m : scene.meshes)
         for (unsigned k = 0; k < m.timeSteps(); ++k)
-            for (const glm::vec3& p : m.stepPositions(k)) lo = glm::min(lo, p), hi = glm::max(hi, p);
+            for (const glm::vec3& p : m.stepPositions(k))
+                lo = glm::min(lo, p), hi = glm::max(hi, p);
     return lo.x <= hi.x ? glm::length(hi - lo) : 0.0f;
 }
 
@@ -43,7 +44,8 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
             eu = ev = glm::vec3(0.0f);
             e.misArea = 0.0f;
             e.lambert = 0.0f;
-            SpotRamp ramp = l.type == LightType::Spot ? SpotRamp::of(l.spotInner, l.spotOuter) : SpotRamp{0.0f, 1.0f};
+            SpotRamp ramp =
+                l.type == LightType::Spot ? SpotRamp::of(l.spotInner, l.spotOuter) : SpotRamp{0.0f, 1.0f};
             e.spotScale = ramp.scale;
             e.spotOffset = ramp.offset;
         }
@@ -59,11 +61,21 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
             e.spotScale = 0.0f;
             e.spotOffset = 1.0f;
         }
-        e.cx = c.x; e.cy = c.y; e.cz = c.z;
-        e.ux = eu.x; e.uy = eu.y; e.uz = eu.z;
-        e.vx = ev.x; e.vy = ev.y; e.vz = ev.z;
-        e.nx = l.normal.x; e.ny = l.normal.y; e.nz = l.normal.z;
-        e.ir = in.x; e.ig = in.y; e.ib = in.z;
+        e.cx = c.x;
+        e.cy = c.y;
+        e.cz = c.z;
+        e.ux = eu.x;
+        e.uy = eu.y;
+        e.uz = eu.z;
+        e.vx = ev.x;
+        e.vy = ev.y;
+        e.vz = ev.z;
+        e.nx = l.normal.x;
+        e.ny = l.normal.y;
+        e.nz = l.normal.z;
+        e.ir = in.x;
+        e.ig = in.y;
+        e.ib = in.z;
         e.pdf = float(p);
         rectsOnly = rectsOnly && e.follow == 0.0f && e.lambert > 0.0f;
         lights.push_back(e);

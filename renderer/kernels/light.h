@@ -19,16 +19,16 @@ namespace drt {
 struct LightSelection {
     struct Entry {
         float cx, cy, cz, ux, uy, uz, vx, vy, vz, nx, ny, nz; // centre, edges, unit normal
-        float ir, ig, ib, pdf;                               // intensity, probability of choice
-        float misArea;                                       // area reflection rays can hit (0: none)
-        float follow;                                        // 1: centre is relative to the shading point
-        float lambert;                                       // 1: cosine emitter (Rect); 0: spot ramp
-        float spotScale, spotOffset;                         // emission = clamp(cos * scale + offset, 0, 1)^2
+        float ir, ig, ib, pdf;                                // intensity, probability of choice
+        float misArea;                                        // area reflection rays can hit (0: none)
+        float follow;                                         // 1: centre is relative to the shading point
+        float lambert;                                        // 1: cosine emitter (Rect); 0: spot ramp
+        float spotScale, spotOffset; // emission = clamp(cos * scale + offset, 0, 1)^2
     };
     static constexpr int kEntryWords = 21;
     static_assert(sizeof(Entry) == kEntryWords * sizeof(float), "an Entry is its floats");
     static constexpr int kTabled = 16; // lights the word table holds
-    std::vector<float> cdf; // cdf[i] = P(light <= i); last entry 1
+    std::vector<float> cdf;            // cdf[i] = P(light <= i); last entry 1
     std::vector<Entry> lights;
     /// Up to 16 lights' entries as columns, one 16-lane array per field (light l's value of a field
     /// at its column's [l]): a packet's lanes take their lights' parameters by one permute per field.
@@ -39,16 +39,18 @@ struct LightSelection {
         alignas(64) float follow[kTabled], lambert[kTabled], spotScale[kTabled], spotOffset[kTabled];
         /// The entry in lane i (the fields in Entry's order).
         Entry at(int i) const {
-            return {cx[i],  cy[i],  cz[i],  ux[i],      uy[i],       uz[i],      vx[i],
-                    vy[i],  vz[i],  nx[i],  ny[i],      nz[i],       ir[i],      ig[i],
-                    ib[i],  pdf[i], misArea[i], follow[i], lambert[i], spotScale[i], spotOffset[i]};
+            return {cx[i], cy[i],  cz[i],      ux[i],     uy[i],      uz[i],        vx[i],
+                    vy[i], vz[i],  nx[i],      ny[i],     nz[i],      ir[i],        ig[i],
+                    ib[i], pdf[i], misArea[i], follow[i], lambert[i], spotScale[i], spotOffset[i]};
         }
-        float (&field(int w))[kTabled] { return reinterpret_cast<float (*)[kTabled]>(this)[w]; }
-        const float (&field(int w) const)[kTabled] { return reinterpret_cast<const float (*)[kTabled]>(this)[w]; }
+        float (&field(int w))[kTabled] { return reinterpret_cast<float(*)[kTabled]>(this)[w]; }
+        const float (&field(int w) const)[kTabled] {
+            return reinterpret_cast<const float(*)[kTabled]>(this)[w];
+        }
     };
     static_assert(sizeof(Columns) == kEntryWords * kTabled * sizeof(float), "a column per Entry field");
     std::vector<Columns> table; // one element when there are at most kTabled lights, else empty
-    bool rectsOnly = true; // every light a rectangle (shading skips the distant and spot terms)
+    bool rectsOnly = true;      // every light a rectangle (shading skips the distant and spot terms)
     /// The scene's lights, with the diameter of the scene's bounds over the whole shutter (it sizes
     /// distant lights; shutterDiameter when not given).
     explicit LightSelection(const Scene& scene);
@@ -56,7 +58,8 @@ struct LightSelection {
     /// The light that u in [0,1) picks (inverting the cdf).
     uint32_t pick(float u) const {
         uint32_t i = 0;
-        while (i + 1 < cdf.size() && u >= cdf[i]) ++i;
+        while (i + 1 < cdf.size() && u >= cdf[i])
+            ++i;
         return i;
     }
 };
@@ -77,10 +80,11 @@ struct LightLane {
 /// true: every light is a rectangle (centre not following the hit, cosine emission). Each only skips
 /// terms that are exactly zero or selects that go one way, so every variant gives the full one's values.
 template <bool Spec = true, bool Gloss = true, bool Rects = false>
-__attribute__((always_inline)) inline LightLane lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz,
-                           float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
-                           float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB,
-                           float glossN, const LightSelection::Entry& l, float su, float sv) {
+__attribute__((always_inline)) inline LightLane
+lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz, float dx,
+          float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB, float ksR,
+          float ksG, float ksB, float phongN, float rfR, float rfG, float rfB, float glossN,
+          const LightSelection::Entry& l, float su, float sv) {
     float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
     float yx, yy, yz;
     if constexpr (Rects) {
@@ -98,7 +102,8 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     float cosL = -(l.nx * wx + l.ny * wy + l.nz * wz);
     float cosG = gx * wx + gy * wy + gz * wz;
     float ndotd = nx * dx + ny * dy + nz * dz;
-    Rgb f = surfaceBrdf<Spec>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN, rfR, rfG, rfB);
+    Rgb f = surfaceBrdf<Spec>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN,
+                              rfR, rfG, rfB);
     // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity; a point
     // light's emission follows its spot ramp instead of cosL (1 for an isotropic one).
     float emit = cosL;
@@ -124,19 +129,24 @@ __attribute__((always_inline)) inline LightLane lightLane(float px, float py, fl
     o.r = wR * (f.r + schlick(cosO, rfR) * g) * l.ir * k;
     o.g = wG * (f.g + schlick(cosO, rfG) * g) * l.ig * k;
     o.b = wB * (f.b + schlick(cosO, rfB) * g) * l.ib * k;
-    o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (emit > 0.0f) & (cosG > 0.0f) & ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
+    o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (emit > 0.0f) & (cosG > 0.0f) &
+           ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
     glm::vec3 so = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
     glm::vec3 se = offsetRayOrigin({px, py, pz}, {gx, gy, gz});
-    o.ox = so.x; o.oy = so.y; o.oz = so.z;
-    o.dx = se.x - so.x; o.dy = se.y - so.y; o.dz = se.z - so.z;
+    o.ox = so.x;
+    o.oy = so.y;
+    o.oz = so.z;
+    o.dx = se.x - so.x;
+    o.dy = se.y - so.y;
+    o.dz = se.z - so.z;
     return o;
 }
-
 
 /// The light a choice sample u picks (inverting the cdf).
 inline uint32_t pickLight(const LightSelection& L, float u) {
     uint32_t li = 0;
-    for (size_t j = 0; j + 1 < L.cdf.size(); ++j) li += u >= L.cdf[j] ? 1u : 0u;
+    for (size_t j = 0; j + 1 < L.cdf.size(); ++j)
+        li += u >= L.cdf[j] ? 1u : 0u;
     return li;
 }
 
@@ -145,7 +155,8 @@ inline uint32_t pickLight(const LightSelection& L, float u) {
 inline void pickLights(const LightSelection& L, const float* u, int n, uint32_t* light) {
     for (size_t j = 0; j + 1 < L.cdf.size(); ++j) {
         float c = L.cdf[j];
-        for (int i = 0; i < n; ++i) light[i] += u[i] >= c ? 1u : 0u;
+        for (int i = 0; i < n; ++i)
+            light[i] += u[i] >= c ? 1u : 0u;
     }
 }
 

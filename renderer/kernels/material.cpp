@@ -14,7 +14,8 @@ std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials
         r.special = m.textured() || maxComponent(m.emission) > 0.0f || m.dielectric;
         r.surface = m.dielectric ? 2 : 1;
         if (!m.dielectric) {
-            for (int c = 0; c < 3; ++c) r.kd[c] = m.diffuse[c], r.ks[c] = m.specular[c], r.rf[c] = m.reflect[c];
+            for (int c = 0; c < 3; ++c)
+                r.kd[c] = m.diffuse[c], r.ks[c] = m.specular[c], r.rf[c] = m.reflect[c];
             r.phongN = m.phongExponent;
             r.glossN = m.glossExponent;
             r.lit = lightSampled(m);
@@ -47,7 +48,8 @@ glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {
             float s = std::sqrt(1.0f - c * c);
             glm::vec3 wi(s * std::cos(phi), s * std::sin(phi), c);
             Rgb f = surfaceBrdf(c, d.z, glm::dot(wi, d), m.diffuse.x, m.diffuse.y, m.diffuse.z, m.specular.x,
-                                m.specular.y, m.specular.z, m.phongExponent, m.reflect.x, m.reflect.y, m.reflect.z);
+                                m.specular.y, m.specular.z, m.phongExponent, m.reflect.x, m.reflect.y,
+                                m.reflect.z);
             double w = double(c) * 2.0 * double(kPi) / double(n * n);
             sum[0] += f.r * w;
             sum[1] += f.g * w;
@@ -55,7 +57,8 @@ glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {
         }
     // The reflection ray carries F, the whole lobe (samples below the surface are folded back).
     glm::vec3 refl(0.0f);
-    if (m.reflects()) refl = {schlick(cosO, m.reflect.x), schlick(cosO, m.reflect.y), schlick(cosO, m.reflect.z)};
+    if (m.reflects())
+        refl = {schlick(cosO, m.reflect.x), schlick(cosO, m.reflect.y), schlick(cosO, m.reflect.z)};
     return glm::vec3(float(sum[0]), float(sum[1]), float(sum[2])) + refl;
 }
 

@@ -16,8 +16,8 @@ namespace drt {
 struct ShadeMaterial {
     float kd[3], ks[3], rf[3], phongN, glossN; // zero (phongN 1) unless a plain surface
     int32_t surface;                           // 0: a miss, 1: a plain surface, 2: a dielectric
-    int32_t lit, reflects, glossy;             // plain surfaces: light sampling evaluates it, it reflects, with a lobe
-    int32_t special;                           // textured, emitting or dielectric
+    int32_t lit, reflects, glossy; // plain surfaces: light sampling evaluates it, it reflects, with a lobe
+    int32_t special;               // textured, emitting or dielectric
 };
 std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials);
 

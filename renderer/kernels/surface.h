@@ -32,7 +32,8 @@ inline void cornerNormalsOf(const Mesh& mesh, uint32_t primID, glm::vec3& n0, gl
 /// or zero for a mesh without normals: the per-lane loads of shading.
 /// Kept out of line: its products and sums then fuse into FMAs the same way for every caller (inlined
 /// into one caller, the vectoriser fused another product of the same sum and the last bit moved).
-__attribute__((noinline)) inline glm::vec3 fetchVertexNormal(const Mesh& mesh, uint32_t primID, float u, float v, float time) {
+__attribute__((noinline)) inline glm::vec3 fetchVertexNormal(const Mesh& mesh, uint32_t primID, float u,
+                                                             float v, float time) {
     if (mesh.normals.empty()) return glm::vec3(0.0f);
     if (mesh.normalsClose.empty() || !(time > 0.0f)) {
         glm::vec3 n0, n1, n2;
@@ -40,7 +41,9 @@ __attribute__((noinline)) inline glm::vec3 fetchVertexNormal(const Mesh& mesh, u
         return n0 * (1.0f - u - v) + n1 * u + n2 * v;
     }
     const glm::uvec3 tri = mesh.triangles[primID];
-    auto at = [&](const std::vector<glm::vec3>& n) { return n[tri.x] * (1.0f - u - v) + n[tri.y] * u + n[tri.z] * v; };
+    auto at = [&](const std::vector<glm::vec3>& n) {
+        return n[tri.x] * (1.0f - u - v) + n[tri.y] * u + n[tri.z] * v;
+    };
     // Between the two time steps around the ray's time, as Embree interpolates the positions.
     unsigned last = mesh.timeSteps() - 1;
     float f = std::min(time, 1.0f) * float(last);
@@ -57,38 +60,49 @@ struct LaneFrame {
 };
 
 __attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, float dz, float ngx, float ngy,
-                                                           float ngz, float snx, float sny, float snz) {
+                                                          float ngz, float snx, float sny, float snz) {
     float ngLen = std::sqrt(ngx * ngx + ngy * ngy + ngz * ngz);
     bool degenerate = !(ngLen > 0.0f);
     float inv = 1.0f / (degenerate ? 1.0f : ngLen);
-    float gx = degenerate ? -dx : ngx * inv, gy = degenerate ? -dy : ngy * inv, gz = degenerate ? -dz : ngz * inv;
+    float gx = degenerate ? -dx : ngx * inv, gy = degenerate ? -dy : ngy * inv,
+          gz = degenerate ? -dz : ngz * inv;
     float len = std::sqrt(snx * snx + sny * sny + snz * snz);
     bool hasNormal = (len > 0.0f) & (len <= 3.4e38f); // finite and non-zero
     float invLen = 1.0f / (hasNormal ? len : 1.0f);
-    float nx = hasNormal ? snx * invLen : gx, ny = hasNormal ? sny * invLen : gy, nz = hasNormal ? snz * invLen : gz;
+    float nx = hasNormal ? snx * invLen : gx, ny = hasNormal ? sny * invLen : gy,
+          nz = hasNormal ? snz * invLen : gz;
     // The geometric normal on the side the shading normal faces.
     bool flip = hasNormal & (nx * gx + ny * gy + nz * gz < 0.0f);
-    gx = flip ? -gx : gx; gy = flip ? -gy : gy; gz = flip ? -gz : gz;
+    gx = flip ? -gx : gx;
+    gy = flip ? -gy : gy;
+    gz = flip ? -gz : gz;
     bool front = dx * gx + dy * gy + dz * gz < 0.0f;
     float sgn = front ? 1.0f : -1.0f;
     LaneFrame f;
-    f.nx = nx * sgn; f.ny = ny * sgn; f.nz = nz * sgn;
-    f.gx = gx * sgn; f.gy = gy * sgn; f.gz = gz * sgn;
+    f.nx = nx * sgn;
+    f.ny = ny * sgn;
+    f.nz = nz * sgn;
+    f.gx = gx * sgn;
+    f.gy = gy * sgn;
+    f.gz = gz * sgn;
     // A shading normal on the far side of the surface falls back to the geometric one.
     bool below = f.nx * f.gx + f.ny * f.gy + f.nz * f.gz <= 0.0f;
-    f.nx = below ? f.gx : f.nx; f.ny = below ? f.gy : f.ny; f.nz = below ? f.gz : f.nz;
+    f.nx = below ? f.gx : f.nx;
+    f.ny = below ? f.gy : f.ny;
+    f.nz = below ? f.gz : f.nz;
     f.front = front;
     return f;
 }
 
 /// The hit point (org + t dir: the vertex arrays stay cold, and the few-ulp origin offset covers
 /// its rounding near the origin or far from it), normals and material of a ray's hit.
-inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float t, float time, uint32_t geomID,
-                         uint32_t primID, float u, float v, glm::vec3 ngRaw) {
+inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float t, float time,
+                         uint32_t geomID, uint32_t primID, float u, float v, glm::vec3 ngRaw) {
     const Mesh& mesh = scene.meshes[geomID];
     glm::vec3 sn = fetchVertexNormal(mesh, primID, u, v, time);
     LaneFrame f = laneFrame(dir.x, dir.y, dir.z, ngRaw.x, ngRaw.y, ngRaw.z, sn.x, sn.y, sn.z);
-    return {org + dir * t, {f.nx, f.ny, f.nz}, {f.gx, f.gy, f.gz}, f.front != 0, &scene.materials[mesh.material]};
+    return {
+        org + dir * t, {f.nx, f.ny, f.nz}, {f.gx, f.gy, f.gz}, f.front != 0, &scene.materials[mesh.material]};
 }
 
 /// A textured material's parameters at a hit: the base colour texture scales diffuse and (for
@@ -100,30 +114,33 @@ struct SurfaceColors {
 };
 
 /// `pixelSpread`: the angle between neighbouring samples' camera rays.
-inline SurfaceColors texturedColors(const Scene& scene, float pixelSpread, const Mesh& mesh, const Material& m,
-                                    uint32_t primID, float u, float v, float t) {
+inline SurfaceColors texturedColors(const Scene& scene, float pixelSpread, const Mesh& mesh,
+                                    const Material& m, uint32_t primID, float u, float v, float t) {
     SurfaceColors c{m.diffuse, m.reflect, m.emission};
     const TextureSet* textures = scene.textures.get();
     if (!textures || mesh.uvs.empty()) return c;
     const glm::uvec3 tri = mesh.triangles[primID];
     glm::vec2 uv = mesh.uvs[tri.x] * (1.0f - u - v) + mesh.uvs[tri.y] * u + mesh.uvs[tri.z] * v;
-    glm::vec3 e1 = mesh.positions[tri.y] - mesh.positions[tri.x], e2 = mesh.positions[tri.z] - mesh.positions[tri.x];
+    glm::vec3 e1 = mesh.positions[tri.y] - mesh.positions[tri.x],
+              e2 = mesh.positions[tri.z] - mesh.positions[tri.x];
     glm::vec2 t1 = mesh.uvs[tri.y] - mesh.uvs[tri.x], t2 = mesh.uvs[tri.z] - mesh.uvs[tri.x];
     float worldArea = glm::length(glm::cross(e1, e2));
     float uvArea = std::abs(t1.x * t2.y - t1.y * t2.x);
     float width = worldArea > 0.0f ? pixelSpread * t * std::sqrt(uvArea / worldArea) : 0.0f;
     if (m.baseColorTexture.used()) {
         const TextureRef& r = m.baseColorTexture;
-        glm::vec3 base = m.baseColor * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
+        glm::vec3 base =
+            m.baseColor * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
         c.diffuse = base * (1.0f - m.metallic);
-        if (m.metallic > 0.0f && m.reflects()) c.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, m.metallic);
+        if (m.metallic > 0.0f && m.reflects())
+            c.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, m.metallic);
     }
     if (m.emissiveTexture.used()) {
         const TextureRef& r = m.emissiveTexture;
-        c.emission = m.emission * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
+        c.emission =
+            m.emission * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
     }
     return c;
 }
-
 
 } // namespace drt

@@ -14,7 +14,8 @@ Camera::Camera(const CameraDesc& desc, int width, int height) : desc_(desc) {
     glm::vec3 c = glm::cross(forward_, up);
     if (!(glm::dot(c, c) > 1e-12f * glm::dot(up, up))) {
         glm::vec3 a = glm::abs(forward_);
-        up = a.y <= a.x && a.y <= a.z ? glm::vec3(0, 1, 0) : (a.z <= a.x ? glm::vec3(0, 0, 1) : glm::vec3(1, 0, 0));
+        up = a.y <= a.x && a.y <= a.z ? glm::vec3(0, 1, 0)
+                                      : (a.z <= a.x ? glm::vec3(0, 0, 1) : glm::vec3(1, 0, 0));
     }
     right_ = glm::normalize(glm::cross(forward_, up));
     up_ = glm::cross(right_, forward_);
@@ -28,7 +29,8 @@ Camera::Camera(const CameraDesc& desc, int width, int height) : desc_(desc) {
     shutterLength_ = desc.shutterClose - desc.shutterOpen;
 }
 
-void Camera::generatePinholeRay(glm::vec2 film, float timeU, glm::vec3& org, glm::vec3& dir, float& time) const {
+void Camera::generatePinholeRay(glm::vec2 film, float timeU, glm::vec3& org, glm::vec3& dir,
+                                float& time) const {
     org = desc_.position;
     glm::vec3 v = filmDirection(film);
     float inv = 1.0f / std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);

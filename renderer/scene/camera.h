@@ -16,7 +16,8 @@ class Camera {
     /// Ray through image position `film` (pixels, y down) from lens sample `lens` in [0,1)^2,
     /// at shutter sample `timeU` in [0,1). `dir` is unit length. Inline, with plain float arithmetic,
     /// so a loop over a packet's lanes vectorises and gives the same bits as one call.
-    void generateRay(glm::vec2 film, glm::vec2 lens, float timeU, glm::vec3& org, glm::vec3& dir, float& time) const {
+    void generateRay(glm::vec2 film, glm::vec2 lens, float timeU, glm::vec3& org, glm::vec3& dir,
+                     float& time) const {
         glm::vec3 d = filmDirection(film);
         // Lens point on a disc of radius aperture/2 (paper 3.1: theta = 2 pi u0, r = a sqrt(u1) / 2).
         float s, c;

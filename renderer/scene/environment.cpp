@@ -5,8 +5,8 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
-#include "renderer/scene/scene.h"
 #include "common/error.h"
+#include "renderer/scene/scene.h"
 #include "sampling/warps.h"
 
 namespace drt {
@@ -14,13 +14,14 @@ namespace drt {
 namespace {
 constexpr int kPrefilteredWidth = 128; // lat-long resolution after the box prefilter
 constexpr int kSkyWidth = 256;         // lat-long resolution of the analytic sky
-}
+} // namespace
 
 void loadEnvironmentMap(Environment& env, const std::string& baseDir) {
     std::filesystem::path p(env.mapPath);
     if (p.is_relative() && !baseDir.empty()) p = std::filesystem::path(baseDir) / p;
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) throw Error(p.string(), "environment map is not a readable file");
+    if (!std::filesystem::is_regular_file(p, ec))
+        throw Error(p.string(), "environment map is not a readable file");
     OIIO::ImageBuf src(p.string());
     if (!src.read(0, 0, true, OIIO::TypeDesc::FLOAT))
         throw Error(p.string(), "cannot read environment map: " + src.geterror());

@@ -18,12 +18,12 @@ struct MatrixKey {
 /// linearly between neighbouring time steps with each ray's time.
 struct Mesh {
     std::string name;
-    std::vector<glm::vec3> positions;       // at shutter open (or always, when static)
-    std::vector<glm::vec3> positionsClose;  // at shutter close; empty for static meshes
-    std::vector<glm::vec3> normals;         // per-vertex shading normals (optional)
-    std::vector<glm::vec3> normalsClose;    // per-vertex normals at shutter close (moving meshes)
+    std::vector<glm::vec3> positions;      // at shutter open (or always, when static)
+    std::vector<glm::vec3> positionsClose; // at shutter close; empty for static meshes
+    std::vector<glm::vec3> normals;        // per-vertex shading normals (optional)
+    std::vector<glm::vec3> normalsClose;   // per-vertex normals at shutter close (moving meshes)
     std::vector<std::vector<glm::vec3>> positionsInner, normalsInner; // time steps strictly between
-    std::vector<glm::vec2> uvs;             // per-vertex texture coordinates (optional)
+    std::vector<glm::vec2> uvs; // per-vertex texture coordinates (optional)
     std::vector<glm::uvec3> triangles;
     /// Per triangle, its three corners' vertex normals (3 per triangle, in triangle order): a hit
     /// reads one place instead of an index and three vertices. Only static meshes with normals

@@ -5,23 +5,30 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "renderer/scene/shapes.h"
 #include "common/error.h"
+#include "renderer/scene/shapes.h"
 #include "sampling/warps.h"
 
 namespace drt {
 
-glm::vec3 Light::edgeU() const { return Frame::aroundDirection(normal).u * size.x; }
-glm::vec3 Light::edgeV() const { return Frame::aroundDirection(normal).v * size.y; }
+glm::vec3 Light::edgeU() const {
+    return Frame::aroundDirection(normal).u * size.x;
+}
+glm::vec3 Light::edgeV() const {
+    return Frame::aroundDirection(normal).v * size.y;
+}
 
 float Light::power(float sceneRadius) const {
     float lum = std::max(0.0f, 0.2126f * intensity.x + 0.7152f * intensity.y + 0.0722f * intensity.z);
     switch (type) {
-    case LightType::Rect: return kPi * lum; // one-sided Lambertian
-    case LightType::Point: return 4.0f * kPi * lum;
+    case LightType::Rect:
+        return kPi * lum; // one-sided Lambertian
+    case LightType::Point:
+        return 4.0f * kPi * lum;
     case LightType::Spot: // the cone out to the middle of its ramp
         return 2.0f * kPi * (1.0f - std::cos(0.5f * (spotInner + spotOuter))) * lum;
-    case LightType::Distant: return kPi * sceneRadius * sceneRadius * lum; // what falls on the scene
+    case LightType::Distant:
+        return kPi * sceneRadius * sceneRadius * lum; // what falls on the scene
     }
     return lum;
 }
@@ -33,7 +40,8 @@ SpotRamp SpotRamp::of(float inner, float outer) {
 }
 
 glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale) {
-    return glm::translate(glm::mat4(1.0f), translate) * glm::mat4_cast(rotate) * glm::scale(glm::mat4(1.0f), scale);
+    return glm::translate(glm::mat4(1.0f), translate) * glm::mat4_cast(rotate) *
+           glm::scale(glm::mat4(1.0f), scale);
 }
 
 namespace {
@@ -65,7 +73,8 @@ Pose interpolatePose(const MatrixKey& a, const MatrixKey& b, float t) {
 
 /// Index of the key pair around `frame` (keys.size() >= 2) and the fraction between them.
 size_t keyPair(const std::vector<MatrixKey>& keys, float frame, float& t) {
-    auto it = std::upper_bound(keys.begin(), keys.end(), frame, [](float f, const MatrixKey& k) { return f < k.frame; });
+    auto it = std::upper_bound(keys.begin(), keys.end(), frame,
+                               [](float f, const MatrixKey& k) { return f < k.frame; });
     size_t i = size_t(it - keys.begin()) - 1;
     t = (frame - keys[i].frame) / std::max(keys[i + 1].frame - keys[i].frame, 1e-6f);
     return i;
@@ -101,9 +110,11 @@ float animationTurn(const std::vector<MatrixKey>& keys, float from, float to) {
 
 namespace {
 
-void transformInto(const Mesh& m, const glm::mat4& world, std::vector<glm::vec3>& pos, std::vector<glm::vec3>& nrm) {
+void transformInto(const Mesh& m, const glm::mat4& world, std::vector<glm::vec3>& pos,
+                   std::vector<glm::vec3>& nrm) {
     pos.resize(m.basePositions.size());
-    for (size_t i = 0; i < pos.size(); ++i) pos[i] = glm::vec3(world * glm::vec4(m.basePositions[i], 1.0f));
+    for (size_t i = 0; i < pos.size(); ++i)
+        pos[i] = glm::vec3(world * glm::vec4(m.basePositions[i], 1.0f));
     glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(world)));
     nrm.resize(m.baseNormals.size());
     for (size_t i = 0; i < nrm.size(); ++i) {
@@ -125,7 +136,8 @@ void Scene::setFrame(float frameToPose) {
         // Turning motion gets time steps in between, at most kMaxStepTurn apart, so that Embree's
         // linear interpolation between steps follows arcs (a chord of 10 degrees is 0.4% short).
         float turn = animationTurn(m.animation, frame, close);
-        size_t inner = std::min<size_t>(kMaxInnerSteps, size_t(std::ceil(turn / kMaxStepTurn)) - (turn > 0.0f ? 1 : 0));
+        size_t inner =
+            std::min<size_t>(kMaxInnerSteps, size_t(std::ceil(turn / kMaxStepTurn)) - (turn > 0.0f ? 1 : 0));
         m.positionsInner.resize(inner);
         m.normalsInner.resize(inner);
         for (size_t k = 0; k < inner; ++k) {
@@ -145,7 +157,8 @@ CameraDesc cameraAt(const CameraDesc& camera, float frame) {
     if (path.empty()) return c;
     // Keys interpolate linearly and hold past the ends.
     size_t k = 0;
-    while (k + 1 < path.size() && path[k + 1].frame <= frame) ++k;
+    while (k + 1 < path.size() && path[k + 1].frame <= frame)
+        ++k;
     CameraKey a = path[k], b = k + 1 < path.size() ? path[k + 1] : path[k];
     float t = b.frame > a.frame ? std::clamp((frame - a.frame) / (b.frame - a.frame), 0.0f, 1.0f) : 0.0f;
     c.position = glm::mix(a.position, b.position, t);
@@ -207,7 +220,8 @@ std::vector<std::string> Scene::features() const {
         f.push_back("point_lights");
     if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.type == LightType::Spot; }))
         f.push_back("spot_lights");
-    if (std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.type == LightType::Distant; }))
+    if (std::any_of(lights.begin(), lights.end(),
+                    [](const Light& l) { return l.type == LightType::Distant; }))
         f.push_back("distant_lights");
     if (std::any_of(materials.begin(), materials.end(), [](const Material& m) { return m.glossy(); }))
         f.push_back("gloss");
@@ -225,7 +239,8 @@ std::vector<std::string> Scene::features() const {
 
 Scene loadScene(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     Scene s = (ext == ".gltf" || ext == ".glb") ? loadGltfScene(path) : loadJsonScene(path);
     // No material reflects more than it receives: diffuse plus highlight at most 1 per channel
     // (reflection then takes its Schlick share of that, see surfaceBrdf in shading.cpp).
@@ -240,7 +255,8 @@ Scene loadScene(const std::string& path) {
     // A scene without triangles renders only its background: refused when it declared geometry
     // (the loaders name the file), said on stderr when it declared none.
     if (s.triangleCount(false) + s.triangleCount(true) == 0)
-        s.warnings.push_back(path + ": the scene has no objects; the image shows only the background and lights");
+        s.warnings.push_back(path +
+                             ": the scene has no objects; the image shows only the background and lights");
     if (!s.environment.mapPath.empty())
         loadEnvironmentMap(s.environment, std::filesystem::path(path).parent_path().string());
     if (s.hasSky) applySky(s);

@@ -19,15 +19,15 @@ namespace drt {
 /// dielectric with Beer's-law absorption. Only what the scenes use; no general BSDF.
 struct Material {
     std::string name;
-    glm::vec3 diffuse{0.0f};       // Lambertian albedo
-    glm::vec3 specular{0.0f};      // Phong highlight coefficient (lit by the light samples)
-    float phongExponent = 32.0f;   // exponent of the highlight
-    glm::vec3 reflect{0.0f};       // normal-incidence reflectance R0 of the reflection ray
-    float glossExponent = 0.0f;    // Phong-lobe exponent of the reflection; 0 = perfect mirror
-    bool dielectric = false;       // glass: reflect/refract split, no light sampling
-    float ior = 1.5f;              // index of refraction (dielectric)
-    glm::vec3 absorption{0.0f};    // Beer's-law coefficient per unit length inside (dielectric)
-    glm::vec3 emission{0.0f};      // emitted radiance from the front face
+    glm::vec3 diffuse{0.0f};     // Lambertian albedo
+    glm::vec3 specular{0.0f};    // Phong highlight coefficient (lit by the light samples)
+    float phongExponent = 32.0f; // exponent of the highlight
+    glm::vec3 reflect{0.0f};     // normal-incidence reflectance R0 of the reflection ray
+    float glossExponent = 0.0f;  // Phong-lobe exponent of the reflection; 0 = perfect mirror
+    bool dielectric = false;     // glass: reflect/refract split, no light sampling
+    float ior = 1.5f;            // index of refraction (dielectric)
+    glm::vec3 absorption{0.0f};  // Beer's-law coefficient per unit length inside (dielectric)
+    glm::vec3 emission{0.0f};    // emitted radiance from the front face
     // Textures (glTF): the base colour texture scales diffuse, and for metals the reflectance,
     // which shading recomputes from baseColor and metallic; the emissive one scales emission.
     TextureRef baseColorTexture, emissiveTexture;
@@ -66,10 +66,10 @@ struct Light {
     glm::vec3 normal{0.0f, -1.0f, 0.0f}; // unit
     glm::vec2 size{1.0f};                // Rect: side lengths along the frame's u and v
     glm::vec3 intensity{1.0f};
-    float spotInner = 0.0f;              // Spot: cone half-angles, radians (inner <= outer)
+    float spotInner = 0.0f; // Spot: cone half-angles, radians (inner <= outer)
     float spotOuter = 0.7853982f;
-    float angularDiameter = 0.0f;        // Distant: apparent size, radians (0: hard shadows)
-    bool visible = true; // Rect: adds an emitting quad to the scene (when the area is non-zero)
+    float angularDiameter = 0.0f; // Distant: apparent size, radians (0: hard shadows)
+    bool visible = true;          // Rect: adds an emitting quad to the scene (when the area is non-zero)
 
     glm::vec3 edgeU() const;
     glm::vec3 edgeV() const;
@@ -121,7 +121,7 @@ struct AnimationDesc {
 /// Radiance arriving from outside the scene: a constant colour or a prefiltered lat-long map.
 struct Environment {
     glm::vec3 color{0.0f};
-    std::string mapPath;             // empty: constant colour
+    std::string mapPath; // empty: constant colour
     float intensity = 1.0f;
     int mapWidth = 0, mapHeight = 0; // prefiltered map, filled by loadEnvironmentMap()
     std::vector<glm::vec3> map;
@@ -129,7 +129,7 @@ struct Environment {
 
 /// Everything a render needs, independent of Embree.
 struct Scene {
-    std::string source; // file it came from, for messages
+    std::string source;                // file it came from, for messages
     std::vector<std::string> warnings; // what a loader noticed but did not refuse (apps print them)
     CameraDesc camera;
     std::vector<Material> materials;
@@ -141,8 +141,8 @@ struct Scene {
     std::vector<VolumeDesc> volumes;      // participating media (primary rays march them)
     bool hasSky = false;                  // environment is the analytic sky (and the sun a light)
     SkyDesc sky;
-    int skySunLight = -1;                 // the light applySky added for the sun (-1: none)
-    float frame = 0.0f;                   // the frame setFrame posed (volumes drift with its time)
+    int skySunLight = -1; // the light applySky added for the sun (-1: none)
+    float frame = 0.0f;   // the frame setFrame posed (volumes drift with its time)
 
     /// Seconds into the animation at the middle of the current frame's shutter (volume motion).
     float seconds() const { return (frame + 0.5f * animation.shutter) / animation.fps; }

@@ -12,8 +12,8 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
-#include "renderer/scene/scene.h"
 #include "common/error.h"
+#include "renderer/scene/scene.h"
 #include "sampling/warps.h"
 
 namespace drt {
@@ -21,11 +21,16 @@ namespace drt {
 namespace {
 
 constexpr int kMaxNodeDepth = 256;
-const std::set<std::string> kSupportedRequired = {"KHR_materials_transmission", "KHR_materials_ior",
-                                                  "KHR_lights_punctual", "KHR_texture_transform",
-                                                  "KHR_materials_emissive_strength", "KHR_materials_specular"};
+const std::set<std::string> kSupportedRequired = {"KHR_materials_transmission",
+                                                  "KHR_materials_ior",
+                                                  "KHR_lights_punctual",
+                                                  "KHR_texture_transform",
+                                                  "KHR_materials_emissive_strength",
+                                                  "KHR_materials_specular"};
 
-float maxComponent(glm::vec3 v) { return std::max(v.x, std::max(v.y, v.z)); }
+float maxComponent(glm::vec3 v) {
+    return std::max(v.x, std::max(v.y, v.z));
+}
 
 // Images are not decoded by tinygltf: the encoded bytes of images given by URI (files, data URIs)
 // are kept for the textures that use them (TextureSet decodes those with OpenImageIO); images in
@@ -44,7 +49,9 @@ bool fileExists(const std::string& path, void*) {
     std::error_code ec;
     return std::filesystem::is_regular_file(path, ec);
 }
-std::string expandPath(const std::string& path, void*) { return path; }
+std::string expandPath(const std::string& path, void*) {
+    return path;
+}
 bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) {
@@ -64,7 +71,9 @@ bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std:
     }
     return true;
 }
-bool refuseWrite(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
+bool refuseWrite(std::string*, const std::string&, const std::vector<unsigned char>&, void*) {
+    return false;
+}
 
 } // namespace
 
@@ -72,14 +81,16 @@ std::vector<glm::uvec3> assembleTriangles(int mode, const std::vector<uint32_t>&
     std::vector<glm::uvec3> tris;
     size_t n = idx.size();
     if (mode == TINYGLTF_MODE_TRIANGLES) {
-        for (size_t i = 0; i + 2 < n; i += 3) tris.push_back({idx[i], idx[i + 1], idx[i + 2]});
+        for (size_t i = 0; i + 2 < n; i += 3)
+            tris.push_back({idx[i], idx[i + 1], idx[i + 2]});
     } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
         // Every other triangle swaps its first two vertices, so all keep the strip's winding.
         for (size_t i = 0; i + 2 < n; ++i)
             tris.push_back(i % 2 == 0 ? glm::uvec3(idx[i], idx[i + 1], idx[i + 2])
                                       : glm::uvec3(idx[i + 1], idx[i], idx[i + 2]));
     } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-        for (size_t i = 1; i + 1 < n; ++i) tris.push_back({idx[0], idx[i], idx[i + 1]});
+        for (size_t i = 1; i + 1 < n; ++i)
+            tris.push_back({idx[0], idx[i], idx[i + 1]});
     }
     // Degenerate triangles (repeated indices: strips use them to restart) are dropped.
     tris.erase(std::remove_if(tris.begin(), tris.end(),
@@ -113,7 +124,8 @@ class GltfReader {
         if (a.bufferView < 0 || size_t(a.bufferView) >= model_.bufferViews.size())
             fail(where + ": buffer view " + std::to_string(a.bufferView) + " out of range");
         const tinygltf::BufferView& bv = model_.bufferViews[size_t(a.bufferView)];
-        if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size()) fail(where + ": buffer out of range");
+        if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size())
+            fail(where + ": buffer out of range");
         const tinygltf::Buffer& buf = model_.buffers[size_t(bv.buffer)];
         int comps = tinygltf::GetNumComponentsInType(uint32_t(a.type));
         int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
@@ -154,7 +166,9 @@ class GltfReader {
         for (size_t i = 0; i < v.count; ++i) {
             const unsigned char* p = v.data + i * v.stride;
             switch (v.componentType) {
-            case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&out[i], p, 8); break;
+            case TINYGLTF_COMPONENT_TYPE_FLOAT:
+                std::memcpy(&out[i], p, 8);
+                break;
             case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
                 if (!a.normalized) fail(what + ": unsigned byte coordinates must be normalized");
                 out[i] = glm::vec2(p[0], p[1]) / 255.0f;
@@ -166,33 +180,42 @@ class GltfReader {
                 out[i] = glm::vec2(q[0], q[1]) / 65535.0f;
                 break;
             }
-            default: fail(what + ": expected float, unsigned byte or unsigned short components");
+            default:
+                fail(what + ": expected float, unsigned byte or unsigned short components");
             }
-            if (!std::isfinite(out[i].x) || !std::isfinite(out[i].y)) fail(what + ": NaN or Inf at element " + std::to_string(i));
+            if (!std::isfinite(out[i].x) || !std::isfinite(out[i].y))
+                fail(what + ": NaN or Inf at element " + std::to_string(i));
         }
         return out;
     }
 
     /// The TextureSet index of glTF image `index` (decoded once per colour encoding).
     int textureImage(int texture, bool srgb, const std::string& where) {
-        if (texture < 0 || size_t(texture) >= model_.textures.size()) fail(where + ": texture " + std::to_string(texture) + " out of range");
+        if (texture < 0 || size_t(texture) >= model_.textures.size())
+            fail(where + ": texture " + std::to_string(texture) + " out of range");
         const tinygltf::Texture& tex = model_.textures[size_t(texture)];
         int image = tex.source;
-        if (image < 0 || size_t(image) >= model_.images.size()) fail(where + ": texture " + std::to_string(texture) + " has no image");
+        if (image < 0 || size_t(image) >= model_.images.size())
+            fail(where + ": texture " + std::to_string(texture) + " has no image");
         auto key = std::make_pair(image, srgb);
         auto found = textureImages_.find(key);
         if (found != textureImages_.end()) return found->second;
         const tinygltf::Image& img = model_.images[size_t(image)];
-        std::string name = "image " + std::to_string(image) + (img.uri.empty() || img.uri.rfind("data:", 0) == 0 ? "" : " (" + img.uri + ")");
+        std::string name = "image " + std::to_string(image) +
+                           (img.uri.empty() || img.uri.rfind("data:", 0) == 0 ? "" : " (" + img.uri + ")");
         std::vector<unsigned char> bytes;
         if (img.bufferView >= 0) {
             // Bytes of a buffer view, checked against its buffer.
-            if (size_t(img.bufferView) >= model_.bufferViews.size()) fail(name + ": buffer view out of range");
+            if (size_t(img.bufferView) >= model_.bufferViews.size())
+                fail(name + ": buffer view out of range");
             const tinygltf::BufferView& bv = model_.bufferViews[size_t(img.bufferView)];
-            if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size()) fail(name + ": buffer out of range");
+            if (bv.buffer < 0 || size_t(bv.buffer) >= model_.buffers.size())
+                fail(name + ": buffer out of range");
             const std::vector<unsigned char>& buf = model_.buffers[size_t(bv.buffer)].data;
-            if (bv.byteOffset > buf.size() || bv.byteLength > buf.size() - bv.byteOffset) fail(name + ": buffer view exceeds its buffer");
-            bytes.assign(buf.begin() + std::ptrdiff_t(bv.byteOffset), buf.begin() + std::ptrdiff_t(bv.byteOffset + bv.byteLength));
+            if (bv.byteOffset > buf.size() || bv.byteLength > buf.size() - bv.byteOffset)
+                fail(name + ": buffer view exceeds its buffer");
+            bytes.assign(buf.begin() + std::ptrdiff_t(bv.byteOffset),
+                         buf.begin() + std::ptrdiff_t(bv.byteOffset + bv.byteLength));
         } else {
             auto kept = imageBytes_.find(image);
             if (kept == imageBytes_.end()) fail(name + ": cannot read the image");
@@ -204,8 +227,9 @@ class GltfReader {
             const tinygltf::Sampler& sm = model_.samplers[size_t(tex.sampler)];
             int modes[2] = {sm.wrapS, sm.wrapT};
             for (int k = 0; k < 2; ++k)
-                wrap[k] = modes[k] == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? TextureWrap::Clamp
-                          : modes[k] == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? TextureWrap::Mirror : TextureWrap::Repeat;
+                wrap[k] = modes[k] == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE     ? TextureWrap::Clamp
+                          : modes[k] == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? TextureWrap::Mirror
+                                                                              : TextureWrap::Repeat;
         }
         if (!scene_.textures) scene_.textures = std::make_shared<TextureSet>();
         int index = scene_.textures->add(path_, name, bytes, srgb, wrap[0], wrap[1]);
@@ -226,19 +250,23 @@ class GltfReader {
             float rotation = 0.0f;
             auto vec2 = [&](const char* key, glm::vec2& out) {
                 if (v.Has(key) && v.Get(key).ArrayLen() == 2)
-                    out = {float(v.Get(key).Get(0).GetNumberAsDouble()), float(v.Get(key).Get(1).GetNumberAsDouble())};
+                    out = {float(v.Get(key).Get(0).GetNumberAsDouble()),
+                           float(v.Get(key).Get(1).GetNumberAsDouble())};
             };
             vec2("offset", offset);
             vec2("scale", scale);
             if (v.Has("rotation")) rotation = float(v.Get("rotation").GetNumberAsDouble());
             if (v.Has("texCoord")) texCoord = v.Get("texCoord").GetNumberAsInt();
-            if (!std::isfinite(offset.x + offset.y + scale.x + scale.y + rotation)) fail(where + ": NaN or Inf in KHR_texture_transform");
+            if (!std::isfinite(offset.x + offset.y + scale.x + scale.y + rotation))
+                fail(where + ": NaN or Inf in KHR_texture_transform");
             // uv' = T * R * S * uv, R = [cos sin; -sin cos] (the extension's matrix).
             float c = std::cos(rotation), sn = std::sin(rotation);
             ref.row0 = {c * scale.x, sn * scale.y, offset.x};
             ref.row1 = {-sn * scale.x, c * scale.y, offset.y};
         }
-        if (texCoord != 0) note("texture coordinate sets other than TEXCOORD_0 (" + where + " and any others use TEXCOORD_0)");
+        if (texCoord != 0)
+            note("texture coordinate sets other than TEXCOORD_0 (" + where +
+                 " and any others use TEXCOORD_0)");
         return ref;
     }
 
@@ -249,13 +277,24 @@ class GltfReader {
         for (size_t i = 0; i < v.count; ++i) {
             const unsigned char* p = v.data + i * v.stride;
             switch (v.componentType) {
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = *p; break;
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t s; std::memcpy(&s, p, 2); out[i] = s; break; }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&out[i], p, 4); break;
-            default: fail("indices: expected unsigned byte, short or int");
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                out[i] = *p;
+                break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                uint16_t s;
+                std::memcpy(&s, p, 2);
+                out[i] = s;
+                break;
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+                std::memcpy(&out[i], p, 4);
+                break;
+            default:
+                fail("indices: expected unsigned byte, short or int");
             }
             if (out[i] >= vertexCount)
-                fail("indices: index " + std::to_string(out[i]) + " out of range of " + std::to_string(vertexCount) + " vertices");
+                fail("indices: index " + std::to_string(out[i]) + " out of range of " +
+                     std::to_string(vertexCount) + " vertices");
         }
         return out;
     }
@@ -263,25 +302,32 @@ class GltfReader {
     glm::mat4 localMatrix(const tinygltf::Node& n, int index) const {
         glm::mat4 m(1.0f);
         if (n.matrix.size() == 16) {
-            for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = float(n.matrix[size_t(i)]);
+            for (int i = 0; i < 16; ++i)
+                glm::value_ptr(m)[i] = float(n.matrix[size_t(i)]);
         } else {
             glm::vec3 t(0.0f), s(1.0f);
             glm::quat r(1.0f, 0.0f, 0.0f, 0.0f);
-            if (n.translation.size() == 3) t = {float(n.translation[0]), float(n.translation[1]), float(n.translation[2])};
+            if (n.translation.size() == 3)
+                t = {float(n.translation[0]), float(n.translation[1]), float(n.translation[2])};
             if (n.scale.size() == 3) s = {float(n.scale[0]), float(n.scale[1]), float(n.scale[2])};
             if (n.rotation.size() == 4)
-                r = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
-            m = glm::translate(glm::mat4(1.0f), t) * glm::mat4_cast(glm::normalize(r)) * glm::scale(glm::mat4(1.0f), s);
+                r = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]),
+                              float(n.rotation[2]));
+            m = glm::translate(glm::mat4(1.0f), t) * glm::mat4_cast(glm::normalize(r)) *
+                glm::scale(glm::mat4(1.0f), s);
         }
         for (int i = 0; i < 16; ++i)
-            if (!std::isfinite(glm::value_ptr(m)[i])) fail("node " + std::to_string(index) + ": NaN or Inf in its transform");
+            if (!std::isfinite(glm::value_ptr(m)[i]))
+                fail("node " + std::to_string(index) + ": NaN or Inf in its transform");
         float det = glm::determinant(glm::mat3(m));
         if (!(std::abs(det) > 1e-20f)) fail("node " + std::to_string(index) + ": singular transform");
         return m;
     }
 
-    void visit(int index, const glm::mat4& parent, std::vector<int>& chain, std::vector<bool>& onPath, int depth) {
-        if (index < 0 || size_t(index) >= model_.nodes.size()) fail("node " + std::to_string(index) + " out of range");
+    void visit(int index, const glm::mat4& parent, std::vector<int>& chain, std::vector<bool>& onPath,
+               int depth) {
+        if (index < 0 || size_t(index) >= model_.nodes.size())
+            fail("node " + std::to_string(index) + " out of range");
         if (onPath[size_t(index)]) fail("node " + std::to_string(index) + ": cycle in the node graph");
         if (depth > kMaxNodeDepth) fail("node graph deeper than " + std::to_string(kMaxNodeDepth));
         onPath[size_t(index)] = true;
@@ -289,28 +335,36 @@ class GltfReader {
         const tinygltf::Node& n = model_.nodes[size_t(index)];
         glm::mat4 world = parent * localMatrix(n, index);
         size_t before = scene_.meshes.size();
-        if (n.skin >= 0) note("skins (node " + std::to_string(index) + " and any others render in their bind pose)");
-        if (n.mesh >= 0) addMesh(n.mesh, world);
-        else if (n.mesh < -1) fail("node " + std::to_string(index) + ": mesh out of range");
+        if (n.skin >= 0)
+            note("skins (node " + std::to_string(index) + " and any others render in their bind pose)");
+        if (n.mesh >= 0)
+            addMesh(n.mesh, world);
+        else if (n.mesh < -1)
+            fail("node " + std::to_string(index) + ": mesh out of range");
         // Meshes under animated nodes get one world matrix per frame of the animation.
-        bool animatedChain = std::any_of(chain.begin(), chain.end(), [&](int c) { return animatedNodes_.count(c) > 0; });
+        bool animatedChain =
+            std::any_of(chain.begin(), chain.end(), [&](int c) { return animatedNodes_.count(c) > 0; });
         if (animatedChain && scene_.meshes.size() > before) {
             std::vector<MatrixKey> keys;
-            for (int f = 0; f <= frames_; ++f) keys.push_back({float(f), chainMatrix(chain, float(f) / fps_)});
+            for (int f = 0; f <= frames_; ++f)
+                keys.push_back({float(f), chainMatrix(chain, float(f) / fps_)});
             glm::mat4 inv = glm::inverse(world);
             for (size_t m = before; m < scene_.meshes.size(); ++m) {
                 Mesh& mesh = scene_.meshes[m];
                 // Object space = the node's space at rest.
                 mesh.basePositions = mesh.positions;
-                for (auto& p : mesh.basePositions) p = glm::vec3(inv * glm::vec4(p, 1.0f));
+                for (auto& p : mesh.basePositions)
+                    p = glm::vec3(inv * glm::vec4(p, 1.0f));
                 mesh.baseNormals = mesh.normals;
                 glm::mat3 nm = glm::transpose(glm::mat3(world));
-                for (auto& q : mesh.baseNormals) q = glm::normalize(nm * q);
+                for (auto& q : mesh.baseNormals)
+                    q = glm::normalize(nm * q);
                 mesh.animation = keys;
             }
         }
         if (n.camera >= 0 && !haveCamera_) {
-            if (size_t(n.camera) >= model_.cameras.size()) fail("node " + std::to_string(index) + ": camera out of range");
+            if (size_t(n.camera) >= model_.cameras.size())
+                fail("node " + std::to_string(index) + ": camera out of range");
             const tinygltf::Camera& c = model_.cameras[size_t(n.camera)];
             if (c.type == "perspective") {
                 haveCamera_ = true;
@@ -324,7 +378,8 @@ class GltfReader {
             }
         }
         addPunctualLight(n, world, index);
-        for (int c : n.children) visit(c, world, chain, onPath, depth + 1);
+        for (int c : n.children)
+            visit(c, world, chain, onPath, depth + 1);
         chain.pop_back();
         onPath[size_t(index)] = false;
     }
@@ -334,16 +389,20 @@ class GltfReader {
         if (ext == n.extensions.end() || !ext->second.Has("light")) return;
         int li = ext->second.Get("light").GetNumberAsInt();
         auto lights = model_.extensions.find("KHR_lights_punctual");
-        if (lights == model_.extensions.end() || !lights->second.Has("lights")) fail("node " + std::to_string(index) + ": light without KHR_lights_punctual lights");
+        if (lights == model_.extensions.end() || !lights->second.Has("lights"))
+            fail("node " + std::to_string(index) + ": light without KHR_lights_punctual lights");
         const tinygltf::Value& arr = lights->second.Get("lights");
-        if (li < 0 || size_t(li) >= arr.ArrayLen()) fail("node " + std::to_string(index) + ": light " + std::to_string(li) + " out of range");
+        if (li < 0 || size_t(li) >= arr.ArrayLen())
+            fail("node " + std::to_string(index) + ": light " + std::to_string(li) + " out of range");
         const tinygltf::Value& l = arr.Get(li);
         std::string type = l.Has("type") ? l.Get("type").Get<std::string>() : "";
         glm::vec3 color(1.0f);
         if (l.Has("color") && l.Get("color").ArrayLen() == 3)
-            for (int k = 0; k < 3; ++k) color[k] = float(l.Get("color").Get(k).GetNumberAsDouble());
+            for (int k = 0; k < 3; ++k)
+                color[k] = float(l.Get("color").Get(k).GetNumberAsDouble());
         float intensity = l.Has("intensity") ? float(l.Get("intensity").GetNumberAsDouble()) : 1.0f;
-        if (!std::isfinite(intensity) || intensity < 0.0f) fail("node " + std::to_string(index) + ": bad light intensity");
+        if (!std::isfinite(intensity) || intensity < 0.0f)
+            fail("node " + std::to_string(index) + ": bad light intensity");
         Light light;
         light.center = glm::vec3(world * glm::vec4(0, 0, 0, 1));
         glm::vec3 axis = glm::vec3(world * glm::vec4(0, 0, -1, 0)); // lights shine down their node's -Z
@@ -374,7 +433,8 @@ class GltfReader {
         } else {
             fail(where + ": unknown light type \"" + type + "\"");
         }
-        if (l.Has("range")) note("light range (drt's lights fall off with distance squared, without a cut-off)");
+        if (l.Has("range"))
+            note("light range (drt's lights fall off with distance squared, without a cut-off)");
         scene_.lights.push_back(light);
     }
 
@@ -394,16 +454,22 @@ class GltfReader {
                 m = m * localMatrix(n, idx);
                 continue;
             }
-            if (n.translation.size() == 3) tr = {float(n.translation[0]), float(n.translation[1]), float(n.translation[2])};
+            if (n.translation.size() == 3)
+                tr = {float(n.translation[0]), float(n.translation[1]), float(n.translation[2])};
             if (n.scale.size() == 3) sc = {float(n.scale[0]), float(n.scale[1]), float(n.scale[2])};
-            if (n.rotation.size() == 4) rot = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]), float(n.rotation[2]));
+            if (n.rotation.size() == 4)
+                rot = glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]),
+                                float(n.rotation[2]));
             auto it = channels_.find(idx);
             if (it != channels_.end())
                 for (const Channel& c : it->second) {
                     glm::vec4 v = c.sample(t);
-                    if (c.path == "translation") tr = glm::vec3(v);
-                    else if (c.path == "scale") sc = glm::vec3(v);
-                    else if (c.path == "rotation") rot = glm::normalize(glm::quat(v.w, v.x, v.y, v.z));
+                    if (c.path == "translation")
+                        tr = glm::vec3(v);
+                    else if (c.path == "scale")
+                        sc = glm::vec3(v);
+                    else if (c.path == "rotation")
+                        rot = glm::normalize(glm::quat(v.w, v.x, v.y, v.z));
                 }
             m = m * composeTransform(tr, glm::normalize(rot), sc);
         }
@@ -439,11 +505,16 @@ class GltfReader {
             for (size_t ci = 0; ci < an.channels.size(); ++ci) {
                 const tinygltf::AnimationChannel& ch = an.channels[ci];
                 std::string where = "animation " + std::to_string(ai) + " channel " + std::to_string(ci);
-                if (ch.target_path != "translation" && ch.target_path != "rotation" && ch.target_path != "scale") continue;
-                if (ch.target_node < 0 || size_t(ch.target_node) >= model_.nodes.size()) fail(where + ": target node out of range");
-                if (ch.sampler < 0 || size_t(ch.sampler) >= an.samplers.size()) fail(where + ": sampler out of range");
+                if (ch.target_path != "translation" && ch.target_path != "rotation" &&
+                    ch.target_path != "scale")
+                    continue;
+                if (ch.target_node < 0 || size_t(ch.target_node) >= model_.nodes.size())
+                    fail(where + ": target node out of range");
+                if (ch.sampler < 0 || size_t(ch.sampler) >= an.samplers.size())
+                    fail(where + ": sampler out of range");
                 const tinygltf::AnimationSampler& sm = an.samplers[size_t(ch.sampler)];
-                if (sm.interpolation == "CUBICSPLINE") fail(where + ": CUBICSPLINE interpolation is not supported");
+                if (sm.interpolation == "CUBICSPLINE")
+                    fail(where + ": CUBICSPLINE interpolation is not supported");
                 Channel c;
                 c.path = ch.target_path;
                 c.step = sm.interpolation == "STEP";
@@ -460,7 +531,8 @@ class GltfReader {
                     std::memcpy(&t, in.data + k * in.stride, 4);
                     glm::vec4 v(0.0f);
                     std::memcpy(&v, out.data + k * out.stride, size_t(comps) * 4);
-                    if (!std::isfinite(t) || !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z) || !std::isfinite(v.w))
+                    if (!std::isfinite(t) || !std::isfinite(v.x) || !std::isfinite(v.y) ||
+                        !std::isfinite(v.z) || !std::isfinite(v.w))
                         fail(where + ": NaN or Inf at key " + std::to_string(k));
                     if (!c.times.empty() && t < c.times.back()) fail(where + ": key times decrease");
                     c.times.push_back(t);
@@ -479,23 +551,27 @@ class GltfReader {
     }
 
     void addMesh(int meshIndex, const glm::mat4& world) {
-        if (size_t(meshIndex) >= model_.meshes.size()) fail("mesh " + std::to_string(meshIndex) + " out of range");
+        if (size_t(meshIndex) >= model_.meshes.size())
+            fail("mesh " + std::to_string(meshIndex) + " out of range");
         const tinygltf::Mesh& gm = model_.meshes[size_t(meshIndex)];
         glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(world)));
         for (size_t pi = 0; pi < gm.primitives.size(); ++pi) {
             const tinygltf::Primitive& prim = gm.primitives[pi];
             std::string where = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(pi);
-            std::string meshName = gm.name.empty() ? "mesh " + std::to_string(meshIndex) : "mesh \"" + gm.name + "\"";
+            std::string meshName =
+                gm.name.empty() ? "mesh " + std::to_string(meshIndex) : "mesh \"" + gm.name + "\"";
             int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
-            if (mode == TINYGLTF_MODE_POINTS || mode == TINYGLTF_MODE_LINE || mode == TINYGLTF_MODE_LINE_LOOP ||
-                mode == TINYGLTF_MODE_LINE_STRIP) {
+            if (mode == TINYGLTF_MODE_POINTS || mode == TINYGLTF_MODE_LINE ||
+                mode == TINYGLTF_MODE_LINE_LOOP || mode == TINYGLTF_MODE_LINE_STRIP) {
                 note((mode == TINYGLTF_MODE_POINTS ? "points" : "lines") + std::string(" (") + meshName +
                      " and any others: they have no surface to ray trace)");
                 continue;
             }
-            if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+            if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+                mode != TINYGLTF_MODE_TRIANGLE_FAN)
                 fail(where + ": unknown primitive mode " + std::to_string(prim.mode));
-            if (!prim.targets.empty()) note("morph targets (" + meshName + " and any others render in their base shape)");
+            if (!prim.targets.empty())
+                note("morph targets (" + meshName + " and any others render in their base shape)");
             auto pos = prim.attributes.find("POSITION");
             if (pos == prim.attributes.end()) fail(where + ": no POSITION attribute");
             Mesh mesh;
@@ -504,18 +580,24 @@ class GltfReader {
             auto nrm = prim.attributes.find("NORMAL");
             if (nrm != prim.attributes.end()) {
                 mesh.normals = readVec3(nrm->second, where + " NORMAL");
-                if (mesh.normals.size() != mesh.positions.size()) fail(where + ": NORMAL count differs from POSITION");
+                if (mesh.normals.size() != mesh.positions.size())
+                    fail(where + ": NORMAL count differs from POSITION");
             }
             auto uv = prim.attributes.find("TEXCOORD_0");
             if (uv != prim.attributes.end()) {
                 mesh.uvs = readTexcoords(uv->second, where + " TEXCOORD_0");
-                if (mesh.uvs.size() != mesh.positions.size()) fail(where + ": TEXCOORD_0 count differs from POSITION");
+                if (mesh.uvs.size() != mesh.positions.size())
+                    fail(where + ": TEXCOORD_0 count differs from POSITION");
             }
             std::vector<uint32_t> idx;
-            if (prim.indices >= 0) idx = readIndices(prim.indices, mesh.positions.size());
-            else for (uint32_t i = 0; i < mesh.positions.size(); ++i) idx.push_back(i);
+            if (prim.indices >= 0)
+                idx = readIndices(prim.indices, mesh.positions.size());
+            else
+                for (uint32_t i = 0; i < mesh.positions.size(); ++i)
+                    idx.push_back(i);
             mesh.triangles = assembleTriangles(mode, idx);
-            for (auto& p : mesh.positions) p = glm::vec3(world * glm::vec4(p, 1.0f));
+            for (auto& p : mesh.positions)
+                p = glm::vec3(world * glm::vec4(p, 1.0f));
             for (auto& n : mesh.normals) {
                 n = normalMatrix * n;
                 float len = glm::length(n);
@@ -531,13 +613,15 @@ class GltfReader {
     void readMaterials() {
         for (size_t mi = 0; mi < model_.materials.size(); ++mi) {
             const tinygltf::Material& gm = model_.materials[mi];
-            std::string where = "material " + std::to_string(mi) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
+            std::string where =
+                "material " + std::to_string(mi) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
             Material m;
             m.name = gm.name;
             const auto& pbr = gm.pbrMetallicRoughness;
             glm::vec3 base(1.0f);
             if (pbr.baseColorFactor.size() >= 3)
-                base = {float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]), float(pbr.baseColorFactor[2])};
+                base = {float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]),
+                        float(pbr.baseColorFactor[2])};
             base = glm::clamp(base, 0.0f, 1.0f);
             float metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
             float roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
@@ -549,7 +633,8 @@ class GltfReader {
             float specular = 1.0f;
             auto sp = gm.extensions.find("KHR_materials_specular");
             if (sp != gm.extensions.end() && sp->second.Has("specularFactor"))
-                specular = std::clamp(float(sp->second.Get("specularFactor").GetNumberAsDouble()), 0.0f, 1.0f);
+                specular =
+                    std::clamp(float(sp->second.Get("specularFactor").GetNumberAsDouble()), 0.0f, 1.0f);
             m.diffuse = base * (1.0f - metallic);
             m.dielectricReflect = 0.04f * specular;
             m.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, metallic);
@@ -563,15 +648,19 @@ class GltfReader {
             // by the emissive texture.
             glm::vec3 emissive(0.0f);
             if (gm.emissiveFactor.size() == 3)
-                emissive = {float(gm.emissiveFactor[0]), float(gm.emissiveFactor[1]), float(gm.emissiveFactor[2])};
+                emissive = {float(gm.emissiveFactor[0]), float(gm.emissiveFactor[1]),
+                            float(gm.emissiveFactor[2])};
             auto es = gm.extensions.find("KHR_materials_emissive_strength");
             if (es != gm.extensions.end() && es->second.Has("emissiveStrength"))
                 emissive *= float(es->second.Get("emissiveStrength").GetNumberAsDouble());
-            if (!std::isfinite(emissive.x + emissive.y + emissive.z)) fail(where + ": NaN or Inf in its emission");
+            if (!std::isfinite(emissive.x + emissive.y + emissive.z))
+                fail(where + ": NaN or Inf in its emission");
             m.emission = glm::max(emissive, glm::vec3(0.0f));
-            if (maxComponent(m.emission) > 0.0f) m.emissiveTexture = textureRef(gm.emissiveTexture, true, where + " emissiveTexture");
+            if (maxComponent(m.emission) > 0.0f)
+                m.emissiveTexture = textureRef(gm.emissiveTexture, true, where + " emissiveTexture");
             if (gm.normalTexture.index >= 0) note("normal maps");
-            if (pbr.metallicRoughnessTexture.index >= 0) note("metallic-roughness textures (their factors are used)");
+            if (pbr.metallicRoughnessTexture.index >= 0)
+                note("metallic-roughness textures (their factors are used)");
             if (gm.occlusionTexture.index >= 0) note("occlusion textures");
             auto tr = gm.extensions.find("KHR_materials_transmission");
             if (tr != gm.extensions.end() && tr->second.Has("transmissionFactor") &&
@@ -610,7 +699,8 @@ class GltfReader {
             for (size_t i = 0; i < child.size(); ++i)
                 if (!child[i]) roots.push_back(int(i));
         }
-        for (int r : roots) visit(r, glm::mat4(1.0f), chain, onPath, 0);
+        for (int r : roots)
+            visit(r, glm::mat4(1.0f), chain, onPath, 0);
     }
 
     bool haveCamera() const { return haveCamera_; }
@@ -647,7 +737,8 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
     if (!ok) {
         // tinygltf's messages can span lines; keep the first.
         std::string first = err.substr(0, err.find('\n'));
-        while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
+        while (!first.empty() && (first.back() == '\r' || first.back() == ' '))
+            first.pop_back();
         throw Error(path, "invalid glTF: " + (first.empty() ? std::string("cannot parse") : first));
     }
     Scene scene;
@@ -673,8 +764,10 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
     }
     cam.focusDistance = glm::length(center - cam.position);
     if (!(cam.focusDistance > 0.0f)) cam.focusDistance = 1.0f;
-    if (scene.animation.frames > 0) scene.setFrame(0.0f);
-    else cam.shutterClose = 0.0f;
+    if (scene.animation.frames > 0)
+        scene.setFrame(0.0f);
+    else
+        cam.shutterClose = 0.0f;
     if (!scene.lights.empty()) {
         scene.environment.color = glm::vec3(0.15f, 0.17f, 0.2f);
         return scene;

@@ -1,17 +1,17 @@
 // The project's JSON scene format; docs/scene-format.md describes it.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
-#include <filesystem>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "common/error.h"
 #include "renderer/scene/scene.h"
 #include "renderer/scene/shapes.h"
-#include "common/error.h"
 #include "sampling/fastmath.h"
 #include "sampling/warps.h"
 
@@ -27,14 +27,14 @@ bool parallelUp(glm::vec3 view, glm::vec3 up) {
     return glm::length(glm::cross(view / vl, up / ul)) < 1e-3f;
 }
 
-
 using nlohmann::json;
 
 /// A JSON object being read: remembers its place in the file and which keys were used, so an
 /// unknown key or a wrong type is reported with its full path.
 class Node {
   public:
-    Node(const std::string& file, const json& j, std::string path) : file_(file), j_(j), path_(std::move(path)) {
+    Node(const std::string& file, const json& j, std::string path)
+        : file_(file), j_(j), path_(std::move(path)) {
         if (!j_.is_object()) fail("expected an object");
     }
     [[noreturn]] void fail(const std::string& msg) const { throw Error(file_, path_ + ": " + msg); }
@@ -60,7 +60,8 @@ class Node {
         const json& v = raw(key);
         if (!v.is_number_integer()) failKey(key, "expected an integer");
         long long d = v.get<long long>();
-        if (d < lo || d > hi) failKey(key, "value out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        if (d < lo || d > hi)
+            failKey(key, "value out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
         return int(d);
     }
     bool boolean(const std::string& key, bool def) {
@@ -134,11 +135,12 @@ Material readMaterial(Node n, const std::string& name, Scene& scene, const std::
         std::error_code ec;
         if (!std::filesystem::is_regular_file(tp, ec)) n.failKey("texture", "cannot open " + tp.string());
         std::ifstream in(tp, std::ios::binary);
-        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
         if (!in && !in.eof()) n.failKey("texture", "cannot read " + tp.string());
         if (!scene.textures) scene.textures = std::make_shared<TextureSet>();
-        m.baseColorTexture.image = scene.textures->add(scenePath, n.sub("texture") + " (" + tp.string() + ")", bytes, true,
-                                                       TextureWrap::Repeat, TextureWrap::Repeat);
+        m.baseColorTexture.image = scene.textures->add(scenePath, n.sub("texture") + " (" + tp.string() + ")",
+                                                       bytes, true, TextureWrap::Repeat, TextureWrap::Repeat);
         m.baseColor = m.diffuse;
         m.metallic = 0.0f;
     }
@@ -148,8 +150,10 @@ Material readMaterial(Node n, const std::string& name, Scene& scene, const std::
 
 void applyTransform(Mesh& mesh, const glm::mat4& m) {
     glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(m)));
-    for (auto& p : mesh.positions) p = glm::vec3(m * glm::vec4(p, 1.0f));
-    for (auto& n : mesh.normals) n = glm::normalize(nm * n);
+    for (auto& p : mesh.positions)
+        p = glm::vec3(m * glm::vec4(p, 1.0f));
+    for (auto& n : mesh.normals)
+        n = glm::normalize(nm * n);
 }
 
 /// "rotate": [axis x, y, z, angle in degrees].
@@ -159,7 +163,8 @@ glm::quat readRotation(Node& n, const std::string& key) {
     if (!r.is_array() || r.size() != 4) n.failKey(key, "expected [axis x, axis y, axis z, degrees]");
     float v[4];
     for (size_t i = 0; i < 4; ++i) {
-        if (!r[i].is_number() || !std::isfinite(r[i].get<double>())) n.failKey(key, "expected [axis x, axis y, axis z, degrees]");
+        if (!r[i].is_number() || !std::isfinite(r[i].get<double>()))
+            n.failKey(key, "expected [axis x, axis y, axis z, degrees]");
         v[i] = r[i].get<float>();
     }
     glm::vec3 axis(v[0], v[1], v[2]);
@@ -179,14 +184,19 @@ glm::mat4 readTransform(Node& o) {
 std::vector<MatrixKey> readKeyframes(Node& o, const std::string& file) {
     const json& kj = o.raw("keyframes");
     if (!kj.is_array() || kj.empty()) o.failKey("keyframes", "expected a non-empty array");
-    struct Key { float frame; glm::vec3 t, s; glm::quat r; };
+    struct Key {
+        float frame;
+        glm::vec3 t, s;
+        glm::quat r;
+    };
     std::vector<Key> keys;
     for (size_t i = 0; i < kj.size(); ++i) {
         Node k(file, kj[i], o.sub("keyframes") + "[" + std::to_string(i) + "]");
-        Key key{k.number("frame", 0.0f, 0.0f, 1e6f), k.vec3("translate", glm::vec3(0.0f)), k.vec3("scale", glm::vec3(1.0f)),
-                readRotation(k, "rotate")};
+        Key key{k.number("frame", 0.0f, 0.0f, 1e6f), k.vec3("translate", glm::vec3(0.0f)),
+                k.vec3("scale", glm::vec3(1.0f)), readRotation(k, "rotate")};
         k.done();
-        if (!keys.empty() && key.frame <= keys.back().frame) k.failKey("frame", "keyframes must have increasing frames");
+        if (!keys.empty() && key.frame <= keys.back().frame)
+            k.failKey("frame", "keyframes must have increasing frames");
         keys.push_back(key);
     }
     std::vector<MatrixKey> out;
@@ -195,7 +205,8 @@ std::vector<MatrixKey> readKeyframes(Node& o, const std::string& file) {
         if (i + 1 == keys.size()) break;
         for (float f = std::floor(keys[i].frame) + 1.0f; f < keys[i + 1].frame; f += 1.0f) {
             float t = (f - keys[i].frame) / (keys[i + 1].frame - keys[i].frame);
-            out.push_back({f, composeTransform(glm::mix(keys[i].t, keys[i + 1].t, t), glm::slerp(keys[i].r, keys[i + 1].r, t),
+            out.push_back({f, composeTransform(glm::mix(keys[i].t, keys[i + 1].t, t),
+                                               glm::slerp(keys[i].r, keys[i + 1].r, t),
                                                glm::mix(keys[i].s, keys[i + 1].s, t))});
         }
     }
@@ -206,13 +217,15 @@ std::vector<MatrixKey> readKeyframes(Node& o, const std::string& file) {
 Mesh makeLathe(Node& o) {
     if (!o.has("profile")) o.failKey("profile", "missing");
     const json& pj = o.raw("profile");
-    if (!pj.is_array() || pj.size() < 2) o.failKey("profile", "expected an array of at least 2 [radius, height] points");
+    if (!pj.is_array() || pj.size() < 2)
+        o.failKey("profile", "expected an array of at least 2 [radius, height] points");
     std::vector<glm::vec2> prof;
     for (size_t i = 0; i < pj.size(); ++i) {
         if (!pj[i].is_array() || pj[i].size() != 2 || !pj[i][0].is_number() || !pj[i][1].is_number())
             o.failKey("profile", "expected [radius, height] at point " + std::to_string(i));
         glm::vec2 p(pj[i][0].get<float>(), pj[i][1].get<float>());
-        if (!std::isfinite(p.x) || !std::isfinite(p.y) || p.x < 0.0f) o.failKey("profile", "bad point " + std::to_string(i));
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || p.x < 0.0f)
+            o.failKey("profile", "bad point " + std::to_string(i));
         prof.push_back(p);
     }
     int segments = o.integer("segments", 64, 3, 8192);
@@ -244,7 +257,8 @@ Mesh makeLathe(Node& o) {
 Scene loadJsonScene(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "cannot open scene file");
-    if (std::filesystem::file_size(path, ec) > (uintmax_t(1) << 30)) throw Error(path, "scene file larger than 1 GiB");
+    if (std::filesystem::file_size(path, ec) > (uintmax_t(1) << 30))
+        throw Error(path, "scene file larger than 1 GiB");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path, "cannot open scene file");
     std::stringstream ss;
@@ -275,21 +289,27 @@ Scene loadJsonScene(const std::string& path) {
         cam.shutterClose = c.number("shutter_close", cam.shutterClose, 0.0f, 1.0f);
         if (cam.shutterClose < cam.shutterOpen) c.failKey("shutter_close", "must not be before shutter_open");
         if (glm::length(cam.target - cam.position) <= 0.0f) c.failKey("target", "equals the camera position");
-        if (parallelUp(cam.target - cam.position, cam.up)) c.failKey("up", "is zero or parallel to the view direction");
+        if (parallelUp(cam.target - cam.position, cam.up))
+            c.failKey("up", "is zero or parallel to the view direction");
         if (c.has("path")) {
             const json& pj = c.raw("path");
             if (!pj.is_array() || pj.empty()) c.failKey("path", "expected a non-empty array of keys");
             for (size_t i = 0; i < pj.size(); ++i) {
                 Node k(path, pj[i], c.sub("path") + "[" + std::to_string(i) + "]");
-                CameraKey key{k.number("frame", 0.0f, 0.0f, 1e6f), k.vec3("position", cam.position),
-                              k.vec3("target", cam.target),    k.vec3("up", cam.up),
-                              k.number("fov", cam.fovY, 0.1f, 179.0f), k.number("aperture", cam.aperture, 0.0f, 1e6f),
+                CameraKey key{k.number("frame", 0.0f, 0.0f, 1e6f),
+                              k.vec3("position", cam.position),
+                              k.vec3("target", cam.target),
+                              k.vec3("up", cam.up),
+                              k.number("fov", cam.fovY, 0.1f, 179.0f),
+                              k.number("aperture", cam.aperture, 0.0f, 1e6f),
                               k.number("focus_distance", cam.focusDistance, 1e-6f, 1e9f)};
                 if (parallelUp(key.target - key.position, key.up))
                     k.failKey("up", "is zero or parallel to the view direction");
                 k.done();
-                if (!cam.path.empty() && key.frame <= cam.path.back().frame) k.failKey("frame", "keys must have increasing frames");
-                if (glm::length(key.target - key.position) <= 0.0f) k.failKey("target", "equals the camera position");
+                if (!cam.path.empty() && key.frame <= cam.path.back().frame)
+                    k.failKey("frame", "keys must have increasing frames");
+                if (glm::length(key.target - key.position) <= 0.0f)
+                    k.failKey("target", "equals the camera position");
                 cam.path.push_back(key);
             }
         }
@@ -330,7 +350,8 @@ Scene loadJsonScene(const std::string& path) {
             sky.pollution = k.number("pollution", sky.pollution, 0.0f, 1.0f);
             sky.metersPerUnit = k.number("meters_per_unit", sky.metersPerUnit, 0.0f, 1e6f);
             k.done();
-            if (!scene.environment.mapPath.empty()) e.failKey("sky", "an environment has a map or a sky, not both");
+            if (!scene.environment.mapPath.empty())
+                e.failKey("sky", "an environment has a map or a sky, not both");
         }
         e.done();
     }
@@ -342,10 +363,14 @@ Scene loadJsonScene(const std::string& path) {
             Node v(path, vj[i], "volumes[" + std::to_string(i) + "]");
             VolumeDesc d;
             std::string type = v.string("type", "homogeneous");
-            if (type == "homogeneous") d.type = VolumeType::Homogeneous;
-            else if (type == "smoke") d.type = VolumeType::Smoke;
-            else if (type == "mist") d.type = VolumeType::Mist;
-            else v.failKey("type", "expected \"homogeneous\", \"smoke\" or \"mist\", got \"" + type + "\"");
+            if (type == "homogeneous")
+                d.type = VolumeType::Homogeneous;
+            else if (type == "smoke")
+                d.type = VolumeType::Smoke;
+            else if (type == "mist")
+                d.type = VolumeType::Mist;
+            else
+                v.failKey("type", "expected \"homogeneous\", \"smoke\" or \"mist\", got \"" + type + "\"");
             if (!v.has("box")) v.failKey("box", "missing");
             Node b = v.object("box");
             d.boxMin = b.vec3("min", d.boxMin);
@@ -373,11 +398,17 @@ Scene loadJsonScene(const std::string& path) {
             Node l(path, lj[i], "lights[" + std::to_string(i) + "]");
             Light light;
             std::string type = l.string("type", "rect");
-            if (type == "rect") light.type = LightType::Rect;
-            else if (type == "point") light.type = LightType::Point;
-            else if (type == "spot") light.type = LightType::Spot;
-            else if (type == "distant") light.type = LightType::Distant;
-            else l.failKey("type", "expected \"rect\", \"point\", \"spot\" or \"distant\", got \"" + type + "\"");
+            if (type == "rect")
+                light.type = LightType::Rect;
+            else if (type == "point")
+                light.type = LightType::Point;
+            else if (type == "spot")
+                light.type = LightType::Spot;
+            else if (type == "distant")
+                light.type = LightType::Distant;
+            else
+                l.failKey("type",
+                          "expected \"rect\", \"point\", \"spot\" or \"distant\", got \"" + type + "\"");
             light.center = l.vec3("center", light.center);
             // The direction the light shines: "normal" (the side a rectangle faces) or "direction".
             const char* dirKey = l.has("direction") ? "direction" : "normal";
@@ -402,7 +433,8 @@ Scene loadJsonScene(const std::string& path) {
             if (light.type == LightType::Spot) {
                 light.spotOuter = glm::radians(l.number("outer_angle", 45.0f, 0.01f, 90.0f));
                 light.spotInner = glm::radians(l.number("inner_angle", 0.0f, 0.0f, 90.0f));
-                if (light.spotInner > light.spotOuter) l.failKey("inner_angle", "must not exceed outer_angle");
+                if (light.spotInner > light.spotOuter)
+                    l.failKey("inner_angle", "must not exceed outer_angle");
             }
             if (light.type == LightType::Distant)
                 light.angularDiameter = glm::radians(l.number("angular_diameter", 0.53f, 0.0f, 30.0f));
@@ -426,19 +458,22 @@ Scene loadJsonScene(const std::string& path) {
                                   o.integer("segments", 48, 3, 4096), textured);
             } else if (shape == "box") {
                 glm::vec3 lo = o.vec3("min", glm::vec3(-0.5f)), hi = o.vec3("max", glm::vec3(0.5f));
-                if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z)) o.failKey("max", "must exceed min on every axis");
+                if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
+                    o.failKey("max", "must exceed min on every axis");
                 mesh = makeBox(lo, hi);
             } else if (shape == "quad") {
                 if (!o.has("vertices")) o.failKey("vertices", "missing");
                 const json& vj = o.raw("vertices");
                 if (!vj.is_array() || vj.size() != 4) o.failKey("vertices", "expected an array of 4 points");
                 glm::vec3 v[4];
-                for (size_t k = 0; k < 4; ++k) v[k] = o.toVec3(vj[k], o.sub("vertices") + "[" + std::to_string(k) + "]");
+                for (size_t k = 0; k < 4; ++k)
+                    v[k] = o.toVec3(vj[k], o.sub("vertices") + "[" + std::to_string(k) + "]");
                 mesh = makeQuad(v[0], v[1], v[2], v[3]);
             } else if (shape == "lathe") {
                 mesh = makeLathe(o);
             } else if (shape == "plane") {
-                glm::vec3 c = o.vec3("center", glm::vec3(0.0f)), nrm = o.vec3("normal", glm::vec3(0.0f, 1.0f, 0.0f));
+                glm::vec3 c = o.vec3("center", glm::vec3(0.0f)),
+                          nrm = o.vec3("normal", glm::vec3(0.0f, 1.0f, 0.0f));
                 float size = o.number("size", 1.0f, 1e-9f, 1e9f);
                 if (glm::length(nrm) <= 0.0f) o.failKey("normal", "must not be zero");
                 Frame f = Frame::aroundDirection(glm::normalize(nrm));
@@ -456,7 +491,9 @@ Scene loadJsonScene(const std::string& path) {
                 Mesh halves[2];
                 for (int k = 0; k < 2; ++k) {
                     auto it = materialIndex.find(mj[size_t(k)].get<std::string>());
-                    if (it == materialIndex.end()) o.failKey("materials", "unknown material \"" + mj[size_t(k)].get<std::string>() + "\"");
+                    if (it == materialIndex.end())
+                        o.failKey("materials",
+                                  "unknown material \"" + mj[size_t(k)].get<std::string>() + "\"");
                     halves[k].material = it->second;
                 }
                 std::string baseName = o.string("name", "checker" + std::to_string(i));
@@ -468,13 +505,15 @@ Scene loadJsonScene(const std::string& path) {
                         Mesh& m = halves[(x + z) & 1];
                         glm::vec3 a = corner + glm::vec3(float(x) * cell, 0.0f, float(z) * cell);
                         uint32_t base = uint32_t(m.positions.size());
-                        m.positions.insert(m.positions.end(), {a, a + glm::vec3(0, 0, cell), a + glm::vec3(cell, 0, cell),
-                                                               a + glm::vec3(cell, 0, 0)});
+                        m.positions.insert(m.positions.end(),
+                                           {a, a + glm::vec3(0, 0, cell), a + glm::vec3(cell, 0, cell),
+                                            a + glm::vec3(cell, 0, 0)});
                         m.triangles.push_back({base, base + 1, base + 2});
                         m.triangles.push_back({base, base + 2, base + 3});
                     }
                 o.done();
-                for (Mesh& m : halves) scene.meshes.push_back(std::move(m));
+                for (Mesh& m : halves)
+                    scene.meshes.push_back(std::move(m));
                 continue;
             } else if (shape == "gltf") {
                 std::string file = o.string("file", "");
@@ -504,7 +543,9 @@ Scene loadJsonScene(const std::string& path) {
                 o.done();
                 continue;
             } else {
-                o.failKey("shape", "expected \"sphere\", \"box\", \"quad\", \"plane\", \"lathe\", \"checker\" or \"gltf\"");
+                o.failKey(
+                    "shape",
+                    "expected \"sphere\", \"box\", \"quad\", \"plane\", \"lathe\", \"checker\" or \"gltf\"");
             }
             std::string mat = o.string("material", "");
             auto it = materialIndex.find(mat);
@@ -523,7 +564,8 @@ Scene loadJsonScene(const std::string& path) {
                 glm::vec3 d = mo.vec3("translate", glm::vec3(0.0f));
                 mo.done();
                 mesh.positionsClose = mesh.positions;
-                for (auto& p : mesh.positionsClose) p += d;
+                for (auto& p : mesh.positionsClose)
+                    p += d;
                 mesh.normalsClose = mesh.normals;
             }
             o.done();
@@ -534,7 +576,8 @@ Scene loadJsonScene(const std::string& path) {
     }
     root.done();
     if (scene.materials.empty()) scene.materials.push_back(Material{"default", glm::vec3(0.7f)});
-    bool animated = std::any_of(scene.meshes.begin(), scene.meshes.end(), [](const Mesh& m) { return m.animated(); });
+    bool animated =
+        std::any_of(scene.meshes.begin(), scene.meshes.end(), [](const Mesh& m) { return m.animated(); });
     if (animated || !scene.camera.path.empty()) {
         if (scene.animation.frames == 0) scene.animation.frames = 1;
         scene.setFrame(0.0f);

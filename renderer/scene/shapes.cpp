@@ -17,12 +17,14 @@ Mesh makeTexturedSphere(glm::vec3 center, float radius, int segments, int rings)
         float theta = kPi * float(r) / float(rings);
         for (int s = 0; s <= segments; ++s) {
             float phi = 2.0f * kPi * float(s % segments) / float(segments);
-            glm::vec3 n = r == 0 ? glm::vec3(0.0f, 1.0f, 0.0f)
+            glm::vec3 n = r == 0       ? glm::vec3(0.0f, 1.0f, 0.0f)
                           : r == rings ? glm::vec3(0.0f, -1.0f, 0.0f)
-                                       : glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+                                       : glm::vec3(std::sin(theta) * std::cos(phi), std::cos(theta),
+                                                   std::sin(theta) * std::sin(phi));
             m.positions.push_back(center + radius * n);
             m.normals.push_back(n);
-            // Pole vertices sit at the middle of their segment, so each polar triangle's texture is not sheared.
+            // Pole vertices sit at the middle of their segment, so each polar triangle's texture is not
+            // sheared.
             bool pole = (r == 0 || r == rings) && s < segments;
             float u = (float(s) + (pole ? 0.5f : 0.0f)) / float(segments);
             m.uvs.push_back({u, float(r) / float(rings)});
@@ -62,7 +64,9 @@ Mesh makeSphere(glm::vec3 center, float radius, int segments, bool texcoords) {
     }
     add({0.0f, -1.0f, 0.0f});
     uint32_t south = uint32_t(m.positions.size() - 1);
-    auto ring = [&](int r, int s) { return 1u + uint32_t(r - 1) * uint32_t(segments) + uint32_t(s % segments); };
+    auto ring = [&](int r, int s) {
+        return 1u + uint32_t(r - 1) * uint32_t(segments) + uint32_t(s % segments);
+    };
     for (int s = 0; s < segments; ++s) {
         m.triangles.push_back({0u, ring(1, s + 1), ring(1, s)});
         for (int r = 1; r < rings - 1; ++r) {
@@ -81,10 +85,12 @@ Mesh makeBox(glm::vec3 lo, glm::vec3 hi) {
         uint32_t base = uint32_t(m.positions.size());
         m.positions.insert(m.positions.end(), q.positions.begin(), q.positions.end());
         m.normals.insert(m.normals.end(), q.normals.begin(), q.normals.end());
-        for (auto t : q.triangles) m.triangles.push_back(t + base);
+        for (auto t : q.triangles)
+            m.triangles.push_back(t + base);
     };
     glm::vec3 p[8];
-    for (int i = 0; i < 8; ++i) p[i] = {i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z};
+    for (int i = 0; i < 8; ++i)
+        p[i] = {i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z};
     face(p[0], p[4], p[6], p[2]); // -x
     face(p[1], p[3], p[7], p[5]); // +x
     face(p[0], p[1], p[5], p[4]); // -y

@@ -21,9 +21,12 @@ namespace {
 
 OIIO::TextureOpt::Wrap oiioWrap(TextureWrap w) {
     switch (w) {
-    case TextureWrap::Clamp: return OIIO::TextureOpt::WrapClamp;
-    case TextureWrap::Mirror: return OIIO::TextureOpt::WrapMirror;
-    case TextureWrap::Repeat: break;
+    case TextureWrap::Clamp:
+        return OIIO::TextureOpt::WrapClamp;
+    case TextureWrap::Mirror:
+        return OIIO::TextureOpt::WrapMirror;
+    case TextureWrap::Repeat:
+        break;
     }
     return OIIO::TextureOpt::WrapPeriodic;
 }
@@ -45,7 +48,7 @@ std::string nameForBytes(const std::vector<unsigned char>& b) {
 }
 
 constexpr int64_t kMaxTexturePixels = int64_t(1) << 24; // 16 Mpixels (4096 x 4096)
-constexpr int kTileSize = 64; // texels on a side of a cached tile
+constexpr int kTileSize = 64;                           // texels on a side of a cached tile
 
 } // namespace
 
@@ -77,11 +80,13 @@ TextureSet::TextureSet() : impl_(std::make_unique<Impl>()) {
 
 TextureSet::~TextureSet() {
     // Close this set's images and drop their tiles: the proxies they read from go with the set.
-    for (const Impl::Entry& e : impl_->entries) impl_->ts->invalidate(e.name, true);
+    for (const Impl::Entry& e : impl_->entries)
+        impl_->ts->invalidate(e.name, true);
 }
 
-int TextureSet::add(const std::string& source, const std::string& name, const std::vector<unsigned char>& bytes,
-                    bool srgb, TextureWrap wrapS, TextureWrap wrapT) {
+int TextureSet::add(const std::string& source, const std::string& name,
+                    const std::vector<unsigned char>& bytes, bool srgb, TextureWrap wrapS,
+                    TextureWrap wrapT) {
     // Decode from memory to float.
     if (bytes.empty()) throw Error(source, "image " + name + " is empty");
     OIIO::Filesystem::IOMemReader mem(const_cast<unsigned char*>(bytes.data()), bytes.size());
@@ -89,8 +94,9 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
     // The header first: refuse sizes no scene needs before allocating for them.
     const OIIO::ImageSpec& header = src.spec();
     if (!src.has_error() && (int64_t(header.width) * header.height > kMaxTexturePixels || header.depth > 1))
-        throw Error(source, "image " + name + " is " + std::to_string(header.width) + "x" + std::to_string(header.height) +
-                                ": more than " + std::to_string(kMaxTexturePixels >> 20) + " Mpixels");
+        throw Error(source, "image " + name + " is " + std::to_string(header.width) + "x" +
+                                std::to_string(header.height) + ": more than " +
+                                std::to_string(kMaxTexturePixels >> 20) + " Mpixels");
     if (src.has_error() || !src.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
         std::string msg = src.geterror();
         msg = msg.substr(0, msg.find('\n'));
@@ -119,7 +125,8 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
         // making each level from the full image on first use (most of a first frame's texture time).
         OIIO::Filesystem::IOVecOutput vec(e.exr);
         std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("openexr");
-        if (!out || !out->set_ioproxy(&vec)) throw Error(source, "cannot prepare image " + name + ": no OpenEXR writer");
+        if (!out || !out->set_ioproxy(&vec))
+            throw Error(source, "cannot prepare image " + name + ": no OpenEXR writer");
         OIIO::ImageSpec level = lin.spec();
         level.x = level.y = level.full_x = level.full_y = 0; // the data window is the texture
         level.full_width = level.width;
@@ -136,7 +143,8 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
         if (!lin.get_pixels(all, OIIO::TypeDesc::FLOAT, pixels.data()))
             throw Error(source, "cannot prepare image " + name + ": " + lin.geterror());
         for (bool first = true;; first = false) {
-            if (!out->open(e.name.string(), level, first ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) ||
+            if (!out->open(e.name.string(), level,
+                           first ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) ||
                 !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()))
                 throw Error(source, "cannot prepare image " + name + ": " + out->geterror());
             if (level.width == 1 && level.height == 1) break;
@@ -150,8 +158,11 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
                         float sum = 0.0f;
                         for (int j = 0; j < sy; ++j)
                             for (int i = 0; i < sx; ++i)
-                                sum += pixels[(size_t(y * sy + j) * size_t(w) + size_t(x * sx + i)) * size_t(channels) + size_t(c)];
-                        next[(size_t(y) * size_t(nw) + size_t(x)) * size_t(channels) + size_t(c)] = sum / float(sx * sy);
+                                sum += pixels[(size_t(y * sy + j) * size_t(w) + size_t(x * sx + i)) *
+                                                  size_t(channels) +
+                                              size_t(c)];
+                        next[(size_t(y) * size_t(nw) + size_t(x)) * size_t(channels) + size_t(c)] =
+                            sum / float(sx * sy);
                     }
             pixels = std::move(next);
             level.width = level.full_width = nw;
@@ -169,10 +180,12 @@ int TextureSet::add(const std::string& source, const std::string& name, const st
     // Every tile of every level into the cache now, while the scene loads: read on first use they
     // were ~5% of billiards' first frame (EXR tiles decoded to float in the render's time).
     OIIO::ImageCache* cache = impl_->ts->imagecache();
-    for (int level = 0, w = spec.width, h = spec.height;; ++level, w = std::max(1, w / 2), h = std::max(1, h / 2)) {
+    for (int level = 0, w = spec.width, h = spec.height;;
+         ++level, w = std::max(1, w / 2), h = std::max(1, h / 2)) {
         for (int y = 0; y < h; y += kTileSize)
             for (int x = 0; x < w; x += kTileSize)
-                if (OIIO::ImageCache::Tile* tile = cache->get_tile(e.name, 0, level, x, y, 0)) cache->release_tile(tile);
+                if (OIIO::ImageCache::Tile* tile = cache->get_tile(e.name, 0, level, x, y, 0))
+                    cache->release_tile(tile);
         if (w == 1 && h == 1) break;
     }
     e.wrapS = oiioWrap(wrapS);
@@ -192,14 +205,18 @@ glm::vec4 TextureSet::lookup(int image, glm::vec2 st, float width) const {
     opt.interpmode = OIIO::TextureOpt::InterpBilinear;
     float out[4] = {0.0f, 0.0f, 0.0f, 1.0f};
     // An isotropic footprint: the TextureSystem picks the MIP level and filters over it.
-    bool ok = impl_->ts->texture(e.handle, impl_->ts->get_perthread_info(), opt, st.x, st.y, width, 0.0f, 0.0f, width,
-                                 e.channels, out);
+    bool ok = impl_->ts->texture(e.handle, impl_->ts->get_perthread_info(), opt, st.x, st.y, width, 0.0f,
+                                 0.0f, width, e.channels, out);
     if (!ok) return glm::vec4(1.0f, 0.0f, 1.0f, 1.0f); // unreachable for a decoded image: magenta shows it
     return {out[0], out[1], out[2], out[3]};
 }
 
-size_t TextureSet::size() const { return impl_->entries.size(); }
+size_t TextureSet::size() const {
+    return impl_->entries.size();
+}
 
-glm::ivec2 TextureSet::resolution(int image) const { return impl_->entries[size_t(image)].size; }
+glm::ivec2 TextureSet::resolution(int image) const {
+    return impl_->entries[size_t(image)].size;
+}
 
 } // namespace drt

@@ -14,10 +14,13 @@ namespace drt {
 
 // The project's packet types must match Embree's so they cross the boundary as they are.
 static_assert(sizeof(Ray16) == sizeof(RTCRay16) && offsetof(Ray16, tfar) == offsetof(RTCRay16, tfar) &&
-              offsetof(Ray16, time) == offsetof(RTCRay16, time) && offsetof(Ray16, flags) == offsetof(RTCRay16, flags));
+              offsetof(Ray16, time) == offsetof(RTCRay16, time) &&
+              offsetof(Ray16, flags) == offsetof(RTCRay16, flags));
 static_assert(sizeof(Hit16) == sizeof(RTCHit16) && offsetof(Hit16, geomID) == offsetof(RTCHit16, geomID));
-static_assert(sizeof(RayHit16) == sizeof(RTCRayHit16) && offsetof(RayHit16, hit) == offsetof(RTCRayHit16, hit));
-static_assert(sizeof(RayHit1) == sizeof(RTCRayHit) && offsetof(RayHit1, ngX) == offsetof(RTCRayHit, hit.Ng_x) &&
+static_assert(sizeof(RayHit16) == sizeof(RTCRayHit16) &&
+              offsetof(RayHit16, hit) == offsetof(RTCRayHit16, hit));
+static_assert(sizeof(RayHit1) == sizeof(RTCRayHit) &&
+              offsetof(RayHit1, ngX) == offsetof(RTCRayHit, hit.Ng_x) &&
               offsetof(RayHit1, geomID) == offsetof(RTCRayHit, hit.geomID));
 
 namespace {
@@ -32,10 +35,13 @@ void onEmbreeError(void* user, RTCError code, const char* str) {
     auto* errors = static_cast<DeviceErrors*>(user);
     std::lock_guard<std::mutex> lock(errors->mutex);
     if (errors->first.empty())
-        errors->first = "error " + std::to_string(int(code)) + (str ? std::string(": ") + str : std::string());
+        errors->first =
+            "error " + std::to_string(int(code)) + (str ? std::string(": ") + str : std::string());
 }
 
-bool hostHasAvx512() { return __builtin_cpu_supports("avx512f"); }
+bool hostHasAvx512() {
+    return __builtin_cpu_supports("avx512f");
+}
 
 // --- instrumented mode: triangles as user geometry --------------------------------------------
 
@@ -50,7 +56,8 @@ struct UserMesh {
 
 /// The triangle's corners at time `time` (linear between the two time steps around it, as Embree
 /// interpolates triangle meshes).
-inline void cornersAt(const UserMesh& u, unsigned prim, float time, glm::vec3& a, glm::vec3& b, glm::vec3& c) {
+inline void cornersAt(const UserMesh& u, unsigned prim, float time, glm::vec3& a, glm::vec3& b,
+                      glm::vec3& c) {
     const glm::uvec3 t = u.mesh->triangles[prim];
     if (u.steps == 1) {
         const auto& p = u.mesh->positions;
@@ -71,7 +78,8 @@ void userBounds(const RTCBoundsFunctionArguments* args) {
     const auto& u = *static_cast<const UserMesh*>(args->geometryUserPtr);
     const glm::uvec3 t = u.mesh->triangles[args->primID];
     const auto& p = u.mesh->stepPositions(args->timeStep);
-    glm::vec3 lo = glm::min(p[t.x], glm::min(p[t.y], p[t.z])), hi = glm::max(p[t.x], glm::max(p[t.y], p[t.z]));
+    glm::vec3 lo = glm::min(p[t.x], glm::min(p[t.y], p[t.z])),
+              hi = glm::max(p[t.x], glm::max(p[t.y], p[t.z]));
     // A little padding: the test below must not reject hits at the box's faces.
     glm::vec3 pad = 1e-6f * (glm::abs(lo) + glm::abs(hi)) + 1e-12f;
     lo -= pad, hi += pad;
@@ -79,8 +87,8 @@ void userBounds(const RTCBoundsFunctionArguments* args) {
 }
 
 /// Moller-Trumbore: the hit distance and barycentrics (u for b, v for c), false for a miss.
-inline bool rayTriangle(glm::vec3 o, glm::vec3 d, glm::vec3 a, glm::vec3 b, glm::vec3 c, float tnear, float tfar,
-                        float& t, float& u, float& v, glm::vec3& ng) {
+inline bool rayTriangle(glm::vec3 o, glm::vec3 d, glm::vec3 a, glm::vec3 b, glm::vec3 c, float tnear,
+                        float tfar, float& t, float& u, float& v, glm::vec3& ng) {
     glm::vec3 e1 = b - a, e2 = c - a;
     glm::vec3 pv = glm::cross(d, e2);
     float det = glm::dot(e1, pv);
@@ -98,8 +106,8 @@ inline bool rayTriangle(glm::vec3 o, glm::vec3 d, glm::vec3 a, glm::vec3 b, glm:
 }
 
 /// One lane's counted test against triangle `prim` at the lane's time.
-inline bool testLane(const UserMesh& u, unsigned prim, RTCRayN* ray, unsigned N, unsigned i, float& t, float& bu,
-                     float& bv, glm::vec3& ng) {
+inline bool testLane(const UserMesh& u, unsigned prim, RTCRayN* ray, unsigned N, unsigned i, float& t,
+                     float& bu, float& bv, glm::vec3& ng) {
     tlTests[tlType] += 1;
     glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
     glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
@@ -136,7 +144,8 @@ void userOccluded(const RTCOccludedFunctionNArguments* args) {
         if (args->valid[i] != -1) continue;
         float t, bu, bv;
         glm::vec3 ng;
-        if (testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng)) RTCRayN_tfar(ray, args->N, i) = -INFINITY;
+        if (testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng))
+            RTCRayN_tfar(ray, args->N, i) = -INFINITY;
     }
 }
 
@@ -179,13 +188,13 @@ struct Tracer::Impl {
         rtcSetGeometryTimeStepCount(geom, steps);
         for (unsigned t = 0; t < steps; ++t) {
             const auto& src = m.stepPositions(t);
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t, RTC_FORMAT_FLOAT3,
-                                                                  3 * sizeof(float), src.size()));
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+                geom, RTC_BUFFER_TYPE_VERTEX, t, RTC_FORMAT_FLOAT3, 3 * sizeof(float), src.size()));
             if (!v) break;
             std::memcpy(v, src.data(), src.size() * 3 * sizeof(float));
         }
-        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned), m.triangles.size()));
+        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.triangles.size()));
         if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
         if (m.moving()) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
         rtcCommitGeometry(geom);
@@ -205,7 +214,9 @@ Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust, bool instrumen
     Impl& s = *impl_;
     s.instrumented = instrumented;
     s.device = rtcNewDevice("verbose=0");
-    if (!s.device) throw Error("embree", "cannot create device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    if (!s.device)
+        throw Error("embree",
+                    "cannot create device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(s.device, onEmbreeError, &s.errors);
 
     s.scene = rtcNewScene(s.device);
@@ -257,16 +268,26 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
     s.check("updating moving geometry");
 }
 
-bool Tracer::instrumented() const { return impl_->instrumented; }
-void Tracer::countAs(RayType type) { tlType = int(type); }
-uint64_t Tracer::triangleTests(RayType type) { return tlTests[size_t(type)]; }
+bool Tracer::instrumented() const {
+    return impl_->instrumented;
+}
+void Tracer::countAs(RayType type) {
+    tlType = int(type);
+}
+uint64_t Tracer::triangleTests(RayType type) {
+    return tlTests[size_t(type)];
+}
 
 const char* Tracer::widthName(TraceWidth w) {
     switch (w) {
-    case TraceWidth::W16: return "16";
-    case TraceWidth::W8x2: return "2x8";
-    case TraceWidth::Adaptive: return "adaptive";
-    default: return "auto";
+    case TraceWidth::W16:
+        return "16";
+    case TraceWidth::W8x2:
+        return "2x8";
+    case TraceWidth::Adaptive:
+        return "adaptive";
+    default:
+        return "auto";
     }
 }
 
@@ -274,24 +295,39 @@ namespace {
 
 /// Copies lanes [off, off+8) of a 16-wide packet into an 8-wide Embree packet.
 void toRay8(const Ray16& r, int off, RTCRay8& o) {
-    std::memcpy(o.org_x, r.orgX + off, 32); std::memcpy(o.org_y, r.orgY + off, 32); std::memcpy(o.org_z, r.orgZ + off, 32);
+    std::memcpy(o.org_x, r.orgX + off, 32);
+    std::memcpy(o.org_y, r.orgY + off, 32);
+    std::memcpy(o.org_z, r.orgZ + off, 32);
     std::memcpy(o.tnear, r.tnear + off, 32);
-    std::memcpy(o.dir_x, r.dirX + off, 32); std::memcpy(o.dir_y, r.dirY + off, 32); std::memcpy(o.dir_z, r.dirZ + off, 32);
-    std::memcpy(o.time, r.time + off, 32); std::memcpy(o.tfar, r.tfar + off, 32);
-    std::memcpy(o.mask, r.mask + off, 32); std::memcpy(o.id, r.id + off, 32); std::memcpy(o.flags, r.flags + off, 32);
+    std::memcpy(o.dir_x, r.dirX + off, 32);
+    std::memcpy(o.dir_y, r.dirY + off, 32);
+    std::memcpy(o.dir_z, r.dirZ + off, 32);
+    std::memcpy(o.time, r.time + off, 32);
+    std::memcpy(o.tfar, r.tfar + off, 32);
+    std::memcpy(o.mask, r.mask + off, 32);
+    std::memcpy(o.id, r.id + off, 32);
+    std::memcpy(o.flags, r.flags + off, 32);
 }
 
 /// Copies lanes [0, 4) of a 16-wide packet into a 4-wide Embree packet.
 void toRay4(const Ray16& r, RTCRay4& o) {
-    std::memcpy(o.org_x, r.orgX, 16); std::memcpy(o.org_y, r.orgY, 16); std::memcpy(o.org_z, r.orgZ, 16);
+    std::memcpy(o.org_x, r.orgX, 16);
+    std::memcpy(o.org_y, r.orgY, 16);
+    std::memcpy(o.org_z, r.orgZ, 16);
     std::memcpy(o.tnear, r.tnear, 16);
-    std::memcpy(o.dir_x, r.dirX, 16); std::memcpy(o.dir_y, r.dirY, 16); std::memcpy(o.dir_z, r.dirZ, 16);
-    std::memcpy(o.time, r.time, 16); std::memcpy(o.tfar, r.tfar, 16);
-    std::memcpy(o.mask, r.mask, 16); std::memcpy(o.id, r.id, 16); std::memcpy(o.flags, r.flags, 16);
+    std::memcpy(o.dir_x, r.dirX, 16);
+    std::memcpy(o.dir_y, r.dirY, 16);
+    std::memcpy(o.dir_z, r.dirZ, 16);
+    std::memcpy(o.time, r.time, 16);
+    std::memcpy(o.tfar, r.tfar, 16);
+    std::memcpy(o.mask, r.mask, 16);
+    std::memcpy(o.id, r.id, 16);
+    std::memcpy(o.flags, r.flags, 16);
 }
 
 void validMask(int active, int off, int width, int* valid) {
-    for (int i = 0; i < width; ++i) valid[i] = (off + i) < active ? -1 : 0;
+    for (int i = 0; i < width; ++i)
+        valid[i] = (off + i) < active ? -1 : 0;
 }
 
 } // namespace
@@ -314,27 +350,48 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         // One ray as a single-ray query, up to four as a 4-wide one.
         if (active == 1) {
             RayHit1 r;
-            r.orgX = p.ray.orgX[0]; r.orgY = p.ray.orgY[0]; r.orgZ = p.ray.orgZ[0]; r.tnear = p.ray.tnear[0];
-            r.dirX = p.ray.dirX[0]; r.dirY = p.ray.dirY[0]; r.dirZ = p.ray.dirZ[0]; r.time = p.ray.time[0];
-            r.tfar = p.ray.tfar[0]; r.mask = p.ray.mask[0]; r.id = p.ray.id[0]; r.flags = p.ray.flags[0];
+            r.orgX = p.ray.orgX[0];
+            r.orgY = p.ray.orgY[0];
+            r.orgZ = p.ray.orgZ[0];
+            r.tnear = p.ray.tnear[0];
+            r.dirX = p.ray.dirX[0];
+            r.dirY = p.ray.dirY[0];
+            r.dirZ = p.ray.dirZ[0];
+            r.time = p.ray.time[0];
+            r.tfar = p.ray.tfar[0];
+            r.mask = p.ray.mask[0];
+            r.id = p.ray.id[0];
+            r.flags = p.ray.flags[0];
             r.geomID = RTC_INVALID_GEOMETRY_ID;
             r.instID = RTC_INVALID_GEOMETRY_ID;
             rtcIntersect1(impl_->scene, &ctx, reinterpret_cast<RTCRayHit*>(&r));
             p.ray.tfar[0] = r.tfar;
-            p.hit.ngX[0] = r.ngX; p.hit.ngY[0] = r.ngY; p.hit.ngZ[0] = r.ngZ; p.hit.u[0] = r.u; p.hit.v[0] = r.v;
-            p.hit.primID[0] = r.primID; p.hit.geomID[0] = r.geomID;
+            p.hit.ngX[0] = r.ngX;
+            p.hit.ngY[0] = r.ngY;
+            p.hit.ngZ[0] = r.ngZ;
+            p.hit.u[0] = r.u;
+            p.hit.v[0] = r.v;
+            p.hit.primID[0] = r.primID;
+            p.hit.geomID[0] = r.geomID;
             return;
         }
         alignas(16) int valid[4];
         validMask(active, 0, 4, valid);
         alignas(16) RTCRayHit4 h;
         toRay4(p.ray, h.ray);
-        for (int i = 0; i < 4; ++i) { h.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID; h.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID; }
+        for (int i = 0; i < 4; ++i) {
+            h.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            h.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
         rtcIntersect4(valid, impl_->scene, &ctx, &h);
         std::memcpy(p.ray.tfar, h.ray.tfar, 16);
-        std::memcpy(p.hit.ngX, h.hit.Ng_x, 16); std::memcpy(p.hit.ngY, h.hit.Ng_y, 16); std::memcpy(p.hit.ngZ, h.hit.Ng_z, 16);
-        std::memcpy(p.hit.u, h.hit.u, 16); std::memcpy(p.hit.v, h.hit.v, 16);
-        std::memcpy(p.hit.primID, h.hit.primID, 16); std::memcpy(p.hit.geomID, h.hit.geomID, 16);
+        std::memcpy(p.hit.ngX, h.hit.Ng_x, 16);
+        std::memcpy(p.hit.ngY, h.hit.Ng_y, 16);
+        std::memcpy(p.hit.ngZ, h.hit.Ng_z, 16);
+        std::memcpy(p.hit.u, h.hit.u, 16);
+        std::memcpy(p.hit.v, h.hit.v, 16);
+        std::memcpy(p.hit.primID, h.hit.primID, 16);
+        std::memcpy(p.hit.geomID, h.hit.geomID, 16);
         return;
     }
     for (int off = 0; off < active; off += 8) {
@@ -342,13 +399,19 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         validMask(active, off, 8, valid);
         alignas(32) RTCRayHit8 h;
         toRay8(p.ray, off, h.ray);
-        for (int i = 0; i < 8; ++i) { h.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID; h.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID; }
+        for (int i = 0; i < 8; ++i) {
+            h.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            h.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
         rtcIntersect8(valid, impl_->scene, &ctx, &h);
         std::memcpy(p.ray.tfar + off, h.ray.tfar, 32);
-        std::memcpy(p.hit.ngX + off, h.hit.Ng_x, 32); std::memcpy(p.hit.ngY + off, h.hit.Ng_y, 32);
+        std::memcpy(p.hit.ngX + off, h.hit.Ng_x, 32);
+        std::memcpy(p.hit.ngY + off, h.hit.Ng_y, 32);
         std::memcpy(p.hit.ngZ + off, h.hit.Ng_z, 32);
-        std::memcpy(p.hit.u + off, h.hit.u, 32); std::memcpy(p.hit.v + off, h.hit.v, 32);
-        std::memcpy(p.hit.primID + off, h.hit.primID, 32); std::memcpy(p.hit.geomID + off, h.hit.geomID, 32);
+        std::memcpy(p.hit.u + off, h.hit.u, 32);
+        std::memcpy(p.hit.v + off, h.hit.v, 32);
+        std::memcpy(p.hit.primID + off, h.hit.primID, 32);
+        std::memcpy(p.hit.geomID + off, h.hit.geomID, 32);
     }
 }
 

@@ -2,8 +2,8 @@
 #include <memory>
 #include <string>
 
-#include "renderer/trace/packet.h"
 #include "renderer/scene/scene.h"
+#include "renderer/trace/packet.h"
 
 namespace drt {
 

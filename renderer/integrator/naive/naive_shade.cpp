@@ -15,20 +15,21 @@ inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
     return gl.ok && throughput(gl.r, gl.g, gl.b) < rs.rouletteWeight;
 }
 
-
 enum class ReflectionFate { None, Environment, Traced };
 
 /// fateLane for one lane's GlossLane, as a fate and its weight.
-inline ReflectionFate reflectionFate(const ShadingSettings& rs, const PathState& st, const GlossLane& gl, float roulette,
-                                     glm::vec3& weight) {
+inline ReflectionFate reflectionFate(const ShadingSettings& rs, const PathState& st, const GlossLane& gl,
+                                     float roulette, glm::vec3& weight) {
     FateLane f = fateLane(gl.ok, st.depth, rs.maxDepth, rs.rouletteWeight, gl.r, gl.g, gl.b, roulette);
     weight = glm::vec3(f.r, f.g, f.b);
-    return f.environment ? ReflectionFate::Environment : (f.traced ? ReflectionFate::Traced : ReflectionFate::None);
+    return f.environment ? ReflectionFate::Environment
+                         : (f.traced ? ReflectionFate::Traced : ReflectionFate::None);
 }
 
 /// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
-inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, const PathState& st, uint32_t light,
-                       const LightLane& ll, const GlossLane& gl, float roulette, ShadeResult& o) {
+inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, const PathState& st,
+                       uint32_t light, const LightLane& ll, const GlossLane& gl, float roulette,
+                       ShadeResult& o) {
     if (ll.ok) {
         o.shadow = true;
         o.shadowLight = light;
@@ -38,7 +39,8 @@ inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, co
     }
     glm::vec3 weight;
     ReflectionFate fate = reflectionFate(ctx.settings, st, gl, roulette, weight);
-    if (fate == ReflectionFate::Environment) o.radiance += weight * environmentRadiance(ctx.scene.environment, {gl.x, gl.y, gl.z});
+    if (fate == ReflectionFate::Environment)
+        o.radiance += weight * environmentRadiance(ctx.scene.environment, {gl.x, gl.y, gl.z});
     if (fate != ReflectionFate::Traced) return;
     o.child = true;
     o.childType = RayType::Reflection;
@@ -46,7 +48,6 @@ inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, co
     o.childDir = {gl.x, gl.y, gl.z};
     setChildState(o.childState, st, weight, gl.pdf);
 }
-
 
 } // namespace
 
@@ -65,12 +66,15 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
                           {r.ngX, r.ngY, r.ngZ});
     const Material& mat = *h.mat;
     const Mesh& mesh = scene.meshes[r.geomID];
-    SurfaceColors col = mat.textured() ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v, t)
-                                       : SurfaceColors{mat.diffuse, mat.reflect, mat.emission};
+    SurfaceColors col = mat.textured()
+                            ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v, t)
+                            : SurfaceColors{mat.diffuse, mat.reflect, mat.emission};
     if (h.front && maxComponent(col.emission) > 0.0f)
-        out.radiance += st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);
+        out.radiance +=
+            st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);
     if (mat.dielectric)
-        return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st, ctx.sampler.get1D(st.key, Dim::Split), out);
+        return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st,
+                               ctx.sampler.get1D(st.key, Dim::Split), out);
     // The packet path's lane formulas, once; sample values only for what the material uses.
     LightLane ll{};
     uint32_t li = 0;
@@ -78,22 +82,23 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     if (!L.lights.empty() && lightSampled(mat)) {
         if (L.lights.size() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
-        ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
-                       st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
-                       mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, col.reflect.x,
-                       col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
+        ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y,
+                       dir.z, st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y,
+                       col.diffuse.z, mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent,
+                       col.reflect.x, col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x,
+                       su.y);
     }
     GlossLane gl{};
     if (mat.reflects()) {
         glm::vec2 sg = mat.glossExponent > 0.0f ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f);
-        gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x, st.weight.y,
-                       st.weight.z, col.reflect.x, col.reflect.y, col.reflect.z, mat.glossExponent, sg.x, sg.y);
+        gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x,
+                       st.weight.y, st.weight.z, col.reflect.x, col.reflect.y, col.reflect.z,
+                       mat.glossExponent, sg.x, sg.y);
     }
     float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
                          ? ctx.sampler.get1D(st.key, Dim::Roulette)
                          : 0.0f;
     finishLane(ctx, h.p, h.ngf, st, li, ll, gl, roulette, out);
 }
-
 
 } // namespace drt

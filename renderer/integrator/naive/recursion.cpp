@@ -21,16 +21,27 @@ void traceNaiveWave(Worker& w, const CameraSetup& setup, const CameraWave& wave)
         alignas(64) Ray16 ray;
         makePrimaryRays(setup.camera, setup.options, cs, ray);
         w.aovSlot = uint16_t(k - wave.begin);
-        w.traceRay(RayType::Primary, {ray.orgX[0], ray.orgY[0], ray.orgZ[0]}, {ray.dirX[0], ray.dirY[0], ray.dirZ[0]},
-                   ray.time[0], PathState::start(SampleKey{wave.pixels[pi], si, 0}), w.radiance[size_t(k - wave.begin)]);
+        w.traceRay(RayType::Primary, {ray.orgX[0], ray.orgY[0], ray.orgZ[0]},
+                   {ray.dirX[0], ray.dirY[0], ray.dirZ[0]}, ray.time[0],
+                   PathState::start(SampleKey{wave.pixels[pi], si, 0}), w.radiance[size_t(k - wave.begin)]);
     }
 }
 
-void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, const PathState& st, glm::vec3& acc) {
+void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, const PathState& st,
+                      glm::vec3& acc) {
     RayHit1 r;
-    r.orgX = org.x; r.orgY = org.y; r.orgZ = org.z; r.tnear = 0.0f;
-    r.dirX = dir.x; r.dirY = dir.y; r.dirZ = dir.z; r.time = time;
-    r.tfar = INFINITY; r.mask = 0xffffffffu; r.id = 0; r.flags = 0;
+    r.orgX = org.x;
+    r.orgY = org.y;
+    r.orgZ = org.z;
+    r.tnear = 0.0f;
+    r.dirX = dir.x;
+    r.dirY = dir.y;
+    r.dirZ = dir.z;
+    r.time = time;
+    r.tfar = INFINITY;
+    r.mask = 0xffffffffu;
+    r.id = 0;
+    r.flags = 0;
     Tracer::countAs(type);
     timeSingle(type, [&] { tracer.intersect1(r); });
     stats.rays[size_t(type)] += 1;
@@ -53,9 +64,18 @@ void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, co
     acc += res.radiance;
     if (res.shadow) {
         RayHit1 s;
-        s.orgX = res.shadowOrg.x; s.orgY = res.shadowOrg.y; s.orgZ = res.shadowOrg.z; s.tnear = 0.0f;
-        s.dirX = res.shadowDir.x; s.dirY = res.shadowDir.y; s.dirZ = res.shadowDir.z; s.time = time;
-        s.tfar = kShadowTfar; s.mask = 0xffffffffu; s.id = 0; s.flags = 0;
+        s.orgX = res.shadowOrg.x;
+        s.orgY = res.shadowOrg.y;
+        s.orgZ = res.shadowOrg.z;
+        s.tnear = 0.0f;
+        s.dirX = res.shadowDir.x;
+        s.dirY = res.shadowDir.y;
+        s.dirZ = res.shadowDir.z;
+        s.time = time;
+        s.tfar = kShadowTfar;
+        s.mask = 0xffffffffu;
+        s.id = 0;
+        s.flags = 0;
         stats.rays[size_t(RayType::Shadow)] += 1;
         bool blocked = false;
         Tracer::countAs(RayType::Shadow);

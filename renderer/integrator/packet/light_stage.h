@@ -12,22 +12,30 @@ namespace drt {
 
 /// The SoA inputs of lightLane for a packet (16 lanes each).
 struct LanesIn {
-    const float *px, *py, *pz, *nx, *ny, *nz, *gx, *gy, *gz, *dx, *dy, *dz, *wR, *wG, *wB, *kdR, *kdG, *kdB, *ksR,
-        *ksG, *ksB, *phongN, *rfR, *rfG, *rfB, *glossN, *lu, *lv;
+    const float *px, *py, *pz, *nx, *ny, *nz, *gx, *gy, *gz, *dx, *dy, *dz, *wR, *wG, *wB, *kdR, *kdG, *kdB,
+        *ksR, *ksG, *ksB, *phongN, *rfR, *rfG, *rfB, *glossN, *lu, *lv;
 };
 
 /// lightLane over lanes [0, n), lane i lit by entryOf(i), into the packet's shadow rays (SoA
 /// stores: the loop vectorises, the output aliases none of the inputs).
 template <bool Spec, bool Gloss, bool Rects, class EntryOf>
-__attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, PacketShade& __restrict o, EntryOf entryOf) {
+__attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, PacketShade& __restrict o,
+                                                     EntryOf entryOf) {
     for (int i = 0; i < n; ++i) {
         LightLane l = lightLane<Spec, Gloss, Rects>(
-            in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i], in.gy[i], in.gz[i], in.dx[i],
-            in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i], in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i],
-            in.ksB[i], in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i], in.glossN[i], entryOf(i), in.lu[i], in.lv[i]);
-        o.sox[i] = l.ox; o.soy[i] = l.oy; o.soz[i] = l.oz;
-        o.sdx[i] = l.dx; o.sdy[i] = l.dy; o.sdz[i] = l.dz;
-        o.scr[i] = l.r; o.scg[i] = l.g; o.scb[i] = l.b;
+            in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i], in.gy[i], in.gz[i],
+            in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i], in.kdG[i], in.kdB[i],
+            in.ksR[i], in.ksG[i], in.ksB[i], in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i], in.glossN[i],
+            entryOf(i), in.lu[i], in.lv[i]);
+        o.sox[i] = l.ox;
+        o.soy[i] = l.oy;
+        o.soz[i] = l.oz;
+        o.sdx[i] = l.dx;
+        o.sdy[i] = l.dy;
+        o.sdz[i] = l.dz;
+        o.scr[i] = l.r;
+        o.scg[i] = l.g;
+        o.scb[i] = l.b;
         o.shadow[i] = l.ok;
     }
 }
@@ -55,30 +63,46 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         // Each lane's light parameters by one permute per field from the lights' columns (the same
         // values as reading the entries), in SoA for the pass.
         LightSelection::Columns lanes;
-        for (int w = 0; w < LightSelection::kEntryWords; ++w) simd::permute16(L.table[0].field(w), light, lanes.field(w));
+        for (int w = 0; w < LightSelection::kEntryWords; ++w)
+            simd::permute16(L.table[0].field(w), light, lanes.field(w));
         return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) { return lanes.at(i); });
     }
     // Two lights among the lanes (two-light scenes: most mixed packets): each parameter a select
     // between the two lights' (the same values as gathering them: the same bits).
     uint32_t other = light[0] == lo ? hi : lo; // the light other than lane 0's
     uint32_t third = 0;
-    for (int i = 0; i < n; ++i) third |= uint32_t((light[i] != lo) & (light[i] != hi));
+    for (int i = 0; i < n; ++i)
+        third |= uint32_t((light[i] != lo) & (light[i] != hi));
     bool two = third == 0;
     if (two) {
         const LightSelection::Entry a = L.lights[light[0]], b = L.lights[other];
         alignas(64) int32_t isB[kPacketSize];
-        for (int i = 0; i < n; ++i) isB[i] = light[i] != light[0];
+        for (int i = 0; i < n; ++i)
+            isB[i] = light[i] != light[0];
         return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) {
             bool s = isB[i] != 0;
             LightSelection::Entry e;
-            e.cx = s ? b.cx : a.cx; e.cy = s ? b.cy : a.cy; e.cz = s ? b.cz : a.cz;
-            e.ux = s ? b.ux : a.ux; e.uy = s ? b.uy : a.uy; e.uz = s ? b.uz : a.uz;
-            e.vx = s ? b.vx : a.vx; e.vy = s ? b.vy : a.vy; e.vz = s ? b.vz : a.vz;
-            e.nx = s ? b.nx : a.nx; e.ny = s ? b.ny : a.ny; e.nz = s ? b.nz : a.nz;
-            e.ir = s ? b.ir : a.ir; e.ig = s ? b.ig : a.ig; e.ib = s ? b.ib : a.ib; e.pdf = s ? b.pdf : a.pdf;
-            e.misArea = s ? b.misArea : a.misArea; e.follow = s ? b.follow : a.follow;
+            e.cx = s ? b.cx : a.cx;
+            e.cy = s ? b.cy : a.cy;
+            e.cz = s ? b.cz : a.cz;
+            e.ux = s ? b.ux : a.ux;
+            e.uy = s ? b.uy : a.uy;
+            e.uz = s ? b.uz : a.uz;
+            e.vx = s ? b.vx : a.vx;
+            e.vy = s ? b.vy : a.vy;
+            e.vz = s ? b.vz : a.vz;
+            e.nx = s ? b.nx : a.nx;
+            e.ny = s ? b.ny : a.ny;
+            e.nz = s ? b.nz : a.nz;
+            e.ir = s ? b.ir : a.ir;
+            e.ig = s ? b.ig : a.ig;
+            e.ib = s ? b.ib : a.ib;
+            e.pdf = s ? b.pdf : a.pdf;
+            e.misArea = s ? b.misArea : a.misArea;
+            e.follow = s ? b.follow : a.follow;
             e.lambert = s ? b.lambert : a.lambert;
-            e.spotScale = s ? b.spotScale : a.spotScale; e.spotOffset = s ? b.spotOffset : a.spotOffset;
+            e.spotScale = s ? b.spotScale : a.spotScale;
+            e.spotOffset = s ? b.spotOffset : a.spotOffset;
             return e;
         });
     }
@@ -94,10 +118,14 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
 template <bool Rects>
 void lightLanesOf(bool anySpec, bool anyGloss, const LightSelection& L, const uint32_t* light, int n,
                   const LanesIn& in, PacketShade& out) {
-    if (anySpec && anyGloss) lightLanes<true, true, Rects>(L, light, n, in, out);
-    else if (anySpec) lightLanes<true, false, Rects>(L, light, n, in, out);
-    else if (anyGloss) lightLanes<false, true, Rects>(L, light, n, in, out);
-    else lightLanes<false, false, Rects>(L, light, n, in, out);
+    if (anySpec && anyGloss)
+        lightLanes<true, true, Rects>(L, light, n, in, out);
+    else if (anySpec)
+        lightLanes<true, false, Rects>(L, light, n, in, out);
+    else if (anyGloss)
+        lightLanes<false, true, Rects>(L, light, n, in, out);
+    else
+        lightLanes<false, false, Rects>(L, light, n, in, out);
 }
 
 } // namespace drt

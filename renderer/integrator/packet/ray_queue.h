@@ -32,7 +32,8 @@ template <int Extras, class Payload> struct RayQueue {
     void makeRoom(size_t k) {
         if (slot.size() >= n + k + kPacketSize) return;
         size_t c = std::max(n + k + kPacketSize, 2 * slot.size());
-        for (auto& f : field) f.resize(c);
+        for (auto& f : field)
+            f.resize(c);
         slot.resize(c);
         if constexpr (!std::is_empty_v<Payload>) payload.resize(c);
     }
@@ -41,7 +42,8 @@ template <int Extras, class Payload> struct RayQueue {
     size_t append(uint32_t lanes, const float* const (&src)[kFields], const uint16_t* slots) {
         assert(slot.size() >= n + kPacketSize);
         size_t j = n;
-        for (int f = 0; f < kFields; ++f) simd::compressStore(&field[f][j], src[f], lanes);
+        for (int f = 0; f < kFields; ++f)
+            simd::compressStore(&field[f][j], src[f], lanes);
         simd::compressStore(&slot[j], slots, lanes);
         n += size_t(__builtin_popcount(lanes));
         return j;
@@ -52,14 +54,21 @@ template <int Extras, class Payload> struct RayQueue {
         assert(m >= 1 && m <= kPacketSize && size_t(m) <= n);
         size_t j = n - size_t(m);
         float* to[7] = {r.orgX, r.orgY, r.orgZ, r.dirX, r.dirY, r.dirZ, r.time};
-        for (int f = 0; f < 7; ++f) copyLanes(to[f], &field[f][j], m);
-        for (int i = 0; i < m; ++i) slots[i] = slot[j + size_t(i)];
+        for (int f = 0; f < 7; ++f)
+            copyLanes(to[f], &field[f][j], m);
+        for (int i = 0; i < m; ++i)
+            slots[i] = slot[j + size_t(i)];
         // One loop per field: each is a vector store (in one loop, GCC 12 stored lane by lane).
-        for (int i = 0; i < kPacketSize; ++i) r.tnear[i] = 0.0f;
-        for (int i = 0; i < kPacketSize; ++i) r.tfar[i] = tfar;
-        for (int i = 0; i < kPacketSize; ++i) r.mask[i] = 0xffffffffu;
-        for (int i = 0; i < kPacketSize; ++i) r.id[i] = uint32_t(i);
-        for (int i = 0; i < kPacketSize; ++i) r.flags[i] = 0;
+        for (int i = 0; i < kPacketSize; ++i)
+            r.tnear[i] = 0.0f;
+        for (int i = 0; i < kPacketSize; ++i)
+            r.tfar[i] = tfar;
+        for (int i = 0; i < kPacketSize; ++i)
+            r.mask[i] = 0xffffffffu;
+        for (int i = 0; i < kPacketSize; ++i)
+            r.id[i] = uint32_t(i);
+        for (int i = 0; i < kPacketSize; ++i)
+            r.flags[i] = 0;
     }
     /// Extra float e of the last m rays, in queue order.
     const float* extrasBack(int e, int m) const { return &field[7 + e][n - size_t(m)]; }
@@ -72,8 +81,10 @@ template <int Extras, class Payload> struct RayQueue {
   private:
     /// m floats, as one fixed 16-lane copy when the packet is full (the common case).
     static void copyLanes(float* dst, const float* src, int m) {
-        if (m == kPacketSize) std::memcpy(dst, src, sizeof(float) * kPacketSize);
-        else std::memcpy(dst, src, sizeof(float) * size_t(m));
+        if (m == kPacketSize)
+            std::memcpy(dst, src, sizeof(float) * kPacketSize);
+        else
+            std::memcpy(dst, src, sizeof(float) * size_t(m));
     }
 };
 using ShadowQueue = RayQueue<3, NoPayload>; // extras: the radiance added when unblocked

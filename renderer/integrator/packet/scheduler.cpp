@@ -17,8 +17,8 @@ namespace {
 /// state's sample index for its sample word (0 to 15) and the pixel left out (simd::storeWordRun
 /// fills them in).
 constexpr simd::WordRun<9> stateRun() {
-    static_assert(sizeof(PathState) == 9 * 4 && offsetof(PathState, key) == 12 && offsetof(PathState, depth) == 28 &&
-                      offsetof(PathState, lobePdf) == 32,
+    static_assert(sizeof(PathState) == 9 * 4 && offsetof(PathState, key) == 12 &&
+                      offsetof(PathState, depth) == 28 && offsetof(PathState, lobePdf) == 32,
                   "a PathState: weight 0-2, pixel 3-4, sample 5, bounce 6, counts 7, pdf 8");
     simd::WordRun<9> r{};
     for (int v = 0; v < 9; ++v)
@@ -36,21 +36,25 @@ constexpr simd::WordRun<9> kStateRun = stateRun();
 /// The path states of camera rays for samples s0, s0 + 1, ... of one pixel, as restart() makes them:
 /// a full packet in nine vector stores (AVX-512), otherwise state by state.
 inline void restartRun(PathState* states, glm::ivec2 pixel, uint32_t s0, int n) {
-    if (simd::kPermutes && n == kPacketSize) return simd::storeWordRun(states, kStateRun, int32_t(s0), pixel.x, pixel.y);
-    for (int i = 0; i < n; ++i) states[i].restart(SampleKey{pixel, s0 + uint32_t(i), 0});
+    if (simd::kPermutes && n == kPacketSize)
+        return simd::storeWordRun(states, kStateRun, int32_t(s0), pixel.x, pixel.y);
+    for (int i = 0; i < n; ++i)
+        states[i].restart(SampleKey{pixel, s0 + uint32_t(i), 0});
 }
 
 /// Adds the colours of n (<= 16) lanes, in SoA (64-byte aligned), to n consecutive vec3s at dst: a
 /// full packet by interleaved vector adds, otherwise lane by lane. The same sums either way.
 inline void addColorRun(glm::vec3* dst, const float* r, const float* g, const float* b, int n) {
     if (simd::kPermutes && n == kPacketSize) return simd::addInterleaved3(&dst[0].x, r, g, b);
-    for (int i = 0; i < n; ++i) dst[i] += glm::vec3(r[i], g[i], b[i]);
+    for (int i = 0; i < n; ++i)
+        dst[i] += glm::vec3(r[i], g[i], b[i]);
 }
 
 } // namespace
 
 void tracePacketWave(Worker& w, const CameraSetup& setup, const CameraWave& wave) {
-    const int count = wave.count, block = wave.block, perBlock = block * block * count; // samples per full block
+    const int count = wave.count, block = wave.block,
+              perBlock = block * block * count; // samples per full block
     const uint32_t first = wave.first;
     uint64_t k = wave.begin;
     // The (pixel, sample) of sample k, advanced as k moves (no division per sample).
@@ -63,7 +67,8 @@ void tracePacketWave(Worker& w, const CameraSetup& setup, const CameraWave& wave
         glm::ivec2 p0 = wave.pixels[pixelAt];
         PathState states[kPacketSize];
         uint16_t slots[kPacketSize];
-        for (int i = 0; i < n; ++i) slots[i] = uint16_t(k + uint64_t(i) - wave.begin);
+        for (int i = 0; i < n; ++i)
+            slots[i] = uint16_t(k + uint64_t(i) - wave.begin);
         // The packet's keys in SoA, once for the camera and the shading of its hits.
         SampleLanes lanes;
         if (block == 1) {
@@ -79,7 +84,8 @@ void tracePacketWave(Worker& w, const CameraSetup& setup, const CameraWave& wave
                 keys[i] = SampleKey{wave.pixels[pixelAt], first + uint32_t(sampleAt), 0};
                 if (++sampleAt == count) sampleAt = 0, ++pixelAt;
             }
-            for (int i = 0; i < n; ++i) states[i].restart(keys[i]);
+            for (int i = 0; i < n; ++i)
+                states[i].restart(keys[i]);
             lanes.set(keys, n);
         }
         CameraSamples cs;
@@ -115,15 +121,18 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     }
     if (type == RayType::Primary && aov)
         for (int i = 0; i < n; ++i)
-            recordAov(slots[i], rh.hit.geomID[i] != kInvalidId, rh.ray.tfar[i], {rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]},
+            recordAov(slots[i], rh.hit.geomID[i] != kInvalidId, rh.ray.tfar[i],
+                      {rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]},
                       {rh.hit.ngX[i], rh.hit.ngY[i], rh.hit.ngZ[i]});
     if (type == RayType::Primary && aerial)
         for (int i = 0; i < n; ++i)
             if (rh.hit.geomID[i] != kInvalidId)
-                applyAerial({rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]}, rh.ray.tfar[i], states[i], radiance[slots[i]]);
+                applyAerial({rh.ray.dirX[i], rh.ray.dirY[i], rh.ray.dirZ[i]}, rh.ray.tfar[i], states[i],
+                            radiance[slots[i]]);
     alignas(64) PacketShade res;
     shadePacket(shading, rh, states, n, res, cameraKeys);
-    for (auto& q : shadowQueue) q.makeRoom(size_t(n));
+    for (auto& q : shadowQueue)
+        q.makeRoom(size_t(n));
     queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
     queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
     // Camera packets' samples are consecutive slots (renderTiles): one run; others scatter.
@@ -141,23 +150,26 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
         reflections |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Reflection)) << i;
         refractions |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Refraction)) << i;
     }
-    const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy, res.soz, res.sdx, res.sdy,
+    const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy,     res.soz, res.sdx, res.sdy,
                                                        res.sdz, rh.ray.time, res.scr, res.scg, res.scb};
     for (uint32_t rest = shadows; rest;) {
         // The lanes of the first remaining lane's light (one pass per light in the packet).
         uint32_t light = res.shadowLight[__builtin_ctz(rest)], same = 0;
-        for (int i = 0; i < n; ++i) same |= uint32_t(res.shadowLight[i] == light) << i;
+        for (int i = 0; i < n; ++i)
+            same |= uint32_t(res.shadowLight[i] == light) << i;
         same &= rest;
         shadowQueue[light].append(same, shadowFields, slots);
         rest &= ~same;
     }
-    const float* childFields[ChildQueue::kFields] = {res.cox, res.coy, res.coz, res.cdx, res.cdy, res.cdz, rh.ray.time};
+    const float* childFields[ChildQueue::kFields] = {res.cox, res.coy, res.coz,    res.cdx,
+                                                     res.cdy, res.cdz, rh.ray.time};
     for (RayType t : {RayType::Reflection, RayType::Refraction}) {
         uint32_t lanes = t == RayType::Reflection ? reflections : refractions;
         if (!lanes) continue;
         ChildQueue& q = queue[size_t(t)];
         size_t j = q.append(lanes, childFields, slots);
-        for (uint32_t m = lanes; m; m &= m - 1) q.payload[j++] = res.childState[__builtin_ctz(m)];
+        for (uint32_t m = lanes; m; m &= m - 1)
+            q.payload[j++] = res.childState[__builtin_ctz(m)];
     }
     shadeTime.add(timed, tsc(timed) - c1);
 }
@@ -196,7 +208,8 @@ void Worker::flushRays(RayType type) {
     PathState states[kPacketSize];
     uint16_t slots[kPacketSize];
     q.copyBack(n, rh.ray, INFINITY, slots);
-    for (int i = 0; i < n; ++i) states[i] = q.payloadBack(size_t(n - i));
+    for (int i = 0; i < n; ++i)
+        states[i] = q.payloadBack(size_t(n - i));
     q.pop(size_t(n));
     tracePacket(type, rh, states, slots, n);
 }
@@ -205,9 +218,11 @@ void Worker::drain() {
     for (;;) {
         bool any = false, full = false;
         for (auto& q : shadowQueue)
-            while (q.size() >= size_t(kPacketSize)) flushShadows(q), full = true;
+            while (q.size() >= size_t(kPacketSize))
+                flushShadows(q), full = true;
         for (RayType t : {RayType::Reflection, RayType::Refraction})
-            while (queue[size_t(t)].size() >= size_t(kPacketSize)) flushRays(t), full = true;
+            while (queue[size_t(t)].size() >= size_t(kPacketSize))
+                flushRays(t), full = true;
         if (full) continue;
         for (auto& q : shadowQueue)
             if (!q.empty()) flushShadows(q), any = true;

@@ -2,9 +2,9 @@
 #include <cstddef>
 #include <cstring>
 
+#include "renderer/integrator/dielectric.h"
 #include "renderer/integrator/packet/light_stage.h"
 #include "renderer/integrator/packet/simd.h"
-#include "renderer/integrator/dielectric.h"
 #include "renderer/integrator/shading.h"
 #include "renderer/kernels/bsdf.h"
 #include "renderer/kernels/fate.h"
@@ -79,21 +79,30 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
             L.mats[i] = nullptr;
             L.matId[i] = missId;
             snx[i] = sny[i] = snz[i] = 0.0f;
-            glm::vec3 e = st[i].weight * environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
-            out.r[i] = e.x; out.g[i] = e.y; out.b[i] = e.z;
+            glm::vec3 e = st[i].weight *
+                          environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
+            out.r[i] = e.x;
+            out.g[i] = e.y;
+            out.b[i] = e.z;
             continue;
         }
         const Mesh& mesh = scene.meshes[g];
         L.mats[i] = &scene.materials[mesh.material];
         L.matId[i] = int32_t(mesh.material);
         glm::vec3 sn = fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]);
-        snx[i] = sn.x; sny[i] = sn.y; snz[i] = sn.z;
+        snx[i] = sn.x;
+        sny[i] = sn.y;
+        snz[i] = sn.z;
     }
     for (int i = 0; i < n; ++i) {
-        LaneFrame f = laneFrame(ray.dirX[i], ray.dirY[i], ray.dirZ[i], rh.hit.ngX[i], rh.hit.ngY[i], rh.hit.ngZ[i],
-                                snx[i], sny[i], snz[i]);
-        L.nx[i] = f.nx; L.ny[i] = f.ny; L.nz[i] = f.nz;
-        L.gx[i] = f.gx; L.gy[i] = f.gy; L.gz[i] = f.gz;
+        LaneFrame f = laneFrame(ray.dirX[i], ray.dirY[i], ray.dirZ[i], rh.hit.ngX[i], rh.hit.ngY[i],
+                                rh.hit.ngZ[i], snx[i], sny[i], snz[i]);
+        L.nx[i] = f.nx;
+        L.ny[i] = f.ny;
+        L.nz[i] = f.nz;
+        L.gx[i] = f.gx;
+        L.gy[i] = f.gy;
+        L.gz[i] = f.gz;
         L.front[i] = f.front;
         L.px[i] = ray.orgX[i] + ray.dirX[i] * ray.tfar[i];
         L.py[i] = ray.orgY[i] + ray.dirY[i] * ray.tfar[i];
@@ -111,9 +120,15 @@ void broadcastMaterial(const ShadeMaterial m, int n, ShadeLanes& L) {
     L.anyGloss = m.glossy != 0;
     for (int i = 0; i < n; ++i) {
         L.surface[i] = 1;
-        L.kdR[i] = m.kd[0]; L.kdG[i] = m.kd[1]; L.kdB[i] = m.kd[2];
-        L.ksR[i] = m.ks[0]; L.ksG[i] = m.ks[1]; L.ksB[i] = m.ks[2];
-        L.rfR[i] = m.rf[0]; L.rfG[i] = m.rf[1]; L.rfB[i] = m.rf[2];
+        L.kdR[i] = m.kd[0];
+        L.kdG[i] = m.kd[1];
+        L.kdB[i] = m.kd[2];
+        L.ksR[i] = m.ks[0];
+        L.ksG[i] = m.ks[1];
+        L.ksB[i] = m.ks[2];
+        L.rfR[i] = m.rf[0];
+        L.rfG[i] = m.rf[1];
+        L.rfB[i] = m.rf[2];
         L.phongN[i] = m.phongN;
         L.glossN[i] = m.glossN;
     }
@@ -122,14 +137,16 @@ void broadcastMaterial(const ShadeMaterial m, int n, ShadeLanes& L) {
 /// Each lane's material record, without branches (misses and glass get zeros: their results are
 /// dropped): by permutes from the records' columns (AVX-512, up to 32 records) or a copy per lane.
 /// Returns the mask of lanes whose material is special (textured, emitting or glass).
-uint32_t lookUpMaterials(const ShadeMaterial* records, const ShadeMaterialLanes* columns, int n, ShadeLanes& L) {
+uint32_t lookUpMaterials(const ShadeMaterial* records, const ShadeMaterialLanes* columns, int n,
+                         ShadeLanes& L) {
     using Lanes = ShadeMaterialLanes;
     if (simd::kPermutes && n == kPacketSize && columns && columns->count > 0) {
-        float* floats[Lanes::kFloatWords] = {L.kdR, L.kdG, L.kdB, L.ksR, L.ksG, L.ksB,
+        float* floats[Lanes::kFloatWords] = {L.kdR, L.kdG, L.kdB, L.ksR,    L.ksG,   L.ksB,
                                              L.rfR, L.rfG, L.rfB, L.phongN, L.glossN};
         uint32_t* bits[Lanes::kFloatWords];
         std::memcpy(bits, floats, sizeof(bits)); // (the permute moves words: a float's bits)
-        for (int w = 0; w < Lanes::kFloatWords; ++w) simd::permute32(columns->word[Lanes::kKd + w], L.matId, bits[w]);
+        for (int w = 0; w < Lanes::kFloatWords; ++w)
+            simd::permute32(columns->word[Lanes::kKd + w], L.matId, bits[w]);
         simd::permute32(columns->word[Lanes::kSurface], L.matId, reinterpret_cast<uint32_t*>(L.surface));
         // The flags are 0 or 1: the counts of lanes with them set.
         alignas(64) uint32_t flag[kPacketSize];
@@ -142,9 +159,15 @@ uint32_t lookUpMaterials(const ShadeMaterial* records, const ShadeMaterialLanes*
     for (int i = 0; i < n; ++i) {
         const ShadeMaterial& r = records[L.matId[i]];
         L.surface[i] = r.surface;
-        L.kdR[i] = r.kd[0]; L.kdG[i] = r.kd[1]; L.kdB[i] = r.kd[2];
-        L.ksR[i] = r.ks[0]; L.ksG[i] = r.ks[1]; L.ksB[i] = r.ks[2];
-        L.rfR[i] = r.rf[0]; L.rfG[i] = r.rf[1]; L.rfB[i] = r.rf[2];
+        L.kdR[i] = r.kd[0];
+        L.kdG[i] = r.kd[1];
+        L.kdB[i] = r.kd[2];
+        L.ksR[i] = r.ks[0];
+        L.ksG[i] = r.ks[1];
+        L.ksB[i] = r.ks[2];
+        L.rfR[i] = r.rf[0];
+        L.rfG[i] = r.rf[1];
+        L.rfB[i] = r.rf[2];
         L.phongN[i] = r.phongN;
         L.glossN[i] = r.glossN;
         L.lit += r.lit;
@@ -171,15 +194,24 @@ void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const Pat
             glm::vec3 e = st[i].weight * col.emission *
                           emitterWeight(ctx.lightSelection, mesh.light, st[i].lobePdf,
                                         {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]);
-            out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+            out.r[i] += e.x;
+            out.g[i] += e.y;
+            out.b[i] += e.z;
         }
         if (m->dielectric) {
             L.dielectric += 1;
-            L.dielectricHits[i] = {{L.px[i], L.py[i], L.pz[i]}, {L.nx[i], L.ny[i], L.nz[i]},
-                                   {L.gx[i], L.gy[i], L.gz[i]}, L.front[i] != 0, m};
+            L.dielectricHits[i] = {{L.px[i], L.py[i], L.pz[i]},
+                                   {L.nx[i], L.ny[i], L.nz[i]},
+                                   {L.gx[i], L.gy[i], L.gz[i]},
+                                   L.front[i] != 0,
+                                   m};
         } else {
-            L.kdR[i] = col.diffuse.x; L.kdG[i] = col.diffuse.y; L.kdB[i] = col.diffuse.z;
-            L.rfR[i] = col.reflect.x; L.rfG[i] = col.reflect.y; L.rfB[i] = col.reflect.z;
+            L.kdR[i] = col.diffuse.x;
+            L.kdG[i] = col.diffuse.y;
+            L.kdB[i] = col.diffuse.z;
+            L.rfR[i] = col.reflect.x;
+            L.rfG[i] = col.reflect.y;
+            L.rfB[i] = col.reflect.z;
         }
     }
 }
@@ -191,7 +223,8 @@ void gatherMaterials(const ShadingContext& ctx, const RayHit16& rh, const PathSt
     if (!ctx.materials) own = shadeMaterials(ctx.scene.materials);
     const ShadeMaterial* records = ctx.materials ? ctx.materials : own.data();
     int32_t otherMaterial = 0; // an OR reduction (vectorised)
-    for (int i = 0; i < n; ++i) otherMaterial |= L.matId[i] ^ L.matId[0];
+    for (int i = 0; i < n; ++i)
+        otherMaterial |= L.matId[i] ^ L.matId[0];
     if (n > 0 && otherMaterial == 0 && records[L.matId[0]].surface == 1 && !records[L.matId[0]].special)
         return broadcastMaterial(records[L.matId[0]], n, L);
     uint32_t special = lookUpMaterials(records, ctx.materialLanes, n, L);
@@ -222,7 +255,8 @@ void gatherStates(const PathState* st, int n, bool haveKeys, ShadeLanes& L, Samp
         simd::gatherWords(st, kStride, 0, ~0u, reinterpret_cast<uint32_t*>(L.wR));
         simd::gatherWords(st, kStride, 1, ~0u, reinterpret_cast<uint32_t*>(L.wG));
         simd::gatherWords(st, kStride, 2, ~0u, reinterpret_cast<uint32_t*>(L.wB));
-        simd::gatherWords(st, kStride, kDepth, 0xffu, reinterpret_cast<uint32_t*>(L.depth)); // depth: the low byte
+        simd::gatherWords(st, kStride, kDepth, 0xffu,
+                          reinterpret_cast<uint32_t*>(L.depth)); // depth: the low byte
         if (haveKeys) return;
         simd::gatherWords(st, kStride, kKey, ~0u, reinterpret_cast<uint32_t*>(keys.x));
         simd::gatherWords(st, kStride, kKey + 1, ~0u, reinterpret_cast<uint32_t*>(keys.y));
@@ -232,7 +266,9 @@ void gatherStates(const PathState* st, int n, bool haveKeys, ShadeLanes& L, Samp
         return;
     }
     for (int i = 0; i < n; ++i) {
-        L.wR[i] = st[i].weight.x; L.wG[i] = st[i].weight.y; L.wB[i] = st[i].weight.z;
+        L.wR[i] = st[i].weight.x;
+        L.wG[i] = st[i].weight.y;
+        L.wB[i] = st[i].weight.z;
         L.depth[i] = st[i].depth;
     }
     if (!haveKeys) keys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
@@ -250,14 +286,20 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
         ShadeResult d;
         d.radiance = {out.r[i], out.g[i], out.b[i]};
         d.child = false;
-        shadeDielectric(ctx, *h.mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], h.p, h.nf, h.ngf, h.front,
-                        st[i], split[i], d);
-        out.r[i] = d.radiance.x; out.g[i] = d.radiance.y; out.b[i] = d.radiance.z;
+        shadeDielectric(ctx, *h.mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], h.p, h.nf, h.ngf,
+                        h.front, st[i], split[i], d);
+        out.r[i] = d.radiance.x;
+        out.g[i] = d.radiance.y;
+        out.b[i] = d.radiance.z;
         if (!d.child) continue;
         out.child[i] = 1;
         out.childType[i] = d.childType;
-        out.cox[i] = d.childOrg.x; out.coy[i] = d.childOrg.y; out.coz[i] = d.childOrg.z;
-        out.cdx[i] = d.childDir.x; out.cdy[i] = d.childDir.y; out.cdz[i] = d.childDir.z;
+        out.cox[i] = d.childOrg.x;
+        out.coy[i] = d.childOrg.y;
+        out.coz[i] = d.childOrg.z;
+        out.cdx[i] = d.childDir.x;
+        out.cdy[i] = d.childDir.y;
+        out.cdz[i] = d.childDir.z;
         out.childState[i] = d.childState;
     }
 }
@@ -277,11 +319,13 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
         pickLights(S, choice, n, light);
     }
     const Ray16& ray = rh.ray;
-    LanesIn in{L.px,  L.py,  L.pz,  L.nx,  L.ny,  L.nz,  L.gx,     L.gy,  L.gz,  ray.dirX, ray.dirY, ray.dirZ,
-               L.wR,  L.wG,  L.wB,  L.kdR, L.kdG, L.kdB, L.ksR,    L.ksG, L.ksB, L.phongN, L.rfR,    L.rfG,
-               L.rfB, L.glossN, lu, lv};
-    if (S.rectsOnly) lightLanesOf<true>(L.anySpec, L.anyGloss, S, light, n, in, out);
-    else lightLanesOf<false>(L.anySpec, L.anyGloss, S, light, n, in, out);
+    LanesIn in{L.px,     L.py,     L.pz,  L.nx,  L.ny,  L.nz,     L.gx,  L.gy,  L.gz,  ray.dirX,
+               ray.dirY, ray.dirZ, L.wR,  L.wG,  L.wB,  L.kdR,    L.kdG, L.kdB, L.ksR, L.ksG,
+               L.ksB,    L.phongN, L.rfR, L.rfG, L.rfB, L.glossN, lu,    lv};
+    if (S.rectsOnly)
+        lightLanesOf<true>(L.anySpec, L.anyGloss, S, light, n, in, out);
+    else
+        lightLanesOf<false>(L.anySpec, L.anyGloss, S, light, n, in, out);
     for (int i = 0; i < n; ++i) {
         out.shadow[i] &= int32_t(L.surface[i] == 1);
         out.shadowLight[i] = light[i];
@@ -291,24 +335,30 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
 /// The lanes' glossy reflections (paper 3.3) over all lanes (vectorised, SoA): each surface lane's
 /// lobe sample, then its fate: a child ray, the environment past the depth limit, or nothing (no
 /// reflection, or ended by Russian roulette), the traced and environment lanes from bit masks.
-void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n, const SampleLanes& keys,
-                         const ShadeLanes& L, const float* gu, const float* gv, PacketShade& out) {
+void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,
+                         const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
+                         PacketShade& out) {
     const ShadingSettings& rs = ctx.settings;
     // The lobe samples, and whether some plain surface lane's reflection is weak enough for Russian
     // roulette (a reduction in the same loop).
-    alignas(64) float glX[kPacketSize], glY[kPacketSize], glZ[kPacketSize], glR[kPacketSize], glG[kPacketSize],
-        glB[kPacketSize], glPdf[kPacketSize];
+    alignas(64) float glX[kPacketSize], glY[kPacketSize], glZ[kPacketSize], glR[kPacketSize],
+        glG[kPacketSize], glB[kPacketSize], glPdf[kPacketSize];
     alignas(64) int32_t glOk[kPacketSize];
     int32_t anyWeak = 0;
     for (int i = 0; i < n; ++i) {
-        GlossLane l = glossLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i], ray.dirY[i],
-                                ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.rfR[i], L.rfG[i], L.rfB[i], L.glossN[i],
-                                gu[i], gv[i]);
-        glX[i] = l.x; glY[i] = l.y; glZ[i] = l.z;
-        glR[i] = l.r; glG[i] = l.g; glB[i] = l.b;
+        GlossLane l = glossLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i],
+                                ray.dirY[i], ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.rfR[i], L.rfG[i],
+                                L.rfB[i], L.glossN[i], gu[i], gv[i]);
+        glX[i] = l.x;
+        glY[i] = l.y;
+        glZ[i] = l.z;
+        glR[i] = l.r;
+        glG[i] = l.g;
+        glB[i] = l.b;
         glPdf[i] = l.pdf;
         glOk[i] = l.ok;
-        anyWeak |= int32_t(L.surface[i] == 1) & l.ok & int32_t(throughput(l.r, l.g, l.b) < rs.rouletteWeight) &
+        anyWeak |= int32_t(L.surface[i] == 1) & l.ok &
+                   int32_t(throughput(l.r, l.g, l.b) < rs.rouletteWeight) &
                    int32_t(L.depth[i] + 1 <= rs.maxDepth);
     }
     // Roulette values for the packet when some lane's reflection is weak.
@@ -318,25 +368,31 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
     alignas(64) float rox[kPacketSize], roy[kPacketSize], roz[kPacketSize];
     for (int i = 0; i < n; ++i) {
         glm::vec3 o = offsetRayOrigin({L.px[i], L.py[i], L.pz[i]}, {L.gx[i], L.gy[i], L.gz[i]});
-        rox[i] = o.x; roy[i] = o.y; roz[i] = o.z;
+        rox[i] = o.x;
+        roy[i] = o.y;
+        roz[i] = o.z;
     }
     // fateLane over all lanes (vectorised, no branch per lane).
     alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];
     alignas(64) int32_t traced[kPacketSize];
     uint32_t tracedMask = 0, environmentMask = 0;
     for (int i = 0; i < n; ++i) {
-        FateLane f = fateLane(int32_t(L.surface[i] == 1) & glOk[i], L.depth[i], rs.maxDepth, rs.rouletteWeight,
-                              glR[i], glG[i], glB[i], roulette[i]);
-        fR[i] = f.r; fG[i] = f.g; fB[i] = f.b;
+        FateLane f = fateLane(int32_t(L.surface[i] == 1) & glOk[i], L.depth[i], rs.maxDepth,
+                              rs.rouletteWeight, glR[i], glG[i], glB[i], roulette[i]);
+        fR[i] = f.r;
+        fG[i] = f.g;
+        fB[i] = f.b;
         traced[i] = f.traced;
         environmentMask |= uint32_t(f.environment) << i;
         tracedMask |= uint32_t(f.traced) << i;
     }
     for (uint32_t m = environmentMask; m; m &= m - 1) { // past the depth limit: rare
         int i = __builtin_ctz(m);
-        glm::vec3 e =
-            glm::vec3(fR[i], fG[i], fB[i]) * environmentRadiance(ctx.scene.environment, {glX[i], glY[i], glZ[i]});
-        out.r[i] += e.x; out.g[i] += e.y; out.b[i] += e.z;
+        glm::vec3 e = glm::vec3(fR[i], fG[i], fB[i]) *
+                      environmentRadiance(ctx.scene.environment, {glX[i], glY[i], glZ[i]});
+        out.r[i] += e.x;
+        out.g[i] += e.y;
+        out.b[i] += e.z;
     }
     // The traced lanes' rays: without a glass lane's child to keep, written over every lane
     // (vectorised; only those with child set are read), else lane by lane; then their path states.
@@ -344,16 +400,24 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
         for (int i = 0; i < n; ++i) {
             out.child[i] = traced[i];
             out.childType[i] = RayType::Reflection;
-            out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
-            out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
+            out.cox[i] = rox[i];
+            out.coy[i] = roy[i];
+            out.coz[i] = roz[i];
+            out.cdx[i] = glX[i];
+            out.cdy[i] = glY[i];
+            out.cdz[i] = glZ[i];
         }
     } else {
         for (uint32_t m = tracedMask; m; m &= m - 1) {
             int i = __builtin_ctz(m);
             out.child[i] = 1;
             out.childType[i] = RayType::Reflection;
-            out.cox[i] = rox[i]; out.coy[i] = roy[i]; out.coz[i] = roz[i];
-            out.cdx[i] = glX[i]; out.cdy[i] = glY[i]; out.cdz[i] = glZ[i];
+            out.cox[i] = rox[i];
+            out.coy[i] = roy[i];
+            out.coz[i] = roz[i];
+            out.cdx[i] = glX[i];
+            out.cdy[i] = glY[i];
+            out.cdz[i] = glZ[i];
         }
     }
     for (uint32_t m = tracedMask; m; m &= m - 1) {
@@ -383,7 +447,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     if (L.glossy > 0) {
         ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv);
     } else {
-        for (int i = 0; i < kPacketSize; ++i) gu[i] = gv[i] = 0.0f;
+        for (int i = 0; i < kPacketSize; ++i)
+            gu[i] = gv[i] = 0.0f;
     }
     lightSurfaceLanes(ctx, rh, n, keys, L, out);
     if (L.reflective > 0) reflectSurfaceLanes(ctx, rh.ray, st, n, keys, L, gu, gv, out);

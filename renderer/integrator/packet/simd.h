@@ -43,10 +43,12 @@ inline size_t compressStore(float* dst, const float* src, uint32_t lanes) {
     const __m256i permLo = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompress8.index[lo]));
     const __m256i permHi = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompress8.index[hi]));
     _mm256_storeu_ps(dst, _mm256_permutevar8x32_ps(_mm256_loadu_ps(src), permLo));
-    _mm256_storeu_ps(dst + __builtin_popcount(lo), _mm256_permutevar8x32_ps(_mm256_loadu_ps(src + 8), permHi));
+    _mm256_storeu_ps(dst + __builtin_popcount(lo),
+                     _mm256_permutevar8x32_ps(_mm256_loadu_ps(src + 8), permHi));
 #else
     size_t k = 0;
-    for (uint32_t m = lanes; m; m &= m - 1) dst[k++] = src[__builtin_ctz(m)];
+    for (uint32_t m = lanes; m; m &= m - 1)
+        dst[k++] = src[__builtin_ctz(m)];
 #endif
     return size_t(__builtin_popcount(lanes));
 }
@@ -55,12 +57,15 @@ inline size_t compressStore(float* dst, const float* src, uint32_t lanes) {
 inline void compressStore(uint16_t* dst, const uint16_t* src, uint32_t lanes) {
 #if defined(__AVX512F__)
     // (the zero-masked conversions: GCC 12's unmasked ones warn of an undefined operand)
-    __m512i s = _mm512_maskz_cvtepu16_epi32(0xffff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst),
-                        _mm512_maskz_cvtepi32_epi16(0xffff, _mm512_maskz_compress_epi32(__mmask16(lanes), s)));
+    __m512i s =
+        _mm512_maskz_cvtepu16_epi32(0xffff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src)));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(dst),
+        _mm512_maskz_cvtepi32_epi16(0xffff, _mm512_maskz_compress_epi32(__mmask16(lanes), s)));
 #else
     size_t k = 0;
-    for (uint32_t m = lanes; m; m &= m - 1) dst[k++] = src[__builtin_ctz(m)];
+    for (uint32_t m = lanes; m; m &= m - 1)
+        dst[k++] = src[__builtin_ctz(m)];
 #endif
 }
 
@@ -70,7 +75,8 @@ inline void permute16(const float* column, const uint32_t* index, float* dst) {
     const __m512i id = _mm512_loadu_si512(index);
     _mm512_store_ps(dst, _mm512_maskz_permutexvar_ps(0xffff, id, _mm512_load_ps(column)));
 #else
-    for (int i = 0; i < 16; ++i) dst[i] = column[index[i]];
+    for (int i = 0; i < 16; ++i)
+        dst[i] = column[index[i]];
 #endif
 }
 
@@ -85,7 +91,8 @@ inline uint32_t permute32(const uint32_t* column, const int32_t* index, uint32_t
     return uint32_t(_mm512_test_epi32_mask(v, v));
 #else
     uint32_t set = 0;
-    for (int i = 0; i < 16; ++i) dst[i] = column[index[i]], set |= uint32_t(dst[i] != 0) << i;
+    for (int i = 0; i < 16; ++i)
+        dst[i] = column[index[i]], set |= uint32_t(dst[i] != 0) << i;
     return set;
 #endif
 }
@@ -95,7 +102,8 @@ inline uint32_t permute32(const uint32_t* column, const int32_t* index, uint32_t
 inline void gatherWords(const void* base, int stride, int word, uint32_t keep, uint32_t* dst) {
 #if defined(__AVX512F__)
     const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-    const __m512i at = _mm512_add_epi32(_mm512_mullo_epi32(lane, _mm512_set1_epi32(stride)), _mm512_set1_epi32(word));
+    const __m512i at =
+        _mm512_add_epi32(_mm512_mullo_epi32(lane, _mm512_set1_epi32(stride)), _mm512_set1_epi32(word));
     // (masked: GCC 12's unmasked gather warns of an undefined operand)
     const __m512i v = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, at, base, 4);
     _mm512_store_si512(dst, _mm512_and_si512(v, _mm512_set1_epi32(int32_t(keep))));
@@ -138,20 +146,22 @@ inline void addInterleaved3(float* dst, const float* r, const float* g, const fl
         _mm512_storeu_ps(dst + 16 * v, _mm512_add_ps(_mm512_loadu_ps(dst + 16 * v), x));
     }
 #else
-    for (int i = 0; i < 16; ++i) dst[3 * i] += r[i], dst[3 * i + 1] += g[i], dst[3 * i + 2] += b[i];
+    for (int i = 0; i < 16; ++i)
+        dst[3 * i] += r[i], dst[3 * i + 1] += g[i], dst[3 * i + 2] += b[i];
 #endif
 }
 
 /// A run of 16 records of Words 4-byte words each, as 16-word vectors: the template's words, with
 /// three fields substituted per record (a counter added to one, two values broadcast into two).
 template <int Words> struct WordRun {
-    alignas(64) int32_t word[Words][16]; // the 16 * Words words of the run, 16 per vector
+    alignas(64) int32_t word[Words][16];       // the 16 * Words words of the run, 16 per vector
     uint16_t count[Words], a[Words], b[Words]; // per vector: the words that take the counter, a and b
 };
 
 /// Writes 16 records of a WordRun: word w of the run is the template's, plus `first` where it is a
 /// counter word (record k gets first + its template value), `a` or `b` where it is one of those.
-template <int Words> inline void storeWordRun(void* out, const WordRun<Words>& run, int32_t first, int32_t a, int32_t b) {
+template <int Words>
+inline void storeWordRun(void* out, const WordRun<Words>& run, int32_t first, int32_t a, int32_t b) {
 #if defined(__AVX512F__)
     const __m512i vf = _mm512_set1_epi32(first), va = _mm512_set1_epi32(a), vb = _mm512_set1_epi32(b);
     char* o = static_cast<char*>(out);

@@ -1,4 +1,4 @@
-#include "renderer/integrator/traversal.h"
+#include "renderer/traversal.h"
 
 #include <algorithm>
 #include <chrono>
@@ -32,7 +32,8 @@ TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSet
         for (int bx = 0; bx < rs.width; bx += block) {
             std::vector<glm::ivec2> pix;
             for (int y = by; y < std::min(by + block, rs.height); ++y)
-                for (int x = bx; x < std::min(bx + block, rs.width); ++x) pix.push_back({x, y});
+                for (int x = bx; x < std::min(bx + block, rs.width); ++x)
+                    pix.push_back({x, y});
             int total = int(pix.size()) * rs.spp;
             for (int k = 0; k < total; k += kPacketSize) {
                 CameraSamples cs;
@@ -49,21 +50,29 @@ TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSet
                 for (int i = 0; i < cs.count; ++i) {
                     RayHit1& r = single[i];
                     r = RayHit1{};
-                    r.orgX = p.ray.orgX[i]; r.orgY = p.ray.orgY[i]; r.orgZ = p.ray.orgZ[i];
-                    r.dirX = p.ray.dirX[i]; r.dirY = p.ray.dirY[i]; r.dirZ = p.ray.dirZ[i];
-                    r.tfar = INFINITY; r.time = p.ray.time[i]; r.mask = ~0u;
+                    r.orgX = p.ray.orgX[i];
+                    r.orgY = p.ray.orgY[i];
+                    r.orgZ = p.ray.orgZ[i];
+                    r.dirX = p.ray.dirX[i];
+                    r.dirY = p.ray.dirY[i];
+                    r.dirZ = p.ray.dirZ[i];
+                    r.tfar = INFINITY;
+                    r.time = p.ray.time[i];
+                    r.mask = ~0u;
                 }
                 uint64_t c0 = __rdtsc();
                 renderer.tracer().intersect(p, cs.count, true);
                 uint64_t c1 = __rdtsc();
-                for (int i = 0; i < cs.count; ++i) renderer.tracer().intersect1(single[i]);
+                for (int i = 0; i < cs.count; ++i)
+                    renderer.tracer().intersect1(single[i]);
                 uint64_t c2 = __rdtsc();
                 packetCycles += c1 - c0;
                 singleCycles += c2 - c1;
                 t.rays += uint64_t(cs.count);
             }
         }
-    double secondsPerCycle = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() / double(std::max<uint64_t>(1, __rdtsc() - tsc0));
+    double secondsPerCycle = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() /
+                             double(std::max<uint64_t>(1, __rdtsc() - tsc0));
     t.packetSeconds = double(packetCycles) * secondsPerCycle;
     t.singleSeconds = double(singleCycles) * secondsPerCycle;
     return t;

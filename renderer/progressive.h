@@ -29,7 +29,8 @@ class Progressive {
     RenderSettings& settings() { return rs_; }
 
   private:
-    bool pass(const Renderer& renderer, Image& mean, unsigned char* rgba, const Display& display, RenderStats* stats);
+    bool pass(const Renderer& renderer, Image& mean, unsigned char* rgba, const Display& display,
+              RenderStats* stats);
     RenderSettings rs_;
     int perPass_, target_, done_ = 0;
     Image sum_;

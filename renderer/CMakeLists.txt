@@ -3,7 +3,7 @@
 # film/ (filter, accumulation, images), and the facade renderer.{h,cpp}.
 add_library(drt_renderer STATIC
   scene/scene.cpp scene/scene_json.cpp scene/scene_gltf.cpp scene/shapes.cpp scene/environment.cpp
-  scene/texture.cpp scene/camera.cpp
+  scene/json_objects.cpp scene/gltf_reader.cpp scene/gltf_materials.cpp scene/texture.cpp scene/camera.cpp
   trace/tracer.cpp
   kernels/light.cpp kernels/material.cpp
   integrator/camera_stage.cpp integrator/volume_stage.cpp

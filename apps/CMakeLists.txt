@@ -19,6 +19,7 @@ add_executable(drt-error drt_error.cpp)
 target_link_libraries(drt-error PRIVATE drt_apps_common)
 
 if(DRT_BUILD_VIEWER)
-  add_executable(drt-view drt_view.cpp)
+  add_executable(drt-view drt_view.cpp view/render_loop.cpp view/window.cpp view/panel.cpp view/input_script.cpp
+                          view/camera_moves.cpp view/view_bench.cpp)
   target_link_libraries(drt-view PRIVATE drt_apps_common glfw OpenGL::GL PkgConfig::IMGUI)
 endif()

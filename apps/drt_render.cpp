@@ -158,146 +158,136 @@ std::string clock(double seconds) {
     return buf;
 }
 
-int run(const Options& o) {
-    drt::Scene scene = drt::loadScene(o.scene);
-    for (const std::string& w : scene.warnings)
-        std::fprintf(stderr, "drt-render: warning: %s\n", w.c_str());
-    int firstFrame = o.frame, lastFrame = o.frame;
-    if (!o.frames.empty()) {
-        if (std::sscanf(o.frames.c_str(), "%d:%d", &firstFrame, &lastFrame) != 2 || firstFrame < 0 ||
-            lastFrame < firstFrame)
-            throw drt::Error("--frames", "expected A:B with 0 <= A <= B, got " + o.frames);
+/// The batch's PNG sequence as an MP4 (--mp4), through ffmpeg.
+void makeVideo(const Options& o, float fps, int firstFrame, int lastFrame) {
+    // The PNG sequence as an MP4, through ffmpeg when it is installed.
+    std::string png;
+    for (const std::string& out : o.outputs)
+        if (std::filesystem::path(out).extension() == ".png") png = out;
+    std::filesystem::path pp(png);
+    std::string pattern = pp.string().find('%') != std::string::npos
+                              ? pp.string()
+                              : (pp.parent_path() / (pp.stem().string() + "_%04d.png")).string();
+    std::string cmd = "ffmpeg -y -loglevel error -framerate " + std::to_string(int(std::lround(fps))) +
+                      " -start_number " + std::to_string(firstFrame) + " -i '" + pattern +
+                      "' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" + o.mp4 + "'";
+    if (std::system(cmd.c_str()) != 0) throw drt::Error(o.mp4, "ffmpeg could not make the video");
+    std::printf("%s: video of frames %d-%d\n", o.mp4.c_str(), firstFrame, lastFrame);
+}
+
+/// One line of a batch's progress: a bar redrawn in place on a terminal, a line per frame otherwise.
+void printProgress(const Options& o, bool tty, int f, size_t done, size_t count, double seconds, double mrays,
+                   double eta) {
+    if (tty) {
+        // One line redrawn in place: a bar, frames done, ETA and the rate.
+        int width = 30, filled = int(double(width) * double(done) / double(count));
+        std::printf("\r[%s%s] %zu/%zu frames, ETA %s, %.1f Mrays/s   ",
+                    std::string(size_t(filled), '#').c_str(),
+                    std::string(size_t(width - filled), '.').c_str(), done, count, clock(eta).c_str(), mrays);
+        if (done == count) std::printf("\n");
+    } else {
+        std::printf("frame %d (%zu/%zu): %.3f s, %.2f Mrays/s, ETA %s -> %s\n", f, done, count, seconds,
+                    mrays, clock(eta).c_str(), framePath(o.outputs.front(), f).c_str());
     }
-    if (firstFrame >= 0) {
-        if (scene.animation.frames == 0)
-            throw drt::Error(o.scene, "the scene has no animation (--frame needs one)");
-        if (lastFrame >= scene.animation.frames)
-            throw drt::Error("--frame", "frame " + std::to_string(lastFrame) + " is past the scene's " +
-                                            std::to_string(scene.animation.frames) + " frames");
-        scene.setFrame(float(firstFrame));
+}
+
+/// A batch render of frames [firstFrame, lastFrame] along the animation path (--frames).
+int renderBatch(const Options& o, drt::Scene scene, int firstFrame, int lastFrame) {
+    // Batch render of an animation path: the BVH is built once, then only moving meshes change.
+    // Each frame's images are written whole (temporary name, then rename), so a killed run
+    // leaves only complete frames; --resume skips those. A CSV log beside the images gets a line
+    // per frame; progress goes to stdout (a bar on a terminal, plain lines otherwise).
+    // Across MPI ranks: with at least as many frames as ranks, frame k of the range goes to rank
+    // k % size (static interleave; each rank writes its own frames); with fewer, every frame is
+    // split into tiles across all ranks and rank 0 writes it.
+    int count = lastFrame - firstFrame + 1;
+    bool splitFrames = cluster.size > 1 && count < cluster.size;
+    std::vector<int> todo;
+    int skipped = 0;
+    if (!splitFrames || cluster.rank == 0)
+        for (int f = firstFrame; f <= lastFrame; ++f) {
+            if (!splitFrames && (f - firstFrame) % cluster.size != cluster.rank) continue;
+            if (o.resume && frameComplete(o, f))
+                ++skipped;
+            else
+                todo.push_back(f);
+        }
+    if (splitFrames) cluster.broadcast(todo);
+    bool writer = !splitFrames || cluster.rank == 0; // writes images, logs and progress
+    std::filesystem::path first(o.outputs.front());
+    std::string logName =
+        first.stem().string() + "_frames" +
+        (cluster.size > 1 && !splitFrames ? "_rank" + std::to_string(cluster.rank) : std::string()) + ".csv";
+    std::string logPath = (first.parent_path() / logName).string();
+    bool logExists = std::filesystem::exists(logPath);
+    std::ofstream log;
+    if (writer) {
+        log.open(logPath, o.resume ? std::ios::app : std::ios::trunc);
+        if (!log) throw drt::Error(logPath, "cannot write the frame log");
+        if (!o.resume || !logExists)
+            log << "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_"
+                   "second\n";
     }
-    drt::applyOverrides(scene, o.overrides);
-    if (!o.frames.empty()) {
-        // Batch render of an animation path: the BVH is built once, then only moving meshes change.
-        // Each frame's images are written whole (temporary name, then rename), so a killed run
-        // leaves only complete frames; --resume skips those. A CSV log beside the images gets a line
-        // per frame; progress goes to stdout (a bar on a terminal, plain lines otherwise).
-        // Across MPI ranks: with at least as many frames as ranks, frame k of the range goes to rank
-        // k % size (static interleave; each rank writes its own frames); with fewer, every frame is
-        // split into tiles across all ranks and rank 0 writes it.
-        int count = lastFrame - firstFrame + 1;
-        bool splitFrames = cluster.size > 1 && count < cluster.size;
-        std::vector<int> todo;
-        int skipped = 0;
-        if (!splitFrames || cluster.rank == 0)
-            for (int f = firstFrame; f <= lastFrame; ++f) {
-                if (!splitFrames && (f - firstFrame) % cluster.size != cluster.rank) continue;
-                if (o.resume && frameComplete(o, f))
-                    ++skipped;
-                else
-                    todo.push_back(f);
-            }
-        if (splitFrames) cluster.broadcast(todo);
-        bool writer = !splitFrames || cluster.rank == 0; // writes images, logs and progress
-        std::filesystem::path first(o.outputs.front());
-        std::string logName =
-            first.stem().string() + "_frames" +
-            (cluster.size > 1 && !splitFrames ? "_rank" + std::to_string(cluster.rank) : std::string()) +
-            ".csv";
-        std::string logPath = (first.parent_path() / logName).string();
-        bool logExists = std::filesystem::exists(logPath);
-        std::ofstream log;
-        if (writer) {
-            log.open(logPath, o.resume ? std::ios::app : std::ios::trunc);
-            if (!log) throw drt::Error(logPath, "cannot write the frame log");
-            if (!o.resume || !logExists)
-                log << "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_"
-                       "second\n";
+    // Progress from rank 0 only (its share of the frames).
+    bool talk = cluster.rank == 0;
+    if (skipped > 0 && talk) std::printf("resume: %d of %d frames already complete\n", skipped, count);
+    if (cluster.size > 1 && talk)
+        std::printf("mpi: %d ranks, %s\n", cluster.size,
+                    splitFrames ? "each frame split into tiles (rank 0 composites)"
+                                : "frames interleaved across ranks");
+    bool tty = isatty(fileno(stdout));
+    size_t bytesSent = 0;
+    float fps = scene.animation.fps;
+    drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
+    drt::Display display{0.0f, drt::parseToneMap(o.toneMap, "--tonemap")};
+    double total = 0;
+    uint64_t totalRays = 0;
+    bool posed = true; // the renderer is at firstFrame
+    for (size_t i = 0; i < todo.size(); ++i) {
+        int f = todo[i];
+        if (!(posed && f == firstFrame)) {
+            renderer.setFrame(float(f));
+            drt::applyCameraOverrides(renderer.camera(), o.overrides);
         }
-        // Progress from rank 0 only (its share of the frames).
-        bool talk = cluster.rank == 0;
-        if (skipped > 0 && talk) std::printf("resume: %d of %d frames already complete\n", skipped, count);
-        if (cluster.size > 1 && talk)
-            std::printf("mpi: %d ranks, %s\n", cluster.size,
-                        splitFrames ? "each frame split into tiles (rank 0 composites)"
-                                    : "frames interleaved across ranks");
-        bool tty = isatty(fileno(stdout));
-        size_t bytesSent = 0;
-        float fps = scene.animation.fps;
-        drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
-        drt::Display display{0.0f, drt::parseToneMap(o.toneMap, "--tonemap")};
-        double total = 0;
-        uint64_t totalRays = 0;
-        bool posed = true; // the renderer is at firstFrame
-        for (size_t i = 0; i < todo.size(); ++i) {
-            int f = todo[i];
-            if (!(posed && f == firstFrame)) {
-                renderer.setFrame(float(f));
-                drt::applyCameraOverrides(renderer.camera(), o.overrides);
-            }
-            posed = false;
-            drt::RenderStats stats;
-            drt::Aovs aovs;
-            drt::Image img = splitFrames ? renderShared(renderer, o.render, stats, bytesSent)
-                                         : renderer.render(o.render, &stats, o.aov.empty() ? nullptr : &aovs);
-            display.exposure = renderer.camera().exposure;
-            if (!writer) continue;
-            total += stats.renderSeconds;
-            totalRays += stats.totalRays();
-            double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
-            // The frame's log line before its images: a run killed between the two renders the frame
-            // again on --resume (and logs it twice), while images written first could leave a
-            // complete frame that --resume skips and the log never lists.
-            log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ','
-                << stats.rays[2] << ',' << stats.rays[3] << ',' << mrays << '\n';
-            log.flush();
-            if (!o.aov.empty() && !splitFrames) writeAovs(o, aovs, framePath(o.outputs.front(), f));
-            for (const std::string& out : o.outputs)
-                drt::writeImage(img, framePath(out, f), display);
-            size_t done = i + 1;
-            double eta = total / double(done) * double(todo.size() - done);
-            if (!talk) continue;
-            if (tty) {
-                // One line redrawn in place: a bar, frames done, ETA and the rate.
-                int width = 30, filled = int(double(width) * double(done) / double(todo.size()));
-                std::printf("\r[%s%s] %zu/%zu frames, ETA %s, %.1f Mrays/s   ",
-                            std::string(size_t(filled), '#').c_str(),
-                            std::string(size_t(width - filled), '.').c_str(), done, todo.size(),
-                            clock(eta).c_str(), mrays);
-                if (done == todo.size()) std::printf("\n");
-            } else {
-                std::printf("frame %d (%zu/%zu): %.3f s, %.2f Mrays/s, ETA %s -> %s\n", f, done, todo.size(),
-                            stats.renderSeconds, mrays, clock(eta).c_str(),
-                            framePath(o.outputs.front(), f).c_str());
-            }
-            std::fflush(stdout);
-        }
-        if (!talk) return 0;
-        if (!todo.empty())
-            std::printf("%zu frames%s, %.3f s per frame, %.2f Mrays/s; log %s\n", todo.size(),
-                        cluster.size > 1 && !splitFrames ? " on rank 0" : "", total / double(todo.size()),
-                        double(totalRays) / total * 1e-6, logPath.c_str());
-        else
-            std::printf("nothing to render: every frame is complete\n");
-        if (splitFrames) std::printf("mpi: %zu bytes sent to rank 0 per frame\n", bytesSent);
-        if (!o.mp4.empty() && cluster.size == 1) {
-            // The PNG sequence as an MP4, through ffmpeg when it is installed.
-            std::string png;
-            for (const std::string& out : o.outputs)
-                if (std::filesystem::path(out).extension() == ".png") png = out;
-            std::filesystem::path pp(png);
-            std::string pattern = pp.string().find('%') != std::string::npos
-                                      ? pp.string()
-                                      : (pp.parent_path() / (pp.stem().string() + "_%04d.png")).string();
-            std::string cmd = "ffmpeg -y -loglevel error -framerate " +
-                              std::to_string(int(std::lround(fps))) + " -start_number " +
-                              std::to_string(firstFrame) + " -i '" + pattern +
-                              "' -pix_fmt yuv420p -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '" + o.mp4 + "'";
-            if (std::system(cmd.c_str()) != 0) throw drt::Error(o.mp4, "ffmpeg could not make the video");
-            std::printf("%s: video of frames %d-%d\n", o.mp4.c_str(), firstFrame, lastFrame);
-        }
-        return 0;
+        posed = false;
+        drt::RenderStats stats;
+        drt::Aovs aovs;
+        drt::Image img = splitFrames ? renderShared(renderer, o.render, stats, bytesSent)
+                                     : renderer.render(o.render, &stats, o.aov.empty() ? nullptr : &aovs);
+        display.exposure = renderer.camera().exposure;
+        if (!writer) continue;
+        total += stats.renderSeconds;
+        totalRays += stats.totalRays();
+        double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
+        // The frame's log line before its images: a run killed between the two renders the frame
+        // again on --resume (and logs it twice), while images written first could leave a
+        // complete frame that --resume skips and the log never lists.
+        log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ','
+            << stats.rays[2] << ',' << stats.rays[3] << ',' << mrays << '\n';
+        log.flush();
+        if (!o.aov.empty() && !splitFrames) writeAovs(o, aovs, framePath(o.outputs.front(), f));
+        for (const std::string& out : o.outputs)
+            drt::writeImage(img, framePath(out, f), display);
+        size_t done = i + 1;
+        double eta = total / double(done) * double(todo.size() - done);
+        if (!talk) continue;
+        printProgress(o, tty, f, done, todo.size(), stats.renderSeconds, mrays, eta);
+        std::fflush(stdout);
     }
+    if (!talk) return 0;
+    if (!todo.empty())
+        std::printf("%zu frames%s, %.3f s per frame, %.2f Mrays/s; log %s\n", todo.size(),
+                    cluster.size > 1 && !splitFrames ? " on rank 0" : "", total / double(todo.size()),
+                    double(totalRays) / total * 1e-6, logPath.c_str());
+    else
+        std::printf("nothing to render: every frame is complete\n");
+    if (splitFrames) std::printf("mpi: %zu bytes sent to rank 0 per frame\n", bytesSent);
+    if (!o.mp4.empty() && cluster.size == 1) makeVideo(o, fps, firstFrame, lastFrame);
+    return 0;
+}
+
+/// One image of the scene (at --frame, when given).
+int renderOne(const Options& o, drt::Scene scene) {
     drt::Renderer renderer(std::move(scene), drt::parseTraceWidth(o.width));
     drt::RenderStats stats;
     if (cluster.rank == 0)
@@ -329,6 +319,29 @@ int run(const Options& o) {
         drt::writeTextAtomically(o.report, j.dump(2) + "\n");
     }
     return 0;
+}
+
+int run(const Options& o) {
+    drt::Scene scene = drt::loadScene(o.scene);
+    for (const std::string& w : scene.warnings)
+        std::fprintf(stderr, "drt-render: warning: %s\n", w.c_str());
+    int firstFrame = o.frame, lastFrame = o.frame;
+    if (!o.frames.empty()) {
+        if (std::sscanf(o.frames.c_str(), "%d:%d", &firstFrame, &lastFrame) != 2 || firstFrame < 0 ||
+            lastFrame < firstFrame)
+            throw drt::Error("--frames", "expected A:B with 0 <= A <= B, got " + o.frames);
+    }
+    if (firstFrame >= 0) {
+        if (scene.animation.frames == 0)
+            throw drt::Error(o.scene, "the scene has no animation (--frame needs one)");
+        if (lastFrame >= scene.animation.frames)
+            throw drt::Error("--frame", "frame " + std::to_string(lastFrame) + " is past the scene's " +
+                                            std::to_string(scene.animation.frames) + " frames");
+        scene.setFrame(float(firstFrame));
+    }
+    drt::applyOverrides(scene, o.overrides);
+    if (!o.frames.empty()) return renderBatch(o, std::move(scene), firstFrame, lastFrame);
+    return renderOne(o, std::move(scene));
 }
 
 } // namespace

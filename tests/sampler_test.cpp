@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <set>
 
 #include "sampling/hash.h"
+#include "sampling/registry.h"
 #include "sampling/sampler.h"
 
 using namespace drt;
@@ -73,12 +76,15 @@ TEST(Sampler, DimensionsAreDecorrelated) {
 }
 
 TEST(Sampler, ValuesArePureFunctions) {
+    // Two samplers made alike give every key the same values, whatever else was drawn before (in a
+    // different order: no state carries from one call to the next), and a deeper bounce others.
     JitteredSampler a(16), b(16);
     RandomSampler r1(16), r2(16);
+    for (uint32_t i = 0; i < 16; ++i)
+        a.get2D({{i, 5}, 15 - i, 1}, Dim::Light), r1.get1D({{5, int(i)}, i, 2}, Dim::Split);
     for (uint32_t i = 0; i < 16; ++i) {
         SampleKey k{{17, 33}, i, 0};
         EXPECT_EQ(a.get2D(k, Dim::Gloss), b.get2D(k, Dim::Gloss));
-        EXPECT_EQ(a.get2D(k, Dim::Gloss), a.get2D(k, Dim::Gloss));
         EXPECT_EQ(r1.get1D(k, Dim::Split), r2.get1D(k, Dim::Split));
         SampleKey deeper = k;
         deeper.bounce = 1;
@@ -101,23 +107,29 @@ TEST(Sampler, RandomIsUniform) {
 }
 
 TEST(Sampler, BatchEqualsOneAtATime) {
-    for (uint32_t spp : {1u, 4u, 16u, 64u, 10u}) {
-        JitteredSampler s(spp);
-        for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
-            float u[64], v[64];
-            uint32_t count = std::min(spp, 16u);
-            s.get2DBatch({3, 7}, 0, count, 0, d, u, v);
-            for (uint32_t i = 0; i < count; ++i)
-                EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 0}, d));
-            s.get2DBatch({3, 7}, 0, count, 2, d, u, v);
-            for (uint32_t i = 0; i < count; ++i)
-                EXPECT_EQ(glm::vec2(u[i], v[i]), s.get2D({{3, 7}, i, 2}, d));
-        }
-        float t[64];
-        s.get1DBatch({3, 7}, 0, std::min(spp, 16u), 0, Dim::Time, t);
-        for (uint32_t i = 0; i < std::min(spp, 16u); ++i)
-            EXPECT_EQ(t[i], s.get1D({{3, 7}, i, 0}, Dim::Time));
-    }
+    // The batch calls' own loops (a pixel's seed hoisted, runs starting past sample 0) against one
+    // value at a time, for the jittered sampler and a pattern sampler; runs that leave the pixel's
+    // table (past spp) take the per-key values too.
+    std::vector<std::unique_ptr<Sampler>> samplers;
+    for (uint32_t spp : {1u, 4u, 16u, 64u, 10u})
+        samplers.push_back(std::make_unique<JitteredSampler>(spp));
+    samplers.push_back(makeSampler("coop-sudoku", 16, "sudoku16"));
+    samplers.push_back(makeSampler("owen-sobol", 16, "regular4"));
+    for (const auto& s : samplers)
+        for (uint32_t first : {0u, 3u})
+            for (uint32_t count : {1u, 7u, 13u}) {
+                for (Dim d : {Dim::Pixel, Dim::Lens, Dim::Light, Dim::Gloss}) {
+                    float u[64], v[64];
+                    s->get2DBatch({3, 7}, first, count, 0, d, u, v);
+                    for (uint32_t i = 0; i < count; ++i)
+                        EXPECT_EQ(glm::vec2(u[i], v[i]), s->get2D({{3, 7}, first + i, 0}, d))
+                            << s->name() << " first " << first << " sample " << i;
+                }
+                float t[64];
+                s->get1DBatch({3, 7}, first, count, 0, Dim::Time, t);
+                for (uint32_t i = 0; i < count; ++i)
+                    EXPECT_EQ(t[i], s->get1D({{3, 7}, first + i, 0}, Dim::Time)) << s->name();
+            }
 }
 
 TEST(Sampler, LanesOfARunEqualTheirKeys) {

@@ -1,0 +1,77 @@
+// Reference image tests: every shipped scene against its stored render.
+#include "render_helpers.h"
+
+namespace {
+
+/// Renders a shipped scene at the reference settings: 64x64, 16 spp, the default sampler.
+Image renderForReference(const std::string& name, int frame) {
+    Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/" + name + ".json");
+    if (frame >= 0) scene.setFrame(float(frame));
+    RenderSettings s;
+    s.width = s.height = 64;
+    s.spp = 16;
+    return Renderer(scene).render(s);
+}
+
+} // namespace
+
+/// A stored reference: its name (the .exr in tests/references), the scene in scenes/ and the frame.
+struct ReferenceCase {
+    const char* name;
+    const char* scene;
+    int frame;
+};
+class ReferenceImage : public ::testing::TestWithParam<ReferenceCase> {};
+
+TEST_P(ReferenceImage, MatchesStoredReference) {
+    // As Embree's tutorials do with --compare: a stored small render of every scene in scenes/,
+    // regenerated only on purpose (DRT_UPDATE_REFERENCES=1 writes them; commit the change with the
+    // reason). Tolerance: RMSE at most 1% of the reference's mean and mean |difference| at most
+    // 0.2% of it: the render is deterministic, so what is left is Embree's traversal on other ISAs.
+    auto [name, scene, frame] = GetParam();
+    std::string path = std::string(DRT_SOURCE_DIR) + "/tests/references/" + name + ".exr";
+    Image img = renderForReference(scene, frame);
+    if (std::getenv("DRT_UPDATE_REFERENCES")) {
+        writeImage(img, path);
+        GTEST_SKIP() << "wrote " << path;
+    }
+    Image ref = readImage(path);
+    ASSERT_EQ(ref.width, img.width);
+    double mean = meanValue(ref);
+    ASSERT_GT(mean, 0.0);
+    EXPECT_LE(rmse(img, ref), 0.01 * mean) << name;
+    EXPECT_LE(meanAbsDiff(img, ref), 0.002 * mean) << name;
+}
+
+/// The stored references: every scene in scenes/ has at least one.
+const ReferenceCase kReferences[] = {{"cornell", "cornell", -1},
+                                     {"sampling", "sampling", -1},
+                                     {"checker", "checker", -1},
+                                     {"engine", "engine", -1},
+                                     {"billiards", "billiards", 20},
+                                     // The frame where the ashtray's smoke is in view.
+                                     {"billiards_smoke", "billiards", 0},
+                                     {"outdoor", "outdoor", -1},
+                                     {"many-lights", "many-lights", -1}};
+
+TEST(ReferenceImages, EveryShippedSceneIsComparedWithOne) {
+    // Each scene file is rendered and compared by some MatchesStoredReference case (a new scene
+    // without one fails here), and each case's stored image is there.
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(DRT_SOURCE_DIR) + "/scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        std::string stem = entry.path().stem().string();
+        bool compared = std::any_of(std::begin(kReferences), std::end(kReferences),
+                                    [&](const ReferenceCase& c) { return stem == c.scene; });
+        EXPECT_TRUE(compared) << entry.path() << " is compared with no reference image";
+    }
+    for (const ReferenceCase& c : kReferences)
+        EXPECT_TRUE(
+            std::filesystem::exists(std::string(DRT_SOURCE_DIR) + "/tests/references/" + c.name + ".exr"))
+            << c.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceImage, ::testing::ValuesIn(kReferences), [](const auto& param) {
+    std::string n = param.param.name;
+    std::replace(n.begin(), n.end(), '-', '_');
+    return n;
+});

@@ -1,0 +1,129 @@
+// Robustness tests: far from the origin, shared edges and vertices, origin offsets.
+#include "render_helpers.h"
+
+TEST(Robustness, FarFromOriginHasNoShadowAcne) {
+    Scene base = loadScene(kCornell);
+    base.camera.aperture = 0.0f;
+    // The glass sphere's reflect/refract split amplifies any change of path into noise; make it
+    // a mirror so that every difference left is geometric.
+    for (Material& m : base.materials)
+        if (m.dielectric) {
+            m.dielectric = false;
+            m.reflect = glm::vec3(0.9f);
+            m.diffuse = glm::vec3(0.05f);
+        }
+    Scene far = base;
+    translateScene(far, glm::vec3(1e5f, 1e5f, -1e5f));
+    RenderSettings s = small(16);
+    Image a = Renderer(base).render(s), b = Renderer(far).render(s);
+    if (std::getenv("DRT_TEST_DUMP")) {
+        writeImage(a, "far_base.png");
+        writeImage(b, "far_moved.png");
+    }
+    // Acne darkens lit surfaces in speckles; the moved image must match the original up to the
+    // coarser float grid (ulp at 1e5 is 0.008 units): mean difference below 2% of the mean, and
+    // at most 2% of pixels differing by more than 10%.
+    double mean = meanValue(a);
+    EXPECT_LT(meanAbsDiff(a, b), 0.02 * mean);
+    // Noise in penumbrae and in the glass sphere moves with the coarser grid; acne would darken
+    // whole lit surfaces. Compare 8x8-pixel block means.
+    int bad = 0;
+    double worst = 0;
+    for (int by = 0; by < a.height; by += 8)
+        for (int bx = 0; bx < a.width; bx += 8) {
+            double sa = 0, sb = 0;
+            for (int y = by; y < by + 8; ++y)
+                for (int x = bx; x < bx + 8; ++x) {
+                    sa += a.at(x, y).x + a.at(x, y).y + a.at(x, y).z;
+                    sb += b.at(x, y).x + b.at(x, y).y + b.at(x, y).z;
+                }
+            double rel = std::abs(sa - sb) / std::max(sa, 0.05 * 192);
+            worst = std::max(worst, rel);
+            if (rel > 0.1) ++bad;
+        }
+    // Worst block measured here: about 15%, in the moving sphere's noisy penumbra; with offsets
+    // switched off the mean difference alone exceeds its bound by 1.7x.
+    EXPECT_LE(bad, 4) << bad << " blocks differ by over 10%";
+    EXPECT_LT(worst, 0.25);
+    EXPECT_NEAR(meanValue(b), mean, 0.02 * mean); // acne darkens: the mean would drop further
+}
+
+TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
+    // A closed box and a closed sphere; rays from outside aimed exactly at vertices and edge
+    // midpoints must hit (never pass between triangles), and rays from inside must hit too: as
+    // single rays and as 16-ray packets. This is the test that keeps Embree's robust mode on: without
+    // it, rays aimed exactly at the box's corners pass between its triangles.
+    // The textured sphere repeats its seam and pole vertices at identical positions: as closed.
+    // Traced by the renderer's own tracer, so the test holds the renderer's choice of mode.
+    for (int shape : {0, 1, 2}) {
+        bool sphere = shape > 0;
+        Scene scene;
+        Mesh m = sphere ? makeSphere(glm::vec3(0.3f, -0.2f, 0.1f), 1.0f, 24, shape == 2)
+                        : makeBox(glm::vec3(-1.0f), glm::vec3(1.0f));
+        scene.meshes.push_back(m);
+        scene.materials.push_back(Material{});
+        Renderer renderer(scene, TraceWidth::W16);
+        const Tracer& tracer = renderer.tracer();
+        std::vector<glm::vec3> targets;
+        for (const glm::uvec3& t : m.triangles)
+            for (int k = 0; k < 3; ++k) {
+                glm::vec3 a = m.positions[t[k]], b = m.positions[t[(k + 1) % 3]];
+                targets.push_back(a);
+                targets.push_back(0.5f * (a + b));
+            }
+        glm::vec3 center = sphere ? glm::vec3(0.3f, -0.2f, 0.1f) : glm::vec3(0.0f);
+        std::vector<std::pair<glm::vec3, glm::vec3>> rays;
+        for (const glm::vec3& target : targets)
+            for (glm::vec3 from :
+                 {center + glm::vec3(7.0f, 3.0f, 5.0f), center + glm::vec3(-4.0f, 6.0f, -3.0f),
+                  center + glm::vec3(0.01f, -0.02f, 0.03f)}) {
+                glm::vec3 d = glm::normalize(target - from);
+                if (glm::length(from - center) > 2.0f && glm::dot(d, glm::normalize(target - center)) > -0.2f)
+                    continue; // from outside, only points clearly facing the eye: a ray that only
+                              // grazes a silhouette vertex does not pass through the mesh
+                rays.push_back({from, d});
+            }
+        int misses = 0, packetMisses = 0;
+        for (size_t k = 0; k < rays.size(); ++k) {
+            auto [from, d] = rays[k];
+            RayHit1 r{};
+            r.orgX = from.x;
+            r.orgY = from.y;
+            r.orgZ = from.z;
+            r.dirX = d.x;
+            r.dirY = d.y;
+            r.dirZ = d.z;
+            r.tfar = INFINITY;
+            r.mask = ~0u;
+            tracer.intersect1(r);
+            if (r.geomID == kInvalidId && ++misses < 5)
+                ADD_FAILURE() << "miss from " << from.x << "," << from.y << "," << from.z << " dir " << d.x
+                              << "," << d.y << "," << d.z;
+        }
+        for (size_t k = 0; k < rays.size(); k += kPacketSize) {
+            alignas(64) RayHit16 p;
+            int n = int(std::min<size_t>(kPacketSize, rays.size() - k));
+            for (int i = 0; i < n; ++i)
+                storeRay(p.ray, i, rays[k + size_t(i)].first, rays[k + size_t(i)].second, 0.0f, INFINITY);
+            tracer.intersect(p, n, false);
+            for (int i = 0; i < n; ++i)
+                packetMisses += p.hit.geomID[i] == kInvalidId ? 1 : 0;
+        }
+        EXPECT_GT(rays.size(), 100u);
+        const char* name = shape == 0 ? "box" : (shape == 1 ? "sphere" : "textured sphere");
+        EXPECT_EQ(misses, 0) << name;
+        EXPECT_EQ(packetMisses, 0) << name;
+    }
+}
+
+TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
+    for (float scale : {1e-3f, 1.0f, 5.0f, 1e3f, 1e5f, 1e7f}) {
+        glm::vec3 p(scale, -0.5f * scale, 0.25f * scale), n(0.0f, 1.0f, 0.0f);
+        glm::vec3 q = offsetRayOrigin(p, n);
+        float ulp = std::nextafter(scale, INFINITY) - scale;
+        float moved = q.y - p.y;
+        EXPECT_GE(moved, 4.0f * ulp) << scale;          // clear of the surface's rounding
+        EXPECT_LE(moved, 16.0f * ulp + 2e-6f) << scale; // but no more than a few ulps
+        EXPECT_EQ(q.x, p.x);
+    }
+}

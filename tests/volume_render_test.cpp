@@ -1,0 +1,151 @@
+// Volume render tests: Beer-Lambert slabs, packet marches against per-ray ones, the sky.
+#include "render_helpers.h"
+
+namespace {
+
+/// A pinhole view straight down -z at an emitting backdrop (radiance 2) behind a homogeneous slab
+/// z in [-0.5, 0.5] of extinction sigma, no lights: every pixel is 2 exp(-sigma * path).
+Scene slabScene(float sigma, VolumeType type = VolumeType::Homogeneous) {
+    Scene s;
+    Material backdrop;
+    backdrop.diffuse = glm::vec3(0.0f);
+    backdrop.emission = glm::vec3(2.0f);
+    s.materials.push_back(backdrop);
+    s.meshes.push_back(makeQuad({-50, -50, -10}, {50, -50, -10}, {50, 50, -10}, {-50, 50, -10}));
+    VolumeDesc v;
+    v.type = type;
+    v.boxMin = {-20.0f, -20.0f, -0.5f};
+    v.boxMax = {20.0f, 20.0f, 0.5f};
+    v.sigmaT = sigma;
+    v.albedo = glm::vec3(0.7f);
+    s.volumes.push_back(v);
+    s.camera.position = {0.0f, 0.0f, 10.0f};
+    s.camera.target = {0.0f, 0.0f, 0.0f};
+    s.camera.fovY = 10.0f;
+    s.camera.focusDistance = 10.0f;
+    s.camera.shutterClose = 0.0f;
+    return s;
+}
+
+} // namespace
+
+TEST(Volumes, HomogeneousSlabInFrontOfABackdropIsBeerLambert) {
+    Scene s = slabScene(0.8f);
+    Renderer r(s);
+    RenderSettings rs = small(16);
+    rs.width = rs.height = 16;
+    Camera cam(s.camera, rs.width, rs.height);
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        rs.mode = mode;
+        RenderStats st;
+        Image img = r.render(rs, &st);
+        EXPECT_GT(st.volumeRays, 0u);
+        for (int y = 0; y < rs.height; ++y)
+            for (int x = 0; x < rs.width; ++x) {
+                glm::vec3 o, d;
+                float t;
+                cam.generatePinholeRay({float(x) + 0.5f, float(y) + 0.5f}, 0.0f, o, d, t);
+                double expected = 2.0 * std::exp(-0.8 * 1.0 / std::abs(double(d.z)));
+                EXPECT_NEAR(img.at(x, y).x, expected, 1e-3 * expected) << x << "," << y;
+            }
+    }
+}
+
+TEST(Volumes, ZeroDensityRendersBitIdenticalToNoVolume) {
+    // Cornell with a zero-extinction medium filling it, against Cornell without: the same bits.
+    Scene base = loadScene(kCornell);
+    glm::vec3 lo, hi;
+    base.bounds(lo, hi);
+    Scene withVolume = base;
+    VolumeDesc v;
+    v.type = VolumeType::Smoke;
+    v.boxMin = lo;
+    v.boxMax = hi;
+    v.sigmaT = 0.0f;
+    withVolume.volumes.push_back(v);
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        RenderSettings rs = small(4);
+        rs.mode = mode;
+        Image a = Renderer(base).render(rs), b = Renderer(withVolume).render(rs);
+        EXPECT_EQ(maxAbsDiff(a, b), 0.0);
+    }
+}
+
+TEST(Volumes, PacketMarchMatchesAFinePerRayMarch) {
+    // Smoke lit by a light above, with geometry in it: one volume ray per packet against every
+    // ray marching itself with steps 8 times finer.
+    Scene s = loadScene(kCornell);
+    glm::vec3 lo, hi;
+    s.bounds(lo, hi);
+    VolumeDesc v;
+    v.type = VolumeType::Smoke;
+    v.boxMin = lo + 0.1f * (hi - lo);
+    v.boxMax = hi - 0.1f * (hi - lo);
+    v.sigmaT = 6.0f / glm::length(hi - lo);
+    v.albedo = glm::vec3(0.9f);
+    s.volumes.push_back(v);
+    Renderer r(s);
+    RenderSettings rs = small(16);
+    rs.mode = RenderMode::Packet;
+    RenderStats ps;
+    Image packet = r.render(rs, &ps);
+    rs.mode = RenderMode::Naive;
+    rs.volumeStepScale = 0.125f;
+    RenderStats ns;
+    Image reference = r.render(rs, &ns);
+    Image none;
+    {
+        RenderSettings off = small(16);
+        off.volumes = false;
+        none = r.render(off);
+    }
+    double mean = meanValue(reference);
+    // The medium changes the image by more than 5% (7.3% measured); the packet march differs from the
+    // fine per-ray march by less than 5% of that change (0.5% measured).
+    EXPECT_GT(meanAbsDiff(reference, none), 0.05 * mean) << "the medium must show";
+    EXPECT_LT(meanAbsDiff(packet, reference), 0.05 * meanAbsDiff(reference, none))
+        << "packet vs fine per-ray march";
+    // One volume ray per primary packet (per ray in naive mode) whose ray meets the medium's box.
+    EXPECT_LE(ps.volumeRays, ps.packets[0]);
+    EXPECT_GT(ps.volumeRays, ps.packets[0] / 2);
+    EXPECT_LE(ns.volumeRays, ns.rays[0]);
+    EXPECT_GT(ns.volumeRays, ns.rays[0] / 2);
+    std::printf(
+        "packet vs fine per-ray march: mean |diff| %.4f%% of the mean; medium changes the image by %.2f%%\n",
+        100.0 * meanAbsDiff(packet, reference) / mean, 100.0 * meanAbsDiff(reference, none) / mean);
+    EXPECT_TRUE(allFinite(packet));
+}
+
+TEST(Volumes, StillCameraAndStillTimeGiveIdenticalFrames) {
+    Scene s = slabScene(0.5f, VolumeType::Smoke);
+    s.volumes[0].noise = 0.5f;
+    s.lights.push_back(Light{});
+    s.lights[0].type = LightType::Point;
+    s.lights[0].center = {0.0f, 5.0f, 0.0f};
+    s.lights[0].intensity = glm::vec3(20.0f);
+    s.animation.frames = 10;
+    Renderer r(s);
+    RenderSettings rs = small(4);
+    r.setFrame(3.0f);
+    Image a = r.render(rs);
+    Image b = r.render(rs);
+    EXPECT_EQ(maxAbsDiff(a, b), 0.0);
+    r.setFrame(6.0f);
+    Image c = r.render(rs);
+    EXPECT_GT(maxAbsDiff(a, c), 0.0) << "the smoke drifts between frames";
+    r.setFrame(3.0f);
+    EXPECT_EQ(maxAbsDiff(a, r.render(rs)), 0.0);
+}
+
+TEST(Volumes, SunAtAndBelowTheHorizonGivesNoNan) {
+    for (float sunY : {0.5f, 0.0f, -0.2f}) {
+        Scene s = loadScene(kCornell);
+        s.hasSky = true;
+        s.sky.sunDirection = glm::vec3(0.7f, sunY, 0.3f);
+        applySky(s);
+        RenderStats st;
+        Image img = Renderer(s).render(small(4), &st);
+        EXPECT_TRUE(allFinite(img));
+        EXPECT_EQ(st.nonfiniteSamples, 0u);
+    }
+}

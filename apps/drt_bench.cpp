@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,82 @@ struct Config {
     float roulette = -1.0f; // >= 0: replaces RenderSettings::rouletteWeight
 };
 
+/// The CPU's model name and family/model numbers (from /proc/cpuinfo; "unknown" elsewhere).
+std::string cpuModel() {
+    std::ifstream in("/proc/cpuinfo");
+    std::string line, name = "unknown", model;
+    while (std::getline(in, line)) {
+        auto value = [&] { return line.substr(line.find(':') + 2); };
+        if (line.rfind("model name", 0) == 0 && name == "unknown") name = value();
+        if (line.rfind("model\t", 0) == 0 && model.empty()) model = value();
+    }
+    return model.empty() ? name : name + " (model " + model + ")";
+}
+
+/// One configuration's figures over its runs; every figure is reported as the median of its runs.
+struct RunFigures {
+    std::vector<double> seconds, embree, shading, volumes, tiles, scheduling, frameOverEmbree, embreeFraction;
+    std::array<std::vector<double>, drt::kRayTypeCount> perType; // Embree thread-seconds per ray type
+    void add(const drt::RenderStats& st) {
+        double e = st.embreeSeconds();
+        seconds.push_back(st.renderSeconds);
+        embree.push_back(e);
+        shading.push_back(st.shadeSeconds);
+        volumes.push_back(st.volumeSeconds);
+        tiles.push_back(st.tileSeconds);
+        // What is left of the tiles' time once Embree, shading and the volume march are taken out (as
+        // --report).
+        scheduling.push_back(std::max(0.0, st.tileSeconds - e - st.shadeSeconds - st.volumeSeconds));
+        frameOverEmbree.push_back(e > 0 ? st.tileSeconds / e : 0.0);
+        embreeFraction.push_back(st.tileSeconds > 0 ? e / st.tileSeconds : 0.0);
+        for (int t = 0; t < drt::kRayTypeCount; ++t)
+            perType[size_t(t)].push_back(st.traceSeconds[size_t(t)]);
+    }
+};
+
+/// One configuration's line and JSON: medians over the runs (the lanes and rays of the last run: they do not
+/// change between runs).
+nlohmann::json reportConfig(const Config& config, const RunFigures& f, const drt::RenderStats& st,
+                            double naiveMed) {
+    using drt::median;
+    double med = median(f.seconds);
+    nlohmann::json cj = {{"median_seconds", med},
+                         {"all_seconds", f.seconds},
+                         {"speedup_vs_naive", naiveMed / med},
+                         {"mrays_per_second", double(st.totalRays()) / med * 1e-6},
+                         {"rays", st.totalRays()}};
+    std::printf("%-10s median %.3f s  %.2fx naive  %.2f Mrays/s", config.name, med, naiveMed / med,
+                double(st.totalRays()) / med * 1e-6);
+    if (config.mode != drt::RenderMode::Packet) return cj;
+    double tiles = median(f.tiles);
+    std::printf("  frame/embree %.3f  embree %.0f%% shading %.0f%% volumes %.0f%% scheduling %.0f%%  lanes",
+                median(f.frameOverEmbree), 100 * median(f.embreeFraction), 100 * median(f.shading) / tiles,
+                100 * median(f.volumes) / tiles, 100 * median(f.scheduling) / tiles);
+    nlohmann::json lanes;
+    for (int t = 0; t < drt::kRayTypeCount; ++t) {
+        double mean =
+            st.packets[size_t(t)] ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)]) : 0;
+        std::printf(" %s %.1f", drt::rayTypeName(drt::RayType(t)), mean);
+        lanes[drt::rayTypeName(drt::RayType(t))] = mean;
+    }
+    cj["mean_active_lanes"] = lanes;
+    cj["embree_fraction"] = median(f.embreeFraction);
+    cj["frame_over_embree"] = median(f.frameOverEmbree);
+    cj["frame_over_embree_all"] = f.frameOverEmbree;
+    cj["thread_seconds_median"] = {{"embree", median(f.embree)},
+                                   {"shading", median(f.shading)},
+                                   {"volumes", median(f.volumes)},
+                                   {"scheduling", median(f.scheduling)},
+                                   {"tiles", tiles}};
+    std::printf("  embree s");
+    for (int t = 0; t < drt::kRayTypeCount; ++t) {
+        double m = median(f.perType[size_t(t)]);
+        cj["embree_seconds_median"][drt::rayTypeName(drt::RayType(t))] = m;
+        std::printf(" %s %.3f", drt::rayTypeName(drt::RayType(t)), m);
+    }
+    return cj;
+}
+
 nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, const drt::SceneOverrides& ov,
                           int runs, const std::vector<Config>& configs) {
     drt::Scene scene = drt::loadScene(bs.path);
@@ -50,11 +127,9 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
         std::printf(" %s", f.c_str());
     std::printf("\n");
     size_t nc = configs.size();
-    std::vector<std::vector<double>> secs(nc);
+    std::vector<RunFigures> figures(nc);
     std::vector<drt::RenderStats> stats(nc);
     std::vector<drt::Image> imgs(nc);
-    std::vector<std::array<std::vector<double>, drt::kRayTypeCount>> typeSecs(
-        nc); // Embree thread-seconds per run
     // Interleave the configurations so that machine noise hits them alike, each run starting one further
     // along (a fixed order would always give the same configuration the place after the same other one).
     for (int run = 0; run < runs; ++run)
@@ -64,9 +139,7 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
             s.mode = configs[c].mode;
             if (configs[c].roulette >= 0.0f) s.rouletteWeight = configs[c].roulette;
             imgs[c] = renderers[c]->render(s, &stats[c]);
-            secs[c].push_back(stats[c].renderSeconds);
-            for (int t = 0; t < drt::kRayTypeCount; ++t)
-                typeSecs[c][size_t(t)].push_back(stats[c].traceSeconds[size_t(t)]);
+            figures[c].add(stats[c]);
             std::fprintf(stderr, "\r  run %d/%d %-10s %.3f s   ", run + 1, runs, configs[c].name,
                          stats[c].renderSeconds);
         }
@@ -77,46 +150,10 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
     size_t naive = 0;
     for (size_t c = 0; c < nc; ++c)
         if (configs[c].mode == drt::RenderMode::Naive) naive = c;
-    double naiveMed = drt::median(secs[naive]);
+    double naiveMed = drt::median(figures[naive].seconds);
     for (size_t c = 0; c < nc; ++c) {
-        double med = drt::median(secs[c]);
-        const drt::RenderStats& st = stats[c];
-        nlohmann::json cj = {{"median_seconds", med},
-                             {"all_seconds", secs[c]},
-                             {"speedup_vs_naive", naiveMed / med},
-                             {"mrays_per_second", double(st.totalRays()) / med * 1e-6},
-                             {"rays", st.totalRays()}};
-        std::printf("%-10s median %.3f s  %.2fx naive  %.2f Mrays/s", configs[c].name, med, naiveMed / med,
-                    double(st.totalRays()) / med * 1e-6);
-        if (configs[c].mode == drt::RenderMode::Packet) {
-            // Where the time of the last run went, and how full the packets were.
-            double embree = st.embreeSeconds();
-            std::printf("  embree %.0f%% shading %.0f%% scheduling %.0f%%  lanes",
-                        100 * embree / st.tileSeconds, 100 * st.shadeSeconds / st.tileSeconds,
-                        100 * std::max(0.0, st.tileSeconds - embree - st.shadeSeconds) / st.tileSeconds);
-            nlohmann::json lanes;
-            for (int t = 0; t < drt::kRayTypeCount; ++t) {
-                double mean = st.packets[size_t(t)]
-                                  ? double(st.activeLanes[size_t(t)]) / double(st.packets[size_t(t)])
-                                  : 0;
-                std::printf(" %s %.1f", drt::rayTypeName(drt::RayType(t)), mean);
-                lanes[drt::rayTypeName(drt::RayType(t))] = mean;
-            }
-            cj["mean_active_lanes"] = lanes;
-            cj["embree_fraction"] = embree / st.tileSeconds;
-            cj["frame_over_embree"] = st.tileSeconds / embree;
-            cj["thread_seconds"] = {
-                {"embree", embree}, {"shading", st.shadeSeconds}, {"tiles", st.tileSeconds}};
-            // Embree thread-seconds per ray type, median over the runs.
-            std::printf("  embree s");
-            for (int t = 0; t < drt::kRayTypeCount; ++t) {
-                double m = drt::median(typeSecs[c][size_t(t)]);
-                cj["embree_seconds_median"][drt::rayTypeName(drt::RayType(t))] = m;
-                std::printf(" %s %.3f", drt::rayTypeName(drt::RayType(t)), m);
-            }
-        }
+        j[configs[c].name] = reportConfig(configs[c], figures[c], stats[c], naiveMed);
         std::printf("\n");
-        j[configs[c].name] = cj;
     }
     double rms = drt::rmse(imgs[0], imgs[naive]);
     double mad = drt::meanAbsDiff(imgs[0], imgs[naive]), mean = drt::meanValue(imgs[naive]);
@@ -148,8 +185,10 @@ int main(int argc, char** argv) {
     bool widths = false;
     CLI::App app{
         "drt-bench: packet vs naive renderer on the same scenes and samples, median of interleaved runs.\n"
-        "Default: scenes/engine.json and scenes/billiards.json --frame 20 (run from the source folder)."};
-    app.add_option("scene", scenePaths, "Scene files (default: the two default scenes)");
+        "Default: engine, billiards --frame 20, cornell, outdoor and many-lights in scenes/ (run from the "
+        "source "
+        "folder)."};
+    app.add_option("scene", scenePaths, "Scene files (default: the five bench scenes)");
     app.add_option("--frame", frame, "Frame of the given scene's animation")->check(CLI::Range(0, 1000000));
     drt::addRenderOptions(app, rs, ov, mode, width);
     app.add_option("--runs", runs, "Runs per configuration (median reported)")->check(CLI::Range(1, 100));
@@ -166,7 +205,11 @@ int main(int argc, char** argv) {
         drt::finishRenderOptions(rs, mode);
         std::vector<BenchScene> scenes;
         if (scenePaths.empty()) {
-            scenes = {{"scenes/engine.json", -1}, {"scenes/billiards.json", 20}};
+            scenes = {{"scenes/engine.json", -1},
+                      {"scenes/billiards.json", 20},
+                      {"scenes/cornell.json", -1},
+                      {"scenes/outdoor.json", -1},
+                      {"scenes/many-lights.json", -1}};
             if (frame >= 0) throw drt::Error("--frame", "needs a scene file");
         } else {
             for (const std::string& p : scenePaths)
@@ -181,7 +224,8 @@ int main(int argc, char** argv) {
         }
         __builtin_cpu_init();
         std::printf(
-            "cpu: %s, %s\n", __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2 (no AVX-512)",
+            "cpu: %s, %s, %s\n", cpuModel().c_str(),
+            __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2 (no AVX-512)",
             drt::Tracer::widthName(drt::Renderer(drt::loadScene(scenes.front().path)).tracer().width()));
         nlohmann::json all = nlohmann::json::array();
         for (const BenchScene& bs : scenes)

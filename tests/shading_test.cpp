@@ -1,5 +1,6 @@
 // Shading tests: the packet shade stage against its paths and the naive twin, energy, roulette.
 #include "render_helpers.h"
+#include "renderer/integrator/packet/simd.h"
 
 TEST(Shading, NoShippedMaterialReflectsMoreThanItReceives) {
     // Diffuse plus highlight are clamped to 1 per channel at load and get only what the reflection's
@@ -127,9 +128,11 @@ TEST(Shading, RectangleLightsOnlyTakeTheirShortPathWithTheSameValues) {
 }
 
 TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
-    // Up to 16 lights word by word; with two and three lights (the lanes choosing among them) the
-    // packet path through the table gives what it gives without it, lane for lane and bit for bit.
-    for (int count : {2, 3}) {
+    // The lights' columns; with two and three lights (permuted) and 20 (gathered), the lanes choosing
+    // among them, the packet path through the columns gives what it gives without them (selects or
+    // per-lane reads), lane for lane and bit for bit. The columns are read by AVX-512 only.
+    if (!simd::kPermutes) GTEST_SKIP() << "the light columns are read with AVX-512 only";
+    for (int count : {2, 3, 20}) {
         Scene scene;
         scene.materials.push_back(Material{});
         scene.materials[0].diffuse = glm::vec3(0.4f, 0.3f, 0.2f);
@@ -144,14 +147,14 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
             scene.lights.push_back(light);
         }
         LightSelection tabled(scene), untabled(scene);
-        ASSERT_EQ(tabled.table.size(), 1u);
+        ASSERT_EQ(tabled.stride, count <= 16 ? 16u : 32u);
         for (int l = 0; l < count; ++l) {
             float w[LightSelection::kEntryWords];
             std::memcpy(w, &tabled.lights[size_t(l)], sizeof(w));
             for (int k = 0; k < LightSelection::kEntryWords; ++k)
-                EXPECT_EQ(tabled.table[0].field(k)[l], w[k]);
+                EXPECT_EQ(tabled.column(k)[l], w[k]);
         }
-        untabled.table.clear();
+        untabled.columns.clear();
         std::unique_ptr<Sampler> sampler = makeSampler("coop-sudoku", 16, "sudoku16");
         ShadingSettings settings;
         const std::vector<ShadeMaterial> records = shadeMaterials(scene.materials);
@@ -173,12 +176,8 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
                 if (expectSameShadowRay(p, q, i)) perLight[p.shadowLight[i] % uint32_t(count)] += 1;
         }
         for (int l = 0; l < count; ++l)
-            EXPECT_GT(perLight[size_t(l)], 20) << count << " lights, light " << l;
+            EXPECT_GT(perLight[size_t(l)], count > 16 ? 2 : 20) << count << " lights, light " << l;
     }
-    // More than 16 lights: no table (the lanes' entries are read one by one).
-    Scene many;
-    many.lights.resize(17);
-    EXPECT_TRUE(LightSelection(many).table.empty());
 }
 
 TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
@@ -284,26 +283,13 @@ TEST(Shading, MaterialRecordsMarkWhatNeedsTheLaneByLanePath) {
     EXPECT_EQ(r[4].kd[0] + r[4].ks[0] + r[4].rf[0] + r[4].glossN, 0.0f);
 }
 
-TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
-    // Up to 32 records word by word; more than 32: none (the packet path copies lane by lane then).
-    std::vector<Material> many(40);
-    for (size_t i = 0; i < many.size(); ++i)
-        many[i].diffuse = glm::vec3(0.01f * float(i)), many[i].phongExponent = float(i);
-    EXPECT_EQ(ShadeMaterialLanes(shadeMaterials(many)).count, 0);
-    many.resize(31); // 31 and the miss record: 32
-    std::vector<ShadeMaterial> records = shadeMaterials(many);
-    ShadeMaterialLanes table(records);
-    ASSERT_EQ(table.count, 32);
-    for (size_t r = 0; r < records.size(); ++r) {
-        uint32_t w[16];
-        std::memcpy(w, &records[r], sizeof(w));
-        for (int k = 0; k < 16; ++k)
-            EXPECT_EQ(table.word[k][r], w[k]) << r << " " << k;
-    }
-    // A packet whose lanes hit quads of four materials (glossy metal, plain, glass, and misses):
-    // shadePacket with the table gives the copy path's results, lane for lane and bit for bit.
+namespace {
+
+/// shadePacket with the material columns against the per-lane copy, on quads of three materials
+/// (and `extra` more that no mesh uses), bit for bit.
+void expectColumnsGiveTheCopiedLanes(int extra) {
     Scene scene;
-    scene.materials.resize(3);
+    scene.materials.resize(3 + size_t(extra));
     scene.materials[0].diffuse = glm::vec3(0.2f), scene.materials[0].specular = glm::vec3(0.3f);
     scene.materials[0].phongExponent = 40.0f, scene.materials[0].reflect = glm::vec3(0.5f);
     scene.materials[0].glossExponent = 60.0f;
@@ -354,4 +340,31 @@ TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
     }
     EXPECT_GT(shadows, 150);
     EXPECT_GT(children, 150);
+}
+
+} // namespace
+
+TEST(Shading, MaterialLanesHoldTheRecordsWordByWordAndGiveTheSamePackets) {
+    // Every record word by word, each column at least 32 words (the two-register permute's reach).
+    for (size_t count : {31u, 40u}) {
+        std::vector<Material> many(count);
+        for (size_t i = 0; i < many.size(); ++i)
+            many[i].diffuse = glm::vec3(0.01f * float(i)), many[i].phongExponent = float(i);
+        std::vector<ShadeMaterial> records = shadeMaterials(many); // and the miss record
+        ShadeMaterialLanes table(records);
+        ASSERT_EQ(table.count, int(count + 1));
+        ASSERT_EQ(table.stride, count + 1 <= 32 ? 32u : 48u);
+        for (size_t r = 0; r < records.size(); ++r) {
+            uint32_t w[16];
+            std::memcpy(w, &records[r], sizeof(w));
+            for (int k = 0; k < 16; ++k)
+                EXPECT_EQ(table.column(k)[r], w[k]) << r << " " << k;
+        }
+    }
+    if (!simd::kPermutes) GTEST_SKIP() << "the material columns are read with AVX-512 only";
+    // With 3 materials (permuted) and with 37 unused ones more (gathered): a packet whose lanes hit
+    // quads of four materials (glossy metal, plain, glass, and misses) gives with the columns the copy
+    // path's results, lane for lane and bit for bit.
+    for (int extra : {0, 37})
+        expectColumnsGiveTheCopiedLanes(extra);
 }

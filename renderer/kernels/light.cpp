@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "sampling/warps.h"
@@ -80,9 +81,14 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
         rectsOnly = rectsOnly && e.follow == 0.0f && e.lambert > 0.0f;
         lights.push_back(e);
     }
-    if (!lights.empty() && lights.size() <= size_t(kTabled)) {
-        table.resize(1); // (zeroed)
-        layOutByWord(lights, reinterpret_cast<float(&)[kEntryWords][kTabled]>(table[0]));
+    // The entries field by field, each column padded with zeros to a whole number of 16 lanes.
+    stride = (lights.size() + kTabled - 1) / kTabled * kTabled;
+    columns.assign(size_t(kEntryWords) * stride, 0.0f);
+    for (size_t l = 0; l < lights.size(); ++l) {
+        float w[kEntryWords];
+        std::memcpy(w, &lights[l], sizeof(w));
+        for (int k = 0; k < kEntryWords; ++k)
+            columns[size_t(k) * stride + l] = w[k];
     }
 }
 

@@ -27,11 +27,11 @@ struct LightSelection {
     };
     static constexpr int kEntryWords = 21;
     static_assert(sizeof(Entry) == kEntryWords * sizeof(float), "an Entry is its floats");
-    static constexpr int kTabled = 16; // lights the word table holds
+    static constexpr int kTabled = 16; // lights one permute reaches (more: gathers)
     std::vector<float> cdf;            // cdf[i] = P(light <= i); last entry 1
     std::vector<Entry> lights;
-    /// Up to 16 lights' entries as columns, one 16-lane array per field (light l's value of a field
-    /// at its column's [l]): a packet's lanes take their lights' parameters by one permute per field.
+    /// 16 lanes' entries as columns, one 16-lane array per field (lane i's value of a field at its
+    /// column's [i]): what the permutes and gathers of `columns` make.
     struct Columns {
         alignas(64) float cx[kTabled], cy[kTabled], cz[kTabled], ux[kTabled], uy[kTabled], uz[kTabled];
         alignas(64) float vx[kTabled], vy[kTabled], vz[kTabled], nx[kTabled], ny[kTabled], nz[kTabled];
@@ -49,8 +49,13 @@ struct LightSelection {
         }
     };
     static_assert(sizeof(Columns) == kEntryWords * kTabled * sizeof(float), "a column per Entry field");
-    std::vector<Columns> table; // one element when there are at most kTabled lights, else empty
-    bool rectsOnly = true;      // every light a rectangle (shading skips the distant and spot terms)
+    /// Every light's entry as columns, one per field (light l's value of field w at column(w)[l]): a
+    /// packet's lanes take their lights' parameters by one permute (up to kTabled lights) or one
+    /// gather per field.
+    std::vector<float> columns;
+    size_t stride = 0; // floats per column (the light count rounded up to kTabled)
+    const float* column(int w) const { return columns.data() + size_t(w) * stride; }
+    bool rectsOnly = true; // every light a rectangle (shading skips the distant and spot terms)
     /// The scene's lights, with the diameter of the scene's bounds over the whole shutter (it sizes
     /// distant lights; shutterDiameter when not given).
     explicit LightSelection(const Scene& scene);

@@ -1,6 +1,8 @@
 #include "renderer/kernels/material.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "renderer/kernels/bsdf.h"
 
@@ -30,10 +32,16 @@ std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials
     return out;
 }
 
-ShadeMaterialLanes::ShadeMaterialLanes(const std::vector<ShadeMaterial>& records) : word{} {
-    if (records.size() > size_t(kMax)) return;
+ShadeMaterialLanes::ShadeMaterialLanes(const std::vector<ShadeMaterial>& records) {
     count = int(records.size());
-    layOutByWord(records, word);
+    stride = std::max<size_t>(kPermuted, (records.size() + 15) / 16 * 16);
+    words.assign(size_t(kWords) * stride, 0u);
+    for (size_t r = 0; r < records.size(); ++r) {
+        uint32_t w[kWords];
+        std::memcpy(w, &records[r], sizeof(w));
+        for (int k = 0; k < kWords; ++k)
+            words[size_t(k) * stride + r] = w[k];
+    }
 }
 
 glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {

@@ -21,11 +21,11 @@ struct ShadeMaterial {
 };
 std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials);
 
-/// Up to 32 ShadeMaterial records word by word (each of the 16 words' 32 values: two 16-lane
-/// vectors), so that a packet's lanes look up their records with one two-register permute per word
-/// (AVX-512) instead of a scalar copy per lane and word.
+/// The ShadeMaterial records word by word (word w of record r at column(w)[r], the bits of the float or
+/// int), so that a packet's lanes look up their records with one two-register permute per word
+/// (AVX-512, up to 32 records) or one gather per word (more), instead of a scalar copy per lane and word.
 struct ShadeMaterialLanes {
-    static constexpr int kMax = 32;
+    static constexpr int kPermuted = 32; // records a two-register permute reaches
     static constexpr int kWords = int(sizeof(ShadeMaterial) / 4);
     /// The word of each field (its offset in 4-byte words) and, for the floats, how many there are.
     static constexpr int kKd = int(offsetof(ShadeMaterial, kd) / 4), kFloatWords = 11;
@@ -35,8 +35,10 @@ struct ShadeMaterialLanes {
     static constexpr int kGlossy = int(offsetof(ShadeMaterial, glossy) / 4);
     static constexpr int kSpecial = int(offsetof(ShadeMaterial, special) / 4);
     static_assert(kKd == 0 && kSurface == kFloatWords && kWords == 16, "the floats, then the five flags");
-    alignas(64) uint32_t word[kWords][kMax]; // word w of record r: word[w][r] (the bits of the float or int)
-    int count = 0;                           // records held; 0 when there are more than kMax
+    std::vector<uint32_t> words; // kWords columns of `stride` words (zero past the records)
+    size_t stride = 0;           // at least kPermuted, a whole number of 16 lanes
+    int count = 0;               // records held
+    const uint32_t* column(int w) const { return words.data() + size_t(w) * stride; }
     explicit ShadeMaterialLanes(const std::vector<ShadeMaterial>& records);
 };
 

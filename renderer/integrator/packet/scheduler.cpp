@@ -131,8 +131,6 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
                             radiance[slots[i]]);
     alignas(64) PacketShade res;
     shadePacket(shading, rh, states, n, res, cameraKeys);
-    for (auto& q : shadowQueue)
-        q.makeRoom(size_t(n));
     queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
     queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
     // Camera packets' samples are consecutive slots (renderTiles): one run; others scatter.
@@ -158,6 +156,9 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
         for (int i = 0; i < n; ++i)
             same |= uint32_t(res.shadowLight[i] == light) << i;
         same &= rest;
+        // Room in this light's queue only (a scene's other lights' queues are left alone: with many
+        // lights, a loop over all of them per packet cost more than the appends).
+        shadowQueue[light].makeRoom(size_t(n));
         shadowQueue[light].append(same, shadowFields, slots);
         rest &= ~same;
     }

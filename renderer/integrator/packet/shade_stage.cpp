@@ -135,25 +135,29 @@ void broadcastMaterial(const ShadeMaterial m, int n, ShadeLanes& L) {
 }
 
 /// Each lane's material record, without branches (misses and glass get zeros: their results are
-/// dropped): by permutes from the records' columns (AVX-512, up to 32 records) or a copy per lane.
+/// dropped): by permutes or gathers from the records' columns (AVX-512) or a copy per lane.
 /// Returns the mask of lanes whose material is special (textured, emitting or glass).
 uint32_t lookUpMaterials(const ShadeMaterial* records, const ShadeMaterialLanes* columns, int n,
                          ShadeLanes& L) {
     using Lanes = ShadeMaterialLanes;
     if (simd::kPermutes && n == kPacketSize && columns && columns->count > 0) {
+        // Each word of the lanes' records: a permute across two 16-word vectors (up to 32 records)
+        // or a gather (more). The flags are 0 or 1: the masks of non-zero words count the lanes.
+        const bool permute = columns->count <= Lanes::kPermuted;
+        auto lanesOf = [&](int w, uint32_t* dst) {
+            return permute ? simd::permute32(columns->column(w), L.matId, dst)
+                           : simd::gather16(columns->column(w), L.matId, dst);
+        };
         float* floats[Lanes::kFloatWords] = {L.kdR, L.kdG, L.kdB, L.ksR,    L.ksG,   L.ksB,
                                              L.rfR, L.rfG, L.rfB, L.phongN, L.glossN};
-        uint32_t* bits[Lanes::kFloatWords];
-        std::memcpy(bits, floats, sizeof(bits)); // (the permute moves words: a float's bits)
         for (int w = 0; w < Lanes::kFloatWords; ++w)
-            simd::permute32(columns->word[Lanes::kKd + w], L.matId, bits[w]);
-        simd::permute32(columns->word[Lanes::kSurface], L.matId, reinterpret_cast<uint32_t*>(L.surface));
-        // The flags are 0 or 1: the counts of lanes with them set.
+            lanesOf(Lanes::kKd + w, reinterpret_cast<uint32_t*>(floats[w])); // (a float's bits)
+        lanesOf(Lanes::kSurface, reinterpret_cast<uint32_t*>(L.surface));
         alignas(64) uint32_t flag[kPacketSize];
-        L.lit = __builtin_popcount(simd::permute32(columns->word[Lanes::kLit], L.matId, flag));
-        L.reflective = __builtin_popcount(simd::permute32(columns->word[Lanes::kReflects], L.matId, flag));
-        L.glossy = __builtin_popcount(simd::permute32(columns->word[Lanes::kGlossy], L.matId, flag));
-        return simd::permute32(columns->word[Lanes::kSpecial], L.matId, flag);
+        L.lit = __builtin_popcount(lanesOf(Lanes::kLit, flag));
+        L.reflective = __builtin_popcount(lanesOf(Lanes::kReflects, flag));
+        L.glossy = __builtin_popcount(lanesOf(Lanes::kGlossy, flag));
+        return lanesOf(Lanes::kSpecial, flag);
     }
     uint32_t special = 0;
     for (int i = 0; i < n; ++i) {

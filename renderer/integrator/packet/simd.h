@@ -73,7 +73,7 @@ inline void compressStore(uint16_t* dst, const uint16_t* src, uint32_t lanes) {
 inline void permute16(const float* column, const uint32_t* index, float* dst) {
 #if defined(__AVX512F__)
     const __m512i id = _mm512_loadu_si512(index);
-    _mm512_store_ps(dst, _mm512_maskz_permutexvar_ps(0xffff, id, _mm512_load_ps(column)));
+    _mm512_store_ps(dst, _mm512_maskz_permutexvar_ps(0xffff, id, _mm512_loadu_ps(column)));
 #else
     for (int i = 0; i < 16; ++i)
         dst[i] = column[index[i]];
@@ -85,8 +85,34 @@ inline void permute16(const float* column, const uint32_t* index, float* dst) {
 inline uint32_t permute32(const uint32_t* column, const int32_t* index, uint32_t* dst) {
 #if defined(__AVX512F__)
     const __m512i id = _mm512_load_si512(index);
-    const __m512i v = _mm512_maskz_permutex2var_epi32(0xffff, _mm512_load_si512(column), id,
-                                                      _mm512_load_si512(column + 16));
+    const __m512i v = _mm512_maskz_permutex2var_epi32(0xffff, _mm512_loadu_si512(column), id,
+                                                      _mm512_loadu_si512(column + 16));
+    _mm512_storeu_si512(dst, v);
+    return uint32_t(_mm512_test_epi32_mask(v, v));
+#else
+    uint32_t set = 0;
+    for (int i = 0; i < 16; ++i)
+        dst[i] = column[index[i]], set |= uint32_t(dst[i] != 0) << i;
+    return set;
+#endif
+}
+
+/// dst[i] = column[index[i]] for 16 lanes, column holding any number of words (a gather).
+inline void gather16(const float* column, const uint32_t* index, float* dst) {
+#if defined(__AVX512F__)
+    const __m512i id = _mm512_loadu_si512(index);
+    _mm512_store_ps(dst, _mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xffff, id, column, 4));
+#else
+    for (int i = 0; i < 16; ++i)
+        dst[i] = column[index[i]];
+#endif
+}
+
+/// gather16 of 4-byte words; returns the mask of lanes whose word is non-zero.
+inline uint32_t gather16(const uint32_t* column, const int32_t* index, uint32_t* dst) {
+#if defined(__AVX512F__)
+    const __m512i id = _mm512_load_si512(index);
+    const __m512i v = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, id, column, 4);
     _mm512_storeu_si512(dst, v);
     return uint32_t(_mm512_test_epi32_mask(v, v));
 #else

@@ -110,6 +110,16 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
     }
 }
 
+/// Lane i's kind and parameters from material record m.
+__attribute__((always_inline)) inline void setLaneMaterial(ShadeLanes& L, int i, const ShadeMaterial& m) {
+    L.surface[i] = m.surface;
+    L.kdR[i] = m.kd[0], L.kdG[i] = m.kd[1], L.kdB[i] = m.kd[2];
+    L.ksR[i] = m.ks[0], L.ksG[i] = m.ks[1], L.ksB[i] = m.ks[2];
+    L.rfR[i] = m.rf[0], L.rfG[i] = m.rf[1], L.rfB[i] = m.rf[2];
+    L.phongN[i] = m.phongN;
+    L.glossN[i] = m.glossN;
+}
+
 /// One plain material on every lane: its parameters broadcast (a copy: the lanes' stores cannot
 /// change it, so the broadcast loop vectorises).
 void broadcastMaterial(const ShadeMaterial m, int n, ShadeLanes& L) {
@@ -118,20 +128,8 @@ void broadcastMaterial(const ShadeMaterial m, int n, ShadeLanes& L) {
     L.glossy = m.glossy ? n : 0;
     L.anySpec = (m.ks[0] > 0.0f) | (m.ks[1] > 0.0f) | (m.ks[2] > 0.0f);
     L.anyGloss = m.glossy != 0;
-    for (int i = 0; i < n; ++i) {
-        L.surface[i] = 1;
-        L.kdR[i] = m.kd[0];
-        L.kdG[i] = m.kd[1];
-        L.kdB[i] = m.kd[2];
-        L.ksR[i] = m.ks[0];
-        L.ksG[i] = m.ks[1];
-        L.ksB[i] = m.ks[2];
-        L.rfR[i] = m.rf[0];
-        L.rfG[i] = m.rf[1];
-        L.rfB[i] = m.rf[2];
-        L.phongN[i] = m.phongN;
-        L.glossN[i] = m.glossN;
-    }
+    for (int i = 0; i < n; ++i)
+        setLaneMaterial(L, i, m);
 }
 
 /// Each lane's material record, without branches (misses and glass get zeros: their results are
@@ -162,18 +160,7 @@ uint32_t lookUpMaterials(const ShadeMaterial* records, const ShadeMaterialLanes*
     uint32_t special = 0;
     for (int i = 0; i < n; ++i) {
         const ShadeMaterial& r = records[L.matId[i]];
-        L.surface[i] = r.surface;
-        L.kdR[i] = r.kd[0];
-        L.kdG[i] = r.kd[1];
-        L.kdB[i] = r.kd[2];
-        L.ksR[i] = r.ks[0];
-        L.ksG[i] = r.ks[1];
-        L.ksB[i] = r.ks[2];
-        L.rfR[i] = r.rf[0];
-        L.rfG[i] = r.rf[1];
-        L.rfB[i] = r.rf[2];
-        L.phongN[i] = r.phongN;
-        L.glossN[i] = r.glossN;
+        setLaneMaterial(L, i, r);
         L.lit += r.lit;
         L.reflective += r.reflects;
         L.glossy += r.glossy;

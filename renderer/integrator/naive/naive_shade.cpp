@@ -1,3 +1,5 @@
+#include <type_traits>
+
 #include "renderer/integrator/dielectric.h"
 #include "renderer/integrator/shading.h"
 #include "renderer/kernels/bsdf.h"
@@ -49,6 +51,18 @@ inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, co
     setChildState(o.childState, st, weight, gl.pdf);
 }
 
+/// f(spec, gloss, rects) with each flag as a std::bool_constant: lightLane's variants picked per ray.
+template <class F> LightLane lightLaneVariant(bool spec, bool gloss, bool rects, F&& f) {
+    using Y = std::true_type;
+    using N = std::false_type;
+    if (rects) {
+        if (spec) return gloss ? f(Y{}, Y{}, Y{}) : f(Y{}, N{}, Y{});
+        return gloss ? f(N{}, Y{}, Y{}) : f(N{}, N{}, Y{});
+    }
+    if (spec) return gloss ? f(Y{}, Y{}, N{}) : f(Y{}, N{}, N{});
+    return gloss ? f(N{}, Y{}, N{}) : f(N{}, N{}, N{});
+}
+
 } // namespace
 
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
@@ -82,11 +96,17 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     if (!L.lights.empty() && lightSampled(mat)) {
         if (L.lights.size() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
-        ll = lightLane(h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y,
-                       dir.z, st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y,
-                       col.diffuse.z, mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent,
-                       col.reflect.x, col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x,
-                       su.y);
+        // The packet stage's variant for this ray: no highlight term without ks, no lobe without a
+        // glossy reflection, the rectangles' path when every light is one (the same values).
+        bool spec = maxComponent(mat.specular) > 0.0f,
+             gloss = mat.glossExponent > 0.0f && maxComponent(col.reflect) > 0.0f;
+        ll = lightLaneVariant(spec, gloss, L.rectsOnly, [&](auto withSpec, auto withGloss, auto rects) {
+            return lightLane<decltype(withSpec)::value, decltype(withGloss)::value, decltype(rects)::value>(
+                h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
+                st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
+                mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, col.reflect.x,
+                col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
+        });
     }
     GlossLane gl{};
     if (mat.reflects()) {

@@ -37,18 +37,22 @@ __attribute__((always_inline)) inline float powerHeuristic(float a, float b) {
     return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
-/// Lays records of 4-byte words out word by word, word w of record r at table[w][r], for the
-/// packet loops' permutes (ShadeMaterialLanes, LightSelection::table).
-template <class Record, class Word, int Words, int Columns>
-void layOutByWord(const std::vector<Record>& records, Word (&table)[Words][Columns]) {
-    static_assert(sizeof(Record) == Words * sizeof(Word), "a record is its words");
-    assert(records.size() <= size_t(Columns));
+/// Lays records of 4-byte words out as columns, word w of record r at columns[w * stride + r] (each
+/// column `stride` words, zero past the records), for the packet loops' permutes and gathers
+/// (ShadeMaterialLanes, LightSelection::columns).
+template <class Word, class Record>
+std::vector<Word> layOutAsColumns(const std::vector<Record>& records, size_t stride) {
+    constexpr size_t kWords = sizeof(Record) / sizeof(Word);
+    static_assert(sizeof(Record) == kWords * sizeof(Word), "a record is its words");
+    assert(records.size() <= stride);
+    std::vector<Word> columns(kWords * stride, Word(0));
     for (size_t r = 0; r < records.size(); ++r) {
-        Word w[Words];
+        Word w[kWords];
         std::memcpy(w, &records[r], sizeof(w));
-        for (int k = 0; k < Words; ++k)
-            table[k][r] = w[k];
+        for (size_t k = 0; k < kWords; ++k)
+            columns[k * stride + r] = w[k];
     }
+    return columns;
 }
 
 } // namespace drt

@@ -83,13 +83,7 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
     }
     // The entries field by field, each column padded with zeros to a whole number of 16 lanes.
     stride = (lights.size() + kTabled - 1) / kTabled * kTabled;
-    columns.assign(size_t(kEntryWords) * stride, 0.0f);
-    for (size_t l = 0; l < lights.size(); ++l) {
-        float w[kEntryWords];
-        std::memcpy(w, &lights[l], sizeof(w));
-        for (int k = 0; k < kEntryWords; ++k)
-            columns[size_t(k) * stride + l] = w[k];
-    }
+    columns = layOutAsColumns<float>(lights, stride);
 }
 
 } // namespace drt

@@ -35,13 +35,7 @@ std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials
 ShadeMaterialLanes::ShadeMaterialLanes(const std::vector<ShadeMaterial>& records) {
     count = int(records.size());
     stride = std::max<size_t>(kPermuted, (records.size() + 15) / 16 * 16);
-    words.assign(size_t(kWords) * stride, 0u);
-    for (size_t r = 0; r < records.size(); ++r) {
-        uint32_t w[kWords];
-        std::memcpy(w, &records[r], sizeof(w));
-        for (int k = 0; k < kWords; ++k)
-            words[size_t(k) * stride + r] = w[k];
-    }
+    words = layOutAsColumns<uint32_t>(records, stride);
 }
 
 glm::vec3 materialAlbedo(const Material& m, float cosO, int n) {

@@ -243,7 +243,7 @@ Scene loadScene(const std::string& path) {
                    [](unsigned char c) { return char(std::tolower(c)); });
     Scene s = (ext == ".gltf" || ext == ".glb") ? loadGltfScene(path) : loadJsonScene(path);
     // No material reflects more than it receives: diffuse plus highlight at most 1 per channel
-    // (reflection then takes its Schlick share of that, see surfaceBrdf in shading.cpp).
+    // (reflection then takes its Schlick share of that, see surfaceBrdf in kernels/bsdf.h).
     for (Material& m : s.materials) {
         glm::vec3 sum = m.diffuse + m.specular;
         float peak = std::max(sum.x, std::max(sum.y, sum.z));

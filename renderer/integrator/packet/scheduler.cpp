@@ -133,7 +133,7 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     shadePacket(shading, rh, states, n, res, cameraKeys);
     queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
     queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
-    // Camera packets' samples are consecutive slots (renderTiles): one run; others scatter.
+    // Camera packets' samples are consecutive slots (tracePacketWave): one run; others scatter.
     if (type == RayType::Primary) {
         assert(slots[n - 1] == slots[0] + n - 1);
         addColorRun(&radiance[slots[0]], res.r, res.g, res.b, n);

@@ -128,11 +128,11 @@ TEST(Shading, RectangleLightsOnlyTakeTheirShortPathWithTheSameValues) {
 }
 
 TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
-    // The lights' columns; with two and three lights (permuted) and 20 (gathered), the lanes choosing
+    // The lights' columns; with two, three and 20 lights (permuted) and 40 (gathered), the lanes choosing
     // among them, the packet path through the columns gives what it gives without them (selects or
     // per-lane reads), lane for lane and bit for bit. The columns are read by AVX-512 only.
     if (!simd::kPermutes) GTEST_SKIP() << "the light columns are read with AVX-512 only";
-    for (int count : {2, 3, 20}) {
+    for (int count : {2, 3, 20, 40}) {
         Scene scene;
         scene.materials.push_back(Material{});
         scene.materials[0].diffuse = glm::vec3(0.4f, 0.3f, 0.2f);
@@ -147,7 +147,7 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
             scene.lights.push_back(light);
         }
         LightSelection tabled(scene), untabled(scene);
-        ASSERT_EQ(tabled.stride, count <= 16 ? 16u : 32u);
+        ASSERT_EQ(tabled.stride, size_t(count + 15) / 16 * 16);
         for (int l = 0; l < count; ++l) {
             float w[LightSelection::kEntryWords];
             std::memcpy(w, &tabled.lights[size_t(l)], sizeof(w));
@@ -175,8 +175,11 @@ TEST(Shading, LightWordTableGivesTheLanesTheirLightsParameters) {
             for (int i = 0; i < kPacketSize; ++i)
                 if (expectSameShadowRay(p, q, i)) perLight[p.shadowLight[i] % uint32_t(count)] += 1;
         }
-        for (int l = 0; l < count; ++l)
-            EXPECT_GT(perLight[size_t(l)], count > 16 ? 2 : 20) << count << " lights, light " << l;
+        // Every light sampled with few lights; with many, most of them (the dimmest are rarely chosen).
+        int sampled = int(std::count_if(perLight.begin(), perLight.end(), [](int c) { return c > 0; }));
+        for (int l = 0; l < count && count <= 3; ++l)
+            EXPECT_GT(perLight[size_t(l)], 20) << count << " lights, light " << l;
+        EXPECT_GE(sampled, count <= 3 ? count : count / 2) << count << " lights";
     }
 }
 

@@ -27,7 +27,7 @@ struct LightSelection {
     };
     static constexpr int kEntryWords = 21;
     static_assert(sizeof(Entry) == kEntryWords * sizeof(float), "an Entry is its floats");
-    static constexpr int kTabled = 16; // lights one permute reaches (more: gathers)
+    static constexpr int kTabled = 16; // lanes of a packet, and the columns' granularity
     std::vector<float> cdf;            // cdf[i] = P(light <= i); last entry 1
     std::vector<Entry> lights;
     /// 16 lanes' entries as columns, one 16-lane array per field (lane i's value of a field at its
@@ -50,8 +50,8 @@ struct LightSelection {
     };
     static_assert(sizeof(Columns) == kEntryWords * kTabled * sizeof(float), "a column per Entry field");
     /// Every light's entry as columns, one per field (light l's value of field w at column(w)[l]): a
-    /// packet's lanes take their lights' parameters by one permute (up to kTabled lights) or one
-    /// gather per field.
+    /// packet's lanes take their lights' parameters by one permute (up to 32 lights) or one gather
+    /// per field (simd::lookUp16).
     std::vector<float> columns;
     size_t stride = 0; // floats per column (the light count rounded up to kTabled)
     const float* column(int w) const { return columns.data() + size_t(w) * stride; }

@@ -60,15 +60,11 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         return lightPass<Spec, Gloss, Rects>(in, n, ll, same);
     }
     if (simd::kPermutes && !L.columns.empty()) {
-        // Each lane's light parameters by one permute (up to 16 lights) or gather (more) per field
+        // Each lane's light parameters by one permute (up to 32 lights) or gather (more) per field
         // from the lights' columns (the same values as reading the entries), in SoA for the pass.
         LightSelection::Columns lanes;
-        if (L.lights.size() <= size_t(LightSelection::kTabled))
-            for (int w = 0; w < LightSelection::kEntryWords; ++w)
-                simd::permute16(L.column(w), light, lanes.field(w));
-        else
-            for (int w = 0; w < LightSelection::kEntryWords; ++w)
-                simd::gather16(L.column(w), light, lanes.field(w));
+        for (int w = 0; w < LightSelection::kEntryWords; ++w)
+            simd::lookUp16(L.column(w), L.lights.size(), light, lanes.field(w));
         return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) { return lanes.at(i); });
     }
     // Two lights among the lanes (two-light scenes: most mixed packets): each parameter a select

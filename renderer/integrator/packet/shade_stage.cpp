@@ -139,12 +139,11 @@ uint32_t lookUpMaterials(const ShadeMaterial* records, const ShadeMaterialLanes*
                          ShadeLanes& L) {
     using Lanes = ShadeMaterialLanes;
     if (simd::kPermutes && n == kPacketSize && columns && columns->count > 0) {
-        // Each word of the lanes' records: a permute across two 16-word vectors (up to 32 records)
-        // or a gather (more). The flags are 0 or 1: the masks of non-zero words count the lanes.
-        const bool permute = columns->count <= Lanes::kPermuted;
+        // Each word of the lanes' records: a permute (up to 32 records) or a gather (more). The flags
+        // are 0 or 1: the masks of non-zero words count the lanes.
+        const uint32_t* id = reinterpret_cast<const uint32_t*>(L.matId); // (material indices: >= 0)
         auto lanesOf = [&](int w, uint32_t* dst) {
-            return permute ? simd::permute32(columns->column(w), L.matId, dst)
-                           : simd::gather16(columns->column(w), L.matId, dst);
+            return simd::lookUp16(columns->column(w), size_t(columns->count), id, dst);
         };
         float* floats[Lanes::kFloatWords] = {L.kdR, L.kdG, L.kdB, L.ksR,    L.ksG,   L.ksB,
                                              L.rfR, L.rfG, L.rfB, L.phongN, L.glossN};

@@ -69,27 +69,26 @@ inline void compressStore(uint16_t* dst, const uint16_t* src, uint32_t lanes) {
 #endif
 }
 
-/// dst[i] = column[index[i]] for 16 lanes, column holding 16 words (a one-register permute).
-inline void permute16(const float* column, const uint32_t* index, float* dst) {
+/// dst[i] = column[index[i]] for 16 lanes from a column of `count` 4-byte words (readable up to the
+/// next multiple of 16, and up to 32 when count <= 32): one permute across one (count <= 16) or two
+/// (count <= 32) 16-word vectors, else a gather. Returns the mask of lanes whose word is non-zero.
+inline uint32_t lookUp16(const uint32_t* column, size_t count, const uint32_t* index, uint32_t* dst) {
 #if defined(__AVX512F__)
     const __m512i id = _mm512_loadu_si512(index);
-    _mm512_store_ps(dst, _mm512_maskz_permutexvar_ps(0xffff, id, _mm512_loadu_ps(column)));
-#else
-    for (int i = 0; i < 16; ++i)
-        dst[i] = column[index[i]];
-#endif
-}
-
-/// dst[i] = column[index[i]] for 16 lanes, column holding 32 words (a two-register permute);
-/// returns the mask of lanes whose word is non-zero.
-inline uint32_t permute32(const uint32_t* column, const int32_t* index, uint32_t* dst) {
-#if defined(__AVX512F__)
-    const __m512i id = _mm512_load_si512(index);
-    const __m512i v = _mm512_maskz_permutex2var_epi32(0xffff, _mm512_loadu_si512(column), id,
-                                                      _mm512_loadu_si512(column + 16));
+    __m512i v;
+    if (count <= 16) {
+        v = _mm512_maskz_permutexvar_epi32(0xffff, id, _mm512_loadu_si512(column));
+    } else if (count <= 32) {
+        v = _mm512_maskz_permutex2var_epi32(0xffff, _mm512_loadu_si512(column), id,
+                                            _mm512_loadu_si512(column + 16));
+    } else {
+        // (masked: GCC 12's unmasked gather warns of an undefined operand)
+        v = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, id, column, 4);
+    }
     _mm512_storeu_si512(dst, v);
     return uint32_t(_mm512_test_epi32_mask(v, v));
 #else
+    (void)count;
     uint32_t set = 0;
     for (int i = 0; i < 16; ++i)
         dst[i] = column[index[i]], set |= uint32_t(dst[i] != 0) << i;
@@ -97,30 +96,9 @@ inline uint32_t permute32(const uint32_t* column, const int32_t* index, uint32_t
 #endif
 }
 
-/// dst[i] = column[index[i]] for 16 lanes, column holding any number of words (a gather).
-inline void gather16(const float* column, const uint32_t* index, float* dst) {
-#if defined(__AVX512F__)
-    const __m512i id = _mm512_loadu_si512(index);
-    _mm512_store_ps(dst, _mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xffff, id, column, 4));
-#else
-    for (int i = 0; i < 16; ++i)
-        dst[i] = column[index[i]];
-#endif
-}
-
-/// gather16 of 4-byte words; returns the mask of lanes whose word is non-zero.
-inline uint32_t gather16(const uint32_t* column, const int32_t* index, uint32_t* dst) {
-#if defined(__AVX512F__)
-    const __m512i id = _mm512_load_si512(index);
-    const __m512i v = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, id, column, 4);
-    _mm512_storeu_si512(dst, v);
-    return uint32_t(_mm512_test_epi32_mask(v, v));
-#else
-    uint32_t set = 0;
-    for (int i = 0; i < 16; ++i)
-        dst[i] = column[index[i]], set |= uint32_t(dst[i] != 0) << i;
-    return set;
-#endif
+/// lookUp16 of floats (their bits: the same values).
+inline void lookUp16(const float* column, size_t count, const uint32_t* index, float* dst) {
+    lookUp16(reinterpret_cast<const uint32_t*>(column), count, index, reinterpret_cast<uint32_t*>(dst));
 }
 
 /// Word `word` of 16 records of `stride` 4-byte words each, from base (a strided gather): dst[i] =

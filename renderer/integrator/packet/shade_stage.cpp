@@ -386,29 +386,18 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
     }
     // The traced lanes' rays: without a glass lane's child to keep, written over every lane
     // (vectorised; only those with child set are read), else lane by lane; then their path states.
+    auto writeChild = [&](int i, int32_t child) __attribute__((always_inline)) {
+        out.child[i] = child;
+        out.childType[i] = RayType::Reflection;
+        out.cox[i] = rox[i], out.coy[i] = roy[i], out.coz[i] = roz[i];
+        out.cdx[i] = glX[i], out.cdy[i] = glY[i], out.cdz[i] = glZ[i];
+    };
     if (tracedMask && L.dielectric == 0) {
-        for (int i = 0; i < n; ++i) {
-            out.child[i] = traced[i];
-            out.childType[i] = RayType::Reflection;
-            out.cox[i] = rox[i];
-            out.coy[i] = roy[i];
-            out.coz[i] = roz[i];
-            out.cdx[i] = glX[i];
-            out.cdy[i] = glY[i];
-            out.cdz[i] = glZ[i];
-        }
+        for (int i = 0; i < n; ++i)
+            writeChild(i, traced[i]);
     } else {
-        for (uint32_t m = tracedMask; m; m &= m - 1) {
-            int i = __builtin_ctz(m);
-            out.child[i] = 1;
-            out.childType[i] = RayType::Reflection;
-            out.cox[i] = rox[i];
-            out.coy[i] = roy[i];
-            out.coz[i] = roz[i];
-            out.cdx[i] = glX[i];
-            out.cdy[i] = glY[i];
-            out.cdz[i] = glZ[i];
-        }
+        for (uint32_t m = tracedMask; m; m &= m - 1)
+            writeChild(__builtin_ctz(m), 1);
     }
     for (uint32_t m = tracedMask; m; m &= m - 1) {
         int i = __builtin_ctz(m);

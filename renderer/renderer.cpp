@@ -107,7 +107,6 @@ Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(st
     glm::vec3 lo, hi;
     scene_.bounds(lo, hi);
     float diameter = glm::length(hi - lo);
-    farDistance_ = std::max(2.0f * diameter, 1e-3f);
     std::vector<Light> lights = scene_.lights;
     std::stable_sort(lights.begin(), lights.end(), [&](const Light& a, const Light& b) {
         return a.power(0.5f * diameter) > b.power(0.5f * diameter);
@@ -253,7 +252,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                   ShadeMaterialLanes(records),
                   rs.volumes && !volumes_.empty(),
                   VolumePass{volumes_, marchLights_, camera, scene_.seconds(),
-                             uint32_t(int32_t(std::floor(scene_.frame))), farDistance_,
+                             uint32_t(int32_t(std::floor(scene_.frame))),
                              std::max(rs.volumeStepScale, 1e-3f)},
                   2.0f * std::tan(glm::radians(scene_.camera.fovY) * 0.5f) / float(rs.height) /
                       std::sqrt(float(rs.spp)),

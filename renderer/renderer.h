@@ -60,7 +60,6 @@ class Renderer {
     std::vector<Volume> volumes_;         // the scene's media, made once (noise fields)
     std::unique_ptr<SkyModel> sky_;       // the analytic sky (aerial perspective of primary hits)
     std::vector<MarchLight> marchLights_; // the lights as the volume march sees them
-    float farDistance_ = 1.0f;            // past the scene's bounds: distant lights' shadow ray origins
     float shutterDiameter_ = 0.0f;        // of the posed scene over its shutter (light selection)
     double buildSeconds_ = 0.0;
 };

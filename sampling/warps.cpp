@@ -31,6 +31,16 @@ glm::vec2 invertPhongLobe(glm::vec3 w, float exponent) {
     return {phi / (2.0f * kPi), std::pow(std::clamp(w.z, 0.0f, 1.0f), exponent + 1.0f)};
 }
 
+float uniformConePdf(float vers, float versMax) {
+    return vers <= versMax ? 1.0f / (2.0f * kPi * versMax) : 0.0f;
+}
+
+glm::vec2 invertUniformCone(glm::vec3 w, float versMax) {
+    float phi = std::atan2(w.y, w.x);
+    if (phi < 0.0f) phi += 2.0f * kPi;
+    return {phi / (2.0f * kPi), versineOf(w) / versMax};
+}
+
 bool refractDirection(glm::vec3 d, glm::vec3 n, float eta, glm::vec3& out) {
     float cosI = -glm::dot(n, d);
     float sin2T = eta * eta * std::max(0.0f, 1.0f - cosI * cosI);

@@ -44,6 +44,28 @@ float phongLobePdf(float cosTheta, float exponent);
 /// Inverse of samplePhongLobe for a direction on the upper hemisphere.
 glm::vec2 invertPhongLobe(glm::vec3 w, float exponent);
 
+/// Uniform directions in a cone around +z (a sun's disc seen from the ground) given by the versine
+/// of its half-angle, versMax = 1 - cos(thetaMax) (in this form a sun-sized cone keeps its
+/// precision in float: 1 - cos of 0.27 degrees is 1.1e-5, 180 ulps below 1): phi = 2 pi u0,
+/// 1 - cos(theta) = u1 versMax. Inline, plain float arithmetic: packet loops vectorise it.
+inline glm::vec3 sampleUniformCone(glm::vec2 u, float versMax) {
+    float s, c;
+    sinCos2Pi(u.x, s, c);
+    float vers = u.y * versMax;
+    float sin2 = vers * (2.0f - vers);
+    float sinTheta = std::sqrt(sin2 > 0.0f ? sin2 : 0.0f);
+    return {c * sinTheta, s * sinTheta, 1.0f - vers};
+}
+/// 1 - cos(theta) of unit direction w, from its tangent-plane part (precise near the axis).
+inline float versineOf(glm::vec3 w) {
+    return (w.x * w.x + w.y * w.y) / (1.0f + w.z);
+}
+/// Solid-angle density of sampleUniformCone at a direction of versine vers: 1 / (2 pi versMax)
+/// inside the cone, 0 outside.
+float uniformConePdf(float vers, float versMax);
+/// Inverse of sampleUniformCone for a direction inside the cone.
+glm::vec2 invertUniformCone(glm::vec3 w, float versMax);
+
 /// Orthonormal frame (u, v, w) around a unit vector w, built as in paper 3.3:
 /// u = w x e0, or w x e1 when w is nearly parallel to e0; v = w x u.
 struct Frame {

@@ -151,6 +151,63 @@ TEST(Warps, PhongLobeInverseRoundTrips) {
     }
 }
 
+class UniformCone : public ::testing::TestWithParam<float> {};
+
+/// 1 - cos(half) without cancellation.
+float versine(double half) {
+    return float(2.0 * std::sin(0.5 * half) * std::sin(0.5 * half));
+}
+
+// Histogram of the cone's samples in (1 - cos theta, phi) cells against the pdf integrated over
+// each (the pdf is constant: a cell's share is its solid angle over the cone's).
+TEST_P(UniformCone, MatchesPdfChiSquare) {
+    float versMax = versine(GetParam());
+    std::mt19937 rng(7);
+    const int nTheta = 16, nPhi = 32;
+    std::vector<double> obs(nTheta * nPhi, 0.0), exp(nTheta * nPhi, 0.0);
+    for (int i = 0; i < kSamples; ++i) {
+        glm::vec3 w = sampleUniformCone(uniform2(rng), versMax);
+        ASSERT_NEAR(glm::length(w), 1.0f, 1e-5f);
+        float phi = std::atan2(w.y, w.x);
+        if (phi < 0) phi += 2 * kPi;
+        double vers = (double(w.x) * w.x + double(w.y) * w.y) / (1.0 + double(w.z));
+        ASSERT_LE(vers, versMax * (1.0 + 1e-5));
+        int ct = std::clamp(int(vers / versMax * nTheta), 0, nTheta - 1);
+        int cp = std::clamp(int(phi / (2 * kPi) * nPhi), 0, nPhi - 1);
+        obs[ct * nPhi + cp] += 1;
+    }
+    // A cell's solid angle: d(1 - cos theta) d phi.
+    double cell = double(versMax) / nTheta * 2 * kPi / nPhi;
+    for (int t = 0; t < nTheta; ++t)
+        for (int p = 0; p < nPhi; ++p)
+            exp[t * nPhi + p] =
+                kSamples * double(uniformConePdf(versMax * (t + 0.5f) / nTheta, versMax)) * cell;
+    EXPECT_GT(test::chi2Test(obs, exp), kSignificance) << "half-angle " << GetParam();
+}
+
+// Half-angles from the sun's (0.27 degrees) to a 30-degree diameter's and a hemisphere's.
+INSTANTIATE_TEST_SUITE_P(HalfAngles, UniformCone, ::testing::Values(0.0046f, 0.26f, 0.8f, 1.5707963f));
+
+TEST(Warps, UniformConePdfIntegratesToOneAndInverts) {
+    for (float half : {0.0046f, 0.26f, 1.2f}) {
+        float versMax = versine(half);
+        // The pdf over 1 - cos theta in [0, 2 versMax] (zero past the cone).
+        double sum = 0;
+        const int steps = 400000;
+        for (int i = 0; i < steps; ++i)
+            sum += uniformConePdf(float(2.0 * versMax * (i + 0.5) / steps), versMax) * 2 * kPi * 2.0 *
+                   versMax / steps;
+        EXPECT_NEAR(sum, 1.0, 1e-4) << "half-angle " << half;
+        std::mt19937 rng(8);
+        for (int i = 0; i < 200; ++i) {
+            glm::vec2 u = uniform2(rng);
+            glm::vec2 back = invertUniformCone(sampleUniformCone(u, versMax), versMax);
+            EXPECT_NEAR(back.x, u.x, 1e-4f);
+            EXPECT_NEAR(back.y, u.y, 1e-4f);
+        }
+    }
+}
+
 TEST(Frame, OrthonormalAroundEveryAxisAndNearE0) {
     std::vector<glm::vec3> hard = {{1, 0, 0},
                                    {-1, 0, 0},

@@ -5,12 +5,13 @@
 
 namespace drt {
 
-/// A dielectric hit of a path (its throughput and bounces in `st`; `split` its Dim::Split value):
+/// A dielectric hit of a path (its throughput and bounces in `st`; `split` its Dim::Split value; `off`
+/// its origin offset):
 /// the reflected or refracted child into `out`, or the environment past the depth limits. Scalar:
 /// both twins call it per lane (few lanes hit glass).
 inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm::vec3 dir, float t,
-                            glm::vec3 p, glm::vec3 nf, glm::vec3 ngf, bool front, const PathState& st,
-                            float split, ShadeResult& out) {
+                            glm::vec3 p, float off, glm::vec3 nf, glm::vec3 ngf, bool front,
+                            const PathState& st, float split, ShadeResult& out) {
     const ShadingSettings& rs = ctx.settings;
     DielectricSplit d =
         dielectricSplit(st.weight, dir, t, nf, front, mat.ior, mat.absorption, rs.reflectProbability, split);
@@ -23,7 +24,7 @@ inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm:
     }
     out.child = true;
     out.childType = d.reflect ? RayType::Reflection : RayType::Refraction;
-    out.childOrg = offsetRayOrigin(p, d.reflect ? ngf : -ngf);
+    out.childOrg = p + (d.reflect ? ngf : -ngf) * off;
     out.childDir = d.dir;
     out.childState = st;
     out.childState.weight = d.weight;

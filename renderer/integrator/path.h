@@ -42,23 +42,21 @@ struct PathState {
     }
 };
 
-/// The outcome of shading one hit: radiance added now, at most one shadow ray (from the light
-/// sample toward the hit) and at most one child ray (reflection or refraction). shade() sets
+/// The outcome of shading one hit: radiance added now, at most one shadow ray (from the hit
+/// toward a light sample) and at most one child ray (reflection or refraction). shade() sets
 /// radiance, shadow and child; the other fields only where their flag is set.
 struct ShadeResult {
     glm::vec3 radiance;
     bool shadow;
-    uint32_t shadowLight;           // index of the light the shadow ray starts on
-    glm::vec3 shadowOrg, shadowDir; // the ray ends at t = kShadowTfar
+    uint32_t shadowLight;           // index of the light the shadow ray goes to
+    glm::vec3 shadowOrg, shadowDir; // from the hit toward the light
+    float shadowTfar;               // where the ray ends (kShadowTfar, or +inf to a distant light)
     glm::vec3 shadowContribution;   // added when the shadow ray is unblocked
     bool child;
     RayType childType;
     glm::vec3 childOrg, childDir;
     PathState childState;
 };
-
-/// A shadow ray ends this short of its light sample's offset point (as a fraction of its direction).
-constexpr float kShadowTfar = 0.9999f;
 
 /// Writes the state of a child ray into c: the parent's, one bounce deeper, with the child's
 /// throughput (in place: a temporary built field by field and copied in wide moves stalls on

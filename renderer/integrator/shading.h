@@ -11,15 +11,15 @@
 namespace drt {
 
 /// What shadePacket produces for a packet, in SoA over its lanes: the radiance added now, at most
-/// one shadow ray per lane (from its light sample toward the hit) and at most one child ray
+/// one shadow ray per lane (from the hit toward its light sample) and at most one child ray
 /// (reflection or refraction); the fields of a ray only where its flag is set.
 struct PacketShade {
     alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
     alignas(64) int32_t shadow[kPacketSize];
-    alignas(64) uint32_t shadowLight[kPacketSize]; // the light the shadow ray starts on
-    alignas(64) float sox[kPacketSize], soy[kPacketSize], soz[kPacketSize]; // shadow ray origin
-    alignas(64) float sdx[kPacketSize], sdy[kPacketSize],
-        sdz[kPacketSize]; // and direction (ends at kShadowTfar)
+    alignas(64) uint32_t shadowLight[kPacketSize]; // the light the shadow ray goes to
+    alignas(64) float sox[kPacketSize], soy[kPacketSize], soz[kPacketSize]; // shadow ray origin (the hit)
+    alignas(64) float sdx[kPacketSize], sdy[kPacketSize], sdz[kPacketSize]; // direction (to the light)
+    alignas(64) float stf[kPacketSize]; // and end (kShadowTfar; +inf toward a distant light)
     alignas(64) float scr[kPacketSize], scg[kPacketSize], scb[kPacketSize]; // added when unblocked
     alignas(64) int32_t child[kPacketSize];
     RayType childType[kPacketSize];

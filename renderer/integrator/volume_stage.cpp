@@ -22,10 +22,11 @@ void Worker::marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, f
     for (size_t l = 0; l < volume->lights.size() && l < size_t(kMaxVisibilityLights); ++l) {
         const MarchLight& L = volume->lights[l];
         alignas(64) Ray16 sh;
+        // From the march point toward the light (a distant light's direction: no end).
+        float tfar = L.distant ? INFINITY : kShadowTfar;
         for (int j = 0; j < kVisibilityPoints; ++j) {
             glm::vec3 p = org + dir * tv[j];
-            glm::vec3 from = L.distant ? p + L.position * volume->farDistance : L.position;
-            storeRay(sh, j, from, p - from, time, kShadowTfar);
+            storeRay(sh, j, p, L.distant ? L.position : L.position - p, time, tfar);
         }
         bool timed = pickTimed();
         uint64_t c0 = tsc(timed);
@@ -42,10 +43,10 @@ void Worker::marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, f
                 s.dirX = sh.dirX[j];
                 s.dirY = sh.dirY[j];
                 s.dirZ = sh.dirZ[j];
-                s.tfar = kShadowTfar;
+                s.tfar = tfar;
                 s.time = time;
                 s.mask = ~0u;
-                sh.tfar[j] = tracer.occluded1(s) ? -INFINITY : kShadowTfar;
+                sh.tfar[j] = tracer.occluded1(s) ? -INFINITY : tfar;
             }
             stats.rays[size_t(RayType::Shadow)] += kVisibilityPoints;
         }

@@ -16,9 +16,6 @@
 
 namespace drt {
 
-using ShadowQueue = RayQueue<3, NoPayload>; // extras: the radiance added when unblocked
-using ChildQueue = RayQueue<0, PathState>;
-
 /// What primary rays need to march the scene's volumes (paper 3.6): one volume ray per primary
 /// packet, through the pixel's (16 spp) or the pixel block's (4, 1 spp) centre; in naive mode, one
 /// per ray.
@@ -28,7 +25,6 @@ struct VolumePass {
     const Camera& camera;
     float seconds;     // animation time of the frame (the media drift with it)
     uint32_t frameKey; // the frame, for the march's jitter: still frames stay still
-    float farDistance; // distant lights' shadow rays start this far away
     float stepScale;
 };
 

@@ -13,19 +13,21 @@
 namespace drt {
 
 /// Lights chosen by power: the cumulative distribution over the scene's lights, and each light's
-/// parameters laid out for the packet loops. Every kind is sampled as a rectangle (size 0: a point):
-/// a distant light is a square at distance `far` beyond the shading point (its centre follows the
-/// point) that subtends the sun's solid angle, with intensity irradiance * far^2.
+/// parameters laid out for the packet loops. Rectangles, points and spots are sampled as
+/// rectangles (size 0: a point); a distant light is a cone of directions (its frame in u, v and
+/// -n, half-angle acos(1 - versMax)) with its irradiance, never a far square: nothing about it
+/// depends on the scene's size.
 struct LightSelection {
     struct Entry {
         float cx, cy, cz, ux, uy, uz, vx, vy, vz, nx, ny, nz; // centre, edges, unit normal
         float ir, ig, ib, pdf;                                // intensity, probability of choice
         float misArea;                                        // area reflection rays can hit (0: none)
-        float follow;                                         // 1: centre is relative to the shading point
+        float distant;                                        // 1: a cone of directions (a sun)
         float lambert;                                        // 1: cosine emitter (Rect); 0: spot ramp
         float spotScale, spotOffset; // emission = clamp(cos * scale + offset, 0, 1)^2
+        float versMax;               // distant: 1 - cos of the cone's half-angle
     };
-    static constexpr int kEntryWords = 21;
+    static constexpr int kEntryWords = 22;
     static_assert(sizeof(Entry) == kEntryWords * sizeof(float), "an Entry is its floats");
     static constexpr int kTabled = 16; // lanes of a packet, and the columns' granularity
     std::vector<float> cdf;            // cdf[i] = P(light <= i); last entry 1
@@ -36,12 +38,13 @@ struct LightSelection {
         alignas(64) float cx[kTabled], cy[kTabled], cz[kTabled], ux[kTabled], uy[kTabled], uz[kTabled];
         alignas(64) float vx[kTabled], vy[kTabled], vz[kTabled], nx[kTabled], ny[kTabled], nz[kTabled];
         alignas(64) float ir[kTabled], ig[kTabled], ib[kTabled], pdf[kTabled], misArea[kTabled];
-        alignas(64) float follow[kTabled], lambert[kTabled], spotScale[kTabled], spotOffset[kTabled];
+        alignas(64) float distant[kTabled], lambert[kTabled], spotScale[kTabled], spotOffset[kTabled];
+        alignas(64) float versMax[kTabled];
         /// The entry in lane i (the fields in Entry's order).
         Entry at(int i) const {
-            return {cx[i], cy[i],  cz[i],      ux[i],     uy[i],      uz[i],        vx[i],
-                    vy[i], vz[i],  nx[i],      ny[i],     nz[i],      ir[i],        ig[i],
-                    ib[i], pdf[i], misArea[i], follow[i], lambert[i], spotScale[i], spotOffset[i]};
+            return {cx[i],      cy[i],      cz[i],      ux[i],        uy[i],         uz[i],     vx[i], vy[i],
+                    vz[i],      nx[i],      ny[i],      nz[i],        ir[i],         ig[i],     ib[i], pdf[i],
+                    misArea[i], distant[i], lambert[i], spotScale[i], spotOffset[i], versMax[i]};
         }
         float (&field(int w))[kTabled] { return reinterpret_cast<float(*)[kTabled]>(this)[w]; }
         const float (&field(int w) const)[kTabled] {
@@ -72,52 +75,69 @@ struct LightSelection {
 /// Diameter of the bounds of every mesh at every motion time step.
 float shutterDiameter(const Scene& scene);
 
-/// A lane's direct-lighting sample (paper 3.2): the estimate and the shadow ray from the light
-/// sample toward the hit. Inline, plain float arithmetic: the packet loop vectorises it, the naive
-/// twin calls it once per ray.
+/// A shadow ray ends this fraction of its length short of its light sample's offset point: the gap
+/// is at the light's end (the ray starts at the surface, offset by its own ulps), so occluders in
+/// front of a surface cast shadows under lights at any distance.
+constexpr float kShadowTfar = 0.9999f;
+
+/// A lane's direct-lighting sample (paper 3.2): the estimate and the shadow ray from the hit toward
+/// the light sample (toward a distant light: a direction with no end). Inline, plain float
+/// arithmetic: the packet loop vectorises it, the naive twin calls it once per ray.
 struct LightLane {
-    float ox, oy, oz, dx, dy, dz; // shadow ray origin (on the light) and direction (to the hit)
+    float ox, oy, oz, dx, dy, dz; // shadow ray origin (off the hit) and direction (to the light)
+    float tfar;                   // kShadowTfar, or +inf toward a distant light
     float r, g, b;                // added when unblocked
     int32_t ok;
 };
 
 /// Spec = false: no lane has a highlight (ks = 0); Gloss = false: no lane has a glossy lobe; Rects =
-/// true: every light is a rectangle (centre not following the hit, cosine emission). Each only skips
-/// terms that are exactly zero or selects that go one way, so every variant gives the full one's values.
+/// true: every light is a rectangle (cosine emission, no cone). Each only skips terms that are
+/// exactly zero or selects that go one way, so every variant gives the full one's values.
 template <bool Spec = true, bool Gloss = true, bool Rects = false>
 __attribute__((always_inline)) inline LightLane
-lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, float gy, float gz, float dx,
-          float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB, float ksR,
-          float ksG, float ksB, float phongN, float rfR, float rfG, float rfB, float glossN,
+lightLane(float px, float py, float pz, float off, float nx, float ny, float nz, float gx, float gy, float gz,
+          float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
+          float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB, float glossN,
           const LightSelection::Entry& l, float su, float sv) {
-    float sx = su - 0.5f, sy = sv - 0.5f; // sampleCenteredSquare
-    float yx, yy, yz;
-    if constexpr (Rects) {
-        yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy;
-        yz = l.cz + l.uz * sx + l.vz * sy;
-    } else {
-        yx = l.cx + l.follow * px + l.ux * sx + l.vx * sy, yy = l.cy + l.follow * py + l.uy * sx + l.vy * sy,
-        yz = l.cz + l.follow * pz + l.uz * sx + l.vz * sy;
-    }
+    // A point on the rectangle (sampleCenteredSquare; size 0: the point itself).
+    float sx = su - 0.5f, sy = sv - 0.5f;
+    float yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy,
+          yz = l.cz + l.uz * sx + l.vz * sy;
     float tx = yx - px, ty = yy - py, tz = yz - pz;
     float dist2 = tx * tx + ty * ty + tz * tz;
     float inv = 1.0f / std::sqrt(dist2);
     float wx = tx * inv, wy = ty * inv, wz = tz * inv;
+    bool far = false;
+    if constexpr (!Rects) {
+        // A distant light's direction: uniform in its cone (sampleUniformCone in the frame u, v, -n),
+        // at unit "distance" (its intensity is the radiance times the cone's solid angle; the
+        // rectangle's dist2 is not used for it).
+        float sn, cs;
+        sinCos2Pi(su, sn, cs);
+        float vers = sv * l.versMax;
+        float ct = 1.0f - vers, sin2 = vers * (2.0f - vers);
+        float st = std::sqrt(sin2 > 0.0f ? sin2 : 0.0f);
+        far = l.distant > 0.0f;
+        wx = far ? l.ux * (cs * st) + l.vx * (sn * st) - l.nx * ct : wx;
+        wy = far ? l.uy * (cs * st) + l.vy * (sn * st) - l.ny * ct : wy;
+        wz = far ? l.uz * (cs * st) + l.vz * (sn * st) - l.nz * ct : wz;
+    }
     float cosX = nx * wx + ny * wy + nz * wz;
     float cosL = -(l.nx * wx + l.ny * wy + l.nz * wz);
     float cosG = gx * wx + gy * wy + gz * wz;
     float ndotd = nx * dx + ny * dy + nz * dz;
-    Rgb f = surfaceBrdf<Spec>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN,
-                              rfR, rfG, rfB);
-    // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity; a point
-    // light's emission follows its spot ramp instead of cosL (1 for an isotropic one).
+    // A point light's emission follows its spot ramp instead of cosL (1 for an isotropic one, and for
+    // a distant light's cone).
     float emit = cosL;
     if constexpr (!Rects) {
         float ramp = cosL * l.spotScale + l.spotOffset;
         ramp = ramp < 0.0f ? 0.0f : (ramp > 1.0f ? 1.0f : ramp);
         emit = l.lambert > 0.0f ? cosL : ramp * ramp;
     }
-    float k = cosX * emit / (dist2 * l.pdf);
+    Rgb f = surfaceBrdf<Spec>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN,
+                              rfR, rfG, rfB);
+    // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
+    float k = far ? cosX * emit / l.pdf : cosX * emit / (dist2 * l.pdf);
     // The glossy lobe seen through the light sample, F p_lobe / cosX, weighted against the reflection
     // ray that could have found the same point (power heuristic; 1 where rays cannot hit the light).
     float cosO = -ndotd;
@@ -134,16 +154,19 @@ lightLane(float px, float py, float pz, float nx, float ny, float nz, float gx, 
     o.r = wR * (f.r + schlick(cosO, rfR) * g) * l.ir * k;
     o.g = wG * (f.g + schlick(cosO, rfG) * g) * l.ig * k;
     o.b = wB * (f.b + schlick(cosO, rfB) * g) * l.ib * k;
-    o.ok = (dist2 > 0.0f) & (cosX > 0.0f) & (emit > 0.0f) & (cosG > 0.0f) &
+    o.ok = (far | (dist2 > 0.0f)) & (cosX > 0.0f) & (emit > 0.0f) & (cosG > 0.0f) &
            ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
-    glm::vec3 so = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
-    glm::vec3 se = offsetRayOrigin({px, py, pz}, {gx, gy, gz});
+    // From the hit, `off` off its surface (originOffset), to the light sample offset off the light (or along
+    // the distant light's direction, unbounded).
+    glm::vec3 so(px + gx * off, py + gy * off, pz + gz * off);
+    glm::vec3 se = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
     o.ox = so.x;
     o.oy = so.y;
     o.oz = so.z;
-    o.dx = se.x - so.x;
-    o.dy = se.y - so.y;
-    o.dz = se.z - so.z;
+    o.dx = far ? wx : se.x - so.x;
+    o.dy = far ? wy : se.y - so.y;
+    o.dz = far ? wz : se.z - so.z;
+    o.tfar = far ? INFINITY : kShadowTfar;
     return o;
 }
 

@@ -14,6 +14,7 @@ struct LaneHit {
     glm::vec3 p, nf, ngf; // point, shading and geometric normal facing the incoming ray
     bool front;
     const Material* mat;
+    float off; // how far rays leaving p move off the surface (originOffset)
 };
 
 /// The vertex normals at triangle primID's corners (`normals`, the shutter-open ones of a moving
@@ -61,8 +62,15 @@ struct LaneFrame {
 
 __attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, float dz, float ngx, float ngy,
                                                           float ngz, float snx, float sny, float snz) {
+    // Ng scaled to its largest coordinate before its length: Embree's Ng is the edges' cross product,
+    // whose square overflows for triangles past 1e9 and underflows below 1e-10.
+    float ngMax = std::abs(ngx), ay = std::abs(ngy), az = std::abs(ngz);
+    ngMax = ngMax > ay ? ngMax : ay;
+    ngMax = ngMax > az ? ngMax : az;
+    float ngScale = 1.0f / ngMax;
+    ngx *= ngScale, ngy *= ngScale, ngz *= ngScale;
     float ngLen = std::sqrt(ngx * ngx + ngy * ngy + ngz * ngz);
-    bool degenerate = !(ngLen > 0.0f);
+    bool degenerate = !(ngLen > 0.0f) | !(ngLen <= 3.4e38f); // zero, NaN or infinite (Ng or its scale)
     float inv = 1.0f / (degenerate ? 1.0f : ngLen);
     float gx = degenerate ? -dx : ngx * inv, gy = degenerate ? -dy : ngy * inv,
           gz = degenerate ? -dz : ngz * inv;
@@ -95,14 +103,20 @@ __attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, fl
 }
 
 /// The hit point (org + t dir: the vertex arrays stay cold, and the few-ulp origin offset covers
-/// its rounding near the origin or far from it), normals and material of a ray's hit.
+/// its rounding and t's near the origin or far from it), normals, material and origin offset of a
+/// ray's hit.
 inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float t, float time,
                          uint32_t geomID, uint32_t primID, float u, float v, glm::vec3 ngRaw) {
     const Mesh& mesh = scene.meshes[geomID];
     glm::vec3 sn = fetchVertexNormal(mesh, primID, u, v, time);
     LaneFrame f = laneFrame(dir.x, dir.y, dir.z, ngRaw.x, ngRaw.y, ngRaw.z, sn.x, sn.y, sn.z);
-    return {
-        org + dir * t, {f.nx, f.ny, f.nz}, {f.gx, f.gy, f.gz}, f.front != 0, &scene.materials[mesh.material]};
+    glm::vec3 p = org + dir * t;
+    return {p,
+            {f.nx, f.ny, f.nz},
+            {f.gx, f.gy, f.gz},
+            f.front != 0,
+            &scene.materials[mesh.material],
+            originOffset(p, hitReach(dir, t))};
 }
 
 /// A textured material's parameters at a hit: the base colour texture scales diffuse and (for

@@ -18,17 +18,18 @@ glm::vec3 Light::edgeV() const {
     return Frame::aroundDirection(normal).v * size.y;
 }
 
-float Light::power(float sceneRadius) const {
-    float lum = std::max(0.0f, 0.2126f * intensity.x + 0.7152f * intensity.y + 0.0722f * intensity.z);
+double Light::power(double sceneRadius) const {
+    double lum = std::max(0.0, 0.2126 * intensity.x + 0.7152 * intensity.y + 0.0722 * intensity.z);
+    double pi = double(kPi);
     switch (type) {
     case LightType::Rect:
-        return kPi * lum; // one-sided Lambertian
+        return pi * lum; // one-sided Lambertian
     case LightType::Point:
-        return 4.0f * kPi * lum;
+        return 4.0 * pi * lum;
     case LightType::Spot: // the cone out to the middle of its ramp
-        return 2.0f * kPi * (1.0f - std::cos(0.5f * (spotInner + spotOuter))) * lum;
+        return 2.0 * pi * (1.0 - std::cos(0.5 * (double(spotInner) + double(spotOuter)))) * lum;
     case LightType::Distant:
-        return kPi * sceneRadius * sceneRadius * lum; // what falls on the scene
+        return pi * sceneRadius * sceneRadius * lum; // what falls on the scene
     }
     return lum;
 }

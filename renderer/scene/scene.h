@@ -75,8 +75,8 @@ struct Light {
     glm::vec3 edgeV() const;
     float area() const { return type == LightType::Rect ? size.x * size.y : 0.0f; }
     /// Emitted power, W (what light selection weighs the lights by); `sceneRadius` sizes a distant
-    /// light's footprint.
-    float power(float sceneRadius) const;
+    /// light's footprint. In double: a sun over a 1e20 ground has power beyond float's range.
+    double power(double sceneRadius) const;
 };
 
 /// The spot cone's attenuation at cos(angle off the axis) = c, as KHR_lights_punctual gives it:

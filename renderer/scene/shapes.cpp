@@ -1,5 +1,6 @@
 #include "renderer/scene/shapes.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sampling/warps.h"
@@ -103,7 +104,12 @@ Mesh makeBox(glm::vec3 lo, glm::vec3 hi) {
 Mesh makeQuad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
     Mesh m;
     m.positions = {a, b, c, d};
-    glm::vec3 n = glm::normalize(glm::cross(b - a, d - a));
+    // The edges scaled to their largest coordinate first: a 1e20 quad's cross product (1e40) and a
+    // 1e10 one's squared length (1e41) are past float's range.
+    glm::vec3 e1 = b - a, e2 = d - a;
+    glm::vec3 a1 = glm::abs(e1), a2 = glm::abs(e2);
+    float s = std::max({a1.x, a1.y, a1.z, a2.x, a2.y, a2.z});
+    glm::vec3 n = glm::normalize(glm::cross(e1 / s, e2 / s));
     m.normals = {n, n, n, n};
     m.triangles = {{0, 1, 2}, {0, 2, 3}};
     return m;

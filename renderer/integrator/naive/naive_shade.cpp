@@ -29,14 +29,14 @@ inline ReflectionFate reflectionFate(const ShadingSettings& rs, const PathState&
 }
 
 /// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
-inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, const PathState& st,
-                       uint32_t light, const LightLane& ll, const GlossLane& gl, float roulette,
-                       ShadeResult& o) {
+inline void finishLane(const ShadingContext& ctx, const LaneHit& h, const PathState& st, uint32_t light,
+                       const LightLane& ll, const GlossLane& gl, float roulette, ShadeResult& o) {
     if (ll.ok) {
         o.shadow = true;
         o.shadowLight = light;
         o.shadowOrg = {ll.ox, ll.oy, ll.oz};
         o.shadowDir = {ll.dx, ll.dy, ll.dz};
+        o.shadowTfar = ll.tfar;
         o.shadowContribution = {ll.r, ll.g, ll.b};
     }
     glm::vec3 weight;
@@ -46,7 +46,7 @@ inline void finishLane(const ShadingContext& ctx, glm::vec3 p, glm::vec3 ngf, co
     if (fate != ReflectionFate::Traced) return;
     o.child = true;
     o.childType = RayType::Reflection;
-    o.childOrg = offsetRayOrigin(p, ngf);
+    o.childOrg = h.p + h.ngf * h.off;
     o.childDir = {gl.x, gl.y, gl.z};
     setChildState(o.childState, st, weight, gl.pdf);
 }
@@ -87,7 +87,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
         out.radiance +=
             st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);
     if (mat.dielectric)
-        return shadeDielectric(ctx, mat, dir, t, h.p, h.nf, h.ngf, h.front, st,
+        return shadeDielectric(ctx, mat, dir, t, h.p, h.off, h.nf, h.ngf, h.front, st,
                                ctx.sampler.get1D(st.key, Dim::Split), out);
     // The packet path's lane formulas, once; sample values only for what the material uses.
     LightLane ll{};
@@ -102,8 +102,8 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
              gloss = mat.glossExponent > 0.0f && maxComponent(col.reflect) > 0.0f;
         ll = lightLaneVariant(spec, gloss, L.rectsOnly, [&](auto withSpec, auto withGloss, auto rects) {
             return lightLane<decltype(withSpec)::value, decltype(withGloss)::value, decltype(rects)::value>(
-                h.p.x, h.p.y, h.p.z, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z,
-                st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
+                h.p.x, h.p.y, h.p.z, h.off, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y,
+                dir.z, st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
                 mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, col.reflect.x,
                 col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
         });
@@ -118,7 +118,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
                          ? ctx.sampler.get1D(st.key, Dim::Roulette)
                          : 0.0f;
-    finishLane(ctx, h.p, h.ngf, st, li, ll, gl, roulette, out);
+    finishLane(ctx, h, st, li, ll, gl, roulette, out);
 }
 
 } // namespace drt

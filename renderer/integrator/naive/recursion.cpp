@@ -72,7 +72,7 @@ void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, co
         s.dirY = res.shadowDir.y;
         s.dirZ = res.shadowDir.z;
         s.time = time;
-        s.tfar = kShadowTfar;
+        s.tfar = res.shadowTfar;
         s.mask = 0xffffffffu;
         s.id = 0;
         s.flags = 0;

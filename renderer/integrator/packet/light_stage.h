@@ -12,8 +12,8 @@ namespace drt {
 
 /// The SoA inputs of lightLane for a packet (16 lanes each).
 struct LanesIn {
-    const float *px, *py, *pz, *nx, *ny, *nz, *gx, *gy, *gz, *dx, *dy, *dz, *wR, *wG, *wB, *kdR, *kdG, *kdB,
-        *ksR, *ksG, *ksB, *phongN, *rfR, *rfG, *rfB, *glossN, *lu, *lv;
+    const float *px, *py, *pz, *off, *nx, *ny, *nz, *gx, *gy, *gz, *dx, *dy, *dz, *wR, *wG, *wB, *kdR, *kdG,
+        *kdB, *ksR, *ksG, *ksB, *phongN, *rfR, *rfG, *rfB, *glossN, *lu, *lv;
 };
 
 /// lightLane over lanes [0, n), lane i lit by entryOf(i), into the packet's shadow rays (SoA
@@ -23,16 +23,17 @@ __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, P
                                                      EntryOf entryOf) {
     for (int i = 0; i < n; ++i) {
         LightLane l = lightLane<Spec, Gloss, Rects>(
-            in.px[i], in.py[i], in.pz[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i], in.gy[i], in.gz[i],
-            in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i], in.kdG[i], in.kdB[i],
-            in.ksR[i], in.ksG[i], in.ksB[i], in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i], in.glossN[i],
-            entryOf(i), in.lu[i], in.lv[i]);
+            in.px[i], in.py[i], in.pz[i], in.off[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i], in.gy[i],
+            in.gz[i], in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i], in.kdG[i],
+            in.kdB[i], in.ksR[i], in.ksG[i], in.ksB[i], in.phongN[i], in.rfR[i], in.rfG[i], in.rfB[i],
+            in.glossN[i], entryOf(i), in.lu[i], in.lv[i]);
         o.sox[i] = l.ox;
         o.soy[i] = l.oy;
         o.soz[i] = l.oz;
         o.sdx[i] = l.dx;
         o.sdy[i] = l.dy;
         o.sdz[i] = l.dz;
+        o.stf[i] = l.tfar;
         o.scr[i] = l.r;
         o.scg[i] = l.g;
         o.scb[i] = l.b;
@@ -99,10 +100,11 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
             e.ib = s ? b.ib : a.ib;
             e.pdf = s ? b.pdf : a.pdf;
             e.misArea = s ? b.misArea : a.misArea;
-            e.follow = s ? b.follow : a.follow;
+            e.distant = s ? b.distant : a.distant;
             e.lambert = s ? b.lambert : a.lambert;
             e.spotScale = s ? b.spotScale : a.spotScale;
             e.spotOffset = s ? b.spotOffset : a.spotOffset;
+            e.versMax = s ? b.versMax : a.versMax;
             return e;
         });
     }

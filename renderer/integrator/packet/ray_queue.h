@@ -16,13 +16,14 @@ namespace drt {
 struct NoPayload {};
 
 /// Rays waiting for a packet, field by field (SoA): lanes join in compressed stores
-/// (simd::compressStore), and a packet leaves in one 64-byte copy
-/// per field. Packets leave from the back; room for a packet's lanes is made once per packet
-/// (makeRoom), so that lanes append without a capacity check each. Each ray has 7 + `Extras` floats
-/// (origin, direction, time, then the extras: a shadow ray's radiance when unblocked), a sample slot
-/// and a `Payload` (a child's path state).
-template <int Extras, class Payload> struct RayQueue {
-    static constexpr int kFields = 7 + Extras;
+/// (simd::compressStore), and a packet leaves in one 64-byte copy per field. Packets leave from the
+/// back; room for a packet's lanes is made once per packet (makeRoom), so that lanes append without
+/// a capacity check each. Each ray has 7 floats (origin, direction, time), with `OwnEnd` an 8th
+/// (its tfar: a shadow ray's), then `Extras` floats (a shadow ray's radiance when unblocked), a
+/// sample slot and a `Payload` (a child's path state).
+template <int Extras, class Payload, bool OwnEnd = false> struct RayQueue {
+    static constexpr int kRayFields = OwnEnd ? 8 : 7;
+    static constexpr int kFields = kRayFields + Extras;
     std::vector<float> field[kFields];
     std::vector<uint16_t> slot;
     std::vector<Payload> payload;
@@ -48,8 +49,9 @@ template <int Extras, class Payload> struct RayQueue {
         n += size_t(__builtin_popcount(lanes));
         return j;
     }
-    /// The last m (<= 16) rays into lanes [0, m) of r, starting at t = 0 and ending at tfar, and
-    /// their slots; lanes past m get the same constants (they are not traced).
+    /// The last m (<= 16) rays into lanes [0, m) of r, starting at t = 0 and ending at tfar (or
+    /// their own ends, with OwnEnd), and their slots; lanes past m get the same constants (they are
+    /// not traced).
     void copyBack(int m, Ray16& r, float tfar, uint16_t* slots) const {
         assert(m >= 1 && m <= kPacketSize && size_t(m) <= n);
         size_t j = n - size_t(m);
@@ -63,6 +65,7 @@ template <int Extras, class Payload> struct RayQueue {
             r.tnear[i] = 0.0f;
         for (int i = 0; i < kPacketSize; ++i)
             r.tfar[i] = tfar;
+        if constexpr (OwnEnd) copyLanes(r.tfar, &field[7][j], m);
         for (int i = 0; i < kPacketSize; ++i)
             r.mask[i] = 0xffffffffu;
         for (int i = 0; i < kPacketSize; ++i)
@@ -71,7 +74,7 @@ template <int Extras, class Payload> struct RayQueue {
             r.flags[i] = 0;
     }
     /// Extra float e of the last m rays, in queue order.
-    const float* extrasBack(int e, int m) const { return &field[7 + e][n - size_t(m)]; }
+    const float* extrasBack(int e, int m) const { return &field[kRayFields + e][n - size_t(m)]; }
     const Payload& payloadBack(size_t m) const { return payload[n - m]; }
     size_t size() const { return n; }
     bool empty() const { return n == 0; }
@@ -87,7 +90,7 @@ template <int Extras, class Payload> struct RayQueue {
             std::memcpy(dst, src, sizeof(float) * size_t(m));
     }
 };
-using ShadowQueue = RayQueue<3, NoPayload>; // extras: the radiance added when unblocked
+using ShadowQueue = RayQueue<3, NoPayload, true>; // extras: the radiance added when unblocked
 using ChildQueue = RayQueue<0, PathState>;
 
 } // namespace drt

@@ -148,8 +148,9 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
         reflections |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Reflection)) << i;
         refractions |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Refraction)) << i;
     }
-    const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy,     res.soz, res.sdx, res.sdy,
-                                                       res.sdz, rh.ray.time, res.scr, res.scg, res.scb};
+    const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy, res.soz,     res.sdx,
+                                                       res.sdy, res.sdz, rh.ray.time, res.stf,
+                                                       res.scr, res.scg, res.scb};
     for (uint32_t rest = shadows; rest;) {
         // The lanes of the first remaining lane's light (one pass per light in the packet).
         uint32_t light = res.shadowLight[__builtin_ctz(rest)], same = 0;
@@ -179,7 +180,7 @@ void Worker::flushShadows(ShadowQueue& q) {
     int n = std::min<int>(kPacketSize, int(q.size()));
     alignas(64) Ray16 sh;
     uint16_t slots[kPacketSize];
-    q.copyBack(n, sh, kShadowTfar, slots);
+    q.copyBack(n, sh, kShadowTfar, slots); // (each ray's own end)
     bool timed = pickTimed();
     uint64_t c0 = tsc(timed);
     Tracer::countAs(RayType::Shadow);

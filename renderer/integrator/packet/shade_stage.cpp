@@ -23,6 +23,7 @@ namespace {
 struct ShadeLanes {
     LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
     alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize];
+    alignas(64) float off[kPacketSize]; // rays leaving the hit start this far off it (originOffset)
     alignas(64) float nx[kPacketSize], ny[kPacketSize], nz[kPacketSize];
     alignas(64) float gx[kPacketSize], gy[kPacketSize], gz[kPacketSize];
     alignas(64) float wR[kPacketSize], wG[kPacketSize], wB[kPacketSize];
@@ -107,6 +108,8 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         L.px[i] = ray.orgX[i] + ray.dirX[i] * ray.tfar[i];
         L.py[i] = ray.orgY[i] + ray.dirY[i] * ray.tfar[i];
         L.pz[i] = ray.orgZ[i] + ray.dirZ[i] * ray.tfar[i];
+        L.off[i] = originOffset({L.px[i], L.py[i], L.pz[i]},
+                                hitReach({ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]));
     }
 }
 
@@ -194,7 +197,8 @@ void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const Pat
                                    {L.nx[i], L.ny[i], L.nz[i]},
                                    {L.gx[i], L.gy[i], L.gz[i]},
                                    L.front[i] != 0,
-                                   m};
+                                   m,
+                                   L.off[i]};
         } else {
             L.kdR[i] = col.diffuse.x;
             L.kdG[i] = col.diffuse.y;
@@ -276,8 +280,8 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
         ShadeResult d;
         d.radiance = {out.r[i], out.g[i], out.b[i]};
         d.child = false;
-        shadeDielectric(ctx, *h.mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], h.p, h.nf, h.ngf,
-                        h.front, st[i], split[i], d);
+        shadeDielectric(ctx, *h.mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], h.p, h.off, h.nf,
+                        h.ngf, h.front, st[i], split[i], d);
         out.r[i] = d.radiance.x;
         out.g[i] = d.radiance.y;
         out.b[i] = d.radiance.z;
@@ -309,9 +313,9 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
         pickLights(S, choice, n, light);
     }
     const Ray16& ray = rh.ray;
-    LanesIn in{L.px,     L.py,     L.pz,  L.nx,  L.ny,  L.nz,     L.gx,  L.gy,  L.gz,  ray.dirX,
-               ray.dirY, ray.dirZ, L.wR,  L.wG,  L.wB,  L.kdR,    L.kdG, L.kdB, L.ksR, L.ksG,
-               L.ksB,    L.phongN, L.rfR, L.rfG, L.rfB, L.glossN, lu,    lv};
+    LanesIn in{L.px,     L.py,     L.pz,     L.off, L.nx,  L.ny,  L.nz,     L.gx,  L.gy,  L.gz,
+               ray.dirX, ray.dirY, ray.dirZ, L.wR,  L.wG,  L.wB,  L.kdR,    L.kdG, L.kdB, L.ksR,
+               L.ksG,    L.ksB,    L.phongN, L.rfR, L.rfG, L.rfB, L.glossN, lu,    lv};
     if (S.rectsOnly)
         lightLanesOf<true>(L.anySpec, L.anyGloss, S, light, n, in, out);
     else
@@ -357,10 +361,9 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
     // The reflection rays' origins over all lanes (vectorised; only traced lanes' are used).
     alignas(64) float rox[kPacketSize], roy[kPacketSize], roz[kPacketSize];
     for (int i = 0; i < n; ++i) {
-        glm::vec3 o = offsetRayOrigin({L.px[i], L.py[i], L.pz[i]}, {L.gx[i], L.gy[i], L.gz[i]});
-        rox[i] = o.x;
-        roy[i] = o.y;
-        roz[i] = o.z;
+        rox[i] = L.px[i] + L.gx[i] * L.off[i];
+        roy[i] = L.py[i] + L.gy[i] * L.off[i];
+        roz[i] = L.pz[i] + L.gz[i] * L.off[i];
     }
     // fateLane over all lanes (vectorised, no branch per lane).
     alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];

@@ -1,6 +1,7 @@
 #include "apps/options.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <dlfcn.h>
@@ -39,6 +40,22 @@ void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& h
         help);
 }
 
+CLI::Validator floatRange(float lo, float hi) {
+    std::string range = "[" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]";
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) {
+            char* end = nullptr;
+            double d = std::strtod(text.c_str(), &end);
+            if (end == text.c_str() || *end != '\0') return std::string("expected a number, got " + text);
+            float f = float(d);
+            if (!std::isfinite(d) || !std::isfinite(f))
+                return std::string("expected a finite number, got " + text);
+            if (f < lo || f > hi) return "value " + text + " not in range " + range;
+            return std::string();
+        },
+        "FLOAT in " + range);
+}
+
 void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode,
                       std::string& width) {
     addResolutionOption(app, rs, "Resolution WxH (default 512x512)");
@@ -60,24 +77,24 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--trace-width", width, "Packet query width: auto, 16, 2x8 or adaptive")
         ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive"}));
     app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")
-        ->check(CLI::Range(0.0f, 1.0f));
+        ->check(floatRange(0.0f, 1.0f));
     app.add_option("--shutter", ov.shutter, "Shutter length in [0,1] (0 = no motion blur)")
-        ->check(CLI::Range(0.0f, 1.0f));
-    app.add_option("--aperture", ov.aperture, "Lens diameter (0 = pinhole)")->check(CLI::Range(0.0f, 1e6f));
-    app.add_option("--focus", ov.focus, "Focus distance")->check(CLI::Range(1e-6f, 1e9f));
+        ->check(floatRange(0.0f, 1.0f));
+    app.add_option("--aperture", ov.aperture, "Lens diameter (0 = pinhole)")->check(floatRange(0.0f, 1e6f));
+    app.add_option("--focus", ov.focus, "Focus distance")->check(floatRange(1e-6f, 1e9f));
     app.add_option("--light-size", ov.lightSize, "Side length of every light (0 = point light)")
-        ->check(CLI::Range(0.0f, 1e6f));
+        ->check(floatRange(0.0f, 1e6f));
     app.add_option("--phong-exp", ov.phongExp, "Phong-lobe exponent of every glossy reflection")
-        ->check(CLI::Range(1.0f, 1e7f));
+        ->check(floatRange(1.0f, 1e7f));
     app.add_flag_callback(
         "--no-volumes", [&rs] { rs.volumes = false; }, "Render without the scene's volumes");
     app.add_option("--volume-step", rs.volumeStepScale,
                    "March step relative to the volumes' own (< 1: finer; default 1)")
-        ->check(CLI::Range(1e-3f, 100.0f));
+        ->check(floatRange(1e-3f, 100.0f));
     app.add_flag("--no-sky", ov.noSky, "Replace the analytic sky by its mean colour (the sun stays)");
     app.add_option("--exposure", ov.exposure,
                    "Exposure of PNG output in EV, replacing the scene's (default 0)")
-        ->check(CLI::Range(-30.0f, 30.0f));
+        ->check(floatRange(-30.0f, 30.0f));
     app.add_flag("--time-rays", rs.timeRayTypes,
                  "Time Embree queries per ray type (reported under traversal)");
     app.add_option("--timing-stride", rs.timingStride,
@@ -96,7 +113,7 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option(
            "--roulette", rs.rouletteWeight,
            "Reflection rays with throughput below this go through Russian roulette (0 = off; default 0.1)")
-        ->check(CLI::Range(0.0f, 1.0f));
+        ->check(floatRange(0.0f, 1.0f));
 }
 
 void runPlotScript(const std::string& script, const std::string& csv, const std::string& png,

@@ -31,6 +31,10 @@ double median(std::vector<double> v);
 
 /// --res WxH into rs.width and rs.height.
 void addResolutionOption(CLI::App& app, RenderSettings& rs, const std::string& help);
+/// The check of a float option: a finite number in [lo, hi], compared as the float it is stored in
+/// (CLI::Range lets NaN through, its comparisons being false, and compares the text's double with
+/// the bounds, so that a bound given as a float literal refuses its own value).
+CLI::Validator floatRange(float lo, float hi);
 void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std::string& mode,
                       std::string& width);
 /// Turns the parsed strings into settings; throws drt::Error for bad values.

@@ -94,6 +94,45 @@ TEST(BadInput, SceneFiles) {
     expectRejected((corpusDir() / "does-not-exist.json").string(), "cannot open");
 }
 
+TEST(BadInput, ValuesOutsideTheirPhysicalRange) {
+    // Each passed silently before: infinite samples, an infinite light lighting nothing, reflecting
+    // more than arrives, an object vanishing past float's range.
+    auto scene = [](const std::string& material, const std::string& extra = "") {
+        return R"({"materials": {"m": {)" + material +
+               R"(}}, "objects": [{"shape": "sphere", "material": "m")" + extra + "}]}";
+    };
+    expectRejected(write("absorption.json", scene(R"("type": "dielectric", "absorption": [-1, 0, 0])")),
+                   "materials.m.absorption: value out of range: -1, allowed at least 0");
+    expectRejected(write("reflect.json", scene(R"("reflect": 2)")),
+                   "materials.m.reflect: value out of range");
+    expectRejected(write("diffuse.json", scene(R"("diffuse": [0.5, 1.5, 0.5])")), "materials.m.diffuse");
+    expectRejected(write("emission.json", scene(R"("emission": -3)")), "materials.m.emission");
+    expectRejected(write("intensity.json", R"({"lights": [{"type": "point", "intensity": 1e39}]})"),
+                   "lights[0].intensity: value out of range: 1e+39");
+    expectRejected(write("negative.json", R"({"lights": [{"type": "point", "intensity": [1, -1, 1]}]})"),
+                   "lights[0].intensity: value out of range");
+    expectRejected(
+        write("albedo.json", R"({"volumes": [{"box": {"min": [0,0,0], "max": [1,1,1]}, "albedo": 2}]})"),
+        "volumes[0].albedo: value out of range");
+    expectRejected(write("far.json", scene("", R"(, "scale": [1e30, 1e30, 1e30])")), "past 1e18");
+    expectRejected(write("overflow.json", R"({"materials": {"m": {}}, "objects": [{"shape": "box",
+        "material": "m", "min": [-1e30, 0, 0], "max": [1e30, 1, 1], "scale": [1e30, 1, 1]}]})"),
+                   "is not finite");
+}
+
+TEST(BadInput, BoundsAreTheirOwnValuesMinimum) {
+    // A bound of the loader's own (stored as float) is accepted as the value itself: the double read
+    // from the file used to be compared with the float bound (0.1 < 0.1f).
+    fs::path out = corpusDir() / "bounds.png";
+    std::string f = write("bounds.json", R"({"camera": {"fov": 0.1}, "animation": {"fps": 0.001},
+        "materials": {"m": {"diffuse": 1, "reflect": 0}},
+        "volumes": [{"box": {"min": [0,0,0], "max": [1,1,1]}, "falloff": 0.001}],
+        "objects": [{"shape": "sphere", "material": "m"}]})");
+    RunResult r = runRender("'" + f + "' -o '" + out.string() + "' --res 8x8 --spp 1");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(fs::exists(out));
+}
+
 TEST(BadInput, GltfFiles) {
     std::string tri = triangleBuffer();
     expectRejected(write("empty.gltf", ""), "empty");
@@ -165,26 +204,14 @@ TEST(BadInput, DegenerateButValidInputRenders) {
 TEST(BadInput, CommandLineValues) {
     fs::path out = corpusDir() / "cli.png";
     std::string scene = std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json";
-    for (const char* args : {"--res 0x5",
-                             "--res banana",
-                             "--spp 0",
-                             "--mode fast",
-                             "--threads -1",
-                             "--sampler nope",
-                             "--tiling hex",
-                             "--aperture -1",
-                             "--frame 3",
-                             "-o out.jpg",
-                             "--aov colour",
-                             "--resume",
-                             "--mp4 v.mp4",
-                             "--exposure 99",
-                             "--tonemap aces",
-                             "--volume-step 0",
-                             "--timing-stride 3",
-                             "--timing-stride abc",
-                             "--timing-stride 99999999999999",
-                             "--timing-stride 512"}) {
+    for (const char* args :
+         {"--res 0x5", "--res banana", "--spp 0", "--mode fast", "--threads -1", "--sampler nope",
+          "--tiling hex", "--aperture -1", "--frame 3", "-o out.jpg", "--aov colour", "--resume",
+          "--mp4 v.mp4", "--exposure 99", "--tonemap aces", "--volume-step 0", "--timing-stride 3",
+          "--timing-stride abc", "--timing-stride 99999999999999", "--timing-stride 512",
+          // NaN and infinity passed CLI11's range checks (their comparisons are false).
+          "--aperture nan", "--focus nan", "--time nan", "--phong-exp nan", "--light-size inf",
+          "--roulette -nan", "--exposure nan"}) {
         fs::remove(out);
         RunResult r = runRender("'" + scene + "' -o '" + out.string() + "' " + args);
         EXPECT_EQ(r.status, 2) << args << ": " << r.err;

@@ -31,13 +31,16 @@ class Node {
         used_.insert(key);
         return j_.at(key);
     }
+    /// A number in [lo, hi], compared as the float it is stored in (so that a bound is its own
+    /// value's minimum), finite as a float (1e39 is not).
     float number(const std::string& key, float def, float lo = -INFINITY, float hi = INFINITY) {
         if (!has(key)) return def;
         const json& v = raw(key);
         if (!v.is_number()) failKey(key, "expected a number");
         double d = v.get<double>();
-        if (!std::isfinite(d) || d < lo || d > hi) failKey(key, "value out of range");
-        return float(d);
+        float f = float(d);
+        if (!std::isfinite(d) || !std::isfinite(f) || f < lo || f > hi) failKey(key, outOfRange(d, lo, hi));
+        return f;
     }
     int integer(const std::string& key, int def, int lo, int hi) {
         if (!has(key)) return def;
@@ -60,25 +63,42 @@ class Node {
         if (!v.is_string()) failKey(key, "expected a string");
         return v.get<std::string>();
     }
-    glm::vec3 vec3(const std::string& key, glm::vec3 def) {
+    /// Three numbers (or one, for a grey triple), each in [lo, hi] (positions and directions: at most
+    /// 1e30 in size; colours and coefficients give their physical range).
+    glm::vec3 vec3(const std::string& key, glm::vec3 def, float lo = -1e30f, float hi = 1e30f) {
         if (!has(key)) return def;
-        return toVec3(raw(key), sub(key));
+        return toVec3(raw(key), sub(key), lo, hi);
     }
-    glm::vec3 toVec3(const json& v, const std::string& where) const {
-        if (v.is_number()) { // a single number means a grey triple
-            double d = v.get<double>();
-            if (!std::isfinite(d)) throw Error(file_, where + ": value out of range");
-            return glm::vec3(float(d));
-        }
+    glm::vec3 toVec3(const json& v, const std::string& where, float lo = -1e30f, float hi = 1e30f) const {
+        auto component = [&](const json& c) {
+            double d = c.get<double>();
+            float f = float(d);
+            if (!std::isfinite(d) || !std::isfinite(f) || f < lo || f > hi)
+                throw Error(file_, where + ": " + outOfRange(d, lo, hi));
+            return f;
+        };
+        if (v.is_number()) return glm::vec3(component(v)); // a single number means a grey triple
         if (!v.is_array() || v.size() != 3) throw Error(file_, where + ": expected an array of 3 numbers");
         glm::vec3 r;
         for (int i = 0; i < 3; ++i) {
             if (!v[size_t(i)].is_number()) throw Error(file_, where + ": expected an array of 3 numbers");
-            double d = v[size_t(i)].get<double>();
-            if (!std::isfinite(d) || std::abs(d) > 1e30) throw Error(file_, where + ": value out of range");
-            r[i] = float(d);
+            r[i] = component(v[size_t(i)]);
         }
         return r;
+    }
+    /// "value out of range: V, allowed [lo, hi]" (the bounds below 1e30 in size: beyond are none).
+    static std::string outOfRange(double d, float lo, float hi) {
+        auto num = [](double x) {
+            char b[32];
+            std::snprintf(b, sizeof b, "%g", x);
+            return std::string(b);
+        };
+        bool hasLo = std::abs(lo) < 1e30f, hasHi = std::abs(hi) < 1e30f;
+        std::string range = hasLo && hasHi ? ", allowed [" + num(lo) + ", " + num(hi) + "]"
+                            : hasLo        ? ", allowed at least " + num(lo)
+                            : hasHi        ? ", allowed at most " + num(hi)
+                                           : "";
+        return "value out of range: " + num(d) + range;
     }
     Node object(const std::string& key) { return Node(file_, raw(key), sub(key)); }
     /// Call after reading: any key not read is unknown.

@@ -1,6 +1,8 @@
 #include "renderer/scene/scene.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -238,11 +240,37 @@ std::vector<std::string> Scene::features() const {
     return f;
 }
 
+namespace {
+
+/// The largest coordinate a vertex may have: Embree's geometric normal (the cross product of two
+/// edges) overflows float past about 1.8e19, and nothing can be placed finer than 1e11 units there.
+constexpr float kMaxCoordinate = 1e18f;
+
+/// Refuses a mesh whose vertices (at every motion step, after the transforms) are not finite or lie
+/// past kMaxCoordinate: it would vanish from the render or lose its normals.
+void checkVertices(const std::string& path, const Mesh& m) {
+    for (unsigned k = 0; k < m.timeSteps(); ++k)
+        for (const glm::vec3& p : m.stepPositions(k)) {
+            float a = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+            if (!(a <= kMaxCoordinate)) {
+                char b[64];
+                std::snprintf(b, sizeof b, "%g", double(a));
+                throw Error(path, "object \"" + m.name + "\": a vertex at " + b +
+                                      (std::isfinite(a) ? " is past 1e18 (too far for float ray tracing)"
+                                                        : " is not finite (check its transform)"));
+            }
+        }
+}
+
+} // namespace
+
 Scene loadScene(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return char(std::tolower(c)); });
     Scene s = (ext == ".gltf" || ext == ".glb") ? loadGltfScene(path) : loadJsonScene(path);
+    for (const Mesh& m : s.meshes)
+        checkVertices(path, m);
     // No material reflects more than it receives: diffuse plus highlight at most 1 per channel
     // (reflection then takes its Schlick share of that, see surfaceBrdf in kernels/bsdf.h).
     for (Material& m : s.materials) {

@@ -36,14 +36,15 @@ Material readMaterial(Node n, const std::string& name, Scene& scene, const std::
     std::string type = n.string("type", "phong");
     if (type != "phong" && type != "dielectric") n.failKey("type", "expected \"phong\" or \"dielectric\"");
     m.dielectric = type == "dielectric";
-    m.diffuse = n.vec3("diffuse", m.dielectric ? glm::vec3(0.0f) : glm::vec3(0.7f));
-    m.specular = n.vec3("specular", m.specular);
+    // Reflectances are fractions of the light that arrives (at most 1); coefficients are >= 0.
+    m.diffuse = n.vec3("diffuse", m.dielectric ? glm::vec3(0.0f) : glm::vec3(0.7f), 0.0f, 1.0f);
+    m.specular = n.vec3("specular", m.specular, 0.0f, 1.0f);
     m.phongExponent = n.number("phong_exponent", m.phongExponent, 0.0f, 1e6f);
-    m.reflect = n.vec3("reflect", m.reflect);
+    m.reflect = n.vec3("reflect", m.reflect, 0.0f, 1.0f);
     m.glossExponent = n.number("gloss_exponent", m.glossExponent, 0.0f, 1e7f);
     m.ior = n.number("ior", m.ior, 1.0f, 4.0f);
-    m.absorption = n.vec3("absorption", m.absorption);
-    m.emission = n.vec3("emission", m.emission);
+    m.absorption = n.vec3("absorption", m.absorption, 0.0f);
+    m.emission = n.vec3("emission", m.emission, 0.0f);
     // A colour texture (sRGB image, path relative to the scene file) scales the diffuse colour.
     std::string texture = n.string("texture", "");
     if (!texture.empty()) {
@@ -131,7 +132,7 @@ void readAnimation(Node& root, Scene& scene) {
 /// The scene file's "environment" entry.
 void readEnvironment(Node& root, Scene& scene) {
     Node e = root.object("environment");
-    scene.environment.color = e.vec3("color", scene.environment.color);
+    scene.environment.color = e.vec3("color", scene.environment.color, 0.0f);
     scene.environment.mapPath = e.string("map", "");
     scene.environment.intensity = e.number("intensity", 1.0f, 0.0f, 1e6f);
     if (e.has("sky")) {
@@ -174,7 +175,7 @@ void readVolumes(Node& root, const std::string& path, Scene& scene) {
         if (!(d.boxMin.x < d.boxMax.x && d.boxMin.y < d.boxMax.y && d.boxMin.z < d.boxMax.z))
             v.failKey("box", "max must exceed min on every axis");
         d.sigmaT = v.number("sigma_t", d.sigmaT, 0.0f, 1e6f);
-        d.albedo = glm::clamp(v.vec3("albedo", d.albedo), 0.0f, 1.0f);
+        d.albedo = v.vec3("albedo", d.albedo, 0.0f, 1.0f);
         d.noise = v.number("noise", d.type == VolumeType::Homogeneous ? 0.0f : d.noise, 0.0f, 4.0f);
         d.noiseScale = v.number("noise_scale", d.noiseScale, 0.0f, 1e4f);
         d.drift = v.vec3("drift", d.drift);
@@ -222,9 +223,10 @@ void readLights(Node& root, const std::string& path, Scene& scene) {
             if (!(size.x >= 0.0f && size.y >= 0.0f && size.x < 1e9f && size.y < 1e9f))
                 l.failKey("size", "value out of range");
         }
-        light.normal = glm::normalize(nrm);
+        light.normal =
+            glm::normalize(nrm / glm::max(glm::max(std::abs(nrm.x), std::abs(nrm.y)), std::abs(nrm.z)));
         light.size = glm::vec2(size.x, size.y);
-        light.intensity = l.vec3("intensity", light.intensity);
+        light.intensity = l.vec3("intensity", light.intensity, 0.0f);
         if (light.type == LightType::Spot) {
             light.spotOuter = glm::radians(l.number("outer_angle", 45.0f, 0.01f, 90.0f));
             light.spotInner = glm::radians(l.number("inner_angle", 0.0f, 0.0f, 90.0f));

@@ -103,4 +103,13 @@ inline float fresnelR0(float n1, float n2) {
     return r * r;
 }
 
+/// Fresnel reflectance of unpolarised light at a smooth interface, for the cosines of the incident
+/// and the transmitted angle (both in [0, 1]) and eta = n_incident / n_transmitted: the mean of the s
+/// and p reflectances. Exactly 0 for matched indices at any angle (Schlick's approximation is not).
+inline float fresnelDielectric(float cosI, float cosT, float eta) {
+    float rs = (eta * cosI - cosT) / (eta * cosI + cosT);
+    float rp = (cosI - eta * cosT) / (cosI + eta * cosT);
+    return 0.5f * (rs * rs + rp * rp);
+}
+
 } // namespace drt

@@ -1,5 +1,6 @@
 // Robustness tests: far from the origin, shared edges and vertices, origin offsets.
 #include "render_helpers.h"
+#include "renderer/kernels/dielectric.h"
 
 TEST(Robustness, FarFromOriginHasNoShadowAcne) {
     Scene base = loadScene(kCornell);
@@ -126,4 +127,42 @@ TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
         EXPECT_LE(moved, 16.0f * ulp + 2e-6f) << scale; // but no more than a few ulps
         EXPECT_EQ(q.x, p.x);
     }
+}
+
+TEST(Robustness, DielectricChoiceFollowsFresnel) {
+    // The reflect/refract choice is made with probability R (Fresnel), so each choice has weight 1:
+    // glass of index 1 (R = 0) always refracts, straight on, and its weight stays the path's (with the
+    // paper's constant probability 1/4 it reflected a quarter of the paths with weight 0 and sent the
+    // rest on with 4/3: 12.6% more noise through an invisible slab at 64 spp).
+    glm::vec3 n(0.0f, 0.0f, 1.0f), w(0.3f, 0.5f, 0.7f);
+    for (float cosI : {1.0f, 0.7f, 0.2f, 0.02f}) {
+        glm::vec3 d(std::sqrt(1.0f - cosI * cosI), 0.0f, -cosI);
+        for (float split : {1e-6f, 0.1f, 0.3f, 0.6f, 0.99f}) { // (R is 0 to rounding, below 1e-8)
+            DielectricSplit s = dielectricSplit(w, d, 1.0f, n, true, 1.0f, glm::vec3(0.0f), split);
+            EXPECT_FALSE(s.reflect) << cosI << " " << split;
+            EXPECT_EQ(s.weight, w);
+            EXPECT_NEAR(glm::length(s.dir - d), 0.0f, 1e-6f);
+        }
+    }
+    // Glass of index 1.5: reflection with probability R and weight 1, so the fraction of splits in
+    // [0, 1) that reflect is R itself; total internal reflection from inside always reflects.
+    for (float cosI : {1.0f, 0.5f, 0.1f}) {
+        glm::vec3 d(std::sqrt(1.0f - cosI * cosI), 0.0f, -cosI);
+        glm::vec3 t;
+        ASSERT_TRUE(refractDirection(d, n, 1.0f / 1.5f, t));
+        float R = fresnelDielectric(cosI, -t.z, 1.0f / 1.5f);
+        int reflected = 0;
+        const int steps = 10000;
+        for (int k = 0; k < steps; ++k) {
+            DielectricSplit s =
+                dielectricSplit(w, d, 1.0f, n, true, 1.5f, glm::vec3(0.0f), (k + 0.5f) / steps);
+            reflected += s.reflect;
+            EXPECT_EQ(s.weight, w);
+        }
+        EXPECT_NEAR(double(reflected) / steps, R, 1.0 / steps) << cosI;
+    }
+    glm::vec3 grazing(0.9f, 0.0f, -std::sqrt(1.0f - 0.81f));
+    DielectricSplit tir = dielectricSplit(w, grazing, 0.0f, n, false, 1.5f, glm::vec3(0.0f), 0.99f);
+    EXPECT_TRUE(tir.reflect);
+    EXPECT_EQ(tir.weight, w);
 }

@@ -253,6 +253,22 @@ TEST(Fresnel, SchlickLimits) {
     }
 }
 
+TEST(Fresnel, DielectricLimitsAndBrewster) {
+    // Normal incidence: ((n1 - n2) / (n1 + n2))^2 from either side; matched indices: 0 at every angle.
+    EXPECT_NEAR(fresnelDielectric(1.0f, 1.0f, 1.0f / 1.5f), 0.04f, 1e-6f);
+    EXPECT_NEAR(fresnelDielectric(1.0f, 1.0f, 1.5f), 0.04f, 1e-6f);
+    for (float c : {1.0f, 0.5f, 0.01f})
+        EXPECT_EQ(fresnelDielectric(c, c, 1.0f), 0.0f) << c;
+    // At Brewster's angle (tan = n2 / n1) the p part vanishes: R = Rs / 2, with Rs = cos^2(2 theta)
+    // for 1 -> 1.5 (theta_i + theta_t = 90 degrees).
+    float thetaB = std::atan(1.5f), cosI = std::cos(thetaB), sinT = std::sin(thetaB) / 1.5f;
+    float cosT = std::sqrt(1.0f - sinT * sinT);
+    float rs = (cosI - 1.5f * cosT) / (cosI + 1.5f * cosT);
+    EXPECT_NEAR(fresnelDielectric(cosI, cosT, 1.0f / 1.5f), 0.5f * rs * rs, 1e-6f);
+    // Grazing incidence reflects everything.
+    EXPECT_NEAR(fresnelDielectric(0.0f, std::sqrt(1.0f - 1.0f / 2.25f), 1.0f / 1.5f), 1.0f, 1e-6f);
+}
+
 TEST(Fresnel, TotalInternalReflection) {
     // Leaving glass (eta = 1.5) the critical angle is asin(1/1.5) = 41.8 degrees.
     glm::vec3 n(0, 0, 1), out;

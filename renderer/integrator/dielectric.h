@@ -13,8 +13,7 @@ inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm:
                             glm::vec3 p, float off, glm::vec3 nf, glm::vec3 ngf, bool front,
                             const PathState& st, float split, ShadeResult& out) {
     const ShadingSettings& rs = ctx.settings;
-    DielectricSplit d =
-        dielectricSplit(st.weight, dir, t, nf, front, mat.ior, mat.absorption, rs.reflectProbability, split);
+    DielectricSplit d = dielectricSplit(st.weight, dir, t, nf, front, mat.ior, mat.absorption, split);
     if (maxComponent(d.weight) < kMinWeight) return;
     int refractions = st.refractions + (d.reflect ? 0 : 1);
     // Past either depth limit the path ends in the environment along its new direction.

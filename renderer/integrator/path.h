@@ -10,9 +10,8 @@ namespace drt {
 
 /// The settings shading reads (RenderSettings extends them).
 struct ShadingSettings {
-    int maxDepth = 5;                 // reflection/refraction bounces before the environment lookup
-    int maxRefractionDepth = 3;       // refractions before the environment lookup (paper 3.5)
-    float reflectProbability = 0.25f; // P of the dielectric reflect/refract split (paper 3.5)
+    int maxDepth = 5;           // reflection/refraction bounces before the environment lookup
+    int maxRefractionDepth = 3; // refractions before the environment lookup (paper 3.5)
     /// Russian roulette on reflection rays: a ray whose throughput (largest channel) is w < this is
     /// traced with probability w / this and then carries this throughput (unbiased ray-tree pruning,
     /// after Hall and Greenberg's adaptive tree depth). 0: every reflection ray is traced.

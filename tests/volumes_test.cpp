@@ -42,6 +42,27 @@ TEST(Volumes, HomogeneousMarchIsBeerLambertAtAnyStepAndJitter) {
         }
 }
 
+TEST(Volumes, OpaqueMediumIsBlackToOneInAMillion) {
+    // Optical depths from 5 to 100 across the slab: what passes is exp(-depth), or nothing once the
+    // march stops, and never more than 1e-6 (a march that stopped at 1e-3 let 3.7e-3 through an
+    // opaque box).
+    for (float sigma : {5.0f, 12.0f, 30.0f, 100.0f}) {
+        std::vector<Volume> v{Volume(slab(sigma))};
+        glm::vec3 org(0.0f, 0.0f, -3.0f), dir(0.0f, 0.0f, 1.0f);
+        float t0, t1;
+        ASSERT_TRUE(marchInterval(v, org, dir, INFINITY, t0, t1));
+        for (float jitter : {0.0f, 0.5f, 0.999f}) {
+            March m = marchVolumes(v, org, dir, t0, t1, 0.0f, jitter, {}, nullptr);
+            float T;
+            glm::vec3 S;
+            m.at(INFINITY, T, S);
+            float exact = std::exp(-sigma * (t1 - t0));
+            EXPECT_LE(T, std::max(1e-6f, 1.01f * exact)) << sigma;
+            if (exact > 1e-5f) EXPECT_NEAR(T, exact, 1e-3f * exact) << sigma;
+        }
+    }
+}
+
 TEST(Volumes, SingleScatteringOfAPointLightMatchesQuadrature) {
     // A thin homogeneous slab lit by a point light beside the ray: the march equals a direct
     // numerical integral of T(t) sigma_s L(t) / (4 pi), within 0.5%.

@@ -11,7 +11,9 @@ namespace {
 
 constexpr float kInv4Pi = 0.0795774715f;
 constexpr int kMaxSteps = 4096;
-constexpr float kMinTransmittance = 1e-3f;
+// The march stops below this transmittance: what it lets through an opaque medium (1e-3 let a
+// visible 0.1% of a bright backdrop through fog meant to hide it).
+constexpr float kMinTransmittance = 1e-6f;
 
 float smoothstep(float e0, float e1, float x) {
     float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);

@@ -97,7 +97,7 @@ bool pyramidMayMeetVolumes(const std::vector<Volume>& volumes, glm::vec3 apex, c
 /// their steps, each step's sample placed `jitter` in [0, 1) into it: single scattering of
 /// `lights` (isotropic phase function), attenuated toward each light by the base density
 /// (Volume::baseOpticalDepth to the box's edge) and by `visibility` (lights x kVisibilityPoints, or
-/// empty: all lit). Stops when the transmittance falls below 1e-3. `stepScale` < 1 marches finer.
+/// empty: all lit). Stops when the transmittance falls below 1e-6. `stepScale` < 1 marches finer.
 March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float t0, float t1,
                    float seconds, float jitter, const std::vector<MarchLight>& lights,
                    const float* visibility, float stepScale = 1.0f);

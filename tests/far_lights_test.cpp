@@ -4,22 +4,27 @@
 
 namespace {
 
-constexpr int kSize = 32;
+constexpr int kSize = 64;
 
 /// A grey ground (albedo 0.5) spanning +-half, seen from 30 units straight above the origin
-/// (about 2.1 units across the image), a 0.3-unit box on it at the origin, no environment light.
-Scene groundWithBox(float half) {
+/// (about 2.1 units across the image), a 0.3-unit box on it at the origin, no environment light;
+/// all of it scaled by `scale` and then moved by `shift` along the ground.
+Scene groundWithBox(float half, float scale = 1.0f, glm::vec2 shift = glm::vec2(0.0f)) {
     Scene s;
     Material grey;
     grey.diffuse = glm::vec3(0.5f);
     s.materials.push_back(grey);
-    s.meshes.push_back(makeQuad({-half, 0, -half}, {-half, 0, half}, {half, 0, half}, {half, 0, -half}));
-    s.meshes.push_back(makeBox({-0.15f, 0.0f, -0.15f}, {0.15f, 0.3f, 0.15f}));
-    s.camera.position = {0.0f, 30.0f, 0.0f};
-    s.camera.target = {0.0f, 0.0f, 0.0f};
+    auto at = [&](float x, float y, float z) {
+        return glm::vec3(x * scale + shift.x, y * scale, z * scale + shift.y);
+    };
+    s.meshes.push_back(
+        makeQuad(at(-half, 0, -half), at(-half, 0, half), at(half, 0, half), at(half, 0, -half)));
+    s.meshes.push_back(makeBox(at(-0.15f, 0.0f, -0.15f), at(0.15f, 0.3f, 0.15f)));
+    s.camera.position = at(0.0f, 30.0f, 0.0f);
+    s.camera.target = at(0.0f, 0.0f, 0.0f);
     s.camera.up = {0, 0, -1};
     s.camera.fovY = 4.0f;
-    s.camera.focusDistance = 30.0f;
+    s.camera.focusDistance = 30.0f * scale;
     s.camera.shutterClose = 0.0f;
     s.environment.color = glm::vec3(0.0f);
     return s;
@@ -42,21 +47,27 @@ Image renderGround(const Scene& s, int spp = 16) {
     return Renderer(s).render(rs);
 }
 
-/// Mean red value of the pixels whose ground point satisfies `inside`.
+/// Mean red value of the pixels whose ground point (in the unscaled, unshifted frame of
+/// groundWithBox) satisfies `inside`.
 double meanWhere(const Scene& s, const Image& img, const std::function<bool(glm::dvec3)>& inside,
                  int* count = nullptr) {
+    // The camera's frame undone: it sits 30 units (scaled) above the box.
+    double scale = double(s.camera.position.y) / 30.0;
+    glm::dvec3 shift(s.camera.position.x, 0.0, s.camera.position.z);
     double sum = 0;
     int n = 0;
     for (int y = 0; y < kSize; ++y)
         for (int x = 0; x < kSize; ++x)
-            if (inside(groundPoint(s, x + 0.5, y + 0.5, kSize, kSize))) sum += img.at(x, y).x, ++n;
+            if (inside((groundPoint(s, x + 0.5, y + 0.5, kSize, kSize) - shift) / scale))
+                sum += img.at(x, y).x, ++n;
     if (count) *count = n;
     return n ? sum / n : 0.0;
 }
 
-/// Light falling at 45 degrees toward +x: the box's shadow lies on x in (0.15, 0.45), |z| < 0.15.
+/// Light falling at 45 degrees toward +x: the box's shadow lies on x in (0.15, 0.45), |z| < 0.15
+/// (inside by 1/16 unit: positions at a million units are 1/16-unit steps).
 bool inShadow(glm::dvec3 p) {
-    return p.x > 0.2 && p.x < 0.4 && std::abs(p.z) < 0.1;
+    return p.x > 0.22 && p.x < 0.38 && std::abs(p.z) < 0.08;
 }
 bool inSun(glm::dvec3 p) {
     return p.x < -0.3 || std::abs(p.z) > 0.3;
@@ -81,6 +92,21 @@ TEST(FarLights, SmallBoxCastsItsShadowUnderTheSunOnAHugeGround) {
     Scene s = groundWithBox(4000.0f);
     s.lights.push_back(sun(glm::normalize(glm::vec3(1, -1, 0)), 0.0f));
     expectBoxShadow(s, "sun over 8 km");
+}
+
+TEST(FarLights, ContactShadowsAtAMillionUnitsAndAtScale1e5) {
+    // The box's shadow on a ground 1e6 from the origin (along z: along x, the direction of the
+    // shadow, positions are 1/16-unit steps there; the ground's height keeps its precision: the
+    // shadow rays' offset follows the error of the ground's own height, not 8 ulps of 1e6 = 0.5 units,
+    // which lifted them over the box) and on a ground scaled down by 1e-5 (a fixed 1e-6 offset was a
+    // third of the box).
+    for (auto [scale, shift] : {std::pair{1.0f, glm::vec2(0.0f, -1e6f)}, std::pair{1e-5f, glm::vec2(0.0f)},
+                                std::pair{1e-5f, glm::vec2(3e-3f, 1e-3f)}}) {
+        Scene s = groundWithBox(20.0f, scale, shift);
+        s.lights.push_back(sun(glm::normalize(glm::vec3(1, -1, 0)), 0.0f));
+        std::string what = "scale " + std::to_string(scale) + ", shift " + std::to_string(shift.y);
+        expectBoxShadow(s, what.c_str());
+    }
 }
 
 TEST(FarLights, SmallBoxCastsItsShadowUnderARectangleLight14KmAway) {

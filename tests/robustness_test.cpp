@@ -118,15 +118,28 @@ TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
 }
 
 TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
-    for (float scale : {1e-3f, 1.0f, 5.0f, 1e3f, 1e5f, 1e7f}) {
-        glm::vec3 p(scale, -0.5f * scale, 0.25f * scale), n(0.0f, 1.0f, 0.0f);
-        glm::vec3 q = offsetRayOrigin(p, n);
-        float ulp = std::nextafter(scale, INFINITY) - scale;
-        float moved = q.y - p.y;
-        EXPECT_GE(moved, 4.0f * ulp) << scale;          // clear of the surface's rounding
-        EXPECT_LE(moved, 16.0f * ulp + 2e-6f) << scale; // but no more than a few ulps
-        EXPECT_EQ(q.x, p.x);
+    auto ulp = [](float x) { return std::nextafter(std::abs(x), INFINITY) - std::abs(x); };
+    for (float scale : {1e-5f, 1e-3f, 1.0f, 5.0f, 1e3f, 1e6f, 1e7f}) {
+        // Along y, the offset is a few ulps of the point's y (or of the ray's reach, if larger),
+        // whatever its other coordinates: a floor far from the origin keeps its height's precision.
+        glm::vec3 p(1e3f * scale, -0.5f * scale, 0.25f * scale), n(0.0f, 1.0f, 0.0f);
+        for (float reach : {0.0f, 0.1f * scale, 30.0f * scale}) {
+            glm::vec3 q = offsetRayOrigin(p, n, reach);
+            float e = ulp(std::max(std::abs(p.y), reach));
+            float moved = q.y - p.y;
+            EXPECT_GE(moved, 2.0f * e) << scale << " " << reach; // clear of the rounding
+            EXPECT_LE(moved, 8.0f * e) << scale << " " << reach; // but no more than a few ulps
+            EXPECT_EQ(q.x, p.x);
+            EXPECT_EQ(q.z, p.z);
+        }
+        // A tilted normal takes each coordinate's error along it (|n| weighted).
+        glm::vec3 t = glm::normalize(glm::vec3(1.0f, 1.0f, 0.0f));
+        float off = originOffset(p, t, 0.0f);
+        EXPECT_GE(off, 2.0f * (t.x * ulp(p.x) + t.y * ulp(p.y))) << scale;
+        EXPECT_LE(off, 8.0f * (t.x * ulp(p.x) + t.y * ulp(p.y))) << scale;
     }
+    // At 1e-5 scale the offset is far below the scene's size (a fixed 1e-6 was 10% of a box).
+    EXPECT_LT(originOffset({1e-5f, 3e-6f, 2e-5f}, {0, 1, 0}, 1e-4f), 1e-10f);
 }
 
 TEST(Robustness, DielectricChoiceFollowsFresnel) {

@@ -116,7 +116,7 @@ inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float
             {f.gx, f.gy, f.gz},
             f.front != 0,
             &scene.materials[mesh.material],
-            originOffset(p, hitReach(dir, t))};
+            originOffset(p, {f.gx, f.gy, f.gz}, hitReach(dir, t))};
 }
 
 /// A textured material's parameters at a hit: the base colour texture scales diffuse and (for

@@ -108,7 +108,7 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         L.px[i] = ray.orgX[i] + ray.dirX[i] * ray.tfar[i];
         L.py[i] = ray.orgY[i] + ray.dirY[i] * ray.tfar[i];
         L.pz[i] = ray.orgZ[i] + ray.dirZ[i] * ray.tfar[i];
-        L.off[i] = originOffset({L.px[i], L.py[i], L.pz[i]},
+        L.off[i] = originOffset({L.px[i], L.py[i], L.pz[i]}, {f.gx, f.gy, f.gz},
                                 hitReach({ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]));
     }
 }

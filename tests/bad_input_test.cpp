@@ -135,6 +135,10 @@ TEST(BadInput, BoundsAreTheirOwnValuesMinimum) {
 
 TEST(BadInput, GltfFiles) {
     std::string tri = triangleBuffer();
+    expectRejected(
+        write("factor.gltf", gltf(tri, "3", "1", R"([{"mesh":0}])",
+                                  R"(,"materials":[{"pbrMetallicRoughness":{"metallicFactor":1e999}}])")),
+        "number overflow"); // (the JSON parser refuses it: no factor can be infinite)
     expectRejected(write("empty.gltf", ""), "empty");
     expectRejected(write("invalid.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": ["), "invalid glTF");
     expectRejected(write("magic.glb", "glTX" + std::string(40, '\0')), "invalid glTF");

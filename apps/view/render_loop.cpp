@@ -134,15 +134,19 @@ void RenderLoop::run() {
                 }
             } idle{*this};
             if (!progressive_ || c.generation != applied_.generation) apply(c);
-            if (hasFocusRequest_) {
-                glm::vec2 film;
-                {
-                    std::lock_guard<std::mutex> lock(mutex_);
-                    film = focusRequest_;
-                    hasFocusRequest_ = false;
-                }
+            bool focus;
+            glm::vec2 film;
+            {
+                std::lock_guard<std::mutex> lock(mutex_);
+                focus = hasFocusRequest_;
+                film = focusRequest_;
+            }
+            if (focus) {
                 float depth = renderer_->depthAt(film, opt_.render.width, opt_.render.height);
                 std::lock_guard<std::mutex> lock(mutex_);
+                // The request is served together with the new focus: until then settled() is false
+                // (a --frames run checking between the two saw the old focus as settled).
+                hasFocusRequest_ = false;
                 focusDepth_ = depth;
                 if (depth > 0.0f) {
                     controls_.camera.focusDistance = depth;

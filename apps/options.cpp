@@ -74,6 +74,10 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
             throw CLI::Success();
         },
         "Print the sampler names and exit");
+    app.add_option_function<std::string>(
+           "--filter", [&rs](const std::string& v) { rs.filter = parseFilter(v, "--filter"); },
+           "Reconstruction filter: box, gaussian, mitchell or blackman-harris (default: the scene's, box)")
+        ->check(CLI::IsMember({"box", "gaussian", "mitchell", "blackman-harris"}));
     app.add_option("--trace-width", width, "Packet query width: auto, 16, 2x8 or adaptive")
         ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive"}));
     app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")

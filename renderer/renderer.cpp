@@ -163,8 +163,9 @@ bool tileMayMarch(const std::vector<Volume>& volumes, const Camera& cam, int x0,
     return pyramidMayMeetVolumes(volumes, eye, edges);
 }
 
-PrimaryOptions primaryOptions(const CameraDesc& camera, const RenderSettings& rs) {
+PrimaryOptions primaryOptions(const CameraDesc& camera, const RenderSettings& rs, const Filter& filter) {
     PrimaryOptions popt;
+    popt.filter = filter.kind() == FilterKind::Box ? nullptr : &filter; // (the box: positions as drawn)
     popt.useLens = camera.aperture > 0.0f && !rs.pinhole;
     popt.useTime = camera.shutterClose > camera.shutterOpen;
     popt.pinhole = rs.pinhole;
@@ -218,12 +219,17 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
     for (uint64_t k = 0; k < film.samples();) {
         uint64_t waveEnd = std::min<uint64_t>(film.samples(), k + kWaveSamples);
         w.radiance.assign(size_t(waveEnd - k), glm::vec3(0.0f));
+        bool signedFilter = f.popt.filter && f.popt.filter->signedLobes();
+        if (signedFilter) w.filterWeight.assign(size_t(waveEnd - k), 1.0f);
         if (f.aovs) aovSlots.assign(size_t(waveEnd - k), glm::vec4(0.0f));
         const CameraWave wave{film.pixels(), k, waveEnd, f.count, f.first, f.block};
         if (rs.mode == RenderMode::Packet)
             tracePacketWave(w, setup, wave);
         else
             traceNaiveWave(w, setup, wave);
+        if (signedFilter) // filter importance sampling's weights: the sign of the filter's lobe
+            for (size_t j = 0; j < w.radiance.size(); ++j)
+                w.radiance[j] *= w.filterWeight[j];
         w.stats.nonfiniteSamples += film.addWave(k, w.radiance, aovSlots);
         k = waveEnd;
     }
@@ -239,6 +245,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
     const int count = rs.sampleCount > 0 ? rs.sampleCount : rs.spp;
     const std::vector<ShadeMaterial> records = shadeMaterials(scene_.materials);
     const Camera camera(scene_.camera, rs.width, rs.height);
+    const Filter filter(rs.filter.value_or(scene_.filter));
     const Frame f{rs,
                   count,
                   uint32_t(rs.firstSample),
@@ -246,7 +253,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                   (rs.width + kTileSize - 1) / kTileSize,
                   makeSampler(rs.sampler, rs.spp, rs.tiling),
                   camera,
-                  primaryOptions(scene_.camera, rs),
+                  primaryOptions(scene_.camera, rs, filter),
                   LightSelection(scene_, shutterDiameter_),
                   records,
                   ShadeMaterialLanes(records),

@@ -92,6 +92,7 @@ TEST(BadInput, SceneFiles) {
     expectRejected(write("gltfref.json", R"({"objects": [{"shape": "gltf", "file": "missing.glb"}]})"),
                    "missing.glb");
     expectRejected((corpusDir() / "does-not-exist.json").string(), "cannot open");
+    expectRejected(write("filter.json", R"({"render": {"filter": "lanczos"}})"), "render.filter: expected");
 }
 
 TEST(BadInput, ValuesOutsideTheirPhysicalRange) {
@@ -215,7 +216,7 @@ TEST(BadInput, CommandLineValues) {
           "--timing-stride abc", "--timing-stride 99999999999999", "--timing-stride 512",
           // NaN and infinity passed CLI11's range checks (their comparisons are false).
           "--aperture nan", "--focus nan", "--time nan", "--phong-exp nan", "--light-size inf",
-          "--roulette -nan", "--exposure nan"}) {
+          "--roulette -nan", "--exposure nan", "--filter lanczos"}) {
         fs::remove(out);
         RunResult r = runRender("'" + scene + "' -o '" + out.string() + "' " + args);
         EXPECT_EQ(r.status, 2) << args << ": " << r.err;

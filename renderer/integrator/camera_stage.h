@@ -1,6 +1,7 @@
 #pragma once
 #include <glm/glm.hpp>
 
+#include "renderer/film/filter.h"
 #include "renderer/scene/camera.h"
 #include "renderer/trace/packet.h"
 #include "sampling/sampler.h"
@@ -8,18 +9,22 @@
 namespace drt {
 
 /// Camera sample values of up to 16 primary rays (SoA): film position in pixels, lens and time
-/// samples in [0,1). The one place primary rays come from: the packet path, the naive twin and
-/// the traversal-only measurement all draw and turn these into rays the same way.
+/// samples in [0,1), and the reconstruction filter's weight of the sample (1 but for filters with
+/// negative lobes). The one place primary rays come from: the packet path, the naive twin and the
+/// traversal-only measurement all draw and turn these into rays the same way.
 struct alignas(64) CameraSamples {
     float filmX[kPacketSize], filmY[kPacketSize];
+    float weight[kPacketSize];
     float lensX[kPacketSize], lensY[kPacketSize];
     float time[kPacketSize];
     int count = 0;
 };
 
-/// What the camera uses of the sampler: the lens only with an aperture, time only with a shutter.
+/// What the camera uses of the sampler: the lens only with an aperture, time only with a shutter;
+/// the film positions drawn from `filter` (null: the box, positions uniform over the pixel).
 struct PrimaryOptions {
     bool useLens = false, useTime = false, pinhole = false;
+    const Filter* filter = nullptr;
 };
 
 /// Draws the camera samples of samples [first, first + count) of one pixel into lanes

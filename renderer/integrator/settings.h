@@ -1,6 +1,8 @@
 #pragma once
+#include <optional>
 #include <string>
 
+#include "renderer/film/filter.h"
 #include "renderer/integrator/path.h"
 
 namespace drt {
@@ -25,6 +27,7 @@ struct RenderSettings : ShadingSettings {
                                         // stay black): one frame split across processes (MPI)
     bool volumes = true;                // march the scene's volumes (false: render as if it had none)
     float volumeStepScale = 1.0f;       // march step relative to the volumes' own (< 1: a finer reference)
+    std::optional<FilterKind> filter;   // the reconstruction filter (unset: the scene's, box by default)
 };
 
 } // namespace drt

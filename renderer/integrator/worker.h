@@ -55,6 +55,7 @@ struct Worker {
         std::vector<glm::ivec2> pixels; // the tile's pixels in block order
         std::vector<glm::vec3> sum;     // per pixel: the sum of its samples
         std::vector<glm::vec3> radiance;
+        std::vector<float> filterWeight; // per sample slot: its filter weight (signed filters only)
         ChildQueue queue[kRayTypeCount];
         std::vector<ShadowQueue> shadowQueue; // per light
         std::vector<float> visibility;        // a march's light visibility per point
@@ -62,6 +63,7 @@ struct Worker {
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
+    std::vector<float>& filterWeight = buffers.filterWeight;
     ChildQueue (&queue)[kRayTypeCount] = buffers.queue;
     std::vector<ShadowQueue>& shadowQueue = buffers.shadowQueue;
     const VolumePass* volume = nullptr;    // set when the scene's volumes are marched

@@ -8,6 +8,7 @@
 
 #include <memory>
 
+#include "renderer/film/filter.h"
 #include "renderer/scene/mesh.h"
 #include "renderer/scene/texture.h"
 #include "volumes/sky.h"
@@ -141,8 +142,9 @@ struct Scene {
     std::vector<VolumeDesc> volumes;      // participating media (primary rays march them)
     bool hasSky = false;                  // environment is the analytic sky (and the sun a light)
     SkyDesc sky;
-    int skySunLight = -1; // the light applySky added for the sun (-1: none)
-    float frame = 0.0f;   // the frame setFrame posed (volumes drift with its time)
+    int skySunLight = -1;                // the light applySky added for the sun (-1: none)
+    float frame = 0.0f;                  // the frame setFrame posed (volumes drift with its time)
+    FilterKind filter = FilterKind::Box; // "render": {"filter"} (a render's settings may replace it)
 
     /// Seconds into the animation at the middle of the current frame's shutter (volume motion).
     float seconds() const { return (frame + 0.5f * animation.shutter) / animation.fps; }

@@ -120,6 +120,20 @@ void readMaterials(Node& root, const std::string& path, Scene& scene, MaterialIn
     mats.done();
 }
 
+/// The scene file's "render" entry: what a render of it uses unless told otherwise.
+void readRender(Node& root, Scene& scene) {
+    Node r = root.object("render");
+    std::string filter = r.string("filter", filterName(scene.filter));
+    bool known = false;
+    for (FilterKind k :
+         {FilterKind::Box, FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::BlackmanHarris})
+        if (filter == filterName(k)) scene.filter = k, known = true;
+    if (!known)
+        r.failKey("filter", "expected \"box\", \"gaussian\", \"mitchell\" or \"blackman-harris\", got \"" +
+                                filter + "\"");
+    r.done();
+}
+
 /// The scene file's "animation" entry.
 void readAnimation(Node& root, Scene& scene) {
     Node a = root.object("animation");
@@ -268,6 +282,7 @@ Scene loadJsonScene(const std::string& path) {
     if (root.has("materials")) readMaterials(root, path, scene, materialIndex);
 
     if (root.has("animation")) readAnimation(root, scene);
+    if (root.has("render")) readRender(root, scene);
 
     if (root.has("environment")) readEnvironment(root, scene);
 

@@ -21,6 +21,8 @@ void traceNaiveWave(Worker& w, const CameraSetup& setup, const CameraWave& wave)
         alignas(64) Ray16 ray;
         makePrimaryRays(setup.camera, setup.options, cs, ray);
         w.aovSlot = uint16_t(k - wave.begin);
+        if (setup.options.filter && setup.options.filter->signedLobes())
+            w.filterWeight[size_t(k - wave.begin)] = cs.weight[0]; // the film weighs it (negative lobes)
         w.traceRay(RayType::Primary, {ray.orgX[0], ray.orgY[0], ray.orgZ[0]},
                    {ray.dirX[0], ray.dirY[0], ray.dirZ[0]}, ray.time[0],
                    PathState::start(SampleKey{wave.pixels[pi], si, 0}), w.radiance[size_t(k - wave.begin)]);

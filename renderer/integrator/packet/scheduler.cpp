@@ -90,6 +90,9 @@ void tracePacketWave(Worker& w, const CameraSetup& setup, const CameraWave& wave
         }
         CameraSamples cs;
         drawCameraSamples(setup.sampler, setup.options, lanes, cs);
+        if (setup.options.filter && setup.options.filter->signedLobes())
+            for (int i = 0; i < n; ++i) // the film weighs these samples (negative lobes)
+                w.filterWeight[slots[i]] = cs.weight[i];
         alignas(64) RayHit16 rh;
         makePrimaryRays(setup.camera, setup.options, cs, rh.ray);
         if (setup.marching) {

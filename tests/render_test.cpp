@@ -10,6 +10,17 @@ TEST(Render, PacketEqualsNaiveOnCornell) {
     EXPECT_GT(ps.rays[size_t(RayType::Reflection)], 0u);
 }
 
+TEST(Render, PacketEqualsNaiveWithEveryFilter) {
+    // The camera stage places samples by the filter for both twins alike (Mitchell: signed weights).
+    Renderer r(loadScene(kCornell));
+    for (FilterKind k : {FilterKind::Gaussian, FilterKind::Mitchell, FilterKind::BlackmanHarris}) {
+        RenderStats ps, ns;
+        RenderSettings s = small(4);
+        s.filter = k;
+        expectPacketEqualsNaive(r, s, ps, ns);
+    }
+}
+
 TEST(Render, PacketEqualsNaiveOnBilliardsWithMotionBlur) {
     Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
     scene.setFrame(20.0f);
@@ -119,9 +130,14 @@ TEST(Render, TraceWidthsGiveTheSameImage) {
 
 TEST(Render, ThreadCountDoesNotChangeImage) {
     Renderer r(loadScene(kCornell));
-    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+    // The box, and Mitchell's signed sample weights (filter importance sampling).
+    for (auto [mode, filter] :
+         {std::pair{RenderMode::Packet, FilterKind::Box}, std::pair{RenderMode::Naive, FilterKind::Box},
+          std::pair{RenderMode::Packet, FilterKind::Mitchell},
+          std::pair{RenderMode::Naive, FilterKind::Mitchell}}) {
         RenderSettings s = small(4);
         s.mode = mode;
+        s.filter = filter;
         s.threads = 1;
         Image one = r.render(s);
         s.threads = 2;

@@ -136,14 +136,22 @@ float PatternSampler::cooperative1DSlow(int basePattern, const SampleKey& key, u
     uint32_t round = key.sample / 16, p = (uint32_t(basePattern) + round * 7u) % 16u;
     uint32_t j = computeSlot(key.sample % 16, d, p, round);
     const float* strata = strata1D_[d == uint32_t(Dim::Time) ? 0 : 1];
-    if (key.sample < 256) return strata[(spp_ > 4 ? j : j * 4u + groupOf(key.pixel, d)) * 16u + p];
+    // Coarse interval c of 16 holds one value of each of the block's 16 patterns, at fine stratum
+    // fine(c) of its 16. From 16 spp a permutation of the patterns per interval: a fixed p gave each
+    // pixel a regular comb, (c + p / 16) / 16, which aliased with the light index (with 64 lights a
+    // pixel chose only every fourth, all with the same offset: 2.7x jittered-pixel's error). Below,
+    // a pixel has at most 4 values and the block's distinct fine strata p do better (measured on
+    // many-lights: 1 spp error 0.25 against 0.42 permuted).
+    auto fine = [&](uint32_t c) {
+        return c * 16u + (spp_ > 4 ? permuteIndex(p, 16, hashWords(c, d, round, seed_, 0xc0b1u)) : p);
+    };
+    if (key.sample < 256) return strata[fine(spp_ > 4 ? j : j * 4u + groupOf(key.pixel, d))];
     // Past 256 samples the strata repeat, shifted toroidally by up to half a stratum.
     uint32_t shiftSalt = d == uint32_t(Dim::Time) ? 0x7u : 0x70u + d;
-    return toroidal(
-        strata[j * 16u + p],
-        (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample, shiftSalt)) -
-         0.5f) /
-            256.0f);
+    return toroidal(strata[fine(j)], (bitsToUnitFloat(hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y),
+                                                                key.sample, shiftSalt)) -
+                                      0.5f) /
+                                         256.0f);
 }
 
 namespace {

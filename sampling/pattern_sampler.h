@@ -69,9 +69,10 @@ class PatternSampler final : public Sampler {
         uint32_t k = tableIndex(basePattern, key.pixel, key.sample, d);
         return {valuesU_[d][k], valuesV_[d][k]};
     }
-    /// Cooperative 1D set: pattern p owns strata p, 16 + p, 32 + p, ... of 256, so each pixel's own
-    /// 16 values are stratified and the tile's 256 values are too; below 16 spp a pixel takes every
-    /// fourth stratum of its pattern's, offset by its group. basePattern: the pixel's pattern for d.
+    /// Cooperative 1D set: pattern p owns one of the 16 strata of 256 in each sixteenth (which one:
+    /// a permutation of the patterns per sixteenth), so each pixel's own 16 values are stratified
+    /// and the tile's 256 values are too; below 16 spp a pixel takes every fourth sixteenth of its
+    /// pattern's, offset by its group. basePattern: the pixel's pattern for d.
     float cooperative1D(int basePattern, const SampleKey& key, uint32_t d) const {
         if (key.sample >= tableLimit_) [[unlikely]]
             return cooperative1DSlow(basePattern, key, d);

@@ -390,3 +390,24 @@ TEST(PatternSampler, LanesEqualOneAtATime) {
         }
     }
 }
+
+TEST(PatternSampler, LightChoiceDoesNotAliasWithTheLightIndex) {
+    // 16 spp: each pixel's 16 light choices are one per sixteenth, and within its sixteenth each
+    // sits at a fine stratum that varies with the sixteenth. With 64 equal lights (index floor(64 u))
+    // a pixel then chooses lights of every residue mod 4; a fixed fine stratum per pixel (the comb
+    // (c + p / 16) / 16) chose only one residue: every fourth light, 2.7x jittered-pixel's error.
+    PatternSampler s("coop-sudoku", Tiling::Sudoku16, 16);
+    int combs = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            std::set<int> residues, sixteenths;
+            for (uint32_t k = 0; k < 16; ++k) {
+                float u = s.get1D({{x, y}, k, 0}, Dim::LightChoice);
+                residues.insert(int(u * 64.0f) % 4);
+                sixteenths.insert(int(u * 16.0f));
+            }
+            EXPECT_EQ(sixteenths.size(), 16u) << x << "," << y; // still stratified per pixel
+            combs += residues.size() < 3;
+        }
+    EXPECT_LE(combs, 10) << "pixels whose 16 choices fall on at most 2 residues of 4";
+}

@@ -104,7 +104,7 @@ int run(const Options& o) {
     }
 
     std::ostringstream csv;
-    csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power\n";
+    csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity\n";
     size_t total = 0, done = 0;
     for (const auto& s : samplers)
         total += drt::findSampler(s).tiled ? tilings.size() : 1;
@@ -121,9 +121,9 @@ int run(const Options& o) {
                 drt::Image img = renderer.render(rs, &st);
                 drt::ImageError e = drt::compareImages(img, ref);
                 char line[512];
-                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g\n", sampler.c_str(),
-                              tiling.c_str(), spp, st.renderSeconds, e.rmse, e.relmse, e.ssim,
-                              e.lowfreqPower);
+                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g,%.1f\n", sampler.c_str(),
+                              tiling.c_str(), spp, st.renderSeconds, e.rmse, e.relmse, e.ssim, e.lowfreqPower,
+                              e.tilePeriodicity);
                 csv << line;
                 std::fprintf(stderr, "[%zu/%zu] %s", ++done, total, line);
             }
@@ -142,7 +142,8 @@ int main(int argc, char** argv) {
     o.render.width = o.render.height = 256;
     CLI::App app{"drt-error: error against render time for each sampler, tiling and sample count"};
     app.add_option("scene", o.scene, "Scene file")->required();
-    app.add_option("--csv", o.csv, "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power")
+    app.add_option("--csv", o.csv,
+                   "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity")
         ->required();
     drt::addResolutionOption(app, o.render, "Resolution WxH (default 256x256)");
     app.add_option("--spp", o.sppList, "Comma-separated sample counts (default 1,4,16,64)");

@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "renderer/film/image.h"
+#include "renderer/film/metrics.h"
 
 using namespace drt;
 
@@ -112,4 +113,31 @@ TEST(Image, BgraOrderSwapsRedAndBlueOnly) {
         differing += rgba[i] != rgba[i + 2] ? 1 : 0;
     }
     EXPECT_GT(differing, 250);
+}
+
+TEST(Metrics, TilePeriodicityIsChiSquareForNoiseAndLargeForALattice) {
+    // White noise: the statistic is chi-square with 256 degrees of freedom (mean 256, sd 22.6);
+    // the same noise plus a faint pattern repeating every 16 pixels (a tenth of the noise) is many
+    // deviations above; a pattern of another period (17) is not counted as the tile's.
+    const int size = 256;
+    Image ref(size, size), noise(size, size), lattice(size, size), other(size, size);
+    uint32_t state = 12345u;
+    auto uniform = [&] {
+        state = state * 1664525u + 1013904223u;
+        return float(state >> 8) / 16777216.0f;
+    };
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            float n = uniform() - 0.5f;
+            float tile = 0.03f * std::sin(float(x % 16) * 1.3f + float(y % 16) * 0.7f);
+            float skew = 0.03f * std::sin(float(x % 17) * 1.3f + float(y % 17) * 0.7f);
+            noise.at(x, y) = glm::vec3(0.5f + n);
+            lattice.at(x, y) = glm::vec3(0.5f + n + tile);
+            other.at(x, y) = glm::vec3(0.5f + n + skew);
+            ref.at(x, y) = glm::vec3(0.5f);
+        }
+    double sd = 16.0 * std::sqrt(2.0);
+    EXPECT_NEAR(tilePeriodicity(noise, ref, 16), 256.0, 4.0 * sd);
+    EXPECT_GT(tilePeriodicity(lattice, ref, 16), 256.0 + 10.0 * sd);
+    EXPECT_NEAR(tilePeriodicity(other, ref, 16), 256.0, 4.0 * sd);
 }

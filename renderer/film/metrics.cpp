@@ -130,6 +130,32 @@ double lowFrequencyPower(const Image& a, const Image& b, double cutoff) {
     return bins ? sum / bins : 0.0;
 }
 
+double tilePeriodicity(const Image& a, const Image& b, int period) {
+    checkSizes(a, b);
+    std::vector<double> sum(size_t(period * period), 0.0);
+    std::vector<int> count(sum.size(), 0);
+    double total = 0, total2 = 0;
+    int n = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x) {
+            double e = luminance(a.at(x, y)) - luminance(b.at(x, y));
+            size_t phase = size_t((y % period) * period + x % period);
+            sum[phase] += e;
+            count[phase] += 1;
+            total += e, total2 += e * e, ++n;
+        }
+    double mean = total / n, variance = total2 / n - mean * mean;
+    if (!(variance > 0.0)) return 0.0;
+    // Each phase's mean about the overall mean (the error's bias is not a lattice).
+    double z = 0;
+    for (size_t p = 0; p < sum.size(); ++p)
+        if (count[p] > 0) {
+            double m = sum[p] / count[p] - mean;
+            z += m * m * count[p] / variance;
+        }
+    return z;
+}
+
 ImageError compareImages(const Image& img, const Image& ref) {
     checkSizes(img, ref);
     ImageError e;
@@ -146,6 +172,7 @@ ImageError compareImages(const Image& img, const Image& ref) {
     e.relmse = rel / double(img.pixels.size() * 3);
     e.ssim = ssim(img, ref);
     e.lowfreqPower = lowFrequencyPower(img, ref);
+    e.tilePeriodicity = tilePeriodicity(img, ref, 16);
     return e;
 }
 

@@ -8,10 +8,11 @@ constexpr double kLowFrequencyCutoff = 0.125;
 
 /// How far an image is from a reference.
 struct ImageError {
-    double rmse = 0;         // root-mean-square error over pixels and channels (OpenImageIO's compare)
-    double relmse = 0;       // mean of (a - r)^2 / (r^2 + 0.01) over pixels and channels
-    double ssim = 0;         // structural similarity of luminance (11x11 Gaussian window, sigma 1.5)
-    double lowfreqPower = 0; // mean power spectrum of the luminance error below kLowFrequencyCutoff
+    double rmse = 0;            // root-mean-square error over pixels and channels (OpenImageIO's compare)
+    double relmse = 0;          // mean of (a - r)^2 / (r^2 + 0.01) over pixels and channels
+    double ssim = 0;            // structural similarity of luminance (11x11 Gaussian window, sigma 1.5)
+    double lowfreqPower = 0;    // mean power spectrum of the luminance error below kLowFrequencyCutoff
+    double tilePeriodicity = 0; // tilePeriodicity(img, ref, 16): about 256 without a 16-pixel lattice
 };
 
 /// Compares `img` with `ref` (same size; throws drt::Error otherwise).
@@ -23,5 +24,12 @@ double ssim(const Image& a, const Image& b);
 /// (cycles/pixel), normalised so that white noise of variance s^2 gives s^2. Lower means the error
 /// is less blotchy (more blue-noise-like) at the same RMSE.
 double lowFrequencyPower(const Image& a, const Image& b, double cutoff = kLowFrequencyCutoff);
+
+/// How much of the luminance error of a against b repeats with a tile of `period` pixels (a sample
+/// pattern's tiling shows as such a lattice): the error's mean at each of the period^2 pixel phases,
+/// squared, times the pixels of that phase, over the error's variance, summed. Error without that
+/// structure gives a chi-square of period^2 degrees of freedom (mean period^2, deviation
+/// period sqrt(2)); a visible lattice gives many times more.
+double tilePeriodicity(const Image& a, const Image& b, int period = 16);
 
 } // namespace drt

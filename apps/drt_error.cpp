@@ -13,6 +13,9 @@
 
 namespace {
 
+/// The reference render's sampler seed: another stream than the renders it judges (seed 0).
+constexpr uint32_t kReferenceSeed = 0x5eed1u;
+
 struct Options {
     std::string scene, csv, reference, plot;
     std::string samplers = "all", tilings = "all", sppList = "1,4,16,64";
@@ -77,13 +80,15 @@ int run(const Options& o) {
         throw drt::Error(o.csv, "output folder does not exist");
 
     drt::Renderer renderer(drt::loadScene(o.scene));
-    // The reference: a high-spp render with per-pixel jittered samples, cached as EXR.
+    // The reference: a high-spp render with per-pixel jittered samples of another seed (the same
+    // seed shares its hashed values, bounces' above all, with every render it judges: their errors
+    // then partly cancel and the measured error is too low), cached as EXR.
     std::string refPath = o.reference;
     if (refPath.empty()) {
         std::string stem = std::filesystem::path(o.scene).stem().string();
         refPath = ((csvDir.empty() ? std::filesystem::path(".") : csvDir) /
                    (stem + "-ref-" + std::to_string(o.render.width) + "x" + std::to_string(o.render.height) +
-                    "-" + std::to_string(o.referenceSpp) + ".exr"))
+                    "-" + std::to_string(o.referenceSpp) + "-seed1.exr"))
                       .string();
     }
     drt::Image ref;
@@ -97,6 +102,7 @@ int run(const Options& o) {
         drt::RenderSettings rs = o.render;
         rs.spp = o.referenceSpp;
         rs.sampler = "jittered-pixel";
+        rs.samplerSeed = kReferenceSeed;
         std::fprintf(stderr, "drt-error: rendering reference at %d spp...\n", rs.spp);
         ref = renderer.render(rs);
         drt::writeImage(ref, refPath);

@@ -159,10 +159,12 @@ int runFeatures(const Options& o, const drt::Scene& base, int frame) {
         if (f != "dof") s.camera.aperture = 0.0f; // posing resets the camera from its path
         drt::Renderer r(s);
         drt::RenderSettings rs = o.render;
-        // The reference: many samples from an independent per-pixel jittered sampler (as drt-error's).
+        // The reference: many samples from an independent per-pixel jittered sampler of another seed
+        // (as drt-error's: the same seed shares hashed values with the renders it judges).
         drt::RenderSettings refSettings = rs;
         refSettings.spp = o.referenceSpp;
         refSettings.sampler = "jittered-pixel";
+        refSettings.samplerSeed = 0x5eed1u;
         drt::Image ref = r.render(refSettings);
         double mean = drt::meanValue(ref);
         for (float spp : spps) {

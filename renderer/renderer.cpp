@@ -251,7 +251,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                   uint32_t(rs.firstSample),
                   count == 1 ? 4 : (count <= 4 ? 2 : 1),
                   (rs.width + kTileSize - 1) / kTileSize,
-                  makeSampler(rs.sampler, rs.spp, rs.tiling),
+                  makeSampler(rs.sampler, rs.spp, rs.tiling, rs.samplerSeed),
                   camera,
                   primaryOptions(scene_.camera, rs, filter),
                   LightSelection(scene_, shutterDiameter_),

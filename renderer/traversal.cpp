@@ -14,7 +14,7 @@
 namespace drt {
 
 TraversalTimes measurePrimaryTraversal(const Renderer& renderer, const RenderSettings& rs) {
-    std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling);
+    std::unique_ptr<Sampler> sampler = makeSampler(rs.sampler, rs.spp, rs.tiling, rs.samplerSeed);
     const Scene& scene = renderer.scene();
     Camera camera(scene.camera, rs.width, rs.height);
     PrimaryOptions popt;

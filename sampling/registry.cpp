@@ -41,15 +41,16 @@ const SamplerInfo& findSampler(const std::string& name) {
     throw Error("--sampler", "unknown sampler \"" + name + "\" (known: " + known + ")");
 }
 
-std::unique_ptr<Sampler> makeSampler(const std::string& name, uint32_t spp, Tiling tiling) {
+std::unique_ptr<Sampler> makeSampler(const std::string& name, uint32_t spp, Tiling tiling, uint32_t seed) {
     const SamplerInfo& info = findSampler(name);
-    if (info.name == "random") return std::make_unique<RandomSampler>(spp);
-    if (info.name == "jittered-pixel") return std::make_unique<JitteredSampler>(spp);
-    return std::make_unique<PatternSampler>(info.name, tiling, spp);
+    if (info.name == "random") return std::make_unique<RandomSampler>(spp, seed);
+    if (info.name == "jittered-pixel") return std::make_unique<JitteredSampler>(spp, seed);
+    return std::make_unique<PatternSampler>(info.name, tiling, spp, seed);
 }
 
-std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling) {
-    return makeSampler(name, uint32_t(spp), parseTiling(tiling));
+std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling,
+                                     uint32_t seed) {
+    return makeSampler(name, uint32_t(spp), parseTiling(tiling), seed);
 }
 
 } // namespace drt

@@ -24,8 +24,12 @@ std::vector<std::string> samplerNames();
 /// The entry named `name`; throws drt::Error("--sampler", ...) listing the known names otherwise.
 const SamplerInfo& findSampler(const std::string& name);
 /// Makes the sampler `name` for `spp` samples per pixel (`tiling` is used by tiled samplers only).
-std::unique_ptr<Sampler> makeSampler(const std::string& name, uint32_t spp, Tiling tiling = Tiling::Sudoku16);
+/// `seed` changes every value the sampler gives (0: the default stream): a reference render judged
+/// against another must not share its samples, or the error it reports is too low.
+std::unique_ptr<Sampler> makeSampler(const std::string& name, uint32_t spp, Tiling tiling = Tiling::Sudoku16,
+                                     uint32_t seed = 0);
 /// makeSampler with the tiling by name ("regular4" or "sudoku16"); throws drt::Error for a bad one.
-std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling);
+std::unique_ptr<Sampler> makeSampler(const std::string& name, int spp, const std::string& tiling,
+                                     uint32_t seed = 0);
 
 } // namespace drt

@@ -203,3 +203,22 @@ TEST(Sampler, LanesSummarizedEqualLanesFilled) {
     EXPECT_FALSE(b.onePixelRun);
     EXPECT_EQ(check(std::vector<SampleKey>(run.begin(), run.begin() + 5)).maxSample, 36u);
 }
+
+TEST(Sampler, SeedChangesEveryStream) {
+    // A reference render takes another seed than the renders it judges (drt-error, drt-stats): with
+    // the same one they share their hashed values (every bounce's), and the measured error is too
+    // low. Every sampler's values, camera and bounced, must move with the seed.
+    for (const SamplerInfo& info : samplerRegistry()) {
+        auto a = makeSampler(info.name, 16u, Tiling::Sudoku16, 0u),
+             b = makeSampler(info.name, 16u, Tiling::Sudoku16, 7u);
+        int same = 0, total = 0;
+        for (uint32_t bounce : {0u, 1u})
+            for (uint32_t k = 0; k < 16; ++k)
+                for (Dim d : {Dim::Pixel, Dim::Light, Dim::Gloss}) {
+                    SampleKey key{{3, 5}, k, bounce};
+                    same += a->get2D(key, d) == b->get2D(key, d);
+                    ++total;
+                }
+        EXPECT_LT(same, total / 4) << info.name << ": " << same << " of " << total << " values unchanged";
+    }
+}

@@ -22,6 +22,7 @@ struct RenderSettings : ShadingSettings {
     bool timeRayTypes = false; // time the Embree queries per ray type (RenderStats::traceSeconds)
     int timingStride = 16;     // time a random 1 in this many packets (a power of two; 1: every one)
     std::string sampler = "coop-sudoku";
+    uint32_t samplerSeed = 0; // the sample values' stream (a reference render takes another: see makeSampler)
     std::string tiling = "sudoku16";    // for pattern samplers: regular4 or sudoku16
     int tileStride = 1, tileOffset = 0; // render only the 16x16 tiles t with t % stride == offset (others
                                         // stay black): one frame split across processes (MPI)

@@ -189,21 +189,28 @@ TEST(Render, NoNanOrInfInTestScenes) {
 
 namespace {
 
-/// RMSE of coop-sudoku and of random at 16 spp against a 1024-spp reference with independent
-/// per-pixel jittered samples, 64x64.
+/// Mean RMSE over three sampler seeds of coop-sudoku and of random at 16 spp, 64x64, against a
+/// 1024-spp reference of per-pixel jittered samples of yet another seed (sharing no sample with
+/// them; one seed's error at this size moves by about 10%).
 std::pair<double, double> coopAndRandomError(const Scene& scene) {
     Renderer r(scene);
     RenderSettings s;
     s.width = s.height = 64;
     s.spp = 1024;
     s.sampler = "jittered-pixel";
+    s.samplerSeed = 0x5eed1u;
     Image ref = r.render(s);
     s.spp = 16;
-    s.sampler = "coop-sudoku";
     s.tiling = "sudoku16";
-    double coop = rmse(r.render(s), ref);
-    s.sampler = "random";
-    return {coop, rmse(r.render(s), ref)};
+    double coop = 0, random = 0;
+    for (uint32_t seed : {0u, 1u, 2u}) {
+        s.samplerSeed = seed;
+        s.sampler = "coop-sudoku";
+        coop += rmse(r.render(s), ref) / 3.0;
+        s.sampler = "random";
+        random += rmse(r.render(s), ref) / 3.0;
+    }
+    return {coop, random};
 }
 
 } // namespace
@@ -214,13 +221,16 @@ TEST(Sampling, CoopSudokuBeatsRandomOnSamplingScene) {
         coopAndRandomError(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json"));
     EXPECT_LT(coop, random) << "coop-sudoku " << coop << " random " << random;
     EXPECT_LT(coop, 0.8 * random);
+    if (std::getenv("DRT_TEST_DUMP"))
+        std::printf("sampling: coop %.4f random %.4f (%.3f)\n", coop, random, coop / random);
 }
 
 TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
     // Two lights of similar power: the light is chosen from its own sampler dimension (by power),
     // so coop-sudoku stratifies the choice too and keeps its lead over random. With a hashed choice
     // outside the sampler (the code before), the choice noise was the same for every sampler.
-    // Measured: 0.54x random (one light: 0.53x); with the hashed choice 0.80x, which fails here.
+    // Measured: 0.59x random over three seeds against an independent reference (one light: 0.55x);
+    // with the hashed choice 0.80x (against a reference that shared its seed), which fails here.
     Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json");
     Light second = scene.lights[0];
     second.center = {-2.5f, 3.5f, 2.0f};
@@ -228,7 +238,9 @@ TEST(Sampling, LightChoiceIsStratifiedWithTwoLights) {
     second.intensity = {30.0f, 32.0f, 36.0f};
     scene.lights.push_back(second);
     auto [coop, random] = coopAndRandomError(scene);
-    EXPECT_LT(coop, 0.6 * random) << "coop-sudoku " << coop << " random " << random;
+    EXPECT_LT(coop, 0.65 * random) << "coop-sudoku " << coop << " random " << random;
+    if (std::getenv("DRT_TEST_DUMP"))
+        std::printf("two lights: coop %.4f random %.4f (%.3f)\n", coop, random, coop / random);
 }
 
 TEST(Render, SampleRangesAccumulateToTheFullRender) {

@@ -1,5 +1,6 @@
 // Reference image tests: every shipped scene against its stored render.
 #include "render_helpers.h"
+#include "renderer/film/metrics.h"
 
 namespace {
 
@@ -75,3 +76,23 @@ INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceImage, ::testing::ValuesIn(kReferences
     std::replace(n.begin(), n.end(), '-', '_');
     return n;
 });
+
+TEST(SamplePatterns, NoLatticeRepeatsWithThePatternTile) {
+    // The error of a 16-spp engine render against a converged one (another seed) carries no structure
+    // that repeats with the 16-pixel pattern tile: tilePeriodicity within five deviations of its
+    // chi-square mean, 256. When pixels 16 apart shared their sample values it was 482. (The glossy
+    // many-light scene is no judge at 16 spp: its fireflies swamp the statistic.)
+    Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"));
+    RenderSettings s;
+    s.width = s.height = 128;
+    s.spp = 1024;
+    s.sampler = "jittered-pixel";
+    s.samplerSeed = 0x5eed1u;
+    Image reference = r.render(s);
+    s.spp = 16;
+    s.sampler = "coop-sudoku";
+    s.samplerSeed = 0;
+    double z = tilePeriodicity(r.render(s), reference, 16), sd = 16.0 * std::sqrt(2.0);
+    EXPECT_LT(z, 256.0 + 5.0 * sd) << "tile periodicity " << z;
+    if (std::getenv("DRT_TEST_DUMP")) std::printf("engine tile periodicity %.1f\n", z);
+}

@@ -13,9 +13,6 @@
 
 namespace {
 
-/// The reference render's sampler seed: another stream than the renders it judges (seed 0).
-constexpr uint32_t kReferenceSeed = 0x5eed1u;
-
 struct Options {
     std::string scene, csv, reference, plot;
     std::string samplers = "all", tilings = "all", sppList = "1,4,16,64";
@@ -102,7 +99,7 @@ int run(const Options& o) {
         drt::RenderSettings rs = o.render;
         rs.spp = o.referenceSpp;
         rs.sampler = "jittered-pixel";
-        rs.samplerSeed = kReferenceSeed;
+        rs.samplerSeed = drt::kReferenceSeed;
         std::fprintf(stderr, "drt-error: rendering reference at %d spp...\n", rs.spp);
         ref = renderer.render(rs);
         drt::writeImage(ref, refPath);

@@ -164,7 +164,7 @@ int runFeatures(const Options& o, const drt::Scene& base, int frame) {
         drt::RenderSettings refSettings = rs;
         refSettings.spp = o.referenceSpp;
         refSettings.sampler = "jittered-pixel";
-        refSettings.samplerSeed = 0x5eed1u;
+        refSettings.samplerSeed = drt::kReferenceSeed;
         drt::Image ref = r.render(refSettings);
         double mean = drt::meanValue(ref);
         for (float spp : spps) {

@@ -24,6 +24,10 @@ std::vector<std::string> samplerNames();
 /// The entry named `name`; throws drt::Error("--sampler", ...) listing the known names otherwise.
 const SamplerInfo& findSampler(const std::string& name);
 /// Makes the sampler `name` for `spp` samples per pixel (`tiling` is used by tiled samplers only).
+/// The sampler seed of reference renders (drt-error, drt-stats, the error tests): a stream that shares
+/// no value with the default one (0) of the renders they judge.
+constexpr uint32_t kReferenceSeed = 0x5eed1u;
+
 /// `seed` changes every value the sampler gives (0: the default stream): a reference render judged
 /// against another must not share its samples, or the error it reports is too low.
 std::unique_ptr<Sampler> makeSampler(const std::string& name, uint32_t spp, Tiling tiling = Tiling::Sudoku16,

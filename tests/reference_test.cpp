@@ -87,7 +87,7 @@ TEST(SamplePatterns, NoLatticeRepeatsWithThePatternTile) {
     s.width = s.height = 128;
     s.spp = 1024;
     s.sampler = "jittered-pixel";
-    s.samplerSeed = 0x5eed1u;
+    s.samplerSeed = kReferenceSeed;
     Image reference = r.render(s);
     s.spp = 16;
     s.sampler = "coop-sudoku";

@@ -198,7 +198,7 @@ std::pair<double, double> coopAndRandomError(const Scene& scene) {
     s.width = s.height = 64;
     s.spp = 1024;
     s.sampler = "jittered-pixel";
-    s.samplerSeed = 0x5eed1u;
+    s.samplerSeed = kReferenceSeed;
     Image ref = r.render(s);
     s.spp = 16;
     s.tiling = "sudoku16";

@@ -50,21 +50,9 @@ TEST(Shading, GlossyLobeKeepsItsEnergyAtGrazingAngles) {
     double weight = 0;
     const int n = 4096;
     for (int i = 0; i < n; ++i) {
-        RayHit1 r{};
+        RayHit1 r = rayOntoPlane(dir); // from -dir: the hit at t = 1 is the origin
         r.orgX = -dir.x;
         r.orgY = -dir.y;
-        r.orgZ = 0.0f;
-        r.dirX = dir.x;
-        r.dirY = dir.y;
-        r.dirZ = dir.z;
-        r.tfar = 1.0f;
-        r.geomID = 0;
-        r.primID = 0;
-        r.u = 0.25f;
-        r.v = 0.25f;
-        r.ngX = 0.0f;
-        r.ngY = 1.0f;
-        r.ngZ = 0.0f;
         ShadeResult res;
         shade(ctx, r, PathState::start(SampleKey{{i % 64, i / 64}, 0, 0}), res);
         if (!res.child) continue;

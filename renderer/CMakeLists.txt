@@ -5,7 +5,7 @@ add_library(drt_renderer STATIC
   scene/scene.cpp scene/scene_json.cpp scene/scene_gltf.cpp scene/shapes.cpp scene/environment.cpp
   scene/json_objects.cpp scene/gltf_reader.cpp scene/gltf_materials.cpp scene/texture.cpp scene/camera.cpp
   trace/tracer.cpp
-  kernels/light.cpp kernels/material.cpp
+  kernels/light.cpp kernels/environment_light.cpp kernels/material.cpp
   integrator/camera_stage.cpp integrator/volume_stage.cpp
   integrator/packet/shade_stage.cpp integrator/packet/scheduler.cpp
   integrator/naive/naive_shade.cpp integrator/naive/recursion.cpp

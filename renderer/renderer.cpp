@@ -17,6 +17,7 @@
 #include "renderer/integrator/shading.h"
 #include "renderer/integrator/wave.h"
 #include "renderer/integrator/worker.h"
+#include "renderer/kernels/environment_light.h"
 #include "renderer/kernels/light.h"
 #include "renderer/kernels/material.h"
 #include "sampling/hash.h"
@@ -103,6 +104,11 @@ Renderer::Renderer(Scene scene, TraceWidth width, bool instrumented) : scene_(st
     for (const VolumeDesc& d : scene_.volumes)
         volumes_.emplace_back(d);
     if (scene_.hasSky) sky_ = std::make_unique<SkyModel>(scene_.sky);
+    // The environment as a light, unless the scene says it lights nothing or it is black.
+    if (scene_.environment.lights) {
+        environmentLight_ = std::make_unique<EnvironmentLight>(scene_.environment);
+        if (!(maxComponent(environmentLight_->integral()) > 0.0f)) environmentLight_.reset();
+    }
     // The lights for the march, brightest first (the first kMaxVisibilityLights cast shadows on it).
     glm::vec3 lo, hi;
     scene_.bounds(lo, hi);
@@ -209,7 +215,7 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
     if (f.marching && (rs.mode != RenderMode::Packet || tileMayMarch(volumes_, f.camera, x0, y0, x1, y1)))
         w.volume = &f.volumePass;
     if (sky_ && scene_.hasSky) w.aerial = sky_.get();
-    w.shadowQueue.resize(std::max<size_t>(1, scene_.lights.size()));
+    w.shadowQueue.resize(std::max<size_t>(1, f.lightSelection.choices()));
     TileFilm film(x0, y0, x1, y1, f.block, f.count, f.aovs != nullptr, buffers.pixels, buffers.sum);
     std::vector<glm::vec4> aovSlots;
     if (f.aovs) w.aov = &aovSlots;
@@ -254,7 +260,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                   makeSampler(rs.sampler, rs.spp, rs.tiling, rs.samplerSeed),
                   camera,
                   primaryOptions(scene_.camera, rs, filter),
-                  LightSelection(scene_, shutterDiameter_),
+                  LightSelection(scene_, shutterDiameter_, environmentLight_.get()),
                   records,
                   ShadeMaterialLanes(records),
                   rs.volumes && !volumes_.empty(),

@@ -24,6 +24,8 @@
 /// (film/). docs/architecture.md draws the stages.
 namespace drt {
 
+class EnvironmentLight;
+
 /// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
 /// packet scheduler or the naive per-ray twin, from the same sample values.
 class Renderer {
@@ -57,10 +59,11 @@ class Renderer {
     void renderTile(const Frame& frame, int tile, Totals& totals) const;
     Scene scene_;
     std::unique_ptr<Tracer> tracer_;
-    std::vector<Volume> volumes_;         // the scene's media, made once (noise fields)
-    std::unique_ptr<SkyModel> sky_;       // the analytic sky (aerial perspective of primary hits)
-    std::vector<MarchLight> marchLights_; // the lights as the volume march sees them
-    float shutterDiameter_ = 0.0f;        // of the posed scene over its shutter (light selection)
+    std::vector<Volume> volumes_;   // the scene's media, made once (noise fields)
+    std::unique_ptr<SkyModel> sky_; // the analytic sky (aerial perspective of primary hits)
+    std::unique_ptr<EnvironmentLight> environmentLight_; // null: the environment lights nothing
+    std::vector<MarchLight> marchLights_;                // the lights as the volume march sees them
+    float shutterDiameter_ = 0.0f; // of the posed scene over its shutter (light selection)
     double buildSeconds_ = 0.0;
 };
 

@@ -41,6 +41,31 @@ glm::vec2 invertUniformCone(glm::vec3 w, float versMax) {
     return {phi / (2.0f * kPi), versineOf(w) / versMax};
 }
 
+glm::vec3 sampleCosineHemisphere(glm::vec2 u) {
+    glm::vec2 d = sampleUniformDisk(u);
+    float z2 = 1.0f - d.x * d.x - d.y * d.y;
+    return {d.x, d.y, std::sqrt(z2 > 0.0f ? z2 : 0.0f)};
+}
+
+glm::vec2 invertCosineHemisphere(glm::vec3 w) {
+    return invertUniformDisk({w.x, w.y});
+}
+
+glm::vec3 sampleUniformSphere(glm::vec2 u) {
+    float s, c;
+    sinCos2Pi(u.x, s, c);
+    float z = 1.0f - 2.0f * u.y;
+    float r2 = 1.0f - z * z;
+    float r = std::sqrt(r2 > 0.0f ? r2 : 0.0f);
+    return {r * c, r * s, z};
+}
+
+glm::vec2 invertUniformSphere(glm::vec3 w) {
+    float phi = std::atan2(w.y, w.x);
+    if (phi < 0.0f) phi += 2.0f * kPi;
+    return {phi / (2.0f * kPi), 0.5f * (1.0f - std::clamp(w.z, -1.0f, 1.0f))};
+}
+
 bool refractDirection(glm::vec3 d, glm::vec3 n, float eta, glm::vec3& out) {
     float cosI = -glm::dot(n, d);
     float sin2T = eta * eta * std::max(0.0f, 1.0f - cosI * cosI);

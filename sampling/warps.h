@@ -66,6 +66,25 @@ float uniformConePdf(float vers, float versMax);
 /// Inverse of sampleUniformCone for a direction inside the cone.
 glm::vec2 invertUniformCone(glm::vec3 w, float versMax);
 
+/// Cosine-weighted directions on the hemisphere around +z (Malley's method: the uniform disc lifted
+/// onto the hemisphere); the diffuse lobe's own sampling.
+glm::vec3 sampleCosineHemisphere(glm::vec2 u);
+/// Solid-angle density of sampleCosineHemisphere: cos(theta) / pi above the plane, 0 below.
+inline float cosineHemispherePdf(float cosTheta) {
+    return cosTheta > 0.0f ? cosTheta * kInvPi : 0.0f;
+}
+/// Inverse of sampleCosineHemisphere for a direction on the upper hemisphere.
+glm::vec2 invertCosineHemisphere(glm::vec3 w);
+
+/// Uniform directions on the unit sphere: z = 1 - 2 u1, phi = 2 pi u0.
+glm::vec3 sampleUniformSphere(glm::vec2 u);
+/// Solid-angle density of sampleUniformSphere.
+inline float uniformSpherePdf() {
+    return 0.25f * kInvPi;
+}
+/// Inverse of sampleUniformSphere.
+glm::vec2 invertUniformSphere(glm::vec3 w);
+
 /// Orthonormal frame (u, v, w) around a unit vector w, built as in paper 3.3:
 /// u = w x e0, or w x e1 when w is nearly parallel to e0; v = w x u.
 struct Frame {

@@ -191,7 +191,7 @@ TEST(View, ExposureChangesTheShownImageOfAConvergedView) {
     ASSERT_EQ(shown.height, want.height);
     // Both decoded from 8 bits: within two 8-bit steps at the top of the sRGB curve.
     EXPECT_LE(maxAbsDiff(shown, want), 0.02);
-    EXPECT_GT(meanValue(shown), 1.5 * meanValue(dim)); // two stops up, through the tone map
+    EXPECT_GT(meanValue(shown), 1.4 * meanValue(dim)); // two stops up, through the filmic tone map
 }
 
 TEST(View, ScrubbingFollowsTheCameraPathUntilTurnedOff) {

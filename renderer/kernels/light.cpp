@@ -1,5 +1,7 @@
 #include "renderer/kernels/light.h"
 
+#include "renderer/kernels/environment_light.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -69,16 +71,43 @@ LightSelection::Entry entryOf(const Light& l, float pdf) {
     return e;
 }
 
+/// What a light gives a surface at `p` facing it, by luminance (no occlusion): a lamp's intensity
+/// over the squared distance (at least its area away), a distant light's irradiance.
+double irradianceAt(const Light& l, glm::dvec3 p) {
+    double lum = std::max(0.0, 0.2126 * l.intensity.x + 0.7152 * l.intensity.y + 0.0722 * l.intensity.z);
+    if (l.type == LightType::Distant) return lum;
+    glm::dvec3 d = glm::dvec3(l.center) - p;
+    return lum / std::max({glm::dot(d, d), double(l.area()), 1e-30});
+}
+
 } // namespace
 
-LightSelection::LightSelection(const Scene& scene) : LightSelection(scene, shutterDiameter(scene)) {}
+LightSelection::LightSelection(const Scene& scene, const EnvironmentLight* env)
+    : LightSelection(scene, shutterDiameter(scene), env) {}
 
-LightSelection::LightSelection(const Scene& scene, float diameter) {
+LightSelection::LightSelection(const Scene& scene, float diameter, const EnvironmentLight* env) {
     double total = 0;
     std::vector<double> power;
     for (const Light& l : scene.lights) {
         power.push_back(std::max(0.0, l.power(0.5 * double(diameter))));
         total += power.back();
+    }
+    // The environment is the last choice, its share by irradiance at the scene's centre against the
+    // lamps' (a scale-free comparison: by power, a wide ground's radius squared gave it most of the
+    // choices); the lamps share the rest by power.
+    if (env) {
+        glm::vec3 lo, hi;
+        scene.bounds(lo, hi);
+        glm::dvec3 centre = 0.5 * (glm::dvec3(lo) + glm::dvec3(hi));
+        double lamps = 0.0;
+        for (const Light& l : scene.lights)
+            lamps += irradianceAt(l, centre);
+        double sky = env->irradiance();
+        double share = sky + lamps > 0.0 && std::isfinite(sky + lamps) ? sky / (sky + lamps) : 1.0;
+        for (double& p : power)
+            p *= total > 0.0 ? (1.0 - share) / total : 0.0;
+        total = 1.0;
+        power.push_back(share);
     }
     double acc = 0;
     for (size_t i = 0; i < power.size(); ++i) {
@@ -86,6 +115,12 @@ LightSelection::LightSelection(const Scene& scene, float diameter) {
         double p = total > 0 && std::isfinite(total) ? power[i] / total : 1.0 / double(power.size());
         acc += p;
         cdf.push_back(i + 1 == power.size() ? 1.0f : float(acc));
+        if (i == scene.lights.size()) {
+            environment = env;
+            environmentChoice = uint32_t(i);
+            environmentPdf = float(p);
+            break;
+        }
         lights.push_back(entryOf(scene.lights[i], float(p)));
         rectsOnly = rectsOnly && lights.back().distant == 0.0f && lights.back().lambert > 0.0f;
     }

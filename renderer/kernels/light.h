@@ -12,6 +12,8 @@
 
 namespace drt {
 
+class EnvironmentLight;
+
 /// Lights chosen by power: the cumulative distribution over the scene's lights, and each light's
 /// parameters laid out for the packet loops. Rectangles, points and spots are sampled as
 /// rectangles (size 0: a point); a distant light is a cone of directions (its frame in u, v and
@@ -59,10 +61,18 @@ struct LightSelection {
     size_t stride = 0; // floats per column (the light count rounded up to kTabled)
     const float* column(int w) const { return columns.data() + size_t(w) * stride; }
     bool rectsOnly = true; // every light a rectangle (shading skips the distant and spot terms)
-    /// The scene's lights, with the diameter of the scene's bounds over the whole shutter (it sizes
-    /// distant lights; shutterDiameter when not given).
-    explicit LightSelection(const Scene& scene);
-    LightSelection(const Scene& scene, float diameter);
+    /// The environment when it lights the scene (null: it does not): the choice after the lamps,
+    /// `environmentChoice` = lights.size(), with probability environmentPdf.
+    const EnvironmentLight* environment = nullptr;
+    uint32_t environmentChoice = ~0u;
+    float environmentPdf = 0.0f;
+    /// Lights a choice can pick: the lamps and the environment.
+    size_t choices() const { return cdf.size(); }
+    /// The scene's lamps, and `environment` when given, with the diameter of the scene's bounds
+    /// over the whole shutter (it sizes distant lights and the environment's power;
+    /// shutterDiameter when not given).
+    explicit LightSelection(const Scene& scene, const EnvironmentLight* environment = nullptr);
+    LightSelection(const Scene& scene, float diameter, const EnvironmentLight* environment = nullptr);
     /// The light that u in [0,1) picks (inverting the cdf).
     uint32_t pick(float u) const {
         uint32_t i = 0;

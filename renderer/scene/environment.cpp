@@ -14,6 +14,7 @@ namespace drt {
 namespace {
 constexpr int kPrefilteredWidth = 128; // lat-long resolution after the box prefilter
 constexpr int kSkyWidth = 256;         // lat-long resolution of the analytic sky
+constexpr int kLightWidth = 2048;      // the widest map lighting samples
 } // namespace
 
 void loadEnvironmentMap(Environment& env, const std::string& baseDir) {
@@ -26,22 +27,31 @@ void loadEnvironmentMap(Environment& env, const std::string& baseDir) {
     if (!src.read(0, 0, true, OIIO::TypeDesc::FLOAT))
         throw Error(p.string(), "cannot read environment map: " + src.geterror());
     // Box-prefilter the lat-long map down to a small, blurry one: glossy and refracted lookups
-    // then need a single bilinear fetch.
-    int w = std::min(kPrefilteredWidth, src.spec().width);
-    int h = std::max(1, w / 2);
-    OIIO::ImageBuf small = OIIO::ImageBufAlgo::resize(src, "box", 0.0f, OIIO::ROI(0, w, 0, h, 0, 1, 0, 3));
-    if (small.has_error()) throw Error(p.string(), "cannot prefilter environment map: " + small.geterror());
-    env.map.assign(size_t(w) * size_t(h), glm::vec3(0.0f));
+    // then need a single bilinear fetch. Lighting keeps it at full resolution (box-reduced past
+    // kLightWidth).
     int nc = std::min(3, src.spec().nchannels);
-    std::vector<float> px(size_t(w) * size_t(h) * 3, 0.0f);
-    small.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, px.data());
-    for (size_t i = 0; i < env.map.size(); ++i) {
-        glm::vec3 c(px[3 * i], px[3 * i + (nc > 1 ? 1 : 0)], px[3 * i + (nc > 2 ? 2 : 0)]);
-        if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z)) c = glm::vec3(0.0f);
-        env.map[i] = glm::max(c, glm::vec3(0.0f));
-    }
-    env.mapWidth = w;
-    env.mapHeight = h;
+    auto reduced = [&](int w, std::vector<glm::vec3>& out) {
+        int h = std::max(1, w / 2);
+        OIIO::ImageBuf small =
+            w == src.spec().width && h == src.spec().height
+                ? src
+                : OIIO::ImageBufAlgo::resize(src, "box", 0.0f, OIIO::ROI(0, w, 0, h, 0, 1, 0, 3));
+        if (small.has_error())
+            throw Error(p.string(), "cannot prefilter environment map: " + small.geterror());
+        std::vector<float> px(size_t(w) * size_t(h) * 3, 0.0f);
+        small.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, px.data());
+        out.assign(size_t(w) * size_t(h), glm::vec3(0.0f));
+        for (size_t i = 0; i < out.size(); ++i) {
+            glm::vec3 c(px[3 * i], px[3 * i + (nc > 1 ? 1 : 0)], px[3 * i + (nc > 2 ? 2 : 0)]);
+            if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z)) c = glm::vec3(0.0f);
+            out[i] = glm::max(c, glm::vec3(0.0f));
+        }
+        return h;
+    };
+    env.mapWidth = std::min(kPrefilteredWidth, src.spec().width);
+    env.mapHeight = reduced(env.mapWidth, env.map);
+    env.lightWidth = std::min(kLightWidth, src.spec().width);
+    env.lightHeight = reduced(env.lightWidth, env.lightMap);
 }
 
 void applySky(Scene& scene) {
@@ -62,6 +72,9 @@ void applySky(Scene& scene) {
             glm::vec3 d(std::sin(phi) * std::sin(theta), std::cos(theta), -std::cos(phi) * std::sin(theta));
             env.map[size_t(j) * size_t(env.mapWidth) + size_t(i)] = sky.radiance(d);
         }
+    env.lightMap = env.map;
+    env.lightWidth = env.mapWidth;
+    env.lightHeight = env.mapHeight;
     if (!sky.sunUp()) return;
     Light sun;
     sun.type = LightType::Distant;

@@ -92,6 +92,9 @@ struct SpotRamp {
 constexpr float kLumensPerWatt = 683.0f;
 /// The angular diameter a glTF directional light gets (the sun's, 0.53 degrees; glTF has no field).
 constexpr float kGltfSunAngularDiameter = 0.00925f;
+/// A glTF file's environment: Blender's default world colour (linear 0.0509, which lights the
+/// scene in Cycles as here; glTF itself says nothing about the world).
+constexpr glm::vec3 kGltfWorldColor{0.050876f, 0.050876f, 0.050876f};
 
 /// Camera description. `aperture` is the lens diameter (0 = pinhole); rays focus on the plane at
 /// `focusDistance` along the view direction. Ray times cover [shutterOpen, shutterClose] in [0,1].
@@ -119,13 +122,18 @@ struct AnimationDesc {
     float shutter = 0.5f; // shutter open time as a fraction of the frame interval
 };
 
-/// Radiance arriving from outside the scene: a constant colour or a prefiltered lat-long map.
+/// Radiance arriving from outside the scene: a constant colour or a lat-long map. Rays that leave
+/// the scene see the prefiltered map; surfaces are lit by the full one (an environment light)
+/// unless `lights` is false.
 struct Environment {
     glm::vec3 color{0.0f};
     std::string mapPath; // empty: constant colour
     float intensity = 1.0f;
+    bool lights = true;              // "environment": {"lights"}: it lights surfaces
     int mapWidth = 0, mapHeight = 0; // prefiltered map, filled by loadEnvironmentMap()
     std::vector<glm::vec3> map;
+    int lightWidth = 0, lightHeight = 0; // the map at full resolution (at most 2048 wide): lighting's
+    std::vector<glm::vec3> lightMap;
 };
 
 /// Everything a render needs, independent of Embree.

@@ -136,7 +136,7 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
     else
         cam.shutterClose = 0.0f;
     if (!scene.lights.empty()) {
-        scene.environment.color = glm::vec3(0.15f, 0.17f, 0.2f);
+        scene.environment.color = kGltfWorldColor;
         return scene;
     }
     Light light;
@@ -148,7 +148,7 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
     light.intensity = glm::vec3(3.0f * r2);
     light.visible = false;
     scene.lights.push_back(light);
-    scene.environment.color = glm::vec3(0.15f, 0.17f, 0.2f);
+    scene.environment.color = kGltfWorldColor;
     return scene;
 }
 

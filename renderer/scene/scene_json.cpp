@@ -149,6 +149,7 @@ void readEnvironment(Node& root, Scene& scene) {
     scene.environment.color = e.vec3("color", scene.environment.color, 0.0f);
     scene.environment.mapPath = e.string("map", "");
     scene.environment.intensity = e.number("intensity", 1.0f, 0.0f, 1e6f);
+    scene.environment.lights = e.boolean("lights", true);
     if (e.has("sky")) {
         Node k = e.object("sky");
         scene.hasSky = true;

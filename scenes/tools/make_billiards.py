@@ -301,7 +301,7 @@ def main():
         "animation": {"frames": FRAMES, "fps": FPS, "shutter": 0.5},
         "camera": {"position": path[0]["position"], "target": path[0]["target"], "fov": 45, "aperture": 0.02,
                    "focus_distance": 3.3, "path": path},
-        "environment": {"color": [0.05, 0.05, 0.06]},
+        "environment": {"color": [0.05, 0.05, 0.06], "lights": False},  # a closed room: it lights nothing
         "materials": mats,
         "lights": [{"center": [0, 1.74, 0], "normal": [0, -1, 0], "size": [1.6, 0.5], "intensity": [14, 12.5, 10]},
                    {"center": [0, Y - 0.02, 2.0], "normal": [0, -1, 0], "size": 0.6, "intensity": [3, 3, 3]}],

@@ -3,6 +3,7 @@
 #include "renderer/integrator/dielectric.h"
 #include "renderer/integrator/shading.h"
 #include "renderer/kernels/bsdf.h"
+#include "renderer/kernels/environment_light.h"
 #include "renderer/kernels/fate.h"
 #include "renderer/kernels/light.h"
 #include "renderer/kernels/offset.h"
@@ -63,6 +64,22 @@ template <class F> LightLane lightLaneVariant(bool spec, bool gloss, bool rects,
     return gloss ? f(N{}, Y{}, N{}) : f(N{}, N{}, N{});
 }
 
+/// The lamp li's sample for one ray: the packet stage's variant for it (no highlight term without ks,
+/// no lobe without a glossy reflection, the rectangles' path when every light is one: the same
+/// values).
+LightLane lampLane(const LightSelection& L, uint32_t li, const LaneHit& h, glm::vec3 dir, const PathState& st,
+                   const Material& mat, const SurfaceColors& col, glm::vec2 su) {
+    bool spec = maxComponent(mat.specular) > 0.0f,
+         gloss = mat.glossExponent > 0.0f && maxComponent(col.reflect) > 0.0f;
+    return lightLaneVariant(spec, gloss, L.rectsOnly, [&](auto withSpec, auto withGloss, auto rects) {
+        return lightLane<decltype(withSpec)::value, decltype(withGloss)::value, decltype(rects)::value>(
+            h.p.x, h.p.y, h.p.z, h.off, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y,
+            dir.z, st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
+            mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, col.reflect.x, col.reflect.y,
+            col.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
+    });
+}
+
 } // namespace
 
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
@@ -93,20 +110,17 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     LightLane ll{};
     uint32_t li = 0;
     const LightSelection& L = ctx.lightSelection;
-    if (!L.lights.empty() && lightSampled(mat)) {
-        if (L.lights.size() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
+    if (L.choices() > 0 && lightSampled(mat)) {
+        if (L.choices() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
-        // The packet stage's variant for this ray: no highlight term without ks, no lobe without a
-        // glossy reflection, the rectangles' path when every light is one (the same values).
-        bool spec = maxComponent(mat.specular) > 0.0f,
-             gloss = mat.glossExponent > 0.0f && maxComponent(col.reflect) > 0.0f;
-        ll = lightLaneVariant(spec, gloss, L.rectsOnly, [&](auto withSpec, auto withGloss, auto rects) {
-            return lightLane<decltype(withSpec)::value, decltype(withGloss)::value, decltype(rects)::value>(
-                h.p.x, h.p.y, h.p.z, h.off, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y,
-                dir.z, st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z,
-                mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent, col.reflect.x,
-                col.reflect.y, col.reflect.z, mat.glossExponent, L.lights[li], su.x, su.y);
-        });
+        if (li == L.environmentChoice) {
+            ll = environmentLane(*L.environment, h.p.x, h.p.y, h.p.z, h.off, h.nf.x, h.nf.y, h.nf.z, h.ngf.x,
+                                 h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight, col.diffuse, mat.specular,
+                                 mat.phongExponent, col.reflect, L.environmentPdf, su.x, su.y,
+                                 L.environment->lobeFraction());
+        } else {
+            ll = lampLane(L, li, h, dir, st, mat, col, su);
+        }
     }
     GlossLane gl{};
     if (mat.reflects()) {

@@ -4,6 +4,7 @@
 
 #include "renderer/integrator/packet/simd.h"
 #include "renderer/integrator/shading.h"
+#include "renderer/kernels/environment_light.h"
 #include "renderer/kernels/light.h"
 
 /// The packet shade stage's direct lighting (paper 3.2): lightLane over a packet's lanes, each lit
@@ -113,6 +114,27 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     const LightSelection::Entry* entries = L.lights.data();
     auto own = [&](int i) -> const LightSelection::Entry& { return entries[lanes[i]]; };
     lightPass<Spec, Gloss, Rects>(in, n, ll, own);
+}
+
+/// Lane i's environment sample (environmentLane) into its shadow ray.
+inline void lightEnvironmentLane(const LightSelection& S, const LanesIn& in, int i, PacketShade& o) {
+    LightLane l =
+        environmentLane(*S.environment, in.px[i], in.py[i], in.pz[i], in.off[i], in.nx[i], in.ny[i], in.nz[i],
+                        in.gx[i], in.gy[i], in.gz[i], in.dx[i], in.dy[i], in.dz[i],
+                        {in.wR[i], in.wG[i], in.wB[i]}, {in.kdR[i], in.kdG[i], in.kdB[i]},
+                        {in.ksR[i], in.ksG[i], in.ksB[i]}, in.phongN[i], {in.rfR[i], in.rfG[i], in.rfB[i]},
+                        S.environmentPdf, in.lu[i], in.lv[i], S.environment->lobeFraction());
+    o.sox[i] = l.ox;
+    o.soy[i] = l.oy;
+    o.soz[i] = l.oz;
+    o.sdx[i] = l.dx;
+    o.sdy[i] = l.dy;
+    o.sdz[i] = l.dz;
+    o.stf[i] = l.tfar;
+    o.scr[i] = l.r;
+    o.scg[i] = l.g;
+    o.scb[i] = l.b;
+    o.shadow[i] = l.ok;
 }
 
 /// lightLanes in the variant that skips what no lane or light needs.

@@ -303,23 +303,42 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
 void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, const SampleLanes& keys,
                        const ShadeLanes& L, PacketShade& out) {
     const LightSelection& S = ctx.lightSelection;
-    if (L.lit == 0 || S.lights.empty()) return;
+    if (L.lit == 0 || S.choices() == 0) return;
     alignas(64) float lu[kPacketSize], lv[kPacketSize];
     alignas(64) uint32_t light[kPacketSize] = {};
     ctx.sampler.get2DLanes(keys, Dim::Light, lu, lv);
-    if (S.lights.size() > 1) {
+    if (S.choices() > 1) {
         float choice[kPacketSize];
         ctx.sampler.get1DLanes(keys, Dim::LightChoice, choice);
         pickLights(S, choice, n, light);
+    }
+    // The lanes that chose the environment (none without it): the lamps' pass takes them as the
+    // last lamp, then they are overwritten.
+    uint32_t envLanes = 0;
+    alignas(64) uint32_t lamp[kPacketSize] = {}; // (every lane: the lookups read 16)
+    const uint32_t* lampOf = light;
+    if (S.environment) {
+        uint32_t last = S.lights.empty() ? 0u : uint32_t(S.lights.size() - 1);
+        for (int i = 0; i < n; ++i) {
+            envLanes |= uint32_t(light[i] == S.environmentChoice) << i;
+            lamp[i] = light[i] < last ? light[i] : last;
+        }
+        lampOf = lamp;
     }
     const Ray16& ray = rh.ray;
     LanesIn in{L.px,     L.py,     L.pz,     L.off, L.nx,  L.ny,  L.nz,     L.gx,  L.gy,  L.gz,
                ray.dirX, ray.dirY, ray.dirZ, L.wR,  L.wG,  L.wB,  L.kdR,    L.kdG, L.kdB, L.ksR,
                L.ksG,    L.ksB,    L.phongN, L.rfR, L.rfG, L.rfB, L.glossN, lu,    lv};
-    if (S.rectsOnly)
-        lightLanesOf<true>(L.anySpec, L.anyGloss, S, light, n, in, out);
-    else
-        lightLanesOf<false>(L.anySpec, L.anyGloss, S, light, n, in, out);
+    const uint32_t all = (1u << n) - 1u; // (n <= 16)
+    if (S.lights.empty() || envLanes == all) {
+        // (no lamp lane: shadow stays 0 but on the environment's lanes)
+    } else if (S.rectsOnly) {
+        lightLanesOf<true>(L.anySpec, L.anyGloss, S, lampOf, n, in, out);
+    } else {
+        lightLanesOf<false>(L.anySpec, L.anyGloss, S, lampOf, n, in, out);
+    }
+    for (uint32_t m = envLanes; m; m &= m - 1)
+        lightEnvironmentLane(S, in, __builtin_ctz(m), out);
     for (int i = 0; i < n; ++i) {
         out.shadow[i] &= int32_t(L.surface[i] == 1);
         out.shadowLight[i] = light[i];

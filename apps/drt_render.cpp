@@ -307,13 +307,15 @@ int renderOne(const Options& o, drt::Scene scene) {
     for (const std::string& out : o.outputs)
         drt::writeImage(img, out, display);
     double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
-    std::printf("%s: build %.3f s, render %.3f s, %.2f Mrays/s (%llu rays: %llu primary, %llu shadow, %llu "
-                "reflection, "
-                "%llu refraction)\n",
-                o.outputs.front().c_str(), renderer.buildSeconds(), stats.renderSeconds, mrays,
-                (unsigned long long)stats.totalRays(), (unsigned long long)stats.rays[0],
-                (unsigned long long)stats.rays[1], (unsigned long long)stats.rays[2],
-                (unsigned long long)stats.rays[3]);
+    // The rays of every type (diffuse only when the render takes diffuse bounces).
+    std::string perType;
+    for (int t = 0; t < drt::kRayTypeCount; ++t)
+        if (t < int(drt::RayType::Diffuse) || stats.rays[size_t(t)] > 0)
+            perType += (t ? ", " : "") + std::to_string(stats.rays[size_t(t)]) + " " +
+                       drt::rayTypeName(drt::RayType(t));
+    std::printf("%s: build %.3f s, render %.3f s, %.2f Mrays/s (%llu rays: %s)\n", o.outputs.front().c_str(),
+                renderer.buildSeconds(), stats.renderSeconds, mrays, (unsigned long long)stats.totalRays(),
+                perType.c_str());
     if (!o.report.empty()) {
         nlohmann::json j = drt::makeReport(renderer, o.render, stats);
         drt::writeTextAtomically(o.report, j.dump(2) + "\n");

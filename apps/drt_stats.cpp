@@ -108,7 +108,7 @@ import matplotlib.pyplot as plt
 rows = list(csv.DictReader(open(sys.argv[1])))
 sweep = rows[0]["sweep"]
 fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-for ray in ["primary", "shadow", "reflection", "refraction"]:
+for ray in ["primary", "shadow", "reflection", "refraction", "diffuse"]:
     pts = {}
     for r in rows:
         if r["ray_type"] != ray or float(r["rays"]) == 0:

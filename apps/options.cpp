@@ -114,6 +114,11 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
                     "POWER OF TWO"));
     app.add_option("--max-depth", rs.maxDepth, "Reflection/refraction bounces (default 5)")
         ->check(CLI::Range(0, 64));
+    app.add_option("--diffuse-bounces", rs.diffuseBounces,
+                   "Diffuse interreflection bounces (default: the scene's \"render\": {\"diffuse_bounces\"}, "
+                   "0 for JSON "
+                   "scenes, 4 for glTF files)")
+        ->check(CLI::Range(0, kMaxDiffuseBounces));
     app.add_option(
            "--roulette", rs.rouletteWeight,
            "Reflection rays with throughput below this go through Russian roulette (0 = off; default 0.1)")

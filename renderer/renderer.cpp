@@ -43,6 +43,8 @@ void checkSettings(const RenderSettings& rs) {
         throw Error("render", "tile share must satisfy 0 <= offset < stride");
     if (rs.timingStride < 1 || rs.timingStride > 256 || (rs.timingStride & (rs.timingStride - 1)) != 0)
         throw Error("render", "timing stride must be a power of two from 1 to 256");
+    if (rs.diffuseBounces > kMaxDiffuseBounces)
+        throw Error("render", "diffuse bounces must be at most " + std::to_string(kMaxDiffuseBounces));
 }
 
 } // namespace
@@ -51,9 +53,10 @@ void checkSettings(const RenderSettings& rs) {
 /// shading reads, the volume pass, and where the pixels go.
 struct Renderer::Frame {
     const RenderSettings& rs;
-    int count;      // samples this render takes of each pixel
-    uint32_t first; // the first of them, of the spp its sampler is made for
-    int block;      // pixel blocks that make 16-sample primary packets: 4x4 at 1 spp, 2x2 at 4, 1 at 16
+    ShadingSettings shadingSettings; // rs's, the scene's diffuse bounces where rs leaves them to it
+    int count;                       // samples this render takes of each pixel
+    uint32_t first;                  // the first of them, of the spp its sampler is made for
+    int block; // pixel blocks that make 16-sample primary packets: 4x4 at 1 spp, 2x2 at 4, 1 at 16
     int tilesX;
     std::unique_ptr<Sampler> sampler;
     const Camera& camera;
@@ -196,8 +199,9 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
         q.clear();
     for (auto& q : buffers.shadowQueue)
         q.clear();
-    ShadingContext shading{
-        scene_, *f.sampler, rs, f.lightSelection, f.pixelSpread, f.shadeRecords.data(), &f.shadeLanes};
+    ShadingContext shading{scene_,           *f.sampler,    f.shadingSettings,
+                           f.lightSelection, f.pixelSpread, f.shadeRecords.data(),
+                           &f.shadeLanes};
     Worker w{*tracer_,
              shading,
              {},
@@ -252,7 +256,10 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
     const std::vector<ShadeMaterial> records = shadeMaterials(scene_.materials);
     const Camera camera(scene_.camera, rs.width, rs.height);
     const Filter filter(rs.filter.value_or(scene_.filter));
+    ShadingSettings shadingSettings = rs;
+    if (shadingSettings.diffuseBounces < 0) shadingSettings.diffuseBounces = scene_.diffuseBounces;
     const Frame f{rs,
+                  shadingSettings,
                   count,
                   uint32_t(rs.firstSample),
                   count == 1 ? 4 : (count <= 4 ? 2 : 1),

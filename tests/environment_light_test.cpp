@@ -291,3 +291,41 @@ TEST(EnvironmentLight, ShareOfLightChoiceDoesNotGrowWithTheGround) {
     EXPECT_LT(small, 0.95f);
     EXPECT_FLOAT_EQ(small, huge);
 }
+
+TEST(EnvironmentLight, ClearSkyLightsTheShadowOfAWall) {
+    // A wall's shadow on the ground under the Preetham sky and its sun: the sky's share, not black
+    // (before the sky was a light: 0.0008 of the sunlit ground; a clear sky gives 10-25%).
+    Scene s;
+    Material g;
+    g.diffuse = glm::vec3(0.5f);
+    s.materials.push_back(g);
+    s.meshes.push_back(makeQuad({-50, 0, -50}, {-50, 0, 50}, {50, 0, 50}, {50, 0, -50}));
+    s.meshes.push_back(makeBox({-4, 0, 0}, {4, 4, 0.5f}));
+    s.hasSky = true;
+    s.sky.sunDirection = glm::vec3(0.0f, 0.6f, 1.0f); // the shadow falls toward -z
+    applySky(s);
+    s.camera.position = {0, 30, 0.01f};
+    s.camera.target = {0, 0, 0};
+    s.camera.up = {0, 0, -1}; // -z up in the image
+    s.camera.fovY = 30.0f;
+    s.camera.shutterClose = 0.0f;
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 64;
+    rs.spp = 64;
+    Image img = r.render(rs);
+    auto luminance = [&](int x0, int y0) {
+        double sum = 0;
+        for (int y = y0; y < y0 + 4; ++y)
+            for (int x = x0; x < x0 + 4; ++x) {
+                glm::vec3 c = img.at(x, y);
+                sum += 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+            }
+        return sum / 16;
+    };
+    double shadow = luminance(30, 20), lit = luminance(30, 50);
+    EXPECT_GT(shadow / lit, 0.1);
+    EXPECT_LT(shadow / lit, 0.35);
+    glm::vec3 c = img.at(31, 21);
+    EXPECT_GT(c.z, c.x) << "sky light is blue";
+}

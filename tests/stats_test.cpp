@@ -58,7 +58,7 @@ double at(const std::vector<Row>& rows, double value, const std::string& ray, co
 
 TEST(Stats, ApertureSweepHasSaneColumnsAndGrowsPrimaryTests) {
     auto rows = stats("--sweep aperture --values 0,0.16 --threads 2", "aperture2");
-    ASSERT_EQ(rows.size(), 8u); // 2 values x 4 ray types
+    ASSERT_EQ(rows.size(), 10u); // 2 values x 5 ray types (primary, shadow, reflection, refraction, diffuse)
     for (const Row& r : rows) {
         if (std::stod(r.at("rays")) == 0) continue;
         EXPECT_GT(std::stod(r.at("triangle_tests_per_ray")), 0.0) << r.at("ray_type");
@@ -89,7 +89,7 @@ TEST(Stats, LightSizeSweepGrowsShadowTests) {
 
 TEST(Stats, WhittedAgainstDrtGivesBothRows) {
     auto rows = stats("--sweep whitted", "whitted");
-    ASSERT_EQ(rows.size(), 8u);
+    ASSERT_EQ(rows.size(), 10u); // 2 settings x 5 ray types
     EXPECT_GT(at(rows, 0, "primary", "triangle_tests_per_ray"), 0.0);
     EXPECT_GT(at(rows, 1, "primary", "triangle_tests_per_ray"), 0.0);
 }

@@ -16,7 +16,14 @@ struct ShadingSettings {
     /// traced with probability w / this and then carries this throughput (unbiased ray-tree pruning,
     /// after Hall and Greenberg's adaptive tree depth). 0: every reflection ray is traced.
     float rouletteWeight = 0.1f;
+    /// Diffuse interreflection: bounces of cosine-weighted diffuse rays a path may take (0: the
+    /// paper's DRT, light only from the lamps and the environment). -1: the scene's
+    /// ("render": {"diffuse_bounces"}); the renderer resolves it before shading.
+    int diffuseBounces = -1;
 };
+
+/// The deepest a path goes (bounces of every kind: the sample key's bounce and PathState's depth).
+constexpr int kMaxPathDepth = 250;
 
 /// What a path carries from hit to hit: its throughput, its sample key and bounce counts.
 /// Trivially constructible (packets hold arrays of them); start() makes a camera ray's state.
@@ -25,6 +32,8 @@ struct PathState {
     SampleKey key;
     uint8_t depth;       // bounces so far (also the sample key's bounce)
     uint8_t refractions; // refractions so far
+    uint8_t diffuse;     // diffuse bounces so far
+    uint8_t viaDiffuse;  // 1: a diffuse bounce's ray (the lamps and environment it finds were light-sampled)
     float lobePdf;       // solid-angle pdf of the glossy lobe that chose this ray (0: none; for MIS)
 
     static PathState start(const SampleKey& key) {
@@ -36,7 +45,7 @@ struct PathState {
     void restart(const SampleKey& k) {
         weight = glm::vec3(1.0f);
         key = k;
-        depth = refractions = 0;
+        depth = refractions = diffuse = viaDiffuse = 0;
         lobePdf = 0.0f;
     }
 };
@@ -66,6 +75,14 @@ inline void setChildState(PathState& c, const PathState& st, glm::vec3 weight, f
     c.depth = uint8_t(st.depth + 1);
     c.key.bounce = st.depth + 1u;
     c.lobePdf = lobePdf;
+    c.viaDiffuse = 0;
+}
+
+/// setChildState for a diffuse bounce's ray: one diffuse bounce more, no lobe for MIS.
+inline void setDiffuseChildState(PathState& c, const PathState& st, glm::vec3 weight) {
+    setChildState(c, st, weight, 0.0f);
+    c.diffuse = uint8_t(st.diffuse + 1);
+    c.viaDiffuse = 1;
 }
 
 } // namespace drt

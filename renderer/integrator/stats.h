@@ -25,9 +25,17 @@ struct RenderStats {
     uint64_t volumeSteps = 0;      // density lookups of those marches
     double volumeSeconds = 0.0;    // thread-seconds marching (packet mode; with its shadow packets)
     bool timed = false;            // traceSeconds were measured
-    uint64_t totalRays() const { return rays[0] + rays[1] + rays[2] + rays[3]; }
+    uint64_t totalRays() const {
+        uint64_t n = 0;
+        for (uint64_t r : rays)
+            n += r;
+        return n;
+    }
     double embreeSeconds() const {
-        return traceSeconds[0] + traceSeconds[1] + traceSeconds[2] + traceSeconds[3];
+        double s = 0.0;
+        for (double t : traceSeconds)
+            s += t;
+        return s;
     }
 };
 

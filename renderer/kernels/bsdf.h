@@ -95,4 +95,39 @@ __attribute__((always_inline)) inline GlossLane glossLane(float nx, float ny, fl
     return o;
 }
 
+/// A lane's diffuse bounce (diffuse interreflection): a cosine-weighted direction about the shading
+/// normal and its throughput, the diffuse albedo less what reflection takes (f cos / pdf of the
+/// diffuse term of surfaceBrdf); directions below the geometric surface are dropped.
+struct DiffuseLane {
+    float x, y, z, r, g, b;
+    int32_t ok;
+};
+
+__attribute__((always_inline)) inline DiffuseLane diffuseLane(float nx, float ny, float nz, float gx,
+                                                              float gy, float gz, float dx, float dy,
+                                                              float dz, float wR, float wG, float wB,
+                                                              float kdR, float kdG, float kdB, float rfR,
+                                                              float rfG, float rfB, float su, float sv) {
+    glm::vec3 w = Frame::aroundDirection({nx, ny, nz}).toWorld(sampleCosineHemisphere({su, sv}));
+    bool reflects = (rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f);
+    float cosO = -(nx * dx + ny * dy + nz * dz);
+    DiffuseLane o;
+    o.x = w.x, o.y = w.y, o.z = w.z;
+    o.r = wR * kdR * (reflects ? 1.0f - schlick(cosO, rfR) : 1.0f);
+    o.g = wG * kdG * (reflects ? 1.0f - schlick(cosO, rfG) : 1.0f);
+    o.b = wB * kdB * (reflects ? 1.0f - schlick(cosO, rfB) : 1.0f);
+    int32_t above = int32_t(w.x * gx + w.y * gy + w.z * gz > 0.0f);
+    o.ok = above & int32_t((o.r >= kMinWeight) | (o.g >= kMinWeight) | (o.b >= kMinWeight));
+    return o;
+}
+
+/// Probability that a lane with both a diffuse bounce (throughput d) and a glossy reflection
+/// (throughput g) follows the diffuse one: by their luminances (1 without a reflection, 0 without
+/// a bounce); the chosen ray's throughput is divided by it.
+inline float diffuseChoice(glm::vec3 d, glm::vec3 g) {
+    float ld = 0.2126f * d.x + 0.7152f * d.y + 0.0722f * d.z,
+          lg = 0.2126f * g.x + 0.7152f * g.y + 0.0722f * g.z;
+    return ld + lg > 0.0f ? ld / (ld + lg) : 0.0f;
+}
+
 } // namespace drt

@@ -95,6 +95,11 @@ constexpr float kGltfSunAngularDiameter = 0.00925f;
 /// A glTF file's environment: Blender's default world colour (linear 0.0509, which lights the
 /// scene in Cycles as here; glTF itself says nothing about the world).
 constexpr glm::vec3 kGltfWorldColor{0.050876f, 0.050876f, 0.050876f};
+/// A glTF file's diffuse bounces: Cycles' default (Light Paths, Max Bounces, Diffuse 4), so that a
+/// Blender export is lit as Cycles lights it.
+constexpr int kGltfDiffuseBounces = 4;
+/// The most diffuse bounces a render may ask for.
+constexpr int kMaxDiffuseBounces = 64;
 
 /// Camera description. `aperture` is the lens diameter (0 = pinhole); rays focus on the plane at
 /// `focusDistance` along the view direction. Ray times cover [shutterOpen, shutterClose] in [0,1].
@@ -153,6 +158,7 @@ struct Scene {
     int skySunLight = -1;                // the light applySky added for the sun (-1: none)
     float frame = 0.0f;                  // the frame setFrame posed (volumes drift with its time)
     FilterKind filter = FilterKind::Box; // "render": {"filter"} (a render's settings may replace it)
+    int diffuseBounces = 0;              // "render": {"diffuse_bounces"} (glTF files: kGltfDiffuseBounces)
 
     /// Seconds into the animation at the middle of the current frame's shutter (volume motion).
     float seconds() const { return (frame + 0.5f * animation.shutter) / animation.fps; }

@@ -137,6 +137,7 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
         cam.shutterClose = 0.0f;
     if (!scene.lights.empty()) {
         scene.environment.color = kGltfWorldColor;
+        scene.diffuseBounces = kGltfDiffuseBounces;
         return scene;
     }
     Light light;
@@ -149,6 +150,7 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
     light.visible = false;
     scene.lights.push_back(light);
     scene.environment.color = kGltfWorldColor;
+    scene.diffuseBounces = kGltfDiffuseBounces;
     return scene;
 }
 

@@ -131,6 +131,7 @@ void readRender(Node& root, Scene& scene) {
     if (!known)
         r.failKey("filter", "expected \"box\", \"gaussian\", \"mitchell\" or \"blackman-harris\", got \"" +
                                 filter + "\"");
+    scene.diffuseBounces = r.integer("diffuse_bounces", scene.diffuseBounces, 0, kMaxDiffuseBounces);
     r.done();
 }
 

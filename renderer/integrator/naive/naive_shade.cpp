@@ -80,6 +80,39 @@ LightLane lampLane(const LightSelection& L, uint32_t li, const LaneHit& h, glm::
     });
 }
 
+/// The probability that this hit follows a diffuse bounce (dl: the bounce) rather than its reflection
+/// (the packet stage's chooseDiffuseBounces for one ray).
+float diffuseProbability(const ShadingContext& ctx, const LaneHit& h, glm::vec3 dir, const PathState& st,
+                         const SurfaceColors& col, glm::vec2 sg, DiffuseLane& dl) {
+    dl = diffuseLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x,
+                     st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y, col.diffuse.z, col.reflect.x,
+                     col.reflect.y, col.reflect.z, sg.x, sg.y);
+    if (!dl.ok || int(st.diffuse) >= ctx.settings.diffuseBounces) return 0.0f;
+    float cosO = -glm::dot(h.nf, dir);
+    bool reflects = maxComponent(col.reflect) > 0.0f;
+    glm::vec3 g = reflects ? st.weight * glm::vec3(schlick(cosO, col.reflect.x), schlick(cosO, col.reflect.y),
+                                                   schlick(cosO, col.reflect.z))
+                           : glm::vec3(0.0f);
+    return diffuseChoice({dl.r, dl.g, dl.b}, g);
+}
+
+/// The diffuse bounce's ray, its throughput divided by the probability of choosing it (Russian
+/// roulette on a weak one, as for reflections).
+void bounceDiffuse(const ShadingContext& ctx, const LaneHit& h, const PathState& st, const DiffuseLane& dl,
+                   float k, ShadeResult& o) {
+    glm::vec3 w = glm::vec3(dl.r, dl.g, dl.b) * k;
+    const ShadingSettings& rs = ctx.settings;
+    float roulette =
+        throughput(w.x, w.y, w.z) < rs.rouletteWeight ? ctx.sampler.get1D(st.key, Dim::Roulette) : 0.0f;
+    FateLane f = fateLane(1, st.depth, kMaxPathDepth, rs.rouletteWeight, w.x, w.y, w.z, roulette);
+    if (!f.traced) return;
+    o.child = true;
+    o.childType = RayType::Diffuse;
+    o.childOrg = h.p + h.ngf * h.off;
+    o.childDir = {dl.x, dl.y, dl.z};
+    setDiffuseChildState(o.childState, st, {f.r, f.g, f.b});
+}
+
 } // namespace
 
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
@@ -89,8 +122,9 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     out.shadow = false;
     out.child = false;
     const Scene& scene = ctx.scene;
-    if (r.geomID == kInvalidId) {
-        out.radiance = st.weight * environmentRadiance(scene.environment, dir);
+    if (r.geomID == kInvalidId) { // (a diffuse bounce's miss: the environment light sampled it)
+        out.radiance =
+            st.viaDiffuse ? glm::vec3(0.0f) : st.weight * environmentRadiance(scene.environment, dir);
         return;
     }
     LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.primID, r.u, r.v,
@@ -100,7 +134,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     SurfaceColors col = mat.textured()
                             ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v, t)
                             : SurfaceColors{mat.diffuse, mat.reflect, mat.emission};
-    if (h.front && maxComponent(col.emission) > 0.0f)
+    if (h.front && maxComponent(col.emission) > 0.0f && !(st.viaDiffuse && mesh.light >= 0))
         out.radiance +=
             st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);
     if (mat.dielectric)
@@ -122,17 +156,28 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
             ll = lampLane(L, li, h, dir, st, mat, col, su);
         }
     }
+    // A diffuse bounce where the path may take one more (the Gloss dimension's values: a lane
+    // follows either it or its reflection).
+    const bool bounces = ctx.settings.diffuseBounces > 0 && lightSampled(mat);
+    glm::vec2 sg = (mat.reflects() && mat.glossExponent > 0.0f) || bounces
+                       ? ctx.sampler.get2D(st.key, Dim::Gloss)
+                       : glm::vec2(0.0f);
+    DiffuseLane dl{};
+    float p = bounces ? diffuseProbability(ctx, h, dir, st, col, sg, dl) : 0.0f;
+    bool diffuse = p > 0.0f && (p >= 1.0f || ctx.sampler.get1D(st.key, Dim::Split) < p);
+    float scale = diffuse ? 0.0f : (p > 0.0f ? 1.0f / (1.0f - p) : 1.0f);
     GlossLane gl{};
     if (mat.reflects()) {
-        glm::vec2 sg = mat.glossExponent > 0.0f ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f);
         gl = glossLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x,
                        st.weight.y, st.weight.z, col.reflect.x, col.reflect.y, col.reflect.z,
                        mat.glossExponent, sg.x, sg.y);
+        if (bounces) gl.r *= scale, gl.g *= scale, gl.b *= scale, gl.ok &= int32_t(scale > 0.0f);
     }
     float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
                          ? ctx.sampler.get1D(st.key, Dim::Roulette)
                          : 0.0f;
     finishLane(ctx, h, st, li, ll, gl, roulette, out);
+    if (diffuse) bounceDiffuse(ctx, h, st, dl, 1.0f / p, out);
 }
 
 } // namespace drt

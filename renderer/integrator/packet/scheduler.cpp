@@ -136,6 +136,7 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     shadePacket(shading, rh, states, n, res, cameraKeys);
     queue[size_t(RayType::Reflection)].makeRoom(size_t(n));
     queue[size_t(RayType::Refraction)].makeRoom(size_t(n));
+    queue[size_t(RayType::Diffuse)].makeRoom(size_t(n));
     // Camera packets' samples are consecutive slots (tracePacketWave): one run; others scatter.
     if (type == RayType::Primary) {
         assert(slots[n - 1] == slots[0] + n - 1);
@@ -145,11 +146,12 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     }
     // The lanes with a shadow ray and with a child as bit masks (vectorised), queued by light and
     // by type in lane order.
-    uint32_t shadows = 0, reflections = 0, refractions = 0;
+    uint32_t shadows = 0, reflections = 0, refractions = 0, diffuse = 0;
     for (int i = 0; i < n; ++i) {
         shadows |= uint32_t(res.shadow[i] != 0) << i;
         reflections |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Reflection)) << i;
         refractions |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Refraction)) << i;
+        diffuse |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Diffuse)) << i;
     }
     const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy, res.soz,     res.sdx,
                                                        res.sdy, res.sdz, rh.ray.time, res.stf,
@@ -168,8 +170,9 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     }
     const float* childFields[ChildQueue::kFields] = {res.cox, res.coy, res.coz,    res.cdx,
                                                      res.cdy, res.cdz, rh.ray.time};
-    for (RayType t : {RayType::Reflection, RayType::Refraction}) {
-        uint32_t lanes = t == RayType::Reflection ? reflections : refractions;
+    for (RayType t : kChildTypes) {
+        uint32_t lanes =
+            t == RayType::Reflection ? reflections : (t == RayType::Refraction ? refractions : diffuse);
         if (!lanes) continue;
         ChildQueue& q = queue[size_t(t)];
         size_t j = q.append(lanes, childFields, slots);
@@ -225,13 +228,13 @@ void Worker::drain() {
         for (auto& q : shadowQueue)
             while (q.size() >= size_t(kPacketSize))
                 flushShadows(q), full = true;
-        for (RayType t : {RayType::Reflection, RayType::Refraction})
+        for (RayType t : kChildTypes)
             while (queue[size_t(t)].size() >= size_t(kPacketSize))
                 flushRays(t), full = true;
         if (full) continue;
         for (auto& q : shadowQueue)
             if (!q.empty()) flushShadows(q), any = true;
-        for (RayType t : {RayType::Reflection, RayType::Refraction})
+        for (RayType t : kChildTypes)
             if (!queue[size_t(t)].empty()) flushRays(t), any = true;
         if (!any) return;
     }

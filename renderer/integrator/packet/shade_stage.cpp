@@ -80,8 +80,11 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
             L.mats[i] = nullptr;
             L.matId[i] = missId;
             snx[i] = sny[i] = snz[i] = 0.0f;
-            glm::vec3 e = st[i].weight *
-                          environmentRadiance(scene.environment, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
+            // (a diffuse bounce's miss: the environment light sampled it at the bounce)
+            glm::vec3 e = st[i].viaDiffuse
+                              ? glm::vec3(0.0f)
+                              : st[i].weight * environmentRadiance(scene.environment,
+                                                                   {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
             out.r[i] = e.x;
             out.g[i] = e.y;
             out.b[i] = e.z;
@@ -183,7 +186,9 @@ void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const Pat
         SurfaceColors col = m->textured() ? texturedColors(scene, ctx.pixelSpread, mesh, *m, rh.hit.primID[i],
                                                            rh.hit.u[i], rh.hit.v[i], ray.tfar[i])
                                           : SurfaceColors{m->diffuse, m->reflect, m->emission};
-        if (L.front[i] && maxComponent(col.emission) > 0.0f) {
+        // (a lamp a diffuse bounce finds: light-sampled at the bounce)
+        bool sampled = st[i].viaDiffuse && mesh.light >= 0;
+        if (L.front[i] && maxComponent(col.emission) > 0.0f && !sampled) {
             glm::vec3 e = st[i].weight * col.emission *
                           emitterWeight(ctx.lightSelection, mesh.light, st[i].lobePdf,
                                         {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i]);
@@ -350,7 +355,7 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
 /// reflection, or ended by Russian roulette), the traced and environment lanes from bit masks.
 void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,
                          const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
-                         PacketShade& out) {
+                         const float* scale, PacketShade& out) {
     const ShadingSettings& rs = ctx.settings;
     // The lobe samples, and whether some plain surface lane's reflection is weak enough for Russian
     // roulette (a reduction in the same loop).
@@ -365,6 +370,10 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
         glX[i] = l.x;
         glY[i] = l.y;
         glZ[i] = l.z;
+        if (scale) { // the reflection's share of a lane that chose between it and a diffuse bounce
+            l.r *= scale[i], l.g *= scale[i], l.b *= scale[i];
+            l.ok &= int32_t(scale[i] > 0.0f);
+        }
         glR[i] = l.r;
         glG[i] = l.g;
         glB[i] = l.b;
@@ -427,6 +436,77 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
     }
 }
 
+/// The lanes' diffuse bounces (diffuse interreflection): which plain surface lanes bounce, their
+/// rays' directions and throughputs, and the reflections' scale (a lane with both follows one of
+/// them, by diffuseChoice on Dim::Split; the other is dropped, the chosen one divided by its
+/// probability).
+struct DiffuseBounces {
+    alignas(64) float x[kPacketSize], y[kPacketSize], z[kPacketSize];
+    alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
+    alignas(64) float reflectScale[kPacketSize];
+    uint32_t lanes = 0;
+};
+
+void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,
+                          const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
+                          DiffuseBounces& d) {
+    const int limit = ctx.settings.diffuseBounces;
+    alignas(64) float p[kPacketSize];
+    bool split = false;
+    for (int i = 0; i < n; ++i) {
+        DiffuseLane l = diffuseLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i],
+                                    ray.dirY[i], ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.kdR[i], L.kdG[i],
+                                    L.kdB[i], L.rfR[i], L.rfG[i], L.rfB[i], gu[i], gv[i]);
+        bool can = L.surface[i] == 1 && l.ok && int(st[i].diffuse) < limit;
+        float cosO = -(L.nx[i] * ray.dirX[i] + L.ny[i] * ray.dirY[i] + L.nz[i] * ray.dirZ[i]);
+        bool reflects = (L.rfR[i] > 0.0f) | (L.rfG[i] > 0.0f) | (L.rfB[i] > 0.0f);
+        glm::vec3 g = reflects
+                          ? glm::vec3(L.wR[i] * schlick(cosO, L.rfR[i]), L.wG[i] * schlick(cosO, L.rfG[i]),
+                                      L.wB[i] * schlick(cosO, L.rfB[i]))
+                          : glm::vec3(0.0f);
+        p[i] = can ? diffuseChoice({l.r, l.g, l.b}, g) : 0.0f;
+        split |= (p[i] > 0.0f) & (p[i] < 1.0f);
+        d.x[i] = l.x, d.y[i] = l.y, d.z[i] = l.z;
+        d.r[i] = l.r, d.g[i] = l.g, d.b[i] = l.b;
+    }
+    alignas(64) float u[kPacketSize] = {};
+    if (split) ctx.sampler.get1DLanes(keys, Dim::Split, u);
+    for (int i = 0; i < n; ++i) {
+        bool diffuse = p[i] > 0.0f && u[i] < p[i];
+        d.lanes |= uint32_t(diffuse) << i;
+        float k = diffuse ? 1.0f / p[i] : 1.0f;
+        d.r[i] *= k, d.g[i] *= k, d.b[i] *= k;
+        d.reflectScale[i] = diffuse ? 0.0f : (p[i] > 0.0f ? 1.0f / (1.0f - p[i]) : 1.0f);
+    }
+}
+
+/// The chosen diffuse bounces' rays (Russian roulette on weak ones, as for reflections), lane by lane.
+void bounceDiffuseLanes(const ShadingContext& ctx, const PathState* st, int n, const SampleLanes& keys,
+                        const ShadeLanes& L, const DiffuseBounces& d, PacketShade& out) {
+    const ShadingSettings& rs = ctx.settings;
+    alignas(64) float roulette[kPacketSize] = {};
+    bool weak = false;
+    for (uint32_t m = d.lanes; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        weak |= throughput(d.r[i], d.g[i], d.b[i]) < rs.rouletteWeight;
+    }
+    if (weak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
+    (void)n;
+    for (uint32_t m = d.lanes; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        FateLane f =
+            fateLane(1, L.depth[i], kMaxPathDepth, rs.rouletteWeight, d.r[i], d.g[i], d.b[i], roulette[i]);
+        if (!f.traced) continue;
+        out.child[i] = 1;
+        out.childType[i] = RayType::Diffuse;
+        out.cox[i] = L.px[i] + L.gx[i] * L.off[i];
+        out.coy[i] = L.py[i] + L.gy[i] * L.off[i];
+        out.coz[i] = L.pz[i] + L.gz[i] * L.off[i];
+        out.cdx[i] = d.x[i], out.cdy[i] = d.y[i], out.cdz[i] = d.z[i];
+        setDiffuseChildState(out.childState[i], st[i], {f.r, f.g, f.b});
+    }
+}
+
 } // namespace
 
 void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out,
@@ -444,15 +524,21 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     assert(keys.count == n);
     if (L.dielectric > 0) shadeDielectricLanes(ctx, rh, st, n, keys, L, out);
     if (L.lit + L.reflective == 0) return;
+    const bool bounces = ctx.settings.diffuseBounces > 0 && L.lit > 0;
     alignas(64) float gu[kPacketSize], gv[kPacketSize];
-    if (L.glossy > 0) {
+    if (L.glossy > 0 || bounces) {
         ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv);
     } else {
         for (int i = 0; i < kPacketSize; ++i)
             gu[i] = gv[i] = 0.0f;
     }
     lightSurfaceLanes(ctx, rh, n, keys, L, out);
-    if (L.reflective > 0) reflectSurfaceLanes(ctx, rh.ray, st, n, keys, L, gu, gv, out);
+    DiffuseBounces diffuse;
+    if (bounces) chooseDiffuseBounces(ctx, rh.ray, st, n, keys, L, gu, gv, diffuse);
+    if (L.reflective > 0)
+        reflectSurfaceLanes(ctx, rh.ray, st, n, keys, L, gu, gv, bounces ? diffuse.reflectScale : nullptr,
+                            out);
+    if (diffuse.lanes) bounceDiffuseLanes(ctx, st, n, keys, L, diffuse, out);
 }
 
 } // namespace drt

@@ -44,6 +44,10 @@ void applySetting(drt::Scene& s, const std::string& sweep, float v, drt::RenderS
             s.environment.map.clear();
             s.hasSky = false;
         }
+    } else if (sweep == "diffuse-bounces") {
+        rs.diffuseBounces = int(v);
+    } else if (sweep == "ao-distance") {
+        rs.aoDistance = v;
     } else if (sweep == "whitted") {
         // 0: what Whitted traces: pinhole, point lights, perfect mirrors, no motion blur. 1: DRT.
         if (v == 0.0f) {
@@ -81,6 +85,14 @@ std::vector<float> defaultValues(const std::string& sweep, const drt::Scene& s) 
         return {0.0f, 0.25f * l, 0.5f * l, l, 2.0f * l, 0.25f * scene, 0.5f * scene};
     }
     if (sweep == "phong-exp") return {32, 64, 128, 256, 512, 1024, 2048, 4096};
+    if (sweep == "diffuse-bounces") return {0, 1, 2, 4};
+    if (sweep == "ao-distance") {
+        // From a hundredth of the scene to all of it.
+        glm::vec3 lo, hi;
+        s.bounds(lo, hi);
+        float scene = glm::length(hi - lo);
+        return {0.01f * scene, 0.03f * scene, 0.1f * scene, 0.3f * scene, scene};
+    }
     return {0.0f, 1.0f};
 }
 
@@ -108,7 +120,7 @@ import matplotlib.pyplot as plt
 rows = list(csv.DictReader(open(sys.argv[1])))
 sweep = rows[0]["sweep"]
 fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-for ray in ["primary", "shadow", "reflection", "refraction", "diffuse"]:
+for ray in ["primary", "shadow", "reflection", "refraction", "diffuse", "ao"]:
     pts = {}
     for r in rows:
         if r["ray_type"] != ray or float(r["rays"]) == 0:
@@ -284,8 +296,8 @@ int main(int argc, char** argv) {
     app.add_option("scene", o.scene, "Scene file (.json, .gltf, .glb)")->required()->check(CLI::ExistingFile);
     app.add_option("--sweep", o.sweep, "What to sweep")
         ->required()
-        ->check(CLI::IsMember(
-            {"aperture", "light-size", "phong-exp", "motion-blur", "volumes", "sky", "whitted", "features"}));
+        ->check(CLI::IsMember({"aperture", "light-size", "phong-exp", "motion-blur", "volumes", "sky",
+                               "whitted", "diffuse-bounces", "ao-distance", "features"}));
     app.add_option("--reference-spp", o.referenceSpp,
                    "--sweep features: spp of the converged reference (jittered per pixel; default 1024)")
         ->check(CLI::Range(1, 65536));

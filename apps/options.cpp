@@ -119,6 +119,12 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
                    "0 for JSON "
                    "scenes, 4 for glTF files)")
         ->check(CLI::Range(0, kMaxDiffuseBounces));
+    app.add_option("--ao", rs.aoDistance,
+                   "Ambient occlusion: rays of this length from diffuse hits carry the environment's light "
+                   "(instead of its light samples; 0 = off, the default)")
+        ->check(floatRange(0.0f, 1e30f));
+    app.add_option("--ao-samples", rs.aoSamples, "Ambient-occlusion rays per diffuse hit (default 4)")
+        ->check(CLI::Range(1, kMaxAoSamples));
     app.add_option(
            "--roulette", rs.rouletteWeight,
            "Reflection rays with throughput below this go through Russian roulette (0 = off; default 0.1)")

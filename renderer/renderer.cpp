@@ -43,6 +43,10 @@ void checkSettings(const RenderSettings& rs) {
         throw Error("render", "tile share must satisfy 0 <= offset < stride");
     if (rs.timingStride < 1 || rs.timingStride > 256 || (rs.timingStride & (rs.timingStride - 1)) != 0)
         throw Error("render", "timing stride must be a power of two from 1 to 256");
+    if (!(rs.aoDistance >= 0.0f) || !std::isfinite(rs.aoDistance) || rs.aoSamples < 1 ||
+        rs.aoSamples > kMaxAoSamples)
+        throw Error("render", "ambient occlusion needs a finite distance >= 0 and 1 to " +
+                                  std::to_string(kMaxAoSamples) + " samples");
     if (rs.diffuseBounces > kMaxDiffuseBounces)
         throw Error("render", "diffuse bounces must be at most " + std::to_string(kMaxDiffuseBounces));
 }
@@ -247,6 +251,14 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
     totals.add(w, testsBefore, __rdtsc() - tileStart);
 }
 
+LightSelection Renderer::lightsFor(const RenderSettings& rs) const {
+    // Ambient occlusion carries the environment's light instead of its light samples.
+    bool ao = rs.aoDistance > 0.0f;
+    LightSelection lights(scene_, shutterDiameter_, ao ? nullptr : environmentLight_.get());
+    if (ao) lights.ambient = environmentLight_.get();
+    return lights;
+}
+
 void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs* aovs, Image* out,
                            const Accumulation* acc) const {
     checkSettings(rs);
@@ -267,7 +279,7 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                   makeSampler(rs.sampler, rs.spp, rs.tiling, rs.samplerSeed),
                   camera,
                   primaryOptions(scene_.camera, rs, filter),
-                  LightSelection(scene_, shutterDiameter_, environmentLight_.get()),
+                  lightsFor(rs),
                   records,
                   ShadeMaterialLanes(records),
                   rs.volumes && !volumes_.empty(),

@@ -25,6 +25,7 @@
 namespace drt {
 
 class EnvironmentLight;
+struct LightSelection;
 
 /// A scene made ready to render: light geometry added, Embree BVH built. Renders with either the
 /// packet scheduler or the naive per-ray twin, from the same sample values.
@@ -57,6 +58,8 @@ class Renderer {
     void renderTiles(const RenderSettings& settings, RenderStats* stats, Aovs* aovs, Image* img,
                      const Accumulation* acc) const;
     void renderTile(const Frame& frame, int tile, Totals& totals) const;
+    /// The lights a render samples (the environment's light carried by AO rays when rs asks for AO).
+    LightSelection lightsFor(const RenderSettings& rs) const;
     Scene scene_;
     std::unique_ptr<Tracer> tracer_;
     std::vector<Volume> volumes_;   // the scene's media, made once (noise fields)

@@ -22,9 +22,10 @@ enum class Dim : uint32_t {
     Time = 4,
     Split = 5,
     LightChoice = 6,
-    Roulette = 7
+    Roulette = 7,
+    Ao = 8 // the rotation of a hit's ambient-occlusion pattern
 };
-constexpr uint32_t kDimCount = 8;
+constexpr uint32_t kDimCount = 9;
 
 /// Which sample values a ray draws: the pixel, its sample index, the dimension and the bounce
 /// (0 for the camera ray's own hit; deeper bounces draw decorrelated values).

@@ -216,7 +216,9 @@ TEST(BadInput, CommandLineValues) {
           "--timing-stride abc", "--timing-stride 99999999999999", "--timing-stride 512",
           // NaN and infinity passed CLI11's range checks (their comparisons are false).
           "--aperture nan", "--focus nan", "--time nan", "--phong-exp nan", "--light-size inf",
-          "--roulette -nan", "--exposure nan", "--filter lanczos"}) {
+          "--roulette -nan", "--exposure nan", "--filter lanczos", "--diffuse-bounces -1",
+          "--diffuse-bounces 65", "--ao -1", "--ao nan", "--ao inf", "--ao 1 --ao-samples 0",
+          "--ao 1 --ao-samples 17"}) {
         fs::remove(out);
         RunResult r = runRender("'" + scene + "' -o '" + out.string() + "' " + args);
         EXPECT_EQ(r.status, 2) << args << ": " << r.err;

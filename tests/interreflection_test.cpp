@@ -108,3 +108,55 @@ TEST(Interreflection, SceneKeyAndItsBounds) {
     Renderer r(loadScene(sceneWith("{}")));
     EXPECT_THROW(r.render(rs), Error);
 }
+
+namespace {
+
+/// A white ground with a box on it under a uniform sky of radiance 1, seen straight down.
+Scene boxOnGround() {
+    Scene s = planeUnderLight(0.0f);
+    s.lights.clear();
+    s.meshes.push_back(makeBox({-0.1f, 0.0f, -0.6f}, {0.1f, 0.4f, 0.6f}));
+    s.environment.color = glm::vec3(1.0f);
+    s.camera.fovY = 4.0f; // about 2 units of ground
+    return s;
+}
+
+} // namespace
+
+TEST(AmbientOcclusion, OpenGroundIsLitExactlyAndTheWallsFootIsDarker) {
+    // Every AO ray from ground farther than the distance from the box is unblocked: exactly
+    // albedo x radiance (no noise); next to the box about half the sky is gone.
+    Scene s = boxOnGround();
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 64;
+    rs.spp = 16;
+    rs.aoDistance = 0.3f;
+    Image img = r.render(rs);
+    int x = 0;
+    for (; x < 64; ++x) // the first pixel of the box's top, going right from the left edge
+        if (groundPoint(s, x + 0.5, 32.5, 64, 64).x > -0.1) break;
+    EXPECT_NEAR(img.at(2, 32).y, 0.5f, 1e-5f) << "open ground, more than 0.3 from the box";
+    EXPECT_LT(img.at(x - 2, 32).y, 0.4f) << "the ground at the box's foot";
+    EXPECT_GT(img.at(x - 2, 32).y, 0.2f);
+    // With a distance past everything, AO is the environment light: the same mean.
+    rs.aoDistance = 1e6f;
+    rs.spp = 256;
+    Image far = r.render(rs);
+    RenderSettings env = rs;
+    env.aoDistance = 0.0f;
+    Image lit = r.render(env);
+    EXPECT_NEAR(meanValue(far), meanValue(lit), 0.01 * meanValue(lit));
+}
+
+TEST(AmbientOcclusion, PacketEqualsNaive) {
+    Renderer r(boxOnGround());
+    RenderStats ps, ns;
+    RenderSettings s = small();
+    s.width = s.height = 48;
+    s.aoDistance = 0.3f;
+    s.aoSamples = 3;
+    expectPacketEqualsNaive(r, s, ps, ns);
+    EXPECT_GT(ps.rays[size_t(RayType::Ao)], uint64_t(48 * 48 * 16 * 2));
+    EXPECT_EQ(ps.rays[size_t(RayType::Shadow)], 0u) << "AO carries the environment's light";
+}

@@ -17,11 +17,11 @@ namespace {
 
 using Row = std::map<std::string, std::string>;
 
-std::vector<Row> stats(const std::string& args, const std::string& name) {
+std::vector<Row> stats(const std::string& args, const std::string& name,
+                       const std::string& scene = "billiards.json --frames 20:20") {
     std::string csv = ::testing::TempDir() + "drt_stats_" + name + ".csv";
-    std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR +
-                      "/scenes/billiards.json --frames 20:20 --res 48x48 --spp 4 " + args + " --csv " + csv +
-                      " > /dev/null";
+    std::string cmd = std::string(DRT_STATS_BIN) + " " + DRT_SOURCE_DIR + "/scenes/" + scene +
+                      " --res 48x48 --spp 4 " + args + " --csv " + csv + " > /dev/null";
     int rc = std::system(cmd.c_str());
     EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
     std::ifstream in(csv);
@@ -58,7 +58,8 @@ double at(const std::vector<Row>& rows, double value, const std::string& ray, co
 
 TEST(Stats, ApertureSweepHasSaneColumnsAndGrowsPrimaryTests) {
     auto rows = stats("--sweep aperture --values 0,0.16 --threads 2", "aperture2");
-    ASSERT_EQ(rows.size(), 10u); // 2 values x 5 ray types (primary, shadow, reflection, refraction, diffuse)
+    ASSERT_EQ(rows.size(),
+              12u); // 2 values x 6 ray types (primary, shadow, reflection, refraction, diffuse, ao)
     for (const Row& r : rows) {
         if (std::stod(r.at("rays")) == 0) continue;
         EXPECT_GT(std::stod(r.at("triangle_tests_per_ray")), 0.0) << r.at("ray_type");
@@ -89,7 +90,7 @@ TEST(Stats, LightSizeSweepGrowsShadowTests) {
 
 TEST(Stats, WhittedAgainstDrtGivesBothRows) {
     auto rows = stats("--sweep whitted", "whitted");
-    ASSERT_EQ(rows.size(), 10u); // 2 settings x 5 ray types
+    ASSERT_EQ(rows.size(), 12u); // 2 settings x 6 ray types
     EXPECT_GT(at(rows, 0, "primary", "triangle_tests_per_ray"), 0.0);
     EXPECT_GT(at(rows, 1, "primary", "triangle_tests_per_ray"), 0.0);
 }
@@ -106,4 +107,17 @@ TEST(Stats, BadValuesAreOneErrorLine) {
         std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << args << ": " << text;
     }
+}
+
+TEST(Stats, DiffuseBounceAndAoSweepsCountTheirRays) {
+    // The paper's question for AO and diffuse rays: their packets' lanes and traversal, per setting.
+    auto bounces = stats("--sweep diffuse-bounces --values 0,2", "bounces");
+    EXPECT_EQ(at(bounces, 0, "diffuse", "rays"), 0.0);
+    EXPECT_GT(at(bounces, 2, "diffuse", "rays"), 48.0 * 48.0 * 4.0 * 0.5);
+    EXPECT_GT(at(bounces, 2, "diffuse", "mean_active_lanes"), 12.0);
+    EXPECT_GT(at(bounces, 2, "diffuse", "packet_speedup"), 0.0);
+    auto ao = stats("--sweep ao-distance --values 0.5,5", "ao", "cornell.json");
+    EXPECT_GT(at(ao, 0.5, "ao", "rays"), 48.0 * 48.0 * 4.0);
+    EXPECT_EQ(at(ao, 0.5, "ao", "rays"), at(ao, 5, "ao", "rays")) << "the same rays, longer";
+    EXPECT_GT(at(ao, 5, "ao", "triangle_tests_per_ray"), at(ao, 0.5, "ao", "triangle_tests_per_ray"));
 }

@@ -20,7 +20,15 @@ struct ShadingSettings {
     /// paper's DRT, light only from the lamps and the environment). -1: the scene's
     /// ("render": {"diffuse_bounces"}); the renderer resolves it before shading.
     int diffuseBounces = -1;
+    /// Ambient occlusion (the paper's conclusion): > 0 replaces the environment light by
+    /// aoSamples short rays of this length from each diffuse hit, each unblocked one adding the
+    /// environment's light from its direction (so occluders farther than it cast no shadow).
+    float aoDistance = 0.0f;
+    int aoSamples = 4;
 };
+
+/// The most ambient-occlusion rays a hit may take.
+constexpr int kMaxAoSamples = 16;
 
 /// The deepest a path goes (bounces of every kind: the sample key's bounce and PathState's depth).
 constexpr int kMaxPathDepth = 250;
@@ -60,6 +68,8 @@ struct ShadeResult {
     glm::vec3 shadowOrg, shadowDir; // from the hit toward the light
     float shadowTfar;               // where the ray ends (kShadowTfar, or +inf to a distant light)
     glm::vec3 shadowContribution;   // added when the shadow ray is unblocked
+    int aoCount = 0;                // ambient-occlusion rays from the hit (ending at the AO distance)
+    glm::vec3 aoOrg, aoDir[kMaxAoSamples], aoContribution[kMaxAoSamples];
     bool child;
     RayType childType;
     glm::vec3 childOrg, childDir;

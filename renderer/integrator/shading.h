@@ -26,6 +26,16 @@ struct PacketShade {
     alignas(64) float cox[kPacketSize], coy[kPacketSize], coz[kPacketSize];
     alignas(64) float cdx[kPacketSize], cdy[kPacketSize], cdz[kPacketSize];
     PathState childState[kPacketSize];
+    /// Ambient-occlusion rays (only with an AO distance): aoCount of them from the hit points
+    /// (sox.. of their lane's shadow ray is not theirs: own origins), each ending at the distance.
+    int aoCount = 0;
+    alignas(64) float aox[kPacketSize * kMaxAoSamples], aoy[kPacketSize * kMaxAoSamples],
+        aoz[kPacketSize * kMaxAoSamples];
+    alignas(64) float aodx[kPacketSize * kMaxAoSamples], aody[kPacketSize * kMaxAoSamples],
+        aodz[kPacketSize * kMaxAoSamples];
+    alignas(64) float aor[kPacketSize * kMaxAoSamples], aog[kPacketSize * kMaxAoSamples],
+        aob[kPacketSize * kMaxAoSamples];
+    uint8_t aoLane[kPacketSize * kMaxAoSamples]; // the lane each came from
 };
 
 /// Everything shading reads, shared by the packet scheduler and the naive renderer.

@@ -58,6 +58,7 @@ struct Worker {
         std::vector<float> filterWeight; // per sample slot: its filter weight (signed filters only)
         ChildQueue queue[kRayTypeCount];
         std::vector<ShadowQueue> shadowQueue; // per light
+        ShadowQueue aoQueue;                  // ambient-occlusion rays
         std::vector<float> visibility;        // a march's light visibility per point
         std::vector<unsigned char> rgba;      // the tile's display words (Accumulation::rgba)
     };
@@ -66,6 +67,7 @@ struct Worker {
     std::vector<float>& filterWeight = buffers.filterWeight;
     ChildQueue (&queue)[kRayTypeCount] = buffers.queue;
     std::vector<ShadowQueue>& shadowQueue = buffers.shadowQueue;
+    ShadowQueue& aoQueue = buffers.aoQueue;
     const VolumePass* volume = nullptr;    // set when the scene's volumes are marched
     const SkyModel* aerial = nullptr;      // set when the analytic sky's aerial perspective applies
     std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
@@ -115,8 +117,10 @@ struct Worker {
     /// shadow rays by light, reflection and refraction rays by type.
     void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n,
                      const SampleLanes* cameraKeys = nullptr);
-    /// Traces up to 16 shadow rays of one light from the back of its queue.
-    void flushShadows(ShadowQueue& q);
+    /// Traces up to 16 shadow rays of one light (or ambient-occlusion rays) from the back of its queue.
+    void flushShadows(ShadowQueue& q, RayType type = RayType::Shadow);
+    /// Queues a shaded packet's ambient-occlusion rays.
+    void queueOcclusion(const RayHit16& rh, const PacketShade& res, const uint16_t* slots);
     /// Traces up to 16 queued rays of one type from the back of its queue.
     void flushRays(RayType type);
     /// Empties every queue: full packets first, partial ones only when no queue holds 16.

@@ -66,6 +66,8 @@ struct LightSelection {
     const EnvironmentLight* environment = nullptr;
     uint32_t environmentChoice = ~0u;
     float environmentPdf = 0.0f;
+    /// The environment that ambient-occlusion rays carry (AO replaces its light: then null above).
+    const EnvironmentLight* ambient = nullptr;
     /// Lights a choice can pick: the lamps and the environment.
     size_t choices() const { return cdf.size(); }
     /// The scene's lamps, and `environment` when given, with the diameter of the scene's bounds

@@ -7,12 +7,12 @@ constexpr int kPacketSize = 16;
 constexpr uint32_t kInvalidId = 0xffffffffu;
 
 /// Which shading component made a ray; a packet holds rays of one type only (paper 3).
-enum class RayType : uint8_t { Primary = 0, Shadow = 1, Reflection = 2, Refraction = 3, Diffuse = 4 };
-constexpr int kRayTypeCount = 5;
+enum class RayType : uint8_t { Primary = 0, Shadow = 1, Reflection = 2, Refraction = 3, Diffuse = 4, Ao = 5 };
+constexpr int kRayTypeCount = 6;
 /// The ray types shading makes as a path's next ray (each with its own queue).
 constexpr RayType kChildTypes[] = {RayType::Reflection, RayType::Refraction, RayType::Diffuse};
 inline const char* rayTypeName(RayType t) {
-    static const char* names[] = {"primary", "shadow", "reflection", "refraction", "diffuse"};
+    static const char* names[] = {"primary", "shadow", "reflection", "refraction", "diffuse", "ao"};
     return names[int(t)];
 }
 

@@ -2,6 +2,7 @@
 
 #include "renderer/integrator/dielectric.h"
 #include "renderer/integrator/shading.h"
+#include "renderer/kernels/ambient_occlusion.h"
 #include "renderer/kernels/bsdf.h"
 #include "renderer/kernels/environment_light.h"
 #include "renderer/kernels/fate.h"
@@ -121,6 +122,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     out.radiance = glm::vec3(0.0f);
     out.shadow = false;
     out.child = false;
+    out.aoCount = 0;
     const Scene& scene = ctx.scene;
     if (r.geomID == kInvalidId) { // (a diffuse bounce's miss: the environment light sampled it)
         out.radiance =
@@ -154,6 +156,20 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
                                  L.environment->lobeFraction());
         } else {
             ll = lampLane(L, li, h, dir, st, mat, col, su);
+        }
+    }
+    // Ambient occlusion: aoSamples short rays (the packet stage's occlusionSurfaceLanes for one ray).
+    out.aoCount = 0;
+    if (L.ambient && ctx.settings.aoDistance > 0.0f && lightSampled(mat)) {
+        glm::vec2 ua = ctx.sampler.get2D(st.key, Dim::Ao);
+        out.aoOrg = h.p + h.ngf * h.off;
+        for (int k = 0; k < ctx.settings.aoSamples; ++k) {
+            AoLane a = aoLane(*L.ambient, h.nf, h.ngf, dir, st.weight, col.diffuse, col.reflect,
+                              aoPatternPoint(uint32_t(k), uint32_t(ctx.settings.aoSamples), ua.x, ua.y),
+                              ctx.settings.aoSamples);
+            if (!a.ok) continue;
+            out.aoDir[out.aoCount] = {a.x, a.y, a.z};
+            out.aoContribution[out.aoCount++] = {a.r, a.g, a.b};
         }
     }
     // A diffuse bounce where the path may take one more (the Gloss dimension's values: a lane

@@ -84,6 +84,19 @@ void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, co
         timeSingle(RayType::Shadow, [&] { blocked = tracer.occluded1(s); });
         if (!blocked) acc += res.shadowContribution;
     }
+    for (int k = 0; k < res.aoCount; ++k) {
+        RayHit1 a{};
+        a.orgX = res.aoOrg.x, a.orgY = res.aoOrg.y, a.orgZ = res.aoOrg.z;
+        a.dirX = res.aoDir[k].x, a.dirY = res.aoDir[k].y, a.dirZ = res.aoDir[k].z;
+        a.time = time;
+        a.tfar = shading.settings.aoDistance;
+        a.mask = 0xffffffffu;
+        stats.rays[size_t(RayType::Ao)] += 1;
+        bool blocked = false;
+        Tracer::countAs(RayType::Ao);
+        timeSingle(RayType::Ao, [&] { blocked = tracer.occluded1(a); });
+        if (!blocked) acc += res.aoContribution[k];
+    }
     if (res.child) traceRay(res.childType, res.childOrg, res.childDir, time, res.childState, acc);
 }
 

@@ -168,6 +168,7 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
         shadowQueue[light].append(same, shadowFields, slots);
         rest &= ~same;
     }
+    if (res.aoCount > 0) queueOcclusion(rh, res, slots);
     const float* childFields[ChildQueue::kFields] = {res.cox, res.coy, res.coz,    res.cdx,
                                                      res.cdy, res.cdz, rh.ray.time};
     for (RayType t : kChildTypes) {
@@ -182,17 +183,36 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     shadeTime.add(timed, tsc(timed) - c1);
 }
 
-void Worker::flushShadows(ShadowQueue& q) {
+void Worker::queueOcclusion(const RayHit16& rh, const PacketShade& res, const uint16_t* slots) {
+    // Sixteen at a time: each ray's time and slot are its lane's, its end the AO distance.
+    for (int c = 0; c < res.aoCount; c += kPacketSize) {
+        int m = std::min(kPacketSize, res.aoCount - c);
+        alignas(64) float time[kPacketSize], tfar[kPacketSize];
+        uint16_t aoSlots[kPacketSize];
+        for (int i = 0; i < m; ++i) {
+            time[i] = rh.ray.time[res.aoLane[c + i]];
+            tfar[i] = shading.settings.aoDistance;
+            aoSlots[i] = slots[res.aoLane[c + i]];
+        }
+        const float* fields[ShadowQueue::kFields] = {res.aox + c,  res.aoy + c,  res.aoz + c, res.aodx + c,
+                                                     res.aody + c, res.aodz + c, time,        tfar,
+                                                     res.aor + c,  res.aog + c,  res.aob + c};
+        aoQueue.makeRoom(size_t(kPacketSize));
+        aoQueue.append(m == kPacketSize ? 0xffffu : (1u << m) - 1u, fields, aoSlots);
+    }
+}
+
+void Worker::flushShadows(ShadowQueue& q, RayType type) {
     int n = std::min<int>(kPacketSize, int(q.size()));
     alignas(64) Ray16 sh;
     uint16_t slots[kPacketSize];
     q.copyBack(n, sh, kShadowTfar, slots); // (each ray's own end)
     bool timed = pickTimed();
     uint64_t c0 = tsc(timed);
-    Tracer::countAs(RayType::Shadow);
+    Tracer::countAs(type);
     tracer.occluded(sh, n, false); // incoherent traversal: 1.6x faster than coherent here
-    traceTime[size_t(RayType::Shadow)].add(timed, tsc(timed) - c0);
-    count(RayType::Shadow, n);
+    traceTime[size_t(type)].add(timed, tsc(timed) - c0);
+    count(type, n);
     // The unblocked lanes' radiance, zero for the blocked ones (selects over the lanes: a branch per
     // lane on visibility mispredicts), then added to every lane's sample.
     const float* cr = q.extrasBack(0, n);
@@ -228,12 +248,15 @@ void Worker::drain() {
         for (auto& q : shadowQueue)
             while (q.size() >= size_t(kPacketSize))
                 flushShadows(q), full = true;
+        while (aoQueue.size() >= size_t(kPacketSize))
+            flushShadows(aoQueue, RayType::Ao), full = true;
         for (RayType t : kChildTypes)
             while (queue[size_t(t)].size() >= size_t(kPacketSize))
                 flushRays(t), full = true;
         if (full) continue;
         for (auto& q : shadowQueue)
             if (!q.empty()) flushShadows(q), any = true;
+        if (!aoQueue.empty()) flushShadows(aoQueue, RayType::Ao), any = true;
         for (RayType t : kChildTypes)
             if (!queue[size_t(t)].empty()) flushRays(t), any = true;
         if (!any) return;

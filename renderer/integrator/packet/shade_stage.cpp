@@ -6,6 +6,7 @@
 #include "renderer/integrator/packet/light_stage.h"
 #include "renderer/integrator/packet/simd.h"
 #include "renderer/integrator/shading.h"
+#include "renderer/kernels/ambient_occlusion.h"
 #include "renderer/kernels/bsdf.h"
 #include "renderer/kernels/fate.h"
 #include "renderer/kernels/offset.h"
@@ -436,6 +437,35 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
     }
 }
 
+/// The plain surface lanes' ambient-occlusion rays (aoSamples each, by aoPatternPoint rotated by the
+/// lane's Dim::Ao value), lane by lane.
+void occlusionSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, int n, const SampleLanes& keys,
+                           const ShadeLanes& L, PacketShade& out) {
+    const EnvironmentLight& env = *ctx.lightSelection.ambient;
+    const int count = ctx.settings.aoSamples;
+    alignas(64) float u[kPacketSize], v[kPacketSize];
+    ctx.sampler.get2DLanes(keys, Dim::Ao, u, v);
+    int j = 0;
+    for (int i = 0; i < n; ++i) {
+        if (L.surface[i] != 1) continue;
+        glm::vec3 org(L.px[i] + L.gx[i] * L.off[i], L.py[i] + L.gy[i] * L.off[i],
+                      L.pz[i] + L.gz[i] * L.off[i]);
+        for (int k = 0; k < count; ++k) {
+            AoLane a = aoLane(env, {L.nx[i], L.ny[i], L.nz[i]}, {L.gx[i], L.gy[i], L.gz[i]},
+                              {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, {L.wR[i], L.wG[i], L.wB[i]},
+                              {L.kdR[i], L.kdG[i], L.kdB[i]}, {L.rfR[i], L.rfG[i], L.rfB[i]},
+                              aoPatternPoint(uint32_t(k), uint32_t(count), u[i], v[i]), count);
+            if (!a.ok) continue;
+            out.aox[j] = org.x, out.aoy[j] = org.y, out.aoz[j] = org.z;
+            out.aodx[j] = a.x, out.aody[j] = a.y, out.aodz[j] = a.z;
+            out.aor[j] = a.r, out.aog[j] = a.g, out.aob[j] = a.b;
+            out.aoLane[j] = uint8_t(i);
+            ++j;
+        }
+    }
+    out.aoCount = j;
+}
+
 /// The lanes' diffuse bounces (diffuse interreflection): which plain surface lanes bounce, their
 /// rays' directions and throughputs, and the reflections' scale (a lane with both follows one of
 /// them, by diffuseChoice on Dim::Split; the other is dropped, the chosen one divided by its
@@ -514,6 +544,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // Every lane, not n: a fixed-size fill is a few vector stores (n lanes became memset calls).
     for (int i = 0; i < kPacketSize; ++i)
         out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
+    out.aoCount = 0;
     ShadeLanes L;
     gatherHits(ctx, rh, st, n, L, out);
     gatherMaterials(ctx, rh, st, n, L, out);
@@ -533,6 +564,8 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
             gu[i] = gv[i] = 0.0f;
     }
     lightSurfaceLanes(ctx, rh, n, keys, L, out);
+    if (ctx.lightSelection.ambient && ctx.settings.aoDistance > 0.0f && L.lit > 0)
+        occlusionSurfaceLanes(ctx, rh.ray, n, keys, L, out);
     DiffuseBounces diffuse;
     if (bounces) chooseDiffuseBounces(ctx, rh.ray, st, n, keys, L, gu, gv, diffuse);
     if (L.reflective > 0)

@@ -3,10 +3,10 @@
 #include <cstring>
 
 #include "renderer/integrator/dielectric.h"
+#include "renderer/integrator/packet/bounce_stage.h"
 #include "renderer/integrator/packet/light_stage.h"
 #include "renderer/integrator/packet/simd.h"
 #include "renderer/integrator/shading.h"
-#include "renderer/kernels/ambient_occlusion.h"
 #include "renderer/kernels/bsdf.h"
 #include "renderer/kernels/fate.h"
 #include "renderer/kernels/offset.h"
@@ -18,28 +18,6 @@
 namespace drt {
 
 namespace {
-
-/// A packet's lanes as shading reads them: hit points, normals, throughput and material parameters
-/// in SoA (16 lanes each), and what the lanes need (counts of lanes that are lit, reflect, ...).
-struct ShadeLanes {
-    LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
-    alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize];
-    alignas(64) float off[kPacketSize]; // rays leaving the hit start this far off it (originOffset)
-    alignas(64) float nx[kPacketSize], ny[kPacketSize], nz[kPacketSize];
-    alignas(64) float gx[kPacketSize], gy[kPacketSize], gz[kPacketSize];
-    alignas(64) float wR[kPacketSize], wG[kPacketSize], wB[kPacketSize];
-    alignas(64) float kdR[kPacketSize], kdG[kPacketSize], kdB[kPacketSize];
-    alignas(64) float ksR[kPacketSize], ksG[kPacketSize], ksB[kPacketSize];
-    alignas(64) float rfR[kPacketSize], rfG[kPacketSize], rfB[kPacketSize];
-    alignas(64) float phongN[kPacketSize], glossN[kPacketSize];
-    alignas(64) int32_t depth[kPacketSize]; // bounces so far
-    alignas(64) int32_t surface[kPacketSize];
-    alignas(64) int32_t front[kPacketSize];
-    const Material* mats[kPacketSize];
-    alignas(64) int32_t matId[kPacketSize]; // the lane's ShadeMaterial (a miss: the last)
-    int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
-    bool anySpec = false, anyGloss = false; // some lane has a highlight / a glossy lobe
-};
 
 /// The lanes' materials and interpolated vertex normals (loads first, in one short loop, so that the
 /// lanes' cache misses overlap), then the normals facing the rays and the hit points (vectorised).
@@ -437,106 +415,6 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
     }
 }
 
-/// The plain surface lanes' ambient-occlusion rays (aoSamples each, by aoPatternPoint rotated by the
-/// lane's Dim::Ao value), lane by lane.
-void occlusionSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, int n, const SampleLanes& keys,
-                           const ShadeLanes& L, PacketShade& out) {
-    const EnvironmentLight& env = *ctx.lightSelection.ambient;
-    const int count = ctx.settings.aoSamples;
-    alignas(64) float u[kPacketSize], v[kPacketSize];
-    ctx.sampler.get2DLanes(keys, Dim::Ao, u, v);
-    int j = 0;
-    for (int i = 0; i < n; ++i) {
-        if (L.surface[i] != 1) continue;
-        glm::vec3 org(L.px[i] + L.gx[i] * L.off[i], L.py[i] + L.gy[i] * L.off[i],
-                      L.pz[i] + L.gz[i] * L.off[i]);
-        for (int k = 0; k < count; ++k) {
-            AoLane a = aoLane(env, {L.nx[i], L.ny[i], L.nz[i]}, {L.gx[i], L.gy[i], L.gz[i]},
-                              {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, {L.wR[i], L.wG[i], L.wB[i]},
-                              {L.kdR[i], L.kdG[i], L.kdB[i]}, {L.rfR[i], L.rfG[i], L.rfB[i]},
-                              aoPatternPoint(uint32_t(k), uint32_t(count), u[i], v[i]), count);
-            if (!a.ok) continue;
-            out.aox[j] = org.x, out.aoy[j] = org.y, out.aoz[j] = org.z;
-            out.aodx[j] = a.x, out.aody[j] = a.y, out.aodz[j] = a.z;
-            out.aor[j] = a.r, out.aog[j] = a.g, out.aob[j] = a.b;
-            out.aoLane[j] = uint8_t(i);
-            ++j;
-        }
-    }
-    out.aoCount = j;
-}
-
-/// The lanes' diffuse bounces (diffuse interreflection): which plain surface lanes bounce, their
-/// rays' directions and throughputs, and the reflections' scale (a lane with both follows one of
-/// them, by diffuseChoice on Dim::Split; the other is dropped, the chosen one divided by its
-/// probability).
-struct DiffuseBounces {
-    alignas(64) float x[kPacketSize], y[kPacketSize], z[kPacketSize];
-    alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
-    alignas(64) float reflectScale[kPacketSize];
-    uint32_t lanes = 0;
-};
-
-void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,
-                          const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
-                          DiffuseBounces& d) {
-    const int limit = ctx.settings.diffuseBounces;
-    alignas(64) float p[kPacketSize];
-    bool split = false;
-    for (int i = 0; i < n; ++i) {
-        DiffuseLane l = diffuseLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i],
-                                    ray.dirY[i], ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.kdR[i], L.kdG[i],
-                                    L.kdB[i], L.rfR[i], L.rfG[i], L.rfB[i], gu[i], gv[i]);
-        bool can = L.surface[i] == 1 && l.ok && int(st[i].diffuse) < limit;
-        float cosO = -(L.nx[i] * ray.dirX[i] + L.ny[i] * ray.dirY[i] + L.nz[i] * ray.dirZ[i]);
-        bool reflects = (L.rfR[i] > 0.0f) | (L.rfG[i] > 0.0f) | (L.rfB[i] > 0.0f);
-        glm::vec3 g = reflects
-                          ? glm::vec3(L.wR[i] * schlick(cosO, L.rfR[i]), L.wG[i] * schlick(cosO, L.rfG[i]),
-                                      L.wB[i] * schlick(cosO, L.rfB[i]))
-                          : glm::vec3(0.0f);
-        p[i] = can ? diffuseChoice({l.r, l.g, l.b}, g) : 0.0f;
-        split |= (p[i] > 0.0f) & (p[i] < 1.0f);
-        d.x[i] = l.x, d.y[i] = l.y, d.z[i] = l.z;
-        d.r[i] = l.r, d.g[i] = l.g, d.b[i] = l.b;
-    }
-    alignas(64) float u[kPacketSize] = {};
-    if (split) ctx.sampler.get1DLanes(keys, Dim::Split, u);
-    for (int i = 0; i < n; ++i) {
-        bool diffuse = p[i] > 0.0f && u[i] < p[i];
-        d.lanes |= uint32_t(diffuse) << i;
-        float k = diffuse ? 1.0f / p[i] : 1.0f;
-        d.r[i] *= k, d.g[i] *= k, d.b[i] *= k;
-        d.reflectScale[i] = diffuse ? 0.0f : (p[i] > 0.0f ? 1.0f / (1.0f - p[i]) : 1.0f);
-    }
-}
-
-/// The chosen diffuse bounces' rays (Russian roulette on weak ones, as for reflections), lane by lane.
-void bounceDiffuseLanes(const ShadingContext& ctx, const PathState* st, int n, const SampleLanes& keys,
-                        const ShadeLanes& L, const DiffuseBounces& d, PacketShade& out) {
-    const ShadingSettings& rs = ctx.settings;
-    alignas(64) float roulette[kPacketSize] = {};
-    bool weak = false;
-    for (uint32_t m = d.lanes; m; m &= m - 1) {
-        int i = __builtin_ctz(m);
-        weak |= throughput(d.r[i], d.g[i], d.b[i]) < rs.rouletteWeight;
-    }
-    if (weak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
-    (void)n;
-    for (uint32_t m = d.lanes; m; m &= m - 1) {
-        int i = __builtin_ctz(m);
-        FateLane f =
-            fateLane(1, L.depth[i], kMaxPathDepth, rs.rouletteWeight, d.r[i], d.g[i], d.b[i], roulette[i]);
-        if (!f.traced) continue;
-        out.child[i] = 1;
-        out.childType[i] = RayType::Diffuse;
-        out.cox[i] = L.px[i] + L.gx[i] * L.off[i];
-        out.coy[i] = L.py[i] + L.gy[i] * L.off[i];
-        out.coz[i] = L.pz[i] + L.gz[i] * L.off[i];
-        out.cdx[i] = d.x[i], out.cdy[i] = d.y[i], out.cdz[i] = d.z[i];
-        setDiffuseChildState(out.childState[i], st[i], {f.r, f.g, f.b});
-    }
-}
-
 } // namespace
 
 void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out,
@@ -571,7 +449,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     if (L.reflective > 0)
         reflectSurfaceLanes(ctx, rh.ray, st, n, keys, L, gu, gv, bounces ? diffuse.reflectScale : nullptr,
                             out);
-    if (diffuse.lanes) bounceDiffuseLanes(ctx, st, n, keys, L, diffuse, out);
+    if (diffuse.lanes) bounceDiffuseLanes(ctx, st, keys, L, diffuse, out);
 }
 
 } // namespace drt

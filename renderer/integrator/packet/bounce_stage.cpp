@@ -1,0 +1,94 @@
+#include "renderer/integrator/packet/bounce_stage.h"
+
+#include "renderer/kernels/ambient_occlusion.h"
+#include "renderer/kernels/bsdf.h"
+#include "renderer/kernels/fate.h"
+
+namespace drt {
+
+void occlusionSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, int n, const SampleLanes& keys,
+                           const ShadeLanes& L, PacketShade& out) {
+    const EnvironmentLight& env = *ctx.lightSelection.ambient;
+    const int count = ctx.settings.aoSamples;
+    alignas(64) float u[kPacketSize], v[kPacketSize];
+    ctx.sampler.get2DLanes(keys, Dim::Ao, u, v);
+    int j = 0;
+    for (int i = 0; i < n; ++i) {
+        if (L.surface[i] != 1) continue;
+        glm::vec3 org(L.px[i] + L.gx[i] * L.off[i], L.py[i] + L.gy[i] * L.off[i],
+                      L.pz[i] + L.gz[i] * L.off[i]);
+        for (int k = 0; k < count; ++k) {
+            AoLane a = aoLane(env, {L.nx[i], L.ny[i], L.nz[i]}, {L.gx[i], L.gy[i], L.gz[i]},
+                              {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, {L.wR[i], L.wG[i], L.wB[i]},
+                              {L.kdR[i], L.kdG[i], L.kdB[i]}, {L.rfR[i], L.rfG[i], L.rfB[i]},
+                              aoPatternPoint(uint32_t(k), uint32_t(count), u[i], v[i]), count);
+            if (!a.ok) continue;
+            out.aox[j] = org.x, out.aoy[j] = org.y, out.aoz[j] = org.z;
+            out.aodx[j] = a.x, out.aody[j] = a.y, out.aodz[j] = a.z;
+            out.aor[j] = a.r, out.aog[j] = a.g, out.aob[j] = a.b;
+            out.aoLane[j] = uint8_t(i);
+            ++j;
+        }
+    }
+    out.aoCount = j;
+}
+
+void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,
+                          const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
+                          DiffuseBounces& d) {
+    const int limit = ctx.settings.diffuseBounces;
+    alignas(64) float p[kPacketSize];
+    bool split = false;
+    for (int i = 0; i < n; ++i) {
+        DiffuseLane l = diffuseLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i],
+                                    ray.dirY[i], ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.kdR[i], L.kdG[i],
+                                    L.kdB[i], L.rfR[i], L.rfG[i], L.rfB[i], gu[i], gv[i]);
+        bool can = L.surface[i] == 1 && l.ok && int(st[i].diffuse) < limit;
+        float cosO = -(L.nx[i] * ray.dirX[i] + L.ny[i] * ray.dirY[i] + L.nz[i] * ray.dirZ[i]);
+        bool reflects = (L.rfR[i] > 0.0f) | (L.rfG[i] > 0.0f) | (L.rfB[i] > 0.0f);
+        glm::vec3 g = reflects
+                          ? glm::vec3(L.wR[i] * schlick(cosO, L.rfR[i]), L.wG[i] * schlick(cosO, L.rfG[i]),
+                                      L.wB[i] * schlick(cosO, L.rfB[i]))
+                          : glm::vec3(0.0f);
+        p[i] = can ? diffuseChoice({l.r, l.g, l.b}, g) : 0.0f;
+        split |= (p[i] > 0.0f) & (p[i] < 1.0f);
+        d.x[i] = l.x, d.y[i] = l.y, d.z[i] = l.z;
+        d.r[i] = l.r, d.g[i] = l.g, d.b[i] = l.b;
+    }
+    alignas(64) float u[kPacketSize] = {};
+    if (split) ctx.sampler.get1DLanes(keys, Dim::Split, u);
+    for (int i = 0; i < n; ++i) {
+        bool diffuse = p[i] > 0.0f && u[i] < p[i];
+        d.lanes |= uint32_t(diffuse) << i;
+        float k = diffuse ? 1.0f / p[i] : 1.0f;
+        d.r[i] *= k, d.g[i] *= k, d.b[i] *= k;
+        d.reflectScale[i] = diffuse ? 0.0f : (p[i] > 0.0f ? 1.0f / (1.0f - p[i]) : 1.0f);
+    }
+}
+
+void bounceDiffuseLanes(const ShadingContext& ctx, const PathState* st, const SampleLanes& keys,
+                        const ShadeLanes& L, const DiffuseBounces& d, PacketShade& out) {
+    const ShadingSettings& rs = ctx.settings;
+    alignas(64) float roulette[kPacketSize] = {};
+    bool weak = false;
+    for (uint32_t m = d.lanes; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        weak |= throughput(d.r[i], d.g[i], d.b[i]) < rs.rouletteWeight;
+    }
+    if (weak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
+    for (uint32_t m = d.lanes; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        FateLane f =
+            fateLane(1, L.depth[i], kMaxPathDepth, rs.rouletteWeight, d.r[i], d.g[i], d.b[i], roulette[i]);
+        if (!f.traced) continue;
+        out.child[i] = 1;
+        out.childType[i] = RayType::Diffuse;
+        out.cox[i] = L.px[i] + L.gx[i] * L.off[i];
+        out.coy[i] = L.py[i] + L.gy[i] * L.off[i];
+        out.coz[i] = L.pz[i] + L.gz[i] * L.off[i];
+        out.cdx[i] = d.x[i], out.cdy[i] = d.y[i], out.cdz[i] = d.z[i];
+        setDiffuseChildState(out.childState[i], st[i], {f.r, f.g, f.b});
+    }
+}
+
+} // namespace drt

@@ -27,6 +27,7 @@ float toroidal(float v, float shift) {
 
 PatternSampler::PatternSampler(const std::string& strategy, Tiling tiling, uint32_t spp, uint32_t seed)
     : Sampler(spp), strategy_(strategy), tiling_(tiling), seed_(seed) {
+    jitter_ = strategy == "coop-sudoku";
     for (uint32_t d = 0; d < 4; ++d)
         sets_[d] = makePatternSet(strategy, hashWords(seed, d, 0x5e7));
     // Sample order within a pattern, from the pixel dimension's set (the others share its layout).
@@ -173,12 +174,13 @@ void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, u
         uint32_t k = tableIndex(base, pixel, first, d);
         copyFloats(u, &valuesU_[d][k], count);
         copyFloats(v, &valuesV_[d][k], count);
-        return;
+        return jitterRun(pixel, first, count, d, u, v);
     }
     for (uint32_t i = 0; i < count; ++i) {
         glm::vec2 p = patternValue(base, {pixel, first + i, 0}, d);
         u[i] = p.x, v[i] = p.y;
     }
+    jitterRun(pixel, first, count, d, u, v);
 }
 
 void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const {
@@ -195,7 +197,10 @@ void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, u
 glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
     uint32_t d = uint32_t(dim);
     if (key.bounce > 0 || d > 3) return {hashedUniform(key, d, 0, seed_), hashedUniform(key, d, 1, seed_)};
-    return patternValue(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
+    glm::vec2 p = patternValue(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
+    if (!jitters(d)) return p;
+    return {jittered(p.x, key.pixel.x, key.pixel.y, key.sample, d, 0),
+            jittered(p.y, key.pixel.x, key.pixel.y, key.sample, d, 1)};
 }
 
 void PatternSampler::get2DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
@@ -282,6 +287,14 @@ void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, float* u, flo
             glm::vec2 p = patternValueSlow(base, lanes.key(i), d);
             u[i] = p.x, v[i] = p.y;
         });
+    if (!jitters(d)) return;
+    for (int i = 0; i < n; ++i) { // (a select per lane: the loop vectorises)
+        float ju = jittered(u[i], lanes.x[i], lanes.y[i], lanes.sample[i], d, 0);
+        float jv = jittered(v[i], lanes.x[i], lanes.y[i], lanes.sample[i], d, 1);
+        bool camera = lanes.bounce[i] == 0;
+        u[i] = camera ? ju : u[i];
+        v[i] = camera ? jv : v[i];
+    }
 }
 
 void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) const {

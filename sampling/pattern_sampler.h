@@ -37,6 +37,29 @@ class PatternSampler final : public Sampler {
     }
 
   private:
+    /// Coop-sudoku's cell centre c of a light or gloss value moved uniformly within its 1/16-wide
+    /// cell by a hash of (pixel, sample, dimension, component): the pattern keeps its cells (each
+    /// pixel's strata, the tile's 16x16 grid), and pixels no longer share their values' positions
+    /// inside them. Unjittered, every tile's light samples were the same 256 points: one fixed
+    /// quadrature whose error the image's pixels all shared (a small sun in an environment map lit a
+    /// ground 5.6% too bright at any spp; jittered, within 0.5%).
+    bool jitters(uint32_t d) const {
+        return jitter_ && (d == uint32_t(Dim::Light) || d == uint32_t(Dim::Gloss));
+    }
+    /// (Past 256 samples the repeated sets are jittered already: those values are kept.)
+    float jittered(float c, int x, int y, uint32_t s, uint32_t d, uint32_t component) const {
+        float j = c + (hashedUniform(x, y, s, 0, d + 32u, component, seed_) - 0.5f) * 0.0625f;
+        j = j < 0.0f ? 0.0f : (j < 0x1.fffffep-1f ? j : 0x1.fffffep-1f);
+        return s < 256u ? j : c;
+    }
+    void jitterRun(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* u, float* v) const {
+        if (!jitters(d)) return;
+        for (uint32_t i = 0; i < count; ++i) {
+            u[i] = jittered(u[i], pixel.x, pixel.y, first + i, d, 0);
+            v[i] = jittered(v[i], pixel.x, pixel.y, first + i, d, 1);
+        }
+    }
+    bool jitter_ = false;
     float stratumValue(uint32_t stratum, uint32_t d) const;
     uint32_t computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
     // The values from their definition (slot, then point or stratum; past 256 samples the repeated

@@ -222,9 +222,7 @@ TEST(EnvironmentLight, SmallSunInAMapLightsAGroundToItsTexelSumWithLowNoise) {
     Renderer r(groundUnder(e, 0.5f));
     RenderSettings rs;
     rs.width = rs.height = 32;
-    rs.spp = 16;
-    // (coop-sudoku's unjittered cell centres are one fixed 16 x 16 quadrature image-wide: 5.6% off)
-    rs.sampler = "jittered-pixel";
+    rs.spp = 16; // (the default sampler: its cell centres unjittered, one fixed quadrature, gave 5.6% more)
     Image img = r.render(rs);
     double sum = 0, sum2 = 0;
     for (const glm::vec3& p : img.pixels)

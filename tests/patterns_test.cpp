@@ -229,6 +229,30 @@ TEST(PatternSampler, TileCooperatesInEveryDimension) {
     EXPECT_EQ(strata.size(), 256u);
 }
 
+TEST(PatternSampler, CoopSudokuJittersLightAndGlossInsideTheirCells) {
+    // Two pixels with the same light pattern (in different tiles) take the same 16 cells of the
+    // 16x16 grid, at different points inside them: not one fixed set of 256 points image-wide.
+    PatternSampler s("coop-sudoku", Tiling::Sudoku16, 16);
+    for (Dim d : {Dim::Light, Dim::Gloss}) {
+        int p = s.patternOf(3, 5, d), x = 16;
+        while (s.patternOf(x + 3, 5, d) != p)
+            x += 16;
+        int centred = 0, same = 0;
+        for (uint32_t i = 0; i < 16; ++i) {
+            glm::vec2 a = s.get2D({{3, 5}, i, 0}, d), b = s.get2D({{x + 3, 5}, i, 0}, d);
+            EXPECT_EQ(int(a.x * 16), int(b.x * 16));
+            EXPECT_EQ(int(a.y * 16), int(b.y * 16));
+            same += a == b;
+            centred += std::abs(a.x * 16 - std::floor(a.x * 16) - 0.5f) < 1e-4f;
+        }
+        EXPECT_EQ(same, 0);
+        EXPECT_LT(centred, 3);
+    }
+    // The camera's dimensions keep their cell centres (the pixel's 16x16 sub-pixel grid).
+    glm::vec2 c = s.get2D({{3, 5}, 0, 0}, Dim::Pixel);
+    EXPECT_NEAR(c.x * 16 - std::floor(c.x * 16), 0.5f, 1e-5f);
+}
+
 TEST(PatternSampler, AlignedBlocksCooperateBelow16spp) {
     // Paper Figure 11: at 1 spp a 4x4 pixel block is one packet and must hold all 16 patterns of
     // every dimension; at 4 spp a 2x2 block is one packet: four distinct patterns whose 16 samples

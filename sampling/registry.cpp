@@ -12,7 +12,8 @@ const std::vector<SamplerInfo>& samplerRegistry() {
         {"jittered", true, "16 independently jittered 4x4 grids"},
         {"indep-sudoku", true, "16 sudoku patterns, each from a solution of its own (not cooperative)"},
         {"coop-sudoku", true,
-         "the 16 digits of one sudoku solution, cell centres: together a 16x16 grid (default)"},
+         "the 16 digits of one sudoku solution: together a 16x16 grid (cell centres; light and gloss values "
+         "jittered in their cells) (default)"},
         {"coop-latin-sudoku", true,
          "coop-sudoku perturbed in its cells so the merged 256 points form a Latin square"},
         {"coop-hammersley", true,

@@ -37,8 +37,13 @@ TEST(SceneJson, CornellLoads) {
     EXPECT_GT(s.triangleCount(false), 1000u);
     EXPECT_GT(s.triangleCount(true), 100u);
     auto f = s.features();
-    for (const char* want : {"moving_geometry", "thin_lens", "area_lights", "gloss", "dielectric"})
+    for (const char* want :
+         {"moving_geometry", "thin_lens", "area_lights", "gloss", "dielectric", "environment_light"})
         EXPECT_NE(std::find(f.begin(), f.end(), want), f.end()) << want;
+    EXPECT_EQ(std::find(f.begin(), f.end(), "diffuse_bounces"), f.end());
+    // Billiards' closed room says its environment lights nothing.
+    auto b = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json").features();
+    EXPECT_EQ(std::find(b.begin(), b.end(), "environment_light"), b.end());
 }
 
 TEST(SceneGltf, RoughnessMapsToReflectionLobeExponent) {

@@ -234,6 +234,10 @@ std::vector<std::string> Scene::features() const {
     if (std::any_of(materials.begin(), materials.end(), [](const Material& m) { return m.dielectric; }))
         f.push_back("dielectric");
     if (!environment.mapPath.empty()) f.push_back("environment_map");
+    bool lit = environment.color.x > 0.0f || environment.color.y > 0.0f || environment.color.z > 0.0f ||
+               !environment.lightMap.empty();
+    if (environment.lights && lit && environment.intensity > 0.0f) f.push_back("environment_light");
+    if (diffuseBounces > 0) f.push_back("diffuse_bounces");
     if (textures && textures->size() > 0) f.push_back("textures");
     if (!volumes.empty()) f.push_back("volumes");
     if (hasSky) f.push_back("sky");

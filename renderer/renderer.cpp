@@ -206,6 +206,7 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
     ShadingContext shading{scene_,           *f.sampler,    f.shadingSettings,
                            f.lightSelection, f.pixelSpread, f.shadeRecords.data(),
                            &f.shadeLanes};
+    shading.media = f.marching ? &volumes_ : nullptr;
     Worker w{*tracer_,
              shading,
              {},

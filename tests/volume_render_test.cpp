@@ -149,3 +149,61 @@ TEST(Volumes, SunAtAndBelowTheHorizonGivesNoNan) {
         EXPECT_EQ(st.nonfiniteSamples, 0u);
     }
 }
+
+TEST(Volumes, ShadowRaysAreAttenuatedByTheMediaTheyCross) {
+    // A point light beside a ground patch, a homogeneous box around the light (which camera rays
+    // miss): the ground is lit by exp(-sigma x the shadow ray's length inside the box) of the light
+    // (Beer-Lambert, exact for a point light), and unattenuated with the volumes turned off.
+    Scene s = planeUnderLight(0.0f);
+    glm::dvec3 lp(4.0, 1.0, 0.0);
+    s.lights[0].center = glm::vec3(lp);
+    s.lights[0].normal = glm::normalize(glm::vec3(0.3f, 0.0f, 0.0f) - glm::vec3(lp));
+    VolumeDesc v;
+    v.type = VolumeType::Homogeneous;
+    v.boxMin = {3.0f, 0.0f, -1.0f};
+    v.boxMax = {5.0f, 2.0f, 1.0f};
+    v.sigmaT = 1.5f;
+    v.albedo = glm::vec3(0.0f);
+    s.volumes.push_back(v);
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 64;
+    Image img = r.render(rs);
+    rs.volumes = false;
+    Image clear = r.render(rs);
+    glm::dvec3 ln(s.lights[0].normal);
+    for (int y = 0; y < 8; y += 3)
+        for (int x = 0; x < 8; x += 3) {
+            auto lit = [&](bool medium) {
+                return pixelMean(s, x, y, 8, 8, [&](glm::dvec3 p) {
+                    glm::dvec3 d = lp - p;
+                    double r2 = glm::dot(d, d), len = std::sqrt(r2);
+                    double cosS = d.y / len, cosL = -glm::dot(ln, d) / len;
+                    double inside = len * (4.0 - 3.0) / (lp.x - p.x); // x from 3 to the light's 4
+                    double t = medium ? std::exp(-1.5 * inside) : 1.0;
+                    return 0.5 / M_PI * 2.0 * cosS * cosL / r2 * t;
+                });
+            };
+            EXPECT_NEAR(img.at(x, y).x, lit(true), 5e-3 * lit(true)) << x << ", " << y;
+            EXPECT_NEAR(clear.at(x, y).x, lit(false), 5e-3 * lit(false)) << x << ", " << y;
+        }
+}
+
+TEST(Volumes, PacketEqualsNaiveWithShadowsThroughSmoke) {
+    Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
+    scene.setFrame(20.0f);
+    Renderer r(scene);
+    RenderSettings s;
+    s.width = s.height = 48;
+    s.spp = 4;
+    s.volumes = true;
+    // Only the shadows: the camera's march differs between the twins by design (one volume ray a packet).
+    RenderStats ps, ns;
+    s.mode = RenderMode::Packet;
+    Image packet = r.render(s, &ps);
+    s.mode = RenderMode::Naive;
+    Image naive = r.render(s, &ns);
+    EXPECT_EQ(ps.rays[size_t(RayType::Shadow)], ns.rays[size_t(RayType::Shadow)]);
+    EXPECT_LT(meanAbsDiff(packet, naive), 2e-3 * meanValue(naive));
+}

@@ -133,6 +133,20 @@ bool Volume::clip(glm::vec3 org, glm::vec3 dir, float& t0, float& t1) const {
     return t0 < t1;
 }
 
+float mediaTransmittance(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax) {
+    float len = glm::length(dir);
+    if (!(len > 0.0f) || !std::isfinite(len)) return 1.0f;
+    glm::vec3 w = dir / len;
+    float end = tMax * len, depth = 0.0f;
+    for (const Volume& v : volumes) {
+        float a, b;
+        if (!v.clip(org, w, a, b)) continue;
+        b = std::min(b, end);
+        if (b > a) depth += v.baseOpticalDepth(org, w, a, b);
+    }
+    return std::exp(-depth);
+}
+
 bool marchInterval(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax, float& t0,
                    float& t1) {
     t0 = INFINITY;

@@ -102,6 +102,12 @@ March marchVolumes(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 
                    float seconds, float jitter, const std::vector<MarchLight>& lights,
                    const float* visibility, float stepScale = 1.0f);
 
+/// Transmittance of the media along org + dir t, t in [0, tMax] (dir of any length, tMax may be
+/// infinite): exp of minus the base densities' optical depth (Volume::baseOpticalDepth over each box
+/// the segment crosses), what a shadow ray from a surface lets through (as the march attenuates
+/// light toward its lights). 1 when no box is crossed.
+float mediaTransmittance(const std::vector<Volume>& volumes, glm::vec3 org, glm::vec3 dir, float tMax);
+
 /// The distances along the ray at which marchVolumes reads visibility (kVisibilityPoints of them).
 void visibilityPoints(float t0, float t1, float* t);
 

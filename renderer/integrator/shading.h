@@ -1,6 +1,8 @@
 #pragma once
 #include <vector>
 
+#include "volumes/volume.h"
+
 #include "renderer/integrator/path.h"
 #include "renderer/kernels/light.h"
 #include "renderer/kernels/material.h"
@@ -9,6 +11,8 @@
 #include "sampling/sampler.h"
 
 namespace drt {
+
+class Volume;
 
 /// What shadePacket produces for a packet, in SoA over its lanes: the radiance added now, at most
 /// one shadow ray per lane (from the hit toward its light sample) and at most one child ray
@@ -48,6 +52,8 @@ struct ShadingContext {
     const ShadeMaterial* materials =
         nullptr; // shadeMaterials(scene.materials), for shadePacket (null: made per call)
     const ShadeMaterialLanes* materialLanes = nullptr; // the same records word by word (null: not used)
+    /// The media shadow rays cross (null: none, or volumes off): their light is attenuated by them.
+    const std::vector<Volume>* media = nullptr;
 };
 
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,

@@ -157,6 +157,10 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
         } else {
             ll = lampLane(L, li, h, dir, st, mat, col, su);
         }
+        if (ctx.media && ll.ok) { // the media between the hit and its light sample
+            float t = mediaTransmittance(*ctx.media, {ll.ox, ll.oy, ll.oz}, {ll.dx, ll.dy, ll.dz}, ll.tfar);
+            ll.r *= t, ll.g *= t, ll.b *= t;
+        }
     }
     // Ambient occlusion: aoSamples short rays (the packet stage's occlusionSurfaceLanes for one ray).
     out.aoCount = 0;

@@ -282,6 +282,44 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
     }
 }
 
+/// The mask of lanes whose shadow segment may cross box [lo, hi] (a slab test over the lanes,
+/// vectorised; conservative: the box grown a little, any NaN counted as a crossing).
+uint32_t lanesMayCross(glm::vec3 lo, glm::vec3 hi, int n, const PacketShade& o) {
+    glm::vec3 grow = (hi - lo) * 1e-4f + glm::vec3(1e-6f);
+    lo -= grow, hi += grow;
+    uint32_t mask = 0;
+    for (int i = 0; i < n; ++i) {
+        float org[3] = {o.sox[i], o.soy[i], o.soz[i]}, dir[3] = {o.sdx[i], o.sdy[i], o.sdz[i]};
+        float t0 = 0.0f, t1 = o.stf[i];
+        for (int a = 0; a < 3; ++a) {
+            float inv = 1.0f / dir[a];
+            float ta = (lo[a] - org[a]) * inv, tb = (hi[a] - org[a]) * inv;
+            bool nan = (ta != ta) | (tb != tb);
+            float tn = nan ? -INFINITY : (ta < tb ? ta : tb), tx = nan ? INFINITY : (ta < tb ? tb : ta);
+            t0 = tn > t0 ? tn : t0;
+            t1 = tx < t1 ? tx : t1;
+        }
+        mask |= uint32_t(t0 <= t1) << i;
+    }
+    return mask;
+}
+
+/// The shadow rays' light attenuated by the media between each hit and its light sample
+/// (mediaTransmittance, for the lanes whose segment may cross some medium's box: the others' is 1).
+void attenuateShadowLanes(const std::vector<Volume>& media, int n, PacketShade& out) {
+    uint32_t shadows = 0, cross = 0;
+    for (int i = 0; i < n; ++i)
+        shadows |= uint32_t(out.shadow[i] != 0) << i;
+    for (const Volume& v : media)
+        cross |= lanesMayCross(v.desc().boxMin, v.desc().boxMax, n, out);
+    for (uint32_t m = shadows & cross; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        float t = mediaTransmittance(media, {out.sox[i], out.soy[i], out.soz[i]},
+                                     {out.sdx[i], out.sdy[i], out.sdz[i]}, out.stf[i]);
+        out.scr[i] *= t, out.scg[i] *= t, out.scb[i] *= t;
+    }
+}
+
 /// Direct lighting over the lanes (vectorised): one light per lane, chosen by power, and the shadow
 /// rays from the plain surface lanes.
 void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, const SampleLanes& keys,
@@ -327,6 +365,7 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
         out.shadow[i] &= int32_t(L.surface[i] == 1);
         out.shadowLight[i] = light[i];
     }
+    if (ctx.media) attenuateShadowLanes(*ctx.media, n, out);
 }
 
 /// The lanes' glossy reflections (paper 3.3) over all lanes (vectorised, SoA): each surface lane's

@@ -207,3 +207,43 @@ TEST(Volumes, PacketEqualsNaiveWithShadowsThroughSmoke) {
     EXPECT_EQ(ps.rays[size_t(RayType::Shadow)], ns.rays[size_t(RayType::Shadow)]);
     EXPECT_LT(meanAbsDiff(packet, naive), 2e-3 * meanValue(naive));
 }
+
+TEST(Volumes, ReflectedRaysAreDimmedByTheMediaTheyCross) {
+    // A mirror at 45 degrees turns the camera's view from -z to +x, toward an emitting backdrop (2)
+    // behind a homogeneous box x in [1, 2] that camera rays never enter: the mirror shows
+    // 2 exp(-sigma x the reflected ray's path in the box); with the volumes off, 2.
+    Scene s;
+    Material backdrop, mirror;
+    backdrop.diffuse = glm::vec3(0.0f);
+    backdrop.emission = glm::vec3(2.0f);
+    mirror.diffuse = glm::vec3(0.0f);
+    mirror.reflect = glm::vec3(1.0f);
+    s.materials = {backdrop, mirror};
+    s.meshes.push_back(makeQuad({5, -50, 50}, {5, 50, 50}, {5, 50, -50}, {5, -50, -50})); // facing -x
+    s.meshes.push_back(makeQuad({-1, -1, -1}, {1, -1, -3}, {1, 1, -3}, {-1, 1, -1}));     // plane x + z = -2
+    s.meshes.back().material = 1;
+    VolumeDesc v;
+    v.type = VolumeType::Homogeneous;
+    v.boxMin = {1.5f, -20.0f, -20.0f};
+    v.boxMax = {2.5f, 20.0f, 20.0f};
+    v.sigmaT = 0.7f;
+    v.albedo = glm::vec3(0.0f);
+    s.volumes.push_back(v);
+    s.camera.position = {0.0f, 0.0f, 5.0f};
+    s.camera.target = {0.0f, 0.0f, 0.0f};
+    s.camera.fovY = 4.0f;
+    s.camera.shutterClose = 0.0f;
+    Renderer r(s);
+    RenderSettings rs = small(4);
+    rs.width = rs.height = 8;
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        rs.mode = mode;
+        rs.volumes = true;
+        Image img = r.render(rs);
+        rs.volumes = false;
+        Image clear = r.render(rs);
+        // The reflected rays run along +x (within the view's 2 degrees): about 1 unit in the box.
+        EXPECT_NEAR(img.at(4, 4).x, 2.0 * std::exp(-0.7), 0.01);
+        EXPECT_NEAR(clear.at(4, 4).x, 2.0, 1e-4);
+    }
+}

@@ -48,6 +48,8 @@ void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, co
     timeSingle(type, [&] { tracer.intersect1(r); });
     stats.rays[size_t(type)] += 1;
     PathState state = st;
+    if (type != RayType::Primary && shading.media) // dimmed by the media up to its hit
+        state.weight *= mediaTransmittance(*shading.media, org, dir, r.tfar);
     if (type == RayType::Primary && aov)
         recordAov(aovSlot, r.geomID != kInvalidId, r.tfar, dir, {r.ngX, r.ngY, r.ngZ});
     if (type == RayType::Primary && volume) {

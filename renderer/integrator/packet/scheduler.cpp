@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "renderer/integrator/packet/media_lanes.h"
 #include "renderer/integrator/packet/simd.h"
 #include "renderer/integrator/wave.h"
 #include "renderer/integrator/worker.h"
@@ -116,6 +117,16 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     uint64_t c1 = tsc(timed);
     traceTime[size_t(type)].add(timed, c1 - c0);
     count(type, n);
+    if (type != RayType::Primary && shading.media) {
+        // A ray that left a surface: its path dimmed by the media up to its hit (or out of the scene).
+        alignas(64) float t[kPacketSize];
+        const Ray16& r = rh.ray;
+        uint32_t all = (1u << n) - 1u; // (n <= 16)
+        for (uint32_t m = mediaLanes(*shading.media, n, all,
+                                     {r.orgX, r.orgY, r.orgZ, r.dirX, r.dirY, r.dirZ, r.tfar}, t);
+             m; m &= m - 1)
+            states[__builtin_ctz(m)].weight *= t[__builtin_ctz(m)];
+    }
     if (type == RayType::Primary && volume) {
         marchPacket(rh, states, slots, n);
         uint64_t c2 = tsc(timed);

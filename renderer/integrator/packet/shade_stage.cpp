@@ -5,6 +5,7 @@
 #include "renderer/integrator/dielectric.h"
 #include "renderer/integrator/packet/bounce_stage.h"
 #include "renderer/integrator/packet/light_stage.h"
+#include "renderer/integrator/packet/media_lanes.h"
 #include "renderer/integrator/packet/simd.h"
 #include "renderer/integrator/shading.h"
 #include "renderer/kernels/bsdf.h"
@@ -282,41 +283,17 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
     }
 }
 
-/// The mask of lanes whose shadow segment may cross box [lo, hi] (a slab test over the lanes,
-/// vectorised; conservative: the box grown a little, any NaN counted as a crossing).
-uint32_t lanesMayCross(glm::vec3 lo, glm::vec3 hi, int n, const PacketShade& o) {
-    glm::vec3 grow = (hi - lo) * 1e-4f + glm::vec3(1e-6f);
-    lo -= grow, hi += grow;
-    uint32_t mask = 0;
-    for (int i = 0; i < n; ++i) {
-        float org[3] = {o.sox[i], o.soy[i], o.soz[i]}, dir[3] = {o.sdx[i], o.sdy[i], o.sdz[i]};
-        float t0 = 0.0f, t1 = o.stf[i];
-        for (int a = 0; a < 3; ++a) {
-            float inv = 1.0f / dir[a];
-            float ta = (lo[a] - org[a]) * inv, tb = (hi[a] - org[a]) * inv;
-            bool nan = (ta != ta) | (tb != tb);
-            float tn = nan ? -INFINITY : (ta < tb ? ta : tb), tx = nan ? INFINITY : (ta < tb ? tb : ta);
-            t0 = tn > t0 ? tn : t0;
-            t1 = tx < t1 ? tx : t1;
-        }
-        mask |= uint32_t(t0 <= t1) << i;
-    }
-    return mask;
-}
-
-/// The shadow rays' light attenuated by the media between each hit and its light sample
-/// (mediaTransmittance, for the lanes whose segment may cross some medium's box: the others' is 1).
+/// The shadow rays' light attenuated by the media between each hit and its light sample.
 void attenuateShadowLanes(const std::vector<Volume>& media, int n, PacketShade& out) {
-    uint32_t shadows = 0, cross = 0;
+    uint32_t shadows = 0;
     for (int i = 0; i < n; ++i)
         shadows |= uint32_t(out.shadow[i] != 0) << i;
-    for (const Volume& v : media)
-        cross |= lanesMayCross(v.desc().boxMin, v.desc().boxMax, n, out);
-    for (uint32_t m = shadows & cross; m; m &= m - 1) {
+    alignas(64) float t[kPacketSize];
+    uint32_t m =
+        mediaLanes(media, n, shadows, {out.sox, out.soy, out.soz, out.sdx, out.sdy, out.sdz, out.stf}, t);
+    for (; m; m &= m - 1) {
         int i = __builtin_ctz(m);
-        float t = mediaTransmittance(media, {out.sox[i], out.soy[i], out.soz[i]},
-                                     {out.sdx[i], out.sdy[i], out.sdz[i]}, out.stf[i]);
-        out.scr[i] *= t, out.scg[i] *= t, out.scb[i] *= t;
+        out.scr[i] *= t[i], out.scg[i] *= t[i], out.scb[i] *= t[i];
     }
 }
 

@@ -203,6 +203,17 @@ TEST(EnvironmentLight, ConvexDiffuseObjectUnderUniformSkyIsItsAlbedo) {
     }
 }
 
+TEST(EnvironmentLight, IntensityScalesItsLight) {
+    // The sphere under a white sky of intensity 2.5: 2.5 x its albedo.
+    Scene s = sphereUnderWhite(0.4f);
+    s.environment.intensity = 2.5f;
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 16;
+    rs.spp = 256;
+    EXPECT_NEAR(meanValue(r.render(rs)), 1.0, 0.01);
+}
+
 TEST(EnvironmentLight, SceneCanSayTheEnvironmentLightsNothing) {
     Scene s = sphereUnderWhite(0.5f);
     s.environment.lights = false;

@@ -62,6 +62,29 @@ TEST(SceneGltf, RoughnessMapsToReflectionLobeExponent) {
     EXPECT_FLOAT_EQ(s.materials[s.meshes[0].material].glossExponent, 7.5f);
 }
 
+TEST(SceneGltf, GetsBlendersWorldAndCyclesDiffuseBounces) {
+    // A glTF file says nothing of the world: it gets Blender's default world grey, which lights it, and
+    // Cycles' default 4 diffuse bounces (a JSON scene keeps 0).
+    Scene s = loadScene(writeTemp("plain.gltf", gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])", "")));
+    EXPECT_FLOAT_EQ(s.environment.color.x, 0.050876f);
+    EXPECT_TRUE(s.environment.lights);
+    EXPECT_EQ(s.diffuseBounces, 4);
+    auto f = s.features();
+    EXPECT_NE(std::find(f.begin(), f.end(), "environment_light"), f.end());
+    EXPECT_NE(std::find(f.begin(), f.end(), "diffuse_bounces"), f.end());
+}
+
+TEST(SceneJson, EnvironmentLightsKeyAndIntensity) {
+    Scene s =
+        loadScene(writeTemp("envkeys.json", R"({"environment": {"color": [0.2, 0.2, 0.2], "intensity": 3,
+        "lights": false}, "materials": {"m": {}}, "objects": [{"shape": "sphere", "material": "m"}]})"));
+    EXPECT_FALSE(s.environment.lights);
+    EXPECT_FLOAT_EQ(s.environment.intensity, 3.0f);
+    EXPECT_THROW(loadScene(writeTemp("envbad.json", R"({"environment": {"lights": 1}, "materials": {"m": {}},
+        "objects": [{"shape": "sphere", "material": "m"}]})")),
+                 Error);
+}
+
 TEST(SceneJson, EmptySceneWarnsAndEmptyGeometryFails) {
     Scene empty = loadScene(writeTemp("empty.json", "{}"));
     ASSERT_EQ(empty.warnings.size(), 1u);

@@ -39,6 +39,9 @@ class EnvironmentLight {
     /// constant colour (its own density is uniform: the lobes are the better one everywhere), else
     /// kEnvironmentLobeFraction.
     float lobeFraction() const;
+    /// A constant colour (then `color` is its radiance, times the intensity).
+    bool constant() const { return constant_; }
+    glm::vec3 color() const { return color_; }
 
   private:
     bool constant_ = true;
@@ -103,6 +106,57 @@ inline LightLane environmentLane(const EnvironmentLight& env, float px, float py
     }
     o.ox = px + gx * off, o.oy = py + gy * off, o.oz = pz + gz * off;
     o.dx = w.x, o.dy = w.y, o.dz = w.z;
+    o.tfar = INFINITY;
+    return o;
+}
+
+/// environmentLane for a constant colour: its light sampled by the surface's lobes alone (the lobe
+/// fraction 1: the colour's own density is uniform), both lobes' directions made and one selected,
+/// so the arithmetic has no branch: the packet loop vectorises it over the lanes, the naive twin
+/// calls it once per ray.
+__attribute__((always_inline)) inline LightLane
+constantEnvironmentLane(float lr, float lg, float lb, float px, float py, float pz, float off, float nx,
+                        float ny, float nz, float gx, float gy, float gz, float dx, float dy, float dz,
+                        float wR, float wG, float wB, float kdR, float kdG, float kdB, float ksR, float ksG,
+                        float ksB, float phongN, float rfR, float rfG, float rfB, float choice, float su,
+                        float sv) {
+    float ndotd = nx * dx + ny * dy + nz * dz;
+    float mx = dx - 2.0f * ndotd * nx, my = dy - 2.0f * ndotd * ny, mz = dz - 2.0f * ndotd * nz;
+    // The lobes' shares by their albedos' luminance; su picks one and is stretched back onto [0,1).
+    float lumD = 0.2126f * kdR + 0.7152f * kdG + 0.0722f * kdB;
+    float lumS = 0.2126f * ksR + 0.7152f * ksG + 0.0722f * ksB;
+    float shareS = lumS > 0.0f ? lumS / (lumD + lumS) : 0.0f, pickD = 1.0f - shareS;
+    bool diffuse = su < pickD;
+    float t = diffuse ? su / (pickD > 0.0f ? pickD : 1.0f) : (su - pickD) / (shareS > 0.0f ? shareS : 1.0f);
+    t = t < 0x1.fffffep-1f ? t : 0x1.fffffep-1f;
+    // The cosine lobe about n (Malley) or the highlight's Phong lobe about the mirror direction.
+    float sn, cs;
+    sinCos2Pi(t, sn, cs);
+    float r = std::sqrt(sv), z2 = 1.0f - sv;
+    float cz = std::sqrt(z2 > 0.0f ? z2 : 0.0f);
+    float pz2 = fastPow(sv, 1.0f / (phongN + 1.0f)), ps2 = 1.0f - pz2 * pz2;
+    float ps = std::sqrt(ps2 > 0.0f ? ps2 : 0.0f);
+    float ax = diffuse ? nx : mx, ay = diffuse ? ny : my, az = diffuse ? nz : mz;
+    float lx = diffuse ? cs * r : cs * ps, ly = diffuse ? sn * r : sn * ps, lz = diffuse ? cz : pz2;
+    Frame f = Frame::aroundDirection({ax, ay, az});
+    float wx = f.u.x * lx + f.v.x * ly + f.w.x * lz, wy = f.u.y * lx + f.v.y * ly + f.w.y * lz,
+          wz = f.u.z * lx + f.v.z * ly + f.w.z * lz;
+    float cosX = nx * wx + ny * wy + nz * wz, cosG = gx * wx + gy * wy + gz * wz;
+    float cosM = mx * wx + my * wy + mz * wz;
+    float pdf = pickD * (cosX > 0.0f ? cosX * kInvPi : 0.0f) +
+                shareS * (cosM > 0.0f ? (phongN + 1.0f) * (0.5f * kInvPi) * fastPow(cosM, phongN) : 0.0f);
+    Rgb b = surfaceBrdf<true>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN,
+                              rfR, rfG, rfB);
+    float k = pdf > 0.0f ? cosX / (pdf * choice) : 0.0f;
+    LightLane o;
+    o.r = wR * b.r * lr * k;
+    o.g = wG * b.g * lg * k;
+    o.b = wB * b.b * lb * k;
+    bool finite = (o.r - o.r == 0.0f) & (o.g - o.g == 0.0f) & (o.b - o.b == 0.0f);
+    o.ok = int32_t((cosX > 0.0f) & (cosG > 0.0f) & (pdf > 0.0f) & finite &
+                   ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f)));
+    o.ox = px + gx * off, o.oy = py + gy * off, o.oz = pz + gz * off;
+    o.dx = wx, o.dy = wy, o.dz = wz;
     o.tfar = INFINITY;
     return o;
 }

@@ -149,7 +149,14 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     if (L.choices() > 0 && lightSampled(mat)) {
         if (L.choices() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
-        if (li == L.environmentChoice) {
+        if (li == L.environmentChoice && L.environment->constant()) {
+            glm::vec3 c = L.environment->color();
+            ll = constantEnvironmentLane(
+                c.x, c.y, c.z, h.p.x, h.p.y, h.p.z, h.off, h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z,
+                dir.x, dir.y, dir.z, st.weight.x, st.weight.y, st.weight.z, col.diffuse.x, col.diffuse.y,
+                col.diffuse.z, mat.specular.x, mat.specular.y, mat.specular.z, mat.phongExponent,
+                col.reflect.x, col.reflect.y, col.reflect.z, L.environmentPdf, su.x, su.y);
+        } else if (li == L.environmentChoice) {
             ll = environmentLane(*L.environment, h.p.x, h.p.y, h.p.z, h.off, h.nf.x, h.nf.y, h.nf.z, h.ngf.x,
                                  h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight, col.diffuse, mat.specular,
                                  mat.phongExponent, col.reflect, L.environmentPdf, su.x, su.y,

@@ -137,6 +137,33 @@ inline void lightEnvironmentLane(const LightSelection& S, const LanesIn& in, int
     o.shadow[i] = l.ok;
 }
 
+/// constantEnvironmentLane over all lanes (vectorised: SoA stores), kept for the lanes in `lanes`.
+inline void lightConstantEnvironmentLanes(const LightSelection& S, const LanesIn& in, int n, uint32_t lanes,
+                                          PacketShade& o) {
+    alignas(64) float ox[kPacketSize], oy[kPacketSize], oz[kPacketSize], dx[kPacketSize], dy[kPacketSize],
+        dz[kPacketSize], r[kPacketSize], g[kPacketSize], b[kPacketSize];
+    alignas(64) int32_t ok[kPacketSize];
+    const glm::vec3 c = S.environment->color();
+    const float choice = S.environmentPdf;
+    for (int i = 0; i < n; ++i) {
+        LightLane l = constantEnvironmentLane(
+            c.x, c.y, c.z, in.px[i], in.py[i], in.pz[i], in.off[i], in.nx[i], in.ny[i], in.nz[i], in.gx[i],
+            in.gy[i], in.gz[i], in.dx[i], in.dy[i], in.dz[i], in.wR[i], in.wG[i], in.wB[i], in.kdR[i],
+            in.kdG[i], in.kdB[i], in.ksR[i], in.ksG[i], in.ksB[i], in.phongN[i], in.rfR[i], in.rfG[i],
+            in.rfB[i], choice, in.lu[i], in.lv[i]);
+        ox[i] = l.ox, oy[i] = l.oy, oz[i] = l.oz, dx[i] = l.dx, dy[i] = l.dy, dz[i] = l.dz;
+        r[i] = l.r, g[i] = l.g, b[i] = l.b, ok[i] = l.ok;
+    }
+    for (uint32_t m = lanes; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        o.sox[i] = ox[i], o.soy[i] = oy[i], o.soz[i] = oz[i];
+        o.sdx[i] = dx[i], o.sdy[i] = dy[i], o.sdz[i] = dz[i];
+        o.stf[i] = INFINITY;
+        o.scr[i] = r[i], o.scg[i] = g[i], o.scb[i] = b[i];
+        o.shadow[i] = ok[i];
+    }
+}
+
 /// lightLanes in the variant that skips what no lane or light needs.
 
 template <bool Rects>

@@ -336,8 +336,11 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
     } else {
         lightLanesOf<false>(L.anySpec, L.anyGloss, S, lampOf, n, in, out);
     }
-    for (uint32_t m = envLanes; m; m &= m - 1)
-        lightEnvironmentLane(S, in, __builtin_ctz(m), out);
+    if (envLanes && S.environment->constant())
+        lightConstantEnvironmentLanes(S, in, n, envLanes, out);
+    else
+        for (uint32_t m = envLanes; m; m &= m - 1)
+            lightEnvironmentLane(S, in, __builtin_ctz(m), out);
     for (int i = 0; i < n; ++i) {
         out.shadow[i] &= int32_t(L.surface[i] == 1);
         out.shadowLight[i] = light[i];

@@ -247,3 +247,38 @@ TEST(Volumes, ReflectedRaysAreDimmedByTheMediaTheyCross) {
         EXPECT_NEAR(clear.at(4, 4).x, 2.0, 1e-4);
     }
 }
+
+TEST(Volumes, AoRaysAreDimmedByTheMediaTheyCross) {
+    // A white sky over a ground of albedo 0.5 and, above it, a homogeneous slab y in [0.1, 0.2] of
+    // extinction 2 that scatters nothing (albedo 0): an AO ray of length 1 at cos theta = mu crosses
+    // it along min(1, 0.2 / mu) - 0.1 / mu (nothing below mu = 0.1), so the ground receives
+    // 2 int_0^1 exp(-2 x that) mu dmu of the sky; camera rays (near vertical) cross it once more.
+    Scene s = planeUnderLight(0.0f);
+    s.lights.clear();
+    s.environment.color = glm::vec3(1.0f);
+    VolumeDesc v;
+    v.type = VolumeType::Homogeneous;
+    v.boxMin = {-50.0f, 0.1f, -50.0f};
+    v.boxMax = {50.0f, 0.2f, 50.0f};
+    v.sigmaT = 2.0f;
+    v.albedo = glm::vec3(0.0f);
+    s.volumes.push_back(v);
+    Renderer r(s);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 256;
+    rs.aoDistance = 1.0f;
+    rs.aoSamples = 8;
+    double sky = 0.0;
+    const int steps = 20000;
+    for (int k = 0; k < steps; ++k) {
+        double mu = (k + 0.5) / steps;
+        double inside = std::max(0.0, std::min(1.0, 0.2 / mu) - 0.1 / mu); // a ray of length 1 may stop short
+        sky += 2.0 * std::exp(-2.0 * inside) * mu / steps;
+    }
+    double expected = 0.5 * sky * std::exp(-0.2);
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        rs.mode = mode;
+        EXPECT_NEAR(meanValue(r.render(rs)), expected, 0.01 * expected) << int(mode);
+    }
+}

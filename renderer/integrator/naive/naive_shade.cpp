@@ -179,8 +179,11 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
                               aoPatternPoint(uint32_t(k), uint32_t(ctx.settings.aoSamples), ua.x, ua.y),
                               ctx.settings.aoSamples);
             if (!a.ok) continue;
+            glm::vec3 c(a.r, a.g, a.b);
+            if (ctx.media) // dimmed by the media along it
+                c *= mediaTransmittance(*ctx.media, out.aoOrg, {a.x, a.y, a.z}, ctx.settings.aoDistance);
             out.aoDir[out.aoCount] = {a.x, a.y, a.z};
-            out.aoContribution[out.aoCount++] = {a.r, a.g, a.b};
+            out.aoContribution[out.aoCount++] = c;
         }
     }
     // A diffuse bounce where the path may take one more (the Gloss dimension's values: a lane

@@ -1,5 +1,9 @@
 #include "renderer/integrator/packet/bounce_stage.h"
 
+#include <algorithm>
+
+#include "renderer/integrator/packet/media_lanes.h"
+
 #include "renderer/kernels/ambient_occlusion.h"
 #include "renderer/kernels/bsdf.h"
 #include "renderer/kernels/fate.h"
@@ -31,6 +35,19 @@ void occlusionSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, int n, c
         }
     }
     out.aoCount = j;
+    if (!ctx.media) return;
+    // The media between each hit and the end of its AO rays dim what they carry (sixteen at a time).
+    for (int c = 0; c < j; c += kPacketSize) {
+        int m = std::min(kPacketSize, j - c);
+        alignas(64) float tfar[kPacketSize], t[kPacketSize];
+        for (int i = 0; i < kPacketSize; ++i)
+            tfar[i] = ctx.settings.aoDistance;
+        SegmentLanes s{out.aox + c, out.aoy + c, out.aoz + c, out.aodx + c, out.aody + c, out.aodz + c, tfar};
+        for (uint32_t k = mediaLanes(*ctx.media, m, (1u << m) - 1u, s, t); k; k &= k - 1) {
+            int i = __builtin_ctz(k);
+            out.aor[c + i] *= t[i], out.aog[c + i] *= t[i], out.aob[c + i] *= t[i];
+        }
+    }
 }
 
 void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,

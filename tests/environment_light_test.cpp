@@ -338,3 +338,20 @@ TEST(EnvironmentLight, ClearSkyLightsTheShadowOfAWall) {
     glm::vec3 c = img.at(31, 21);
     EXPECT_GT(c.z, c.x) << "sky light is blue";
 }
+
+TEST(EnvironmentLight, InverseRoundTrips) {
+    // invert(sample(u)) = u, for the map and for a constant colour.
+    for (const Environment& e : {sunMap(), Environment{glm::vec3(0.5f)}}) {
+        EnvironmentLight env(e);
+        std::mt19937 rng(31);
+        std::uniform_real_distribution<float> u(0.0f, 0x1.fffffep-1f);
+        int off = 0;
+        for (int i = 0; i < 2000; ++i) {
+            glm::vec2 a(u(rng), u(rng));
+            float pdf;
+            glm::vec2 b = env.invert(env.sample(a, &pdf));
+            off += std::abs(b.x - a.x) > 1e-3f || std::abs(b.y - a.y) > 1e-3f;
+        }
+        EXPECT_LT(off, 4) << "(directions on a texel's edge may fall in its neighbour)";
+    }
+}

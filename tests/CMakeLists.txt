@@ -9,6 +9,7 @@ endfunction()
 
 drt_test(warps_test drt_sampling)
 drt_test(distribution_test drt_sampling)
+drt_test(microfacet_test drt_sampling)
 drt_test(sampler_test drt_sampling)
 drt_test(sudoku_test drt_sampling)
 drt_test(patterns_test drt_sampling)

@@ -6,7 +6,7 @@ add_library(drt_renderer STATIC
   scene/json_objects.cpp scene/gltf_reader.cpp scene/gltf_materials.cpp scene/texture.cpp scene/camera.cpp
   trace/tracer.cpp
   kernels/light.cpp kernels/environment_light.cpp kernels/material.cpp
-  integrator/camera_stage.cpp integrator/volume_stage.cpp
+  integrator/camera_stage.cpp integrator/volume_stage.cpp integrator/metallic_roughness.cpp
   integrator/packet/shade_stage.cpp integrator/packet/bounce_stage.cpp integrator/packet/scheduler.cpp
   integrator/naive/naive_shade.cpp integrator/naive/recursion.cpp
   film/image.cpp film/metrics.cpp film/film.cpp film/filter.cpp

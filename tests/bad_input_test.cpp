@@ -108,6 +108,13 @@ TEST(BadInput, ValuesOutsideTheirPhysicalRange) {
                    "materials.m.reflect: value out of range");
     expectRejected(write("diffuse.json", scene(R"("diffuse": [0.5, 1.5, 0.5])")), "materials.m.diffuse");
     expectRejected(write("emission.json", scene(R"("emission": -3)")), "materials.m.emission");
+    expectRejected(write("metallic.json", scene(R"("type": "pbr", "metallic": 1.5)")),
+                   "materials.m.metallic: value out of range");
+    expectRejected(write("roughness.json", scene(R"("type": "pbr", "roughness": -0.1)")),
+                   "materials.m.roughness: value out of range");
+    // (a Phong key on a metallic-roughness material is a mistake, not ignored)
+    expectRejected(write("pbrphong.json", scene(R"("type": "pbr", "gloss_exponent": 50)")),
+                   "materials.m.gloss_exponent");
     expectRejected(write("intensity.json", R"({"lights": [{"type": "point", "intensity": 1e39}]})"),
                    "lights[0].intensity: value out of range: 1e+39");
     expectRejected(write("negative.json", R"({"lights": [{"type": "point", "intensity": [1, -1, 1]}]})"),

@@ -110,6 +110,7 @@ Scene loadLambertian(const std::string& path, float albedo = 0.5f) {
     Scene s = loadScene(path);
     s.environment.color = glm::vec3(0.0f);
     for (Material& m : s.materials) {
+        m.metallicRoughness = false; // (a plain Lambertian: no Fresnel takes from it)
         m.reflect = glm::vec3(0.0f);
         m.diffuse = glm::vec3(albedo);
         m.baseColor = glm::vec3(albedo);
@@ -317,11 +318,11 @@ TEST(GltfTextures, CheckerAtOnePixelPerTexelIsReproduced) {
     g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
     g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
     g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    // (no specular reflection: the metallic-roughness model is then the texture's Lambertian)
+    g.doc["materials"][0]["extensions"]["KHR_materials_specular"]["specularFactor"] = 0.0;
     g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5});
     Scene s = loadScene(g.save("checker"));
     s.environment.color = glm::vec3(0.0f);
-    for (Material& m : s.materials)
-        m.reflect = glm::vec3(0.0f);
     ASSERT_TRUE(s.textures);
     ASSERT_EQ(s.textures->size(), 1u);
     EXPECT_EQ(s.textures->resolution(0), glm::ivec2(n, n));

@@ -46,20 +46,26 @@ TEST(SceneJson, CornellLoads) {
     EXPECT_EQ(std::find(b.begin(), b.end(), "environment_light"), b.end());
 }
 
-TEST(SceneGltf, RoughnessMapsToReflectionLobeExponent) {
-    // (2 / r^4 - 2) / 4: the Blinn half-vector exponent of alpha = r^2, a quarter of it about the
-    // mirror direction.
-    EXPECT_FLOAT_EQ(gltfRoughnessToGlossExponent(0.5f), 7.5f);
-    EXPECT_NEAR(gltfRoughnessToGlossExponent(0.1f), 4999.5f, 0.5f);
-    EXPECT_FLOAT_EQ(gltfRoughnessToGlossExponent(1.0f), 1.0f);
-    // Through the loader: a metal of roughness 0.5.
-    std::string text =
-        gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])",
-             R"(,"materials":[{"pbrMetallicRoughness":{"roughnessFactor":0.5,"metallicFactor":1}}])");
+TEST(SceneGltf, MetallicRoughnessMaterialsKeepTheirModel) {
+    // A part-metal of roughness 0.5 and KHR_materials_specular 0.5: glTF's model with its own
+    // parameters, no Phong lobe; the non-metal part's reflectance 0.04 x 0.5 at normal incidence.
+    std::string text = gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])",
+                            R"(,"materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,0.5,0.25,1],)"
+                            R"("roughnessFactor":0.5,"metallicFactor":0.25},)"
+                            R"("extensions":{"KHR_materials_specular":{"specularFactor":0.5}}}])");
     text.replace(text.find(R"("indices":1)"), 11, R"("indices":1,"material":0)");
     Scene s = loadScene(writeTemp("rough.gltf", text));
     ASSERT_EQ(s.meshes.size(), 1u);
-    EXPECT_FLOAT_EQ(s.materials[s.meshes[0].material].glossExponent, 7.5f);
+    const Material& m = s.materials[s.meshes[0].material];
+    EXPECT_TRUE(m.metallicRoughness);
+    EXPECT_FLOAT_EQ(m.roughness, 0.5f);
+    EXPECT_FLOAT_EQ(m.metallic, 0.25f);
+    EXPECT_FLOAT_EQ(m.glossExponent, 0.0f);
+    EXPECT_FLOAT_EQ(m.dielectricReflect, 0.02f);
+    EXPECT_FLOAT_EQ(m.dielectricGrazing, 0.5f);
+    EXPECT_NEAR(m.diffuse.y, 0.375f, 1e-6f);
+    EXPECT_NEAR(m.reflect.x, 0.75f * 0.02f + 0.25f, 1e-6f);
+    EXPECT_TRUE(m.glossy());
 }
 
 TEST(SceneGltf, GetsBlendersWorldAndCyclesDiffuseBounces) {

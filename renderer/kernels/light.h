@@ -102,24 +102,28 @@ struct LightLane {
     int32_t ok;
 };
 
-/// Spec = false: no lane has a highlight (ks = 0); Gloss = false: no lane has a glossy lobe; Rects =
-/// true: every light is a rectangle (cosine emission, no cone). Each only skips terms that are
-/// exactly zero or selects that go one way, so every variant gives the full one's values.
-template <bool Spec = true, bool Gloss = true, bool Rects = false>
-__attribute__((always_inline)) inline LightLane
-lightLane(float px, float py, float pz, float off, float nx, float ny, float nz, float gx, float gy, float gz,
-          float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
-          float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB, float glossN,
-          const LightSelection::Entry& l, float su, float sv) {
+/// A lane's point on its light: the sample's position y (on the rectangle; size 0: the point
+/// itself), the unit direction w from the hit p toward it (toward a distant light: a direction in
+/// its cone, far = true), the squared distance and the emission toward p relative to the light's
+/// intensity (cosL, or the spot's ramp). Rects = true: the light is a rectangle (no cone, no ramp).
+struct LampPoint {
+    float yx, yy, yz, wx, wy, wz, dist2, cosL, emit;
+    bool far;
+};
+
+template <bool Rects = false>
+__attribute__((always_inline)) inline LampPoint lampPoint(const LightSelection::Entry& l, float px, float py,
+                                                          float pz, float su, float sv) {
+    LampPoint o;
     // A point on the rectangle (sampleCenteredSquare; size 0: the point itself).
     float sx = su - 0.5f, sy = sv - 0.5f;
-    float yx = l.cx + l.ux * sx + l.vx * sy, yy = l.cy + l.uy * sx + l.vy * sy,
-          yz = l.cz + l.uz * sx + l.vz * sy;
-    float tx = yx - px, ty = yy - py, tz = yz - pz;
-    float dist2 = tx * tx + ty * ty + tz * tz;
-    float inv = 1.0f / std::sqrt(dist2);
-    float wx = tx * inv, wy = ty * inv, wz = tz * inv;
-    bool far = false;
+    o.yx = l.cx + l.ux * sx + l.vx * sy, o.yy = l.cy + l.uy * sx + l.vy * sy,
+    o.yz = l.cz + l.uz * sx + l.vz * sy;
+    float tx = o.yx - px, ty = o.yy - py, tz = o.yz - pz;
+    o.dist2 = tx * tx + ty * ty + tz * tz;
+    float inv = 1.0f / std::sqrt(o.dist2);
+    o.wx = tx * inv, o.wy = ty * inv, o.wz = tz * inv;
+    o.far = false;
     if constexpr (!Rects) {
         // A distant light's direction: uniform in its cone (sampleUniformCone in the frame u, v, -n),
         // at unit "distance" (its intensity is the radiance times the cone's solid angle; the
@@ -129,23 +133,54 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
         float vers = sv * l.versMax;
         float ct = 1.0f - vers, sin2 = vers * (2.0f - vers);
         float st = std::sqrt(sin2 > 0.0f ? sin2 : 0.0f);
-        far = l.distant > 0.0f;
-        wx = far ? l.ux * (cs * st) + l.vx * (sn * st) - l.nx * ct : wx;
-        wy = far ? l.uy * (cs * st) + l.vy * (sn * st) - l.ny * ct : wy;
-        wz = far ? l.uz * (cs * st) + l.vz * (sn * st) - l.nz * ct : wz;
+        o.far = l.distant > 0.0f;
+        o.wx = o.far ? l.ux * (cs * st) + l.vx * (sn * st) - l.nx * ct : o.wx;
+        o.wy = o.far ? l.uy * (cs * st) + l.vy * (sn * st) - l.ny * ct : o.wy;
+        o.wz = o.far ? l.uz * (cs * st) + l.vz * (sn * st) - l.nz * ct : o.wz;
     }
-    float cosX = nx * wx + ny * wy + nz * wz;
-    float cosL = -(l.nx * wx + l.ny * wy + l.nz * wz);
-    float cosG = gx * wx + gy * wy + gz * wz;
-    float ndotd = nx * dx + ny * dy + nz * dz;
+    o.cosL = -(l.nx * o.wx + l.ny * o.wy + l.nz * o.wz);
     // A point light's emission follows its spot ramp instead of cosL (1 for an isotropic one, and for
     // a distant light's cone).
-    float emit = cosL;
+    o.emit = o.cosL;
     if constexpr (!Rects) {
-        float ramp = cosL * l.spotScale + l.spotOffset;
+        float ramp = o.cosL * l.spotScale + l.spotOffset;
         ramp = ramp < 0.0f ? 0.0f : (ramp > 1.0f ? 1.0f : ramp);
-        emit = l.lambert > 0.0f ? cosL : ramp * ramp;
+        o.emit = l.lambert > 0.0f ? o.cosL : ramp * ramp;
     }
+    return o;
+}
+
+/// The shadow ray of a light sample from hit p (offset `off` along the facing geometric normal g)
+/// to the lamp point's own offset point (toward a distant light: along w, unbounded).
+__attribute__((always_inline)) inline void lampShadowRay(const LightSelection::Entry& l, const LampPoint& y,
+                                                         float px, float py, float pz, float off, float gx,
+                                                         float gy, float gz, LightLane& o) {
+    glm::vec3 so(px + gx * off, py + gy * off, pz + gz * off);
+    glm::vec3 se = offsetRayOrigin({y.yx, y.yy, y.yz}, {l.nx, l.ny, l.nz});
+    o.ox = so.x;
+    o.oy = so.y;
+    o.oz = so.z;
+    o.dx = y.far ? y.wx : se.x - so.x;
+    o.dy = y.far ? y.wy : se.y - so.y;
+    o.dz = y.far ? y.wz : se.z - so.z;
+    o.tfar = y.far ? INFINITY : kShadowTfar;
+}
+
+/// Spec = false: no lane has a highlight (ks = 0); Gloss = false: no lane has a glossy lobe; Rects =
+/// true: every light is a rectangle (cosine emission, no cone). Each only skips terms that are
+/// exactly zero or selects that go one way, so every variant gives the full one's values.
+template <bool Spec = true, bool Gloss = true, bool Rects = false>
+__attribute__((always_inline)) inline LightLane
+lightLane(float px, float py, float pz, float off, float nx, float ny, float nz, float gx, float gy, float gz,
+          float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
+          float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB, float glossN,
+          const LightSelection::Entry& l, float su, float sv) {
+    LampPoint y = lampPoint<Rects>(l, px, py, pz, su, sv);
+    float wx = y.wx, wy = y.wy, wz = y.wz, dist2 = y.dist2, cosL = y.cosL, emit = y.emit;
+    bool far = y.far;
+    float cosX = nx * wx + ny * wy + nz * wz;
+    float cosG = gx * wx + gy * wy + gz * wz;
+    float ndotd = nx * dx + ny * dy + nz * dz;
     Rgb f = surfaceBrdf<Spec>(cosX, ndotd, wx * dx + wy * dy + wz * dz, kdR, kdG, kdB, ksR, ksG, ksB, phongN,
                               rfR, rfG, rfB);
     // L = f Le cosX cosL / r^2 * area / pdf-of-light-choice, with Le * area = intensity.
@@ -170,15 +205,7 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
            ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
     // From the hit, `off` off its surface (originOffset), to the light sample offset off the light (or along
     // the distant light's direction, unbounded).
-    glm::vec3 so(px + gx * off, py + gy * off, pz + gz * off);
-    glm::vec3 se = offsetRayOrigin({yx, yy, yz}, {l.nx, l.ny, l.nz});
-    o.ox = so.x;
-    o.oy = so.y;
-    o.oz = so.z;
-    o.dx = far ? wx : se.x - so.x;
-    o.dy = far ? wy : se.y - so.y;
-    o.dz = far ? wz : se.z - so.z;
-    o.tfar = far ? INFINITY : kShadowTfar;
+    lampShadowRay(l, y, px, py, pz, off, gx, gy, gz, o);
     return o;
 }
 

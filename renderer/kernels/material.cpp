@@ -13,9 +13,9 @@ std::vector<ShadeMaterial> shadeMaterials(const std::vector<Material>& materials
     for (const Material& m : materials) {
         ShadeMaterial r{};
         r.phongN = 1.0f;
-        r.special = m.textured() || maxComponent(m.emission) > 0.0f || m.dielectric;
-        r.surface = m.dielectric ? 2 : 1;
-        if (!m.dielectric) {
+        r.special = m.textured() || maxComponent(m.emission) > 0.0f || m.dielectric || m.metallicRoughness;
+        r.surface = m.dielectric ? 2 : (m.metallicRoughness ? 3 : 1);
+        if (r.surface == 1) {
             for (int c = 0; c < 3; ++c)
                 r.kd[c] = m.diffuse[c], r.ks[c] = m.specular[c], r.rf[c] = m.reflect[c];
             r.phongN = m.phongExponent;

@@ -11,11 +11,12 @@
 namespace drt {
 
 /// A material as the packet loops read it, lane by lane without branches: its untextured
-/// parameters and what it is. Lanes of a `special` one (textured, emitting or glass) are finished
-/// one at a time. shadeMaterials gives one per material and, last, the record of a miss.
+/// parameters and what it is. Lanes of a `special` one (textured, emitting, glass or
+/// metallic-roughness) are finished one at a time. shadeMaterials gives one per material and, last, the
+/// record of a miss.
 struct ShadeMaterial {
     float kd[3], ks[3], rf[3], phongN, glossN; // zero (phongN 1) unless a plain surface
-    int32_t surface;                           // 0: a miss, 1: a plain surface, 2: a dielectric
+    int32_t surface; // 0: a miss, 1: a plain surface, 2: a dielectric, 3: metallic-roughness (per lane)
     int32_t lit, reflects, glossy; // plain surfaces: light sampling evaluates it, it reflects, with a lobe
     int32_t special;               // textured, emitting or dielectric
 };

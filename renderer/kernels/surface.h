@@ -5,6 +5,7 @@
 #include <glm/glm.hpp>
 
 #include "renderer/kernels/common.h"
+#include "renderer/kernels/offset.h"
 #include "renderer/scene/scene.h"
 
 namespace drt {

@@ -113,23 +113,16 @@ void GltfReader::readMaterials() {
         base = glm::clamp(base, 0.0f, 1.0f);
         float metallic = std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f);
         float roughness = std::clamp(float(pbr.roughnessFactor), 0.0f, 1.0f);
-        // Metallic-roughness onto Phong + gloss: metals reflect their base colour, dielectrics 4%;
-        // roughness alpha = r^2 gives the Blinn (half-vector) exponent 2/alpha^2 - 2 (Walter et
-        // al. 2007); the reflection lobe is about the mirror direction, where the angle is twice
-        // the half-vector's, so its Phong exponent is a quarter of that.
-        // KHR_materials_specular's specularFactor scales the dielectric 4% (0: no reflection).
+        // glTF's metallic-roughness model itself (renderer/kernels/pbr.h); KHR_materials_specular's
+        // specularFactor scales the non-metal part's reflectance (0: none).
         float specular = 1.0f;
         auto sp = gm.extensions.find("KHR_materials_specular");
         if (sp != gm.extensions.end() && sp->second.Has("specularFactor"))
             specular = std::clamp(float(sp->second.Get("specularFactor").GetNumberAsDouble()), 0.0f, 1.0f);
-        m.diffuse = base * (1.0f - metallic);
-        m.dielectricReflect = 0.04f * specular;
-        m.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, metallic);
-        m.glossExponent = std::min(gltfRoughnessToGlossExponent(roughness), 1e5f);
-        if (m.glossExponent < 1.0f) m.glossExponent = 1.0f;
-        m.specular = glm::vec3(0.0f);
         m.baseColor = base;
         m.metallic = metallic;
+        m.roughness = roughness;
+        setMetallicRoughness(m, specular);
         m.baseColorTexture = textureRef(pbr.baseColorTexture, true, where + " baseColorTexture");
         // Emission: emissiveFactor (times KHR_materials_emissive_strength) as radiance, scaled
         // by the emissive texture.
@@ -153,6 +146,7 @@ void GltfReader::readMaterials() {
         if (tr != gm.extensions.end() && tr->second.Has("transmissionFactor") &&
             tr->second.Get("transmissionFactor").GetNumberAsDouble() > 0.5) {
             m.dielectric = true;
+            m.metallicRoughness = false;
             m.baseColorTexture = TextureRef{};
             m.diffuse = glm::vec3(0.0f);
             m.reflect = glm::vec3(0.0f);

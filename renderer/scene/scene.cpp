@@ -209,6 +209,16 @@ void Scene::addLightGeometry() {
     }
 }
 
+void setMetallicRoughness(Material& m, float specularFactor) {
+    m.metallicRoughness = true;
+    m.diffuse = m.baseColor * (1.0f - m.metallic);
+    m.dielectricReflect = 0.04f * specularFactor;
+    m.dielectricGrazing = specularFactor;
+    m.reflect = glm::mix(glm::vec3(m.dielectricReflect), m.baseColor, m.metallic);
+    m.specular = glm::vec3(0.0f);
+    m.glossExponent = 0.0f;
+}
+
 std::vector<std::string> Scene::features() const {
     std::vector<std::string> f;
     bool moving = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m.moving(); });
@@ -233,6 +243,9 @@ std::vector<std::string> Scene::features() const {
         f.push_back("mirror");
     if (std::any_of(materials.begin(), materials.end(), [](const Material& m) { return m.dielectric; }))
         f.push_back("dielectric");
+    if (std::any_of(materials.begin(), materials.end(),
+                    [](const Material& m) { return m.metallicRoughness; }))
+        f.push_back("metallic_roughness");
     if (!environment.mapPath.empty()) f.push_back("environment_map");
     bool lit = environment.color.x > 0.0f || environment.color.y > 0.0f || environment.color.z > 0.0f ||
                !environment.lightMap.empty();

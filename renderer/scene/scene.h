@@ -18,6 +18,9 @@ namespace drt {
 
 /// Surface description: Phong diffuse + highlight, Schlick-weighted glossy reflection, or a
 /// dielectric with Beer's-law absorption. Only what the scenes use; no general BSDF.
+/// GGX roughness (alpha) below which a metallic-roughness surface reflects as a mirror.
+constexpr float kMirrorAlpha = 1e-3f;
+
 struct Material {
     std::string name;
     glm::vec3 diffuse{0.0f};     // Lambertian albedo
@@ -35,11 +38,25 @@ struct Material {
     glm::vec3 baseColor{1.0f};
     float metallic = 0.0f;
     float dielectricReflect = 0.04f; // the non-metal part's R0 (glTF: 4% times KHR_materials_specular)
+    // glTF's metallic-roughness model (renderer/kernels/pbr.h) instead of Phong + gloss: GGX of
+    // alpha = roughness^2 with diffuse = base (1 - metallic), reflect = mix(dielectricReflect, base,
+    // metallic); dielectricGrazing is the non-metal part's reflectance at grazing.
+    bool metallicRoughness = false;
+    float roughness = 0.5f;
+    float dielectricGrazing = 1.0f;
 
     bool reflects() const { return reflect.x > 0.0f || reflect.y > 0.0f || reflect.z > 0.0f; }
-    bool glossy() const { return reflects() && glossExponent > 0.0f; }
+    bool glossy() const {
+        return reflects() &&
+               (metallicRoughness ? roughness * roughness >= kMirrorAlpha : glossExponent > 0.0f);
+    }
     bool textured() const { return baseColorTexture.used() || emissiveTexture.used(); }
 };
+
+/// Makes m a metallic-roughness material from its baseColor, metallic and roughness: the diffuse
+/// and reflect colours of the model, the non-metal part's reflectances 0.04 and 1 times
+/// specularFactor (KHR_materials_specular), no Phong highlight or lobe.
+void setMetallicRoughness(Material& m, float specularFactor);
 
 /// One key of the camera path: every camera setting that can change between frames.
 struct CameraKey {
@@ -186,16 +203,6 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
 /// The triangles of a glTF primitive's vertex indices in mode 4 (list), 5 (strip: every triangle
 /// keeps the first one's winding) or 6 (fan around the first vertex); repeated-index triangles dropped.
 std::vector<glm::uvec3> assembleTriangles(int mode, const std::vector<uint32_t>& indices);
-
-/// Phong reflection-lobe exponent of a glTF roughness r: alpha = r^2 gives the Blinn exponent
-/// 2/alpha^2 - 2, and a lobe about the mirror direction (twice the half-vector angle) has a quarter of
-/// it; at least 1 (alpha floored at 1e-3).
-inline float gltfRoughnessToGlossExponent(float roughness) {
-    float alpha = roughness * roughness;
-    alpha = alpha > 1e-3f ? alpha : 1e-3f;
-    float n = (2.0f / (alpha * alpha) - 2.0f) * 0.25f;
-    return n > 1.0f ? n : 1.0f;
-}
 
 /// A world matrix from translation, rotation and scale.
 glm::mat4 composeTransform(glm::vec3 translate, glm::quat rotate, glm::vec3 scale);

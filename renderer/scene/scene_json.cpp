@@ -30,11 +30,45 @@ bool parallelUp(glm::vec3 view, glm::vec3 up) {
     return glm::length(glm::cross(view / vl, up / ul)) < 1e-3f;
 }
 
+/// The material's "texture" key (an sRGB image, its path relative to the scene file), if given, as
+/// its base colour texture.
+void readColorTexture(Node& n, Material& m, Scene& scene, const std::string& scenePath) {
+    std::string texture = n.string("texture", "");
+    if (texture.empty()) return;
+    std::filesystem::path tp(texture);
+    if (tp.is_relative()) tp = std::filesystem::path(scenePath).parent_path() / tp;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(tp, ec)) n.failKey("texture", "cannot open " + tp.string());
+    std::ifstream in(tp, std::ios::binary);
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in && !in.eof()) n.failKey("texture", "cannot read " + tp.string());
+    if (!scene.textures) scene.textures = std::make_shared<TextureSet>();
+    m.baseColorTexture.image = scene.textures->add(scenePath, n.sub("texture") + " (" + tp.string() + ")",
+                                                   bytes, true, TextureWrap::Repeat, TextureWrap::Repeat);
+}
+
+/// A "pbr" material: glTF's metallic-roughness model (base_color, metallic, roughness; specular
+/// scales the non-metal part's reflectance as KHR_materials_specular does).
+Material readPbrMaterial(Node& n, Material& m, Scene& scene, const std::string& scenePath) {
+    m.metallicRoughness = true;
+    m.baseColor = n.vec3("base_color", glm::vec3(0.8f), 0.0f, 1.0f);
+    m.metallic = n.number("metallic", 0.0f, 0.0f, 1.0f);
+    m.roughness = n.number("roughness", 0.5f, 0.0f, 1.0f);
+    float specular = n.number("specular", 1.0f, 0.0f, 1.0f);
+    m.emission = n.vec3("emission", m.emission, 0.0f);
+    setMetallicRoughness(m, specular);
+    readColorTexture(n, m, scene, scenePath);
+    n.done();
+    return m;
+}
+
 Material readMaterial(Node n, const std::string& name, Scene& scene, const std::string& scenePath) {
     Material m;
     m.name = name;
     std::string type = n.string("type", "phong");
-    if (type != "phong" && type != "dielectric") n.failKey("type", "expected \"phong\" or \"dielectric\"");
+    if (type != "phong" && type != "dielectric" && type != "pbr")
+        n.failKey("type", "expected \"phong\", \"dielectric\" or \"pbr\"");
+    if (type == "pbr") return readPbrMaterial(n, m, scene, scenePath);
     m.dielectric = type == "dielectric";
     // Reflectances are fractions of the light that arrives (at most 1); coefficients are >= 0.
     m.diffuse = n.vec3("diffuse", m.dielectric ? glm::vec3(0.0f) : glm::vec3(0.7f), 0.0f, 1.0f);
@@ -46,23 +80,10 @@ Material readMaterial(Node n, const std::string& name, Scene& scene, const std::
     m.absorption = n.vec3("absorption", m.absorption, 0.0f);
     m.emission = n.vec3("emission", m.emission, 0.0f);
     // A colour texture (sRGB image, path relative to the scene file) scales the diffuse colour.
-    std::string texture = n.string("texture", "");
-    if (!texture.empty()) {
-        if (m.dielectric) n.failKey("texture", "a dielectric has no diffuse colour to texture");
-        std::filesystem::path tp(texture);
-        if (tp.is_relative()) tp = std::filesystem::path(scenePath).parent_path() / tp;
-        std::error_code ec;
-        if (!std::filesystem::is_regular_file(tp, ec)) n.failKey("texture", "cannot open " + tp.string());
-        std::ifstream in(tp, std::ios::binary);
-        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                         std::istreambuf_iterator<char>());
-        if (!in && !in.eof()) n.failKey("texture", "cannot read " + tp.string());
-        if (!scene.textures) scene.textures = std::make_shared<TextureSet>();
-        m.baseColorTexture.image = scene.textures->add(scenePath, n.sub("texture") + " (" + tp.string() + ")",
-                                                       bytes, true, TextureWrap::Repeat, TextureWrap::Repeat);
-        m.baseColor = m.diffuse;
-        m.metallic = 0.0f;
-    }
+    if (n.has("texture") && m.dielectric)
+        n.failKey("texture", "a dielectric has no diffuse colour to texture");
+    readColorTexture(n, m, scene, scenePath);
+    if (m.baseColorTexture.used()) m.baseColor = m.diffuse, m.metallic = 0.0f;
     n.done();
     return m;
 }

@@ -1,6 +1,8 @@
 #include <type_traits>
 
 #include "renderer/integrator/dielectric.h"
+#include "renderer/integrator/hit_result.h"
+#include "renderer/integrator/metallic_roughness.h"
 #include "renderer/integrator/shading.h"
 #include "renderer/kernels/ambient_occlusion.h"
 #include "renderer/kernels/bsdf.h"
@@ -13,45 +15,6 @@
 namespace drt {
 
 namespace {
-
-/// True when a lane's reflection ray goes through Russian roulette (its throughput is weak).
-inline bool rouletted(const ShadingSettings& rs, const GlossLane& gl) {
-    return gl.ok && throughput(gl.r, gl.g, gl.b) < rs.rouletteWeight;
-}
-
-enum class ReflectionFate { None, Environment, Traced };
-
-/// fateLane for one lane's GlossLane, as a fate and its weight.
-inline ReflectionFate reflectionFate(const ShadingSettings& rs, const PathState& st, const GlossLane& gl,
-                                     float roulette, glm::vec3& weight) {
-    FateLane f = fateLane(gl.ok, st.depth, rs.maxDepth, rs.rouletteWeight, gl.r, gl.g, gl.b, roulette);
-    weight = glm::vec3(f.r, f.g, f.b);
-    return f.environment ? ReflectionFate::Environment
-                         : (f.traced ? ReflectionFate::Traced : ReflectionFate::None);
-}
-
-/// Writes a lane's shadow ray and its reflection child (or the environment past the depth limit).
-inline void finishLane(const ShadingContext& ctx, const LaneHit& h, const PathState& st, uint32_t light,
-                       const LightLane& ll, const GlossLane& gl, float roulette, ShadeResult& o) {
-    if (ll.ok) {
-        o.shadow = true;
-        o.shadowLight = light;
-        o.shadowOrg = {ll.ox, ll.oy, ll.oz};
-        o.shadowDir = {ll.dx, ll.dy, ll.dz};
-        o.shadowTfar = ll.tfar;
-        o.shadowContribution = {ll.r, ll.g, ll.b};
-    }
-    glm::vec3 weight;
-    ReflectionFate fate = reflectionFate(ctx.settings, st, gl, roulette, weight);
-    if (fate == ReflectionFate::Environment)
-        o.radiance += weight * environmentRadiance(ctx.scene.environment, {gl.x, gl.y, gl.z});
-    if (fate != ReflectionFate::Traced) return;
-    o.child = true;
-    o.childType = RayType::Reflection;
-    o.childOrg = h.p + h.ngf * h.off;
-    o.childDir = {gl.x, gl.y, gl.z};
-    setChildState(o.childState, st, weight, gl.pdf);
-}
 
 /// f(spec, gloss, rects) with each flag as a std::bool_constant: lightLane's variants picked per ray.
 template <class F> LightLane lightLaneVariant(bool spec, bool gloss, bool rects, F&& f) {
@@ -97,23 +60,6 @@ float diffuseProbability(const ShadingContext& ctx, const LaneHit& h, glm::vec3 
     return diffuseChoice({dl.r, dl.g, dl.b}, g);
 }
 
-/// The diffuse bounce's ray, its throughput divided by the probability of choosing it (Russian
-/// roulette on a weak one, as for reflections).
-void bounceDiffuse(const ShadingContext& ctx, const LaneHit& h, const PathState& st, const DiffuseLane& dl,
-                   float k, ShadeResult& o) {
-    glm::vec3 w = glm::vec3(dl.r, dl.g, dl.b) * k;
-    const ShadingSettings& rs = ctx.settings;
-    float roulette =
-        throughput(w.x, w.y, w.z) < rs.rouletteWeight ? ctx.sampler.get1D(st.key, Dim::Roulette) : 0.0f;
-    FateLane f = fateLane(1, st.depth, kMaxPathDepth, rs.rouletteWeight, w.x, w.y, w.z, roulette);
-    if (!f.traced) return;
-    o.child = true;
-    o.childType = RayType::Diffuse;
-    o.childOrg = h.p + h.ngf * h.off;
-    o.childDir = {dl.x, dl.y, dl.z};
-    setDiffuseChildState(o.childState, st, {f.r, f.g, f.b});
-}
-
 } // namespace
 
 void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, ShadeResult& out) {
@@ -142,6 +88,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     if (mat.dielectric)
         return shadeDielectric(ctx, mat, dir, t, h.p, h.off, h.nf, h.ngf, h.front, st,
                                ctx.sampler.get1D(st.key, Dim::Split), out);
+    if (mat.metallicRoughness) return shadeMetallicRoughness(ctx, h, dir, st, col, out);
     // The packet path's lane formulas, once; sample values only for what the material uses.
     LightLane ll{};
     uint32_t li = 0;
@@ -165,8 +112,8 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
             ll = lampLane(L, li, h, dir, st, mat, col, su);
         }
         if (ctx.media && ll.ok) { // the media between the hit and its light sample
-            float t = mediaTransmittance(*ctx.media, {ll.ox, ll.oy, ll.oz}, {ll.dx, ll.dy, ll.dz}, ll.tfar);
-            ll.r *= t, ll.g *= t, ll.b *= t;
+            float tr = mediaTransmittance(*ctx.media, {ll.ox, ll.oy, ll.oz}, {ll.dx, ll.dy, ll.dz}, ll.tfar);
+            ll.r *= tr, ll.g *= tr, ll.b *= tr;
         }
     }
     // Ambient occlusion: aoSamples short rays (the packet stage's occlusionSurfaceLanes for one ray).

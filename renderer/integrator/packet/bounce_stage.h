@@ -12,7 +12,8 @@ namespace drt {
 /// A packet's lanes as shading reads them: hit points, normals, throughput and material parameters
 /// in SoA (16 lanes each), and what the lanes need (counts of lanes that are lit, reflect, ...).
 struct ShadeLanes {
-    LaneHit dielectricHits[kPacketSize]; // the dielectric lanes' hits (the others stay SoA)
+    LaneHit laneHits[kPacketSize]; // the hits of lanes shaded one by one (dielectric, metallic-roughness)
+    SurfaceColors laneColors[kPacketSize]; // and the metallic-roughness lanes' colours
     alignas(64) float px[kPacketSize], py[kPacketSize], pz[kPacketSize];
     alignas(64) float off[kPacketSize]; // rays leaving the hit start this far off it (originOffset)
     alignas(64) float nx[kPacketSize], ny[kPacketSize], nz[kPacketSize];
@@ -27,7 +28,7 @@ struct ShadeLanes {
     alignas(64) int32_t front[kPacketSize];
     const Material* mats[kPacketSize];
     alignas(64) int32_t matId[kPacketSize]; // the lane's ShadeMaterial (a miss: the last)
-    int lit = 0, reflective = 0, glossy = 0, dielectric = 0;
+    int lit = 0, reflective = 0, glossy = 0, dielectric = 0, metallicRoughness = 0;
     bool anySpec = false, anyGloss = false; // some lane has a highlight / a glossy lobe
 };
 

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "renderer/integrator/dielectric.h"
+#include "renderer/integrator/metallic_roughness.h"
 #include "renderer/integrator/packet/bounce_stage.h"
 #include "renderer/integrator/packet/light_stage.h"
 #include "renderer/integrator/packet/media_lanes.h"
@@ -176,14 +177,16 @@ void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const Pat
             out.g[i] += e.y;
             out.b[i] += e.z;
         }
-        if (m->dielectric) {
-            L.dielectric += 1;
-            L.dielectricHits[i] = {{L.px[i], L.py[i], L.pz[i]},
-                                   {L.nx[i], L.ny[i], L.nz[i]},
-                                   {L.gx[i], L.gy[i], L.gz[i]},
-                                   L.front[i] != 0,
-                                   m,
-                                   L.off[i]};
+        if (m->dielectric || m->metallicRoughness) {
+            L.dielectric += m->dielectric ? 1 : 0;
+            L.metallicRoughness += m->metallicRoughness ? 1 : 0;
+            L.laneHits[i] = {{L.px[i], L.py[i], L.pz[i]},
+                             {L.nx[i], L.ny[i], L.nz[i]},
+                             {L.gx[i], L.gy[i], L.gz[i]},
+                             L.front[i] != 0,
+                             m,
+                             L.off[i]};
+            L.laneColors[i] = col;
         } else {
             L.kdR[i] = col.diffuse.x;
             L.kdG[i] = col.diffuse.y;
@@ -261,7 +264,7 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
     ctx.sampler.get1DLanes(keys, Dim::Split, split);
     for (int i = 0; i < n; ++i) {
         if (L.surface[i] != 2) continue;
-        const LaneHit& h = L.dielectricHits[i];
+        const LaneHit& h = L.laneHits[i];
         ShadeResult d;
         d.radiance = {out.r[i], out.g[i], out.b[i]};
         d.child = false;
@@ -279,6 +282,46 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
         out.cdx[i] = d.childDir.x;
         out.cdy[i] = d.childDir.y;
         out.cdz[i] = d.childDir.z;
+        out.childState[i] = d.childState;
+    }
+}
+
+/// The metallic-roughness lanes one by one (shadeMetallicRoughness, as the naive twin), their
+/// shadow, AO and child rays into the packet's (after the vector passes, which write every lane).
+void shadeMetallicRoughnessLanes(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n,
+                                 const ShadeLanes& L, PacketShade& out) {
+    const Ray16& ray = rh.ray;
+    for (int i = 0; i < n; ++i) {
+        if (L.surface[i] != 3) continue;
+        ShadeResult d;
+        d.radiance = {out.r[i], out.g[i], out.b[i]};
+        d.shadow = d.child = false;
+        d.aoCount = 0;
+        shadeMetallicRoughness(ctx, L.laneHits[i], {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, st[i],
+                               L.laneColors[i], d);
+        out.r[i] = d.radiance.x, out.g[i] = d.radiance.y, out.b[i] = d.radiance.z;
+        out.shadow[i] = d.shadow;
+        if (d.shadow) {
+            out.shadowLight[i] = d.shadowLight;
+            out.sox[i] = d.shadowOrg.x, out.soy[i] = d.shadowOrg.y, out.soz[i] = d.shadowOrg.z;
+            out.sdx[i] = d.shadowDir.x, out.sdy[i] = d.shadowDir.y, out.sdz[i] = d.shadowDir.z;
+            out.stf[i] = d.shadowTfar;
+            out.scr[i] = d.shadowContribution.x, out.scg[i] = d.shadowContribution.y;
+            out.scb[i] = d.shadowContribution.z;
+        }
+        for (int k = 0; k < d.aoCount; ++k) {
+            int j = out.aoCount++;
+            out.aox[j] = d.aoOrg.x, out.aoy[j] = d.aoOrg.y, out.aoz[j] = d.aoOrg.z;
+            out.aodx[j] = d.aoDir[k].x, out.aody[j] = d.aoDir[k].y, out.aodz[j] = d.aoDir[k].z;
+            out.aor[j] = d.aoContribution[k].x, out.aog[j] = d.aoContribution[k].y;
+            out.aob[j] = d.aoContribution[k].z;
+            out.aoLane[j] = uint8_t(i);
+        }
+        out.child[i] = d.child;
+        if (!d.child) continue;
+        out.childType[i] = d.childType;
+        out.cox[i] = d.childOrg.x, out.coy[i] = d.childOrg.y, out.coz[i] = d.childOrg.z;
+        out.cdx[i] = d.childDir.x, out.cdy[i] = d.childDir.y, out.cdz[i] = d.childDir.z;
         out.childState[i] = d.childState;
     }
 }
@@ -434,24 +477,9 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
     }
 }
 
-} // namespace
-
-void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out,
-                 const SampleLanes* cameraKeys) {
-    // Every lane, not n: a fixed-size fill is a few vector stores (n lanes became memset calls).
-    for (int i = 0; i < kPacketSize; ++i)
-        out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
-    out.aoCount = 0;
-    ShadeLanes L;
-    gatherHits(ctx, rh, st, n, L, out);
-    gatherMaterials(ctx, rh, st, n, L, out);
-    SampleLanes ownKeys;
-    gatherStates(st, n, cameraKeys != nullptr, L, ownKeys);
-    // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
-    const SampleLanes& keys = cameraKeys ? *cameraKeys : ownKeys;
-    assert(keys.count == n);
-    if (L.dielectric > 0) shadeDielectricLanes(ctx, rh, st, n, keys, L, out);
-    if (L.lit + L.reflective == 0) return;
+/// The plain surface lanes' light, AO, diffuse bounces and reflections (vectorised passes).
+void shadeSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n,
+                       const SampleLanes& keys, const ShadeLanes& L, PacketShade& out) {
     const bool bounces = ctx.settings.diffuseBounces > 0 && L.lit > 0;
     alignas(64) float gu[kPacketSize], gv[kPacketSize];
     if (L.glossy > 0 || bounces) {
@@ -469,6 +497,27 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
         reflectSurfaceLanes(ctx, rh.ray, st, n, keys, L, gu, gv, bounces ? diffuse.reflectScale : nullptr,
                             out);
     if (diffuse.lanes) bounceDiffuseLanes(ctx, st, keys, L, diffuse, out);
+}
+
+} // namespace
+
+void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out,
+                 const SampleLanes* cameraKeys) {
+    // Every lane, not n: a fixed-size fill is a few vector stores (n lanes became memset calls).
+    for (int i = 0; i < kPacketSize; ++i)
+        out.r[i] = out.g[i] = out.b[i] = 0.0f, out.shadow[i] = out.child[i] = 0;
+    out.aoCount = 0;
+    ShadeLanes L;
+    gatherHits(ctx, rh, st, n, L, out);
+    gatherMaterials(ctx, rh, st, n, L, out);
+    SampleLanes ownKeys;
+    gatherStates(st, n, cameraKeys != nullptr, L, ownKeys);
+    // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
+    const SampleLanes& keys = cameraKeys ? *cameraKeys : ownKeys;
+    assert(keys.count == n);
+    if (L.dielectric > 0) shadeDielectricLanes(ctx, rh, st, n, keys, L, out);
+    if (L.lit + L.reflective > 0) shadeSurfaceLanes(ctx, rh, st, n, keys, L, out);
+    if (L.metallicRoughness > 0) shadeMetallicRoughnessLanes(ctx, rh, st, n, L, out);
 }
 
 } // namespace drt

@@ -10,36 +10,6 @@ namespace drt {
 
 namespace {
 
-/// What the diffuse part keeps for light from (or a bounce toward) unit direction w: 1 - the
-/// dielectric's Fresnel at the half vector of wo and w.
-float diffuseShareToward(const PbrSurface& s, glm::vec3 wo, glm::vec3 w) {
-    glm::vec3 h = wo + w;
-    float hl = glm::length(h);
-    return pbrDiffuseShare(s, hl > 0.0f ? glm::dot(wo, h) / hl : 1.0f);
-}
-
-/// A lamp's light sample: the BRDF's diffuse part and its specular part, the latter weighted by the
-/// power heuristic against the reflection ray that could find the same point (1 for lights rays
-/// cannot hit), times the light over its density, and the shadow ray toward it.
-LightLane lampSample(const LightSelection::Entry& l, const LaneHit& h, glm::vec3 dir, glm::vec3 weight,
-                     const PbrSurface& s, glm::vec2 u) {
-    LampPoint y = lampPoint<false>(l, h.p.x, h.p.y, h.p.z, u.x, u.y);
-    glm::vec3 w(y.wx, y.wy, y.wz);
-    float cosX = glm::dot(h.nf, w), cosG = glm::dot(h.ngf, w);
-    PbrEval e = evalPbr(s, h.nf, -dir, w);
-    float wLight = 1.0f;
-    if (l.misArea > 0.0f && e.specularPdf > 0.0f)
-        wLight = powerHeuristic(y.dist2 * l.pdf / (y.cosL * l.misArea), e.specularPdf);
-    float k = y.far ? cosX * y.emit / l.pdf : cosX * y.emit / (y.dist2 * l.pdf);
-    glm::vec3 c = weight * (e.diffuse + e.specular * wLight) * glm::vec3(l.ir, l.ig, l.ib) * k;
-    LightLane o;
-    o.r = c.x, o.g = c.y, o.b = c.z;
-    o.ok = int32_t((y.far || y.dist2 > 0.0f) && cosX > 0.0f && y.emit > 0.0f && cosG > 0.0f &&
-                   (c.x > 0.0f || c.y > 0.0f || c.z > 0.0f) && std::isfinite(c.x + c.y + c.z));
-    lampShadowRay(l, y, h.p.x, h.p.y, h.p.z, h.off, h.ngf.x, h.ngf.y, h.ngf.z, o);
-    return o;
-}
-
 /// The environment's light sample: its diffuse part (the mixture of the environment's density and
 /// the cosine lobe of environmentLane, no highlight lobe), the reflection rays see it themselves.
 LightLane environmentSample(const LightSelection& L, const LaneHit& h, glm::vec3 dir, glm::vec3 weight,
@@ -58,7 +28,7 @@ LightLane environmentSample(const LightSelection& L, const LaneHit& h, glm::vec3
                             h.ngf.z, dir.x, dir.y, dir.z, weight, s.kd, none, 1.0f, none, L.environmentPdf,
                             u.x, u.y, env.lobeFraction());
     }
-    float k = diffuseShareToward(s, -dir, {o.dx, o.dy, o.dz});
+    float k = pbrDiffuseShareToward(s, -dir, {o.dx, o.dy, o.dz});
     o.r *= k, o.g *= k, o.b *= k;
     return o;
 }
@@ -75,7 +45,7 @@ void occlusionRays(const ShadingContext& ctx, const LaneHit& h, glm::vec3 dir, c
                           aoPatternPoint(uint32_t(k), uint32_t(count), ua.x, ua.y), count);
         if (!a.ok) continue;
         glm::vec3 w(a.x, a.y, a.z);
-        glm::vec3 c = glm::vec3(a.r, a.g, a.b) * diffuseShareToward(s, -dir, w);
+        glm::vec3 c = glm::vec3(a.r, a.g, a.b) * pbrDiffuseShareToward(s, -dir, w);
         if (ctx.media) c *= mediaTransmittance(*ctx.media, out.aoOrg, w, ctx.settings.aoDistance);
         out.aoDir[out.aoCount] = w;
         out.aoContribution[out.aoCount++] = c;
@@ -97,7 +67,8 @@ void shadeMetallicRoughness(const ShadingContext& ctx, const LaneHit& h, glm::ve
         if (L.choices() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 u = ctx.sampler.get2D(st.key, Dim::Light);
         ll = li == L.environmentChoice ? environmentSample(L, h, dir, st.weight, s, u)
-                                       : lampSample(L.lights[li], h, dir, st.weight, s, u);
+                                       : pbrLightLane(s, h.p, h.off, h.nf, h.ngf, dir, st.weight, L.lights[li],
+                                                      u.x, u.y);
         if (ctx.media && ll.ok) { // the media between the hit and its light sample
             float t = mediaTransmittance(*ctx.media, {ll.ox, ll.oy, ll.oz}, {ll.dx, ll.dy, ll.dz}, ll.tfar);
             ll.r *= t, ll.g *= t, ll.b *= t;
@@ -113,7 +84,7 @@ void shadeMetallicRoughness(const ShadingContext& ctx, const LaneHit& h, glm::ve
     if (bounces && int(st.diffuse) < ctx.settings.diffuseBounces) {
         dl = diffuseLane(h.nf.x, h.nf.y, h.nf.z, h.ngf.x, h.ngf.y, h.ngf.z, dir.x, dir.y, dir.z, st.weight.x,
                          st.weight.y, st.weight.z, s.kd.x, s.kd.y, s.kd.z, 0.0f, 0.0f, 0.0f, sg.x, sg.y);
-        float k = diffuseShareToward(s, -dir, {dl.x, dl.y, dl.z});
+        float k = pbrDiffuseShareToward(s, -dir, {dl.x, dl.y, dl.z});
         dl.r *= k, dl.g *= k, dl.b *= k;
         glm::vec3 g =
             mat.reflects() ? st.weight * pbrReflectionEstimate(s, -glm::dot(h.nf, dir)) : glm::vec3(0.0f);

@@ -3,6 +3,7 @@
 
 #include <glm/glm.hpp>
 
+#include "renderer/kernels/light.h"
 #include "renderer/kernels/surface.h"
 #include "renderer/scene/scene.h"
 #include "sampling/microfacet.h"
@@ -22,7 +23,7 @@ namespace drt {
 struct PbrSurface {
     glm::vec3 kd;    // (1 - metallic) base colour: the diffuse part's albedo
     glm::vec3 f0;    // specular reflectance at normal incidence: mix(f0d, base, metallic)
-    glm::vec3 f90;   // and at grazing: mix(f90d, 1, metallic)
+    float f90;       // and at grazing: mix(f90d, 1, metallic) (grey)
     float f0d, f90d; // the dielectric part's (what its diffuse gives up)
     float alpha;     // GGX roughness
     bool mirror() const { return alpha < kMirrorAlpha; }
@@ -36,7 +37,7 @@ inline PbrSurface pbrSurface(const Material& m, const SurfaceColors& col) {
     s.f0 = col.reflect;
     s.f0d = m.dielectricReflect;
     s.f90d = m.dielectricGrazing;
-    s.f90 = glm::vec3((1.0f - m.metallic) * s.f90d + m.metallic);
+    s.f90 = (1.0f - m.metallic) * s.f90d + m.metallic;
     s.alpha = m.roughness * m.roughness;
     return s;
 }
@@ -50,7 +51,7 @@ inline float schlickWeight(float c) {
 
 /// The specular Fresnel term at cos(view, half vector) voh.
 inline glm::vec3 pbrFresnel(const PbrSurface& s, float voh) {
-    return s.f0 + (s.f90 - s.f0) * schlickWeight(voh);
+    return s.f0 + (glm::vec3(s.f90) - s.f0) * schlickWeight(voh);
 }
 
 /// What the diffuse part keeps at voh: 1 - the dielectric's Fresnel.
@@ -60,61 +61,98 @@ inline float pbrDiffuseShare(const PbrSurface& s, float voh) {
 
 /// The BRDF for unit view direction wo and light direction wi (both away from the surface) about the
 /// shading normal n, its diffuse and specular parts apart (not times the cosine), and the density of
-/// samplePbrReflection choosing wi (for MIS against light samples).
+/// samplePbrReflection choosing wi (for MIS against light samples). Branch-free: packet loops
+/// vectorise it, the naive twin calls it once per ray.
 struct PbrEval {
     glm::vec3 diffuse{0.0f}, specular{0.0f};
     float specularPdf = 0.0f;
 };
 
-inline PbrEval evalPbr(const PbrSurface& s, glm::vec3 n, glm::vec3 wo, glm::vec3 wi) {
-    PbrEval e;
+__attribute__((always_inline)) inline PbrEval evalPbr(const PbrSurface& s, glm::vec3 n, glm::vec3 wo,
+                                                      glm::vec3 wi) {
     float cosO = glm::dot(n, wo), cosI = glm::dot(n, wi);
-    if (!(cosO > 0.0f) || !(cosI > 0.0f)) return e;
     glm::vec3 h = wo + wi;
-    float hl = glm::length(h);
-    if (!(hl > 0.0f)) return e;
-    h /= hl;
-    float voh = glm::dot(wo, h);
-    e.diffuse = s.kd * (kInvPi * pbrDiffuseShare(s, voh));
-    if (s.mirror()) return e;
-    float cosH = glm::dot(n, h);
-    float d = ggxD(cosH, s.alpha);
-    e.specular = pbrFresnel(s, voh) * (d * ggxVisibility(cosO, cosI, s.alpha));
-    e.specularPdf = ggxReflectionPdf(cosO, cosH, s.alpha);
+    float hl2 = glm::dot(h, h);
+    h *= 1.0f / std::sqrt(hl2 > 0.0f ? hl2 : 1.0f);
+    float voh = glm::dot(wo, h), cosH = glm::dot(n, h);
+    bool valid = (cosO > 0.0f) & (cosI > 0.0f) & (hl2 > 0.0f);
+    bool rough = valid & !s.mirror();
+    // (the mirror's lanes and invalid ones compute with harmless values, then are selected away)
+    float a = s.mirror() ? 1.0f : s.alpha;
+    float co = cosO > 1e-7f ? cosO : 1e-7f, ci = cosI > 1e-7f ? cosI : 1e-7f;
+    float d = ggxD(cosH, a);
+    PbrEval e;
+    e.diffuse = valid ? s.kd * (kInvPi * pbrDiffuseShare(s, voh)) : glm::vec3(0.0f);
+    e.specular = rough ? pbrFresnel(s, voh) * (d * ggxVisibility(co, ci, a)) : glm::vec3(0.0f);
+    e.specularPdf = rough ? ggxG1(co, a) * d / (4.0f * co) : 0.0f;
     return e;
 }
 
 /// The specular part's continuation ray: a visible microfacet normal (Heitz 2018) and the view's
 /// mirror image in it, with its throughput f cos / pdf = F G2 / G1 and pdf (a mirror: the mirror
 /// direction, weight F(cosO), pdf 0: no MIS). Directions below the shading or the geometric surface
-/// are dropped (ok = false).
+/// are dropped (ok = false). Branch-free.
 struct PbrReflection {
     glm::vec3 dir{0.0f}, weight{0.0f};
     float pdf = 0.0f;
     bool ok = false;
 };
 
-inline PbrReflection samplePbrReflection(const PbrSurface& s, glm::vec3 n, glm::vec3 g, glm::vec3 wo,
-                                         glm::vec2 u) {
-    PbrReflection r;
+__attribute__((always_inline)) inline PbrReflection samplePbrReflection(const PbrSurface& s, glm::vec3 n,
+                                                                        glm::vec3 g, glm::vec3 wo,
+                                                                        glm::vec2 u) {
     float cosO = glm::dot(n, wo);
-    if (!(cosO > 0.0f)) return r;
-    if (s.mirror()) {
-        r.dir = n * (2.0f * cosO) - wo;
-        r.weight = pbrFresnel(s, cosO);
-    } else {
-        Frame f = Frame::aroundDirection(n);
-        glm::vec3 o = f.toLocal(wo);
-        glm::vec3 h = sampleGgxVisibleNormal(o, s.alpha, u);
-        float voh = glm::dot(o, h);
-        glm::vec3 i = h * (2.0f * voh) - o;
-        if (!(i.z > 0.0f)) return r;
-        r.dir = f.toWorld(i);
-        r.weight = pbrFresnel(s, voh) * (ggxG2(o.z, i.z, s.alpha) / ggxG1(o.z, s.alpha));
-        r.pdf = ggxReflectionPdf(o.z, h.z, s.alpha);
-    }
-    r.ok = glm::dot(r.dir, g) > 0.0f;
+    bool mirror = s.mirror();
+    float a = mirror ? 1.0f : s.alpha;
+    Frame f = Frame::aroundDirection(n);
+    glm::vec3 o = f.toLocal(wo);
+    o.z = o.z > 1e-7f ? o.z : 1e-7f;
+    glm::vec3 h = sampleGgxVisibleNormal(o, a, u);
+    float voh = glm::dot(o, h);
+    glm::vec3 i = h * (2.0f * voh) - o;
+    float iz = i.z > 1e-7f ? i.z : 1e-7f;
+    PbrReflection r;
+    r.dir = mirror ? n * (2.0f * cosO) - wo : f.toWorld(i);
+    r.weight = mirror ? pbrFresnel(s, cosO) : pbrFresnel(s, voh) * (ggxG2(o.z, iz, a) / ggxG1(o.z, a));
+    r.pdf = mirror ? 0.0f : ggxG1(o.z, a) * ggxD(h.z, a) / (4.0f * o.z);
+    r.ok = (cosO > 0.0f) & (mirror | (i.z > 0.0f)) & (glm::dot(r.dir, g) > 0.0f);
     return r;
+}
+
+/// A lamp's light sample at a metallic-roughness hit (p, offset `off`, shading and geometric normals
+/// n and g facing the ray dir, path throughput w): the BRDF's diffuse part and its specular part, the
+/// latter weighted by the power heuristic against the reflection ray that could find the same point
+/// (1 for lights rays cannot hit), times the light over its density, and the shadow ray toward it.
+/// Rects: every light is a rectangle (lampPoint's). Branch-free: the packet loop vectorises it.
+template <bool Rects = false>
+__attribute__((always_inline)) inline LightLane pbrLightLane(const PbrSurface& s, glm::vec3 p, float off,
+                                                             glm::vec3 n, glm::vec3 g, glm::vec3 dir,
+                                                             glm::vec3 w, const LightSelection::Entry& l,
+                                                             float su, float sv) {
+    LampPoint y = lampPoint<Rects>(l, p.x, p.y, p.z, su, sv);
+    glm::vec3 wi(y.wx, y.wy, y.wz);
+    float cosX = glm::dot(n, wi), cosG = glm::dot(g, wi);
+    PbrEval e = evalPbr(s, n, -dir, wi);
+    float pLight = y.dist2 * l.pdf / (y.cosL * l.misArea); // solid angle (+inf: rays cannot hit it)
+    float wLight = (l.misArea > 0.0f) & (e.specularPdf > 0.0f) ? powerHeuristic(pLight, e.specularPdf) : 1.0f;
+    float k = y.far ? cosX * y.emit / l.pdf : cosX * y.emit / (y.dist2 * l.pdf);
+    glm::vec3 c = w * (e.diffuse + e.specular * wLight) * glm::vec3(l.ir, l.ig, l.ib) * k;
+    LightLane o;
+    o.r = c.x, o.g = c.y, o.b = c.z;
+    bool finite = (c.x - c.x == 0.0f) & (c.y - c.y == 0.0f) & (c.z - c.z == 0.0f);
+    o.ok = int32_t((y.far | (y.dist2 > 0.0f)) & (cosX > 0.0f) & (y.emit > 0.0f) & (cosG > 0.0f) & finite &
+                   ((c.x > 0.0f) | (c.y > 0.0f) | (c.z > 0.0f)));
+    lampShadowRay(l, y, p.x, p.y, p.z, off, g.x, g.y, g.z, o);
+    return o;
+}
+
+/// What the diffuse part keeps for light from (or a bounce toward) unit direction wi: 1 - the
+/// dielectric's Fresnel at the half vector of wo and wi.
+__attribute__((always_inline)) inline float pbrDiffuseShareToward(const PbrSurface& s, glm::vec3 wo,
+                                                                  glm::vec3 wi) {
+    glm::vec3 h = wo + wi;
+    float hl2 = glm::dot(h, h);
+    return pbrDiffuseShare(s, hl2 > 0.0f ? glm::dot(wo, h) / std::sqrt(hl2) : 1.0f);
 }
 
 /// The specular part's expected throughput for the view (its Fresnel at the normal's angle): what

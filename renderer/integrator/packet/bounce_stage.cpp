@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "renderer/integrator/packet/media_lanes.h"
+#include "renderer/integrator/packet/metallic_roughness_stage.h"
 
 #include "renderer/kernels/ambient_occlusion.h"
 #include "renderer/kernels/bsdf.h"
@@ -35,19 +35,7 @@ void occlusionSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, int n, c
         }
     }
     out.aoCount = j;
-    if (!ctx.media) return;
-    // The media between each hit and the end of its AO rays dim what they carry (sixteen at a time).
-    for (int c = 0; c < j; c += kPacketSize) {
-        int m = std::min(kPacketSize, j - c);
-        alignas(64) float tfar[kPacketSize], t[kPacketSize];
-        for (int i = 0; i < kPacketSize; ++i)
-            tfar[i] = ctx.settings.aoDistance;
-        SegmentLanes s{out.aox + c, out.aoy + c, out.aoz + c, out.aodx + c, out.aody + c, out.aodz + c, tfar};
-        for (uint32_t k = mediaLanes(*ctx.media, m, (1u << m) - 1u, s, t); k; k &= k - 1) {
-            int i = __builtin_ctz(k);
-            out.aor[c + i] *= t[i], out.aog[c + i] *= t[i], out.aob[c + i] *= t[i];
-        }
-    }
+    dimAoRays(ctx, 0, out);
 }
 
 void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,
@@ -105,6 +93,67 @@ void bounceDiffuseLanes(const ShadingContext& ctx, const PathState* st, const Sa
         out.coz[i] = L.pz[i] + L.gz[i] * L.off[i];
         out.cdx[i] = d.x[i], out.cdy[i] = d.y[i], out.cdz[i] = d.z[i];
         setDiffuseChildState(out.childState[i], st[i], {f.r, f.g, f.b});
+    }
+}
+
+void reflectionFates(const ShadingContext& ctx, const PathState* st, int n, const SampleLanes& keys,
+                     const ShadeLanes& L, const ReflectionLanes& lobe, bool wholePacket, PacketShade& out) {
+    const ShadingSettings& rs = ctx.settings;
+    // Whether some lane's reflection is weak enough for Russian roulette (a reduction).
+    int32_t anyWeak = 0;
+    for (int i = 0; i < n; ++i)
+        anyWeak |= lobe.ok[i] & int32_t(throughput(lobe.r[i], lobe.g[i], lobe.b[i]) < rs.rouletteWeight) &
+                   int32_t(L.depth[i] + 1 <= rs.maxDepth);
+    // Roulette values for the packet when some lane's reflection is weak.
+    alignas(64) float roulette[kPacketSize] = {};
+    if (anyWeak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
+    // The reflection rays' origins over all lanes (vectorised; only traced lanes' are used).
+    alignas(64) float rox[kPacketSize], roy[kPacketSize], roz[kPacketSize];
+    for (int i = 0; i < n; ++i) {
+        rox[i] = L.px[i] + L.gx[i] * L.off[i];
+        roy[i] = L.py[i] + L.gy[i] * L.off[i];
+        roz[i] = L.pz[i] + L.gz[i] * L.off[i];
+    }
+    // fateLane over all lanes (vectorised, no branch per lane).
+    alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];
+    alignas(64) int32_t traced[kPacketSize];
+    uint32_t tracedMask = 0, environmentMask = 0;
+    for (int i = 0; i < n; ++i) {
+        FateLane f = fateLane(lobe.ok[i], L.depth[i], rs.maxDepth, rs.rouletteWeight, lobe.r[i], lobe.g[i],
+                              lobe.b[i], roulette[i]);
+        fR[i] = f.r;
+        fG[i] = f.g;
+        fB[i] = f.b;
+        traced[i] = f.traced;
+        environmentMask |= uint32_t(f.environment) << i;
+        tracedMask |= uint32_t(f.traced) << i;
+    }
+    for (uint32_t m = environmentMask; m; m &= m - 1) { // past the depth limit: rare
+        int i = __builtin_ctz(m);
+        glm::vec3 e = glm::vec3(fR[i], fG[i], fB[i]) *
+                      environmentRadiance(ctx.scene.environment, {lobe.x[i], lobe.y[i], lobe.z[i]});
+        out.r[i] += e.x;
+        out.g[i] += e.y;
+        out.b[i] += e.z;
+    }
+    // The traced lanes' rays: over every lane when the caller has no other lane's child to keep
+    // (vectorised; only those with child set are read), else lane by lane; then their path states.
+    auto writeChild = [&](int i, int32_t child) __attribute__((always_inline)) {
+        out.child[i] = child;
+        out.childType[i] = RayType::Reflection;
+        out.cox[i] = rox[i], out.coy[i] = roy[i], out.coz[i] = roz[i];
+        out.cdx[i] = lobe.x[i], out.cdy[i] = lobe.y[i], out.cdz[i] = lobe.z[i];
+    };
+    if (tracedMask && wholePacket) {
+        for (int i = 0; i < n; ++i)
+            writeChild(i, traced[i]);
+    } else {
+        for (uint32_t m = tracedMask; m; m &= m - 1)
+            writeChild(__builtin_ctz(m), 1);
+    }
+    for (uint32_t m = tracedMask; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        setChildState(out.childState[i], st[i], {fR[i], fG[i], fB[i]}, lobe.pdf[i]);
     }
 }
 

@@ -57,4 +57,19 @@ void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const Pat
 void bounceDiffuseLanes(const ShadingContext& ctx, const PathState* st, const SampleLanes& keys,
                         const ShadeLanes& L, const DiffuseBounces& d, PacketShade& out);
 
+/// A packet's reflection rays before their fates (SoA): direction, throughput, lobe density (for MIS)
+/// and whether the lane reflects at all.
+struct ReflectionLanes {
+    alignas(64) float x[kPacketSize], y[kPacketSize], z[kPacketSize];
+    alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize], pdf[kPacketSize];
+    alignas(64) int32_t ok[kPacketSize];
+};
+
+/// The reflections' fates over all lanes (vectorised, no branch per lane; paper 3.3): a child ray, the
+/// environment past the depth limit, or nothing (ended by Russian roulette), the traced and
+/// environment lanes from bit masks. wholePacket: the children may be written over every lane (no
+/// other lane's child to keep).
+void reflectionFates(const ShadingContext& ctx, const PathState* st, int n, const SampleLanes& keys,
+                     const ShadeLanes& L, const ReflectionLanes& lobe, bool wholePacket, PacketShade& out);
+
 } // namespace drt

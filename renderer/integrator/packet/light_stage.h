@@ -42,11 +42,13 @@ __attribute__((always_inline)) inline void lightPass(const LanesIn& in, int n, P
     }
 }
 
-/// lightLane over a packet's lanes, each with the light it chose: the light's parameters broadcast
+/// Calls pass(entryOf) with entryOf(i) the entry of lane i's light: the light's parameters broadcast
 /// when every lane chose the same one, permuted from the lights' columns (AVX-512, up to 16 lights),
-/// selected between two lights, or gathered per lane otherwise.
-template <bool Spec, bool Gloss, bool Rects>
-void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, PacketShade& ll) {
+/// selected between two lights, or gathered per lane otherwise (a pass loops over the lanes calling
+/// it: inlined, each variant its own vectorised loop).
+template <class Pass>
+__attribute__((always_inline)) inline void withLaneLights(const LightSelection& L, const uint32_t* light,
+                                                          int n, Pass&& pass) {
     // The lanes' lowest and highest light (min/max reductions: vectorised loops, from lane 0 so that
     // 16 lanes make one vector, by selects on values: std::min's references did not vectorise); two
     // lights when every lane has one of those two.
@@ -59,7 +61,7 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     if (lo == hi) {
         const LightSelection::Entry e = L.lights[lo];
         auto same = [&](int) -> const LightSelection::Entry& { return e; };
-        return lightPass<Spec, Gloss, Rects>(in, n, ll, same);
+        return pass(same);
     }
     if (simd::kPermutes && !L.columns.empty()) {
         // Each lane's light parameters by one permute (up to 32 lights) or gather (more) per field
@@ -67,7 +69,7 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         LightSelection::Columns lanes;
         for (int w = 0; w < LightSelection::kEntryWords; ++w)
             simd::lookUp16(L.column(w), L.lights.size(), light, lanes.field(w));
-        return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) { return lanes.at(i); });
+        return pass([&](int i) { return lanes.at(i); });
     }
     // Two lights among the lanes (two-light scenes: most mixed packets): each parameter a select
     // between the two lights' (the same values as gathering them: the same bits).
@@ -81,7 +83,7 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         alignas(64) int32_t isB[kPacketSize];
         for (int i = 0; i < n; ++i)
             isB[i] = light[i] != light[0];
-        return lightPass<Spec, Gloss, Rects>(in, n, ll, [&](int i) {
+        return pass([&](int i) {
             bool s = isB[i] != 0;
             LightSelection::Entry e;
             e.cx = s ? b.cx : a.cx;
@@ -113,7 +115,16 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
     std::memcpy(lanes, light, sizeof(uint32_t) * size_t(n));
     const LightSelection::Entry* entries = L.lights.data();
     auto own = [&](int i) -> const LightSelection::Entry& { return entries[lanes[i]]; };
-    lightPass<Spec, Gloss, Rects>(in, n, ll, own);
+    pass(own);
+}
+
+/// lightLane over a packet's lanes, each with the light it chose (withLaneLights).
+template <bool Spec, bool Gloss, bool Rects>
+void lightLanes(const LightSelection& L, const uint32_t* light, int n, const LanesIn& in, PacketShade& ll) {
+    withLaneLights(
+        L, light, n, [&](auto entryOf) __attribute__((always_inline)) {
+            lightPass<Spec, Gloss, Rects>(in, n, ll, entryOf);
+        });
 }
 
 /// Lane i's environment sample (environmentLane) into its shadow ray.

@@ -3,10 +3,10 @@
 #include <cstring>
 
 #include "renderer/integrator/dielectric.h"
-#include "renderer/integrator/metallic_roughness.h"
 #include "renderer/integrator/packet/bounce_stage.h"
 #include "renderer/integrator/packet/light_stage.h"
 #include "renderer/integrator/packet/media_lanes.h"
+#include "renderer/integrator/packet/metallic_roughness_stage.h"
 #include "renderer/integrator/packet/simd.h"
 #include "renderer/integrator/shading.h"
 #include "renderer/kernels/bsdf.h"
@@ -286,46 +286,6 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
     }
 }
 
-/// The metallic-roughness lanes one by one (shadeMetallicRoughness, as the naive twin), their
-/// shadow, AO and child rays into the packet's (after the vector passes, which write every lane).
-void shadeMetallicRoughnessLanes(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n,
-                                 const ShadeLanes& L, PacketShade& out) {
-    const Ray16& ray = rh.ray;
-    for (int i = 0; i < n; ++i) {
-        if (L.surface[i] != 3) continue;
-        ShadeResult d;
-        d.radiance = {out.r[i], out.g[i], out.b[i]};
-        d.shadow = d.child = false;
-        d.aoCount = 0;
-        shadeMetallicRoughness(ctx, L.laneHits[i], {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, st[i],
-                               L.laneColors[i], d);
-        out.r[i] = d.radiance.x, out.g[i] = d.radiance.y, out.b[i] = d.radiance.z;
-        out.shadow[i] = d.shadow;
-        if (d.shadow) {
-            out.shadowLight[i] = d.shadowLight;
-            out.sox[i] = d.shadowOrg.x, out.soy[i] = d.shadowOrg.y, out.soz[i] = d.shadowOrg.z;
-            out.sdx[i] = d.shadowDir.x, out.sdy[i] = d.shadowDir.y, out.sdz[i] = d.shadowDir.z;
-            out.stf[i] = d.shadowTfar;
-            out.scr[i] = d.shadowContribution.x, out.scg[i] = d.shadowContribution.y;
-            out.scb[i] = d.shadowContribution.z;
-        }
-        for (int k = 0; k < d.aoCount; ++k) {
-            int j = out.aoCount++;
-            out.aox[j] = d.aoOrg.x, out.aoy[j] = d.aoOrg.y, out.aoz[j] = d.aoOrg.z;
-            out.aodx[j] = d.aoDir[k].x, out.aody[j] = d.aoDir[k].y, out.aodz[j] = d.aoDir[k].z;
-            out.aor[j] = d.aoContribution[k].x, out.aog[j] = d.aoContribution[k].y;
-            out.aob[j] = d.aoContribution[k].z;
-            out.aoLane[j] = uint8_t(i);
-        }
-        out.child[i] = d.child;
-        if (!d.child) continue;
-        out.childType[i] = d.childType;
-        out.cox[i] = d.childOrg.x, out.coy[i] = d.childOrg.y, out.coz[i] = d.childOrg.z;
-        out.cdx[i] = d.childDir.x, out.cdy[i] = d.childDir.y, out.cdz[i] = d.childDir.z;
-        out.childState[i] = d.childState;
-    }
-}
-
 /// The shadow rays' light attenuated by the media between each hit and its light sample.
 void attenuateShadowLanes(const std::vector<Volume>& media, int n, PacketShade& out) {
     uint32_t shadows = 0;
@@ -391,90 +351,27 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
     if (ctx.media) attenuateShadowLanes(*ctx.media, n, out);
 }
 
-/// The lanes' glossy reflections (paper 3.3) over all lanes (vectorised, SoA): each surface lane's
-/// lobe sample, then its fate: a child ray, the environment past the depth limit, or nothing (no
-/// reflection, or ended by Russian roulette), the traced and environment lanes from bit masks.
+/// The plain surface lanes' glossy reflections (paper 3.3) over all lanes (vectorised, SoA): each
+/// lane's lobe sample, scaled by its share where it chose between it and a diffuse bounce, then the
+/// fates of all (reflectionFates).
 void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const PathState* st, int n,
                          const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
                          const float* scale, PacketShade& out) {
-    const ShadingSettings& rs = ctx.settings;
-    // The lobe samples, and whether some plain surface lane's reflection is weak enough for Russian
-    // roulette (a reduction in the same loop).
-    alignas(64) float glX[kPacketSize], glY[kPacketSize], glZ[kPacketSize], glR[kPacketSize],
-        glG[kPacketSize], glB[kPacketSize], glPdf[kPacketSize];
-    alignas(64) int32_t glOk[kPacketSize];
-    int32_t anyWeak = 0;
+    ReflectionLanes r;
     for (int i = 0; i < n; ++i) {
         GlossLane l = glossLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i],
                                 ray.dirY[i], ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.rfR[i], L.rfG[i],
                                 L.rfB[i], L.glossN[i], gu[i], gv[i]);
-        glX[i] = l.x;
-        glY[i] = l.y;
-        glZ[i] = l.z;
         if (scale) { // the reflection's share of a lane that chose between it and a diffuse bounce
             l.r *= scale[i], l.g *= scale[i], l.b *= scale[i];
             l.ok &= int32_t(scale[i] > 0.0f);
         }
-        glR[i] = l.r;
-        glG[i] = l.g;
-        glB[i] = l.b;
-        glPdf[i] = l.pdf;
-        glOk[i] = l.ok;
-        anyWeak |= int32_t(L.surface[i] == 1) & l.ok &
-                   int32_t(throughput(l.r, l.g, l.b) < rs.rouletteWeight) &
-                   int32_t(L.depth[i] + 1 <= rs.maxDepth);
+        r.x[i] = l.x, r.y[i] = l.y, r.z[i] = l.z;
+        r.r[i] = l.r, r.g[i] = l.g, r.b[i] = l.b;
+        r.pdf[i] = l.pdf;
+        r.ok[i] = int32_t(L.surface[i] == 1) & l.ok;
     }
-    // Roulette values for the packet when some lane's reflection is weak.
-    alignas(64) float roulette[kPacketSize] = {};
-    if (anyWeak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
-    // The reflection rays' origins over all lanes (vectorised; only traced lanes' are used).
-    alignas(64) float rox[kPacketSize], roy[kPacketSize], roz[kPacketSize];
-    for (int i = 0; i < n; ++i) {
-        rox[i] = L.px[i] + L.gx[i] * L.off[i];
-        roy[i] = L.py[i] + L.gy[i] * L.off[i];
-        roz[i] = L.pz[i] + L.gz[i] * L.off[i];
-    }
-    // fateLane over all lanes (vectorised, no branch per lane).
-    alignas(64) float fR[kPacketSize], fG[kPacketSize], fB[kPacketSize];
-    alignas(64) int32_t traced[kPacketSize];
-    uint32_t tracedMask = 0, environmentMask = 0;
-    for (int i = 0; i < n; ++i) {
-        FateLane f = fateLane(int32_t(L.surface[i] == 1) & glOk[i], L.depth[i], rs.maxDepth,
-                              rs.rouletteWeight, glR[i], glG[i], glB[i], roulette[i]);
-        fR[i] = f.r;
-        fG[i] = f.g;
-        fB[i] = f.b;
-        traced[i] = f.traced;
-        environmentMask |= uint32_t(f.environment) << i;
-        tracedMask |= uint32_t(f.traced) << i;
-    }
-    for (uint32_t m = environmentMask; m; m &= m - 1) { // past the depth limit: rare
-        int i = __builtin_ctz(m);
-        glm::vec3 e = glm::vec3(fR[i], fG[i], fB[i]) *
-                      environmentRadiance(ctx.scene.environment, {glX[i], glY[i], glZ[i]});
-        out.r[i] += e.x;
-        out.g[i] += e.y;
-        out.b[i] += e.z;
-    }
-    // The traced lanes' rays: without a glass lane's child to keep, written over every lane
-    // (vectorised; only those with child set are read), else lane by lane; then their path states.
-    auto writeChild = [&](int i, int32_t child) __attribute__((always_inline)) {
-        out.child[i] = child;
-        out.childType[i] = RayType::Reflection;
-        out.cox[i] = rox[i], out.coy[i] = roy[i], out.coz[i] = roz[i];
-        out.cdx[i] = glX[i], out.cdy[i] = glY[i], out.cdz[i] = glZ[i];
-    };
-    if (tracedMask && L.dielectric == 0) {
-        for (int i = 0; i < n; ++i)
-            writeChild(i, traced[i]);
-    } else {
-        for (uint32_t m = tracedMask; m; m &= m - 1)
-            writeChild(__builtin_ctz(m), 1);
-    }
-    for (uint32_t m = tracedMask; m; m &= m - 1) {
-        int i = __builtin_ctz(m);
-        setChildState(out.childState[i], st[i], {fR[i], fG[i], fB[i]}, glPdf[i]);
-    }
+    reflectionFates(ctx, st, n, keys, L, r, L.dielectric == 0, out);
 }
 
 /// The plain surface lanes' light, AO, diffuse bounces and reflections (vectorised passes).
@@ -517,7 +414,7 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     assert(keys.count == n);
     if (L.dielectric > 0) shadeDielectricLanes(ctx, rh, st, n, keys, L, out);
     if (L.lit + L.reflective > 0) shadeSurfaceLanes(ctx, rh, st, n, keys, L, out);
-    if (L.metallicRoughness > 0) shadeMetallicRoughnessLanes(ctx, rh, st, n, L, out);
+    if (L.metallicRoughness > 0) shadeMetallicRoughnessLanes(ctx, rh, st, n, keys, L, out);
 }
 
 } // namespace drt

@@ -122,9 +122,9 @@ TEST(MetallicRoughness, MetalSphereInAWhiteFurnaceReflectsItsSingleScatteringAlb
 }
 
 TEST(MetallicRoughness, PacketEqualsNaive) {
-    // Spheres of every kind (metals, part-metals, dielectrics, a mirror, a matte KHR_specular 0) on a
-    // rough floor, under a rectangle, a point and a spot light and a constant world that lights
-    // them, with two diffuse bounces and AO off.
+    // Spheres of every kind (metals, a textured part-metal, dielectrics, a mirror, a matte of specular 0) on
+    // a rough floor, under a rectangle, a point and a spot light and a constant world that lights them, with
+    // two diffuse bounces and AO off.
     std::string text = R"({
       "camera": {"position": [0, 5, 9], "target": [0, 0.5, 0], "fov": 40},
       "environment": {"color": [0.2, 0.22, 0.25]},
@@ -132,7 +132,8 @@ TEST(MetallicRoughness, PacketEqualsNaive) {
       "materials": {
         "floor": {"type": "pbr", "base_color": [0.5, 0.5, 0.5], "roughness": 0.5},
         "gold": {"type": "pbr", "base_color": [0.9, 0.6, 0.2], "metallic": 1, "roughness": 0.3},
-        "half": {"type": "pbr", "base_color": [0.2, 0.6, 0.9], "metallic": 0.5, "roughness": 0.7},
+        "half": {"type": "pbr", "base_color": [0.2, 0.6, 0.9], "metallic": 0.5, "roughness": 0.7,
+                 "texture": "TEXTURE"},
         "plastic": {"type": "pbr", "base_color": [0.8, 0.1, 0.1], "roughness": 0.2},
         "mirror": {"type": "pbr", "base_color": [0.9, 0.9, 0.9], "metallic": 1, "roughness": 0},
         "matte": {"type": "pbr", "base_color": [0.7, 0.7, 0.2], "roughness": 1, "specular": 0},
@@ -152,6 +153,7 @@ TEST(MetallicRoughness, PacketEqualsNaive) {
         {"name": "e", "shape": "sphere", "center": [-1, 1, -2.5], "radius": 1, "material": "matte"},
         {"name": "f", "shape": "sphere", "center": [1, 1, -2.5], "radius": 1, "material": "phong"}
       ]})";
+    text.replace(text.find("TEXTURE"), 7, std::string(DRT_SOURCE_DIR) + "/scenes/textures/ball11.png");
     std::string path = ::testing::TempDir() + "pbr_spheres.json";
     std::ofstream(path) << text;
     Scene s = loadScene(path);

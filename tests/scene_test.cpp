@@ -66,6 +66,13 @@ TEST(SceneGltf, MetallicRoughnessMaterialsKeepTheirModel) {
     EXPECT_NEAR(m.diffuse.y, 0.375f, 1e-6f);
     EXPECT_NEAR(m.reflect.x, 0.75f * 0.02f + 0.25f, 1e-6f);
     EXPECT_TRUE(m.glossy());
+    // A non-metal of specularFactor 0 is the model's Lambertian exactly: a plain diffuse material.
+    Material matte;
+    matte.baseColor = glm::vec3(0.5f);
+    setMetallicRoughness(matte, 0.0f);
+    EXPECT_FALSE(matte.metallicRoughness);
+    EXPECT_FALSE(matte.reflects());
+    EXPECT_FLOAT_EQ(matte.diffuse.x, 0.5f);
 }
 
 TEST(SceneGltf, GetsBlendersWorldAndCyclesDiffuseBounces) {

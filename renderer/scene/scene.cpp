@@ -217,6 +217,9 @@ void setMetallicRoughness(Material& m, float specularFactor) {
     m.reflect = glm::mix(glm::vec3(m.dielectricReflect), m.baseColor, m.metallic);
     m.specular = glm::vec3(0.0f);
     m.glossExponent = 0.0f;
+    // A non-metal without specular reflection is the model's Lambertian base colour exactly (its
+    // diffuse keeps 1 - 0 of the light): a plain diffuse surface, shaded as one.
+    if (m.metallic == 0.0f && specularFactor == 0.0f) m.metallicRoughness = false;
 }
 
 std::vector<std::string> Scene::features() const {

@@ -55,7 +55,8 @@ struct Material {
 
 /// Makes m a metallic-roughness material from its baseColor, metallic and roughness: the diffuse
 /// and reflect colours of the model, the non-metal part's reflectances 0.04 and 1 times
-/// specularFactor (KHR_materials_specular), no Phong highlight or lobe.
+/// specularFactor (KHR_materials_specular), no Phong highlight or lobe. (A non-metal of specularFactor
+/// 0 is the model's Lambertian exactly: it stays a plain diffuse material.)
 void setMetallicRoughness(Material& m, float specularFactor);
 
 /// One key of the camera path: every camera setting that can change between frames.

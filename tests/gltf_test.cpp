@@ -16,6 +16,7 @@
 #include "gltf_builder.h"
 #include "ground_view.h"
 #include "renderer/film/image.h"
+#include "renderer/kernels/surface.h"
 #include "renderer/renderer.h"
 #include "renderer/scene/scene.h"
 #include "renderer/scene/texture.h"
@@ -480,4 +481,46 @@ TEST(GltfTextures, GltfObjectInAJsonSceneSharesItsTextureSet) {
     for (const Material& m : s.materials)
         if (m.baseColorTexture.used()) sizes.insert(s.textures->resolution(m.baseColorTexture.image));
     EXPECT_EQ(sizes.size(), 2u); // 256x128 (the ball) and 211x211 (the box)
+}
+
+TEST(GltfTextures, MetallicRoughnessTextureScalesItsFactors) {
+    // A 2 x 1 metallicRoughnessTexture (linear: green = roughness, blue = metalness): its left texel
+    // (0, 1, 1) a rough metal, its right (0, 1, 0) a rough non-metal, times the factors 0.8 and 0.6.
+    Image tex(2, 1);
+    tex.at(0, 0) = glm::vec3(0.0f, 1.0f, 1.0f);
+    tex.at(1, 0) = glm::vec3(0.0f, 1.0f, 0.0f);
+    writeImage(tex, ::testing::TempDir() + "mr.png", Display{0.0f, ToneMap::Clamp});
+    TestGltf g(1.0f, true, {0, 0, 10}, 10.0f);
+    g.doc["images"] = {{{"uri", "mr.png"}}};
+    g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
+    g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+    auto& pbr = g.doc["materials"][0]["pbrMetallicRoughness"];
+    pbr["baseColorFactor"] = {0.5, 0.4, 0.3, 1.0};
+    pbr["metallicFactor"] = 0.8;
+    pbr["roughnessFactor"] = 0.6;
+    pbr["metallicRoughnessTexture"] = {{"index", 0}};
+    Scene s = loadScene(g.save("mr"));
+    const Mesh& mesh = s.meshes[0];
+    const Material& m = s.materials[mesh.material];
+    ASSERT_TRUE(m.metallicRoughnessTexture.used());
+    ASSERT_TRUE(m.textured());
+    int left = 0, right = 0;
+    for (uint32_t prim = 0; prim < mesh.triangles.size(); ++prim)
+        for (float a : {0.1f, 0.45f, 0.8f})
+            for (float b : {0.1f, 0.45f}) {
+                if (a + b > 0.95f) continue;
+                glm::uvec3 tri = mesh.triangles[prim];
+                glm::vec2 uv = mesh.uvs[tri.x] * (1 - a - b) + mesh.uvs[tri.y] * a + mesh.uvs[tri.z] * b;
+                if (uv.x > 0.25f && uv.x < 0.75f) continue; // (between the texels' centres: blended)
+                SurfaceColors c = texturedColors(s, 0.0f, mesh, m, prim, a, b, 10.0f);
+                bool metal = uv.x < 0.25f;
+                (metal ? left : right) += 1;
+                EXPECT_NEAR(c.roughness, 0.6f, 1e-3f);
+                EXPECT_NEAR(c.metallic, metal ? 0.8f : 0.0f, 1e-3f) << uv.x;
+                // diffuse (1 - metallic) base, reflect mix(0.04, base, metallic)
+                EXPECT_NEAR(c.diffuse.x, 0.5f * (metal ? 0.2f : 1.0f), 1e-3f);
+                EXPECT_NEAR(c.reflect.y, metal ? 0.2f * 0.04f + 0.8f * 0.4f : 0.04f, 1e-3f);
+            }
+    EXPECT_GT(left, 0);
+    EXPECT_GT(right, 0);
 }

@@ -71,7 +71,7 @@ TEST(MetallicRoughness, HighlightOfALightIsItsIntegralUnderMis) {
     for (float metallic : {1.0f, 0.0f}) {
         Scene s = planeUnderMirroredLight(pbrMaterial(glm::vec3(0.9f), metallic, 0.3f));
         Material& m = s.materials[0];
-        PbrSurface surf = pbrSurface(m, SurfaceColors{m.diffuse, m.reflect, m.emission});
+        PbrSurface surf = pbrSurface(m, untexturedColors(m));
         double expected = radianceFromLight(s, surf, glm::dvec3(0.0), glm::dvec3(s.camera.position), 64);
         RenderSettings rs;
         rs.width = rs.height = 4;
@@ -98,7 +98,7 @@ TEST(MetallicRoughness, MetalSphereInAWhiteFurnaceReflectsItsSingleScatteringAlb
     s.camera.fovY = 0.5f;
     s.camera.focusDistance = 20.0f;
     const Material& m = s.materials[0];
-    PbrSurface surf = pbrSurface(m, SurfaceColors{m.diffuse, m.reflect, m.emission});
+    PbrSurface surf = pbrSurface(m, untexturedColors(m));
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
     double expected = 0;

@@ -16,7 +16,7 @@ PbrSurface surfaceOf(glm::vec3 base, float metallic, float roughness, float spec
     m.metallic = metallic;
     m.roughness = roughness;
     setMetallicRoughness(m, specular);
-    return pbrSurface(m, SurfaceColors{m.diffuse, m.reflect, m.emission});
+    return pbrSurface(m, untexturedColors(m));
 }
 
 /// The view theta off the normal +z (toward the surface's viewer, away from it).

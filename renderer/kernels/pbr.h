@@ -30,15 +30,15 @@ struct PbrSurface {
 };
 
 /// The surface of a metallic-roughness material at a hit with colours col (texturedColors: col.diffuse
-/// is (1 - metallic) base, col.reflect mix(f0d, base, metallic)).
+/// is (1 - metallic) base, col.reflect mix(f0d, base, metallic), and the hit's metallic and roughness).
 inline PbrSurface pbrSurface(const Material& m, const SurfaceColors& col) {
     PbrSurface s;
     s.kd = col.diffuse;
     s.f0 = col.reflect;
     s.f0d = m.dielectricReflect;
     s.f90d = m.dielectricGrazing;
-    s.f90 = (1.0f - m.metallic) * s.f90d + m.metallic;
-    s.alpha = m.roughness * m.roughness;
+    s.f90 = (1.0f - col.metallic) * s.f90d + col.metallic;
+    s.alpha = col.roughness * col.roughness;
     return s;
 }
 

@@ -126,12 +126,18 @@ inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float
 /// space by the triangle's ratio of texture to world area.
 struct SurfaceColors {
     glm::vec3 diffuse, reflect, emission;
+    float metallic = 0.0f, roughness = 0.0f; // (metallic-roughness materials: theirs at the hit)
 };
+
+/// A material's colours where no texture changes them.
+inline SurfaceColors untexturedColors(const Material& m) {
+    return {m.diffuse, m.reflect, m.emission, m.metallic, m.roughness};
+}
 
 /// `pixelSpread`: the angle between neighbouring samples' camera rays.
 inline SurfaceColors texturedColors(const Scene& scene, float pixelSpread, const Mesh& mesh,
                                     const Material& m, uint32_t primID, float u, float v, float t) {
-    SurfaceColors c{m.diffuse, m.reflect, m.emission};
+    SurfaceColors c = untexturedColors(m);
     const TextureSet* textures = scene.textures.get();
     if (!textures || mesh.uvs.empty()) return c;
     const glm::uvec3 tri = mesh.triangles[primID];
@@ -142,13 +148,20 @@ inline SurfaceColors texturedColors(const Scene& scene, float pixelSpread, const
     float worldArea = glm::length(glm::cross(e1, e2));
     float uvArea = std::abs(t1.x * t2.y - t1.y * t2.x);
     float width = worldArea > 0.0f ? pixelSpread * t * std::sqrt(uvArea / worldArea) : 0.0f;
-    if (m.baseColorTexture.used()) {
-        const TextureRef& r = m.baseColorTexture;
-        glm::vec3 base =
-            m.baseColor * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
-        c.diffuse = base * (1.0f - m.metallic);
-        if (m.metallic > 0.0f && m.reflects())
-            c.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, m.metallic);
+    auto look = [&](const TextureRef& r) {
+        return textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0));
+    };
+    glm::vec3 base = m.baseColor;
+    if (m.baseColorTexture.used()) base *= glm::vec3(look(m.baseColorTexture));
+    if (m.metallicRoughnessTexture.used()) { // glTF: roughness in green, metalness in blue (linear)
+        glm::vec4 mr = look(m.metallicRoughnessTexture);
+        c.roughness = m.roughness * mr.y;
+        c.metallic = m.metallic * mr.z;
+    }
+    if (m.baseColorTexture.used() || m.metallicRoughnessTexture.used()) {
+        c.diffuse = base * (1.0f - c.metallic);
+        if (m.metallicRoughness || (m.metallic > 0.0f && m.reflects()))
+            c.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, c.metallic);
     }
     if (m.emissiveTexture.used()) {
         const TextureRef& r = m.emissiveTexture;

@@ -139,8 +139,9 @@ void GltfReader::readMaterials() {
         if (maxComponent(m.emission) > 0.0f)
             m.emissiveTexture = textureRef(gm.emissiveTexture, true, where + " emissiveTexture");
         if (gm.normalTexture.index >= 0) note("normal maps");
-        if (pbr.metallicRoughnessTexture.index >= 0)
-            note("metallic-roughness textures (their factors are used)");
+        if (m.metallicRoughness)
+            m.metallicRoughnessTexture =
+                textureRef(pbr.metallicRoughnessTexture, false, where + " metallicRoughnessTexture");
         if (gm.occlusionTexture.index >= 0) note("occlusion textures");
         auto tr = gm.extensions.find("KHR_materials_transmission");
         if (tr != gm.extensions.end() && tr->second.Has("transmissionFactor") &&

@@ -35,6 +35,7 @@ struct Material {
     // Textures (glTF): the base colour texture scales diffuse, and for metals the reflectance,
     // which shading recomputes from baseColor and metallic; the emissive one scales emission.
     TextureRef baseColorTexture, emissiveTexture;
+    TextureRef metallicRoughnessTexture; // glTF: scales roughness (green) and metallic (blue)
     glm::vec3 baseColor{1.0f};
     float metallic = 0.0f;
     float dielectricReflect = 0.04f; // the non-metal part's R0 (glTF: 4% times KHR_materials_specular)
@@ -50,7 +51,9 @@ struct Material {
         return reflects() &&
                (metallicRoughness ? roughness * roughness >= kMirrorAlpha : glossExponent > 0.0f);
     }
-    bool textured() const { return baseColorTexture.used() || emissiveTexture.used(); }
+    bool textured() const {
+        return baseColorTexture.used() || emissiveTexture.used() || metallicRoughnessTexture.used();
+    }
 };
 
 /// Makes m a metallic-roughness material from its baseColor, metallic and roughness: the diffuse

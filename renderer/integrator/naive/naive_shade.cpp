@@ -81,7 +81,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     const Mesh& mesh = scene.meshes[r.geomID];
     SurfaceColors col = mat.textured()
                             ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v, t)
-                            : SurfaceColors{mat.diffuse, mat.reflect, mat.emission};
+                            : untexturedColors(mat);
     if (h.front && maxComponent(col.emission) > 0.0f && !(st.viaDiffuse && mesh.light >= 0))
         out.radiance +=
             st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);

@@ -166,7 +166,7 @@ void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const Pat
         const Mesh& mesh = scene.meshes[rh.hit.geomID[i]];
         SurfaceColors col = m->textured() ? texturedColors(scene, ctx.pixelSpread, mesh, *m, rh.hit.primID[i],
                                                            rh.hit.u[i], rh.hit.v[i], ray.tfar[i])
-                                          : SurfaceColors{m->diffuse, m->reflect, m->emission};
+                                          : untexturedColors(*m);
         // (a lamp a diffuse bounce finds: light-sampled at the bounce)
         bool sampled = st[i].viaDiffuse && mesh.light >= 0;
         if (L.front[i] && maxComponent(col.emission) > 0.0f && !sampled) {

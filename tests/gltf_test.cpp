@@ -524,3 +524,51 @@ TEST(GltfTextures, MetallicRoughnessTextureScalesItsFactors) {
     EXPECT_GT(left, 0);
     EXPECT_GT(right, 0);
 }
+
+TEST(GltfTextures, NormalMapTiltsTheShadingLikeATiltedSurface) {
+    // A plane (no vertex normals, no tangents: both made) whose 2 x 1 normal map tilts its left half
+    // 30 degrees toward +u (the tangent) and its right half 30 degrees up the image (the bitangent),
+    // lit by a sun 30 degrees up the image from the plane's normal: each half shades as a plane of
+    // its map's normal, E cos / pi (the left 0.75 E / pi, the right E / pi; without the map
+    // 0.866, with the bitangent's sign wrong 0.5).
+    const float s30 = 0.5f, c30 = std::sqrt(0.75f);
+    glm::vec3 tilts[2] = {{s30, 0.0f, c30}, {0.0f, s30, c30}};
+    Image tex(2, 1);
+    glm::vec3 stored[2];
+    for (int k = 0; k < 2; ++k)
+        for (int c = 0; c < 3; ++c) {
+            float byte = std::round((tilts[k][c] * 0.5f + 0.5f) * 255.0f);
+            stored[k][c] = byte / 255.0f;
+            tex.at(k, 0)[c] = srgbToLinear(byte / 255.0f); // (written sRGB-encoded: these bytes)
+        }
+    writeImage(tex, ::testing::TempDir() + "normal.png", Display{0.0f, ToneMap::Clamp});
+    float d = 10.0f;
+    TestGltf g(1.0f, true, {0, 0, d}, 2.0f * glm::degrees(std::atan(1.0f / d)));
+    g.doc["images"] = {{{"uri", "normal.png"}}};
+    g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
+    g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+    g.doc["materials"][0]["normalTexture"] = {{"index", 0}};
+    g.doc["materials"][0]["extensions"]["KHR_materials_specular"]["specularFactor"] = 0.0; // (Lambertian)
+    glm::quat q = glm::angleAxis(glm::radians(-30.0f), glm::vec3(1, 0, 0)); // shining along (0, -s30, -c30)
+    g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5}, {q.x, q.y, q.z, q.w});
+    Scene s = loadScene(g.save("normalmap"));
+    s.environment.color = glm::vec3(0.0f);
+    ASSERT_EQ(s.meshes[0].tangents.size(), s.meshes[0].positions.size());
+    RenderSettings rs;
+    rs.width = rs.height = 16;
+    rs.spp = 16;
+    const glm::vec3 toSun(0.0f, s30, c30);
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        rs.mode = mode;
+        Image img = Renderer(s).render(rs);
+        for (int k = 0; k < 2; ++k) {
+            glm::vec3 n = glm::normalize(stored[k] * 2.0f - 1.0f);
+            double expected = glm::dot(n, toSun); // E = pi W/m^2, albedo 1: radiance = cos
+            for (int y = 2; y < 14; y += 5)
+                for (int x : {1, 14}) {
+                    if ((x < 8) != (k == 0)) continue;
+                    EXPECT_NEAR(img.at(x, y).x, expected, 0.01 * expected) << x << "," << y << " half " << k;
+                }
+        }
+    }
+}

@@ -103,13 +103,68 @@ __attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, fl
     return f;
 }
 
+/// The texture coordinates of a hit (barycentrics u, v on triangle primID) and the texture filter's
+/// footprint there: the sample spacing at the hit's distance t (pixelSpread: the angle between
+/// neighbouring samples' camera rays; ray cones are not tracked through bounces), mapped to texture
+/// space by the triangle's ratio of texture to world area.
+inline glm::vec2 hitTexcoords(const Mesh& mesh, uint32_t primID, float u, float v, float t, float pixelSpread,
+                              float& width) {
+    const glm::uvec3 tri = mesh.triangles[primID];
+    glm::vec2 uv = mesh.uvs[tri.x] * (1.0f - u - v) + mesh.uvs[tri.y] * u + mesh.uvs[tri.z] * v;
+    glm::vec3 e1 = mesh.positions[tri.y] - mesh.positions[tri.x],
+              e2 = mesh.positions[tri.z] - mesh.positions[tri.x];
+    glm::vec2 t1 = mesh.uvs[tri.y] - mesh.uvs[tri.x], t2 = mesh.uvs[tri.z] - mesh.uvs[tri.x];
+    float worldArea = glm::length(glm::cross(e1, e2));
+    float uvArea = std::abs(t1.x * t2.y - t1.y * t2.x);
+    width = worldArea > 0.0f ? pixelSpread * t * std::sqrt(uvArea / worldArea) : 0.0f;
+    return uv;
+}
+
+/// The shading normal sn at a hit bent by the material's normal map (glTF's normalTexture: a
+/// tangent-space normal (2 rgb - 1) with x and y times normalScale, in the frame of the mesh's
+/// interpolated tangent, made perpendicular to sn, the bitangent sn x tangent times its sign, and sn).
+/// Meshes without tangents (or no texture set) keep sn.
+inline glm::vec3 normalMapped(const Scene& scene, const Mesh& mesh, const Material& m, uint32_t primID,
+                              float u, float v, float t, float pixelSpread, glm::vec3 sn) {
+    const TextureSet* textures = scene.textures.get();
+    if (!textures || mesh.tangents.empty() || mesh.uvs.empty() || !m.normalTexture.used()) return sn;
+    float width;
+    glm::vec2 uv = hitTexcoords(mesh, primID, u, v, t, pixelSpread, width);
+    const TextureRef& r = m.normalTexture;
+    glm::vec3 c(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
+    glm::vec3 ts = c * 2.0f - 1.0f;
+    ts.x *= m.normalScale, ts.y *= m.normalScale;
+    const glm::uvec3 tri = mesh.triangles[primID];
+    glm::vec4 t0 = mesh.tangents[tri.x], t1 = mesh.tangents[tri.y], t2 = mesh.tangents[tri.z];
+    glm::vec3 tan = glm::vec3(t0) * (1.0f - u - v) + glm::vec3(t1) * u + glm::vec3(t2) * v;
+    // (a mesh without vertex normals: its face's, counter-clockwise in front as glTF's)
+    glm::vec3 n = sn;
+    if (!(glm::length(n) > 0.0f))
+        n = glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
+                       mesh.positions[tri.z] - mesh.positions[tri.x]);
+    float nl = glm::length(n);
+    if (!(nl > 0.0f) || !std::isfinite(nl)) return sn;
+    n /= nl;
+    tan -= n * glm::dot(n, tan);
+    float tl = glm::length(tan);
+    if (!(tl > 0.0f)) return sn;
+    tan /= tl;
+    glm::vec3 bit = glm::cross(n, tan) * (t0.w < 0.0f ? -1.0f : 1.0f);
+    glm::vec3 out = tan * ts.x + bit * ts.y + n * ts.z;
+    float ol = glm::length(out);
+    return ol > 0.0f && std::isfinite(ol) ? out / ol : sn;
+}
+
 /// The hit point (org + t dir: the vertex arrays stay cold, and the few-ulp origin offset covers
 /// its rounding and t's near the origin or far from it), normals, material and origin offset of a
 /// ray's hit.
 inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float t, float time,
-                         uint32_t geomID, uint32_t primID, float u, float v, glm::vec3 ngRaw) {
+                         uint32_t geomID, uint32_t primID, float u, float v, glm::vec3 ngRaw,
+                         float pixelSpread = 0.0f) {
     const Mesh& mesh = scene.meshes[geomID];
     glm::vec3 sn = fetchVertexNormal(mesh, primID, u, v, time);
+    if (!mesh.tangents.empty())
+        sn = normalMapped(scene, mesh, scene.materials[mesh.material], primID, u, v, t, pixelSpread, sn);
     LaneFrame f = laneFrame(dir.x, dir.y, dir.z, ngRaw.x, ngRaw.y, ngRaw.z, sn.x, sn.y, sn.z);
     glm::vec3 p = org + dir * t;
     return {p,
@@ -140,14 +195,8 @@ inline SurfaceColors texturedColors(const Scene& scene, float pixelSpread, const
     SurfaceColors c = untexturedColors(m);
     const TextureSet* textures = scene.textures.get();
     if (!textures || mesh.uvs.empty()) return c;
-    const glm::uvec3 tri = mesh.triangles[primID];
-    glm::vec2 uv = mesh.uvs[tri.x] * (1.0f - u - v) + mesh.uvs[tri.y] * u + mesh.uvs[tri.z] * v;
-    glm::vec3 e1 = mesh.positions[tri.y] - mesh.positions[tri.x],
-              e2 = mesh.positions[tri.z] - mesh.positions[tri.x];
-    glm::vec2 t1 = mesh.uvs[tri.y] - mesh.uvs[tri.x], t2 = mesh.uvs[tri.z] - mesh.uvs[tri.x];
-    float worldArea = glm::length(glm::cross(e1, e2));
-    float uvArea = std::abs(t1.x * t2.y - t1.y * t2.x);
-    float width = worldArea > 0.0f ? pixelSpread * t * std::sqrt(uvArea / worldArea) : 0.0f;
+    float width;
+    glm::vec2 uv = hitTexcoords(mesh, primID, u, v, t, pixelSpread, width);
     auto look = [&](const TextureRef& r) {
         return textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0));
     };

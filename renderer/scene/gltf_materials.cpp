@@ -138,7 +138,15 @@ void GltfReader::readMaterials() {
         m.emission = glm::max(emissive, glm::vec3(0.0f));
         if (maxComponent(m.emission) > 0.0f)
             m.emissiveTexture = textureRef(gm.emissiveTexture, true, where + " emissiveTexture");
-        if (gm.normalTexture.index >= 0) note("normal maps");
+        if (gm.normalTexture.index >= 0) {
+            tinygltf::TextureInfo info;
+            info.index = gm.normalTexture.index;
+            info.texCoord = gm.normalTexture.texCoord;
+            info.extensions = gm.normalTexture.extensions;
+            m.normalTexture = textureRef(info, false, where + " normalTexture");
+            m.normalScale = float(gm.normalTexture.scale);
+            if (!std::isfinite(m.normalScale)) fail(where + ": NaN or Inf normalTexture scale");
+        }
         if (m.metallicRoughness)
             m.metallicRoughnessTexture =
                 textureRef(pbr.metallicRoughnessTexture, false, where + " metallicRoughnessTexture");

@@ -8,6 +8,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "renderer/scene/gltf_reader.h"
+#include "renderer/scene/shapes.h"
 #include "sampling/warps.h"
 
 namespace drt::gltf {
@@ -59,6 +60,19 @@ std::vector<glm::vec3> GltfReader::readVec3(int index, const std::string& what) 
     for (size_t i = 0; i < v.count; ++i) {
         std::memcpy(&out[i], v.data + i * v.stride, sizeof(glm::vec3));
         if (!std::isfinite(out[i].x) || !std::isfinite(out[i].y) || !std::isfinite(out[i].z))
+            fail(what + ": NaN or Inf at element " + std::to_string(i));
+    }
+    return out;
+}
+
+std::vector<glm::vec4> GltfReader::readVec4(int index, const std::string& what) const {
+    View v = accessorView(index, what);
+    if (v.components != 4 || v.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+        fail(what + ": expected float VEC4");
+    std::vector<glm::vec4> out(v.count);
+    for (size_t i = 0; i < v.count; ++i) {
+        std::memcpy(&out[i], v.data + i * v.stride, sizeof(glm::vec4));
+        if (!std::isfinite(out[i].x + out[i].y + out[i].z + out[i].w))
             fail(what + ": NaN or Inf at element " + std::to_string(i));
     }
     return out;
@@ -407,6 +421,27 @@ void GltfReader::addMesh(int meshIndex, const glm::mat4& world) {
         }
         if (prim.material >= int(model_.materials.size()) || prim.material < -1)
             fail(where + ": material " + std::to_string(prim.material) + " out of range");
+        // A normal-mapped material's tangents: the file's (turned as the surface is), else made.
+        bool normalMapped =
+            prim.material >= 0 && model_.materials[size_t(prim.material)].normalTexture.index >= 0;
+        if (normalMapped && mesh.uvs.empty())
+            note("normal maps on meshes without TEXCOORD_0 (" + meshName + ")");
+        if (normalMapped && !mesh.uvs.empty()) {
+            auto tg = prim.attributes.find("TANGENT");
+            if (tg != prim.attributes.end()) {
+                mesh.tangents = readVec4(tg->second, where + " TANGENT");
+                if (mesh.tangents.size() != mesh.positions.size())
+                    fail(where + ": TANGENT count differs from POSITION");
+                glm::mat3 turn(world);
+                for (auto& t : mesh.tangents) {
+                    glm::vec3 d = turn * glm::vec3(t);
+                    float len = glm::length(d);
+                    t = glm::vec4(len > 0.0f && std::isfinite(len) ? d / len : glm::vec3(1, 0, 0), t.w);
+                }
+            } else {
+                generateTangents(mesh);
+            }
+        }
         mesh.material = prim.material >= 0 ? uint32_t(prim.material) : uint32_t(model_.materials.size());
         if (!mesh.triangles.empty()) scene_.meshes.push_back(std::move(mesh));
     }

@@ -24,6 +24,9 @@ struct Mesh {
     std::vector<glm::vec3> normalsClose;   // per-vertex normals at shutter close (moving meshes)
     std::vector<std::vector<glm::vec3>> positionsInner, normalsInner; // time steps strictly between
     std::vector<glm::vec2> uvs; // per-vertex texture coordinates (optional)
+    /// Per-vertex tangents (xyz, along increasing u) and the bitangent's sign (w): only meshes whose
+    /// material has a normal map (from the file's TANGENT, else generateTangents).
+    std::vector<glm::vec4> tangents;
     std::vector<glm::uvec3> triangles;
     /// Per triangle, its three corners' vertex normals (3 per triangle, in triangle order): a hit
     /// reads one place instead of an index and three vertices. Only static meshes with normals

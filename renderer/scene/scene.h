@@ -36,6 +36,8 @@ struct Material {
     // which shading recomputes from baseColor and metallic; the emissive one scales emission.
     TextureRef baseColorTexture, emissiveTexture;
     TextureRef metallicRoughnessTexture; // glTF: scales roughness (green) and metallic (blue)
+    TextureRef normalTexture;            // glTF: a tangent-space normal map (linear)
+    float normalScale = 1.0f;            // its x and y scale
     glm::vec3 baseColor{1.0f};
     float metallic = 0.0f;
     float dielectricReflect = 0.04f; // the non-metal part's R0 (glTF: 4% times KHR_materials_specular)

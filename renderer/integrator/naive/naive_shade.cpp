@@ -76,7 +76,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
         return;
     }
     LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.primID, r.u, r.v,
-                          {r.ngX, r.ngY, r.ngZ});
+                          {r.ngX, r.ngY, r.ngZ}, ctx.pixelSpread);
     const Material& mat = *h.mat;
     const Mesh& mesh = scene.meshes[r.geomID];
     SurfaceColors col = mat.textured()

@@ -38,7 +38,7 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
     bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId && otherTriangle == 0;
     if (oneTriangle) {
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
-        oneTriangle = !mesh.normals.empty() && mesh.normalsClose.empty();
+        oneTriangle = !mesh.normals.empty() && mesh.normalsClose.empty() && mesh.tangents.empty();
     }
     if (oneTriangle) {
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
@@ -75,6 +75,9 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         L.mats[i] = &scene.materials[mesh.material];
         L.matId[i] = int32_t(mesh.material);
         glm::vec3 sn = fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]);
+        if (!mesh.tangents.empty()) // (a normal map)
+            sn = normalMapped(scene, mesh, *L.mats[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                              ray.tfar[i], ctx.pixelSpread, sn);
         snx[i] = sn.x;
         sny[i] = sn.y;
         snz[i] = sn.z;

@@ -572,3 +572,71 @@ TEST(GltfTextures, NormalMapTiltsTheShadingLikeATiltedSurface) {
         }
     }
 }
+
+TEST(GltfTextures, VertexColoursScaleTheBaseColour) {
+    // COLOR_0 as normalised unsigned bytes (255, 128, 64) on every corner of a Lambertian square lit
+    // head-on by E = pi W/m^2: each pixel shows the colour (was: ignored, white).
+    float d = 10.0f;
+    TestGltf g(1.0f, true, {0, 0, d}, 2.0f * glm::degrees(std::atan(1.0f / d)));
+    uint8_t rgba[16];
+    for (int k = 0; k < 4; ++k)
+        rgba[4 * k] = 255, rgba[4 * k + 1] = 128, rgba[4 * k + 2] = 64, rgba[4 * k + 3] = 255;
+    int c = g.addAccessor(rgba, sizeof rgba, 4, "VEC4", 5121);
+    g.doc["accessors"][size_t(c)]["normalized"] = true;
+    g.doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = c;
+    g.doc["materials"][0]["extensions"]["KHR_materials_specular"]["specularFactor"] = 0.0; // (Lambertian)
+    g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5});
+    Scene s = loadScene(g.save("colors"));
+    s.environment.color = glm::vec3(0.0f);
+    ASSERT_EQ(s.meshes[0].colors.size(), 4u);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 4;
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        rs.mode = mode;
+        Image img = Renderer(s).render(rs);
+        for (int y = 1; y < 8; y += 3)
+            for (int x = 1; x < 8; x += 3) {
+                EXPECT_NEAR(img.at(x, y).x, 1.0f, 0.01f);
+                EXPECT_NEAR(img.at(x, y).y, 128.0f / 255.0f, 0.01f);
+                EXPECT_NEAR(img.at(x, y).z, 64.0f / 255.0f, 0.01f);
+            }
+    }
+}
+
+TEST(GltfTextures, TextureNamingTexcoord1ReadsTheSecondSet) {
+    // A 2 x 1 base colour texture (red left, blue right) read through TEXCOORD_1, which runs opposite
+    // to TEXCOORD_0 (u' = 1 - u): where TEXCOORD_0 is near 0 the hit shows the right texel, blue.
+    Image tex(2, 1);
+    tex.at(0, 0) = glm::vec3(1.0f, 0.0f, 0.0f);
+    tex.at(1, 0) = glm::vec3(0.0f, 0.0f, 1.0f);
+    writeImage(tex, ::testing::TempDir() + "two.png", Display{0.0f, ToneMap::Clamp});
+    TestGltf g(1.0f, true, {0, 0, 10}, 10.0f);
+    float uv1[8] = {1, 0, 0, 0, 0, 1, 1, 1}; // (TEXCOORD_0: 0 0, 1 0, 1 1, 0 1)
+    int a = g.addAccessor(uv1, sizeof uv1, 4, "VEC2", 5126);
+    g.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_1"] = a;
+    g.doc["images"] = {{{"uri", "two.png"}}};
+    g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
+    g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+    g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}, {"texCoord", 1}};
+    Scene s = loadScene(g.save("texcoord1"));
+    const Mesh& mesh = s.meshes[0];
+    const Material& m = s.materials[mesh.material];
+    ASSERT_EQ(mesh.uvs1.size(), 4u);
+    ASSERT_EQ(m.baseColorTexture.set, 1);
+    int checked = 0;
+    for (uint32_t prim = 0; prim < mesh.triangles.size(); ++prim)
+        for (float a0 : {0.05f, 0.45f, 0.9f})
+            for (float b0 : {0.05f, 0.45f, 0.9f}) {
+                if (a0 + b0 > 0.95f) continue;
+                glm::uvec3 tri = mesh.triangles[prim];
+                float u0 = (mesh.uvs[tri.x] * (1 - a0 - b0) + mesh.uvs[tri.y] * a0 + mesh.uvs[tri.z] * b0).x;
+                if (u0 > 0.2f && u0 < 0.8f) continue;
+                SurfaceColors c = texturedColors(s, 0.0f, mesh, m, prim, a0, b0, 10.0f);
+                bool blue = u0 < 0.2f;
+                EXPECT_NEAR(c.diffuse.z, blue ? 1.0f : 0.0f, 1e-3f) << u0;
+                EXPECT_NEAR(c.diffuse.x, blue ? 0.0f : 1.0f, 1e-3f) << u0;
+                ++checked;
+            }
+    EXPECT_GT(checked, 4);
+}

@@ -108,12 +108,13 @@ __attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, fl
 /// neighbouring samples' camera rays; ray cones are not tracked through bounces), mapped to texture
 /// space by the triangle's ratio of texture to world area.
 inline glm::vec2 hitTexcoords(const Mesh& mesh, uint32_t primID, float u, float v, float t, float pixelSpread,
-                              float& width) {
+                              float& width, int set = 0) {
+    const std::vector<glm::vec2>& uvs = set == 1 && !mesh.uvs1.empty() ? mesh.uvs1 : mesh.uvs;
     const glm::uvec3 tri = mesh.triangles[primID];
-    glm::vec2 uv = mesh.uvs[tri.x] * (1.0f - u - v) + mesh.uvs[tri.y] * u + mesh.uvs[tri.z] * v;
+    glm::vec2 uv = uvs[tri.x] * (1.0f - u - v) + uvs[tri.y] * u + uvs[tri.z] * v;
     glm::vec3 e1 = mesh.positions[tri.y] - mesh.positions[tri.x],
               e2 = mesh.positions[tri.z] - mesh.positions[tri.x];
-    glm::vec2 t1 = mesh.uvs[tri.y] - mesh.uvs[tri.x], t2 = mesh.uvs[tri.z] - mesh.uvs[tri.x];
+    glm::vec2 t1 = uvs[tri.y] - uvs[tri.x], t2 = uvs[tri.z] - uvs[tri.x];
     float worldArea = glm::length(glm::cross(e1, e2));
     float uvArea = std::abs(t1.x * t2.y - t1.y * t2.x);
     width = worldArea > 0.0f ? pixelSpread * t * std::sqrt(uvArea / worldArea) : 0.0f;
@@ -129,8 +130,8 @@ inline glm::vec3 normalMapped(const Scene& scene, const Mesh& mesh, const Materi
     const TextureSet* textures = scene.textures.get();
     if (!textures || mesh.tangents.empty() || mesh.uvs.empty() || !m.normalTexture.used()) return sn;
     float width;
-    glm::vec2 uv = hitTexcoords(mesh, primID, u, v, t, pixelSpread, width);
     const TextureRef& r = m.normalTexture;
+    glm::vec2 uv = hitTexcoords(mesh, primID, u, v, t, pixelSpread, width, r.set);
     glm::vec3 c(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
     glm::vec3 ts = c * 2.0f - 1.0f;
     ts.x *= m.normalScale, ts.y *= m.normalScale;
@@ -193,30 +194,38 @@ inline SurfaceColors untexturedColors(const Material& m) {
 inline SurfaceColors texturedColors(const Scene& scene, float pixelSpread, const Mesh& mesh,
                                     const Material& m, uint32_t primID, float u, float v, float t) {
     SurfaceColors c = untexturedColors(m);
-    const TextureSet* textures = scene.textures.get();
-    if (!textures || mesh.uvs.empty()) return c;
-    float width;
-    glm::vec2 uv = hitTexcoords(mesh, primID, u, v, t, pixelSpread, width);
-    auto look = [&](const TextureRef& r) {
-        return textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0));
-    };
     glm::vec3 base = m.baseColor;
-    if (m.baseColorTexture.used()) base *= glm::vec3(look(m.baseColorTexture));
-    if (m.metallicRoughnessTexture.used()) { // glTF: roughness in green, metalness in blue (linear)
+    bool baseChanged = false;
+    if (m.vertexColors && !mesh.colors.empty()) { // glTF's COLOR_0 scales the base colour
+        const glm::uvec3 tri = mesh.triangles[primID];
+        base *= mesh.colors[tri.x] * (1.0f - u - v) + mesh.colors[tri.y] * u + mesh.colors[tri.z] * v;
+        baseChanged = true;
+    }
+    const TextureSet* textures = scene.textures.get();
+    bool mapped = textures && !mesh.uvs.empty();
+    float width = 0.0f, width1 = 0.0f;
+    glm::vec2 uv = mapped ? hitTexcoords(mesh, primID, u, v, t, pixelSpread, width) : glm::vec2(0.0f);
+    glm::vec2 uv1 = mapped && !mesh.uvs1.empty() ? hitTexcoords(mesh, primID, u, v, t, pixelSpread, width1, 1)
+                                                 : uv; // (TEXCOORD_1, for the textures that name it)
+    width1 = mesh.uvs1.empty() ? width : width1;
+    auto look = [&](const TextureRef& r) {
+        bool second = r.set == 1;
+        return textures->lookup(r.image, r.apply(second ? uv1 : uv),
+                                (second ? width1 : width) * glm::length(r.row0));
+    };
+    if (mapped && m.baseColorTexture.used()) base *= glm::vec3(look(m.baseColorTexture)), baseChanged = true;
+    if (mapped && m.metallicRoughnessTexture.used()) { // glTF: roughness in green, metalness in blue (linear)
         glm::vec4 mr = look(m.metallicRoughnessTexture);
         c.roughness = m.roughness * mr.y;
         c.metallic = m.metallic * mr.z;
+        baseChanged = true;
     }
-    if (m.baseColorTexture.used() || m.metallicRoughnessTexture.used()) {
+    if (baseChanged) {
         c.diffuse = base * (1.0f - c.metallic);
         if (m.metallicRoughness || (m.metallic > 0.0f && m.reflects()))
             c.reflect = glm::mix(glm::vec3(m.dielectricReflect), base, c.metallic);
     }
-    if (m.emissiveTexture.used()) {
-        const TextureRef& r = m.emissiveTexture;
-        c.emission =
-            m.emission * glm::vec3(textures->lookup(r.image, r.apply(uv), width * glm::length(r.row0)));
-    }
+    if (mapped && m.emissiveTexture.used()) c.emission = m.emission * glm::vec3(look(m.emissiveTexture));
     return c;
 }
 

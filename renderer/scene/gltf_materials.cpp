@@ -93,8 +93,9 @@ TextureRef GltfReader::textureRef(const tinygltf::TextureInfo& info, bool srgb, 
         ref.row0 = {c * scale.x, sn * scale.y, offset.x};
         ref.row1 = {-sn * scale.x, c * scale.y, offset.y};
     }
-    if (texCoord != 0)
-        note("texture coordinate sets other than TEXCOORD_0 (" + where + " and any others use TEXCOORD_0)");
+    if (texCoord != 0 && texCoord != 1)
+        note("texture coordinate sets past TEXCOORD_1 (" + where + " and any others use TEXCOORD_0)");
+    ref.set = texCoord == 1 ? 1 : 0;
     return ref;
 }
 

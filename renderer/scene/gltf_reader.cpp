@@ -78,6 +78,37 @@ std::vector<glm::vec4> GltfReader::readVec4(int index, const std::string& what) 
     return out;
 }
 
+/// COLOR_n: float, or normalised unsigned byte or short, VEC3 or VEC4 (alpha dropped); linear.
+std::vector<glm::vec3> GltfReader::readColors(int index, const std::string& what) const {
+    View v = accessorView(index, what);
+    if (v.components != 3 && v.components != 4) fail(what + ": expected VEC3 or VEC4");
+    const tinygltf::Accessor& a = model_.accessors[size_t(index)];
+    bool normalized = a.normalized || v.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+    if (!normalized) fail(what + ": integer colours must be normalized");
+    std::vector<glm::vec3> out(v.count);
+    for (size_t i = 0; i < v.count; ++i) {
+        const unsigned char* p = v.data + i * v.stride;
+        for (int c = 0; c < 3; ++c) {
+            if (v.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+                std::memcpy(&out[i][c], p + 4 * c, 4);
+            } else if (v.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) {
+                out[i][c] = float(p[c]) / 255.0f;
+            } else if (v.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+                uint16_t q;
+                std::memcpy(&q, p + 2 * c, 2);
+                out[i][c] = float(q) / 65535.0f;
+            } else {
+                fail(what + ": expected float, unsigned byte or unsigned short components");
+            }
+        }
+        if (!std::isfinite(out[i].x + out[i].y + out[i].z) ||
+            glm::any(glm::lessThan(out[i], glm::vec3(0.0f))))
+            fail(what + ": NaN, Inf or a negative value at element " + std::to_string(i));
+        out[i] = glm::min(out[i], glm::vec3(1.0f));
+    }
+    return out;
+}
+
 /// TEXCOORD_n: float VEC2, or normalised unsigned byte or short VEC2.
 std::vector<glm::vec2> GltfReader::readTexcoords(int index, const std::string& what) const {
     View v = accessorView(index, what);
@@ -405,6 +436,18 @@ void GltfReader::addMesh(int meshIndex, const glm::mat4& world) {
             if (mesh.uvs.size() != mesh.positions.size())
                 fail(where + ": TEXCOORD_0 count differs from POSITION");
         }
+        auto uv1 = prim.attributes.find("TEXCOORD_1");
+        if (uv1 != prim.attributes.end() && !mesh.uvs.empty()) {
+            mesh.uvs1 = readTexcoords(uv1->second, where + " TEXCOORD_1");
+            if (mesh.uvs1.size() != mesh.positions.size())
+                fail(where + ": TEXCOORD_1 count differs from POSITION");
+        }
+        auto col = prim.attributes.find("COLOR_0");
+        if (col != prim.attributes.end()) {
+            mesh.colors = readColors(col->second, where + " COLOR_0");
+            if (mesh.colors.size() != mesh.positions.size())
+                fail(where + ": COLOR_0 count differs from POSITION");
+        }
         std::vector<uint32_t> idx;
         if (prim.indices >= 0)
             idx = readIndices(prim.indices, mesh.positions.size());
@@ -443,6 +486,12 @@ void GltfReader::addMesh(int meshIndex, const glm::mat4& world) {
             }
         }
         mesh.material = prim.material >= 0 ? uint32_t(prim.material) : uint32_t(model_.materials.size());
+        if (!mesh.colors.empty()) { // (a copy of its material that reads them)
+            Material own = scene_.materials[mesh.material];
+            own.vertexColors = true;
+            scene_.materials.push_back(own);
+            mesh.material = uint32_t(scene_.materials.size() - 1);
+        }
         if (!mesh.triangles.empty()) scene_.meshes.push_back(std::move(mesh));
     }
 }

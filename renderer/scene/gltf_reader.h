@@ -38,6 +38,7 @@ class GltfReader {
     /// TEXCOORD_n: float VEC2, or normalised unsigned byte or short VEC2.
     std::vector<glm::vec2> readTexcoords(int index, const std::string& what) const;
     std::vector<glm::vec4> readVec4(int index, const std::string& what) const;
+    std::vector<glm::vec3> readColors(int index, const std::string& what) const;
 
     /// The TextureSet index of glTF image `index` (decoded once per colour encoding).
     int textureImage(int texture, bool srgb, const std::string& where);

@@ -23,10 +23,12 @@ struct Mesh {
     std::vector<glm::vec3> normals;        // per-vertex shading normals (optional)
     std::vector<glm::vec3> normalsClose;   // per-vertex normals at shutter close (moving meshes)
     std::vector<std::vector<glm::vec3>> positionsInner, normalsInner; // time steps strictly between
-    std::vector<glm::vec2> uvs; // per-vertex texture coordinates (optional)
+    std::vector<glm::vec2> uvs;  // per-vertex texture coordinates (optional)
+    std::vector<glm::vec2> uvs1; // a second set (glTF TEXCOORD_1, for textures that name it; optional)
     /// Per-vertex tangents (xyz, along increasing u) and the bitangent's sign (w): only meshes whose
     /// material has a normal map (from the file's TANGENT, else generateTangents).
     std::vector<glm::vec4> tangents;
+    std::vector<glm::vec3> colors; // per-vertex colours (glTF COLOR_0; optional)
     std::vector<glm::uvec3> triangles;
     /// Per triangle, its three corners' vertex normals (3 per triangle, in triangle order): a hit
     /// reads one place instead of an index and three vertices. Only static meshes with normals

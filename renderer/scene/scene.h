@@ -38,6 +38,7 @@ struct Material {
     TextureRef metallicRoughnessTexture; // glTF: scales roughness (green) and metallic (blue)
     TextureRef normalTexture;            // glTF: a tangent-space normal map (linear)
     float normalScale = 1.0f;            // its x and y scale
+    bool vertexColors = false;           // its mesh's colours scale the base colour (glTF COLOR_0)
     glm::vec3 baseColor{1.0f};
     float metallic = 0.0f;
     float dielectricReflect = 0.04f; // the non-metal part's R0 (glTF: 4% times KHR_materials_specular)
@@ -54,7 +55,8 @@ struct Material {
                (metallicRoughness ? roughness * roughness >= kMirrorAlpha : glossExponent > 0.0f);
     }
     bool textured() const {
-        return baseColorTexture.used() || emissiveTexture.used() || metallicRoughnessTexture.used();
+        return baseColorTexture.used() || emissiveTexture.used() || metallicRoughnessTexture.used() ||
+               vertexColors;
     }
 };
 

@@ -16,6 +16,7 @@ struct TextureRef {
     int image = -1;                   // index into the scene's TextureSet; -1: none
     glm::vec3 row0{1.0f, 0.0f, 0.0f}; // s = row0 . (u, v, 1)
     glm::vec3 row1{0.0f, 1.0f, 0.0f}; // t = row1 . (u, v, 1)
+    int set = 0;                      // the texture coordinates it reads: 0 (TEXCOORD_0) or 1 (TEXCOORD_1)
     bool used() const { return image >= 0; }
     glm::vec2 apply(glm::vec2 uv) const {
         return {row0.x * uv.x + row0.y * uv.y + row0.z, row1.x * uv.x + row1.y * uv.y + row1.z};

@@ -75,6 +75,32 @@ TEST(SceneGltf, MetallicRoughnessMaterialsKeepTheirModel) {
     EXPECT_FLOAT_EQ(matte.diffuse.x, 0.5f);
 }
 
+TEST(SceneGltf, TransmissionVolumeAttenuatesByBeersLaw) {
+    // KHR_materials_transmission with KHR_materials_volume: a dielectric whose absorption per unit
+    // length is -ln(attenuationColor) / attenuationDistance; a colour of 0 is refused.
+    auto load = [&](const std::string& color) {
+        std::string text = gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])",
+                                R"(,"materials":[{"extensions":{"KHR_materials_transmission":)"
+                                R"({"transmissionFactor":1},"KHR_materials_ior":{"ior":1.4},)"
+                                R"("KHR_materials_volume":{"attenuationDistance":2,"attenuationColor":)" +
+                                    color + "}}}]");
+        text.replace(text.find(R"("indices":1)"), 11, R"("indices":1,"material":0)");
+        return loadScene(writeTemp("volume.gltf", text));
+    };
+    Scene s = load("[0.5, 1, 1]");
+    const Material& m = s.materials[s.meshes[0].material];
+    EXPECT_TRUE(m.dielectric);
+    EXPECT_FLOAT_EQ(m.ior, 1.4f);
+    EXPECT_NEAR(m.absorption.x, std::log(2.0f) / 2.0f, 1e-6f);
+    EXPECT_EQ(m.absorption.y, 0.0f);
+    try {
+        load("[0, 1, 1]");
+        FAIL() << "an attenuation colour of 0 loaded";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("attenuationColor"), std::string::npos) << e.what();
+    }
+}
+
 TEST(SceneGltf, GetsBlendersWorldAndCyclesDiffuseBounces) {
     // A glTF file says nothing of the world: it gets Blender's default world grey, which lights it, and
     // Cycles' default 4 diffuse bounces (a JSON scene keeps 0).

@@ -99,6 +99,25 @@ TextureRef GltfReader::textureRef(const tinygltf::TextureInfo& info, bool srgb, 
     return ref;
 }
 
+/// KHR_materials_volume's attenuation as the dielectric's Beer's-law absorption along the path
+/// inside: -ln(attenuationColor) / attenuationDistance per unit length (thickness, a rasteriser's
+/// stand-in for that path, is not needed).
+void GltfReader::readVolume(const tinygltf::Material& gm, const std::string& where, Material& m) {
+    auto vol = gm.extensions.find("KHR_materials_volume");
+    if (vol == gm.extensions.end()) return;
+    const tinygltf::Value& v = vol->second;
+    double distance =
+        v.Has("attenuationDistance") ? v.Get("attenuationDistance").GetNumberAsDouble() : INFINITY;
+    if (!(distance > 0.0)) fail(where + ": KHR_materials_volume attenuationDistance must be > 0");
+    if (!v.Has("attenuationColor") || v.Get("attenuationColor").ArrayLen() != 3 || std::isinf(distance))
+        return;
+    for (int c = 0; c < 3; ++c) {
+        double a = v.Get("attenuationColor").Get(c).GetNumberAsDouble();
+        if (!(a > 0.0) || a > 1.0) fail(where + ": KHR_materials_volume attenuationColor must be in (0, 1]");
+        m.absorption[c] = float(-std::log(a) / distance);
+    }
+}
+
 void GltfReader::readMaterials() {
     for (size_t mi = 0; mi < model_.materials.size(); ++mi) {
         const tinygltf::Material& gm = model_.materials[mi];
@@ -160,9 +179,13 @@ void GltfReader::readMaterials() {
             m.baseColorTexture = TextureRef{};
             m.diffuse = glm::vec3(0.0f);
             m.reflect = glm::vec3(0.0f);
+            m.metallicRoughnessTexture = m.normalTexture = TextureRef{};
             auto ior = gm.extensions.find("KHR_materials_ior");
             if (ior != gm.extensions.end() && ior->second.Has("ior"))
                 m.ior = std::clamp(float(ior->second.Get("ior").GetNumberAsDouble()), 1.0f, 4.0f);
+            if (roughness > 0.1f)
+                note("rough transmission (" + where + " and any others render as smooth glass)");
+            readVolume(gm, where, m);
         }
         scene_.materials.push_back(m);
     }

@@ -39,6 +39,7 @@ class GltfReader {
     std::vector<glm::vec2> readTexcoords(int index, const std::string& what) const;
     std::vector<glm::vec4> readVec4(int index, const std::string& what) const;
     std::vector<glm::vec3> readColors(int index, const std::string& what) const;
+    void readVolume(const tinygltf::Material& gm, const std::string& where, Material& m);
 
     /// The TextureSet index of glTF image `index` (decoded once per colour encoding).
     int textureImage(int texture, bool srgb, const std::string& where);

@@ -194,7 +194,10 @@ void choosePbrBounces(const ShadingContext& ctx, const Ray16& ray, const PathSta
                       const float* gv, DiffuseBounces& d) {
     const int limit = ctx.settings.diffuseBounces;
     alignas(64) float p[kPacketSize];
-    bool split = false;
+    alignas(64) int32_t can[kPacketSize]; // a diffuse part and a bounce left on the path
+    for (int i = 0; i < kPacketSize; ++i)
+        can[i] = int32_t((P.diffuse >> i) & 1u) & int32_t(i < n && int(st[i].diffuse) < limit);
+    int32_t split = 0;
     for (int i = 0; i < n; ++i) {
         glm::vec3 dir(ray.dirX[i], ray.dirY[i], ray.dirZ[i]);
         DiffuseLane l =
@@ -204,13 +207,11 @@ void choosePbrBounces(const ShadingContext& ctx, const Ray16& ray, const PathSta
         float k = pbrDiffuseShareToward(s, -dir, {l.x, l.y, l.z});
         l.r *= k, l.g *= k, l.b *= k;
         bool reflects = (P.reflects >> i) & 1u;
-        glm::vec3 w(L.wR[i], L.wG[i], L.wB[i]);
-        glm::vec3 g =
-            reflects ? w * pbrReflectionEstimate(s, -(L.nx[i] * dir.x + L.ny[i] * dir.y + L.nz[i] * dir.z))
-                     : glm::vec3(0.0f);
-        bool can = ((P.diffuse >> i) & 1u) && int(st[i].diffuse) < limit && l.ok;
-        p[i] = can ? diffuseChoice({l.r, l.g, l.b}, g) : 0.0f;
-        split |= (p[i] > 0.0f) & (p[i] < 1.0f);
+        glm::vec3 f = pbrReflectionEstimate(s, -(L.nx[i] * dir.x + L.ny[i] * dir.y + L.nz[i] * dir.z));
+        glm::vec3 g(reflects ? L.wR[i] * f.x : 0.0f, reflects ? L.wG[i] * f.y : 0.0f,
+                    reflects ? L.wB[i] * f.z : 0.0f);
+        p[i] = (can[i] & l.ok) ? diffuseChoice({l.r, l.g, l.b}, g) : 0.0f;
+        split |= int32_t(p[i] > 0.0f) & int32_t(p[i] < 1.0f);
         d.x[i] = l.x, d.y[i] = l.y, d.z[i] = l.z;
         d.r[i] = l.r, d.g[i] = l.g, d.b[i] = l.b;
     }
@@ -258,18 +259,23 @@ void shadeMetallicRoughnessLanes(const ShadingContext& ctx, const RayHit16& rh, 
     if (bounces) choosePbrBounces(ctx, ray, st, n, keys, P, L, gu, gv, d);
     if (P.reflects) {
         ReflectionLanes r;
-        for (int i = 0; i < n; ++i) {
-            glm::vec3 w(L.wR[i], L.wG[i], L.wB[i]);
-            float scale = bounces ? d.reflectScale[i] : 1.0f;
+        alignas(64) float scale[kPacketSize];
+        alignas(64) int32_t reflects[kPacketSize];
+        for (int i = 0; i < kPacketSize; ++i) {
+            scale[i] = bounces ? d.reflectScale[i] : 1.0f;
+            reflects[i] = int32_t((P.reflects >> i) & 1u);
+        }
+        for (int i = 0; i < n; ++i) { // (plain float stores and bitwise flags: the loop vectorises)
             PbrReflection l =
                 samplePbrReflection(P.at(i), {L.nx[i], L.ny[i], L.nz[i]}, {L.gx[i], L.gy[i], L.gz[i]},
                                     -glm::vec3(ray.dirX[i], ray.dirY[i], ray.dirZ[i]), {gu[i], gv[i]});
-            glm::vec3 t = w * l.weight * scale;
+            float k = scale[i];
+            float tr = L.wR[i] * l.weight.x * k, tg = L.wG[i] * l.weight.y * k, tb = L.wB[i] * l.weight.z * k;
             r.x[i] = l.dir.x, r.y[i] = l.dir.y, r.z[i] = l.dir.z;
-            r.r[i] = t.x, r.g[i] = t.y, r.b[i] = t.z;
+            r.r[i] = tr, r.g[i] = tg, r.b[i] = tb;
             r.pdf[i] = l.pdf;
-            r.ok[i] =
-                int32_t(((P.reflects >> i) & 1u) && l.ok && scale > 0.0f && maxComponent(t) >= kMinWeight);
+            r.ok[i] = reflects[i] & int32_t(l.ok) & int32_t(k > 0.0f) &
+                      int32_t((tr >= kMinWeight) | (tg >= kMinWeight) | (tb >= kMinWeight));
         }
         reflectionFates(ctx, st, n, keys, L, r, false, out);
     }

@@ -14,9 +14,9 @@
 
 #include "common/error.h"
 #include "gltf_builder.h"
+#include "gltf_test_scene.h"
 #include "ground_view.h"
 #include "renderer/film/image.h"
-#include "renderer/kernels/surface.h"
 #include "renderer/renderer.h"
 #include "renderer/scene/scene.h"
 #include "renderer/scene/texture.h"
@@ -26,84 +26,12 @@ using namespace drt;
 using json = nlohmann::json;
 using drt::test::groundPoint;
 using drt::test::pixelMean;
+using drt::test::srgbToLinear;
+using drt::test::TestGltf;
 
 namespace {
 
 const std::string kGenerator = "/usr/share/assimp/models/glTF2/glTF-Asset-Generator/Mesh_PrimitiveMode/";
-
-/// A glTF scene for the tests: a square of half-size `half` in the plane y = 0 (or z = 0, facing
-/// +z, when `facingZ`) with texture coordinates ((0,0) at its -x, +y/-z corner), a Lambertian
-/// material, a camera at (cx, height, cz) looking straight at it, and the lights given.
-struct TestGltf {
-    json doc;
-    std::string bin;
-
-    int addView(const void* data, size_t bytes) {
-        while (bin.size() % 4)
-            bin += '\0';
-        size_t offset = bin.size();
-        bin.append(static_cast<const char*>(data), bytes);
-        doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}});
-        return int(doc["bufferViews"].size() - 1);
-    }
-    int addAccessor(const void* data, size_t bytes, int count, const char* type, int componentType) {
-        int view = addView(data, bytes);
-        doc["accessors"].push_back(
-            {{"bufferView", view}, {"componentType", componentType}, {"count", count}, {"type", type}});
-        return int(doc["accessors"].size() - 1);
-    }
-
-    TestGltf(float half, bool facingZ, glm::vec3 camera, float yfovDegrees) {
-        doc = {{"asset", {{"version", "2.0"}, {"generator", "drt gltf_test"}}}, {"scene", 0}};
-        std::vector<float> pos, uv = {0, 0, 1, 0, 1, 1, 0, 1};
-        glm::vec3 corners[4] = {{-half, half, 0}, {half, half, 0}, {half, -half, 0}, {-half, -half, 0}};
-        for (glm::vec3 c : corners) {
-            glm::vec3 p = facingZ ? c : glm::vec3(c.x, 0.0f, -c.y);
-            pos.insert(pos.end(), {p.x, p.y, p.z});
-        }
-        // Counter-clockwise seen from the camera side.
-        uint16_t idx[6] = {0, 3, 2, 0, 2, 1};
-        int a = addAccessor(pos.data(), pos.size() * 4, 4, "VEC3", 5126);
-        doc["accessors"][size_t(a)]["min"] = {-half, facingZ ? -half : 0.0f, facingZ ? 0.0f : -half};
-        doc["accessors"][size_t(a)]["max"] = {half, facingZ ? half : 0.0f, facingZ ? 0.0f : half};
-        int t = addAccessor(uv.data(), uv.size() * 4, 4, "VEC2", 5126);
-        int i = addAccessor(idx, sizeof idx, 6, "SCALAR", 5123);
-        doc["meshes"] = {
-            {{"primitives",
-              {{{"attributes", {{"POSITION", a}, {"TEXCOORD_0", t}}}, {"indices", i}, {"material", 0}}}}}};
-        doc["materials"] = {
-            {{"pbrMetallicRoughness",
-              {{"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}};
-        // The camera looks down its -Z: straight down (-y, up -z) or along -z (up +y).
-        json cam = {{"camera", 0}, {"translation", {camera.x, camera.y, camera.z}}};
-        if (!facingZ) cam["rotation"] = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};
-        doc["cameras"] = {
-            {{"type", "perspective"},
-             {"perspective", {{"yfov", glm::radians(yfovDegrees)}, {"znear", 0.01}, {"aspectRatio", 1.0}}}}};
-        doc["nodes"] = {{{"mesh", 0}}, cam};
-        doc["scenes"] = {{{"nodes", {0, 1}}}};
-    }
-
-    /// Adds a KHR_lights_punctual light on a node with the given translation and rotation (xyzw).
-    void addLight(const json& light, glm::vec3 at, glm::vec4 rotation = {0, 0, 0, 1}) {
-        doc["extensionsUsed"] = {"KHR_lights_punctual"};
-        doc["extensions"]["KHR_lights_punctual"]["lights"].push_back(light);
-        int li = int(doc["extensions"]["KHR_lights_punctual"]["lights"].size() - 1);
-        doc["nodes"].push_back({{"translation", {at.x, at.y, at.z}},
-                                {"rotation", {rotation.x, rotation.y, rotation.z, rotation.w}},
-                                {"extensions", {{"KHR_lights_punctual", {{"light", li}}}}}});
-        doc["scenes"][0]["nodes"].push_back(doc["nodes"].size() - 1);
-    }
-
-    std::string save(const std::string& name) {
-        std::string dir = ::testing::TempDir();
-        std::ofstream(dir + name + ".bin", std::ios::binary) << bin;
-        doc["buffers"] = {{{"byteLength", bin.size()}, {"uri", name + ".bin"}}};
-        std::string path = dir + name + ".gltf";
-        std::ofstream(path) << doc.dump();
-        return path;
-    }
-};
 
 /// Loads a test file and makes its surface purely Lambertian (albedo 0.5 unless textured) under a
 /// black sky, so that its radiance is albedo / pi times the irradiance.
@@ -141,10 +69,6 @@ Surface surfaceOf(const Scene& s) {
                 out.corners.insert({m.positions[k].x, m.positions[k].y, m.positions[k].z});
         }
     return out;
-}
-
-float srgbToLinear(float c) {
-    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
 } // namespace
@@ -481,162 +405,4 @@ TEST(GltfTextures, GltfObjectInAJsonSceneSharesItsTextureSet) {
     for (const Material& m : s.materials)
         if (m.baseColorTexture.used()) sizes.insert(s.textures->resolution(m.baseColorTexture.image));
     EXPECT_EQ(sizes.size(), 2u); // 256x128 (the ball) and 211x211 (the box)
-}
-
-TEST(GltfTextures, MetallicRoughnessTextureScalesItsFactors) {
-    // A 2 x 1 metallicRoughnessTexture (linear: green = roughness, blue = metalness): its left texel
-    // (0, 1, 1) a rough metal, its right (0, 1, 0) a rough non-metal, times the factors 0.8 and 0.6.
-    Image tex(2, 1);
-    tex.at(0, 0) = glm::vec3(0.0f, 1.0f, 1.0f);
-    tex.at(1, 0) = glm::vec3(0.0f, 1.0f, 0.0f);
-    writeImage(tex, ::testing::TempDir() + "mr.png", Display{0.0f, ToneMap::Clamp});
-    TestGltf g(1.0f, true, {0, 0, 10}, 10.0f);
-    g.doc["images"] = {{{"uri", "mr.png"}}};
-    g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
-    g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
-    auto& pbr = g.doc["materials"][0]["pbrMetallicRoughness"];
-    pbr["baseColorFactor"] = {0.5, 0.4, 0.3, 1.0};
-    pbr["metallicFactor"] = 0.8;
-    pbr["roughnessFactor"] = 0.6;
-    pbr["metallicRoughnessTexture"] = {{"index", 0}};
-    Scene s = loadScene(g.save("mr"));
-    const Mesh& mesh = s.meshes[0];
-    const Material& m = s.materials[mesh.material];
-    ASSERT_TRUE(m.metallicRoughnessTexture.used());
-    ASSERT_TRUE(m.textured());
-    int left = 0, right = 0;
-    for (uint32_t prim = 0; prim < mesh.triangles.size(); ++prim)
-        for (float a : {0.1f, 0.45f, 0.8f})
-            for (float b : {0.1f, 0.45f}) {
-                if (a + b > 0.95f) continue;
-                glm::uvec3 tri = mesh.triangles[prim];
-                glm::vec2 uv = mesh.uvs[tri.x] * (1 - a - b) + mesh.uvs[tri.y] * a + mesh.uvs[tri.z] * b;
-                if (uv.x > 0.25f && uv.x < 0.75f) continue; // (between the texels' centres: blended)
-                SurfaceColors c = texturedColors(s, 0.0f, mesh, m, prim, a, b, 10.0f);
-                bool metal = uv.x < 0.25f;
-                (metal ? left : right) += 1;
-                EXPECT_NEAR(c.roughness, 0.6f, 1e-3f);
-                EXPECT_NEAR(c.metallic, metal ? 0.8f : 0.0f, 1e-3f) << uv.x;
-                // diffuse (1 - metallic) base, reflect mix(0.04, base, metallic)
-                EXPECT_NEAR(c.diffuse.x, 0.5f * (metal ? 0.2f : 1.0f), 1e-3f);
-                EXPECT_NEAR(c.reflect.y, metal ? 0.2f * 0.04f + 0.8f * 0.4f : 0.04f, 1e-3f);
-            }
-    EXPECT_GT(left, 0);
-    EXPECT_GT(right, 0);
-}
-
-TEST(GltfTextures, NormalMapTiltsTheShadingLikeATiltedSurface) {
-    // A plane (no vertex normals, no tangents: both made) whose 2 x 1 normal map tilts its left half
-    // 30 degrees toward +u (the tangent) and its right half 30 degrees up the image (the bitangent),
-    // lit by a sun 30 degrees up the image from the plane's normal: each half shades as a plane of
-    // its map's normal, E cos / pi (the left 0.75 E / pi, the right E / pi; without the map
-    // 0.866, with the bitangent's sign wrong 0.5).
-    const float s30 = 0.5f, c30 = std::sqrt(0.75f);
-    glm::vec3 tilts[2] = {{s30, 0.0f, c30}, {0.0f, s30, c30}};
-    Image tex(2, 1);
-    glm::vec3 stored[2];
-    for (int k = 0; k < 2; ++k)
-        for (int c = 0; c < 3; ++c) {
-            float byte = std::round((tilts[k][c] * 0.5f + 0.5f) * 255.0f);
-            stored[k][c] = byte / 255.0f;
-            tex.at(k, 0)[c] = srgbToLinear(byte / 255.0f); // (written sRGB-encoded: these bytes)
-        }
-    writeImage(tex, ::testing::TempDir() + "normal.png", Display{0.0f, ToneMap::Clamp});
-    float d = 10.0f;
-    TestGltf g(1.0f, true, {0, 0, d}, 2.0f * glm::degrees(std::atan(1.0f / d)));
-    g.doc["images"] = {{{"uri", "normal.png"}}};
-    g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
-    g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
-    g.doc["materials"][0]["normalTexture"] = {{"index", 0}};
-    g.doc["materials"][0]["extensions"]["KHR_materials_specular"]["specularFactor"] = 0.0; // (Lambertian)
-    glm::quat q = glm::angleAxis(glm::radians(-30.0f), glm::vec3(1, 0, 0)); // shining along (0, -s30, -c30)
-    g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5}, {q.x, q.y, q.z, q.w});
-    Scene s = loadScene(g.save("normalmap"));
-    s.environment.color = glm::vec3(0.0f);
-    ASSERT_EQ(s.meshes[0].tangents.size(), s.meshes[0].positions.size());
-    RenderSettings rs;
-    rs.width = rs.height = 16;
-    rs.spp = 16;
-    const glm::vec3 toSun(0.0f, s30, c30);
-    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
-        rs.mode = mode;
-        Image img = Renderer(s).render(rs);
-        for (int k = 0; k < 2; ++k) {
-            glm::vec3 n = glm::normalize(stored[k] * 2.0f - 1.0f);
-            double expected = glm::dot(n, toSun); // E = pi W/m^2, albedo 1: radiance = cos
-            for (int y = 2; y < 14; y += 5)
-                for (int x : {1, 14}) {
-                    if ((x < 8) != (k == 0)) continue;
-                    EXPECT_NEAR(img.at(x, y).x, expected, 0.01 * expected) << x << "," << y << " half " << k;
-                }
-        }
-    }
-}
-
-TEST(GltfTextures, VertexColoursScaleTheBaseColour) {
-    // COLOR_0 as normalised unsigned bytes (255, 128, 64) on every corner of a Lambertian square lit
-    // head-on by E = pi W/m^2: each pixel shows the colour (was: ignored, white).
-    float d = 10.0f;
-    TestGltf g(1.0f, true, {0, 0, d}, 2.0f * glm::degrees(std::atan(1.0f / d)));
-    uint8_t rgba[16];
-    for (int k = 0; k < 4; ++k)
-        rgba[4 * k] = 255, rgba[4 * k + 1] = 128, rgba[4 * k + 2] = 64, rgba[4 * k + 3] = 255;
-    int c = g.addAccessor(rgba, sizeof rgba, 4, "VEC4", 5121);
-    g.doc["accessors"][size_t(c)]["normalized"] = true;
-    g.doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = c;
-    g.doc["materials"][0]["extensions"]["KHR_materials_specular"]["specularFactor"] = 0.0; // (Lambertian)
-    g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5});
-    Scene s = loadScene(g.save("colors"));
-    s.environment.color = glm::vec3(0.0f);
-    ASSERT_EQ(s.meshes[0].colors.size(), 4u);
-    RenderSettings rs;
-    rs.width = rs.height = 8;
-    rs.spp = 4;
-    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
-        rs.mode = mode;
-        Image img = Renderer(s).render(rs);
-        for (int y = 1; y < 8; y += 3)
-            for (int x = 1; x < 8; x += 3) {
-                EXPECT_NEAR(img.at(x, y).x, 1.0f, 0.01f);
-                EXPECT_NEAR(img.at(x, y).y, 128.0f / 255.0f, 0.01f);
-                EXPECT_NEAR(img.at(x, y).z, 64.0f / 255.0f, 0.01f);
-            }
-    }
-}
-
-TEST(GltfTextures, TextureNamingTexcoord1ReadsTheSecondSet) {
-    // A 2 x 1 base colour texture (red left, blue right) read through TEXCOORD_1, which runs opposite
-    // to TEXCOORD_0 (u' = 1 - u): where TEXCOORD_0 is near 0 the hit shows the right texel, blue.
-    Image tex(2, 1);
-    tex.at(0, 0) = glm::vec3(1.0f, 0.0f, 0.0f);
-    tex.at(1, 0) = glm::vec3(0.0f, 0.0f, 1.0f);
-    writeImage(tex, ::testing::TempDir() + "two.png", Display{0.0f, ToneMap::Clamp});
-    TestGltf g(1.0f, true, {0, 0, 10}, 10.0f);
-    float uv1[8] = {1, 0, 0, 0, 0, 1, 1, 1}; // (TEXCOORD_0: 0 0, 1 0, 1 1, 0 1)
-    int a = g.addAccessor(uv1, sizeof uv1, 4, "VEC2", 5126);
-    g.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_1"] = a;
-    g.doc["images"] = {{{"uri", "two.png"}}};
-    g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
-    g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
-    g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}, {"texCoord", 1}};
-    Scene s = loadScene(g.save("texcoord1"));
-    const Mesh& mesh = s.meshes[0];
-    const Material& m = s.materials[mesh.material];
-    ASSERT_EQ(mesh.uvs1.size(), 4u);
-    ASSERT_EQ(m.baseColorTexture.set, 1);
-    int checked = 0;
-    for (uint32_t prim = 0; prim < mesh.triangles.size(); ++prim)
-        for (float a0 : {0.05f, 0.45f, 0.9f})
-            for (float b0 : {0.05f, 0.45f, 0.9f}) {
-                if (a0 + b0 > 0.95f) continue;
-                glm::uvec3 tri = mesh.triangles[prim];
-                float u0 = (mesh.uvs[tri.x] * (1 - a0 - b0) + mesh.uvs[tri.y] * a0 + mesh.uvs[tri.z] * b0).x;
-                if (u0 > 0.2f && u0 < 0.8f) continue;
-                SurfaceColors c = texturedColors(s, 0.0f, mesh, m, prim, a0, b0, 10.0f);
-                bool blue = u0 < 0.2f;
-                EXPECT_NEAR(c.diffuse.z, blue ? 1.0f : 0.0f, 1e-3f) << u0;
-                EXPECT_NEAR(c.diffuse.x, blue ? 0.0f : 1.0f, 1e-3f) << u0;
-                ++checked;
-            }
-    EXPECT_GT(checked, 4);
 }

@@ -66,9 +66,9 @@ void shadeMetallicRoughness(const ShadingContext& ctx, const LaneHit& h, glm::ve
     if (L.choices() > 0 && lit) {
         if (L.choices() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 u = ctx.sampler.get2D(st.key, Dim::Light);
-        ll = li == L.environmentChoice ? environmentSample(L, h, dir, st.weight, s, u)
-                                       : pbrLightLane(s, h.p, h.off, h.nf, h.ngf, dir, st.weight, L.lights[li],
-                                                      u.x, u.y);
+        ll = li == L.environmentChoice
+                 ? environmentSample(L, h, dir, st.weight, s, u)
+                 : pbrLightLane(s, h.p, h.off, h.nf, h.ngf, dir, st.weight, L.lights[li], u.x, u.y);
         if (ctx.media && ll.ok) { // the media between the hit and its light sample
             float t = mediaTransmittance(*ctx.media, {ll.ox, ll.oy, ll.oz}, {ll.dx, ll.dy, ll.dz}, ll.tfar);
             ll.r *= t, ll.g *= t, ll.b *= t;

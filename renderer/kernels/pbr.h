@@ -98,9 +98,8 @@ struct PbrReflection {
     bool ok = false;
 };
 
-__attribute__((always_inline)) inline PbrReflection samplePbrReflection(const PbrSurface& s, glm::vec3 n,
-                                                                        glm::vec3 g, glm::vec3 wo,
-                                                                        glm::vec2 u) {
+__attribute__((always_inline)) inline PbrReflection
+samplePbrReflection(const PbrSurface& s, glm::vec3 n, glm::vec3 g, glm::vec3 wo, glm::vec2 u) {
     float cosO = glm::dot(n, wo);
     bool mirror = s.mirror();
     float a = mirror ? 1.0f : s.alpha;
@@ -125,10 +124,9 @@ __attribute__((always_inline)) inline PbrReflection samplePbrReflection(const Pb
 /// (1 for lights rays cannot hit), times the light over its density, and the shadow ray toward it.
 /// Rects: every light is a rectangle (lampPoint's). Branch-free: the packet loop vectorises it.
 template <bool Rects = false>
-__attribute__((always_inline)) inline LightLane pbrLightLane(const PbrSurface& s, glm::vec3 p, float off,
-                                                             glm::vec3 n, glm::vec3 g, glm::vec3 dir,
-                                                             glm::vec3 w, const LightSelection::Entry& l,
-                                                             float su, float sv) {
+__attribute__((always_inline)) inline LightLane
+pbrLightLane(const PbrSurface& s, glm::vec3 p, float off, glm::vec3 n, glm::vec3 g, glm::vec3 dir,
+             glm::vec3 w, const LightSelection::Entry& l, float su, float sv) {
     LampPoint y = lampPoint<Rects>(l, p.x, p.y, p.z, su, sv);
     glm::vec3 wi(y.wx, y.wy, y.wz);
     float cosX = glm::dot(n, wi), cosG = glm::dot(g, wi);

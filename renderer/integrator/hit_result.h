@@ -65,4 +65,16 @@ inline void bounceDiffuse(const ShadingContext& ctx, const LaneHit& h, const Pat
     setDiffuseChildState(o.childState, st, {f.r, f.g, f.b});
 }
 
+/// The end of a hit's shading: the reflection's roulette value where it is weak, its shadow ray and
+/// reflection child (finishLane), and the diffuse bounce when the hit chose it (with probability p).
+inline void finishHit(const ShadingContext& ctx, const LaneHit& h, const PathState& st, uint32_t light,
+                      const LightLane& ll, const GlossLane& gl, bool diffuse, const DiffuseLane& dl, float p,
+                      ShadeResult& out) {
+    float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
+                         ? ctx.sampler.get1D(st.key, Dim::Roulette)
+                         : 0.0f;
+    finishLane(ctx, h, st, light, ll, gl, roulette, out);
+    if (diffuse) bounceDiffuse(ctx, h, st, dl, 1.0f / p, out);
+}
+
 } // namespace drt

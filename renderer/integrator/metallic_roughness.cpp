@@ -99,11 +99,7 @@ void shadeMetallicRoughness(const ShadingContext& ctx, const LaneHit& h, glm::ve
         gl = {r.dir.x, r.dir.y, r.dir.z, w.x, w.y, w.z, r.pdf, 0};
         gl.ok = int32_t(r.ok && maxComponent(w) >= kMinWeight);
     }
-    float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
-                         ? ctx.sampler.get1D(st.key, Dim::Roulette)
-                         : 0.0f;
-    finishLane(ctx, h, st, li, ll, gl, roulette, out);
-    if (diffuse) bounceDiffuse(ctx, h, st, dl, 1.0f / p, out);
+    finishHit(ctx, h, st, li, ll, gl, diffuse, dl, p, out);
 }
 
 } // namespace drt

@@ -150,11 +150,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
                        mat.glossExponent, sg.x, sg.y);
         if (bounces) gl.r *= scale, gl.g *= scale, gl.b *= scale, gl.ok &= int32_t(scale > 0.0f);
     }
-    float roulette = rouletted(ctx.settings, gl) && st.depth + 1 <= ctx.settings.maxDepth
-                         ? ctx.sampler.get1D(st.key, Dim::Roulette)
-                         : 0.0f;
-    finishLane(ctx, h, st, li, ll, gl, roulette, out);
-    if (diffuse) bounceDiffuse(ctx, h, st, dl, 1.0f / p, out);
+    finishHit(ctx, h, st, li, ll, gl, diffuse, dl, p, out);
 }
 
 } // namespace drt

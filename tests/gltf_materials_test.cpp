@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include <glm/gtc/quaternion.hpp>
 
@@ -11,6 +12,7 @@
 #include "renderer/kernels/surface.h"
 #include "renderer/renderer.h"
 #include "renderer/scene/scene.h"
+#include "renderer/trace/tracer.h"
 #include "sampling/warps.h"
 
 using namespace drt;
@@ -173,4 +175,57 @@ TEST(GltfTextures, TextureNamingTexcoord1ReadsTheSecondSet) {
                 ++checked;
             }
     EXPECT_GT(checked, 4);
+}
+
+TEST(GltfTextures, AlphaMaskCutsHolesThatRaysAndShadowsPass) {
+    // alphaMode MASK on a square whose 2 x 1 base colour texture is transparent on its left half: rays
+    // (one at a time and in packets of 16) and shadow rays pass through the left half and stop on the
+    // right; a render from the front sees the black world through the hole.
+    // (tests/textures/cutout-2x1.png: white, alpha 0 then 255)
+    std::filesystem::copy_file(std::string(DRT_SOURCE_DIR) + "/tests/textures/cutout-2x1.png",
+                               ::testing::TempDir() + "cutout.png",
+                               std::filesystem::copy_options::overwrite_existing);
+    float d = 10.0f;
+    TestGltf g(1.0f, true, {0, 0, d}, 2.0f * glm::degrees(std::atan(1.0f / d)));
+    g.doc["images"] = {{{"uri", "cutout.png"}}};
+    g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
+    g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+    g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    g.doc["materials"][0]["alphaMode"] = "MASK";
+    g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5});
+    Scene s = loadScene(g.save("cutout"));
+    s.environment.color = glm::vec3(0.0f);
+    ASSERT_FLOAT_EQ(s.materials[s.meshes[0].material].alphaCutoff, 0.5f);
+    Tracer tracer(s, TraceWidth::W16);
+    auto ray = [](float x, float y) {
+        RayHit1 r{};
+        r.orgX = x, r.orgY = y, r.orgZ = 5.0f, r.dirZ = -1.0f, r.tfar = 100.0f, r.mask = ~0u;
+        r.geomID = r.primID = kInvalidId;
+        return r;
+    };
+    RayHit16 rh{};
+    for (int i = 0; i < kPacketSize; ++i) {
+        float x = (i % 2 ? 0.7f : -0.7f), y = -0.8f + 0.1f * float(i);
+        RayHit1 one = ray(x, y);
+        tracer.intersect1(one);
+        EXPECT_EQ(one.geomID == kInvalidId, x < 0.0f) << x << "," << y;
+        RayHit1 shadow = ray(x, y);
+        EXPECT_EQ(tracer.occluded1(shadow), x > 0.0f) << x << "," << y;
+        rh.ray.orgX[i] = x, rh.ray.orgY[i] = y, rh.ray.orgZ[i] = 5.0f, rh.ray.dirZ[i] = -1.0f;
+        rh.ray.tfar[i] = 100.0f, rh.ray.mask[i] = ~0u, rh.hit.geomID[i] = kInvalidId;
+    }
+    Ray16 shadows = rh.ray;
+    tracer.intersect(rh, kPacketSize, true);
+    tracer.occluded(shadows, kPacketSize, false);
+    for (int i = 0; i < kPacketSize; ++i) {
+        bool left = i % 2 == 0;
+        EXPECT_EQ(rh.hit.geomID[i] == kInvalidId, left) << "lane " << i;
+        EXPECT_EQ(shadows.tfar[i] == -INFINITY, !left) << "lane " << i;
+    }
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 4;
+    Image img = Renderer(s).render(rs);
+    EXPECT_EQ(img.at(1, 4).x, 0.0f); // (the hole: the black world)
+    EXPECT_GT(img.at(6, 4).x, 0.1f); // (the lit right half)
 }

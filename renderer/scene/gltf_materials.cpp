@@ -144,6 +144,18 @@ void GltfReader::readMaterials() {
         m.roughness = roughness;
         setMetallicRoughness(m, specular);
         m.baseColorTexture = textureRef(pbr.baseColorTexture, true, where + " baseColorTexture");
+        // alphaMode MASK: a cut-out (Embree filters its hits); BLEND is rendered opaque.
+        if (pbr.baseColorFactor.size() == 4)
+            m.baseAlpha = std::clamp(float(pbr.baseColorFactor[3]), 0.0f, 1.0f);
+        if (gm.alphaMode == "MASK") {
+            m.alphaCutoff = float(gm.alphaCutoff);
+            if (!std::isfinite(m.alphaCutoff) || m.alphaCutoff < 0.0f)
+                fail(where + ": alphaCutoff must be >= 0");
+            if (!m.baseColorTexture.used() && m.baseAlpha < m.alphaCutoff)
+                note("fully cut-away materials (" + where + " and any others render opaque)");
+        } else if (gm.alphaMode == "BLEND") {
+            note("alphaMode BLEND (" + where + " and any others render opaque)");
+        }
         // Emission: emissiveFactor (times KHR_materials_emissive_strength) as radiance, scaled
         // by the emissive texture.
         glm::vec3 emissive(0.0f);

@@ -39,6 +39,8 @@ struct Material {
     TextureRef normalTexture;            // glTF: a tangent-space normal map (linear)
     float normalScale = 1.0f;            // its x and y scale
     bool vertexColors = false;           // its mesh's colours scale the base colour (glTF COLOR_0)
+    float baseAlpha = 1.0f;              // the base colour's alpha (glTF baseColorFactor[3])
+    float alphaCutoff = -1.0f;           // >= 0: a cut-out where alpha (baseAlpha x texture) is below it
     glm::vec3 baseColor{1.0f};
     float metallic = 0.0f;
     float dielectricReflect = 0.04f; // the non-metal part's R0 (glTF: 4% times KHR_materials_specular)

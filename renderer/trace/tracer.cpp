@@ -149,6 +149,36 @@ void userOccluded(const RTCOccludedFunctionNArguments* args) {
     }
 }
 
+/// A cut-out mesh's alpha mask (glTF alphaMode MASK): its base colour's alpha, by its texture at the
+/// finest level, against the cutoff.
+struct AlphaMask {
+    const Mesh* mesh;
+    const Material* material;
+    const TextureSet* textures;
+    /// True when the surface is cut away at barycentrics (u, v) of triangle prim.
+    bool cut(unsigned prim, float u, float v) const {
+        const std::vector<glm::vec2>& uvs =
+            material->baseColorTexture.set == 1 && !mesh->uvs1.empty() ? mesh->uvs1 : mesh->uvs;
+        const glm::uvec3 t = mesh->triangles[prim];
+        glm::vec2 uv = uvs[t.x] * (1.0f - u - v) + uvs[t.y] * u + uvs[t.z] * v;
+        const TextureRef& r = material->baseColorTexture;
+        float alpha = material->baseAlpha * textures->lookup(r.image, r.apply(uv), 0.0f).w;
+        return alpha < material->alphaCutoff;
+    }
+};
+
+/// Embree's filter for hits on a cut-out mesh (closest hits and occlusion alike): hits where the
+/// mask cuts the surface away are refused, so rays and shadows pass through the holes.
+void alphaFilter(const RTCFilterFunctionNArguments* args) {
+    const auto& mask = *static_cast<const AlphaMask*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        if (mask.cut(RTCHitN_primID(args->hit, args->N, i), RTCHitN_u(args->hit, args->N, i),
+                     RTCHitN_v(args->hit, args->N, i)))
+            args->valid[i] = 0;
+    }
+}
+
 } // namespace
 
 struct Tracer::Impl {
@@ -161,11 +191,12 @@ struct Tracer::Impl {
     std::vector<Moving> moving;
     bool instrumented = false;
     std::vector<std::unique_ptr<UserMesh>> userMeshes; // instrumented mode's geometry user data
+    std::vector<std::unique_ptr<AlphaMask>> masks;     // cut-out meshes' filter user data
 
     /// Makes the mesh's Embree geometry and attaches it under `id`. Static meshes get one time step;
     /// moving meshes shutter open, close and any steps between, and Embree interpolates each ray's
     /// triangle at the ray's own time.
-    void attach(const Mesh& m, unsigned id) {
+    void attach(const Scene& sc, const Mesh& m, unsigned id) {
         unsigned steps = m.timeSteps();
         if (instrumented) {
             // User geometry with the project's own triangle test (counted per ray type).
@@ -196,6 +227,15 @@ struct Tracer::Impl {
         auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
             geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.triangles.size()));
         if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
+        const Material& mat = sc.materials[m.material];
+        if (mat.alphaCutoff >= 0.0f && mat.baseColorTexture.used() && !m.uvs.empty() && sc.textures) {
+            // A cut-out: Embree asks the mask about every hit it finds on it.
+            if (masks.size() <= id) masks.resize(id + 1);
+            masks[id] = std::make_unique<AlphaMask>(AlphaMask{&m, &mat, sc.textures.get()});
+            rtcSetGeometryUserData(geom, masks[id].get());
+            rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
+            rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
+        }
         if (m.moving()) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
         rtcCommitGeometry(geom);
         rtcAttachGeometryByID(scene, geom, id);
@@ -225,7 +265,7 @@ Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust, bool instrumen
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh& m = scene.meshes[i];
         if (m.triangles.empty()) continue;
-        s.attach(m, unsigned(i));
+        s.attach(scene, m, unsigned(i));
         if (m.moving()) s.moving.push_back({unsigned(i), m.timeSteps()});
         s.check("building geometry");
     }
@@ -245,7 +285,7 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
         if (m.timeSteps() != mv.steps) {
             // The turn in this frame's shutter needs another number of time steps: a new geometry.
             rtcDetachGeometry(s.scene, mv.id);
-            s.attach(m, mv.id);
+            s.attach(scene, m, mv.id);
             mv.steps = m.timeSteps();
             continue;
         }

@@ -180,7 +180,8 @@ TEST(GltfTextures, TextureNamingTexcoord1ReadsTheSecondSet) {
 TEST(GltfTextures, AlphaMaskCutsHolesThatRaysAndShadowsPass) {
     // alphaMode MASK on a square whose 2 x 1 base colour texture is transparent on its left half: rays
     // (one at a time and in packets of 16) and shadow rays pass through the left half and stop on the
-    // right; a render from the front sees the black world through the hole.
+    // right, in the normal and the instrumented tracer; a render from the front sees the black world
+    // through the hole.
     // (tests/textures/cutout-2x1.png: white, alpha 0 then 255)
     std::filesystem::copy_file(std::string(DRT_SOURCE_DIR) + "/tests/textures/cutout-2x1.png",
                                ::testing::TempDir() + "cutout.png",
@@ -196,31 +197,33 @@ TEST(GltfTextures, AlphaMaskCutsHolesThatRaysAndShadowsPass) {
     Scene s = loadScene(g.save("cutout"));
     s.environment.color = glm::vec3(0.0f);
     ASSERT_FLOAT_EQ(s.materials[s.meshes[0].material].alphaCutoff, 0.5f);
-    Tracer tracer(s, TraceWidth::W16);
-    auto ray = [](float x, float y) {
-        RayHit1 r{};
-        r.orgX = x, r.orgY = y, r.orgZ = 5.0f, r.dirZ = -1.0f, r.tfar = 100.0f, r.mask = ~0u;
-        r.geomID = r.primID = kInvalidId;
-        return r;
-    };
-    RayHit16 rh{};
-    for (int i = 0; i < kPacketSize; ++i) {
-        float x = (i % 2 ? 0.7f : -0.7f), y = -0.8f + 0.1f * float(i);
-        RayHit1 one = ray(x, y);
-        tracer.intersect1(one);
-        EXPECT_EQ(one.geomID == kInvalidId, x < 0.0f) << x << "," << y;
-        RayHit1 shadow = ray(x, y);
-        EXPECT_EQ(tracer.occluded1(shadow), x > 0.0f) << x << "," << y;
-        rh.ray.orgX[i] = x, rh.ray.orgY[i] = y, rh.ray.orgZ[i] = 5.0f, rh.ray.dirZ[i] = -1.0f;
-        rh.ray.tfar[i] = 100.0f, rh.ray.mask[i] = ~0u, rh.hit.geomID[i] = kInvalidId;
-    }
-    Ray16 shadows = rh.ray;
-    tracer.intersect(rh, kPacketSize, true);
-    tracer.occluded(shadows, kPacketSize, false);
-    for (int i = 0; i < kPacketSize; ++i) {
-        bool left = i % 2 == 0;
-        EXPECT_EQ(rh.hit.geomID[i] == kInvalidId, left) << "lane " << i;
-        EXPECT_EQ(shadows.tfar[i] == -INFINITY, !left) << "lane " << i;
+    for (bool instrumented : {false, true}) { // (drt-stats' tracer too)
+        Tracer tracer(s, TraceWidth::W16, true, instrumented);
+        auto ray = [](float x, float y) {
+            RayHit1 r{};
+            r.orgX = x, r.orgY = y, r.orgZ = 5.0f, r.dirZ = -1.0f, r.tfar = 100.0f, r.mask = ~0u;
+            r.geomID = r.primID = kInvalidId;
+            return r;
+        };
+        RayHit16 rh{};
+        for (int i = 0; i < kPacketSize; ++i) {
+            float x = (i % 2 ? 0.7f : -0.7f), y = -0.8f + 0.1f * float(i);
+            RayHit1 one = ray(x, y);
+            tracer.intersect1(one);
+            EXPECT_EQ(one.geomID == kInvalidId, x < 0.0f) << x << "," << y;
+            RayHit1 shadow = ray(x, y);
+            EXPECT_EQ(tracer.occluded1(shadow), x > 0.0f) << x << "," << y;
+            rh.ray.orgX[i] = x, rh.ray.orgY[i] = y, rh.ray.orgZ[i] = 5.0f, rh.ray.dirZ[i] = -1.0f;
+            rh.ray.tfar[i] = 100.0f, rh.ray.mask[i] = ~0u, rh.hit.geomID[i] = kInvalidId;
+        }
+        Ray16 shadows = rh.ray;
+        tracer.intersect(rh, kPacketSize, true);
+        tracer.occluded(shadows, kPacketSize, false);
+        for (int i = 0; i < kPacketSize; ++i) {
+            bool left = i % 2 == 0;
+            EXPECT_EQ(rh.hit.geomID[i] == kInvalidId, left) << "lane " << i;
+            EXPECT_EQ(shadows.tfar[i] == -INFINITY, !left) << "lane " << i;
+        }
     }
     RenderSettings rs;
     rs.width = rs.height = 8;

@@ -48,10 +48,29 @@ bool hostHasAvx512() {
 thread_local uint64_t tlTests[kRayTypeCount] = {};
 thread_local int tlType = 0;
 
-/// A mesh as user geometry: its vertices per time step and its triangles.
+/// A cut-out mesh's alpha mask (glTF alphaMode MASK): its base colour's alpha, by its texture at the
+/// finest level, against the cutoff.
+struct AlphaMask {
+    const Mesh* mesh;
+    const Material* material;
+    const TextureSet* textures;
+    /// True when the surface is cut away at barycentrics (u, v) of triangle prim.
+    bool cut(unsigned prim, float u, float v) const {
+        const std::vector<glm::vec2>& uvs =
+            material->baseColorTexture.set == 1 && !mesh->uvs1.empty() ? mesh->uvs1 : mesh->uvs;
+        const glm::uvec3 t = mesh->triangles[prim];
+        glm::vec2 uv = uvs[t.x] * (1.0f - u - v) + uvs[t.y] * u + uvs[t.z] * v;
+        const TextureRef& r = material->baseColorTexture;
+        float alpha = material->baseAlpha * textures->lookup(r.image, r.apply(uv), 0.0f).w;
+        return alpha < material->alphaCutoff;
+    }
+};
+
+/// A mesh as user geometry: its vertices per time step and its triangles (and its cut-out mask).
 struct UserMesh {
     const Mesh* mesh;
     unsigned id, steps;
+    const AlphaMask* mask = nullptr;
 };
 
 /// The triangle's corners at time `time` (linear between the two time steps around it, as Embree
@@ -125,6 +144,7 @@ void userIntersect(const RTCIntersectFunctionNArguments* args) {
         float t, bu, bv;
         glm::vec3 ng;
         if (!testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng)) continue;
+        if (u.mask && u.mask->cut(args->primID, bu, bv)) continue;
         RTCRayN_tfar(ray, args->N, i) = t;
         RTCHitN_Ng_x(hit, args->N, i) = ng.x;
         RTCHitN_Ng_y(hit, args->N, i) = ng.y;
@@ -144,28 +164,11 @@ void userOccluded(const RTCOccludedFunctionNArguments* args) {
         if (args->valid[i] != -1) continue;
         float t, bu, bv;
         glm::vec3 ng;
-        if (testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng))
+        if (testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng) &&
+            !(u.mask && u.mask->cut(args->primID, bu, bv)))
             RTCRayN_tfar(ray, args->N, i) = -INFINITY;
     }
 }
-
-/// A cut-out mesh's alpha mask (glTF alphaMode MASK): its base colour's alpha, by its texture at the
-/// finest level, against the cutoff.
-struct AlphaMask {
-    const Mesh* mesh;
-    const Material* material;
-    const TextureSet* textures;
-    /// True when the surface is cut away at barycentrics (u, v) of triangle prim.
-    bool cut(unsigned prim, float u, float v) const {
-        const std::vector<glm::vec2>& uvs =
-            material->baseColorTexture.set == 1 && !mesh->uvs1.empty() ? mesh->uvs1 : mesh->uvs;
-        const glm::uvec3 t = mesh->triangles[prim];
-        glm::vec2 uv = uvs[t.x] * (1.0f - u - v) + uvs[t.y] * u + uvs[t.z] * v;
-        const TextureRef& r = material->baseColorTexture;
-        float alpha = material->baseAlpha * textures->lookup(r.image, r.apply(uv), 0.0f).w;
-        return alpha < material->alphaCutoff;
-    }
-};
 
 /// Embree's filter for hits on a cut-out mesh (closest hits and occlusion alike): hits where the
 /// mask cuts the surface away are refused, so rays and shadows pass through the holes.
@@ -196,13 +199,24 @@ struct Tracer::Impl {
     /// Makes the mesh's Embree geometry and attaches it under `id`. Static meshes get one time step;
     /// moving meshes shutter open, close and any steps between, and Embree interpolates each ray's
     /// triangle at the ray's own time.
+    /// Mesh id's cut-out mask (kept in `masks`), or null when its material has none.
+    const AlphaMask* maskOf(const Scene& sc, const Mesh& m, unsigned id) {
+        const Material& mat = sc.materials[m.material];
+        if (!(mat.alphaCutoff >= 0.0f && mat.baseColorTexture.used() && !m.uvs.empty() && sc.textures))
+            return nullptr;
+        if (masks.size() <= id) masks.resize(id + 1);
+        masks[id] = std::make_unique<AlphaMask>(AlphaMask{&m, &mat, sc.textures.get()});
+        return masks[id].get();
+    }
+
     void attach(const Scene& sc, const Mesh& m, unsigned id) {
         unsigned steps = m.timeSteps();
+        const AlphaMask* mask = maskOf(sc, m, id);
         if (instrumented) {
             // User geometry with the project's own triangle test (counted per ray type).
             RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
             if (userMeshes.size() <= id) userMeshes.resize(id + 1);
-            userMeshes[id] = std::make_unique<UserMesh>(UserMesh{&m, id, steps});
+            userMeshes[id] = std::make_unique<UserMesh>(UserMesh{&m, id, steps, mask});
             rtcSetGeometryUserPrimitiveCount(geom, unsigned(m.triangles.size()));
             rtcSetGeometryTimeStepCount(geom, steps);
             rtcSetGeometryUserData(geom, userMeshes[id].get());
@@ -227,12 +241,8 @@ struct Tracer::Impl {
         auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
             geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.triangles.size()));
         if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
-        const Material& mat = sc.materials[m.material];
-        if (mat.alphaCutoff >= 0.0f && mat.baseColorTexture.used() && !m.uvs.empty() && sc.textures) {
-            // A cut-out: Embree asks the mask about every hit it finds on it.
-            if (masks.size() <= id) masks.resize(id + 1);
-            masks[id] = std::make_unique<AlphaMask>(AlphaMask{&m, &mat, sc.textures.get()});
-            rtcSetGeometryUserData(geom, masks[id].get());
+        if (mask) { // a cut-out: Embree asks the mask about every hit it finds on it
+            rtcSetGeometryUserData(geom, const_cast<AlphaMask*>(mask));
             rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
             rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
         }
@@ -289,6 +299,7 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
             mv.steps = m.timeSteps();
             continue;
         }
+        if (mv.id < s.masks.size() && s.masks[mv.id]) s.masks[mv.id]->mesh = &m; // (the refreshed mesh)
         RTCGeometry geom = rtcGetGeometry(s.scene, mv.id);
         if (s.instrumented) {
             // User geometry reads the mesh itself (the scene's, refreshed): new bounds only.

@@ -7,13 +7,6 @@
 
 namespace drt {
 
-glm::vec2 sampleUniformDisk(glm::vec2 u) {
-    float s, c;
-    sinCos2Pi(u.x, s, c);
-    float r = std::sqrt(u.y);
-    return {r * c, r * s};
-}
-
 glm::vec2 invertUniformDisk(glm::vec2 p) {
     float theta = std::atan2(p.y, p.x);
     if (theta < 0.0f) theta += 2.0f * kPi;
@@ -39,12 +32,6 @@ glm::vec2 invertUniformCone(glm::vec3 w, float versMax) {
     float phi = std::atan2(w.y, w.x);
     if (phi < 0.0f) phi += 2.0f * kPi;
     return {phi / (2.0f * kPi), versineOf(w) / versMax};
-}
-
-glm::vec3 sampleCosineHemisphere(glm::vec2 u) {
-    glm::vec2 d = sampleUniformDisk(u);
-    float z2 = 1.0f - d.x * d.x - d.y * d.y;
-    return {d.x, d.y, std::sqrt(z2 > 0.0f ? z2 : 0.0f)};
 }
 
 glm::vec2 invertCosineHemisphere(glm::vec3 w) {

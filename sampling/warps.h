@@ -9,7 +9,13 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr float kInvPi = 0.31830988618379067154f;
 
 /// Polar map of [0,1)^2 onto the unit disc (paper 3.1: theta = 2 pi u0, r = sqrt(u1)); uniform in area.
-glm::vec2 sampleUniformDisk(glm::vec2 u);
+/// Inline, plain float arithmetic: packet loops vectorise it.
+inline glm::vec2 sampleUniformDisk(glm::vec2 u) {
+    float s, c;
+    sinCos2Pi(u.x, s, c);
+    float r = std::sqrt(u.y);
+    return {r * c, r * s};
+}
 /// Density of sampleUniformDisk with respect to area on the unit disc.
 inline float uniformDiskPdf() {
     return kInvPi;
@@ -67,8 +73,12 @@ float uniformConePdf(float vers, float versMax);
 glm::vec2 invertUniformCone(glm::vec3 w, float versMax);
 
 /// Cosine-weighted directions on the hemisphere around +z (Malley's method: the uniform disc lifted
-/// onto the hemisphere); the diffuse lobe's own sampling.
-glm::vec3 sampleCosineHemisphere(glm::vec2 u);
+/// onto the hemisphere); the diffuse lobe's own sampling. Inline: packet loops vectorise it.
+inline glm::vec3 sampleCosineHemisphere(glm::vec2 u) {
+    glm::vec2 d = sampleUniformDisk(u);
+    float z2 = 1.0f - d.x * d.x - d.y * d.y;
+    return {d.x, d.y, std::sqrt(z2 > 0.0f ? z2 : 0.0f)};
+}
 /// Solid-angle density of sampleCosineHemisphere: cos(theta) / pi above the plane, 0 below.
 inline float cosineHemispherePdf(float cosTheta) {
     return cosTheta > 0.0f ? cosTheta * kInvPi : 0.0f;

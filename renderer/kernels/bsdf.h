@@ -124,10 +124,12 @@ __attribute__((always_inline)) inline DiffuseLane diffuseLane(float nx, float ny
 /// Probability that a lane with both a diffuse bounce (throughput d) and a glossy reflection
 /// (throughput g) follows the diffuse one: by their luminances (1 without a reflection, 0 without
 /// a bounce); the chosen ray's throughput is divided by it.
-inline float diffuseChoice(glm::vec3 d, glm::vec3 g) {
+__attribute__((always_inline)) inline float diffuseChoice(glm::vec3 d, glm::vec3 g) {
     float ld = 0.2126f * d.x + 0.7152f * d.y + 0.0722f * d.z,
           lg = 0.2126f * g.x + 0.7152f * g.y + 0.0722f * g.z;
-    return ld + lg > 0.0f ? ld / (ld + lg) : 0.0f;
+    float sum = ld + lg;
+    float q = ld / (sum > 0.0f ? sum : 1.0f); // (no division under a branch: lane loops vectorise it)
+    return sum > 0.0f ? q : 0.0f;
 }
 
 } // namespace drt

@@ -210,7 +210,8 @@ void choosePbrBounces(const ShadingContext& ctx, const Ray16& ray, const PathSta
         glm::vec3 f = pbrReflectionEstimate(s, -(L.nx[i] * dir.x + L.ny[i] * dir.y + L.nz[i] * dir.z));
         glm::vec3 g(reflects ? L.wR[i] * f.x : 0.0f, reflects ? L.wG[i] * f.y : 0.0f,
                     reflects ? L.wB[i] * f.z : 0.0f);
-        p[i] = (can[i] & l.ok) ? diffuseChoice({l.r, l.g, l.b}, g) : 0.0f;
+        float choice = diffuseChoice({l.r, l.g, l.b}, g);
+        p[i] = (can[i] & l.ok) ? choice : 0.0f;
         split |= int32_t(p[i] > 0.0f) & int32_t(p[i] < 1.0f);
         d.x[i] = l.x, d.y[i] = l.y, d.z[i] = l.z;
         d.r[i] = l.r, d.g[i] = l.g, d.b[i] = l.b;

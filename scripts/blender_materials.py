@@ -1,7 +1,7 @@
 # Blender side of scripts/blender_materials.sh (run inside Blender: blender -b --factory-startup -P this -- ...).
 #   --make DIR SCENE [--res N] [--spp N]: builds SCENE (spheres: a 5 x 5 grid of Principled spheres, metallic 0..1
 #       across, roughness 0..1 deep, on a grey floor; metal-ground: coloured spheres and a cube on a glossy metal
-#       ground), a point light and a sun, a camera and Blender's default world; exports it with Blender's glTF
+#       ground; glass: a smooth and a rough (0.3) glass sphere before a checker backdrop), a point light and a sun, a camera and Blender's default world; exports it with Blender's glTF
 #       exporter to DIR/scene.gltf and renders it with Cycles (CPU, no diffuse bounce, its default glossy bounces,
 #       no denoising, linear, Standard view) to DIR/cycles.exr with each object's index (pass index k + 1) in the
 #       IndexOB pass. Object names go to DIR/objects.txt, one per line, index k + 1 on line k + 1.
@@ -79,6 +79,28 @@ def build(scene_name):
         add(bpy.ops.mesh.primitive_cube_add, "blue", principled("blue", (0.1, 0.2, 0.8), 0.0, 0.6), objects,
             size=1.2, location=(1.4, -0.2, 0.6))
         camera = ((0.0, -6.5, 3.0), (1.2, 0.0, 0.0))
+    elif scene_name == "glass":
+        # A checker backdrop (Blender's generated colour grid, exported as a PNG) behind a smooth and a rough
+        # glass sphere and a smooth glass cube.
+        backdrop = principled("backdrop", (1, 1, 1), 0.0, 0.8)
+        grid = bpy.data.images.new("grid", 512, 512)
+        grid.generated_type = "COLOR_GRID"
+        tex = backdrop.node_tree.nodes.new("ShaderNodeTexImage")
+        tex.image = grid
+        p = backdrop.node_tree.nodes["Principled BSDF"]
+        backdrop.node_tree.links.new(tex.outputs["Color"], p.inputs["Base Color"])
+        add(bpy.ops.mesh.primitive_plane_add, "floor", floor, objects, size=30, location=(0, 0, 0))
+        wall = add(bpy.ops.mesh.primitive_plane_add, "backdrop", backdrop, objects, size=6, location=(0, 2.5, 3),
+                   rotation=(1.5708, 0, 0))
+        bpy.ops.object.select_all(action="DESELECT")
+        wall.select_set(True)
+        bpy.context.view_layer.objects.active = wall
+        for name, rough, loc in (("smooth-glass", 0.0, (-1.4, 0, 0.8)), ("rough-glass", 0.3, (1.4, 0, 0.8))):
+            m = principled(name, (1, 1, 1), 0.0, rough)
+            m.node_tree.nodes["Principled BSDF"].inputs["Transmission"].default_value = 1.0
+            m.node_tree.nodes["Principled BSDF"].inputs["IOR"].default_value = 1.5
+            sphere(name, m, loc, 0.8, objects)
+        camera = ((0.0, -6.5, 2.2), (1.4, 0.0, 0.0))
     else:
         raise SystemExit("blender_materials: unknown scene " + scene_name)
     bpy.ops.object.light_add(type="POINT", location=(2.5, -3.0, 4.5))

@@ -6,10 +6,10 @@
 # renders the exported file with no diffuse bounce; then per object (Cycles' object index) the mean luminances,
 # their ratio drt / Cycles and the pixels' correlation, as CSV lines on stdout. Needs Blender
 # (scripts/install-deps.sh --cycles) and oiiotool. Usage (from the source folder):
-#   scripts/blender_materials.sh SCENE [RES] [SPP] [OUTDIR]   (SCENE: spheres or metal-ground; OUTDIR keeps the images)
+#   scripts/blender_materials.sh SCENE [RES] [SPP] [OUTDIR]   (SCENE: spheres, metal-ground or glass; OUTDIR keeps the images)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ $# -ge 1 ] || { echo "usage: scripts/blender_materials.sh spheres|metal-ground [RES] [SPP] [OUTDIR]" >&2; exit 2; }
+[ $# -ge 1 ] || { echo "usage: scripts/blender_materials.sh spheres|metal-ground|glass [RES] [SPP] [OUTDIR]" >&2; exit 2; }
 scene=$1 res=${2:-320} spp=${3:-512}
 command -v blender >/dev/null || { echo "blender_materials: no blender (scripts/install-deps.sh --cycles)" >&2; exit 2; }
 command -v oiiotool >/dev/null || { echo "blender_materials: no oiiotool (openimageio-tools)" >&2; exit 2; }

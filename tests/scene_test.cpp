@@ -75,6 +75,16 @@ TEST(SceneGltf, MetallicRoughnessMaterialsKeepTheirModel) {
     EXPECT_FLOAT_EQ(matte.diffuse.x, 0.5f);
 }
 
+TEST(SceneGltf, PrimitiveWithoutMaterialGetsBlendersDefaultSurface) {
+    // (Blender renders such a mesh with its default material: a Principled grey 0.8, roughness 0.5)
+    Scene s = loadScene(writeTemp("nomat.gltf", gltf(triangleBuffer(), "3", "1", R"([{"mesh":0}])", "")));
+    const Material& m = s.materials[s.meshes[0].material];
+    EXPECT_TRUE(m.metallicRoughness);
+    EXPECT_FLOAT_EQ(m.diffuse.x, 0.8f);
+    EXPECT_FLOAT_EQ(m.roughness, 0.5f);
+    EXPECT_FLOAT_EQ(m.metallic, 0.0f);
+}
+
 TEST(SceneGltf, TransmissionVolumeAttenuatesByBeersLaw) {
     // KHR_materials_transmission with KHR_materials_volume: a dielectric whose absorption per unit
     // length is -ln(attenuationColor) / attenuationDistance; a colour of 0 is refused.

@@ -201,7 +201,14 @@ void GltfReader::readMaterials() {
         }
         scene_.materials.push_back(m);
     }
-    scene_.materials.push_back(Material{"default", glm::vec3(0.7f)});
+    // Primitives without a material: what Blender gives them (its default surface, a Principled grey 0.8 of
+    // roughness 0.5), which is how its users see such files.
+    Material fallback;
+    fallback.name = "default";
+    fallback.baseColor = glm::vec3(0.8f);
+    fallback.roughness = 0.5f;
+    setMetallicRoughness(fallback, 1.0f);
+    scene_.materials.push_back(fallback);
 }
 
 } // namespace drt::gltf

@@ -84,7 +84,7 @@ __attribute__((always_inline)) inline PbrEval evalPbr(const PbrSurface& s, glm::
     PbrEval e;
     e.diffuse = valid ? s.kd * (kInvPi * pbrDiffuseShare(s, voh)) : glm::vec3(0.0f);
     e.specular = rough ? pbrFresnel(s, voh) * (d * ggxVisibility(co, ci, a)) : glm::vec3(0.0f);
-    e.specularPdf = rough ? ggxG1(co, a) * d / (4.0f * co) : 0.0f;
+    e.specularPdf = rough ? ggxReflectionPdf(co, cosH, a) : 0.0f;
     return e;
 }
 
@@ -113,7 +113,7 @@ samplePbrReflection(const PbrSurface& s, glm::vec3 n, glm::vec3 g, glm::vec3 wo,
     PbrReflection r;
     r.dir = mirror ? n * (2.0f * cosO) - wo : f.toWorld(i);
     r.weight = mirror ? pbrFresnel(s, cosO) : pbrFresnel(s, voh) * (ggxG2(o.z, iz, a) / ggxG1(o.z, a));
-    r.pdf = mirror ? 0.0f : ggxG1(o.z, a) * ggxD(h.z, a) / (4.0f * o.z);
+    r.pdf = mirror ? 0.0f : ggxReflectionPdf(o.z, h.z, a);
     r.ok = (cosO > 0.0f) & (mirror | (i.z > 0.0f)) & (glm::dot(r.dir, g) > 0.0f);
     return r;
 }

@@ -127,6 +127,31 @@ void lightLanes(const LightSelection& L, const uint32_t* light, int n, const Lan
         });
 }
 
+/// A packet's light choices: each lane's light-sample values (Dim::Light), its light chosen by power
+/// (Dim::LightChoice; the environment, when it lights, is the choice after the lamps), the lanes
+/// that chose the environment, and the lamp each lane's lamp pass reads (the environment's lanes
+/// take the last lamp there, then are overwritten).
+struct LaneLightChoices {
+    alignas(64) float lu[kPacketSize], lv[kPacketSize];
+    alignas(64) uint32_t light[kPacketSize] = {}, lamp[kPacketSize] = {}; // (every lane: lookups read 16)
+    uint32_t environment = 0;
+};
+
+inline void chooseLaneLights(const ShadingContext& ctx, const SampleLanes& keys, int n, LaneLightChoices& c) {
+    const LightSelection& S = ctx.lightSelection;
+    ctx.sampler.get2DLanes(keys, Dim::Light, c.lu, c.lv);
+    if (S.choices() > 1) {
+        float choice[kPacketSize];
+        ctx.sampler.get1DLanes(keys, Dim::LightChoice, choice);
+        pickLights(S, choice, n, c.light);
+    }
+    uint32_t last = S.lights.empty() ? 0u : uint32_t(S.lights.size() - 1);
+    for (int i = 0; i < n; ++i) {
+        c.environment |= uint32_t(S.environment && c.light[i] == S.environmentChoice) << i;
+        c.lamp[i] = c.light[i] < last ? c.light[i] : last;
+    }
+}
+
 /// Lane i's environment sample (environmentLane) into its shadow ray.
 inline void lightEnvironmentLane(const LightSelection& S, const LanesIn& in, int i, PacketShade& o) {
     LightLane l =

@@ -4,6 +4,7 @@
 
 #include <glm/glm.hpp>
 
+#include "renderer/integrator/shading.h"
 #include "renderer/trace/packet.h"
 #include "volumes/volume.h"
 
@@ -52,6 +53,18 @@ inline uint32_t mediaLanes(const std::vector<Volume>& media, int n, uint32_t lan
         t[i] = mediaTransmittance(media, {s.ox[i], s.oy[i], s.oz[i]}, {s.dx[i], s.dy[i], s.dz[i]}, s.tfar[i]);
     }
     return cross;
+}
+
+/// The shadow rays of `lanes` (a bit per lane) dimmed by the media between each hit and its light
+/// sample.
+inline void dimShadowLanes(const std::vector<Volume>& media, int n, uint32_t lanes, PacketShade& out) {
+    alignas(64) float t[kPacketSize];
+    uint32_t m =
+        mediaLanes(media, n, lanes, {out.sox, out.soy, out.soz, out.sdx, out.sdy, out.sdz, out.stf}, t);
+    for (; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        out.scr[i] *= t[i], out.scg[i] *= t[i], out.scb[i] *= t[i];
+    }
 }
 
 } // namespace drt

@@ -109,21 +109,11 @@ void lightPbrLanes(const ShadingContext& ctx, const Ray16& ray, int n, const Sam
                    const ShadeLanes& L, const PbrLanes& P, PacketShade& out) {
     const LightSelection& S = ctx.lightSelection;
     if (P.lit == 0 || S.choices() == 0) return;
-    alignas(64) float lu[kPacketSize], lv[kPacketSize];
-    alignas(64) uint32_t light[kPacketSize] = {}, lamp[kPacketSize] = {};
-    ctx.sampler.get2DLanes(keys, Dim::Light, lu, lv);
-    if (S.choices() > 1) {
-        float choice[kPacketSize];
-        ctx.sampler.get1DLanes(keys, Dim::LightChoice, choice);
-        pickLights(S, choice, n, light);
-    }
-    // The environment's lanes take the last lamp in the lamps' pass, then are overwritten.
-    uint32_t envLanes = 0, last = S.lights.empty() ? 0u : uint32_t(S.lights.size() - 1);
-    for (int i = 0; i < n; ++i) {
-        envLanes |= uint32_t(S.environment && light[i] == S.environmentChoice) << i;
-        lamp[i] = light[i] < last ? light[i] : last;
-    }
-    envLanes &= P.lit;
+    LaneLightChoices c;
+    chooseLaneLights(ctx, keys, n, c);
+    const float *lu = c.lu, *lv = c.lv;
+    const uint32_t *light = c.light, *lamp = c.lamp;
+    const uint32_t envLanes = c.environment & P.lit;
     ShadowLanes o;
     if (!S.lights.empty() && (P.lit & ~envLanes) != 0) {
         if (S.rectsOnly)
@@ -148,13 +138,7 @@ void lightPbrLanes(const ShadingContext& ctx, const Ray16& ray, int n, const Sam
         out.shadowLight[i] = light[i];
         shadows |= uint32_t(o.ok[i] != 0) << i;
     }
-    if (!ctx.media) return;
-    alignas(64) float t[kPacketSize];
-    SegmentLanes seg{out.sox, out.soy, out.soz, out.sdx, out.sdy, out.sdz, out.stf};
-    for (uint32_t m = mediaLanes(*ctx.media, n, shadows, seg, t); m; m &= m - 1) {
-        int i = __builtin_ctz(m);
-        out.scr[i] *= t[i], out.scg[i] *= t[i], out.scb[i] *= t[i];
-    }
+    if (ctx.media) dimShadowLanes(*ctx.media, n, shadows, out);
 }
 
 /// The lit lanes' AO rays (the plain surfaces' occlusionSurfaceLanes, the diffuse part's), appended.

@@ -289,47 +289,17 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
     }
 }
 
-/// The shadow rays' light attenuated by the media between each hit and its light sample.
-void attenuateShadowLanes(const std::vector<Volume>& media, int n, PacketShade& out) {
-    uint32_t shadows = 0;
-    for (int i = 0; i < n; ++i)
-        shadows |= uint32_t(out.shadow[i] != 0) << i;
-    alignas(64) float t[kPacketSize];
-    uint32_t m =
-        mediaLanes(media, n, shadows, {out.sox, out.soy, out.soz, out.sdx, out.sdy, out.sdz, out.stf}, t);
-    for (; m; m &= m - 1) {
-        int i = __builtin_ctz(m);
-        out.scr[i] *= t[i], out.scg[i] *= t[i], out.scb[i] *= t[i];
-    }
-}
-
 /// Direct lighting over the lanes (vectorised): one light per lane, chosen by power, and the shadow
 /// rays from the plain surface lanes.
 void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, const SampleLanes& keys,
                        const ShadeLanes& L, PacketShade& out) {
     const LightSelection& S = ctx.lightSelection;
     if (L.lit == 0 || S.choices() == 0) return;
-    alignas(64) float lu[kPacketSize], lv[kPacketSize];
-    alignas(64) uint32_t light[kPacketSize] = {};
-    ctx.sampler.get2DLanes(keys, Dim::Light, lu, lv);
-    if (S.choices() > 1) {
-        float choice[kPacketSize];
-        ctx.sampler.get1DLanes(keys, Dim::LightChoice, choice);
-        pickLights(S, choice, n, light);
-    }
-    // The lanes that chose the environment (none without it): the lamps' pass takes them as the
-    // last lamp, then they are overwritten.
-    uint32_t envLanes = 0;
-    alignas(64) uint32_t lamp[kPacketSize] = {}; // (every lane: the lookups read 16)
-    const uint32_t* lampOf = light;
-    if (S.environment) {
-        uint32_t last = S.lights.empty() ? 0u : uint32_t(S.lights.size() - 1);
-        for (int i = 0; i < n; ++i) {
-            envLanes |= uint32_t(light[i] == S.environmentChoice) << i;
-            lamp[i] = light[i] < last ? light[i] : last;
-        }
-        lampOf = lamp;
-    }
+    LaneLightChoices c;
+    chooseLaneLights(ctx, keys, n, c);
+    const float *lu = c.lu, *lv = c.lv;
+    const uint32_t *light = c.light, *lampOf = c.lamp;
+    const uint32_t envLanes = c.environment;
     const Ray16& ray = rh.ray;
     LanesIn in{L.px,     L.py,     L.pz,     L.off, L.nx,  L.ny,  L.nz,     L.gx,  L.gy,  L.gz,
                ray.dirX, ray.dirY, ray.dirZ, L.wR,  L.wG,  L.wB,  L.kdR,    L.kdG, L.kdB, L.ksR,
@@ -351,7 +321,12 @@ void lightSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, int n, con
         out.shadow[i] &= int32_t(L.surface[i] == 1);
         out.shadowLight[i] = light[i];
     }
-    if (ctx.media) attenuateShadowLanes(*ctx.media, n, out);
+    if (ctx.media) {
+        uint32_t shadows = 0;
+        for (int i = 0; i < n; ++i)
+            shadows |= uint32_t(out.shadow[i] != 0) << i;
+        dimShadowLanes(*ctx.media, n, shadows, out);
+    }
 }
 
 /// The plain surface lanes' glossy reflections (paper 3.3) over all lanes (vectorised, SoA): each

@@ -30,6 +30,7 @@ drt_test(volume_render_test drt_renderer)
 drt_test(scene_test drt_renderer)
 drt_test(gltf_test drt_renderer)
 drt_test(gltf_materials_test drt_renderer)
+drt_test(instance_test drt_renderer)
 drt_test(image_test drt_renderer)
 drt_test(options_test drt_apps_common)
 

@@ -45,6 +45,7 @@ RayHit1 rayOntoPlane(glm::vec3 dir) {
     r.dirZ = dir.z;
     r.tfar = 1.0f;
     r.geomID = 0;
+    r.instID = kInvalidId; // (a placed mesh, not an instance)
     r.primID = 0;
     r.u = 0.25f;
     r.v = 0.25f;
@@ -63,6 +64,7 @@ void setPlaneLane(RayHit16& rh, int i, glm::vec3 dir, uint32_t geomID = 0) {
     rh.ray.dirZ[i] = r.dirZ;
     rh.ray.tfar[i] = r.tfar;
     rh.hit.geomID[i] = geomID;
+    rh.hit.instID[i] = kInvalidId;
     rh.hit.primID[i] = 0;
     rh.hit.u[i] = r.u;
     rh.hit.v[i] = r.v;

@@ -186,7 +186,10 @@ TEST(SceneGltf, EngineModelLoads) {
     const char* path = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
     if (!std::ifstream(path)) GTEST_SKIP() << "assimp-testmodels not installed";
     Scene s = loadScene(path);
-    EXPECT_GT(s.triangleCount(false), 100000u);
+    EXPECT_GT(s.triangleCount(false) + s.instancedTriangleCount(), 100000u);
+    EXPECT_GT(s.instances.size(), 0u); // (its bolts and pistons: meshes several nodes use)
+    EXPECT_LT(s.triangleCount(false) + s.prototypeTriangleCount(),
+              s.triangleCount(false) + s.instancedTriangleCount());
     EXPECT_EQ(s.lights.size(), 1u);
     glm::vec3 lo, hi;
     s.bounds(lo, hi);

@@ -206,6 +206,7 @@ TEST(Shading, RouletteOnWeakReflectionsKeepsTheExpectedWeight) {
             rh.ray.dirZ[i] = r.dirZ;
             rh.ray.tfar[i] = r.tfar;
             rh.hit.geomID[i] = 0;
+            rh.hit.instID[i] = kInvalidId;
             rh.hit.primID[i] = 0;
             rh.hit.u[i] = r.u;
             rh.hit.v[i] = r.v;

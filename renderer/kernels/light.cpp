@@ -14,9 +14,10 @@ namespace drt {
 float shutterDiameter(const Scene& scene) {
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
     for (const Mesh& m : scene.meshes)
-        for (unsigned k = 0; k < m.timeSteps(); ++k)
+        for (unsigned k = 0; k < m.timeSteps() && !m.instanced; ++k)
             for (const glm::vec3& p : m.stepPositions(k))
                 lo = glm::min(lo, p), hi = glm::max(hi, p);
+    instanceBounds(scene, lo, hi);
     return lo.x <= hi.x ? glm::length(hi - lo) : 0.0f;
 }
 

@@ -7,6 +7,7 @@
 #include "renderer/kernels/common.h"
 #include "renderer/kernels/offset.h"
 #include "renderer/scene/scene.h"
+#include "renderer/trace/packet.h"
 
 namespace drt {
 
@@ -103,6 +104,23 @@ __attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, fl
     return f;
 }
 
+/// The hit distance t in the hit mesh's own space, for texture footprints: an instance's prototype
+/// is scaled by its transform (instID: the tracer's instance index, kInvalidId for a placed mesh).
+inline float meshDistance(const Scene& scene, uint32_t instID, float t) {
+    return instID == kInvalidId ? t : t / scene.instances[instID].lengthScale;
+}
+
+/// The instance a hit is on (null: a placed mesh).
+inline const Instance* instanceOf(const Scene& scene, uint32_t instID) {
+    return instID == kInvalidId ? nullptr : &scene.instances[instID];
+}
+
+/// A shading normal of the hit mesh in world space: an instance's prototype's turned by the
+/// instance (the tracer gives the geometric normal in world space already).
+inline glm::vec3 placedNormal(const Scene& scene, uint32_t instID, glm::vec3 sn) {
+    return instID == kInvalidId ? sn : scene.instances[instID].normalToWorld * sn;
+}
+
 /// The texture coordinates of a hit (barycentrics u, v on triangle primID) and the texture filter's
 /// footprint there: the sample spacing at the hit's distance t (pixelSpread: the angle between
 /// neighbouring samples' camera rays; ray cones are not tracked through bounces), mapped to texture
@@ -124,9 +142,11 @@ inline glm::vec2 hitTexcoords(const Mesh& mesh, uint32_t primID, float u, float 
 /// The shading normal sn at a hit bent by the material's normal map (glTF's normalTexture: a
 /// tangent-space normal (2 rgb - 1) with x and y times normalScale, in the frame of the mesh's
 /// interpolated tangent, made perpendicular to sn, the bitangent sn x tangent times its sign, and sn).
-/// Meshes without tangents (or no texture set) keep sn.
+/// Meshes without tangents (or no texture set) keep sn. On an instance (inst), sn is in world space
+/// and the tangent is turned by the instance, as the mesh's copy would be.
 inline glm::vec3 normalMapped(const Scene& scene, const Mesh& mesh, const Material& m, uint32_t primID,
-                              float u, float v, float t, float pixelSpread, glm::vec3 sn) {
+                              float u, float v, float t, float pixelSpread, glm::vec3 sn,
+                              const Instance* inst = nullptr) {
     const TextureSet* textures = scene.textures.get();
     if (!textures || mesh.tangents.empty() || mesh.uvs.empty() || !m.normalTexture.used()) return sn;
     float width;
@@ -138,11 +158,15 @@ inline glm::vec3 normalMapped(const Scene& scene, const Mesh& mesh, const Materi
     const glm::uvec3 tri = mesh.triangles[primID];
     glm::vec4 t0 = mesh.tangents[tri.x], t1 = mesh.tangents[tri.y], t2 = mesh.tangents[tri.z];
     glm::vec3 tan = glm::vec3(t0) * (1.0f - u - v) + glm::vec3(t1) * u + glm::vec3(t2) * v;
+    if (inst) tan = glm::mat3(inst->world) * tan;
     // (a mesh without vertex normals: its face's, counter-clockwise in front as glTF's)
     glm::vec3 n = sn;
-    if (!(glm::length(n) > 0.0f))
+    if (!(glm::length(n) > 0.0f)) {
         n = glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
                        mesh.positions[tri.z] - mesh.positions[tri.x]);
+        if (inst)
+            n = inst->normalToWorld * n * (glm::determinant(glm::mat3(inst->world)) < 0.0f ? -1.0f : 1.0f);
+    }
     float nl = glm::length(n);
     if (!(nl > 0.0f) || !std::isfinite(nl)) return sn;
     n /= nl;
@@ -158,14 +182,15 @@ inline glm::vec3 normalMapped(const Scene& scene, const Mesh& mesh, const Materi
 
 /// The hit point (org + t dir: the vertex arrays stay cold, and the few-ulp origin offset covers
 /// its rounding and t's near the origin or far from it), normals, material and origin offset of a
-/// ray's hit.
+/// ray's hit (on instance instID, or kInvalidId).
 inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float t, float time,
-                         uint32_t geomID, uint32_t primID, float u, float v, glm::vec3 ngRaw,
+                         uint32_t geomID, uint32_t instID, uint32_t primID, float u, float v, glm::vec3 ngRaw,
                          float pixelSpread = 0.0f) {
     const Mesh& mesh = scene.meshes[geomID];
-    glm::vec3 sn = fetchVertexNormal(mesh, primID, u, v, time);
+    glm::vec3 sn = placedNormal(scene, instID, fetchVertexNormal(mesh, primID, u, v, time));
     if (!mesh.tangents.empty())
-        sn = normalMapped(scene, mesh, scene.materials[mesh.material], primID, u, v, t, pixelSpread, sn);
+        sn = normalMapped(scene, mesh, scene.materials[mesh.material], primID, u, v,
+                          meshDistance(scene, instID, t), pixelSpread, sn, instanceOf(scene, instID));
     LaneFrame f = laneFrame(dir.x, dir.y, dir.z, ngRaw.x, ngRaw.y, ngRaw.z, sn.x, sn.y, sn.z);
     glm::vec3 p = org + dir * t;
     return {p,

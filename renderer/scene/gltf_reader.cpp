@@ -208,13 +208,16 @@ void GltfReader::visit(int index, const glm::mat4& parent, std::vector<int>& cha
     size_t before = scene_.meshes.size();
     if (n.skin >= 0)
         note("skins (node " + std::to_string(index) + " and any others render in their bind pose)");
-    if (n.mesh >= 0)
-        addMesh(n.mesh, world);
-    else if (n.mesh < -1)
-        fail("node " + std::to_string(index) + ": mesh out of range");
-    // Meshes under animated nodes get one world matrix per frame of the animation.
     bool animatedChain =
         std::any_of(chain.begin(), chain.end(), [&](int c) { return animatedNodes_.count(c) > 0; });
+    if (n.mesh >= int(model_.meshes.size()) || n.mesh < -1)
+        fail("node " + std::to_string(index) + ": mesh out of range");
+    // A mesh that several still nodes use is stored once and instanced; others are placed as copies.
+    if (n.mesh >= 0 && !animatedChain && n.skin < 0 && meshUses_[size_t(n.mesh)] >= 2)
+        addInstance(n.mesh, world);
+    else if (n.mesh >= 0)
+        addMesh(n.mesh, world);
+    // Meshes under animated nodes get one world matrix per frame of the animation.
     if (animatedChain && scene_.meshes.size() > before) {
         std::vector<MatrixKey> keys;
         for (int f = 0; f <= frames_; ++f)
@@ -398,8 +401,28 @@ void GltfReader::readAnimations() {
 }
 
 void GltfReader::addMesh(int meshIndex, const glm::mat4& world) {
+    for (Mesh& m : readPrimitives(meshIndex, world))
+        scene_.meshes.push_back(std::move(m));
+}
+
+void GltfReader::addInstance(int meshIndex, const glm::mat4& world) {
+    // (a transform that flattens the mesh, as a scale of 0 hiding a node: nothing to trace)
+    float det = glm::determinant(glm::mat3(world));
+    if (!(std::abs(det) > 0.0f) || !std::isfinite(det)) return;
+    auto it = prototypeOf_.find(meshIndex);
+    if (it == prototypeOf_.end()) {
+        std::vector<Mesh> parts = readPrimitives(meshIndex, glm::mat4(1.0f));
+        if (parts.empty()) return;
+        const std::string& name = model_.meshes[size_t(meshIndex)].name;
+        it = prototypeOf_.emplace(meshIndex, scene_.addPrototype(name, std::move(parts))).first;
+    }
+    scene_.addInstance(it->second, world);
+}
+
+std::vector<Mesh> GltfReader::readPrimitives(int meshIndex, const glm::mat4& world) {
     if (size_t(meshIndex) >= model_.meshes.size())
         fail("mesh " + std::to_string(meshIndex) + " out of range");
+    std::vector<Mesh> out;
     const tinygltf::Mesh& gm = model_.meshes[size_t(meshIndex)];
     glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(world)));
     for (size_t pi = 0; pi < gm.primitives.size(); ++pi) {
@@ -492,8 +515,9 @@ void GltfReader::addMesh(int meshIndex, const glm::mat4& world) {
             scene_.materials.push_back(own);
             mesh.material = uint32_t(scene_.materials.size() - 1);
         }
-        if (!mesh.triangles.empty()) scene_.meshes.push_back(std::move(mesh));
+        if (!mesh.triangles.empty()) out.push_back(std::move(mesh));
     }
+    return out;
 }
 
 void GltfReader::run() {
@@ -501,6 +525,9 @@ void GltfReader::run() {
         if (!kSupportedRequired.count(ext)) fail("unsupported required extension " + ext);
     readMaterials();
     readAnimations();
+    meshUses_.assign(model_.meshes.size(), 0);
+    for (const tinygltf::Node& n : model_.nodes)
+        if (n.mesh >= 0 && size_t(n.mesh) < model_.meshes.size()) ++meshUses_[size_t(n.mesh)];
     std::vector<bool> onPath(model_.nodes.size(), false);
     std::vector<int> chain;
     std::vector<int> roots;

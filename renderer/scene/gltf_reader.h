@@ -86,7 +86,13 @@ class GltfReader {
 
     void readAnimations();
 
+    /// The mesh's triangle primitives placed by `world`, into the scene's meshes.
     void addMesh(int meshIndex, const glm::mat4& world);
+    /// The mesh's triangle primitives (with `world` applied) as drt meshes.
+    std::vector<Mesh> readPrimitives(int meshIndex, const glm::mat4& world);
+    /// An instance of the mesh's prototype (made on its first use) placed by `world`: for meshes that
+    /// several nodes use, stored once.
+    void addInstance(int meshIndex, const glm::mat4& world);
 
     void readMaterials();
 
@@ -106,6 +112,8 @@ class GltfReader {
     std::set<std::string> noted_;
     const std::map<int, std::vector<unsigned char>>& imageBytes_;
     std::map<std::pair<int, bool>, int> textureImages_; // (glTF image, sRGB) -> TextureSet index
+    std::vector<int> meshUses_;                         // per glTF mesh: the nodes that use it
+    std::map<int, uint32_t> prototypeOf_;               // glTF mesh -> the scene's prototype
 };
 
 } // namespace drt::gltf

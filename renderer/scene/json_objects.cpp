@@ -45,6 +45,36 @@ glm::mat4 readTransform(Node& o) {
     return composeTransform(translate, readRotation(o, "rotate"), scale);
 }
 
+/// The most placements one object's "instances" may list.
+constexpr size_t kMaxInstances = size_t(1) << 24;
+
+/// The object's "instances": one transform (translate, rotate, scale) per placement, applied after
+/// the object's own transform.
+std::vector<glm::mat4> readInstances(Node& o, const std::string& file) {
+    const json& ij = o.raw("instances");
+    if (!ij.is_array() || ij.empty() || ij.size() > kMaxInstances)
+        o.failKey("instances", "expected a non-empty array of transforms (translate, rotate, scale)");
+    if (o.has("keyframes") || o.has("motion"))
+        o.failKey("instances", "an object with instances cannot move (no keyframes or motion)");
+    std::vector<glm::mat4> out;
+    out.reserve(ij.size());
+    for (size_t i = 0; i < ij.size(); ++i) {
+        Node t(file, ij[i], o.sub("instances") + "[" + std::to_string(i) + "]");
+        out.push_back(readTransform(t));
+        t.done();
+    }
+    return out;
+}
+
+/// The object's meshes (`parts`, placed by its own transform) stored once as a prototype and placed
+/// by each of `placements`.
+void addInstances(const std::string& name, std::vector<Mesh> parts, const std::vector<glm::mat4>& placements,
+                  Scene& scene) {
+    uint32_t p = scene.addPrototype(name, std::move(parts));
+    for (const glm::mat4& w : placements)
+        scene.addInstance(p, w);
+}
+
 /// Keyframes (frame, translate, rotate, scale), baked to one world matrix per integer frame with
 /// linear translation and scale and spherical rotation between keys.
 std::vector<MatrixKey> readKeyframes(Node& o, const std::string& file) {
@@ -148,6 +178,11 @@ void addChecker(Node& o, size_t i, Scene& scene, const MaterialIndex& materialIn
             m.triangles.push_back({base, base + 1, base + 2});
             m.triangles.push_back({base, base + 2, base + 3});
         }
+    if (o.has("instances")) {
+        std::vector<glm::mat4> placements = readInstances(o, o.file());
+        o.done();
+        return addInstances(baseName, {std::move(halves[0]), std::move(halves[1])}, placements, scene);
+    }
     o.done();
     for (Mesh& m : halves)
         scene.meshes.push_back(std::move(m));
@@ -169,17 +204,42 @@ void mergeGltf(Node& o, size_t i, const std::string& path, Scene& scene) {
     }
     scene.warnings.insert(scene.warnings.end(), g.warnings.begin(), g.warnings.end());
     std::string baseName = o.string("name", "gltf" + std::to_string(i));
-    // Merge the glTF meshes (with their materials) under this object's transform.
+    // Merge the glTF meshes (with their materials) under this object's transform, and the file's
+    // instances, after it; with "instances", the file's placed meshes become one prototype and every
+    // placement of the object places the file's instances too.
     glm::mat4 xf = readTransform(o);
+    bool instanced = o.has("instances");
+    std::vector<glm::mat4> placements =
+        instanced ? readInstances(o, path) : std::vector<glm::mat4>{glm::mat4(1.0f)};
+    o.done();
+    bool animated = std::any_of(g.meshes.begin(), g.meshes.end(), [](const Mesh& m) { return m.animated(); });
+    if (instanced && animated)
+        o.failKey("instances", "the glTF file is animated: its copies cannot be instances");
     uint32_t base = uint32_t(scene.materials.size());
     scene.materials.insert(scene.materials.end(), g.materials.begin(), g.materials.end());
-    for (Mesh& m : g.meshes) {
-        applyTransform(m, xf);
+    std::vector<uint32_t> newIndex(g.meshes.size());
+    std::vector<Mesh> parts;
+    for (size_t k = 0; k < g.meshes.size(); ++k) {
+        Mesh& m = g.meshes[k];
         m.material += base;
         m.name = baseName + "/" + m.name;
-        scene.meshes.push_back(std::move(m));
+        if (!m.instanced) applyTransform(m, xf); // (a prototype's meshes stay in its object space)
+        newIndex[k] = uint32_t(scene.meshes.size());
+        if (instanced && !m.instanced)
+            parts.push_back(std::move(m));
+        else
+            scene.meshes.push_back(std::move(m));
     }
-    o.done();
+    uint32_t protoBase = uint32_t(scene.prototypes.size());
+    for (Prototype p : g.prototypes) {
+        for (uint32_t& mi : p.meshes)
+            mi = newIndex[mi];
+        scene.prototypes.push_back(std::move(p));
+    }
+    for (const glm::mat4& w : placements)
+        for (const Instance& in : g.instances)
+            scene.addInstance(protoBase + in.prototype, w * xf * in.world);
+    if (!parts.empty()) addInstances(baseName, std::move(parts), placements, scene);
 }
 
 /// Object i of the scene file, `o`, into the scene.
@@ -228,6 +288,14 @@ void readObject(Node& o, size_t i, const std::string& path, Scene& scene,
     mesh.material = it->second;
     mesh.name = o.string("name", shape + std::to_string(i));
     applyTransform(mesh, readTransform(o));
+    if (o.has("instances")) {
+        std::vector<glm::mat4> placements = readInstances(o, path);
+        o.done();
+        std::string name = mesh.name;
+        std::vector<Mesh> parts;
+        parts.push_back(std::move(mesh));
+        return addInstances(name, std::move(parts), placements, scene);
+    }
     if (o.has("keyframes")) {
         mesh.animation = readKeyframes(o, path);
         mesh.basePositions = mesh.positions;
@@ -257,7 +325,8 @@ void readObjects(Node& root, const std::string& path, Scene& scene, MaterialInde
         Node o(path, oj[i], "objects[" + std::to_string(i) + "]");
         readObject(o, i, path, scene, materialIndex);
     }
-    if (!oj.empty() && scene.triangleCount(false) + scene.triangleCount(true) == 0)
+    if (!oj.empty() &&
+        scene.triangleCount(false) + scene.triangleCount(true) + scene.instancedTriangleCount() == 0)
         throw Error(path, "no triangles: its " + std::to_string(oj.size()) + " objects yield none");
 }
 

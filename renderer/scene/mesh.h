@@ -35,7 +35,8 @@ struct Mesh {
     /// have them (cacheCornerNormals); shading falls back to `normals` without.
     std::vector<glm::vec3> cornerNormals;
     uint32_t material = 0;
-    int32_t light = -1; // the scene light this emitting quad shows (-1: none)
+    int32_t light = -1;     // the scene light this emitting quad shows (-1: none)
+    bool instanced = false; // a prototype's part: vertices in its object space, placed by instances only
     // Animated meshes: object-space vertices and world transforms by frame (empty when static).
     std::vector<glm::vec3> basePositions, baseNormals;
     std::vector<MatrixKey> animation;
@@ -62,6 +63,27 @@ struct Mesh {
             cornerNormals.push_back(normals[t.z]);
         }
     }
+};
+
+/// Meshes placed together by instances (a glTF mesh that several nodes use, a JSON object with
+/// "instances"): its meshes have `instanced` set and are in the prototype's object space.
+struct Prototype {
+    std::string name;
+    std::vector<uint32_t> meshes; // indices into Scene::meshes
+};
+
+/// One placement of a prototype: Embree traces it as an instance of the prototype's own BVH, and
+/// shading turns the prototype's normals into world space with `normalToWorld`.
+struct Instance {
+    uint32_t prototype = 0;
+    glm::mat4 world{1.0f};         // object to world (affine)
+    glm::mat3 normalToWorld{1.0f}; // the inverse transpose of world's linear part
+    /// World length per object length (the cube root of the linear part's determinant): scales the
+    /// hit distance into the prototype's space for texture footprints.
+    float lengthScale = 1.0f;
+    glm::vec3 boundsLo{0.0f}, boundsHi{-1.0f}; // world box of its placed vertices (Scene::addInstance)
+
+    static Instance of(uint32_t prototype, const glm::mat4& world);
 };
 
 } // namespace drt

@@ -178,16 +178,18 @@ void Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {
     hi = -lo;
     for (const Mesh& m : meshes)
         for (const glm::vec3& p : m.positions) {
+            if (m.instanced) break;
             lo = glm::min(lo, p);
             hi = glm::max(hi, p);
         }
+    instanceBounds(*this, lo, hi);
     if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);
 }
 
 size_t Scene::triangleCount(bool moving) const {
     size_t n = 0;
     for (const Mesh& m : meshes)
-        if (m.moving() == moving) n += m.triangles.size();
+        if (m.moving() == moving && !m.instanced) n += m.triangles.size();
     return n;
 }
 
@@ -282,6 +284,19 @@ void checkVertices(const std::string& path, const Mesh& m) {
         }
 }
 
+/// Refuses an instance whose transform is not finite or places its prototype past kMaxCoordinate.
+void checkInstances(const Scene& s) {
+    for (size_t k = 0; k < s.instances.size(); ++k) {
+        const Instance& in = s.instances[k];
+        float a = std::max({std::abs(in.boundsLo.x), std::abs(in.boundsLo.y), std::abs(in.boundsLo.z),
+                            std::abs(in.boundsHi.x), std::abs(in.boundsHi.y), std::abs(in.boundsHi.z)});
+        if (!(a <= kMaxCoordinate))
+            throw Error(s.source.empty() ? "scene" : s.source,
+                        "instance " + std::to_string(k) + " of \"" + s.prototypes[in.prototype].name +
+                            "\": its transform places vertices past 1e18 or at no finite place");
+    }
+}
+
 } // namespace
 
 Scene loadScene(const std::string& path) {
@@ -291,6 +306,7 @@ Scene loadScene(const std::string& path) {
     Scene s = (ext == ".gltf" || ext == ".glb") ? loadGltfScene(path) : loadJsonScene(path);
     for (const Mesh& m : s.meshes)
         checkVertices(path, m);
+    checkInstances(s);
     // No material reflects more than it receives: diffuse plus highlight at most 1 per channel
     // (reflection then takes its Schlick share of that, see surfaceBrdf in kernels/bsdf.h).
     for (Material& m : s.materials) {
@@ -303,7 +319,7 @@ Scene loadScene(const std::string& path) {
     }
     // A scene without triangles renders only its background: refused when it declared geometry
     // (the loaders name the file), said on stderr when it declared none.
-    if (s.triangleCount(false) + s.triangleCount(true) == 0)
+    if (s.triangleCount(false) + s.triangleCount(true) + s.instancedTriangleCount() == 0)
         s.warnings.push_back(path +
                              ": the scene has no objects; the image shows only the background and lights");
     if (!s.environment.mapPath.empty())

@@ -175,6 +175,8 @@ struct Scene {
     CameraDesc camera;
     std::vector<Material> materials;
     std::vector<Mesh> meshes;
+    std::vector<Prototype> prototypes; // meshes placed by instances (their meshes are `instanced`)
+    std::vector<Instance> instances;
     std::vector<Light> lights;
     Environment environment;
     AnimationDesc animation;
@@ -195,12 +197,33 @@ struct Scene {
     void setFrame(float frame);
     /// Axis-aligned bounds of all geometry at shutter open.
     void bounds(glm::vec3& lo, glm::vec3& hi) const;
+    /// Triangles placed directly (moving or still); instances' triangles are instancedTriangleCount's.
     size_t triangleCount(bool moving) const;
+    /// Triangles the instances place (each prototype's triangles once per instance) and the
+    /// prototypes' own triangles (stored once).
+    size_t instancedTriangleCount() const;
+    size_t prototypeTriangleCount() const;
+    /// Object-space bounds of prototype p (empty box: lo > hi).
+    void prototypeBounds(uint32_t p, glm::vec3& lo, glm::vec3& hi) const;
+    /// Adds a prototype of `meshes` (moved from the list, marked instanced) and returns its index.
+    uint32_t addPrototype(const std::string& name, std::vector<Mesh> parts);
+    /// Places prototype p by `world` (with the world box of its placed vertices) and returns the
+    /// instance's index.
+    uint32_t addInstance(uint32_t prototype, const glm::mat4& world);
+    /// Every instance's prototype copied into world space as placed meshes (the instances and
+    /// prototypes removed; the prototypes' meshes stay, unplaced): the same surfaces without instancing.
+    void flattenInstances();
     /// Adds the emitting quads of visible area lights as meshes (done once, before building).
     void addLightGeometry();
     /// Names of the features the scene uses (moving_geometry, thin_lens, area_lights, ...).
     std::vector<std::string> features() const;
 };
+
+/// Grows [lo, hi] by the world boxes of the scene's instances; and by one object box placed by
+/// `world` (its eight corners).
+void instanceBounds(const Scene& scene, glm::vec3& lo, glm::vec3& hi);
+void placedBounds(const glm::vec3& lo, const glm::vec3& hi, const glm::mat4& world, glm::vec3& outLo,
+                  glm::vec3& outHi);
 
 /// Loads a scene from the project's JSON format or, for .gltf/.glb, a glTF 2.0 file with a
 /// camera framing its bounds and a default area light. Throws drt::Error naming the file.

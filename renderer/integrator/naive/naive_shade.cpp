@@ -75,13 +75,13 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
             st.viaDiffuse ? glm::vec3(0.0f) : st.weight * environmentRadiance(scene.environment, dir);
         return;
     }
-    LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.primID, r.u, r.v,
-                          {r.ngX, r.ngY, r.ngZ}, ctx.pixelSpread);
+    LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.instID, r.primID, r.u,
+                          r.v, {r.ngX, r.ngY, r.ngZ}, ctx.pixelSpread);
     const Material& mat = *h.mat;
     const Mesh& mesh = scene.meshes[r.geomID];
-    SurfaceColors col = mat.textured()
-                            ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v, t)
-                            : untexturedColors(mat);
+    SurfaceColors col = mat.textured() ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v,
+                                                        meshDistance(scene, r.instID, t))
+                                       : untexturedColors(mat);
     if (h.front && maxComponent(col.emission) > 0.0f && !(st.viaDiffuse && mesh.light >= 0))
         out.radiance +=
             st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);

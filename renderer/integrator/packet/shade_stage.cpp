@@ -34,7 +34,8 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
     // one pixel's samples) loads its vertex normals once.
     uint32_t otherTriangle = 0; // an OR reduction (vectorised)
     for (int i = 0; i < n; ++i) // (from 0, as the reductions below: 16 lanes make one vector)
-        otherTriangle |= (rh.hit.geomID[i] ^ rh.hit.geomID[0]) | (rh.hit.primID[i] ^ rh.hit.primID[0]);
+        otherTriangle |= (rh.hit.geomID[i] ^ rh.hit.geomID[0]) | (rh.hit.primID[i] ^ rh.hit.primID[0]) |
+                         (rh.hit.instID[i] ^ rh.hit.instID[0]);
     bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId && otherTriangle == 0;
     if (oneTriangle) {
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
@@ -45,6 +46,10 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         const Material* m = &scene.materials[mesh.material];
         glm::vec3 n0, n1, n2;
         cornerNormalsOf(mesh, rh.hit.primID[0], n0, n1, n2);
+        if (rh.hit.instID[0] != kInvalidId) { // (an instance's: turned into world space)
+            const glm::mat3& turn = scene.instances[rh.hit.instID[0]].normalToWorld;
+            n0 = turn * n0, n1 = turn * n1, n2 = turn * n2;
+        }
         for (int i = 0; i < n; ++i) {
             L.mats[i] = m;
             L.matId[i] = int32_t(mesh.material);
@@ -74,10 +79,13 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         const Mesh& mesh = scene.meshes[g];
         L.mats[i] = &scene.materials[mesh.material];
         L.matId[i] = int32_t(mesh.material);
-        glm::vec3 sn = fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]);
+        uint32_t inst = rh.hit.instID[i];
+        glm::vec3 sn = placedNormal(
+            scene, inst, fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]));
         if (!mesh.tangents.empty()) // (a normal map)
             sn = normalMapped(scene, mesh, *L.mats[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
-                              ray.tfar[i], ctx.pixelSpread, sn);
+                              meshDistance(scene, inst, ray.tfar[i]), ctx.pixelSpread, sn,
+                              instanceOf(scene, inst));
         snx[i] = sn.x;
         sny[i] = sn.y;
         snz[i] = sn.z;
@@ -167,9 +175,10 @@ void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const Pat
         int i = __builtin_ctz(rest);
         const Material* m = L.mats[i];
         const Mesh& mesh = scene.meshes[rh.hit.geomID[i]];
-        SurfaceColors col = m->textured() ? texturedColors(scene, ctx.pixelSpread, mesh, *m, rh.hit.primID[i],
-                                                           rh.hit.u[i], rh.hit.v[i], ray.tfar[i])
-                                          : untexturedColors(*m);
+        SurfaceColors col =
+            m->textured() ? texturedColors(scene, ctx.pixelSpread, mesh, *m, rh.hit.primID[i], rh.hit.u[i],
+                                           rh.hit.v[i], meshDistance(scene, rh.hit.instID[i], ray.tfar[i]))
+                          : untexturedColors(*m);
         // (a lamp a diffuse bounce finds: light-sampled at the bounce)
         bool sampled = st[i].viaDiffuse && mesh.light >= 0;
         if (L.front[i] && maxComponent(col.emission) > 0.0f && !sampled) {

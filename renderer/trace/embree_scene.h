@@ -1,0 +1,93 @@
+#pragma once
+// The tracer's Embree side, private to renderer/trace/: the device, the top-level scene (meshes
+// placed directly and instances of the prototypes' own scenes), the instrumented mode's user
+// geometry and the cut-out filter. tracer.cpp runs the queries on it.
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <embree3/rtcore.h>
+
+#include "renderer/trace/tracer.h"
+
+namespace drt {
+
+/// Embree reports errors through this callback; the message is kept and thrown after the call.
+struct DeviceErrors {
+    std::mutex mutex;
+    std::string first;
+};
+
+/// A cut-out mesh's alpha mask (glTF alphaMode MASK): its base colour's alpha, by its texture at the
+/// finest level, against the cutoff.
+struct AlphaMask {
+    const Mesh* mesh;
+    const Material* material;
+    const TextureSet* textures;
+    /// True when the surface is cut away at barycentrics (u, v) of triangle prim.
+    bool cut(unsigned prim, float u, float v) const;
+};
+
+/// A mesh as the instrumented mode's user geometry: its vertices per time step and its triangles
+/// (and its cut-out mask).
+struct UserMesh {
+    const Mesh* mesh;
+    unsigned id, steps;
+    const AlphaMask* mask = nullptr;
+};
+
+/// The instrumented mode's callbacks (user_geometry.cpp) and the cut-out filter.
+void userBounds(const RTCBoundsFunctionArguments* args);
+void userIntersect(const RTCIntersectFunctionNArguments* args);
+void userOccluded(const RTCOccludedFunctionNArguments* args);
+void alphaFilter(const RTCFilterFunctionNArguments* args);
+
+struct Tracer::Impl {
+    DeviceErrors errors;
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;              // the top level
+    std::vector<RTCScene> prototypeScenes; // one per prototype, instanced from the top level
+    /// The top level's geometry ID of instance 0 (instances follow; meshes keep their indices below).
+    unsigned instanceBase = 0;
+    bool hasInstances = false;
+    /// Per instance: its hits' geometric normals into world space (the normals' inverse transpose,
+    /// negated where the transform mirrors: Ng is the edges' cross product, and mirrored edges turn it).
+    std::vector<glm::mat3> ngToWorld;
+    struct Moving {
+        unsigned id, steps; // geometry id (= mesh index) and its time steps
+    };
+    std::vector<Moving> moving;
+    bool instrumented = false;
+    std::vector<std::unique_ptr<UserMesh>> userMeshes; // instrumented mode's geometry user data
+    std::vector<std::unique_ptr<AlphaMask>> masks;     // cut-out meshes' filter user data
+
+    /// Mesh id's cut-out mask (kept in `masks`), or null when its material has none.
+    const AlphaMask* maskOf(const Scene& sc, const Mesh& m, unsigned id);
+    /// Makes the mesh's Embree geometry and attaches it to `target` under `id` (its mesh index).
+    /// Static meshes get one time step; moving meshes shutter open, close and any steps between, and
+    /// Embree interpolates each ray's triangle at the ray's own time.
+    void attach(const Scene& sc, const Mesh& m, unsigned id, RTCScene target);
+    /// The prototypes' scenes and the instances placing them in the top level.
+    void attachInstances(const Scene& sc, bool robust);
+    void check(const char* what);
+
+    /// Hits on instances (lanes [0, n)): the instance's index in instID (Embree gives its geometry
+    /// ID) and the geometric normal in world space (Embree gives the prototype's).
+    void placeHits(Hit16& h, int n) const {
+        for (int i = 0; i < n; ++i) {
+            if (h.instID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+            unsigned k = h.instID[i] - instanceBase;
+            glm::vec3 ng = ngToWorld[k] * glm::vec3(h.ngX[i], h.ngY[i], h.ngZ[i]);
+            h.instID[i] = k, h.ngX[i] = ng.x, h.ngY[i] = ng.y, h.ngZ[i] = ng.z;
+        }
+    }
+    void placeHit(RayHit1& r) const {
+        if (r.instID == RTC_INVALID_GEOMETRY_ID) return;
+        unsigned k = r.instID - instanceBase;
+        glm::vec3 ng = ngToWorld[k] * glm::vec3(r.ngX, r.ngY, r.ngZ);
+        r.instID = k, r.ngX = ng.x, r.ngY = ng.y, r.ngZ = ng.z;
+    }
+};
+
+} // namespace drt

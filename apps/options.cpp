@@ -240,7 +240,20 @@ nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const Ren
             rs.timingStride; // thread-seconds other than tiles are estimates from 1 in this many
     }
     j["mrays_per_second"] = double(st.totalRays()) / st.renderSeconds * 1e-6;
-    j["triangles"] = {{"static", r.scene().triangleCount(false)}, {"moving", r.scene().triangleCount(true)}};
+    const Scene& sc = r.scene();
+    j["triangles"] = {{"static", sc.triangleCount(false)},
+                      {"moving", sc.triangleCount(true)},
+                      {"instanced", sc.instancedTriangleCount()},
+                      {"prototypes", sc.prototypeTriangleCount()}};
+    j["instances"] = sc.instances.size();
+    Scene::Memory mem = sc.memory();
+    size_t embree = r.tracer().embreeBytes(), buffers = r.tracer().geometryBufferBytes();
+    j["memory_bytes"] = {{"embree", embree},
+                         {"embree_geometry", buffers},
+                         {"embree_bvh", embree > buffers ? embree - buffers : 0},
+                         {"scene_geometry", mem.vertexBytes},
+                         {"corner_normals", mem.cornerNormalBytes},
+                         {"instances", mem.instanceBytes}};
     j["features"] = r.scene().features();
     glm::vec3 lo, hi;
     r.scene().bounds(lo, hi);

@@ -231,3 +231,24 @@ TEST(Instances, BadInstancesAreRefused) {
     EXPECT_NE(error(R"({"shape": "box", "material": "m", "instances": [{"spin": 1}]})").find("unknown key"),
               std::string::npos);
 }
+
+TEST(Instances, CostTheirRecordsNotTheirTriangles) {
+    // 100 placements of a 16,128-triangle sphere: Embree holds one sphere's BVH and 100 small records; the
+    // flattened copy holds 100 spheres.
+    std::string places;
+    for (int i = 0; i < 100; ++i)
+        places += std::string(i ? "," : "") + R"({"translate": [)" + std::to_string(i % 10) + ", 0, " +
+                  std::to_string(i / 10) + "]}";
+    Scene s = loadScene(writeText("many.json", R"({"materials": {"m": {}}, "objects": [{"shape": "sphere",
+        "radius": 0.4, "segments": 128, "material": "m", "instances": [)" +
+                                                   places + "]}]}"));
+    Scene flat = s;
+    flat.flattenInstances();
+    ASSERT_EQ(s.instancedTriangleCount(), 100u * 16128u);
+    Tracer a(s, TraceWidth::Auto), b(flat, TraceWidth::Auto);
+    EXPECT_GT(a.embreeBytes(), a.geometryBufferBytes());
+    EXPECT_EQ(b.geometryBufferBytes(), 100 * a.geometryBufferBytes());
+    EXPECT_GT(b.embreeBytes(), 30 * a.embreeBytes());
+    EXPECT_EQ(s.memory().instanceBytes, s.instances.capacity() * sizeof(Instance));
+    EXPECT_GT(flat.memory().vertexBytes, 80 * s.memory().vertexBytes);
+}

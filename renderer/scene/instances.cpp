@@ -50,6 +50,21 @@ void Scene::prototypeBounds(uint32_t p, glm::vec3& lo, glm::vec3& hi) const {
             lo = glm::min(lo, q), hi = glm::max(hi, q);
 }
 
+Scene::Memory Scene::memory() const {
+    Memory m;
+    auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+    for (const Mesh& x : meshes) {
+        m.vertexBytes += bytes(x.positions) + bytes(x.positionsClose) + bytes(x.normals) +
+                         bytes(x.normalsClose) + bytes(x.uvs) + bytes(x.uvs1) + bytes(x.tangents) +
+                         bytes(x.colors) + bytes(x.triangles) + bytes(x.basePositions) + bytes(x.baseNormals);
+        for (size_t k = 0; k < x.positionsInner.size(); ++k)
+            m.vertexBytes += bytes(x.positionsInner[k]) + bytes(x.normalsInner[k]);
+        m.cornerNormalBytes += bytes(x.cornerNormals);
+    }
+    m.instanceBytes = bytes(instances);
+    return m;
+}
+
 size_t Scene::prototypeTriangleCount() const {
     size_t n = 0;
     for (const Mesh& m : meshes)

@@ -203,6 +203,13 @@ struct Scene {
     /// prototypes' own triangles (stored once).
     size_t instancedTriangleCount() const;
     size_t prototypeTriangleCount() const;
+    /// Bytes of the scene's own copy of its geometry: what shading reads per vertex and triangle
+    /// (positions, normals, texture coordinates, tangents, colours, triangles, motion steps) and, apart,
+    /// the corner-normal cache (3 normals a triangle) and the instances' records.
+    struct Memory {
+        size_t vertexBytes = 0, cornerNormalBytes = 0, instanceBytes = 0;
+    };
+    Memory memory() const;
     /// Object-space bounds of prototype p (empty box: lo > hi).
     void prototypeBounds(uint32_t p, glm::vec3& lo, glm::vec3& hi) const;
     /// Adds a prototype of `meshes` (moved from the list, marked instanced) and returns its index.

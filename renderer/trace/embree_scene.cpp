@@ -1,5 +1,6 @@
 // The tracer's scene: the Embree device, its geometry (triangle meshes, or the instrumented mode's
 // user geometry; cut-out filters; prototypes and their instances) and the per-frame refit.
+#include <algorithm>
 #include <cstring>
 
 #include "common/error.h"
@@ -15,6 +16,12 @@ void onEmbreeError(void* user, RTCError code, const char* str) {
     if (errors->first.empty())
         errors->first =
             "error " + std::to_string(int(code)) + (str ? std::string(": ") + str : std::string());
+}
+
+/// Embree's memory monitor: every allocation and release of the device, summed.
+bool countBytes(void* user, ssize_t bytes, bool) {
+    static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
+    return true;
 }
 
 bool hostHasAvx512() {
@@ -68,10 +75,12 @@ void Tracer::Impl::attach(const Scene& sc, const Mesh& m, unsigned id, RTCScene 
             geom, RTC_BUFFER_TYPE_VERTEX, t, RTC_FORMAT_FLOAT3, 3 * sizeof(float), src.size()));
         if (!v) break;
         std::memcpy(v, src.data(), src.size() * 3 * sizeof(float));
+        bufferBytes += src.size() * 3 * sizeof(float);
     }
     auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
         geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.triangles.size()));
     if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
+    bufferBytes += m.triangles.size() * 3 * sizeof(unsigned);
     if (mask) { // a cut-out: Embree asks the mask about every hit it finds on it
         rtcSetGeometryUserData(geom, const_cast<AlphaMask*>(mask));
         rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
@@ -126,6 +135,7 @@ Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust, bool instrumen
         throw Error("embree",
                     "cannot create device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(s.device, onEmbreeError, &s.errors);
+    rtcSetDeviceMemoryMonitorFunction(s.device, countBytes, &s.embreeBytes);
 
     s.scene = newScene(s.device, robust);
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
@@ -176,6 +186,13 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
     }
     rtcCommitScene(s.scene);
     s.check("updating moving geometry");
+}
+
+size_t Tracer::embreeBytes() const {
+    return size_t(std::max<int64_t>(0, impl_->embreeBytes.load()));
+}
+size_t Tracer::geometryBufferBytes() const {
+    return impl_->bufferBytes;
 }
 
 bool Tracer::instrumented() const {

@@ -2,6 +2,7 @@
 // The tracer's Embree side, private to renderer/trace/: the device, the top-level scene (meshes
 // placed directly and instances of the prototypes' own scenes), the instrumented mode's user
 // geometry and the cut-out filter. tracer.cpp runs the queries on it.
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -45,6 +46,8 @@ void alphaFilter(const RTCFilterFunctionNArguments* args);
 
 struct Tracer::Impl {
     DeviceErrors errors;
+    std::atomic<int64_t> embreeBytes{0}; // the device's memory monitor's running total
+    size_t bufferBytes = 0;              // vertex and index buffers made for the meshes
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;              // the top level
     std::vector<RTCScene> prototypeScenes; // one per prototype, instanced from the top level

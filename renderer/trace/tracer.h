@@ -41,6 +41,11 @@ class Tracer {
     /// Rewrites the vertex buffers of moving meshes from `scene` and rebuilds (static ones stay).
     void updateMovingGeometry(const Scene& scene);
 
+    /// Bytes Embree holds now (its memory monitor: BVHs, the geometry buffers it was given, instances),
+    /// and of that the vertex and index buffers drt handed it.
+    size_t embreeBytes() const;
+    size_t geometryBufferBytes() const;
+
     TraceWidth width() const { return width_; }
     bool instrumented() const;
     /// Instrumented mode: the ray type this thread's next queries count as, and the thread's total

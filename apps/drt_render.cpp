@@ -1,4 +1,5 @@
 // drt-render: renders a scene (project JSON or glTF) to EXR/PNG, optionally with a JSON report.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 
 #include "apps/options.h"
 #include "common/error.h"
+#include "renderer/film/background_writer.h"
 #include "renderer/renderer.h"
 
 namespace {
@@ -195,8 +197,9 @@ void printProgress(const Options& o, bool tty, int f, size_t done, size_t count,
 int renderBatch(const Options& o, drt::Scene scene, int firstFrame, int lastFrame) {
     // Batch render of an animation path: the BVH is built once, then only moving meshes change.
     // Each frame's images are written whole (temporary name, then rename), so a killed run
-    // leaves only complete frames; --resume skips those. A CSV log beside the images gets a line
-    // per frame; progress goes to stdout (a bar on a terminal, plain lines otherwise).
+    // leaves only complete frames; --resume skips those. They are written on a writer thread while
+    // the next frame renders. A CSV log beside the images gets a line per frame (render, pose and
+    // write seconds); progress goes to stdout (a bar on a terminal, plain lines otherwise).
     // Across MPI ranks: with at least as many frames as ranks, frame k of the range goes to rank
     // k % size (static interleave; each rank writes its own frames); with fewer, every frame is
     // split into tiles across all ranks and rank 0 writes it.
@@ -226,7 +229,7 @@ int renderBatch(const Options& o, drt::Scene scene, int firstFrame, int lastFram
         if (!log) throw drt::Error(logPath, "cannot write the frame log");
         if (!o.resume || !logExists)
             log << "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_"
-                   "second\n";
+                   "second,pose_seconds,write_seconds\n";
     }
     // Progress from rank 0 only (its share of the frames).
     bool talk = cluster.rank == 0;
@@ -243,13 +246,17 @@ int renderBatch(const Options& o, drt::Scene scene, int firstFrame, int lastFram
     double total = 0;
     uint64_t totalRays = 0;
     bool posed = true; // the renderer is at firstFrame
+    drt::BackgroundWriter files(2);
     for (size_t i = 0; i < todo.size(); ++i) {
         int f = todo[i];
+        auto poseStart = std::chrono::steady_clock::now();
         if (!(posed && f == firstFrame)) {
             renderer.setFrame(float(f));
             drt::applyCameraOverrides(renderer.camera(), o.overrides);
         }
         posed = false;
+        double poseSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - poseStart).count();
         drt::RenderStats stats;
         drt::Aovs aovs;
         drt::Image img = splitFrames ? renderShared(renderer, o.render, stats, bytesSent)
@@ -259,21 +266,33 @@ int renderBatch(const Options& o, drt::Scene scene, int firstFrame, int lastFram
         total += stats.renderSeconds;
         totalRays += stats.totalRays();
         double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
-        // The frame's log line before its images: a run killed between the two renders the frame
-        // again on --resume (and logs it twice), while images written first could leave a
-        // complete frame that --resume skips and the log never lists.
-        log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ','
-            << stats.rays[2] << ',' << stats.rays[3] << ',' << mrays << '\n';
-        log.flush();
-        if (!o.aov.empty() && !splitFrames) writeAovs(o, aovs, framePath(o.outputs.front(), f));
-        for (const std::string& out : o.outputs)
-            drt::writeImage(img, framePath(out, f), display);
+        // On the writer thread: the images under temporary names, the frame's log line, then the
+        // images renamed into place. A run killed before the renames renders the frame again on
+        // --resume (and may log it twice); one killed after has the frame whole and logged.
+        bool withAovs = !o.aov.empty() && !splitFrames;
+        files.submit([&o, &log, f, mrays, poseSeconds, withAovs, display, stats, img = std::move(img),
+                      aovs = std::move(aovs)] {
+            auto writeStart = std::chrono::steady_clock::now();
+            if (withAovs) writeAovs(o, aovs, framePath(o.outputs.front(), f));
+            std::vector<std::string> written;
+            for (const std::string& out : o.outputs)
+                written.push_back(drt::writeImageUnplaced(img, framePath(out, f), display));
+            double writeSeconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - writeStart).count();
+            log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ','
+                << stats.rays[2] << ',' << stats.rays[3] << ',' << mrays << ',' << poseSeconds << ','
+                << writeSeconds << '\n';
+            log.flush();
+            for (size_t k = 0; k < written.size(); ++k)
+                drt::placeImage(written[k], framePath(o.outputs[k], f));
+        });
         size_t done = i + 1;
         double eta = total / double(done) * double(todo.size() - done);
         if (!talk) continue;
         printProgress(o, tty, f, done, todo.size(), stats.renderSeconds, mrays, eta);
         std::fflush(stdout);
     }
+    files.finish();
     if (!talk) return 0;
     if (!todo.empty())
         std::printf("%zu frames%s, %.3f s per frame, %.2f Mrays/s; log %s\n", todo.size(),

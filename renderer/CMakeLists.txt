@@ -9,7 +9,7 @@ add_library(drt_renderer STATIC
   integrator/camera_stage.cpp integrator/volume_stage.cpp integrator/metallic_roughness.cpp
   integrator/packet/shade_stage.cpp integrator/packet/bounce_stage.cpp integrator/packet/metallic_roughness_stage.cpp integrator/packet/scheduler.cpp
   integrator/naive/naive_shade.cpp integrator/naive/recursion.cpp
-  film/image.cpp film/metrics.cpp film/film.cpp film/filter.cpp
+  film/image.cpp film/metrics.cpp film/film.cpp film/filter.cpp film/background_writer.cpp
   renderer.cpp progressive.cpp traversal.cpp)
 target_include_directories(drt_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drt_renderer

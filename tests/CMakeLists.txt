@@ -32,6 +32,7 @@ drt_test(gltf_test drt_renderer)
 drt_test(gltf_materials_test drt_renderer)
 drt_test(instance_test drt_renderer)
 drt_test(image_test drt_renderer)
+drt_test(background_writer_test drt_renderer)
 drt_test(options_test drt_apps_common)
 
 drt_test(batch_test drt_renderer)

@@ -112,8 +112,9 @@ TEST(Batch, KilledRunResumesWithEveryFrameWhole) {
     std::ifstream log(run / "f_frames.csv");
     std::string header, line;
     std::getline(log, header);
-    EXPECT_EQ(header,
-              "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_second");
+    EXPECT_EQ(header, "frame,seconds,primary_rays,shadow_rays,reflection_rays,refraction_rays,mrays_per_"
+                      "second,pose_seconds,"
+                      "write_seconds");
     int lines = 0;
     std::set<int> logged;
     while (std::getline(log, line)) {
@@ -122,11 +123,13 @@ TEST(Batch, KilledRunResumesWithEveryFrameWhole) {
         std::vector<double> v;
         while (std::getline(ls, cell, ','))
             v.push_back(std::stod(cell));
-        ASSERT_EQ(v.size(), 7u) << line;
+        ASSERT_EQ(v.size(), 9u) << line;
         logged.insert(int(v[0]));
         EXPECT_GT(v[1], 0.0);
         EXPECT_EQ(v[2], 48.0 * 48.0 * 4.0);
         EXPECT_GT(v[6], 0.0);
+        EXPECT_GE(v[7], 0.0); // (posing the first frame of a run costs nothing: it is posed on load)
+        EXPECT_GT(v[8], 0.0); // (its images' writing)
         ++lines;
     }
     EXPECT_EQ(int(logged.size()), kFrames);

@@ -88,6 +88,19 @@ ToneMap parseToneMap(const std::string& name, const std::string& what) {
 }
 
 void writeImage(const Image& img, const std::string& path, const Display& display) {
+    placeImage(writeImageUnplaced(img, path, display), path);
+}
+
+void placeImage(const std::string& tmp, const std::string& path) {
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw Error(path, "cannot rename finished image into place");
+    }
+}
+
+std::string writeImageUnplaced(const Image& img, const std::string& path, const Display& display) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw Error(path, "cannot write this image format: " + OIIO::geterror());
     bool floatFormat = isFloatFormat(path);
@@ -101,6 +114,9 @@ void writeImage(const Image& img, const std::string& path, const Display& displa
                 floatFormat ? img.pixels[i][c]
                             : linearToSrgb(toneMapChannel(img.pixels[i][c] * scale, display.toneMap));
     if (!floatFormat) spec.attribute("oiio:ColorSpace", "sRGB");
+    // PNG's zlib at level 3, not 6: 0.6x the time for 2% larger files (a billiards frame), which
+    // matters when frames are written while the next renders.
+    spec.attribute("png:compressionLevel", 3);
     // No time stamp: the same render gives the same file, byte for byte (across MPI ranks too).
     spec.attribute("DateTime", "");
     // Temporary name beside the target, renamed once complete.
@@ -111,12 +127,7 @@ void writeImage(const Image& img, const std::string& path, const Display& displa
         std::filesystem::remove(tmp, ec);
         throw Error(path, "cannot write image: " + msg);
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw Error(path, "cannot rename finished image into place");
-    }
+    return tmp;
 }
 
 Image readImage(const std::string& path) {

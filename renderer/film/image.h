@@ -52,6 +52,10 @@ ToneMap parseToneMap(const std::string& name, const std::string& what);
 /// 8-bit through `display`). The file is written under a temporary name and renamed, so a failure
 /// leaves nothing.
 void writeImage(const Image& img, const std::string& path, const Display& display = {});
+/// writeImage in two steps: the file under a temporary name beside `path` (returned), then renamed
+/// into place (placeImage), so a caller can record the frame between the two.
+std::string writeImageUnplaced(const Image& img, const std::string& path, const Display& display = {});
+void placeImage(const std::string& temporary, const std::string& path);
 /// Reads an RGB image (any format OpenImageIO reads) as linear floats.
 Image readImage(const std::string& path);
 

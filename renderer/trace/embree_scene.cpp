@@ -120,6 +120,23 @@ void Tracer::Impl::attachInstances(const Scene& sc, bool robust) {
     check("placing instances");
 }
 
+void Tracer::Impl::attachPassThrough(unsigned first) {
+    RTCScene parts[2] = {stillScene, movingScene};
+    for (unsigned k = 0; k < 2; ++k) {
+        rtcCommitScene(parts[k]);
+        RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(g, parts[k]);
+        glm::mat4 identity(1.0f);
+        rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &identity[0][0]);
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(scene, g, first + k);
+        rtcReleaseGeometry(g);
+    }
+    passThrough = first;
+    hasInstances = true;
+    check("placing the still and moving meshes");
+}
+
 void Tracer::Impl::check(const char* what) {
     std::lock_guard<std::mutex> lock(errors.mutex);
     if (!errors.first.empty()) throw Error("embree", std::string(what) + ": " + errors.first);
@@ -138,20 +155,26 @@ Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust, bool instrumen
     rtcSetDeviceMemoryMonitorFunction(s.device, countBytes, &s.embreeBytes);
 
     s.scene = newScene(s.device, robust);
+    bool anyMoving = std::any_of(scene.meshes.begin(), scene.meshes.end(),
+                                 [](const Mesh& m) { return m.moving() && !m.triangles.empty(); });
+    if (anyMoving) s.stillScene = newScene(s.device, robust), s.movingScene = newScene(s.device, robust);
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh& m = scene.meshes[i];
         if (m.triangles.empty() || m.instanced) continue;
-        s.attach(scene, m, unsigned(i), s.scene);
+        s.attach(scene, m, unsigned(i), m.moving() ? s.movingScene : anyMoving ? s.stillScene : s.scene);
         if (m.moving()) s.moving.push_back({unsigned(i), m.timeSteps()});
         s.check("building geometry");
     }
     if (!scene.instances.empty()) s.attachInstances(scene, robust);
+    if (anyMoving) s.attachPassThrough(unsigned(scene.meshes.size() + scene.instances.size()));
     rtcCommitScene(s.scene);
     s.check("building the scene");
 }
 
 Tracer::~Tracer() {
     if (impl_->scene) rtcReleaseScene(impl_->scene);
+    if (impl_->stillScene) rtcReleaseScene(impl_->stillScene);
+    if (impl_->movingScene) rtcReleaseScene(impl_->movingScene);
     for (RTCScene p : impl_->prototypeScenes)
         rtcReleaseScene(p);
     if (impl_->device) rtcReleaseDevice(impl_->device);
@@ -163,13 +186,13 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
         const Mesh& m = scene.meshes[mv.id];
         if (m.timeSteps() != mv.steps) {
             // The turn in this frame's shutter needs another number of time steps: a new geometry.
-            rtcDetachGeometry(s.scene, mv.id);
-            s.attach(scene, m, mv.id, s.scene);
+            rtcDetachGeometry(s.movingScene, mv.id);
+            s.attach(scene, m, mv.id, s.movingScene);
             mv.steps = m.timeSteps();
             continue;
         }
         if (mv.id < s.masks.size() && s.masks[mv.id]) s.masks[mv.id]->mesh = &m; // (the refreshed mesh)
-        RTCGeometry geom = rtcGetGeometry(s.scene, mv.id);
+        RTCGeometry geom = rtcGetGeometry(s.movingScene, mv.id);
         if (s.instrumented) {
             // User geometry reads the mesh itself (the scene's, refreshed): new bounds only.
             s.userMeshes[mv.id]->mesh = &m;
@@ -183,6 +206,10 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
             rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t);
         }
         rtcCommitGeometry(geom);
+    }
+    if (s.movingScene) { // their scene refitted, then the top level over its new bounds
+        rtcCommitScene(s.movingScene);
+        rtcCommitGeometry(rtcGetGeometry(s.scene, s.passThrough + 1));
     }
     rtcCommitScene(s.scene);
     s.check("updating moving geometry");

@@ -61,6 +61,13 @@ struct Tracer::Impl {
         unsigned id, steps; // geometry id (= mesh index) and its time steps
     };
     std::vector<Moving> moving;
+    /// With moving meshes, the still meshes and the moving ones each have a scene of their own,
+    /// placed in the top level by identity instances (IDs passThrough and passThrough + 1): a new
+    /// frame refits the moving meshes' BVH and rebuilds the top level's few instances, not the still
+    /// meshes' BVH (Embree rebuilds a scene's whole BVH on commit). Without moving meshes the still
+    /// ones are in the top level itself (null scenes).
+    RTCScene stillScene = nullptr, movingScene = nullptr;
+    unsigned passThrough = RTC_INVALID_GEOMETRY_ID;
     bool instrumented = false;
     std::vector<std::unique_ptr<UserMesh>> userMeshes; // instrumented mode's geometry user data
     std::vector<std::unique_ptr<AlphaMask>> masks;     // cut-out meshes' filter user data
@@ -73,6 +80,8 @@ struct Tracer::Impl {
     void attach(const Scene& sc, const Mesh& m, unsigned id, RTCScene target);
     /// The prototypes' scenes and the instances placing them in the top level.
     void attachInstances(const Scene& sc, bool robust);
+    /// The still and moving meshes' scenes committed and placed in the top level from ID `first`.
+    void attachPassThrough(unsigned first);
     void check(const char* what);
 
     /// Hits on instances (lanes [0, n)): the instance's index in instID (Embree gives its geometry
@@ -80,6 +89,10 @@ struct Tracer::Impl {
     void placeHits(Hit16& h, int n) const {
         for (int i = 0; i < n; ++i) {
             if (h.instID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+            if (h.instID[i] >= passThrough) { // (the still or moving meshes' scene: placed as they are)
+                h.instID[i] = RTC_INVALID_GEOMETRY_ID;
+                continue;
+            }
             unsigned k = h.instID[i] - instanceBase;
             glm::vec3 ng = ngToWorld[k] * glm::vec3(h.ngX[i], h.ngY[i], h.ngZ[i]);
             h.instID[i] = k, h.ngX[i] = ng.x, h.ngY[i] = ng.y, h.ngZ[i] = ng.z;
@@ -87,6 +100,10 @@ struct Tracer::Impl {
     }
     void placeHit(RayHit1& r) const {
         if (r.instID == RTC_INVALID_GEOMETRY_ID) return;
+        if (r.instID >= passThrough) {
+            r.instID = RTC_INVALID_GEOMETRY_ID;
+            return;
+        }
         unsigned k = r.instID - instanceBase;
         glm::vec3 ng = ngToWorld[k] * glm::vec3(r.ngX, r.ngY, r.ngZ);
         r.instID = k, r.ngX = ng.x, r.ngY = ng.y, r.ngZ = ng.z;

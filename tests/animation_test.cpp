@@ -62,7 +62,12 @@ TEST(Animation, BilliardsSceneMatchesThePaper) {
     Scene scene = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
     EXPECT_EQ(scene.animation.frames, 200);
     // Figure 1: about 16,000 moving triangles in the balls and 280,000 static ones.
-    EXPECT_NEAR(double(scene.triangleCount(true)), 16000.0, 1000.0);
+    // The balls are moving instances of their own spheres (rigid motion by keys).
+    size_t moving = 0;
+    for (const Instance& in : scene.instances)
+        for (uint32_t mi : scene.prototypes[in.prototype].meshes)
+            moving += in.moving() ? scene.meshes[mi].triangles.size() : 0;
+    EXPECT_NEAR(double(moving), 16000.0, 1000.0);
     EXPECT_NEAR(double(scene.triangleCount(false)), 280000.0, 15000.0);
     auto f = scene.features();
     for (const char* want :
@@ -80,26 +85,21 @@ TEST(Animation, BilliardsSceneMatchesThePaper) {
         EXPECT_EQ(st.nonfiniteSamples, 0u) << frame;
         EXPECT_GT(meanValue(img), 1e-3) << frame;
     }
-    // Round balls at every frame's every motion time step (a blend of key matrices squashed the
-    // spinning ones): each ball's vertices stay at one distance from their centroid.
+    // Round balls at every frame's every time of the shutter (a blend of key matrices squashed the
+    // spinning ones): each pose is a rotation (and uniform scale) of the ball about its centre.
     int balls = 0;
     for (int frame = 0; frame < 40; frame += 3) {
         scene.setFrame(float(frame));
-        for (const Mesh& m : scene.meshes) {
-            if (!m.animated() || m.name.rfind("ball", 0) != 0) continue;
+        for (const Instance& in : scene.instances) {
+            if (!in.moving() || scene.prototypes[in.prototype].name.rfind("ball", 0) != 0) continue;
             if (frame == 0) ++balls;
-            for (unsigned k = 0; k < m.timeSteps(); ++k) {
-                const auto& pos = m.stepPositions(k);
-                // The centre: the middle of the bounds (the vertex set is point-symmetric, and
-                // textured spheres repeat their seam and pole vertices, which would bias a mean).
-                glm::vec3 bl(1e9f), bh(-1e9f);
-                for (const glm::vec3& p : pos)
-                    bl = glm::min(bl, p), bh = glm::max(bh, p);
-                glm::vec3 c = 0.5f * (bl + bh);
-                float lo = 1e9f, hi = 0.0f;
-                for (const glm::vec3& p : pos)
-                    lo = std::min(lo, glm::length(p - c)), hi = std::max(hi, glm::length(p - c));
-                ASSERT_LT(hi - lo, 1e-3f * hi) << m.name << " frame " << frame << " step " << k;
+            for (int k = 0; k <= 16; ++k) {
+                glm::mat3 l(in.worldAt(float(k) / 16.0f));
+                glm::mat3 g = glm::transpose(l) * l; // (a rigid turn and uniform scale: s^2 times identity)
+                for (int a = 0; a < 3; ++a)
+                    for (int b = 0; b < 3; ++b)
+                        ASSERT_NEAR(g[a][b], a == b ? g[0][0] : 0.0f, 1e-5f * g[0][0])
+                            << scene.prototypes[in.prototype].name << " frame " << frame << " time " << k;
             }
         }
     }

@@ -252,3 +252,67 @@ TEST(Instances, CostTheirRecordsNotTheirTriangles) {
     EXPECT_EQ(s.memory().instanceBytes, s.instances.capacity() * sizeof(Instance));
     EXPECT_GT(flat.memory().vertexBytes, 80 * s.memory().vertexBytes);
 }
+
+namespace {
+
+/// A textured ball rolling (turning 40 degrees a frame about z while moving along x) and a box
+/// sliding, keyed per frame, under a rectangle light: rigid motion as moving instances.
+std::string rollingScene() {
+    std::string keys, slide;
+    for (int f = 0; f <= 4; ++f) {
+        keys += std::string(f ? "," : "") + R"({"frame": )" + std::to_string(f) + R"(, "translate": [)" +
+                std::to_string(-1.0f + 0.7f * float(f)) + R"(, 1, 0], "rotate": [0, 0, 1, )" +
+                std::to_string(-40.0f * float(f)) + "]}";
+        slide += std::string(f ? "," : "") + R"({"frame": )" + std::to_string(f) +
+                 R"(, "translate": [1.5, 0, )" + std::to_string(-0.4f * float(f)) + "]}";
+    }
+    std::string text = R"({"animation": {"frames": 5, "shutter": 0.5},
+      "camera": {"position": [0, 3, 7], "target": [0, 0.8, 0], "fov": 40},
+      "materials": {"floor": {"diffuse": [0.5, 0.5, 0.5]}, "ball": {"diffuse": [1, 1, 1], "texture": "TEXTURE"},
+                    "red": {"diffuse": [0.7, 0.1, 0.1], "specular": [0.2, 0.2, 0.2]}},
+      "lights": [{"center": [0, 5, 2], "normal": [0, -1, 0], "size": 2, "intensity": [40, 40, 40]}],
+      "objects": [
+        {"shape": "plane", "center": [0, 0, 0], "normal": [0, 1, 0], "size": 20, "material": "floor"},
+        {"shape": "sphere", "radius": 1, "segments": 64, "material": "ball", "keyframes": [)" +
+                       keys + R"(]},
+        {"shape": "box", "min": [-0.4, 0, -0.4], "max": [0.4, 0.8, 0.4], "material": "red", "keyframes": [)" +
+                       slide + "]}]}";
+    text.replace(text.find("TEXTURE"), 7, std::string(DRT_SOURCE_DIR) + "/scenes/textures/ball11.png");
+    return text;
+}
+
+} // namespace
+
+TEST(Instances, MovingInstancesBlurAsTheirBakedCopies) {
+    // The same motion baked into moving meshes (Scene::flattenInstances: one vertex time step per
+    // pose, chords between them) blurs the same within the chords' error (10-degree steps).
+    Scene s = loadScene(writeText("rolling.json", rollingScene()));
+    s.setFrame(1.0f);
+    ASSERT_EQ(s.instances.size(), 2u);
+    ASSERT_TRUE(s.instances[0].moving());
+    Scene flat = s;
+    flat.flattenInstances();
+    ASSERT_TRUE(flat.instances.empty());
+    Renderer ri(s), rf(flat);
+    RenderSettings rs = small(64);
+    Image a = ri.render(rs), b = rf.render(rs);
+    double mean = meanValue(b);
+    ASSERT_GT(mean, 0.02);
+    std::printf("moving: mean |diff| %.3g of the mean, rmse %.3g\n", meanAbsDiff(a, b) / mean,
+                rmse(a, b) / mean);
+    EXPECT_LT(meanAbsDiff(a, b), 0.01 * mean);
+    // The motion blurs: the frame differs from a still one.
+    Scene still = s;
+    for (Instance& in : still.instances)
+        in.motion.clear(), in.animation.clear();
+    Image c = Renderer(still).render(rs);
+    EXPECT_GT(meanAbsDiff(a, c), 5.0 * meanAbsDiff(a, b));
+}
+
+TEST(Instances, MovingInstancesPacketEqualsNaive) {
+    Scene s = loadScene(writeText("rolling.json", rollingScene()));
+    Renderer r(s);
+    r.setFrame(2.0f);
+    RenderStats ps, ns;
+    expectPacketEqualsNaive(r, small(16), ps, ns);
+}

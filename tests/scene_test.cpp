@@ -253,17 +253,16 @@ TEST(SceneJson, KeyframesInterpolateAndBlur) {
         "objects": [{"shape": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "material": "m",
                      "keyframes": [{"frame": 0, "translate": [0, 0, 0]}, {"frame": 4, "translate": [4, 0, 0]}]}]})");
     Scene s = loadScene(path);
-    ASSERT_EQ(s.meshes.size(), 1u);
-    EXPECT_TRUE(s.meshes[0].moving());
+    ASSERT_EQ(s.instances.size(), 1u); // (a rigid object moving by keys: an instance of it)
+    EXPECT_TRUE(s.instances[0].moving());
     s.setFrame(2.0f);
     glm::vec3 lo, hi;
     s.bounds(lo, hi);
     EXPECT_NEAR(lo.x, 1.0f, 1e-5f); // translated by 2 at frame 2
     // Shutter close at frame 2.5: translated by 2.5.
-    float minClose = 1e9f;
-    for (auto p : s.meshes[0].positionsClose)
-        minClose = std::min(minClose, p.x);
-    EXPECT_NEAR(minClose, 1.5f, 1e-5f);
+    EXPECT_NEAR(s.instances[0].worldAt(1.0f)[3].x, 2.5f, 1e-5f);
+    EXPECT_NEAR(s.instances[0].worldAt(0.5f)[3].x, 2.25f, 1e-5f);
+    EXPECT_NEAR(hi.x, 3.5f, 1e-5f);           // (the bounds cover the shutter)
     EXPECT_NEAR(s.camera.fovY, 35.0f, 1e-4f); // camera keys interpolate too
     EXPECT_NEAR(s.camera.aperture, 0.1f, 1e-6f);
     EXPECT_NEAR(s.camera.position.y, 1.0f, 1e-6f);
@@ -297,30 +296,30 @@ TEST(SceneJson, SpinningObjectStaysRigidUnderMotionBlur) {
     // 1 - cos(5 deg) of it.
     Scene s = loadScene(writeTemp("spin.json", spinningSphere(170.0f, 0.5f)));
     s.setFrame(1.0f);
-    const Mesh& m = s.meshes[0];
-    ASSERT_TRUE(m.moving());
-    EXPECT_GE(m.timeSteps(), 9u); // 85 degrees in the shutter: 9 steps of 10.6 degrees at least
+    ASSERT_EQ(s.instances.size(), 1u);
+    const Instance& in = s.instances[0];
+    ASSERT_TRUE(in.moving());
+    EXPECT_GE(in.motion.size(), 9u); // 85 degrees in the shutter: 9 steps of 10.6 degrees at least
+    const Mesh& m = s.meshes[s.prototypes[in.prototype].meshes[0]];
+    // At every time, between the steps too (Embree interpolates an instance's rotation along the
+    // arc, not a mesh's vertices along chords), the sphere keeps its radius about its centre.
     glm::vec3 c(1, 2, 3);
-    float worstStep = 0.0f, worstChord = 0.0f;
-    for (unsigned k = 0; k < m.timeSteps(); ++k)
-        for (size_t i = 0; i < m.positions.size(); ++i) {
-            worstStep = std::max(worstStep, std::abs(glm::length(m.stepPositions(k)[i] - c) - 1.0f));
-            if (k + 1 < m.timeSteps()) {
-                glm::vec3 mid = 0.5f * (m.stepPositions(k)[i] + m.stepPositions(k + 1)[i]);
-                worstChord = std::max(worstChord, 1.0f - glm::length(mid - c));
-            }
-        }
-    EXPECT_LT(worstStep, 1e-5f);
-    EXPECT_LT(worstChord, 1.0f - std::cos(glm::radians(5.0f)) + 1e-5f);
-    // The close pose is the key rotation 255 degrees about y, applied to the rest vertices.
-    glm::mat4 close = evaluateAnimation(m.animation, 1.5f);
-    glm::vec3 x = glm::vec3(close * glm::vec4(1, 0, 0, 0));
+    float worst = 0.0f;
+    for (int k = 0; k <= 64; ++k) {
+        glm::mat4 w = in.worldAt(float(k) / 64.0f);
+        EXPECT_NEAR(glm::length(glm::vec3(w[3]) - c), 0.0f, 1e-5f); // (turning about its own centre)
+        for (const glm::vec3& p : m.positions)
+            worst = std::max(worst, std::abs(glm::length(glm::vec3(w * glm::vec4(p, 1.0f)) - c) - 1.0f));
+    }
+    EXPECT_LT(worst, 1e-4f); // (the tessellated sphere's vertices lie on it)
+    // The close pose is the key rotation 255 degrees about y.
+    glm::vec3 x = glm::vec3(in.worldAt(1.0f) * glm::vec4(1, 0, 0, 0));
     EXPECT_NEAR(x.x, std::cos(glm::radians(255.0f)), 1e-4f);
     EXPECT_NEAR(x.z, -std::sin(glm::radians(255.0f)), 1e-4f);
     // A still object gets no inner steps.
     Scene still = loadScene(writeTemp("still.json", spinningSphere(0.0f, 0.5f)));
     still.setFrame(1.0f);
-    EXPECT_EQ(still.meshes[0].timeSteps(), 2u);
+    EXPECT_EQ(still.instances[0].motion.size(), 2u);
 }
 
 TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {
@@ -340,12 +339,12 @@ TEST(SceneGltf, NodeAnimationDrivesFramesAndMotionBlur) {
         j.find("\"byteLength\":6}]"), std::string("\"byteLength\":6}]").size(),
         R"("byteLength":6},{"buffer":0,"byteOffset":44,"byteLength":8},{"buffer":0,"byteOffset":52,"byteLength":24}])");
     Scene s = loadScene(writeTemp("animated.gltf", j));
-    ASSERT_EQ(s.meshes.size(), 1u);
-    EXPECT_TRUE(s.meshes[0].animated());
+    ASSERT_EQ(s.instances.size(), 1u); // (an animated node's mesh: a moving instance of it)
+    EXPECT_FALSE(s.instances[0].animation.empty());
     EXPECT_EQ(s.animation.frames, 25); // 1 s at 24 fps, frames 0..24
     s.setFrame(12.0f);
-    EXPECT_NEAR(s.meshes[0].positions[0].x, 1.0f, 1e-4f);
-    EXPECT_NEAR(s.meshes[0].positionsClose[0].x, 12.5f / 12.0f, 1e-4f); // shutter 0.5 frame later
+    EXPECT_NEAR(s.instances[0].worldAt(0.0f)[3].x, 1.0f, 1e-4f);
+    EXPECT_NEAR(s.instances[0].worldAt(1.0f)[3].x, 12.5f / 12.0f, 1e-4f); // shutter 0.5 frame later
 }
 
 TEST(SceneJson, TexturedMaterialGivesItsSpheresTexcoords) {
@@ -422,7 +421,7 @@ TEST(Mesh, CornerNormalsAreEachTrianglesVertexNormalsAndOnlyForStaticMeshes) {
         writeTemp("corners.json", R"({"materials": {"m": {}}, "animation": {"frames": 4, "shutter": 0.5},
         "objects": [{"shape": "sphere", "radius": 1, "segments": 12, "material": "m"},
                     {"shape": "sphere", "radius": 1, "segments": 12, "material": "m",
-                     "keyframes": [{"frame": 0, "translate": [0, 0, 0]}, {"frame": 3, "translate": [3, 0, 0]}]}]})");
+                     "motion": {"translate": [1, 0, 0]}}]})");
     Scene s = loadScene(path);
     ASSERT_EQ(s.meshes.size(), 2u);
     Mesh& still = s.meshes[0];

@@ -104,21 +104,26 @@ __attribute__((always_inline)) inline LaneFrame laneFrame(float dx, float dy, fl
     return f;
 }
 
-/// The hit distance t in the hit mesh's own space, for texture footprints: an instance's prototype
-/// is scaled by its transform (instID: the tracer's instance index, kInvalidId for a placed mesh).
-inline float meshDistance(const Scene& scene, uint32_t instID, float t) {
-    return instID == kInvalidId ? t : t / scene.instances[instID].lengthScale;
+/// The placement of the instance a hit is on at the ray's time (instID: the tracer's instance index;
+/// kInvalidId, a placed mesh: null, and `own` untouched).
+inline const Placement* hitPlacement(const Scene& scene, uint32_t instID, float time, Placement& own) {
+    if (instID == kInvalidId) return nullptr;
+    const Instance& in = scene.instances[instID];
+    if (!in.moving()) return &in.place;
+    own = in.at(time);
+    return &own;
 }
 
-/// The instance a hit is on (null: a placed mesh).
-inline const Instance* instanceOf(const Scene& scene, uint32_t instID) {
-    return instID == kInvalidId ? nullptr : &scene.instances[instID];
+/// The hit distance t in the hit mesh's own space, for texture footprints (an instance's prototype
+/// is scaled by its transform).
+inline float meshDistance(const Placement* pl, float t) {
+    return pl ? t / pl->lengthScale : t;
 }
 
 /// A shading normal of the hit mesh in world space: an instance's prototype's turned by the
 /// instance (the tracer gives the geometric normal in world space already).
-inline glm::vec3 placedNormal(const Scene& scene, uint32_t instID, glm::vec3 sn) {
-    return instID == kInvalidId ? sn : scene.instances[instID].normalToWorld * sn;
+inline glm::vec3 placedNormal(const Placement* pl, glm::vec3 sn) {
+    return pl ? pl->normalToWorld * sn : sn;
 }
 
 /// The texture coordinates of a hit (barycentrics u, v on triangle primID) and the texture filter's
@@ -146,7 +151,7 @@ inline glm::vec2 hitTexcoords(const Mesh& mesh, uint32_t primID, float u, float 
 /// and the tangent is turned by the instance, as the mesh's copy would be.
 inline glm::vec3 normalMapped(const Scene& scene, const Mesh& mesh, const Material& m, uint32_t primID,
                               float u, float v, float t, float pixelSpread, glm::vec3 sn,
-                              const Instance* inst = nullptr) {
+                              const Placement* inst = nullptr) {
     const TextureSet* textures = scene.textures.get();
     if (!textures || mesh.tangents.empty() || mesh.uvs.empty() || !m.normalTexture.used()) return sn;
     float width;
@@ -187,10 +192,12 @@ inline LaneHit gatherHit(const Scene& scene, glm::vec3 org, glm::vec3 dir, float
                          uint32_t geomID, uint32_t instID, uint32_t primID, float u, float v, glm::vec3 ngRaw,
                          float pixelSpread = 0.0f) {
     const Mesh& mesh = scene.meshes[geomID];
-    glm::vec3 sn = placedNormal(scene, instID, fetchVertexNormal(mesh, primID, u, v, time));
+    Placement own;
+    const Placement* pl = hitPlacement(scene, instID, time, own);
+    glm::vec3 sn = placedNormal(pl, fetchVertexNormal(mesh, primID, u, v, time));
     if (!mesh.tangents.empty())
-        sn = normalMapped(scene, mesh, scene.materials[mesh.material], primID, u, v,
-                          meshDistance(scene, instID, t), pixelSpread, sn, instanceOf(scene, instID));
+        sn = normalMapped(scene, mesh, scene.materials[mesh.material], primID, u, v, meshDistance(pl, t),
+                          pixelSpread, sn, pl);
     LaneFrame f = laneFrame(dir.x, dir.y, dir.z, ngRaw.x, ngRaw.y, ngRaw.z, sn.x, sn.y, sn.z);
     glm::vec3 p = org + dir * t;
     return {p,

@@ -205,36 +205,25 @@ void GltfReader::visit(int index, const glm::mat4& parent, std::vector<int>& cha
     chain.push_back(index);
     const tinygltf::Node& n = model_.nodes[size_t(index)];
     glm::mat4 world = parent * localMatrix(n, index);
-    size_t before = scene_.meshes.size();
     if (n.skin >= 0)
         note("skins (node " + std::to_string(index) + " and any others render in their bind pose)");
     bool animatedChain =
         std::any_of(chain.begin(), chain.end(), [&](int c) { return animatedNodes_.count(c) > 0; });
     if (n.mesh >= int(model_.meshes.size()) || n.mesh < -1)
         fail("node " + std::to_string(index) + ": mesh out of range");
-    // A mesh that several still nodes use is stored once and instanced; others are placed as copies.
-    if (n.mesh >= 0 && !animatedChain && n.skin < 0 && meshUses_[size_t(n.mesh)] >= 2)
-        addInstance(n.mesh, world);
-    else if (n.mesh >= 0)
+    // A mesh that several still nodes use, and any under an animated node (rigid motion), is stored
+    // once and instanced; others are placed as copies. Animated ones get their chain's world matrix
+    // at every frame of the animation.
+    if (n.mesh >= 0 && animatedChain) {
+        int k = addInstance(n.mesh, world, true);
+        if (k >= 0)
+            for (int f = 0; f <= frames_; ++f)
+                scene_.instances[size_t(k)].animation.push_back(
+                    {float(f), chainMatrix(chain, float(f) / fps_)});
+    } else if (n.mesh >= 0 && n.skin < 0 && meshUses_[size_t(n.mesh)] >= 2) {
+        addInstance(n.mesh, world, false);
+    } else if (n.mesh >= 0) {
         addMesh(n.mesh, world);
-    // Meshes under animated nodes get one world matrix per frame of the animation.
-    if (animatedChain && scene_.meshes.size() > before) {
-        std::vector<MatrixKey> keys;
-        for (int f = 0; f <= frames_; ++f)
-            keys.push_back({float(f), chainMatrix(chain, float(f) / fps_)});
-        glm::mat4 inv = glm::inverse(world);
-        for (size_t m = before; m < scene_.meshes.size(); ++m) {
-            Mesh& mesh = scene_.meshes[m];
-            // Object space = the node's space at rest.
-            mesh.basePositions = mesh.positions;
-            for (auto& p : mesh.basePositions)
-                p = glm::vec3(inv * glm::vec4(p, 1.0f));
-            mesh.baseNormals = mesh.normals;
-            glm::mat3 nm = glm::transpose(glm::mat3(world));
-            for (auto& q : mesh.baseNormals)
-                q = glm::normalize(nm * q);
-            mesh.animation = keys;
-        }
     }
     if (n.camera >= 0 && !haveCamera_) {
         if (size_t(n.camera) >= model_.cameras.size())
@@ -405,18 +394,18 @@ void GltfReader::addMesh(int meshIndex, const glm::mat4& world) {
         scene_.meshes.push_back(std::move(m));
 }
 
-void GltfReader::addInstance(int meshIndex, const glm::mat4& world) {
-    // (a transform that flattens the mesh, as a scale of 0 hiding a node: nothing to trace)
+int GltfReader::addInstance(int meshIndex, const glm::mat4& world, bool animated) {
+    // (a still transform that flattens the mesh, as a scale of 0 hiding a node: nothing to trace)
     float det = glm::determinant(glm::mat3(world));
-    if (!(std::abs(det) > 0.0f) || !std::isfinite(det)) return;
+    if (!animated && (!(std::abs(det) > 0.0f) || !std::isfinite(det))) return -1;
     auto it = prototypeOf_.find(meshIndex);
     if (it == prototypeOf_.end()) {
         std::vector<Mesh> parts = readPrimitives(meshIndex, glm::mat4(1.0f));
-        if (parts.empty()) return;
+        if (parts.empty()) return -1;
         const std::string& name = model_.meshes[size_t(meshIndex)].name;
         it = prototypeOf_.emplace(meshIndex, scene_.addPrototype(name, std::move(parts))).first;
     }
-    scene_.addInstance(it->second, world);
+    return int(scene_.addInstance(it->second, world));
 }
 
 std::vector<Mesh> GltfReader::readPrimitives(int meshIndex, const glm::mat4& world) {

@@ -91,8 +91,8 @@ class GltfReader {
     /// The mesh's triangle primitives (with `world` applied) as drt meshes.
     std::vector<Mesh> readPrimitives(int meshIndex, const glm::mat4& world);
     /// An instance of the mesh's prototype (made on its first use) placed by `world`: for meshes that
-    /// several nodes use, stored once.
-    void addInstance(int meshIndex, const glm::mat4& world);
+    /// several nodes use, stored once, and for animated nodes. Returns its index (-1: none placed).
+    int addInstance(int meshIndex, const glm::mat4& world, bool animated);
 
     void readMaterials();
 

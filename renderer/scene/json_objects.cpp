@@ -212,9 +212,6 @@ void mergeGltf(Node& o, size_t i, const std::string& path, Scene& scene) {
     std::vector<glm::mat4> placements =
         instanced ? readInstances(o, path) : std::vector<glm::mat4>{glm::mat4(1.0f)};
     o.done();
-    bool animated = std::any_of(g.meshes.begin(), g.meshes.end(), [](const Mesh& m) { return m.animated(); });
-    if (instanced && animated)
-        o.failKey("instances", "the glTF file is animated: its copies cannot be instances");
     uint32_t base = uint32_t(scene.materials.size());
     scene.materials.insert(scene.materials.end(), g.materials.begin(), g.materials.end());
     std::vector<uint32_t> newIndex(g.meshes.size());
@@ -237,8 +234,13 @@ void mergeGltf(Node& o, size_t i, const std::string& path, Scene& scene) {
         scene.prototypes.push_back(std::move(p));
     }
     for (const glm::mat4& w : placements)
-        for (const Instance& in : g.instances)
-            scene.addInstance(protoBase + in.prototype, w * xf * in.world);
+        for (const Instance& in : g.instances) {
+            uint32_t k = scene.addInstance(protoBase + in.prototype, w * xf * in.place.world);
+            for (MatrixKey key : in.animation) { // (a moving one moves under the object's transform)
+                key.world = w * xf * key.world;
+                scene.instances[k].animation.push_back(key);
+            }
+        }
     if (!parts.empty()) addInstances(baseName, std::move(parts), placements, scene);
 }
 
@@ -297,12 +299,19 @@ void readObject(Node& o, size_t i, const std::string& path, Scene& scene,
         return addInstances(name, std::move(parts), placements, scene);
     }
     if (o.has("keyframes")) {
-        mesh.animation = readKeyframes(o, path);
-        mesh.basePositions = mesh.positions;
-        mesh.baseNormals = mesh.normals;
+        // Rigid motion: the object stored once, placed by an instance whose transform follows the keys.
+        if (o.has("motion")) o.failKey("motion", "an object has either motion or keyframes");
+        std::vector<MatrixKey> keys = readKeyframes(o, path);
+        o.done();
+        std::string name = mesh.name;
+        std::vector<Mesh> parts;
+        parts.push_back(std::move(mesh));
+        uint32_t k =
+            scene.addInstance(scene.addPrototype(name, std::move(parts)), evaluateAnimation(keys, 0.0f));
+        scene.instances[k].animation = std::move(keys);
+        return;
     }
     if (o.has("motion")) {
-        if (mesh.animated()) o.failKey("motion", "an object has either motion or keyframes");
         Node mo = o.object("motion");
         glm::vec3 d = mo.vec3("translate", glm::vec3(0.0f));
         mo.done();

@@ -4,18 +4,20 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 namespace drt {
 
-/// World transform of an animated mesh at one frame; frames between keys interpolate linearly.
+/// World transform of a moving instance at one frame (evaluateAnimation interpolates between keys).
 struct MatrixKey {
     float frame;
     glm::mat4 world;
 };
 
-/// A triangle mesh. Moving meshes also carry their positions at shutter close, and for motion that
-/// turns, at evenly spaced times in between (as many as the rotation needs); Embree interpolates
-/// linearly between neighbouring time steps with each ray's time.
+/// A triangle mesh. Moving meshes (a JSON object's `motion`, a flattened moving instance) also carry
+/// their positions at shutter close, and any at evenly spaced times in between; Embree interpolates
+/// linearly between neighbouring time steps with each ray's time. (Rigid motion by keys is an
+/// Instance's.)
 struct Mesh {
     std::string name;
     std::vector<glm::vec3> positions;      // at shutter open (or always, when static)
@@ -37,9 +39,6 @@ struct Mesh {
     uint32_t material = 0;
     int32_t light = -1;     // the scene light this emitting quad shows (-1: none)
     bool instanced = false; // a prototype's part: vertices in its object space, placed by instances only
-    // Animated meshes: object-space vertices and world transforms by frame (empty when static).
-    std::vector<glm::vec3> basePositions, baseNormals;
-    std::vector<MatrixKey> animation;
 
     bool moving() const { return !positionsClose.empty(); }
     /// Embree time steps: 1 for a static mesh, 2 + inner steps for a moving one.
@@ -51,11 +50,10 @@ struct Mesh {
     const std::vector<glm::vec3>& stepNormals(unsigned k) const {
         return k == 0 ? normals : (k + 1 == timeSteps() ? normalsClose : normalsInner[k - 1]);
     }
-    bool animated() const { return !animation.empty(); }
     /// Fills cornerNormals from normals and triangles (static meshes with normals; others get none).
     void cacheCornerNormals() {
         cornerNormals.clear();
-        if (normals.empty() || moving() || animated()) return;
+        if (normals.empty() || moving()) return;
         cornerNormals.reserve(3 * triangles.size());
         for (const glm::uvec3& t : triangles) {
             cornerNormals.push_back(normals[t.x]);
@@ -72,18 +70,48 @@ struct Prototype {
     std::vector<uint32_t> meshes; // indices into Scene::meshes
 };
 
-/// One placement of a prototype: Embree traces it as an instance of the prototype's own BVH, and
-/// shading turns the prototype's normals into world space with `normalToWorld`.
-struct Instance {
-    uint32_t prototype = 0;
+/// An object-to-world transform with what shading needs of it.
+struct Placement {
     glm::mat4 world{1.0f};         // object to world (affine)
     glm::mat3 normalToWorld{1.0f}; // the inverse transpose of world's linear part
     /// World length per object length (the cube root of the linear part's determinant): scales the
     /// hit distance into the prototype's space for texture footprints.
     float lengthScale = 1.0f;
-    glm::vec3 boundsLo{0.0f}, boundsHi{-1.0f}; // world box of its placed vertices (Scene::addInstance)
+    bool mirrors = false; // the linear part's determinant is negative (the triangles' winding turns)
 
-    static Instance of(uint32_t prototype, const glm::mat4& world);
+    static Placement of(const glm::mat4& world);
+};
+
+/// A rigid pose as motion interpolates it (Embree's quaternion decomposition): world = T R U with
+/// the translation T and the upper-triangular scale and shear U linear in time and the rotation R
+/// along the shortest arc.
+struct RigidPose {
+    glm::vec3 translation{0.0f};
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+    glm::mat3 scaleShear{1.0f}; // upper triangular (column-major: [j][i] is row i, column j)
+
+    static RigidPose of(const glm::mat4& world);
+    glm::mat4 matrix() const;
+    /// The pose a fraction t from a to b.
+    static RigidPose mix(const RigidPose& a, const RigidPose& b, float t);
+};
+
+/// One placement of a prototype: Embree traces it as an instance of the prototype's own BVH, and
+/// shading turns the prototype's normals into world space with its placement at the ray's time.
+struct Instance {
+    uint32_t prototype = 0;
+    Placement place;                           // at rest, or at shutter open for a moving instance
+    glm::vec3 boundsLo{0.0f}, boundsHi{-1.0f}; // world box of its placed vertices (over the shutter)
+    std::vector<MatrixKey> animation;          // rigid motion by frame (empty: still)
+    /// The current frame's poses at evenly spaced shutter times (at least 2 when moving; Embree
+    /// interpolates between them with each ray's time).
+    std::vector<RigidPose> motion;
+
+    bool moving() const { return motion.size() >= 2; }
+    /// The transform at ray time t in [0, 1] (the shutter), interpolated as Embree does.
+    glm::mat4 worldAt(float t) const;
+    /// The placement at ray time t.
+    Placement at(float t) const { return moving() ? Placement::of(worldAt(t)) : place; }
 };
 
 } // namespace drt

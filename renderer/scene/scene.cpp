@@ -111,43 +111,11 @@ float animationTurn(const std::vector<MatrixKey>& keys, float from, float to) {
     return turn;
 }
 
-namespace {
-
-void transformInto(const Mesh& m, const glm::mat4& world, std::vector<glm::vec3>& pos,
-                   std::vector<glm::vec3>& nrm) {
-    pos.resize(m.basePositions.size());
-    for (size_t i = 0; i < pos.size(); ++i)
-        pos[i] = glm::vec3(world * glm::vec4(m.basePositions[i], 1.0f));
-    glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(world)));
-    nrm.resize(m.baseNormals.size());
-    for (size_t i = 0; i < nrm.size(); ++i) {
-        glm::vec3 n = nm * m.baseNormals[i];
-        float len = glm::length(n);
-        nrm[i] = len > 0.0f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
-    }
-}
-
-} // namespace
-
 void Scene::setFrame(float frameToPose) {
     frame = frameToPose;
     float close = frame + animation.shutter;
-    for (Mesh& m : meshes) {
-        if (!m.animated()) continue;
-        transformInto(m, evaluateAnimation(m.animation, frame), m.positions, m.normals);
-        transformInto(m, evaluateAnimation(m.animation, close), m.positionsClose, m.normalsClose);
-        // Turning motion gets time steps in between, at most kMaxStepTurn apart, so that Embree's
-        // linear interpolation between steps follows arcs (a chord of 10 degrees is 0.4% short).
-        float turn = animationTurn(m.animation, frame, close);
-        size_t inner =
-            std::min<size_t>(kMaxInnerSteps, size_t(std::ceil(turn / kMaxStepTurn)) - (turn > 0.0f ? 1 : 0));
-        m.positionsInner.resize(inner);
-        m.normalsInner.resize(inner);
-        for (size_t k = 0; k < inner; ++k) {
-            float f = frame + animation.shutter * float(k + 1) / float(inner + 1);
-            transformInto(m, evaluateAnimation(m.animation, f), m.positionsInner[k], m.normalsInner[k]);
-        }
-    }
+    // Rigid motion is the instances' (meshes with `motion` move the same in every frame).
+    poseInstances(frame, close);
     // Camera at the frame itself (its motion within the shutter is not blurred).
     camera = cameraAt(camera, frame);
     camera.shutterOpen = 0.0f;
@@ -226,7 +194,9 @@ void setMetallicRoughness(Material& m, float specularFactor) {
 
 std::vector<std::string> Scene::features() const {
     std::vector<std::string> f;
-    bool moving = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m.moving(); });
+    bool moving =
+        std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m.moving(); }) ||
+        std::any_of(instances.begin(), instances.end(), [](const Instance& in) { return in.moving(); });
     if (moving && camera.shutterClose > camera.shutterOpen) f.push_back("motion_blur");
     if (moving) f.push_back("moving_geometry");
     if (camera.aperture > 0.0f) f.push_back("thin_lens");

@@ -217,6 +217,9 @@ struct Scene {
     /// Places prototype p by `world` (with the world box of its placed vertices) and returns the
     /// instance's index.
     uint32_t addInstance(uint32_t prototype, const glm::mat4& world);
+    /// Poses the moving instances over the shutter [open, close] (frames): their motion steps,
+    /// placement at open and bounds.
+    void poseInstances(float open, float close);
     /// Every instance's prototype copied into world space as placed meshes (the instances and
     /// prototypes removed; the prototypes' meshes stay, unplaced): the same surfaces without instancing.
     void flattenInstances();

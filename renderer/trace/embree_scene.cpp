@@ -110,19 +110,41 @@ void Tracer::Impl::attachInstances(const Scene& sc, bool robust) {
         const Instance& in = sc.instances[k];
         RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
         rtcSetGeometryInstancedScene(g, prototypeScenes[in.prototype]);
-        rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &in.world[0][0]);
-        rtcCommitGeometry(g);
+        placeInstance(g, in);
         rtcAttachGeometryByID(scene, g, instanceBase + unsigned(k));
         rtcReleaseGeometry(g);
-        bool mirrors = glm::determinant(glm::mat3(in.world)) < 0.0f;
-        ngToWorld.push_back(mirrors ? -in.normalToWorld : in.normalToWorld);
+        ngToWorld.push_back(in.place.mirrors ? -in.place.normalToWorld : in.place.normalToWorld);
+        movingInstances.push_back(in.moving());
+        if (in.moving()) instanceSteps.push_back({unsigned(k), unsigned(in.motion.size())});
     }
     check("placing instances");
 }
 
+void Tracer::Impl::placeInstance(RTCGeometry g, const Instance& in) {
+    if (!in.moving()) {
+        rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &in.place.world[0][0]);
+    } else {
+        // Its poses as Embree's quaternion decompositions, one per time step over the shutter.
+        rtcSetGeometryTimeStepCount(g, unsigned(in.motion.size()));
+        for (size_t k = 0; k < in.motion.size(); ++k) {
+            const RigidPose& p = in.motion[k];
+            RTCQuaternionDecomposition d;
+            rtcInitQuaternionDecomposition(&d);
+            d.scale_x = p.scaleShear[0][0], d.scale_y = p.scaleShear[1][1], d.scale_z = p.scaleShear[2][2];
+            d.skew_xy = p.scaleShear[1][0], d.skew_xz = p.scaleShear[2][0], d.skew_yz = p.scaleShear[2][1];
+            d.quaternion_r = p.rotation.w, d.quaternion_i = p.rotation.x, d.quaternion_j = p.rotation.y,
+            d.quaternion_k = p.rotation.z;
+            d.translation_x = p.translation.x, d.translation_y = p.translation.y,
+            d.translation_z = p.translation.z;
+            rtcSetGeometryTransformQuaternion(g, unsigned(k), &d);
+        }
+    }
+    rtcCommitGeometry(g);
+}
+
 void Tracer::Impl::attachPassThrough(unsigned first) {
     RTCScene parts[2] = {stillScene, movingScene};
-    for (unsigned k = 0; k < 2; ++k) {
+    for (unsigned k = 0; k < 2 && parts[k]; ++k) {
         rtcCommitScene(parts[k]);
         RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
         rtcSetGeometryInstancedScene(g, parts[k]);
@@ -155,18 +177,23 @@ Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust, bool instrumen
     rtcSetDeviceMemoryMonitorFunction(s.device, countBytes, &s.embreeBytes);
 
     s.scene = newScene(s.device, robust);
-    bool anyMoving = std::any_of(scene.meshes.begin(), scene.meshes.end(),
-                                 [](const Mesh& m) { return m.moving() && !m.triangles.empty(); });
-    if (anyMoving) s.stillScene = newScene(s.device, robust), s.movingScene = newScene(s.device, robust);
+    s.source = &scene;
+    bool movingMeshes = std::any_of(scene.meshes.begin(), scene.meshes.end(), [](const Mesh& m) {
+        return m.moving() && !m.triangles.empty() && !m.instanced;
+    });
+    bool movingInstances = std::any_of(scene.instances.begin(), scene.instances.end(),
+                                       [](const Instance& in) { return !in.animation.empty(); });
+    if (movingMeshes || movingInstances) s.stillScene = newScene(s.device, robust);
+    if (movingMeshes) s.movingScene = newScene(s.device, robust);
     for (size_t i = 0; i < scene.meshes.size(); ++i) {
         const Mesh& m = scene.meshes[i];
         if (m.triangles.empty() || m.instanced) continue;
-        s.attach(scene, m, unsigned(i), m.moving() ? s.movingScene : anyMoving ? s.stillScene : s.scene);
+        s.attach(scene, m, unsigned(i), m.moving() ? s.movingScene : s.stillScene ? s.stillScene : s.scene);
         if (m.moving()) s.moving.push_back({unsigned(i), m.timeSteps()});
         s.check("building geometry");
     }
     if (!scene.instances.empty()) s.attachInstances(scene, robust);
-    if (anyMoving) s.attachPassThrough(unsigned(scene.meshes.size() + scene.instances.size()));
+    if (s.stillScene) s.attachPassThrough(unsigned(scene.meshes.size() + scene.instances.size()));
     rtcCommitScene(s.scene);
     s.check("building the scene");
 }
@@ -206,6 +233,22 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
             rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, t);
         }
         rtcCommitGeometry(geom);
+    }
+    s.source = &scene;
+    for (Impl::Moving& mv : s.instanceSteps) { // the moving instances' poses for this frame
+        const Instance& in = scene.instances[mv.id];
+        unsigned id = s.instanceBase + mv.id;
+        if (unsigned(in.motion.size()) != mv.steps) { // (another number of time steps: a new instance)
+            rtcDetachGeometry(s.scene, id);
+            RTCGeometry g = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
+            rtcSetGeometryInstancedScene(g, s.prototypeScenes[in.prototype]);
+            s.placeInstance(g, in);
+            rtcAttachGeometryByID(s.scene, g, id);
+            rtcReleaseGeometry(g);
+            mv.steps = unsigned(in.motion.size());
+        } else {
+            s.placeInstance(rtcGetGeometry(s.scene, id), in);
+        }
     }
     if (s.movingScene) { // their scene refitted, then the top level over its new bounds
         rtcCommitScene(s.movingScene);

@@ -61,6 +61,9 @@ struct Tracer::Impl {
         unsigned id, steps; // geometry id (= mesh index) and its time steps
     };
     std::vector<Moving> moving;
+    std::vector<Moving> instanceSteps; // the moving instances (index) and their time steps
+    std::vector<bool> movingInstances; // per instance
+    const Scene* source = nullptr;     // the scene last built or posed (moving instances' normals)
     /// With moving meshes, the still meshes and the moving ones each have a scene of their own,
     /// placed in the top level by identity instances (IDs passThrough and passThrough + 1): a new
     /// frame refits the moving meshes' BVH and rebuilds the top level's few instances, not the still
@@ -80,13 +83,15 @@ struct Tracer::Impl {
     void attach(const Scene& sc, const Mesh& m, unsigned id, RTCScene target);
     /// The prototypes' scenes and the instances placing them in the top level.
     void attachInstances(const Scene& sc, bool robust);
+    /// Sets an instance geometry's transform (a still one's matrix, a moving one's poses) and commits it.
+    void placeInstance(RTCGeometry g, const Instance& in);
     /// The still and moving meshes' scenes committed and placed in the top level from ID `first`.
     void attachPassThrough(unsigned first);
     void check(const char* what);
 
     /// Hits on instances (lanes [0, n)): the instance's index in instID (Embree gives its geometry
     /// ID) and the geometric normal in world space (Embree gives the prototype's).
-    void placeHits(Hit16& h, int n) const {
+    void placeHits(Hit16& h, const float* time, int n) const {
         for (int i = 0; i < n; ++i) {
             if (h.instID[i] == RTC_INVALID_GEOMETRY_ID) continue;
             if (h.instID[i] >= passThrough) { // (the still or moving meshes' scene: placed as they are)
@@ -94,9 +99,15 @@ struct Tracer::Impl {
                 continue;
             }
             unsigned k = h.instID[i] - instanceBase;
-            glm::vec3 ng = ngToWorld[k] * glm::vec3(h.ngX[i], h.ngY[i], h.ngZ[i]);
+            glm::vec3 ng = ngAt(k, time[i]) * glm::vec3(h.ngX[i], h.ngY[i], h.ngZ[i]);
             h.instID[i] = k, h.ngX[i] = ng.x, h.ngY[i] = ng.y, h.ngZ[i] = ng.z;
         }
+    }
+    /// Instance k's geometric-normal transform at ray time t.
+    glm::mat3 ngAt(unsigned k, float t) const {
+        if (!movingInstances[k]) return ngToWorld[k];
+        Placement p = source->instances[k].at(t);
+        return p.mirrors ? -p.normalToWorld : p.normalToWorld;
     }
     void placeHit(RayHit1& r) const {
         if (r.instID == RTC_INVALID_GEOMETRY_ID) return;
@@ -105,7 +116,7 @@ struct Tracer::Impl {
             return;
         }
         unsigned k = r.instID - instanceBase;
-        glm::vec3 ng = ngToWorld[k] * glm::vec3(r.ngX, r.ngY, r.ngZ);
+        glm::vec3 ng = ngAt(k, r.time) * glm::vec3(r.ngX, r.ngY, r.ngZ);
         r.instID = k, r.ngX = ng.x, r.ngY = ng.y, r.ngZ = ng.z;
     }
 };

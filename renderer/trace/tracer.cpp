@@ -86,7 +86,7 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         alignas(64) int valid[16];
         validMask(active, 0, 16, valid);
         rtcIntersect16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRayHit16*>(&p));
-        if (impl_->hasInstances) impl_->placeHits(p.hit, active);
+        if (impl_->hasInstances) impl_->placeHits(p.hit, p.ray.time, active);
         return;
     }
     if (width_ == TraceWidth::Adaptive && active <= 4) {
@@ -117,7 +117,7 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
             p.hit.primID[0] = r.primID;
             p.hit.geomID[0] = r.geomID;
             p.hit.instID[0] = r.instID;
-            if (impl_->hasInstances) impl_->placeHits(p.hit, 1);
+            if (impl_->hasInstances) impl_->placeHits(p.hit, p.ray.time, 1);
             return;
         }
         alignas(16) int valid[4];
@@ -138,7 +138,7 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         std::memcpy(p.hit.primID, h.hit.primID, 16);
         std::memcpy(p.hit.geomID, h.hit.geomID, 16);
         std::memcpy(p.hit.instID, h.hit.instID[0], 16);
-        if (impl_->hasInstances) impl_->placeHits(p.hit, active);
+        if (impl_->hasInstances) impl_->placeHits(p.hit, p.ray.time, active);
         return;
     }
     for (int off = 0; off < active; off += 8) {
@@ -161,7 +161,7 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         std::memcpy(p.hit.geomID + off, h.hit.geomID, 32);
         std::memcpy(p.hit.instID + off, h.hit.instID[0], 32);
     }
-    if (impl_->hasInstances) impl_->placeHits(p.hit, active);
+    if (impl_->hasInstances) impl_->placeHits(p.hit, p.ray.time, active);
 }
 
 void Tracer::occluded(Ray16& r, int active, bool coherent) const {

@@ -79,9 +79,11 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
                           r.v, {r.ngX, r.ngY, r.ngZ}, ctx.pixelSpread);
     const Material& mat = *h.mat;
     const Mesh& mesh = scene.meshes[r.geomID];
-    SurfaceColors col = mat.textured() ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v,
-                                                        meshDistance(scene, r.instID, t))
-                                       : untexturedColors(mat);
+    Placement own;
+    SurfaceColors col = mat.textured()
+                            ? texturedColors(scene, ctx.pixelSpread, mesh, mat, r.primID, r.u, r.v,
+                                             meshDistance(hitPlacement(scene, r.instID, r.time, own), t))
+                            : untexturedColors(mat);
     if (h.front && maxComponent(col.emission) > 0.0f && !(st.viaDiffuse && mesh.light >= 0))
         out.radiance +=
             st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);

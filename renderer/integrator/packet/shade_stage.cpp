@@ -39,7 +39,9 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
     bool oneTriangle = n > 0 && rh.hit.geomID[0] != kInvalidId && otherTriangle == 0;
     if (oneTriangle) {
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
-        oneTriangle = !mesh.normals.empty() && mesh.normalsClose.empty() && mesh.tangents.empty();
+        uint32_t inst = rh.hit.instID[0];
+        oneTriangle = !mesh.normals.empty() && mesh.normalsClose.empty() && mesh.tangents.empty() &&
+                      (inst == kInvalidId || !scene.instances[inst].moving()); // (its lanes' own times)
     }
     if (oneTriangle) {
         const Mesh& mesh = scene.meshes[rh.hit.geomID[0]];
@@ -47,7 +49,7 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         glm::vec3 n0, n1, n2;
         cornerNormalsOf(mesh, rh.hit.primID[0], n0, n1, n2);
         if (rh.hit.instID[0] != kInvalidId) { // (an instance's: turned into world space)
-            const glm::mat3& turn = scene.instances[rh.hit.instID[0]].normalToWorld;
+            const glm::mat3& turn = scene.instances[rh.hit.instID[0]].place.normalToWorld;
             n0 = turn * n0, n1 = turn * n1, n2 = turn * n2;
         }
         for (int i = 0; i < n; ++i) {
@@ -79,13 +81,13 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         const Mesh& mesh = scene.meshes[g];
         L.mats[i] = &scene.materials[mesh.material];
         L.matId[i] = int32_t(mesh.material);
-        uint32_t inst = rh.hit.instID[i];
+        Placement own;
+        const Placement* pl = hitPlacement(scene, rh.hit.instID[i], ray.time[i], own);
         glm::vec3 sn = placedNormal(
-            scene, inst, fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]));
+            pl, fetchVertexNormal(mesh, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i], ray.time[i]));
         if (!mesh.tangents.empty()) // (a normal map)
             sn = normalMapped(scene, mesh, *L.mats[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
-                              meshDistance(scene, inst, ray.tfar[i]), ctx.pixelSpread, sn,
-                              instanceOf(scene, inst));
+                              meshDistance(pl, ray.tfar[i]), ctx.pixelSpread, sn, pl);
         snx[i] = sn.x;
         sny[i] = sn.y;
         snz[i] = sn.z;
@@ -175,10 +177,13 @@ void finishSpecialLanes(const ShadingContext& ctx, const RayHit16& rh, const Pat
         int i = __builtin_ctz(rest);
         const Material* m = L.mats[i];
         const Mesh& mesh = scene.meshes[rh.hit.geomID[i]];
+        Placement own;
         SurfaceColors col =
-            m->textured() ? texturedColors(scene, ctx.pixelSpread, mesh, *m, rh.hit.primID[i], rh.hit.u[i],
-                                           rh.hit.v[i], meshDistance(scene, rh.hit.instID[i], ray.tfar[i]))
-                          : untexturedColors(*m);
+            m->textured()
+                ? texturedColors(
+                      scene, ctx.pixelSpread, mesh, *m, rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                      meshDistance(hitPlacement(scene, rh.hit.instID[i], ray.time[i], own), ray.tfar[i]))
+                : untexturedColors(*m);
         // (a lamp a diffuse bounce finds: light-sampled at the bounce)
         bool sampled = st[i].viaDiffuse && mesh.light >= 0;
         if (L.front[i] && maxComponent(col.emission) > 0.0f && !sampled) {

@@ -9,11 +9,16 @@ namespace drt {
 /// its origin offset):
 /// the reflected or refracted child into `out`, or the environment past the depth limits. Scalar:
 /// both twins call it per lane (few lanes hit glass).
+/// A rough one (roughDielectric) draws its microfacet normal from `u`, its Dim::Gloss values.
 inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm::vec3 dir, float t,
                             glm::vec3 p, float off, glm::vec3 nf, glm::vec3 ngf, bool front,
-                            const PathState& st, float split, ShadeResult& out) {
+                            const PathState& st, float split, glm::vec2 u, ShadeResult& out) {
     const ShadingSettings& rs = ctx.settings;
-    DielectricSplit d = dielectricSplit(st.weight, dir, t, nf, front, mat.ior, mat.absorption, split);
+    float alpha = mat.glassRoughness * mat.glassRoughness;
+    DielectricSplit d =
+        mat.roughDielectric()
+            ? roughDielectricSplit(st.weight, dir, t, nf, front, mat.ior, mat.absorption, alpha, split, u)
+            : dielectricSplit(st.weight, dir, t, nf, front, mat.ior, mat.absorption, split);
     if (maxComponent(d.weight) < kMinWeight) return;
     int refractions = st.refractions + (d.reflect ? 0 : 1);
     // Past either depth limit the path ends in the environment along its new direction.

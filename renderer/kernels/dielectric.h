@@ -4,6 +4,7 @@
 
 #include <glm/glm.hpp>
 
+#include "sampling/microfacet.h"
 #include "sampling/warps.h"
 
 namespace drt {
@@ -35,6 +36,32 @@ inline DielectricSplit dielectricSplit(glm::vec3 weight, glm::vec3 dir, float t,
     // Total internal reflection (R = 1) reflects with probability 1.
     bool reflectRay = !canRefract || split < R;
     return {weight, reflectRay ? reflectDirection(dir, nf) : refr, reflectRay};
+}
+
+/// A rough dielectric's split (glTF's KHR_materials_transmission with roughness; Walter et al. 2007):
+/// a microfacet normal m visible from the ray, drawn from GGX of roughness `alpha` (u, Heitz 2018),
+/// Fresnel's reflectance at m choosing between the reflection and the refraction about m with
+/// weight 1 each, times Smith's G1 of the new direction (the shadowing the visible-normal sample
+/// leaves out; single scattering: light the microsurface would scatter again is lost). A new
+/// direction on the wrong side of the surface (possible at grazing angles) ends the path (weight 0).
+inline DielectricSplit roughDielectricSplit(glm::vec3 weight, glm::vec3 dir, float t, glm::vec3 nf,
+                                            bool front, float ior, glm::vec3 absorption, float alpha,
+                                            float split, glm::vec2 u) {
+    if (!front) weight *= glm::exp(-absorption * t);
+    float eta = front ? 1.0f / ior : ior;
+    Frame f = Frame::aroundDirection(nf);
+    glm::vec3 wo = f.toLocal(-dir);
+    wo.z = std::max(wo.z, 1e-6f);
+    glm::vec3 m = f.toWorld(sampleGgxVisibleNormal(glm::normalize(wo), alpha, u));
+    float cosI = std::clamp(-glm::dot(dir, m), 0.0f, 1.0f);
+    glm::vec3 refr;
+    bool canRefract = refractDirection(dir, m, eta, refr);
+    float R = canRefract ? fresnelDielectric(cosI, std::clamp(-glm::dot(refr, m), 0.0f, 1.0f), eta) : 1.0f;
+    bool reflectRay = !canRefract || split < R;
+    glm::vec3 out = reflectRay ? reflectDirection(dir, m) : refr;
+    float cosOut = glm::dot(out, nf);
+    bool wrongSide = reflectRay ? !(cosOut > 0.0f) : !(cosOut < 0.0f);
+    return {wrongSide ? glm::vec3(0.0f) : weight * ggxG1(std::abs(cosOut), alpha), out, reflectRay};
 }
 
 } // namespace drt

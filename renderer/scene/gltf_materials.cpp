@@ -195,8 +195,7 @@ void GltfReader::readMaterials() {
             auto ior = gm.extensions.find("KHR_materials_ior");
             if (ior != gm.extensions.end() && ior->second.Has("ior"))
                 m.ior = std::clamp(float(ior->second.Get("ior").GetNumberAsDouble()), 1.0f, 4.0f);
-            if (roughness > 0.1f)
-                note("rough transmission (" + where + " and any others render as smooth glass)");
+            m.glassRoughness = roughness; // (rough transmission: GGX reflection and refraction)
             readVolume(gm, where, m);
         }
         scene_.materials.push_back(m);

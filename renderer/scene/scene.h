@@ -50,12 +50,15 @@ struct Material {
     bool metallicRoughness = false;
     float roughness = 0.5f;
     float dielectricGrazing = 1.0f;
+    float glassRoughness = 0.0f; // a dielectric's microfacet roughness (glTF: the material's roughness)
 
     bool reflects() const { return reflect.x > 0.0f || reflect.y > 0.0f || reflect.z > 0.0f; }
     bool glossy() const {
         return reflects() &&
                (metallicRoughness ? roughness * roughness >= kMirrorAlpha : glossExponent > 0.0f);
     }
+    /// A dielectric of glassRoughness (GGX alpha = its square) at least kMirrorAlpha: rough glass.
+    bool roughDielectric() const { return dielectric && glassRoughness * glassRoughness >= kMirrorAlpha; }
     bool textured() const {
         return baseColorTexture.used() || emissiveTexture.used() || metallicRoughnessTexture.used() ||
                vertexColors;

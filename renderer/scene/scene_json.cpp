@@ -79,6 +79,9 @@ Material readMaterial(Node n, const std::string& name, Scene& scene, const std::
     m.ior = n.number("ior", m.ior, 1.0f, 4.0f);
     m.absorption = n.vec3("absorption", m.absorption, 0.0f);
     m.emission = n.vec3("emission", m.emission, 0.0f);
+    if (n.has("roughness") && !m.dielectric)
+        n.failKey("roughness", "only \"pbr\" and \"dielectric\" materials have a roughness");
+    m.glassRoughness = n.number("roughness", 0.0f, 0.0f, 1.0f);
     // A colour texture (sRGB image, path relative to the scene file) scales the diffuse colour.
     if (n.has("texture") && m.dielectric)
         n.failKey("texture", "a dielectric has no diffuse colour to texture");

@@ -88,8 +88,9 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
         out.radiance +=
             st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);
     if (mat.dielectric)
-        return shadeDielectric(ctx, mat, dir, t, h.p, h.off, h.nf, h.ngf, h.front, st,
-                               ctx.sampler.get1D(st.key, Dim::Split), out);
+        return shadeDielectric(
+            ctx, mat, dir, t, h.p, h.off, h.nf, h.ngf, h.front, st, ctx.sampler.get1D(st.key, Dim::Split),
+            mat.roughDielectric() ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f), out);
     if (mat.metallicRoughness) return shadeMetallicRoughness(ctx, h, dir, st, col, out);
     // The packet path's lane formulas, once; sample values only for what the material uses.
     LightLane ll{};

@@ -277,8 +277,12 @@ void gatherStates(const PathState* st, int n, bool haveKeys, ShadeLanes& L, Samp
 void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n,
                           const SampleLanes& keys, const ShadeLanes& L, PacketShade& out) {
     const Ray16& ray = rh.ray;
-    float split[kPacketSize];
+    float split[kPacketSize], gu[kPacketSize] = {}, gv[kPacketSize] = {};
     ctx.sampler.get1DLanes(keys, Dim::Split, split);
+    bool rough = false;
+    for (int i = 0; i < n; ++i)
+        rough |= L.surface[i] == 2 && L.laneHits[i].mat->roughDielectric();
+    if (rough) ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv); // (rough glass: its microfacet normals)
     for (int i = 0; i < n; ++i) {
         if (L.surface[i] != 2) continue;
         const LaneHit& h = L.laneHits[i];
@@ -286,7 +290,7 @@ void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const P
         d.radiance = {out.r[i], out.g[i], out.b[i]};
         d.child = false;
         shadeDielectric(ctx, *h.mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], h.p, h.off, h.nf,
-                        h.ngf, h.front, st[i], split[i], d);
+                        h.ngf, h.front, st[i], split[i], {gu[i], gv[i]}, d);
         out.r[i] = d.radiance.x;
         out.g[i] = d.radiance.y;
         out.b[i] = d.radiance.z;

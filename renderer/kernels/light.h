@@ -166,6 +166,48 @@ __attribute__((always_inline)) inline void lampShadowRay(const LightSelection::E
     o.tfar = y.far ? INFINITY : kShadowTfar;
 }
 
+/// Highlights at least this sharp (Phong exponent) on surfaces without a glossy reflection lobe also
+/// draw light samples from their lobe (highlightLobeSample): with only the light's area sampled, a
+/// highlight of exponent 1e5 under a small rectangle gave samples thousands of times its mean.
+constexpr float kLobeSampledExponent = 128.0f;
+
+/// A light sample of a sharp highlight: with probability q (the highlight's share of the surface's
+/// albedo, at most 3/4) the direction is drawn from the Phong lobe about the mirror direction m and
+/// met with the rectangle's plane, giving the rectangle coordinates (lu, lv) of the point it hits
+/// (lost: it misses the rectangle); otherwise (lu, lv) = the sample itself, su rescaled. One-sample
+/// MIS: lightLane weights either by p_area / ((1 - q) p_area + q p_lobe), the balance heuristic.
+struct HighlightSample {
+    float q, lu, lv, mx, my, mz;
+    bool lost;
+};
+__attribute__((always_inline)) inline HighlightSample
+highlightLobeSample(const LightSelection::Entry& l, float px, float py, float pz, float nx, float ny,
+                    float nz, float dx, float dy, float dz, float kd, float ks, float phongN, bool glossyLane,
+                    float su, float sv) {
+    HighlightSample h;
+    float ndotd = nx * dx + ny * dy + nz * dz;
+    h.mx = dx - 2.0f * ndotd * nx, h.my = dy - 2.0f * ndotd * ny, h.mz = dz - 2.0f * ndotd * nz;
+    bool sharp = (phongN >= kLobeSampledExponent) & !glossyLane & (l.lambert > 0.0f) & (ks > 0.0f);
+    float share = ks / (ks + kd);
+    h.q = sharp ? (share < 0.75f ? share : 0.75f) : 0.0f;
+    bool fromLobe = su < h.q;
+    // The lobe's direction (samplePhongLobe about m, with su / q) met with the light's plane.
+    Frame f = Frame::aroundDirection({h.mx, h.my, h.mz});
+    glm::vec3 w = f.toWorld(samplePhongLobe({h.q > 0.0f ? su / h.q : 0.0f, sv}, phongN));
+    float denom = l.nx * w.x + l.ny * w.y + l.nz * w.z;
+    float t = (l.nx * (l.cx - px) + l.ny * (l.cy - py) + l.nz * (l.cz - pz)) / (denom < 0.0f ? denom : -1.0f);
+    float ex = px + w.x * t - l.cx, ey = py + w.y * t - l.cy, ez = pz + w.z * t - l.cz;
+    float uu = l.ux * l.ux + l.uy * l.uy + l.uz * l.uz, vv = l.vx * l.vx + l.vy * l.vy + l.vz * l.vz;
+    float a = (ex * l.ux + ey * l.uy + ez * l.uz) / (uu > 0.0f ? uu : 1.0f);
+    float b = (ex * l.vx + ey * l.vy + ez * l.vz) / (vv > 0.0f ? vv : 1.0f);
+    bool inside = (denom < 0.0f) & (t > 0.0f) & (a >= -0.5f) & (a <= 0.5f) & (b >= -0.5f) & (b <= 0.5f);
+    h.lost = fromLobe & !inside;
+    float rest = h.q > 0.0f ? (su - h.q) / (1.0f - h.q) : su;
+    h.lu = fromLobe ? a + 0.5f : rest;
+    h.lv = fromLobe ? b + 0.5f : sv;
+    return h;
+}
+
 /// Spec = false: no lane has a highlight (ks = 0); Gloss = false: no lane has a glossy lobe; Rects =
 /// true: every light is a rectangle (cosine emission, no cone). Each only skips terms that are
 /// exactly zero or selects that go one way, so every variant gives the full one's values.
@@ -175,7 +217,14 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
           float dx, float dy, float dz, float wR, float wG, float wB, float kdR, float kdG, float kdB,
           float ksR, float ksG, float ksB, float phongN, float rfR, float rfG, float rfB, float glossN,
           const LightSelection::Entry& l, float su, float sv) {
-    LampPoint y = lampPoint<Rects>(l, px, py, pz, su, sv);
+    // A sharp highlight's samples from its lobe too (q of them; q = 0 keeps the light's own sample).
+    HighlightSample hs{0.0f, su, sv, 0.0f, 0.0f, 0.0f, false};
+    if constexpr (Spec) {
+        bool glossyLane = Gloss & (glossN > 0.0f) & ((rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f));
+        hs = highlightLobeSample(l, px, py, pz, nx, ny, nz, dx, dy, dz, kdR + kdG + kdB, ksR + ksG + ksB,
+                                 phongN, glossyLane, su, sv);
+    }
+    LampPoint y = lampPoint<Rects>(l, px, py, pz, hs.lu, hs.lv);
     float wx = y.wx, wy = y.wy, wz = y.wz, dist2 = y.dist2, cosL = y.cosL, emit = y.emit;
     bool far = y.far;
     float cosX = nx * wx + ny * wy + nz * wz;
@@ -197,11 +246,20 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
         float wLight = l.misArea > 0.0f ? powerHeuristic(pLight, pLobe) : 1.0f;
         g = (glossy & (cosX > 0.0f)) ? pLobe / cosX * wLight : 0.0f;
     }
+    // The balance heuristic of the light's area against the highlight's lobe (1 where q = 0).
+    if constexpr (Spec) {
+        float ax = l.uy * l.vz - l.uz * l.vy, ay = l.uz * l.vx - l.ux * l.vz, az = l.ux * l.vy - l.uy * l.vx;
+        float area = std::sqrt(ax * ax + ay * ay + az * az);
+        float pArea = dist2 / ((cosL > 0.0f ? cosL : 1.0f) * (area > 0.0f ? area : 1.0f));
+        float cm = wx * hs.mx + wy * hs.my + wz * hs.mz;
+        float pLobe = cm > 0.0f ? (phongN + 1.0f) * 0.5f * kInvPi * fastPow(cm, phongN) : 0.0f;
+        k *= hs.q > 0.0f ? pArea / ((1.0f - hs.q) * pArea + hs.q * pLobe) : 1.0f;
+    }
     LightLane o;
     o.r = wR * (f.r + schlick(cosO, rfR) * g) * l.ir * k;
     o.g = wG * (f.g + schlick(cosO, rfG) * g) * l.ig * k;
     o.b = wB * (f.b + schlick(cosO, rfB) * g) * l.ib * k;
-    o.ok = (far | (dist2 > 0.0f)) & (cosX > 0.0f) & (emit > 0.0f) & (cosG > 0.0f) &
+    o.ok = (far | (dist2 > 0.0f)) & (cosX > 0.0f) & (emit > 0.0f) & (cosG > 0.0f) & !hs.lost &
            ((o.r > 0.0f) | (o.g > 0.0f) | (o.b > 0.0f));
     // From the hit, `off` off its surface (originOffset), to the light sample offset off the light (or along
     // the distant light's direction, unbounded).

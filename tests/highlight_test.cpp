@@ -15,12 +15,13 @@ struct HighlightCase {
     Scene scene;
     glm::vec3 p, dir;
 };
-HighlightCase highlightCase(float exponent, float offset = 0.0f) {
+HighlightCase highlightCase(float exponent, float offset = 0.0f, float glossExponent = 0.0f) {
     HighlightCase c;
     Material m;
     m.diffuse = glm::vec3(0.05f);
     m.specular = glm::vec3(0.8f);
     m.phongExponent = exponent;
+    if (glossExponent > 0.0f) m.reflect = glm::vec3(0.1f), m.glossExponent = glossExponent;
     c.scene.materials.push_back(m);
     c.scene.meshes.push_back(makeQuad({-5, 0, -5}, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}));
     Light l;
@@ -46,10 +47,10 @@ void sampleLight(const HighlightCase& c, int count, double& mean, double& larges
     std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
     mean = 0, largest = 0;
     for (int i = 0; i < count; ++i) {
-        LightLane o = lightLane<true, false, false>(c.p.x, c.p.y, c.p.z, 0.0f, 0, 1, 0, 0, 1, 0, c.dir.x,
-                                                    c.dir.y, c.dir.z, 1, 1, 1, m.diffuse.x, m.diffuse.y,
-                                                    m.diffuse.z, m.specular.x, m.specular.y, m.specular.z,
-                                                    m.phongExponent, 0, 0, 0, 0.0f, e, U(rng), U(rng));
+        LightLane o = lightLane<true, true, false>(
+            c.p.x, c.p.y, c.p.z, 0.0f, 0, 1, 0, 0, 1, 0, c.dir.x, c.dir.y, c.dir.z, 1, 1, 1, m.diffuse.x,
+            m.diffuse.y, m.diffuse.z, m.specular.x, m.specular.y, m.specular.z, m.phongExponent, m.reflect.x,
+            m.reflect.y, m.reflect.z, m.glossExponent, e, U(rng), U(rng));
         double v = o.ok ? o.r : 0.0;
         mean += v / count;
         largest = std::max(largest, v);
@@ -72,8 +73,17 @@ double quadrature(const HighlightCase& c) {
             w /= std::sqrt(d2);
             float cosX = w.y, cosL = w.y;
             double ca = std::max(0.0f, glm::dot(w, mirror));
-            double f = m.diffuse.x / M_PI + m.specular.x * (m.phongExponent + 2.0) / (2.0 * M_PI) *
-                                                std::pow(ca, double(m.phongExponent));
+            // Diffuse and highlight under (1 - F), and the glossy lobe's F p_lobe / cosX (the light is
+            // invisible: reflection rays cannot find it, the light sample takes all of it).
+            float cosO = -c.dir.y;
+            double F = m.glossExponent > 0.0f ? schlick(cosO, m.reflect.x) : 0.0;
+            double f =
+                (1.0 - F) * (m.diffuse.x / M_PI + m.specular.x * (m.phongExponent + 2.0) / (2.0 * M_PI) *
+                                                      std::pow(ca, double(m.phongExponent)));
+            if (m.glossExponent > 0.0f)
+                f += F *
+                     foldedLobePdf(w.x, w.y, w.z, mirror.x, mirror.y, mirror.z, 0, 1, 0, m.glossExponent) /
+                     cosX;
             sum += f * 100.0 * cosX * cosL / d2 * (0.09 / (double(n) * n));
         }
     return sum;
@@ -82,16 +92,20 @@ double quadrature(const HighlightCase& c) {
 } // namespace
 
 TEST(Highlight, SharpHighlightsAreUnbiasedAndBounded) {
-    for (float exponent : {200.0f, 1e4f, 1e5f})
-        for (float offset : {0.0f, 0.12f}) { // (the mirror direction at the centre, and near the edge)
-            HighlightCase c = highlightCase(exponent, offset);
-            double mean, largest, exact = quadrature(c);
-            sampleLight(c, 400000, mean, largest);
-            EXPECT_NEAR(mean, exact, 0.02 * exact + 1e-4) << exponent << " " << offset;
-            // Bounded: the highlight reflects at most ks (n + 2) / (n + 1) of the light's radiance per
-            // lobe sample, over the lobe's share of the samples (q = ks / (ks + kd) here, 0.75 at most).
-            EXPECT_LT(largest, 100.0 * 0.8 / 0.75 * 1.05 + 5.0) << exponent << " " << offset;
-        }
+    // With and without a glossy reflection lobe (its light-sample share weighted against reflection rays).
+    for (float gloss : {0.0f, 400.0f})
+        for (float exponent : {200.0f, 1e4f, 1e5f})
+            for (float offset : {0.0f, 0.12f}) { // (the mirror direction at the centre, and near the edge)
+                HighlightCase c = highlightCase(exponent, offset, gloss);
+                double mean, largest, exact = quadrature(c);
+                sampleLight(c, 400000, mean, largest);
+                EXPECT_NEAR(mean, exact, 0.02 * exact + 1e-4) << exponent << " " << offset << " " << gloss;
+                // Bounded: the highlight reflects at most ks (n + 2) / (n + 1) of the light's radiance
+                // per lobe sample, over the lobe's share of the samples (q = 3/4 here); the glossy lobe's
+                // share of a light sample is bounded by its MIS weight only where rays can find the light.
+                if (gloss == 0.0f)
+                    EXPECT_LT(largest, 100.0 * 0.8 / 0.75 * 1.05 + 5.0) << exponent << " " << offset;
+            }
 }
 
 TEST(Highlight, OnlySharpHighlightsSampleTheirLobe) {
@@ -100,14 +114,19 @@ TEST(Highlight, OnlySharpHighlightsSampleTheirLobe) {
     LightSelection sel(c.scene);
     const Material& m = c.scene.materials[0];
     HighlightSample h = highlightLobeSample(sel.lights[0], c.p.x, c.p.y, c.p.z, 0, 1, 0, c.dir.x, c.dir.y,
-                                            c.dir.z, 0.15f, 2.4f, m.phongExponent, false, 0.3f, 0.6f);
+                                            c.dir.z, 0.15f, 2.4f, m.phongExponent, 0.3f, 0.6f);
     EXPECT_EQ(h.q, 0.0f);
     EXPECT_EQ(h.lu, 0.3f);
     EXPECT_EQ(h.lv, 0.6f);
-    // A glossy reflection lobe keeps it too (its MIS against reflection rays assumes the area sample).
-    HighlightSample g = highlightLobeSample(sel.lights[0], c.p.x, c.p.y, c.p.z, 0, 1, 0, c.dir.x, c.dir.y,
-                                            c.dir.z, 0.15f, 2.4f, 1e4f, true, 0.3f, 0.6f);
-    EXPECT_EQ(g.q, 0.0f);
+    HighlightSample sharp = highlightLobeSample(sel.lights[0], c.p.x, c.p.y, c.p.z, 0, 1, 0, c.dir.x, c.dir.y,
+                                                c.dir.z, 0.15f, 2.4f, 1e4f, 0.3f, 0.6f);
+    EXPECT_FLOAT_EQ(sharp.q, 0.75f); // (ks / (ks + kd) = 0.94, at most 3/4)
+    // A rectangle of size 0 is a point: only its own sample finds it.
+    c.scene.lights[0].size = glm::vec2(0.0f);
+    LightSelection point(c.scene);
+    HighlightSample p = highlightLobeSample(point.lights[0], c.p.x, c.p.y, c.p.z, 0, 1, 0, c.dir.x, c.dir.y,
+                                            c.dir.z, 0.15f, 2.4f, 1e4f, 0.3f, 0.6f);
+    EXPECT_EQ(p.q, 0.0f);
 }
 
 TEST(Highlight, RenderedHighlightOfASmallLightHasNoFireflies) {

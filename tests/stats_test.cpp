@@ -82,9 +82,11 @@ TEST(Stats, ApertureSweepHasSaneColumnsAndGrowsPrimaryTests) {
 }
 
 TEST(Stats, LightSizeSweepGrowsShadowTests) {
-    // Figure 18's trend: a larger luminaire spreads the shadow rays' origins.
-    auto rows = stats("--sweep light-size --values 0,1.5", "light");
-    EXPECT_GT(at(rows, 1.5, "shadow", "triangle_tests_per_ray"),
+    // Figure 18's trend: a larger luminaire spreads the shadow rays' origins. (3x its size: at this
+    // resolution 1.5x grows within the statistic's noise since the balls' sharp highlights also draw
+    // shadow rays from their lobes; at 128 x 128, 0 / 1.5 / 3 give 3.14 / 3.47 / 3.73 tests a ray.)
+    auto rows = stats("--sweep light-size --values 0,3", "light");
+    EXPECT_GT(at(rows, 3, "shadow", "triangle_tests_per_ray"),
               1.05 * at(rows, 0, "shadow", "triangle_tests_per_ray"));
 }
 

@@ -166,9 +166,9 @@ __attribute__((always_inline)) inline void lampShadowRay(const LightSelection::E
     o.tfar = y.far ? INFINITY : kShadowTfar;
 }
 
-/// Highlights at least this sharp (Phong exponent) on surfaces without a glossy reflection lobe also
-/// draw light samples from their lobe (highlightLobeSample): with only the light's area sampled, a
-/// highlight of exponent 1e5 under a small rectangle gave samples thousands of times its mean.
+/// Highlights at least this sharp (Phong exponent) also draw light samples from their lobe
+/// (highlightLobeSample): with only the light's area sampled, a highlight of exponent 1e5 under a
+/// small rectangle gave samples thousands of times its mean.
 constexpr float kLobeSampledExponent = 128.0f;
 
 /// A light sample of a sharp highlight: with probability q (the highlight's share of the surface's
@@ -176,18 +176,24 @@ constexpr float kLobeSampledExponent = 128.0f;
 /// met with the rectangle's plane, giving the rectangle coordinates (lu, lv) of the point it hits
 /// (lost: it misses the rectangle); otherwise (lu, lv) = the sample itself, su rescaled. One-sample
 /// MIS: lightLane weights either by p_area / ((1 - q) p_area + q p_lobe), the balance heuristic.
+/// A glossy reflection's share of the sample keeps its power-heuristic weight against reflection rays
+/// computed with p_area, as emitterWeight computes the other side's: the two still sum to 1, so the
+/// combination stays unbiased.
 struct HighlightSample {
     float q, lu, lv, mx, my, mz;
     bool lost;
 };
 __attribute__((always_inline)) inline HighlightSample
 highlightLobeSample(const LightSelection::Entry& l, float px, float py, float pz, float nx, float ny,
-                    float nz, float dx, float dy, float dz, float kd, float ks, float phongN, bool glossyLane,
-                    float su, float sv) {
+                    float nz, float dx, float dy, float dz, float kd, float ks, float phongN, float su,
+                    float sv) {
     HighlightSample h;
     float ndotd = nx * dx + ny * dy + nz * dz;
     h.mx = dx - 2.0f * ndotd * nx, h.my = dy - 2.0f * ndotd * ny, h.mz = dz - 2.0f * ndotd * nz;
-    bool sharp = (phongN >= kLobeSampledExponent) & !glossyLane & (l.lambert > 0.0f) & (ks > 0.0f);
+    // (a rectangle with an area: a size-0 one is a point, which only its own sample can find)
+    float ax = l.uy * l.vz - l.uz * l.vy, ay = l.uz * l.vx - l.ux * l.vz, az = l.ux * l.vy - l.uy * l.vx;
+    bool sharp = (phongN >= kLobeSampledExponent) & (l.lambert > 0.0f) & (ks > 0.0f) &
+                 (ax * ax + ay * ay + az * az > 0.0f);
     float share = ks / (ks + kd);
     h.q = sharp ? (share < 0.75f ? share : 0.75f) : 0.0f;
     bool fromLobe = su < h.q;
@@ -219,11 +225,9 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
           const LightSelection::Entry& l, float su, float sv) {
     // A sharp highlight's samples from its lobe too (q of them; q = 0 keeps the light's own sample).
     HighlightSample hs{0.0f, su, sv, 0.0f, 0.0f, 0.0f, false};
-    if constexpr (Spec) {
-        bool glossyLane = Gloss & (glossN > 0.0f) & ((rfR > 0.0f) | (rfG > 0.0f) | (rfB > 0.0f));
+    if constexpr (Spec)
         hs = highlightLobeSample(l, px, py, pz, nx, ny, nz, dx, dy, dz, kdR + kdG + kdB, ksR + ksG + ksB,
-                                 phongN, glossyLane, su, sv);
-    }
+                                 phongN, su, sv);
     LampPoint y = lampPoint<Rects>(l, px, py, pz, hs.lu, hs.lv);
     float wx = y.wx, wy = y.wy, wz = y.wz, dist2 = y.dist2, cosL = y.cosL, emit = y.emit;
     bool far = y.far;

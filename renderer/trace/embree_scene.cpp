@@ -108,16 +108,20 @@ void Tracer::Impl::attachInstances(const Scene& sc, bool robust) {
     ngToWorld.reserve(sc.instances.size());
     for (size_t k = 0; k < sc.instances.size(); ++k) {
         const Instance& in = sc.instances[k];
-        RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(g, prototypeScenes[in.prototype]);
-        placeInstance(g, in);
-        rtcAttachGeometryByID(scene, g, instanceBase + unsigned(k));
-        rtcReleaseGeometry(g);
+        attachInstance(in, instanceBase + unsigned(k));
         ngToWorld.push_back(in.place.mirrors ? -in.place.normalToWorld : in.place.normalToWorld);
         movingInstances.push_back(in.moving());
         if (in.moving()) instanceSteps.push_back({unsigned(k), unsigned(in.motion.size())});
     }
     check("placing instances");
+}
+
+void Tracer::Impl::attachInstance(const Instance& in, unsigned id) {
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, prototypeScenes[in.prototype]);
+    placeInstance(g, in);
+    rtcAttachGeometryByID(scene, g, id);
+    rtcReleaseGeometry(g);
 }
 
 void Tracer::Impl::placeInstance(RTCGeometry g, const Instance& in) {
@@ -240,11 +244,7 @@ void Tracer::updateMovingGeometry(const Scene& scene) {
         unsigned id = s.instanceBase + mv.id;
         if (unsigned(in.motion.size()) != mv.steps) { // (another number of time steps: a new instance)
             rtcDetachGeometry(s.scene, id);
-            RTCGeometry g = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
-            rtcSetGeometryInstancedScene(g, s.prototypeScenes[in.prototype]);
-            s.placeInstance(g, in);
-            rtcAttachGeometryByID(s.scene, g, id);
-            rtcReleaseGeometry(g);
+            s.attachInstance(in, id);
             mv.steps = unsigned(in.motion.size());
         } else {
             s.placeInstance(rtcGetGeometry(s.scene, id), in);

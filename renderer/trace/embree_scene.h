@@ -83,6 +83,8 @@ struct Tracer::Impl {
     void attach(const Scene& sc, const Mesh& m, unsigned id, RTCScene target);
     /// The prototypes' scenes and the instances placing them in the top level.
     void attachInstances(const Scene& sc, bool robust);
+    /// An Embree instance of `in`'s prototype scene, placed, attached to the top level under `id`.
+    void attachInstance(const Instance& in, unsigned id);
     /// Sets an instance geometry's transform (a still one's matrix, a moving one's poses) and commits it.
     void placeInstance(RTCGeometry g, const Instance& in);
     /// The still and moving meshes' scenes committed and placed in the top level from ID `first`.

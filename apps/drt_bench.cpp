@@ -120,9 +120,15 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
     for (const Config& c : configs)
         renderers.push_back(std::make_unique<drt::Renderer>(scene, c.width));
     const drt::Scene& s0 = renderers.front()->scene();
-    std::printf("== %s: %zu triangles (%zu moving), %dx%d, %d spp, %s threads, features:", bs.label().c_str(),
-                s0.triangleCount(false) + s0.triangleCount(true), s0.triangleCount(true), rs.width, rs.height,
-                rs.spp, rs.threads > 0 ? std::to_string(rs.threads).c_str() : "all");
+    size_t moving = s0.triangleCount(true), instanced = s0.instancedTriangleCount();
+    for (const drt::Instance& in : s0.instances) // (moving instances' triangles move too)
+        for (uint32_t mi : s0.prototypes[in.prototype].meshes)
+            moving += in.moving() ? s0.meshes[mi].triangles.size() : 0;
+    std::printf(
+        "== %s: %zu triangles (%zu moving, %zu in %zu instances), %dx%d, %d spp, %s threads, features:",
+        bs.label().c_str(), s0.triangleCount(false) + s0.triangleCount(true) + instanced, moving, instanced,
+        s0.instances.size(), rs.width, rs.height, rs.spp,
+        rs.threads > 0 ? std::to_string(rs.threads).c_str() : "all");
     for (auto& f : s0.features())
         std::printf(" %s", f.c_str());
     std::printf("\n");

@@ -144,12 +144,13 @@ CameraDesc cameraAt(const CameraDesc& camera, float frame) {
 void Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {
     lo = glm::vec3(std::numeric_limits<float>::max());
     hi = -lo;
-    for (const Mesh& m : meshes)
+    for (const Mesh& m : meshes) {
+        if (m.instanced) continue; // (a prototype's: placed by its instances below)
         for (const glm::vec3& p : m.positions) {
-            if (m.instanced) break;
             lo = glm::min(lo, p);
             hi = glm::max(hi, p);
         }
+    }
     instanceBounds(*this, lo, hi);
     if (lo.x > hi.x) lo = hi = glm::vec3(0.0f);
 }

@@ -191,10 +191,9 @@ int main(int argc, char** argv) {
     bool widths = false;
     CLI::App app{
         "drt-bench: packet vs naive renderer on the same scenes and samples, median of interleaved runs.\n"
-        "Default: engine, billiards --frame 20, cornell, outdoor and many-lights in scenes/ (run from the "
-        "source "
-        "folder)."};
-    app.add_option("scene", scenePaths, "Scene files (default: the five bench scenes)");
+        "Default: engine, billiards --frame 20, cornell, outdoor, many-lights and forest in scenes/ (run "
+        "from the source folder)."};
+    app.add_option("scene", scenePaths, "Scene files (default: the six bench scenes)");
     app.add_option("--frame", frame, "Frame of the given scene's animation")->check(CLI::Range(0, 1000000));
     drt::addRenderOptions(app, rs, ov, mode, width);
     app.add_option("--runs", runs, "Runs per configuration (median reported)")->check(CLI::Range(1, 100));
@@ -211,11 +210,9 @@ int main(int argc, char** argv) {
         drt::finishRenderOptions(rs, mode);
         std::vector<BenchScene> scenes;
         if (scenePaths.empty()) {
-            scenes = {{"scenes/engine.json", -1},
-                      {"scenes/billiards.json", 20},
-                      {"scenes/cornell.json", -1},
-                      {"scenes/outdoor.json", -1},
-                      {"scenes/many-lights.json", -1}};
+            scenes = {{"scenes/engine.json", -1},      {"scenes/billiards.json", 20},
+                      {"scenes/cornell.json", -1},     {"scenes/outdoor.json", -1},
+                      {"scenes/many-lights.json", -1}, {"scenes/forest.json", -1}};
             if (frame >= 0) throw drt::Error("--frame", "needs a scene file");
         } else {
             for (const std::string& p : scenePaths)

@@ -25,6 +25,7 @@ renders=(
   "billiards-naive|scenes/billiards.json --frame 20 --mode naive --time-rays"
 )
 [ -f scenes/many-lights.json ] && renders+=("many-lights|scenes/many-lights.json")
+[ -f scenes/forest.json ] && renders+=("forest|scenes/forest.json")
 differ=0
 for r in "${renders[@]}"; do
   name=${r%%|*}

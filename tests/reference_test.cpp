@@ -53,7 +53,8 @@ const ReferenceCase kReferences[] = {{"cornell", "cornell", -1},
                                      // The frame where the ashtray's smoke is in view.
                                      {"billiards_smoke", "billiards", 0},
                                      {"outdoor", "outdoor", -1},
-                                     {"many-lights", "many-lights", -1}};
+                                     {"many-lights", "many-lights", -1},
+                                     {"forest", "forest", -1}};
 
 TEST(ReferenceImages, EveryShippedSceneIsComparedWithOne) {
     // Each scene file is rendered and compared by some MatchesStoredReference case (a new scene

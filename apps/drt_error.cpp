@@ -1,4 +1,5 @@
 // drt-error: speed against error for every sampler x tiling x spp on one scene, as CSV (and a plot).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -14,9 +15,9 @@
 namespace {
 
 struct Options {
-    std::string scene, csv, reference, plot;
+    std::string scene, csv, reference, plot, feature;
     std::string samplers = "all", tilings = "all", sppList = "1,4,16,64";
-    int referenceSpp = 1024;
+    int referenceSpp = 1024, seeds = 1, frame = -1;
     drt::RenderSettings render;
 };
 
@@ -76,13 +77,22 @@ int run(const Options& o) {
     if (!csvDir.empty() && !std::filesystem::is_directory(csvDir))
         throw drt::Error(o.csv, "output folder does not exist");
 
-    drt::Renderer renderer(drt::loadScene(o.scene));
+    drt::Scene scene = drt::loadScene(o.scene);
+    if (o.frame >= 0 && o.frame >= std::max(scene.animation.frames, 1))
+        throw drt::Error("--frame", "past the scene's " + std::to_string(scene.animation.frames) + " frames");
+    if (!o.feature.empty())
+        drt::isolateFeature(scene, o.feature, o.frame);
+    else if (o.frame >= 0)
+        scene.setFrame(float(o.frame));
+    drt::Renderer renderer(scene);
     // The reference: a high-spp render with per-pixel jittered samples of another seed (the same
     // seed shares its hashed values, bounces' above all, with every render it judges: their errors
     // then partly cancel and the measured error is too low), cached as EXR.
     std::string refPath = o.reference;
     if (refPath.empty()) {
         std::string stem = std::filesystem::path(o.scene).stem().string();
+        if (!o.feature.empty()) stem += "-" + o.feature;
+        if (o.frame >= 0) stem += "-frame" + std::to_string(o.frame);
         refPath = ((csvDir.empty() ? std::filesystem::path(".") : csvDir) /
                    (stem + "-ref-" + std::to_string(o.render.width) + "x" + std::to_string(o.render.height) +
                     "-" + std::to_string(o.referenceSpp) + "-seed1.exr"))
@@ -107,7 +117,7 @@ int run(const Options& o) {
     }
 
     std::ostringstream csv;
-    csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity\n";
+    csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity,seeds\n";
     size_t total = 0, done = 0;
     for (const auto& s : samplers)
         total += drt::findSampler(s).tiled ? tilings.size() : 1;
@@ -120,13 +130,23 @@ int run(const Options& o) {
                 rs.spp = spp;
                 rs.sampler = sampler;
                 rs.tiling = tiled ? tiling : "sudoku16";
-                drt::RenderStats st;
-                drt::Image img = renderer.render(rs, &st);
-                drt::ImageError e = drt::compareImages(img, ref);
+                // Each metric's median over the sampler seeds 0 .. seeds - 1 (one render's RMSE
+                // swings with its seed where a few fireflies decide it).
+                std::vector<double> seconds, rmse, relmse, ssim, lowfreq, periodicity;
+                for (int seed = 0; seed < o.seeds; ++seed) {
+                    rs.samplerSeed = uint32_t(seed);
+                    drt::RenderStats st;
+                    drt::Image img = renderer.render(rs, &st);
+                    drt::ImageError e = drt::compareImages(img, ref);
+                    seconds.push_back(st.renderSeconds), rmse.push_back(e.rmse), relmse.push_back(e.relmse);
+                    ssim.push_back(e.ssim), lowfreq.push_back(e.lowfreqPower);
+                    periodicity.push_back(e.tilePeriodicity);
+                }
                 char line[512];
-                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g,%.1f\n", sampler.c_str(),
-                              tiling.c_str(), spp, st.renderSeconds, e.rmse, e.relmse, e.ssim, e.lowfreqPower,
-                              e.tilePeriodicity);
+                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g,%.1f,%d\n",
+                              sampler.c_str(), tiling.c_str(), spp, drt::median(seconds), drt::median(rmse),
+                              drt::median(relmse), drt::median(ssim), drt::median(lowfreq),
+                              drt::median(periodicity), o.seeds);
                 csv << line;
                 std::fprintf(stderr, "[%zu/%zu] %s", ++done, total, line);
             }
@@ -145,8 +165,10 @@ int main(int argc, char** argv) {
     o.render.width = o.render.height = 256;
     CLI::App app{"drt-error: error against render time for each sampler, tiling and sample count"};
     app.add_option("scene", o.scene, "Scene file")->required();
-    app.add_option("--csv", o.csv,
-                   "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity")
+    app.add_option(
+           "--csv", o.csv,
+           "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity,seeds "
+           "(medians over the seeds)")
         ->required();
     drt::addResolutionOption(app, o.render, "Resolution WxH (default 256x256)");
     app.add_option("--spp", o.sppList, "Comma-separated sample counts (default 1,4,16,64)");
@@ -160,6 +182,13 @@ int main(int argc, char** argv) {
         ->excludes(ref);
     app.add_option("--threads", o.render.threads, "Render threads (default: all)")
         ->check(CLI::Range(1, 1024));
+    app.add_option("--seeds", o.seeds, "Sampler seeds 0..N-1 per row, metrics their medians (default 1)")
+        ->check(CLI::Range(1, 1000));
+    app.add_option(
+        "--feature", o.feature,
+        "Keep one distribution effect alone: dof, soft-shadows, gloss or motion-blur (the others off)");
+    app.add_option("--frame", o.frame, "Frame of the scene's animation (default: as loaded)")
+        ->check(CLI::Range(0, 1 << 20));
     app.add_option("--plot", o.plot, "PNG plot of error against seconds (python3-matplotlib)");
     try {
         app.parse(argc, argv);

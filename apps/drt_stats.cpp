@@ -151,24 +151,10 @@ int runFeatures(const Options& o, const drt::Scene& base, int frame) {
     std::ofstream csv(tmp);
     if (!csv) throw drt::Error(o.csv, "cannot write");
     csv << "feature,spp,seconds,rmse,relative_rmse,reference_spp\n";
-    for (const char* feature : {"dof", "soft-shadows", "gloss", "motion-blur"}) {
+    for (const std::string& feature : drt::featureNames()) {
         drt::Scene s = base;
-        if (frame >= 0) s.setFrame(float(frame));
         std::string f = feature;
-        // Everything off but this feature.
-        if (f != "dof") s.camera.aperture = 0.0f;
-        if (f != "soft-shadows")
-            for (drt::Light& l : s.lights)
-                l.size = glm::vec2(0.0f);
-        if (f != "gloss")
-            for (drt::Material& m : s.materials)
-                m.glossExponent = 0.0f;
-        if (f != "motion-blur") {
-            s.animation.shutter = 0.0f;
-            if (frame >= 0) s.setFrame(float(frame));
-            s.camera.shutterClose = s.camera.shutterOpen;
-        }
-        if (f != "dof") s.camera.aperture = 0.0f; // posing resets the camera from its path
+        drt::isolateFeature(s, f, frame);
         drt::Renderer r(s);
         drt::RenderSettings rs = o.render;
         // The reference: many samples from an independent per-pixel jittered sampler of another seed
@@ -186,7 +172,7 @@ int runFeatures(const Options& o, const drt::Scene& base, int frame) {
             double e = drt::rmse(img, ref);
             csv << f << ',' << rs.spp << ',' << st.renderSeconds << ',' << e << ','
                 << (mean > 0 ? e / mean : 0.0) << ',' << o.referenceSpp << '\n';
-            std::printf("%s at %d spp: %.3f s, rmse %.5f\n", feature, rs.spp, st.renderSeconds, e);
+            std::printf("%s at %d spp: %.3f s, rmse %.5f\n", feature.c_str(), rs.spp, st.renderSeconds, e);
             std::fflush(stdout);
         }
     }

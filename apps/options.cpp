@@ -188,6 +188,29 @@ void applyOverrides(Scene& scene, const SceneOverrides& ov) {
             if (m.reflects()) m.glossExponent = ov.phongExp;
 }
 
+const std::vector<std::string>& featureNames() {
+    static const std::vector<std::string> names = {"dof", "soft-shadows", "gloss", "motion-blur"};
+    return names;
+}
+
+void isolateFeature(Scene& s, const std::string& f, int frame) {
+    const std::vector<std::string>& names = featureNames();
+    if (std::find(names.begin(), names.end(), f) == names.end())
+        throw Error("--feature",
+                    "unknown feature \"" + f + "\" (known: dof, soft-shadows, gloss, motion-blur)");
+    if (f != "soft-shadows")
+        for (Light& l : s.lights)
+            l.size = glm::vec2(0.0f);
+    if (f != "gloss")
+        for (Material& m : s.materials)
+            m.glossExponent = 0.0f;
+    if (f != "motion-blur") s.animation.shutter = 0.0f;
+    if (frame >= 0) s.setFrame(float(frame));
+    // After posing: the camera path sets the lens and shutter again.
+    if (f != "motion-blur") s.camera.shutterClose = s.camera.shutterOpen;
+    if (f != "dof") s.camera.aperture = 0.0f;
+}
+
 nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const RenderStats& st) {
     nlohmann::json j;
     j["scene"] = r.scene().source;

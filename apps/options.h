@@ -41,6 +41,12 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
 void finishRenderOptions(RenderSettings& rs, const std::string& mode);
 void applyOverrides(Scene& scene, const SceneOverrides& ov);
 void applyCameraOverrides(CameraDesc& camera, const SceneOverrides& ov);
+/// The distribution effects isolateFeature keeps alone: dof, soft-shadows, gloss, motion-blur.
+const std::vector<std::string>& featureNames();
+/// Poses `frame` (when >= 0) and turns every distribution effect but `feature` off: a pinhole
+/// camera, point lights, mirrors for glossy reflection, a closed shutter. Throws drt::Error naming
+/// --feature for an unknown one.
+void isolateFeature(Scene& s, const std::string& feature, int frame);
 TraceWidth parseTraceWidth(const std::string& s);
 nlohmann::json makeReport(const Renderer& r, const RenderSettings& rs, const RenderStats& stats);
 /// Handles a CLI11 parse outcome: help goes to stdout (exit 0), an error is one line on stderr (exit 2).

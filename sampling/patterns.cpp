@@ -5,40 +5,12 @@
 
 #include "common/error.h"
 #include "hash.h"
+#include "sobol.h"
 #include "sudoku.h"
 
 namespace drt {
 
 namespace {
-
-uint32_t reverseBits(uint32_t x) {
-    x = (x << 16) | (x >> 16);
-    x = ((x & 0x00ff00ffU) << 8) | ((x & 0xff00ff00U) >> 8);
-    x = ((x & 0x0f0f0f0fU) << 4) | ((x & 0xf0f0f0f0U) >> 4);
-    x = ((x & 0x33333333U) << 2) | ((x & 0xccccccccU) >> 2);
-    x = ((x & 0x55555555U) << 1) | ((x & 0xaaaaaaaaU) >> 1);
-    return x;
-}
-
-/// A hash-based permutation of bit-reversed integers in which each bit depends only on the bits
-/// below it (carries and multiplications by even numbers only move information upward); applied to
-/// reversed bits it is a nested uniform (Owen) scramble.
-uint32_t scrambleReversed(uint32_t x, uint32_t seed) {
-    x += seed;
-    x ^= x * 0x6c50b47cU;
-    x ^= x * 0xb82f1e52U;
-    x ^= x * 0xc7afe638U;
-    x ^= x * 0x8d22f6e6U;
-    return x;
-}
-
-/// Second Sobol dimension: generator matrix of the primitive polynomial x + 1 (Pascal's triangle mod 2).
-uint32_t sobolDim1(uint32_t i) {
-    uint32_t v = 1u << 31, x = 0;
-    for (; i; i >>= 1, v ^= v >> 1)
-        if (i & 1u) x ^= v;
-    return x;
-}
 
 glm::vec2 cellCenter(int col, int row) {
     return {(float(col) + 0.5f) / 16.0f, (float(row) + 0.5f) / 16.0f};
@@ -68,9 +40,8 @@ std::vector<glm::vec2> hammersley(uint32_t n) {
 }
 
 glm::vec2 owenSobol(uint32_t i, uint32_t seed) {
-    uint32_t x = reverseBits(i), y = sobolDim1(i);
-    uint32_t sx = reverseBits(scrambleReversed(reverseBits(x), hashWords(seed, 0)));
-    uint32_t sy = reverseBits(scrambleReversed(reverseBits(y), hashWords(seed, 1)));
+    uint32_t sx = reverseBits(scrambleReversed(i, hashWords(seed, 0)));
+    uint32_t sy = reverseBits(scrambleReversed(sobolDim1Reversed(i), hashWords(seed, 1)));
     return {bitsToUnitFloat(sx), bitsToUnitFloat(sy)};
 }
 

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "pattern_sampler.h"
+#include "zsobol.h"
 
 namespace drt {
 
@@ -20,6 +21,9 @@ const std::vector<SamplerInfo>& samplerRegistry() {
          "pattern k: the k-th point of every cell of a 256-point Hammersley set (cooperative)"},
         {"random-patterns", true, "16 patterns of uniform random points"},
         {"owen-sobol", true, "16 cooperating (0,4,2)-nets of one Owen-scrambled (0,8,2)-net"},
+        {"zsobol", false,
+         "Owen-scrambled Sobol nets per pixel, pixels in Morton order with shuffled digits (blue-noise "
+         "error)"},
         {"random", false, "independent uniform values per pixel (baseline)"},
         {"jittered-pixel", false, "a jittered grid per pixel, strata shuffled per pixel (baseline)"},
     };
@@ -46,6 +50,7 @@ std::unique_ptr<Sampler> makeSampler(const std::string& name, uint32_t spp, Tili
     const SamplerInfo& info = findSampler(name);
     if (info.name == "random") return std::make_unique<RandomSampler>(spp, seed);
     if (info.name == "jittered-pixel") return std::make_unique<JitteredSampler>(spp, seed);
+    if (info.name == "zsobol") return std::make_unique<ZSobolSampler>(spp, seed);
     return std::make_unique<PatternSampler>(info.name, tiling, spp, seed);
 }
 

@@ -115,6 +115,8 @@ TEST(Sampler, BatchEqualsOneAtATime) {
         samplers.push_back(std::make_unique<JitteredSampler>(spp));
     samplers.push_back(makeSampler("coop-sudoku", 16, "sudoku16"));
     samplers.push_back(makeSampler("owen-sobol", 16, "regular4"));
+    for (uint32_t spp : {1u, 8u, 16u})
+        samplers.push_back(makeSampler("zsobol", spp, "sudoku16"));
     for (const auto& s : samplers)
         for (uint32_t first : {0u, 3u})
             for (uint32_t count : {1u, 7u, 13u}) {

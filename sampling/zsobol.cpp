@@ -21,22 +21,22 @@ inline uint32_t permuteDigit(uint32_t d, uint32_t h) {
     return ((m & 3u) & (0u - (d & 1u))) ^ (((m >> 2) & 3u) & (0u - (d >> 1))) ^ (h >> 30);
 }
 
-/// Up to 16 keys in SoA; lanes past the count are zero, so the loops below run all 16 lanes
-/// (a fixed trip count vectorises without a scalar remainder).
+/// Up to 16 keys in SoA; lanes past the count repeat lane 0, so the loops below run all 16 lanes
+/// (a fixed trip count vectorises without a scalar remainder) and padding never parts the lanes.
 struct Keys {
-    alignas(64) uint32_t x[16] = {}, y[16] = {}, sample[16] = {}, bounce[16] = {};
+    alignas(64) uint32_t x[16], y[16], sample[16], bounce[16];
     int count = 0;
-    /// Samples [first, first + n) of one pixel at one bounce (n <= 16).
+    /// Samples [first, first + n) of one pixel at one bounce (1 <= n <= 16).
     Keys(glm::ivec2 pixel, uint32_t first, int n, uint32_t b) : count(n) {
-        for (int i = 0; i < n; ++i)
-            x[i] = uint32_t(pixel.x), y[i] = uint32_t(pixel.y), sample[i] = first + uint32_t(i),
+        for (int i = 0; i < 16; ++i)
+            x[i] = uint32_t(pixel.x), y[i] = uint32_t(pixel.y), sample[i] = first + uint32_t(i < n ? i : 0),
             bounce[i] = b;
     }
     explicit Keys(const SampleLanes& lanes) : count(lanes.count) {
         for (int i = 0; i < 16; ++i) {
-            bool on = i < lanes.count;
-            x[i] = on ? uint32_t(lanes.x[i]) : 0u, y[i] = on ? uint32_t(lanes.y[i]) : 0u;
-            sample[i] = on ? lanes.sample[i] : 0u, bounce[i] = on ? lanes.bounce[i] : 0u;
+            int j = i < lanes.count ? i : 0;
+            x[i] = uint32_t(lanes.x[j]), y[i] = uint32_t(lanes.y[j]);
+            sample[i] = lanes.sample[j], bounce[i] = lanes.bounce[j];
         }
     }
 };
@@ -64,21 +64,26 @@ void zsobolPoints(const Keys& k, uint32_t dim, uint32_t log2Spp, uint32_t seed, 
     // digits above the sample's: those are found once, the sample's own digits per lane.
     uint32_t apart = 0;
     for (int i = 0; i < 16; ++i)
-        apart |= i < k.count ? (k.x[i] ^ k.x[0]) | (k.y[i] ^ k.y[0]) | (k.bounce[i] ^ k.bounce[0]) |
-                                   ((k.sample[i] ^ k.sample[0]) >> log2Spp)
-                             : 0u;
+        apart |= (k.x[i] ^ k.x[0]) | (k.y[i] ^ k.y[0]) | (k.bounce[i] ^ k.bounce[0]) |
+                 ((k.sample[i] ^ k.sample[0]) >> log2Spp);
     uint32_t laneLevels = bits >> 1, sharedKey = 0, sharedDigits = 0;
     if (apart == 0) {
         sharedKey = keyOf(k.x[0], k.y[0], k.bounce[0], k.sample[0] >> log2Spp);
         uint32_t pixelMorton = mortonCode(k.x[0] & kTileMask, k.y[0] & kTileMask) << log2Spp;
         laneLevels = log2Spp >> 1;
-        for (uint32_t level = bits >> 1; level-- > laneLevels;)
-            sharedDigits |= digitAt(sharedKey, pixelMorton, 2u * level + odd);
+        // The tile's pixel levels side by side (independent hashes: one short vector).
+        for (uint32_t j = 0; j < kTileLog2; ++j)
+            sharedDigits |= digitAt(sharedKey, pixelMorton, 2u * (laneLevels + j) + odd);
     }
     alignas(64) uint32_t key[16], morton[16], index[16];
+    if (apart == 0)
+        for (int i = 0; i < 16; ++i)
+            key[i] = sharedKey;
+    else
+        for (int i = 0; i < 16; ++i)
+            key[i] = keyOf(k.x[i], k.y[i], k.bounce[i], k.sample[i] >> log2Spp);
     for (int i = 0; i < 16; ++i) {
         uint32_t s = k.sample[i] & ((1u << log2Spp) - 1u);
-        key[i] = apart == 0 ? sharedKey : keyOf(k.x[i], k.y[i], k.bounce[i], k.sample[i] >> log2Spp);
         morton[i] = (mortonCode(k.x[i] & kTileMask, k.y[i] & kTileMask) << log2Spp) | s;
         index[i] = sharedDigits |
                    (odd ? (morton[i] & 1u) ^ (mixBits(key[i] ^ ((morton[i] >> 1) << 5 | 31u)) & 1u) : 0u);

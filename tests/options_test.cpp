@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "apps/options.h"
+#include "common/error.h"
 
 namespace {
 
@@ -30,4 +31,24 @@ TEST(Options, StoppingIdleBlasThreadsEndsOpenBlasPool) {
     EXPECT_EQ(after, before - (count() - 1)) << "threads before " << before << ", after " << after;
     drt::stopIdleBlasThreads(); // a second call is harmless
     EXPECT_EQ(processThreads(), after);
+}
+
+TEST(Options, IsolateFeatureKeepsOneEffect) {
+    // drt-stats' and drt-error's --feature: every distribution effect but the named one is turned off,
+    // after the frame is posed (posing sets the camera's lens and shutter from its path again).
+    drt::Scene base = drt::loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/sampling.json");
+    ASSERT_GT(base.camera.aperture, 0.0f);
+    ASSERT_GT(base.lights.at(0).size.x, 0.0f);
+    drt::Scene dof = base, shadows = base;
+    drt::isolateFeature(dof, "dof", -1);
+    drt::isolateFeature(shadows, "soft-shadows", -1);
+    EXPECT_EQ(dof.camera.aperture, base.camera.aperture);
+    EXPECT_EQ(dof.lights[0].size, glm::vec2(0.0f));
+    EXPECT_EQ(shadows.camera.aperture, 0.0f);
+    EXPECT_EQ(shadows.lights[0].size, base.lights[0].size);
+    for (const drt::Material& m : shadows.materials)
+        EXPECT_EQ(m.glossExponent, 0.0f);
+    EXPECT_EQ(shadows.camera.shutterClose, shadows.camera.shutterOpen);
+    drt::Scene bad = base;
+    EXPECT_THROW(drt::isolateFeature(bad, "bokeh", -1), drt::Error);
 }

@@ -66,6 +66,9 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--sampler", rs.sampler, "Sample pattern (default coop-sudoku; see --list-samplers)");
     app.add_option("--tiling", rs.tiling, "Pattern tiling: regular4 or sudoku16 (default)")
         ->check(CLI::IsMember({"regular4", "sudoku16"}));
+    app.add_option("--seed", rs.samplerSeed,
+                   "Sampler seed: another seed gives other sample values, the same image statistics (default 0)")
+        ->check(CLI::Range(0u, 1000000u));
     app.add_flag_callback(
         "--list-samplers",
         [] {

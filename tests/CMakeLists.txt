@@ -72,3 +72,8 @@ if(DRT_BUILD_VIEWER)
   set_target_properties(view_test PROPERTIES CROSSCOMPILING_EMULATOR "${XVFB_RUN};-a")
   gtest_discover_tests(view_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# The Mitsuba 3 comparison's smoke run (skipped without .venv-mitsuba: scripts/install-deps.sh --mitsuba).
+add_test(NAME MitsubaCompare.SmokeRunAgreesInBrightness
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mitsuba_smoke.sh $<TARGET_FILE:drt-render>)
+set_tests_properties(MitsubaCompare.SmokeRunAgreesInBrightness PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

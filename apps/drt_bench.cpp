@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,7 +27,8 @@ struct Config {
     const char* name;
     drt::TraceWidth width;
     drt::RenderMode mode;
-    float roulette = -1.0f; // >= 0: replaces RenderSettings::rouletteWeight
+    float roulette = -1.0f;                            // >= 0: replaces RenderSettings::rouletteWeight
+    std::optional<drt::RayOrder> order = std::nullopt; // replaces RenderSettings::rayOrder
 };
 
 /// The CPU's model name and family/model numbers (from /proc/cpuinfo; "unknown" elsewhere).
@@ -62,6 +64,18 @@ struct RunFigures {
     }
 };
 
+/// Embree's thread-seconds per ray type (medians), printed and as JSON.
+nlohmann::json printPerType(const RunFigures& f) {
+    nlohmann::json j;
+    std::printf("  embree s");
+    for (int t = 0; t < drt::kRayTypeCount; ++t) {
+        double m = drt::median(f.perType[size_t(t)]);
+        j[drt::rayTypeName(drt::RayType(t))] = m;
+        std::printf(" %s %.3f", drt::rayTypeName(drt::RayType(t)), m);
+    }
+    return j;
+}
+
 /// One configuration's line and JSON: medians over the runs (the lanes and rays of the last run: they do not
 /// change between runs).
 nlohmann::json reportConfig(const Config& config, const RunFigures& f, const drt::RenderStats& st,
@@ -75,7 +89,11 @@ nlohmann::json reportConfig(const Config& config, const RunFigures& f, const drt
                          {"rays", st.totalRays()}};
     std::printf("%-10s median %.3f s  %.2fx naive  %.2f Mrays/s", config.name, med, naiveMed / med,
                 double(st.totalRays()) / med * 1e-6);
-    if (config.mode != drt::RenderMode::Packet) return cj;
+    if (config.mode != drt::RenderMode::Packet) {
+        // The naive twin's single-ray queries are timed per type with --time-rays only.
+        if (median(f.embree) > 0.0) cj["embree_seconds_median"] = printPerType(f);
+        return cj;
+    }
     double tiles = median(f.tiles);
     std::printf("  frame/embree %.3f  embree %.0f%% shading %.0f%% volumes %.0f%% scheduling %.0f%%  lanes",
                 median(f.frameOverEmbree), 100 * median(f.embreeFraction), 100 * median(f.shading) / tiles,
@@ -96,12 +114,7 @@ nlohmann::json reportConfig(const Config& config, const RunFigures& f, const drt
                                    {"volumes", median(f.volumes)},
                                    {"scheduling", median(f.scheduling)},
                                    {"tiles", tiles}};
-    std::printf("  embree s");
-    for (int t = 0; t < drt::kRayTypeCount; ++t) {
-        double m = median(f.perType[size_t(t)]);
-        cj["embree_seconds_median"][drt::rayTypeName(drt::RayType(t))] = m;
-        std::printf(" %s %.3f", drt::rayTypeName(drt::RayType(t)), m);
-    }
+    cj["embree_seconds_median"] = printPerType(f);
     return cj;
 }
 
@@ -144,6 +157,7 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
             drt::RenderSettings s = rs;
             s.mode = configs[c].mode;
             if (configs[c].roulette >= 0.0f) s.rouletteWeight = configs[c].roulette;
+            if (configs[c].order) s.rayOrder = *configs[c].order;
             imgs[c] = renderers[c]->render(s, &stats[c]);
             figures[c].add(stats[c]);
             std::fprintf(stderr, "\r  run %d/%d %-10s %.3f s   ", run + 1, runs, configs[c].name,
@@ -188,7 +202,7 @@ int main(int argc, char** argv) {
     drt::SceneOverrides ov;
     std::string mode = "packet", width = "auto", json;
     int runs = 3;
-    bool widths = false;
+    bool widths = false, orders = false;
     CLI::App app{
         "drt-bench: packet vs naive renderer on the same scenes and samples, median of interleaved runs.\n"
         "Default: engine, billiards --frame 20, cornell, outdoor, many-lights and forest in scenes/ (run "
@@ -200,6 +214,8 @@ int main(int argc, char** argv) {
     app.add_flag("--variants,--widths", widths,
                  "Also measure 2x8-wide and adaptive (16/8/4/1 by active lanes) packet queries, and packets "
                  "without reflection roulette");
+    app.add_flag("--ray-orders", orders,
+                 "Also measure packets with the child queues sorted (--ray-order octant, morton and hash)");
     app.add_option("--json", json, "Write the figures as JSON");
     try {
         app.parse(argc, argv);
@@ -224,6 +240,12 @@ int main(int argc, char** argv) {
             configs.push_back({"packet2x8", drt::TraceWidth::W8x2, drt::RenderMode::Packet});
             configs.push_back({"adaptive", drt::TraceWidth::Adaptive, drt::RenderMode::Packet});
             configs.push_back({"no-roulette", drt::parseTraceWidth(width), drt::RenderMode::Packet, 0.0f});
+        }
+        if (orders) {
+            static const char* names[] = {"octant", "morton", "hash"};
+            for (const char* n : names)
+                configs.push_back({n, drt::parseTraceWidth(width), drt::RenderMode::Packet, -1.0f,
+                                   drt::parseRayOrder(n, "--ray-orders")});
         }
         __builtin_cpu_init();
         std::printf(

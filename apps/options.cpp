@@ -66,8 +66,9 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option("--sampler", rs.sampler, "Sample pattern (default coop-sudoku; see --list-samplers)");
     app.add_option("--tiling", rs.tiling, "Pattern tiling: regular4 or sudoku16 (default)")
         ->check(CLI::IsMember({"regular4", "sudoku16"}));
-    app.add_option("--seed", rs.samplerSeed,
-                   "Sampler seed: another seed gives other sample values, the same image statistics (default 0)")
+    app.add_option(
+           "--seed", rs.samplerSeed,
+           "Sampler seed: another seed gives other sample values, the same image statistics (default 0)")
         ->check(CLI::Range(0u, 1000000u));
     app.add_flag_callback(
         "--list-samplers",
@@ -81,6 +82,11 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
            "--filter", [&rs](const std::string& v) { rs.filter = parseFilter(v, "--filter"); },
            "Reconstruction filter: box, gaussian, mitchell or blackman-harris (default: the scene's, box)")
         ->check(CLI::IsMember({"box", "gaussian", "mitchell", "blackman-harris"}));
+    app.add_option_function<std::string>(
+           "--ray-order", [&rs](const std::string& v) { rs.rayOrder = parseRayOrder(v, "--ray-order"); },
+           "Packet mode: child rays sorted before they leave in packets: type (the paper's: ray type only, "
+           "the default), octant, morton or hash")
+        ->check(CLI::IsMember(rayOrderNames()));
     app.add_option("--trace-width", width, "Packet query width: auto, 16, 2x8 or adaptive")
         ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive"}));
     app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")

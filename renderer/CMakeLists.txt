@@ -7,7 +7,7 @@ add_library(drt_renderer STATIC
   trace/tracer.cpp trace/embree_scene.cpp trace/user_geometry.cpp
   kernels/light.cpp kernels/environment_light.cpp kernels/material.cpp
   integrator/camera_stage.cpp integrator/volume_stage.cpp integrator/metallic_roughness.cpp
-  integrator/packet/shade_stage.cpp integrator/packet/bounce_stage.cpp integrator/packet/metallic_roughness_stage.cpp integrator/packet/scheduler.cpp
+  integrator/packet/shade_stage.cpp integrator/packet/bounce_stage.cpp integrator/packet/metallic_roughness_stage.cpp integrator/packet/scheduler.cpp integrator/packet/ray_order.cpp
   integrator/naive/naive_shade.cpp integrator/naive/recursion.cpp
   film/image.cpp film/metrics.cpp film/film.cpp film/filter.cpp film/background_writer.cpp
   renderer.cpp progressive.cpp traversal.cpp)

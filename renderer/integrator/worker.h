@@ -5,6 +5,7 @@
 #include <glm/glm.hpp>
 #include <x86intrin.h>
 
+#include "renderer/integrator/packet/ray_order.h"
 #include "renderer/integrator/packet/ray_queue.h"
 #include "renderer/integrator/shading.h"
 #include "renderer/integrator/stats.h"
@@ -61,6 +62,7 @@ struct Worker {
         ShadowQueue aoQueue;                  // ambient-occlusion rays
         std::vector<float> visibility;        // a march's light visibility per point
         std::vector<unsigned char> rgba;      // the tile's display words (Accumulation::rgba)
+        RaySortScratch sortScratch;           // the child queues' sort (ray_order.h)
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
@@ -69,6 +71,7 @@ struct Worker {
     std::vector<ShadowQueue>& shadowQueue = buffers.shadowQueue;
     ShadowQueue& aoQueue = buffers.aoQueue;
     const VolumePass* volume = nullptr;    // set when the scene's volumes are marched
+    const RayOrdering* ordering = nullptr; // set when child queues are sorted beyond ray type
     const SkyModel* aerial = nullptr;      // set when the analytic sky's aerial perspective applies
     std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
     glm::vec2 marchFilm{0.0f};             // film position of the next primary packet's volume ray
@@ -121,7 +124,8 @@ struct Worker {
     void flushShadows(ShadowQueue& q, RayType type = RayType::Shadow);
     /// Queues a shaded packet's ambient-occlusion rays.
     void queueOcclusion(const RayHit16& rh, const PacketShade& res, const uint16_t* slots);
-    /// Traces up to 16 queued rays of one type from the back of its queue.
+    /// Traces up to 16 queued rays of one type from the back of its queue (sorting the rays that
+    /// arrived since the last sort first, when there are enough and an ordering is set).
     void flushRays(RayType type);
     /// Empties every queue: full packets first, partial ones only when no queue holds 16.
     void drain();

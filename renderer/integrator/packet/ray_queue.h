@@ -28,6 +28,8 @@ template <int Extras, class Payload, bool OwnEnd = false> struct RayQueue {
     std::vector<uint16_t> slot;
     std::vector<Payload> payload;
     size_t n = 0; // the first n are queued
+    size_t sorted =
+        0; // the first `sorted` are in the ray order's order (ray_order.h); later ones arrived since
 
     /// Room for k more rays, and for a whole packet's stores past the last of them.
     void makeRoom(size_t k) {
@@ -78,8 +80,11 @@ template <int Extras, class Payload, bool OwnEnd = false> struct RayQueue {
     const Payload& payloadBack(size_t m) const { return payload[n - m]; }
     size_t size() const { return n; }
     bool empty() const { return n == 0; }
-    void pop(size_t k) { n -= k; }
-    void clear() { n = 0; }
+    void pop(size_t k) {
+        n -= k;
+        sorted = std::min(sorted, n);
+    }
+    void clear() { n = sorted = 0; }
 
   private:
     /// m floats, as one fixed 16-lane copy when the packet is full (the common case).

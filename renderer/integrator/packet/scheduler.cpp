@@ -242,6 +242,10 @@ void Worker::flushShadows(ShadowQueue& q, RayType type) {
 
 void Worker::flushRays(RayType type) {
     ChildQueue& q = queue[size_t(type)];
+    if (ordering && q.size() - q.sorted >= ordering->minRun) {
+        sortQueueTail(q, q.sorted, *ordering, buffers.sortScratch);
+        q.sorted = q.size();
+    }
     int n = std::min<int>(kPacketSize, int(q.size()));
     alignas(64) RayHit16 rh;
     PathState states[kPacketSize];

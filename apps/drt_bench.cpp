@@ -214,8 +214,10 @@ int main(int argc, char** argv) {
     app.add_flag("--variants,--widths", widths,
                  "Also measure 2x8-wide and adaptive (16/8/4/1 by active lanes) packet queries, and packets "
                  "without reflection roulette");
-    app.add_flag("--ray-orders", orders,
-                 "Also measure packets with the child queues sorted (--ray-order octant, morton and hash)");
+    app.add_flag(
+        "--ray-orders", orders,
+        "Also measure packets with the child queues sorted (--ray-order octant, morton and hash), and "
+        "secondary queues as Embree ray streams (--trace-width stream), unsorted and by octant");
     app.add_option("--json", json, "Write the figures as JSON");
     try {
         app.parse(argc, argv);
@@ -246,6 +248,10 @@ int main(int argc, char** argv) {
             for (const char* n : names)
                 configs.push_back({n, drt::parseTraceWidth(width), drt::RenderMode::Packet, -1.0f,
                                    drt::parseRayOrder(n, "--ray-orders")});
+            configs.push_back(
+                {"stream", drt::TraceWidth::Stream, drt::RenderMode::Packet, -1.0f, drt::RayOrder::Type});
+            configs.push_back({"stream-oct", drt::TraceWidth::Stream, drt::RenderMode::Packet, -1.0f,
+                               drt::RayOrder::Octant});
         }
         __builtin_cpu_init();
         std::printf(

@@ -142,3 +142,48 @@ TEST(RayOrder, UnknownNameIsAnError) {
         EXPECT_NE(std::string(e.what()).find("zigzag"), std::string::npos);
     }
 }
+
+TEST(RayOrder, RayStreamsRenderLikePackets) {
+    // Secondary queues as Embree ray streams (TraceWidth::Stream): the same hits as 16-ray packets,
+    // instanced (the engine's 52 instances) and motion-blurred instances (billiards) included.
+    Scene billiards = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
+    billiards.setFrame(20.0f);
+    for (const Scene& scene : {loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"), billiards}) {
+        ASSERT_FALSE(scene.instances.empty());
+        Renderer packets(scene, TraceWidth::W16), streams(scene, TraceWidth::Stream);
+        RenderSettings s = small();
+        s.width = s.height = 64;
+        RenderStats ps, ss;
+        Image a = packets.render(s, &ps), b = streams.render(s, &ss);
+        double mean = meanValue(a);
+        ASSERT_GT(mean, 0.0);
+        ASSERT_GT(ps.rays[size_t(RayType::Reflection)], 5000u); // (streams of 2 to 64 packets)
+        EXPECT_LT(meanAbsDiff(a, b), 1e-6 * mean);
+        for (int t = 0; t < kRayTypeCount; ++t)
+            EXPECT_EQ(ss.rays[size_t(t)], ps.rays[size_t(t)]) << rayTypeName(RayType(t));
+    }
+}
+
+TEST(RayOrder, CoherentDirectionsTellsAMirrorsRaysFromARoughLobes) {
+    // 16 directions about +z spread over cones of growing half-angle (uniform in solid angle): a
+    // narrow cone's packet is coherent, a hemisphere's (a rough lobe's) is not.
+    auto cone = [](float halfAngle) {
+        alignas(64) RayHit16 rh{};
+        for (int i = 0; i < kPacketSize; ++i) {
+            float cosMax = std::cos(halfAngle), z = 1.0f - unit(uint32_t(i), 7) * (1.0f - cosMax);
+            float phi = 6.2831853f * unit(uint32_t(i), 8), r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+            rh.ray.dirX[i] = r * std::cos(phi), rh.ray.dirY[i] = r * std::sin(phi), rh.ray.dirZ[i] = z;
+        }
+        return coherentDirections(rh.ray.dirX, rh.ray.dirY, rh.ray.dirZ, kPacketSize);
+    };
+    EXPECT_TRUE(cone(0.0f));        // a mirror's parallel rays
+    EXPECT_TRUE(cone(0.25f));       // 14 degrees
+    EXPECT_FALSE(cone(0.8f));       // 46 degrees
+    EXPECT_FALSE(cone(1.5707963f)); // the hemisphere
+    // Partial packets judge their own lanes only.
+    alignas(64) RayHit16 rh{};
+    for (int i = 0; i < kPacketSize; ++i)
+        rh.ray.dirZ[i] = i < 4 ? 1.0f : -1.0f;
+    EXPECT_TRUE(coherentDirections(rh.ray.dirX, rh.ray.dirY, rh.ray.dirZ, 4));
+    EXPECT_FALSE(coherentDirections(rh.ray.dirX, rh.ray.dirY, rh.ray.dirZ, 8));
+}

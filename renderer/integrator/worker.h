@@ -63,6 +63,10 @@ struct Worker {
         std::vector<float> visibility;        // a march's light visibility per point
         std::vector<unsigned char> rgba;      // the tile's display words (Accumulation::rgba)
         RaySortScratch sortScratch;           // the child queues' sort (ray_order.h)
+        // A ray stream's packets, their path states and slots (TraceWidth::Stream).
+        std::vector<RayHit16> stream;
+        std::vector<PathState> streamStates;
+        std::vector<uint16_t> streamSlots;
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
@@ -118,8 +122,9 @@ struct Worker {
 
     /// Traces a packet of one ray type, shades its hits over all lanes and queues what they spawn:
     /// shadow rays by light, reflection and refraction rays by type.
+    /// `traced`: the packet's hits are in rh already (a ray stream's), only shading and queueing remain.
     void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n,
-                     const SampleLanes* cameraKeys = nullptr);
+                     const SampleLanes* cameraKeys = nullptr, bool traced = false);
     /// Traces up to 16 shadow rays of one light (or ambient-occlusion rays) from the back of its queue.
     void flushShadows(ShadowQueue& q, RayType type = RayType::Shadow);
     /// Queues a shaded packet's ambient-occlusion rays.
@@ -127,6 +132,10 @@ struct Worker {
     /// Traces up to 16 queued rays of one type from the back of its queue (sorting the rays that
     /// arrived since the last sort first, when there are enough and an ordering is set).
     void flushRays(RayType type);
+    /// Traces the queue's whole packets from its back (up to kStreamPackets) as one Embree ray stream,
+    /// then shades and queues them packet by packet (TraceWidth::Stream).
+    void flushStream(RayType type);
+    static constexpr size_t kStreamPackets = 64;
     /// Empties every queue: full packets first, partial ones only when no queue holds 16.
     void drain();
 

@@ -24,6 +24,17 @@ struct RayOrdering {
     uint32_t key(glm::vec3 origin, glm::vec3 dir) const;
 };
 
+/// Whether a packet's n ray directions are close enough for Embree's packet traversal to pay: the
+/// length of their mean is at least kCoherentMeanLength (0.95: the mean of directions spread evenly
+/// over a cone of half-angle 26 degrees; a mirror's or smooth glass's rays, not a rough lobe's).
+constexpr float kCoherentMeanLength = 0.95f;
+inline bool coherentDirections(const float* dx, const float* dy, const float* dz, int n) {
+    float x = 0.0f, y = 0.0f, z = 0.0f;
+    for (int i = 0; i < n; ++i)
+        x += dx[i], y += dy[i], z += dz[i];
+    return x * x + y * y + z * z >= kCoherentMeanLength * kCoherentMeanLength * float(n * n);
+}
+
 /// The sort's scratch buffers (a render thread's, kept across waves).
 struct RaySortScratch {
     std::vector<uint32_t> keys, index, tmpIndex;

@@ -31,6 +31,16 @@ TEST(Render, PacketEqualsNaiveOnBilliardsWithMotionBlur) {
     expectPacketEqualsNaive(r, s, ps, ns);
 }
 
+TEST(Render, PacketEqualsNaiveOnManyLightsAtBenchSize) {
+    // The bench's own render (512x512, 16 spp): 42 lights, mirrors, glass. At a mirror sphere's rim
+    // the packet loop's and the per-ray vertex-normal sums once differed in the last bit (FMA
+    // contraction), which moved one reflection ray across a light's edge: 1.9e-6 of the mean.
+    Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/many-lights.json"));
+    RenderSettings s;
+    RenderStats ps, ns;
+    expectPacketEqualsNaive(r, s, ps, ns);
+}
+
 TEST(Render, SecondaryPacketsAreFullAndShadowPacketsHoldOneLight) {
     // The two-light engine scene: shadow rays queue by light and secondary rays by type, so packets
     // leave full (before the queues, shadow packets mixed both lights at 7.4 of 16 lanes).

@@ -31,6 +31,18 @@ inline void cornerNormalsOf(const Mesh& mesh, uint32_t primID, glm::vec3& n0, gl
     n0 = mesh.normals[tri.x], n1 = mesh.normals[tri.y], n2 = mesh.normals[tri.z];
 }
 
+/// Barycentric interpolation of corner values a, b, c at (u, v) as explicit fused multiply-adds in one
+/// order: the same bits in a packet loop and in a per-ray function whatever the compiler contracts
+/// (contracted sums differed between the twins in the last bit, and at a sphere's rim that moved a
+/// reflection ray across a light's edge).
+inline float interpolateCorners(float a, float b, float c, float u, float v) {
+    return std::fma(c, v, std::fma(b, u, a * (1.0f - u - v)));
+}
+inline glm::vec3 interpolateCorners(glm::vec3 a, glm::vec3 b, glm::vec3 c, float u, float v) {
+    return {interpolateCorners(a.x, b.x, c.x, u, v), interpolateCorners(a.y, b.y, c.y, u, v),
+            interpolateCorners(a.z, b.z, c.z, u, v)};
+}
+
 /// The interpolated vertex normal of a hit (unnormalised; at the ray's time for moving meshes),
 /// or zero for a mesh without normals: the per-lane loads of shading.
 /// Kept out of line: its products and sums then fuse into FMAs the same way for every caller (inlined
@@ -41,11 +53,11 @@ __attribute__((noinline)) inline glm::vec3 fetchVertexNormal(const Mesh& mesh, u
     if (mesh.normalsClose.empty() || !(time > 0.0f)) {
         glm::vec3 n0, n1, n2;
         cornerNormalsOf(mesh, primID, n0, n1, n2);
-        return n0 * (1.0f - u - v) + n1 * u + n2 * v;
+        return interpolateCorners(n0, n1, n2, u, v);
     }
     const glm::uvec3 tri = mesh.triangles[primID];
     auto at = [&](const std::vector<glm::vec3>& n) {
-        return n[tri.x] * (1.0f - u - v) + n[tri.y] * u + n[tri.z] * v;
+        return interpolateCorners(n[tri.x], n[tri.y], n[tri.z], u, v);
     };
     // Between the two time steps around the ray's time, as Embree interpolates the positions.
     unsigned last = mesh.timeSteps() - 1;
@@ -123,7 +135,7 @@ inline float meshDistance(const Placement* pl, float t) {
 /// A shading normal of the hit mesh in world space: an instance's prototype's turned by the
 /// instance (the tracer gives the geometric normal in world space already).
 inline glm::vec3 placedNormal(const Placement* pl, glm::vec3 sn) {
-    return pl ? pl->normalToWorld * sn : sn;
+    return pl ? turnNormal(pl->normalToWorld, sn) : sn;
 }
 
 /// The texture coordinates of a hit (barycentrics u, v on triangle primID) and the texture filter's

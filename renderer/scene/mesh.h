@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -81,6 +82,14 @@ struct Placement {
 
     static Placement of(const glm::mat4& world);
 };
+
+/// m n as explicit fused multiply-adds in one order (an instance's normal into world space: the same
+/// bits in the packet loop, per ray and in the tracer, whatever the compiler contracts).
+inline glm::vec3 turnNormal(const glm::mat3& m, glm::vec3 n) {
+    return {std::fma(m[2].x, n.z, std::fma(m[1].x, n.y, m[0].x * n.x)),
+            std::fma(m[2].y, n.z, std::fma(m[1].y, n.y, m[0].y * n.x)),
+            std::fma(m[2].z, n.z, std::fma(m[1].z, n.y, m[0].z * n.x))};
+}
 
 /// A rigid pose as motion interpolates it (Embree's quaternion decomposition): world = T R U with
 /// the translation T and the upper-triangular scale and shear U linear in time and the rotation R

@@ -101,7 +101,7 @@ struct Tracer::Impl {
                 continue;
             }
             unsigned k = h.instID[i] - instanceBase;
-            glm::vec3 ng = ngAt(k, time[i]) * glm::vec3(h.ngX[i], h.ngY[i], h.ngZ[i]);
+            glm::vec3 ng = turnNormal(ngAt(k, time[i]), glm::vec3(h.ngX[i], h.ngY[i], h.ngZ[i]));
             h.instID[i] = k, h.ngX[i] = ng.x, h.ngY[i] = ng.y, h.ngZ[i] = ng.z;
         }
     }
@@ -118,7 +118,7 @@ struct Tracer::Impl {
             return;
         }
         unsigned k = r.instID - instanceBase;
-        glm::vec3 ng = ngAt(k, r.time) * glm::vec3(r.ngX, r.ngY, r.ngZ);
+        glm::vec3 ng = turnNormal(ngAt(k, r.time), glm::vec3(r.ngX, r.ngY, r.ngZ));
         r.instID = k, r.ngX = ng.x, r.ngY = ng.y, r.ngZ = ng.z;
     }
 };

@@ -48,18 +48,21 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         const Material* m = &scene.materials[mesh.material];
         glm::vec3 n0, n1, n2;
         cornerNormalsOf(mesh, rh.hit.primID[0], n0, n1, n2);
-        if (rh.hit.instID[0] != kInvalidId) { // (an instance's: turned into world space)
-            const glm::mat3& turn = scene.instances[rh.hit.instID[0]].place.normalToWorld;
-            n0 = turn * n0, n1 = turn * n1, n2 = turn * n2;
-        }
         for (int i = 0; i < n; ++i) {
             L.mats[i] = m;
             L.matId[i] = int32_t(mesh.material);
-            // fetchVertexNormal's expression, term for term (the same bits).
-            float u = rh.hit.u[i], v = rh.hit.v[i], w = 1.0f - u - v;
-            snx[i] = n0.x * w + n1.x * u + n2.x * v;
-            sny[i] = n0.y * w + n1.y * u + n2.y * v;
-            snz[i] = n0.z * w + n1.z * u + n2.z * v;
+            // fetchVertexNormal's interpolation (the same bits).
+            float u = rh.hit.u[i], v = rh.hit.v[i];
+            snx[i] = interpolateCorners(n0.x, n1.x, n2.x, u, v);
+            sny[i] = interpolateCorners(n0.y, n1.y, n2.y, u, v);
+            snz[i] = interpolateCorners(n0.z, n1.z, n2.z, u, v);
+        }
+        if (rh.hit.instID[0] != kInvalidId) { // (an instance's: turned into world space, as placedNormal)
+            const glm::mat3& turn = scene.instances[rh.hit.instID[0]].place.normalToWorld;
+            for (int i = 0; i < n; ++i) {
+                glm::vec3 w = turnNormal(turn, {snx[i], sny[i], snz[i]});
+                snx[i] = w.x, sny[i] = w.y, snz[i] = w.z;
+            }
         }
     }
     for (int i = 0; i < n && !oneTriangle; ++i) {

@@ -217,7 +217,9 @@ int main(int argc, char** argv) {
     app.add_flag(
         "--ray-orders", orders,
         "Also measure packets with the child queues sorted (--ray-order octant, morton and hash), and "
-        "secondary queues as Embree ray streams (--trace-width stream), unsorted and by octant");
+        "coherent secondary packets with Embree's coherent traversal (--trace-width coherent), unsorted and "
+        "by "
+        "octant");
     app.add_option("--json", json, "Write the figures as JSON");
     try {
         app.parse(argc, argv);
@@ -249,8 +251,8 @@ int main(int argc, char** argv) {
                 configs.push_back({n, drt::parseTraceWidth(width), drt::RenderMode::Packet, -1.0f,
                                    drt::parseRayOrder(n, "--ray-orders")});
             configs.push_back(
-                {"stream", drt::TraceWidth::Stream, drt::RenderMode::Packet, -1.0f, drt::RayOrder::Type});
-            configs.push_back({"stream-oct", drt::TraceWidth::Stream, drt::RenderMode::Packet, -1.0f,
+                {"coherent", drt::TraceWidth::Coherent, drt::RenderMode::Packet, -1.0f, drt::RayOrder::Type});
+            configs.push_back({"coh-octant", drt::TraceWidth::Coherent, drt::RenderMode::Packet, -1.0f,
                                drt::RayOrder::Octant});
         }
         __builtin_cpu_init();

@@ -89,9 +89,9 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
         ->check(CLI::IsMember(rayOrderNames()));
     app.add_option(
            "--trace-width", width,
-           "Packet query width: auto, 16, 2x8, adaptive, or stream (16, and secondary queues as Embree ray "
-           "streams)")
-        ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive", "stream"}));
+           "Packet query width: auto, 16, 2x8, adaptive, or coherent (16, and secondary packets whose "
+           "directions agree take Embree's coherent traversal)")
+        ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive", "coherent"}));
     app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")
         ->check(floatRange(0.0f, 1.0f));
     app.add_option("--shutter", ov.shutter, "Shutter length in [0,1] (0 = no motion blur)")
@@ -167,7 +167,7 @@ TraceWidth parseTraceWidth(const std::string& s) {
     if (s == "16") return TraceWidth::W16;
     if (s == "2x8") return TraceWidth::W8x2;
     if (s == "adaptive") return TraceWidth::Adaptive;
-    if (s == "stream") return TraceWidth::Stream;
+    if (s == "coherent") return TraceWidth::Coherent;
     return TraceWidth::Auto;
 }
 

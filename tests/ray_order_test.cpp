@@ -143,21 +143,23 @@ TEST(RayOrder, UnknownNameIsAnError) {
     }
 }
 
-TEST(RayOrder, RayStreamsRenderLikePackets) {
-    // Secondary queues as Embree ray streams (TraceWidth::Stream): the same hits as 16-ray packets,
-    // instanced (the engine's 52 instances) and motion-blurred instances (billiards) included.
+TEST(RayOrder, CoherentTraversalRendersLikePackets) {
+    // Coherent secondary packets with Embree's coherent traversal (TraceWidth::Coherent): the same
+    // hits as incoherent packets, instanced (the engine's 52 instances) and motion-blurred instances
+    // (billiards) included, and through the many-lights scene's mirrors and glass (where Embree's ray
+    // streams, rtcIntersectNM over the same packets, gave other hits: 300 of 670,000 rays changed type).
     Scene billiards = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
     billiards.setFrame(20.0f);
-    for (const Scene& scene : {loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"), billiards}) {
-        ASSERT_FALSE(scene.instances.empty());
-        Renderer packets(scene, TraceWidth::W16), streams(scene, TraceWidth::Stream);
+    for (const Scene& scene : {loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"), billiards,
+                               loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/many-lights.json")}) {
+        Renderer packets(scene, TraceWidth::W16), coherent(scene, TraceWidth::Coherent);
         RenderSettings s = small();
         s.width = s.height = 64;
         RenderStats ps, ss;
-        Image a = packets.render(s, &ps), b = streams.render(s, &ss);
+        Image a = packets.render(s, &ps), b = coherent.render(s, &ss);
         double mean = meanValue(a);
         ASSERT_GT(mean, 0.0);
-        ASSERT_GT(ps.rays[size_t(RayType::Reflection)], 5000u); // (streams of 2 to 64 packets)
+        ASSERT_GT(ps.rays[size_t(RayType::Reflection)], 5000u);
         EXPECT_LT(meanAbsDiff(a, b), 1e-6 * mean);
         for (int t = 0; t < kRayTypeCount; ++t)
             EXPECT_EQ(ss.rays[size_t(t)], ps.rays[size_t(t)]) << rayTypeName(RayType(t));

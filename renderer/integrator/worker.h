@@ -63,10 +63,6 @@ struct Worker {
         std::vector<float> visibility;        // a march's light visibility per point
         std::vector<unsigned char> rgba;      // the tile's display words (Accumulation::rgba)
         RaySortScratch sortScratch;           // the child queues' sort (ray_order.h)
-        // A ray stream's packets, their path states and slots (TraceWidth::Stream).
-        std::vector<RayHit16> stream;
-        std::vector<PathState> streamStates;
-        std::vector<uint16_t> streamSlots;
     };
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
@@ -122,20 +118,17 @@ struct Worker {
 
     /// Traces a packet of one ray type, shades its hits over all lanes and queues what they spawn:
     /// shadow rays by light, reflection and refraction rays by type.
-    /// `traced`: the packet's hits are in rh already (a ray stream's), only shading and queueing remain.
+    /// `coherent`: a secondary packet traced with Embree's coherent flag (primary packets always are).
     void tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n,
-                     const SampleLanes* cameraKeys = nullptr, bool traced = false);
+                     const SampleLanes* cameraKeys = nullptr, bool coherent = false);
     /// Traces up to 16 shadow rays of one light (or ambient-occlusion rays) from the back of its queue.
     void flushShadows(ShadowQueue& q, RayType type = RayType::Shadow);
     /// Queues a shaded packet's ambient-occlusion rays.
     void queueOcclusion(const RayHit16& rh, const PacketShade& res, const uint16_t* slots);
     /// Traces up to 16 queued rays of one type from the back of its queue (sorting the rays that
-    /// arrived since the last sort first, when there are enough and an ordering is set).
+    /// arrived since the last sort first, when there are enough and an ordering is set; with
+    /// TraceWidth::Coherent, coherent packets with the coherent flag).
     void flushRays(RayType type);
-    /// Traces the queue's whole packets from its back (up to kStreamPackets) as one Embree ray stream,
-    /// then shades and queues them packet by packet (TraceWidth::Stream).
-    void flushStream(RayType type);
-    static constexpr size_t kStreamPackets = 64;
     /// Empties every queue: full packets first, partial ones only when no queue holds 16.
     void drain();
 

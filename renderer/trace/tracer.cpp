@@ -28,8 +28,8 @@ const char* Tracer::widthName(TraceWidth w) {
         return "2x8";
     case TraceWidth::Adaptive:
         return "adaptive";
-    case TraceWidth::Stream:
-        return "stream";
+    case TraceWidth::Coherent:
+        return "coherent";
     default:
         return "auto";
     }
@@ -84,7 +84,7 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         p.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         p.hit.instID[i] = RTC_INVALID_GEOMETRY_ID;
     }
-    if (width_ == TraceWidth::W16 || width_ == TraceWidth::Stream ||
+    if (width_ == TraceWidth::W16 || width_ == TraceWidth::Coherent ||
         (width_ == TraceWidth::Adaptive && active > 8)) {
         alignas(64) int valid[16];
         validMask(active, 0, 16, valid);
@@ -171,7 +171,7 @@ void Tracer::occluded(Ray16& r, int active, bool coherent) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    if (width_ == TraceWidth::W16 || width_ == TraceWidth::Stream ||
+    if (width_ == TraceWidth::W16 || width_ == TraceWidth::Coherent ||
         (width_ == TraceWidth::Adaptive && active > 8)) {
         alignas(64) int valid[16];
         validMask(active, 0, 16, valid);
@@ -195,20 +195,6 @@ void Tracer::occluded(Ray16& r, int active, bool coherent) const {
         rtcOccluded8(valid, impl_->scene, &ctx, &o);
         std::memcpy(r.tfar + off, o.tfar, 32);
     }
-}
-
-void Tracer::intersectStream(RayHit16* packets, int count) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (int k = 0; k < count; ++k)
-        for (int i = 0; i < kPacketSize; ++i)
-            packets[k].hit.geomID[i] = packets[k].hit.instID[i] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersectNM(impl_->scene, &ctx, reinterpret_cast<RTCRayHitN*>(packets), kPacketSize, unsigned(count),
-                   sizeof(RayHit16));
-    if (impl_->hasInstances)
-        for (int k = 0; k < count; ++k)
-            impl_->placeHits(packets[k].hit, packets[k].ray.time, kPacketSize);
 }
 
 void Tracer::intersect1(RayHit1& r) const {

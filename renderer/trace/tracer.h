@@ -11,9 +11,10 @@ namespace drt {
 /// skipped when its lanes are empty), or Adaptive: the narrowest query that holds the packet's
 /// active lanes (16, 8, 4 or 1; a packet's lanes are packed at the front). Auto picks 16 with
 /// AVX-512 (where 16-wide queries are native; 1.5x the 2x8 rate on coherent rays here) and 2x8 otherwise.
-/// Stream: packets as W16, and the scheduler hands Embree whole runs of a secondary queue's packets
-/// as one ray stream (intersectStream; issue 32).
-enum class TraceWidth { Auto, W16, W8x2, Adaptive, Stream };
+/// Coherent: packets as W16, and a secondary packet whose 16 directions agree (a mirror's or glass's
+/// rays) is traced with the coherent flag: Embree's packet traversal instead of its early switch to
+/// single rays (issue 32).
+enum class TraceWidth { Auto, W16, W8x2, Adaptive, Coherent };
 
 /// The Embree side of the renderer: device, BVH over the scene's meshes (moving meshes as
 /// two-time-step motion-blur geometry), and the packet and single-ray queries.
@@ -36,10 +37,6 @@ class Tracer {
     void intersect(RayHit16& packet, int active, bool coherent) const;
     /// Occlusion of the first `active` lanes: tfar becomes -inf where something blocks the ray.
     void occluded(Ray16& packet, int active, bool coherent) const;
-    /// Closest hits of `count` packets as one Embree ray stream (rtcIntersectNM, the coherent flag:
-    /// Embree regroups the stream's rays by octant into packets of its own). Lanes with tnear > tfar
-    /// are not traced.
-    void intersectStream(RayHit16* packets, int count) const;
     void intersect1(RayHit1& ray) const;
     /// True when something blocks the ray.
     bool occluded1(RayHit1& ray) const;

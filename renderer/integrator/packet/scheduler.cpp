@@ -109,15 +109,13 @@ void tracePacketWave(Worker& w, const CameraSetup& setup, const CameraWave& wave
 }
 
 void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const uint16_t* slots, int n,
-                         const SampleLanes* cameraKeys, bool traced) {
+                         const SampleLanes* cameraKeys, bool coherent) {
     bool timed = pickTimed(); // the query, the march and the shading of this packet, or none
     uint64_t c0 = tsc(timed);
-    if (!traced) {
-        Tracer::countAs(type);
-        tracer.intersect(rh, n, type == RayType::Primary);
-    }
+    Tracer::countAs(type);
+    tracer.intersect(rh, n, type == RayType::Primary || coherent);
     uint64_t c1 = tsc(timed);
-    if (!traced) traceTime[size_t(type)].add(timed, c1 - c0);
+    traceTime[size_t(type)].add(timed, c1 - c0);
     count(type, n);
     if (type != RayType::Primary && shading.media) {
         // A ray that left a surface: its path dimmed by the media up to its hit (or out of the scene).
@@ -248,8 +246,14 @@ void Worker::flushRays(RayType type) {
         sortQueueTail(q, q.sorted, *ordering, buffers.sortScratch);
         q.sorted = q.size();
     }
-    if (tracer.width() == TraceWidth::Stream && q.size() >= 2 * size_t(kPacketSize)) return flushStream(type);
     int n = std::min<int>(kPacketSize, int(q.size()));
+    // With TraceWidth::Coherent, a full packet whose directions agree (a mirror's or glass's rays)
+    // takes Embree's packet traversal (the coherent flag); others the incoherent one, which goes
+    // single-ray as soon as the rays part.
+    const size_t j = q.size() - size_t(n);
+    const bool coherent = tracer.width() == TraceWidth::Coherent && n == kPacketSize &&
+                          type != RayType::Diffuse &&
+                          coherentDirections(&q.field[3][j], &q.field[4][j], &q.field[5][j], kPacketSize);
     alignas(64) RayHit16 rh;
     PathState states[kPacketSize];
     uint16_t slots[kPacketSize];
@@ -257,46 +261,7 @@ void Worker::flushRays(RayType type) {
     for (int i = 0; i < n; ++i)
         states[i] = q.payloadBack(size_t(n - i));
     q.pop(size_t(n));
-    tracePacket(type, rh, states, slots, n);
-}
-
-void Worker::flushStream(RayType type) {
-    ChildQueue& q = queue[size_t(type)];
-    const size_t packets = std::min(q.size() / size_t(kPacketSize), kStreamPackets);
-    auto& pk = buffers.stream;
-    pk.resize(packets);
-    buffers.streamStates.resize(packets * size_t(kPacketSize));
-    buffers.streamSlots.resize(packets * size_t(kPacketSize));
-    // Whole packets off the back of the queue: coherent ones (a mirror's or glass's rays:
-    // coherentDirections) from the front of the buffers, traced as one stream; the rest from their
-    // back, as incoherent packets (Embree's packet traversal of rays spread over a rough lobe is slower
-    // than its single-ray traversal: docs/results/ray-order).
-    size_t coherent = 0, loose = packets;
-    for (size_t k = 0; k < packets; ++k) {
-        size_t j = q.size() - size_t(kPacketSize);
-        bool c = type != RayType::Diffuse &&
-                 coherentDirections(&q.field[3][j], &q.field[4][j], &q.field[5][j], kPacketSize);
-        size_t p = c ? coherent++ : --loose;
-        PathState* states = &buffers.streamStates[p * size_t(kPacketSize)];
-        q.copyBack(kPacketSize, pk[p].ray, INFINITY, &buffers.streamSlots[p * size_t(kPacketSize)]);
-        for (int i = 0; i < kPacketSize; ++i)
-            states[i] = q.payloadBack(size_t(kPacketSize - i));
-        q.pop(size_t(kPacketSize));
-    }
-    bool timed = pickTimed();
-    uint64_t c0 = tsc(timed);
-    Tracer::countAs(type);
-    if (coherent > 0) tracer.intersectStream(pk.data(), int(coherent));
-    for (size_t p = coherent; p < packets; ++p)
-        tracer.intersect(pk[p], kPacketSize, false);
-    // The stream's time as per-packet shares (one stream can outlast SampledCycles' interruption bound).
-    uint64_t share = (tsc(timed) - c0) / packets;
-    for (size_t p = 0; p < packets; ++p)
-        traceTime[size_t(type)].add(timed, share);
-    // Shading may append to this queue again: the packets were taken off it first.
-    for (size_t p = 0; p < packets; ++p)
-        tracePacket(type, pk[p], &buffers.streamStates[p * size_t(kPacketSize)],
-                    &buffers.streamSlots[p * size_t(kPacketSize)], kPacketSize, nullptr, true);
+    tracePacket(type, rh, states, slots, n, nullptr, coherent);
 }
 
 void Worker::drain() {

@@ -70,8 +70,7 @@ struct Renderer::Frame {
     ShadeMaterialLanes shadeLanes;
     bool marching;
     VolumePass volumePass;
-    float pixelSpread;    // spacing of the samples' camera rays (a pixel's angle over sqrt(spp))
-    RayOrdering ordering; // of the child queues (packet mode)
+    float pixelSpread; // spacing of the samples' camera rays (a pixel's angle over sqrt(spp))
     Aovs* aovs;
     Image* out;
     const Accumulation* acc;
@@ -225,7 +224,7 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
     if (f.marching && (rs.mode != RenderMode::Packet || tileMayMarch(volumes_, f.camera, x0, y0, x1, y1)))
         w.volume = &f.volumePass;
     if (sky_ && scene_.hasSky) w.aerial = sky_.get();
-    if (rs.mode == RenderMode::Packet && f.ordering.order != RayOrder::Type) w.ordering = &f.ordering;
+    if (rs.mode == RenderMode::Packet) w.rayOrder = rs.rayOrder;
     w.shadowQueue.resize(std::max<size_t>(1, f.lightSelection.choices()));
     TileFilm film(x0, y0, x1, y1, f.block, f.count, f.aovs != nullptr, buffers.pixels, buffers.sum);
     std::vector<glm::vec4> aovSlots;
@@ -291,7 +290,6 @@ void Renderer::renderTiles(const RenderSettings& rs, RenderStats* statsOut, Aovs
                              std::max(rs.volumeStepScale, 1e-3f)},
                   2.0f * std::tan(glm::radians(scene_.camera.fovY) * 0.5f) / float(rs.height) /
                       std::sqrt(float(rs.spp)),
-                  RayOrdering(rs.rayOrder),
                   aovs,
                   out,
                   acc};

@@ -65,12 +65,14 @@ TEST(RayOrder, SortMovesEveryFieldWithItsRayAndLeavesTheHeadAlone) {
         const ChildQueue before = randomRays(500);
         ChildQueue q = before;
         RaySortScratch scratch;
-        sortQueueTail(q, 100, RayOrdering(order, glm::vec3(0.0f), glm::vec3(10.0f)), scratch);
+        sortQueueTail(q, 100, order, scratch);
         ASSERT_EQ(q.size(), before.size());
         std::set<uint16_t> slots;
         for (size_t j = 0; j < q.size(); ++j) {
             size_t i = q.slot[j]; // where the ray came from
-            if (j < 100) EXPECT_EQ(i, j) << "the head stays";
+            if (j < 100) {
+                EXPECT_EQ(i, j) << "the head stays";
+            }
             for (int f = 0; f < 7; ++f)
                 ASSERT_EQ(q.field[f][j], before.field[f][i]) << "field " << f;
             ASSERT_EQ(q.payload[j].weight.x, float(i));
@@ -86,7 +88,9 @@ TEST(RayOrder, SortMovesEveryFieldWithItsRayAndLeavesTheHeadAlone) {
             uint32_t a = keys.key(origin(q, j - 1), direction(q, j - 1)),
                      b = keys.key(origin(q, j), direction(q, j));
             ASSERT_LE(a, b) << j;
-            if (a == b) EXPECT_LT(q.slot[j - 1], q.slot[j]) << "stable";
+            if (a == b) {
+                EXPECT_LT(q.slot[j - 1], q.slot[j]) << "stable";
+            }
         }
     }
 }
@@ -101,13 +105,15 @@ TEST(RayOrder, SortedPacketsHoldRaysCloseInOriginAndDirection) {
     RaySortScratch scratch;
     for (RayOrder order : {RayOrder::Octant, RayOrder::Morton, RayOrder::Hash}) {
         ChildQueue s = q;
-        sortQueueTail(s, 0, RayOrdering(order), scratch);
+        sortQueueTail(s, 0, order, scratch);
         double octants, diagonal;
         packetSpread(s, octants, diagonal);
         // Octant keys put one octant in a packet (but where two meet); hash groups (8 rays of a
         // cell and octant here) and Morton codes (direction bits interleaved with origin bits) give
         // fewer octants and a smaller box than queue order.
-        if (order == RayOrder::Octant) EXPECT_LT(octants, 1.2);
+        if (order == RayOrder::Octant) {
+            EXPECT_LT(octants, 1.2);
+        }
         EXPECT_LT(octants, 0.5 * octants0) << int(order);
         EXPECT_LT(diagonal, 0.75 * diagonal0) << int(order);
     }

@@ -71,7 +71,7 @@ struct Worker {
     std::vector<ShadowQueue>& shadowQueue = buffers.shadowQueue;
     ShadowQueue& aoQueue = buffers.aoQueue;
     const VolumePass* volume = nullptr;    // set when the scene's volumes are marched
-    const RayOrdering* ordering = nullptr; // set when child queues are sorted beyond ray type
+    RayOrder rayOrder = RayOrder::Type;    // packet mode: how child queues are sorted before packets leave
     const SkyModel* aerial = nullptr;      // set when the analytic sky's aerial perspective applies
     std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
     glm::vec2 marchFilm{0.0f};             // film position of the next primary packet's volume ray
@@ -126,7 +126,7 @@ struct Worker {
     /// Queues a shaded packet's ambient-occlusion rays.
     void queueOcclusion(const RayHit16& rh, const PacketShade& res, const uint16_t* slots);
     /// Traces up to 16 queued rays of one type from the back of its queue (sorting the rays that
-    /// arrived since the last sort first, when there are enough and an ordering is set; with
+    /// arrived since the last sort first, when there are enough and rayOrder sorts; with
     /// TraceWidth::Coherent, coherent packets with the coherent flag).
     void flushRays(RayType type);
     /// Empties every queue: full packets first, partial ones only when no queue holds 16.

@@ -47,6 +47,15 @@ void radixPass(const std::vector<uint32_t>& keys, const std::vector<uint32_t>& i
         out[count[(keys[i] >> shift) & 0xffu]++] = i;
 }
 
+/// v[from + i] = (old v)[from + index[i]] for every i, through tmp.
+template <class T>
+void permuteTail(std::vector<T>& v, size_t from, const std::vector<uint32_t>& index, std::vector<T>& tmp) {
+    tmp.resize(index.size());
+    for (size_t i = 0; i < index.size(); ++i)
+        tmp[i] = v[from + index[i]];
+    std::copy(tmp.begin(), tmp.end(), v.begin() + ptrdiff_t(from));
+}
+
 } // namespace
 
 const std::vector<std::string>& rayOrderNames() {
@@ -62,7 +71,8 @@ RayOrder parseRayOrder(const std::string& name, const std::string& what) {
     return RayOrder(it - names.begin());
 }
 
-RayOrdering::RayOrdering(RayOrder o, glm::vec3 boundsLo, glm::vec3 boundsHi) : order(o), lo(boundsLo) {
+RayOrdering::RayOrdering(RayOrder o, glm::vec3 boundsLo, glm::vec3 boundsHi)
+    : order(o), lo(boundsLo), scale(0.0f) {
     // A cube over the bounds' longest side (cells stay cubes), a little larger so origins on the far
     // faces fall inside.
     float side = std::max({boundsHi.x - boundsLo.x, boundsHi.y - boundsLo.y, boundsHi.z - boundsLo.z});
@@ -94,9 +104,9 @@ uint32_t RayOrdering::key(glm::vec3 origin, glm::vec3 dir) const {
     return 0;
 }
 
-void sortQueueTail(ChildQueue& q, size_t from, const RayOrdering& ord, RaySortScratch& s) {
+void sortQueueTail(ChildQueue& q, size_t from, RayOrder order, RaySortScratch& s) {
     const size_t m = q.size() - from;
-    if (m < 2 || ord.order == RayOrder::Type) return;
+    if (m < 2 || order == RayOrder::Type) return;
     s.keys.resize(m);
     s.index.resize(m);
     s.tmpIndex.resize(m);
@@ -107,31 +117,21 @@ void sortQueueTail(ChildQueue& q, size_t from, const RayOrdering& ord, RaySortSc
         lo = glm::min(lo, o);
         hi = glm::max(hi, o);
     }
-    RayOrdering local(ord.order, lo, hi);
+    const RayOrdering keys(order, lo, hi);
     for (size_t i = 0; i < m; ++i) {
         size_t j = from + i;
-        s.keys[i] = local.key({q.field[0][j], q.field[1][j], q.field[2][j]},
-                              {q.field[3][j], q.field[4][j], q.field[5][j]});
+        s.keys[i] = keys.key({q.field[0][j], q.field[1][j], q.field[2][j]},
+                             {q.field[3][j], q.field[4][j], q.field[5][j]});
         s.index[i] = uint32_t(i);
     }
     // Two byte passes over the 16-bit keys: index ends in key order, stable within a key.
     radixPass(s.keys, s.index, 0, s.tmpIndex);
     radixPass(s.keys, s.tmpIndex, 8, s.index);
     // Every field, slot and path state to its ray's new place.
-    s.floats.resize(m);
-    for (auto& f : q.field) {
-        for (size_t i = 0; i < m; ++i)
-            s.floats[i] = f[from + s.index[i]];
-        std::copy(s.floats.begin(), s.floats.end(), f.begin() + ptrdiff_t(from));
-    }
-    s.slots.resize(m);
-    for (size_t i = 0; i < m; ++i)
-        s.slots[i] = q.slot[from + s.index[i]];
-    std::copy(s.slots.begin(), s.slots.end(), q.slot.begin() + ptrdiff_t(from));
-    s.states.resize(m);
-    for (size_t i = 0; i < m; ++i)
-        s.states[i] = q.payload[from + s.index[i]];
-    std::copy(s.states.begin(), s.states.end(), q.payload.begin() + ptrdiff_t(from));
+    for (auto& f : q.field)
+        permuteTail(f, from, s.index, s.floats);
+    permuteTail(q.slot, from, s.index, s.slots);
+    permuteTail(q.payload, from, s.index, s.states);
 }
 
 } // namespace drt

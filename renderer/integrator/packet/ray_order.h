@@ -10,16 +10,16 @@
 
 namespace drt {
 
-/// What the sort keys need: the order and the bounds whose cells origins map to (sortQueueTail
-/// takes the bounds of the rays it sorts).
-struct RayOrdering {
-    RayOrder order = RayOrder::Type;
-    glm::vec3 lo{0.0f}, scale{0.0f}; // cell coordinate of origin o: (o - lo) * scale, in [0, 1)
-    size_t minRun = 64;              // sort once this many rays arrived since the last sort
+/// A queue is sorted once this many rays arrived in it since its last sort.
+constexpr size_t kMinSortRun = 64;
 
-    RayOrdering() = default;
-    explicit RayOrdering(RayOrder o, glm::vec3 boundsLo = glm::vec3(0.0f),
-                         glm::vec3 boundsHi = glm::vec3(0.0f));
+/// The sort keys of one order over the bounds whose cells origins map to (sortQueueTail uses the
+/// bounds of the rays it sorts).
+struct RayOrdering {
+    RayOrder order;
+    glm::vec3 lo, scale; // cell coordinate of origin o: (o - lo) * scale, in [0, 1)
+
+    RayOrdering(RayOrder o, glm::vec3 boundsLo, glm::vec3 boundsHi);
     /// The 16-bit sort key of a ray.
     uint32_t key(glm::vec3 origin, glm::vec3 dir) const;
 };
@@ -43,8 +43,8 @@ struct RaySortScratch {
     std::vector<PathState> states;
 };
 
-/// Reorders rays [from, q.size()) of q by ord's key over their origins' bounds (a stable two-pass
-/// radix sort; every field, slot and path state moves with its ray).
-void sortQueueTail(ChildQueue& q, size_t from, const RayOrdering& ord, RaySortScratch& s);
+/// Reorders rays [from, q.size()) of q by the order's key over their origins' bounds (a stable
+/// two-pass radix sort; every field, slot and path state moves with its ray).
+void sortQueueTail(ChildQueue& q, size_t from, RayOrder order, RaySortScratch& s);
 
 } // namespace drt

@@ -242,8 +242,8 @@ void Worker::flushShadows(ShadowQueue& q, RayType type) {
 
 void Worker::flushRays(RayType type) {
     ChildQueue& q = queue[size_t(type)];
-    if (ordering && q.size() - q.sorted >= ordering->minRun) {
-        sortQueueTail(q, q.sorted, *ordering, buffers.sortScratch);
+    if (rayOrder != RayOrder::Type && q.size() - q.sorted >= kMinSortRun) {
+        sortQueueTail(q, q.sorted, rayOrder, buffers.sortScratch);
         q.sorted = q.size();
     }
     int n = std::min<int>(kPacketSize, int(q.size()));

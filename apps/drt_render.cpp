@@ -104,9 +104,10 @@ struct Options {
     int frame = -1;
     std::string frames; // "A:B" batch range
     std::string toneMap = "filmic";
-    bool resume = false; // --frames: skip frames whose outputs exist and read back whole
-    std::string aov;     // "depth", "normal" or "depth,normal": EXR images beside each output
-    std::string mp4;     // --frames: an MP4 of the PNG sequence (ffmpeg, when installed)
+    drt::Encoding encoding; // --exr-compression
+    bool resume = false;    // --frames: skip frames whose outputs exist and read back whole
+    std::string aov;        // "depth", "normal" or "depth,normal": EXR images beside each output
+    std::string mp4;        // --frames: an MP4 of the PNG sequence (ffmpeg, when installed)
 };
 
 /// The AOV files of output `out`: <stem>_depth.exr and <stem>_normal.exr beside it.
@@ -115,8 +116,9 @@ void writeAovs(const Options& o, const drt::Aovs& a, const std::string& out) {
     auto beside = [&](const char* what) {
         return (p.parent_path() / (p.stem().string() + "_" + what + ".exr")).string();
     };
-    if (o.aov.find("depth") != std::string::npos) drt::writeImage(a.depth, beside("depth"));
-    if (o.aov.find("normal") != std::string::npos) drt::writeImage(a.normal, beside("normal"));
+    if (o.aov.find("depth") != std::string::npos) drt::writeImage(a.depth, beside("depth"), {}, o.encoding);
+    if (o.aov.find("normal") != std::string::npos)
+        drt::writeImage(a.normal, beside("normal"), {}, o.encoding);
 }
 
 /// Output path of frame f: printf-style "%d"/"%04d" in the name, or "_NNNN" before the extension.
@@ -274,9 +276,10 @@ int renderBatch(const Options& o, drt::Scene scene, int firstFrame, int lastFram
                       aovs = std::move(aovs)] {
             auto writeStart = std::chrono::steady_clock::now();
             if (withAovs) writeAovs(o, aovs, framePath(o.outputs.front(), f));
-            std::vector<std::string> written;
+            std::vector<std::string> paths;
             for (const std::string& out : o.outputs)
-                written.push_back(drt::writeImageUnplaced(img, framePath(out, f), display));
+                paths.push_back(framePath(out, f));
+            std::vector<std::string> written = drt::writeImagesUnplaced(img, paths, display, o.encoding);
             double writeSeconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - writeStart).count();
             log << f << ',' << stats.renderSeconds << ',' << stats.rays[0] << ',' << stats.rays[1] << ','
@@ -323,8 +326,7 @@ int renderOne(const Options& o, drt::Scene scene) {
         std::fprintf(stderr, "drt-render: mpi: %d ranks, tiles split, %zu bytes sent to rank 0\n",
                      cluster.size, bytesSent);
     drt::Display display{renderer.camera().exposure, drt::parseToneMap(o.toneMap, "--tonemap")};
-    for (const std::string& out : o.outputs)
-        drt::writeImage(img, out, display);
+    drt::writeImages(img, o.outputs, display, o.encoding);
     double mrays = double(stats.totalRays()) / stats.renderSeconds * 1e-6;
     // The rays of every type (diffuse only when the render takes diffuse bounces).
     std::string perType;
@@ -384,6 +386,10 @@ int runMain(int argc, char** argv) {
     drt::addRenderOptions(app, o.render, o.overrides, o.mode, o.width);
     app.add_option("--tonemap", o.toneMap, "Tone map of PNG output: filmic (default; never clips) or clamp")
         ->check(CLI::IsMember({"filmic", "clamp"}));
+    app.add_option(
+           "--exr-compression", o.encoding.exrCompression,
+           "Lossless codec of EXR output: zip (default), piz (faster on noisy images), zips, rle, none")
+        ->check(CLI::IsMember({"zip", "piz", "zips", "rle", "none"}));
     app.add_option("--report", o.report, "Write a JSON report of the render");
     auto* frameOpt = app.add_option("--frame", o.frame, "Render frame F of the scene's animation")
                          ->check(CLI::Range(0, 1000000));

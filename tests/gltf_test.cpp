@@ -105,6 +105,34 @@ TEST(GltfPrimitives, StripsAndFansFromTheAssetGeneratorEqualTheTriangleList) {
     }
 }
 
+TEST(GltfPrimitives, TriangleListsReadAlikeFromGlbAndGltf) {
+    // The test square as .gltf and as .glb (parsed from the mapped file): the same triangles. A third
+    // triangle that repeats a vertex is dropped; an index past the vertices is one error naming the file.
+    TestGltf g(1.0f, false, {0, 5, 0}, 40.0f);
+    Scene text = loadScene(g.save("list_text"));
+    Scene binary = loadScene(g.saveGlb("list_binary"));
+    ASSERT_EQ(binary.triangleCount(false), 2u);
+    EXPECT_EQ(binary.meshes[0].triangles, text.meshes[0].triangles);
+    EXPECT_EQ(binary.meshes[0].positions, text.meshes[0].positions);
+    uint16_t repeated[9] = {0, 3, 2, 0, 2, 1, 1, 1, 2};
+    int r = g.addAccessor(repeated, sizeof repeated, 9, "SCALAR", 5123);
+    g.doc["meshes"][0]["primitives"][0]["indices"] = r;
+    Scene dropped = loadScene(g.saveGlb("list_repeated"));
+    EXPECT_EQ(dropped.meshes[0].triangles, text.meshes[0].triangles);
+    uint16_t beyond[6] = {0, 3, 2, 0, 2, 4};
+    int b = g.addAccessor(beyond, sizeof beyond, 6, "SCALAR", 5123);
+    g.doc["meshes"][0]["primitives"][0]["indices"] = b;
+    std::string path = g.saveGlb("list_beyond");
+    try {
+        loadScene(path);
+        FAIL() << "an index past the vertices loaded";
+    } catch (const Error& e) {
+        std::string msg = e.what();
+        EXPECT_NE(msg.find(path), std::string::npos) << msg;
+        EXPECT_NE(msg.find("index 4 out of range of 4 vertices"), std::string::npos) << msg;
+    }
+}
+
 TEST(GltfPrimitives, PointsAndLinesAreNamedOnceAndSkipped) {
     // Two point primitives and a line primitive beside a triangle list: one line per kind.
     TestGltf g(1.0f, false, {0, 5, 0}, 40.0f);

@@ -85,6 +85,29 @@ struct TestGltf {
         std::ofstream(path) << doc.dump();
         return path;
     }
+    /// The same document as one binary .glb (JSON chunk, then the BIN chunk).
+    std::string saveGlb(const std::string& name) {
+        std::string body = bin;
+        while (body.size() % 4)
+            body += '\0';
+        doc["buffers"] = {{{"byteLength", bin.size()}}};
+        std::string text = doc.dump();
+        while (text.size() % 4)
+            text += ' ';
+        auto word = [](std::string& out, uint32_t w) { out.append(reinterpret_cast<const char*>(&w), 4); };
+        std::string file = "glTF";
+        word(file, 2);
+        word(file, uint32_t(12 + 8 + text.size() + 8 + body.size()));
+        word(file, uint32_t(text.size()));
+        word(file, 0x4E4F534Au); // JSON
+        file += text;
+        word(file, uint32_t(body.size()));
+        word(file, 0x004E4942u); // BIN
+        file += body;
+        std::string path = ::testing::TempDir() + name + ".glb";
+        std::ofstream(path, std::ios::binary) << file;
+        return path;
+    }
 };
 
 /// The sRGB decoding of an 8-bit value's fraction c.

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <vector>
 
 #include "common/error.h"
@@ -60,6 +62,58 @@ TEST(Image, ExposureScalesPngAndLeavesExrLinear) {
     EXPECT_EQ(readImage(exr).at(1, 1).x, 0.125f);
     EXPECT_EQ(parseToneMap("filmic", "--tonemap"), ToneMap::Filmic);
     EXPECT_THROW(parseToneMap("aces", "--tonemap"), Error);
+}
+
+TEST(Image, Srgb8TableEqualsTheCurveForEveryValue) {
+    // toSrgb8's step table against the tone map and sRGB curve value by value: every 61st float in
+    // [0, 1] (17 M values, each step of the 255 among them), values over 1, NaN, Inf and negatives;
+    // both tone maps and two exposures.
+    std::vector<float> in;
+    for (uint32_t b = 0; b <= 0x3f800000u; b += 61) {
+        float f;
+        std::memcpy(&f, &b, 4);
+        in.push_back(f);
+    }
+    for (float x : {1.0f, 1.5f, 16.0f, 1e9f, 1e30f, NAN, INFINITY, -INFINITY, -0.5f, -0.0f})
+        in.push_back(x);
+    std::vector<unsigned char> out(in.size());
+    for (ToneMap t : {ToneMap::Clamp, ToneMap::Filmic})
+        for (float ev : {0.0f, -1.5f}) {
+            Display d{ev, t};
+            toSrgb8(in.data(), in.size(), d, out.data());
+            size_t wrong = 0;
+            for (size_t k = 0; k < in.size(); ++k)
+                wrong += out[k] != srgbCode(toneMapChannel(in[k] * std::exp2(ev), t));
+            EXPECT_EQ(wrong, 0u) << int(t) << " " << ev;
+        }
+    // The codes' ends and a known value: linear 0.5 is sRGB 0.7354, 187.5 rounded to 188.
+    EXPECT_EQ(srgbCode(0.0f), 0);
+    EXPECT_EQ(srgbCode(1.0f), 255);
+    EXPECT_EQ(srgbCode(0.5f), 188);
+}
+
+TEST(Image, SeveralFilesAtOnceAllOrNone) {
+    // One image to an EXR and a PNG at once: each as written alone (the EXR with either codec); a
+    // second path in a missing folder fails the call and leaves no file, temporary or placed.
+    Image img(37, 23);
+    for (int y = 0; y < 23; ++y)
+        for (int x = 0; x < 37; ++x)
+            img.at(x, y) = glm::vec3(0.01f * float(x), 0.3f * float(y % 3), std::exp2(float(x - y) * 0.3f));
+    std::string dir = ::testing::TempDir() + "many/";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    writeImages(img, {dir + "a.exr", dir + "a.png"}, Display{});
+    writeImage(img, dir + "b.png");
+    EXPECT_EQ(readImage(dir + "a.exr").pixels, img.pixels);
+    EXPECT_EQ(readImage(dir + "a.png").pixels, readImage(dir + "b.png").pixels);
+    Encoding raw{"none"};
+    writeImages(img, {dir + "raw.exr"}, Display{}, raw);
+    EXPECT_EQ(readImage(dir + "raw.exr").pixels, img.pixels);
+    EXPECT_GT(std::filesystem::file_size(dir + "raw.exr"), std::filesystem::file_size(dir + "a.exr"));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    EXPECT_THROW(writeImages(img, {dir + "c.exr", dir + "missing/c.png"}, Display{}), Error);
+    EXPECT_TRUE(std::filesystem::is_empty(dir));
 }
 
 TEST(Image, Rgba8ForTheWindowMatchesThePngWithinOneStep) {

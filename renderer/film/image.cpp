@@ -1,9 +1,13 @@
 #include "renderer/film/image.h"
 
 #include <algorithm>
+#include <array>
+#include <cassert>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <filesystem>
+#include <thread>
 #include <unistd.h>
 
 #include <OpenImageIO/imagebuf.h>
@@ -69,6 +73,66 @@ void toRgba8(const glm::vec3* pixels, size_t count, const Display& display, unsi
     }
 }
 
+int srgbCode(float y) {
+    return int(255.0f * linearToSrgb(y) + 0.5f);
+}
+
+namespace {
+
+/// Where the 8-bit sRGB code steps up, and the code at each of 4096 equal cells of [0, 1]: a value's
+/// code is its cell's, plus one where it reaches the next step. No cell holds two steps: the curve's
+/// steepest slope is 12.92 x 255 codes per unit, 0.8 codes a cell.
+struct SrgbSteps {
+    std::array<float, 257> step; // step[k]: the least y of code k; step[256] above every y
+    std::array<uint8_t, 4097> cell;
+
+    SrgbSteps() {
+        auto asFloat = [](uint32_t b) {
+            float f;
+            std::memcpy(&f, &b, 4);
+            return f;
+        };
+        // Bisection over the bit patterns of [0, 1], which order as the floats do.
+        step[0] = 0.0f;
+        for (int k = 1; k < 256; ++k) {
+            uint32_t lo = 0, hi = 0x3f800000u; // code(lo) < k <= code(hi)
+            while (hi - lo > 1) {
+                uint32_t mid = lo + (hi - lo) / 2;
+                (srgbCode(asFloat(mid)) >= k ? hi : lo) = mid;
+            }
+            step[size_t(k)] = asFloat(hi);
+        }
+        step[256] = 2.0f;
+        for (size_t b = 0; b < cell.size(); ++b) {
+            cell[b] = uint8_t(srgbCode(float(b) / 4096.0f));
+            assert(b == 4096 || step[size_t(cell[b]) + 2] >= float(b + 1) / 4096.0f);
+        }
+    }
+};
+
+} // namespace
+
+void toSrgb8(const float* in, size_t count, const Display& display, unsigned char* out) {
+    static const SrgbSteps steps;
+    float scale = std::exp2(display.exposure);
+    // 1024 channels at a time: the tone map (a loop that vectorises), then the codes by table.
+    constexpr size_t kBlock = 1024;
+    alignas(64) float y[kBlock];
+    for (size_t k0 = 0; k0 < count; k0 += kBlock) {
+        size_t n = std::min(kBlock, count - k0);
+        if (display.toneMap == ToneMap::Clamp)
+            for (size_t k = 0; k < n; ++k)
+                y[k] = toneMapChannel(in[k0 + k] * scale, ToneMap::Clamp);
+        else
+            for (size_t k = 0; k < n; ++k)
+                y[k] = toneMapChannel(in[k0 + k] * scale, ToneMap::Filmic);
+        for (size_t k = 0; k < n; ++k) {
+            int c = steps.cell[size_t(y[k] * 4096.0f)];
+            out[k0 + k] = uint8_t(c + int(y[k] >= steps.step[size_t(c) + 1]));
+        }
+    }
+}
+
 void toRgba8(const Image& img, const Display& display, std::vector<unsigned char>& rgba) {
     rgba.resize(img.pixels.size() * 4);
     toRgba8(img.pixels.data(), img.pixels.size(), display, rgba.data());
@@ -87,8 +151,8 @@ ToneMap parseToneMap(const std::string& name, const std::string& what) {
     throw Error(what, "expected filmic or clamp, got \"" + name + "\"");
 }
 
-void writeImage(const Image& img, const std::string& path, const Display& display) {
-    placeImage(writeImageUnplaced(img, path, display), path);
+void writeImage(const Image& img, const std::string& path, const Display& display, const Encoding& encoding) {
+    placeImage(writeImageUnplaced(img, path, display, encoding), path);
 }
 
 void placeImage(const std::string& tmp, const std::string& path) {
@@ -100,20 +164,22 @@ void placeImage(const std::string& tmp, const std::string& path) {
     }
 }
 
-std::string writeImageUnplaced(const Image& img, const std::string& path, const Display& display) {
+std::string writeImageUnplaced(const Image& img, const std::string& path, const Display& display,
+                               const Encoding& encoding) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw Error(path, "cannot write this image format: " + OIIO::geterror());
     bool floatFormat = isFloatFormat(path);
     OIIO::ImageSpec spec(img.width, img.height, 3,
                          floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-    std::vector<float> data(size_t(img.width) * size_t(img.height) * 3);
-    float scale = std::exp2(display.exposure);
-    for (size_t i = 0; i < img.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c)
-            data[3 * i + size_t(c)] =
-                floatFormat ? img.pixels[i][c]
-                            : linearToSrgb(toneMapChannel(img.pixels[i][c] * scale, display.toneMap));
-    if (!floatFormat) spec.attribute("oiio:ColorSpace", "sRGB");
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "pixels are packed RGB floats");
+    const float* linear = img.pixels.empty() ? nullptr : &img.pixels[0].x;
+    std::vector<unsigned char> codes;
+    if (!floatFormat) {
+        codes.resize(img.pixels.size() * 3);
+        toSrgb8(linear, codes.size(), display, codes.data());
+        spec.attribute("oiio:ColorSpace", "sRGB");
+    }
+    if (floatFormat) spec.attribute("compression", encoding.exrCompression);
     // PNG's zlib at level 3, not 6: 0.6x the time for 2% larger files (a billiards frame), which
     // matters when frames are written while the next renders.
     spec.attribute("png:compressionLevel", 3);
@@ -121,13 +187,52 @@ std::string writeImageUnplaced(const Image& img, const std::string& path, const 
     spec.attribute("DateTime", "");
     // Temporary name beside the target, renamed once complete.
     std::string tmp = path + ".tmp" + std::to_string(getpid());
-    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !out->close()) {
+    bool ok = out->open(tmp, spec) &&
+              (floatFormat ? out->write_image(OIIO::TypeDesc::FLOAT, linear)
+                           : out->write_image(OIIO::TypeDesc::UINT8, codes.data())) &&
+              out->close();
+    if (!ok) {
         std::string msg = out->geterror();
         std::error_code ec;
         std::filesystem::remove(tmp, ec);
         throw Error(path, "cannot write image: " + msg);
     }
     return tmp;
+}
+
+std::vector<std::string> writeImagesUnplaced(const Image& img, const std::vector<std::string>& paths,
+                                             const Display& display, const Encoding& encoding) {
+    std::vector<std::string> tmps(paths.size());
+    std::vector<std::exception_ptr> errors(paths.size());
+    auto one = [&](size_t k) {
+        try {
+            tmps[k] = writeImageUnplaced(img, paths[k], display, encoding);
+        } catch (...) {
+            errors[k] = std::current_exception();
+        }
+    };
+    // The first file on this thread, each other on one of its own.
+    std::vector<std::thread> others;
+    for (size_t k = 1; k < paths.size(); ++k)
+        others.emplace_back(one, k);
+    if (!paths.empty()) one(0);
+    for (std::thread& t : others)
+        t.join();
+    for (const std::exception_ptr& e : errors)
+        if (e) {
+            std::error_code ec;
+            for (const std::string& tmp : tmps)
+                if (!tmp.empty()) std::filesystem::remove(tmp, ec);
+            std::rethrow_exception(e);
+        }
+    return tmps;
+}
+
+void writeImages(const Image& img, const std::vector<std::string>& paths, const Display& display,
+                 const Encoding& encoding) {
+    std::vector<std::string> tmps = writeImagesUnplaced(img, paths, display, encoding);
+    for (size_t k = 0; k < paths.size(); ++k)
+        placeImage(tmps[k], paths[k]);
 }
 
 Image readImage(const std::string& path) {

@@ -43,19 +43,39 @@ void toRgba8(const Image& img, const Display& display, std::vector<unsigned char
 /// toRgba8 of `count` pixels at `in` into `rgba` (4 bytes each): the same bytes pixel for pixel,
 /// for callers that convert as they go (the renderer's tiles, for the window).
 void toRgba8(const glm::vec3* in, size_t count, const Display& display, unsigned char* rgba);
+/// The 8-bit sRGB code of a tone-mapped channel y in [0, 1], rounded to nearest: what a PNG stores.
+int srgbCode(float y);
+/// srgbCode of `count` channel values through `display`'s exposure and tone map, from a table of the
+/// codes' steps: equal to srgbCode(toneMapChannel(x * 2^exposure)) for every x, 4x faster.
+void toSrgb8(const float* in, size_t count, const Display& display, unsigned char* out);
 /// True when `path`'s format is written as linear floats (EXR, HDR, TIFF).
 bool isFloatFormat(const std::string& path);
+/// How files are encoded where a format has a choice: OpenEXR's lossless codec ("zip", the default;
+/// "piz", "zips", "rle", "none").
+struct Encoding {
+    std::string exrCompression = "zip";
+};
 /// ToneMap by name ("filmic", "clamp"); throws drt::Error naming `what` otherwise.
 ToneMap parseToneMap(const std::string& name, const std::string& what);
 
 /// Writes an image with OpenImageIO; the format follows the extension (.exr float, .png sRGB
 /// 8-bit through `display`). The file is written under a temporary name and renamed, so a failure
 /// leaves nothing.
-void writeImage(const Image& img, const std::string& path, const Display& display = {});
+void writeImage(const Image& img, const std::string& path, const Display& display = {},
+                const Encoding& encoding = {});
 /// writeImage in two steps: the file under a temporary name beside `path` (returned), then renamed
 /// into place (placeImage), so a caller can record the frame between the two.
-std::string writeImageUnplaced(const Image& img, const std::string& path, const Display& display = {});
+std::string writeImageUnplaced(const Image& img, const std::string& path, const Display& display = {},
+                               const Encoding& encoding = {});
 void placeImage(const std::string& temporary, const std::string& path);
+/// writeImageUnplaced of one image to several files at once (one thread each: an EXR's and a PNG's
+/// compression overlap); the temporary names in the order of `paths`. On a failure none is left and
+/// the first error is thrown.
+std::vector<std::string> writeImagesUnplaced(const Image& img, const std::vector<std::string>& paths,
+                                             const Display& display, const Encoding& encoding = {});
+/// writeImagesUnplaced, then every file placed.
+void writeImages(const Image& img, const std::vector<std::string>& paths, const Display& display,
+                 const Encoding& encoding = {});
 /// Reads an RGB image (any format OpenImageIO reads) as linear floats.
 Image readImage(const std::string& path);
 

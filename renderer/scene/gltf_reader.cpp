@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -141,33 +142,65 @@ std::vector<glm::vec2> GltfReader::readTexcoords(int index, const std::string& w
     return out;
 }
 
+namespace {
+
+/// Index i of an indices accessor's view; throws where it names no vertex.
+uint32_t indexAt(const GltfReader::View& v, size_t i, size_t vertexCount) {
+    const unsigned char* p = v.data + i * v.stride;
+    uint32_t index = 0;
+    switch (v.componentType) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        index = *p;
+        break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t s;
+        std::memcpy(&s, p, 2);
+        index = s;
+        break;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        std::memcpy(&index, p, 4);
+        break;
+    default:
+        throw std::invalid_argument("indices: expected unsigned byte, short or int");
+    }
+    if (index >= vertexCount)
+        throw std::invalid_argument("indices: index " + std::to_string(index) + " out of range of " +
+                                    std::to_string(vertexCount) + " vertices");
+    return index;
+}
+
+} // namespace
+
 std::vector<uint32_t> GltfReader::readIndices(int index, size_t vertexCount) const {
     View v = accessorView(index, "indices");
     if (v.components != 1) fail("indices: expected SCALAR");
     std::vector<uint32_t> out(v.count);
-    for (size_t i = 0; i < v.count; ++i) {
-        const unsigned char* p = v.data + i * v.stride;
-        switch (v.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-            out[i] = *p;
-            break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-            uint16_t s;
-            std::memcpy(&s, p, 2);
-            out[i] = s;
-            break;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-            std::memcpy(&out[i], p, 4);
-            break;
-        default:
-            fail("indices: expected unsigned byte, short or int");
-        }
-        if (out[i] >= vertexCount)
-            fail("indices: index " + std::to_string(out[i]) + " out of range of " +
-                 std::to_string(vertexCount) + " vertices");
+    try {
+        for (size_t i = 0; i < v.count; ++i)
+            out[i] = indexAt(v, i, vertexCount);
+    } catch (const std::invalid_argument& e) {
+        fail(e.what());
     }
     return out;
+}
+
+std::vector<glm::uvec3> GltfReader::readTriangleList(int index, size_t vertexCount) const {
+    View v = accessorView(index, "indices");
+    if (v.components != 1) fail("indices: expected SCALAR");
+    std::vector<glm::uvec3> tris(v.count / 3);
+    size_t kept = 0;
+    try {
+        for (size_t t = 0; t < tris.size(); ++t) {
+            glm::uvec3 tri(indexAt(v, 3 * t, vertexCount), indexAt(v, 3 * t + 1, vertexCount),
+                           indexAt(v, 3 * t + 2, vertexCount));
+            if (tri.x != tri.y && tri.y != tri.z && tri.x != tri.z) tris[kept++] = tri;
+        }
+    } catch (const std::invalid_argument& e) {
+        fail(e.what());
+    }
+    tris.resize(kept);
+    return tris;
 }
 
 glm::mat4 GltfReader::localMatrix(const tinygltf::Node& n, int index) const {
@@ -460,13 +493,17 @@ std::vector<Mesh> GltfReader::readPrimitives(int meshIndex, const glm::mat4& wor
             if (mesh.colors.size() != mesh.positions.size())
                 fail(where + ": COLOR_0 count differs from POSITION");
         }
-        std::vector<uint32_t> idx;
-        if (prim.indices >= 0)
-            idx = readIndices(prim.indices, mesh.positions.size());
-        else
-            for (uint32_t i = 0; i < mesh.positions.size(); ++i)
-                idx.push_back(i);
-        mesh.triangles = assembleTriangles(mode, idx);
+        if (prim.indices >= 0 && mode == TINYGLTF_MODE_TRIANGLES) {
+            mesh.triangles = readTriangleList(prim.indices, mesh.positions.size());
+        } else {
+            std::vector<uint32_t> idx;
+            if (prim.indices >= 0)
+                idx = readIndices(prim.indices, mesh.positions.size());
+            else
+                for (uint32_t i = 0; i < mesh.positions.size(); ++i)
+                    idx.push_back(i);
+            mesh.triangles = assembleTriangles(mode, idx);
+        }
         for (auto& p : mesh.positions)
             p = glm::vec3(world * glm::vec4(p, 1.0f));
         for (auto& n : mesh.normals) {

@@ -48,6 +48,9 @@ class GltfReader {
     TextureRef textureRef(const tinygltf::TextureInfo& info, bool srgb, const std::string& where);
 
     std::vector<uint32_t> readIndices(int index, size_t vertexCount) const;
+    /// A triangle list's indices read straight into triangles (no index copy beside them);
+    /// repeated-index triangles dropped, as assembleTriangles does.
+    std::vector<glm::uvec3> readTriangleList(int index, size_t vertexCount) const;
 
     glm::mat4 localMatrix(const tinygltf::Node& n, int index) const;
 

@@ -7,10 +7,14 @@
 #include <map>
 #include <set>
 
+#include <fcntl.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <tiny_gltf.h>
+#include <unistd.h>
 
 #include "common/error.h"
 #include "renderer/scene/gltf_reader.h"
@@ -64,6 +68,35 @@ bool refuseWrite(std::string*, const std::string&, const std::vector<unsigned ch
     return false;
 }
 
+/// A file's bytes mapped read-only: a .glb is parsed from the page cache, not from a heap copy that
+/// tinygltf would copy once more into the model's buffer.
+class MappedFile {
+  public:
+    explicit MappedFile(const std::string& path) {
+        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0) throw Error(path, "cannot open glTF file");
+        struct stat st {};
+        if (::fstat(fd, &st) != 0 || uintmax_t(st.st_size) > kMaxBufferBytes) {
+            ::close(fd);
+            throw Error(path, "glTF file too large or unreadable");
+        }
+        size_ = size_t(st.st_size);
+        void* p = size_ ? ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0) : MAP_FAILED;
+        ::close(fd);
+        if (p == MAP_FAILED) throw Error(path, "cannot read glTF file");
+        bytes_ = static_cast<const unsigned char*>(p);
+    }
+    ~MappedFile() { ::munmap(const_cast<unsigned char*>(bytes_), size_); }
+    MappedFile(const MappedFile&) = delete;
+    MappedFile& operator=(const MappedFile&) = delete;
+    const unsigned char* bytes() const { return bytes_; }
+    unsigned int size() const { return unsigned(size_); }
+
+  private:
+    const unsigned char* bytes_ = nullptr;
+    size_t size_ = 0;
+};
+
 } // namespace
 
 std::vector<glm::uvec3> assembleTriangles(int mode, const std::vector<uint32_t>& idx) {
@@ -99,8 +132,14 @@ Scene loadGltfScene(const std::string& path, std::shared_ptr<TextureSet> texture
     tinygltf::Model model;
     std::string err, warn;
     std::string ext = std::filesystem::path(path).extension().string();
-    bool ok = (ext == ".glb" || ext == ".GLB") ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                                               : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    bool ok = false;
+    if (ext == ".glb" || ext == ".GLB") {
+        MappedFile file(path);
+        std::string dir = std::filesystem::path(path).parent_path().string();
+        ok = loader.LoadBinaryFromMemory(&model, &err, &warn, file.bytes(), file.size(), dir);
+    } else {
+        ok = loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    }
     if (!ok) {
         // tinygltf's messages can span lines; keep the first.
         std::string first = err.substr(0, err.find('\n'));

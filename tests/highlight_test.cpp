@@ -103,8 +103,9 @@ TEST(Highlight, SharpHighlightsAreUnbiasedAndBounded) {
                 // Bounded: the highlight reflects at most ks (n + 2) / (n + 1) of the light's radiance
                 // per lobe sample, over the lobe's share of the samples (q = 3/4 here); the glossy lobe's
                 // share of a light sample is bounded by its MIS weight only where rays can find the light.
-                if (gloss == 0.0f)
+                if (gloss == 0.0f) {
                     EXPECT_LT(largest, 100.0 * 0.8 / 0.75 * 1.05 + 5.0) << exponent << " " << offset;
+                }
             }
 }
 

@@ -18,6 +18,7 @@
 using namespace drt;
 using drt::test::srgbToLinear;
 using drt::test::TestGltf;
+using json = nlohmann::json;
 
 TEST(GltfTextures, MetallicRoughnessTextureScalesItsFactors) {
     // A 2 x 1 metallicRoughnessTexture (linear: green = roughness, blue = metalness): its left texel
@@ -140,6 +141,35 @@ TEST(GltfTextures, VertexColoursScaleTheBaseColour) {
     }
 }
 
+TEST(GltfMaterials, BlenderExportsLayerTheirSpecularAdditively) {
+    // A white non-metal of roughness 1 lit and seen head-on by E = pi W/m^2: glTF's fresnel_mix gives
+    // the diffuse 1 - F = 0.96 and GGX's specular F D V pi = 0.04 x 1/pi x 1/4 x pi = 0.01, so 0.97; a
+    // file Blender exported is layered as Blender's Principled BSDF, diffuse 1 plus the same specular,
+    // 1.01. Both twins.
+    float d = 10.0f;
+    TestGltf g(1.0f, true, {0, 0, d}, 2.0f * glm::degrees(std::atan(1.0f / d)));
+    g.doc["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = 1.0;
+    g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5});
+    Scene spec = loadScene(g.save("layering_spec"));
+    g.doc["asset"]["generator"] = "Khronos glTF Blender I/O v3.4.50";
+    Scene blender = loadScene(g.save("layering_blender"));
+    EXPECT_FALSE(spec.materials[spec.meshes[0].material].additiveSpecular);
+    EXPECT_TRUE(blender.materials[blender.meshes[0].material].additiveSpecular);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 4;
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive})
+        for (Scene* s : {&spec, &blender}) {
+            s->environment.color = glm::vec3(0.0f);
+            rs.mode = mode;
+            Image img = Renderer(*s).render(rs);
+            float want = s == &spec ? 0.97f : 1.01f;
+            for (int y = 1; y < 8; y += 3)
+                for (int x = 1; x < 8; x += 3)
+                    EXPECT_NEAR(img.at(x, y).y, want, 0.004f) << x << " " << y << " " << int(mode);
+        }
+}
+
 TEST(GltfTextures, TextureNamingTexcoord1ReadsTheSecondSet) {
     // A 2 x 1 base colour texture (red left, blue right) read through TEXCOORD_1, which runs opposite
     // to TEXCOORD_0 (u' = 1 - u): where TEXCOORD_0 is near 0 the hit shows the right texel, blue.
@@ -231,4 +261,41 @@ TEST(GltfTextures, AlphaMaskCutsHolesThatRaysAndShadowsPass) {
     Image img = Renderer(s).render(rs);
     EXPECT_EQ(img.at(1, 4).x, 0.0f); // (the hole: the black world)
     EXPECT_GT(img.at(6, 4).x, 0.1f); // (the lit right half)
+}
+
+TEST(GltfTextures, AlphaBlendPassesRaysAndShadowsInProportion) {
+    // alphaMode BLEND (stochastic transparency): a black square of alpha 1/4 in front of a white
+    // Lambertian one under E = pi W/m^2 and a black world. A camera ray passes the front square 3/4 of
+    // the time and the back one's shadow ray too, so the back square shows 3/4 x 3/4 = 0.5625 (0.75 if
+    // shadows ignored the blend, 0 if it were opaque); the same in both twins, ray for ray, and in
+    // drt-stats' tracer.
+    float d = 10.0f;
+    TestGltf g(1.0f, true, {0, 0, d}, 2.0f * glm::degrees(std::atan(0.5f / d)));
+    g.doc["materials"][0]["extensions"]["KHR_materials_specular"]["specularFactor"] = 0.0;
+    json front = g.doc["materials"][0];
+    front["pbrMetallicRoughness"]["baseColorFactor"] = {0.0, 0.0, 0.0, 0.25};
+    front["alphaMode"] = "BLEND";
+    g.doc["materials"].push_back(front);
+    json mesh = g.doc["meshes"][0];
+    mesh["primitives"][0]["material"] = 1;
+    g.doc["meshes"].push_back(mesh);
+    g.doc["nodes"].push_back({{"mesh", 1}, {"translation", {0.0, 0.0, 1.0}}});
+    g.doc["scenes"][0]["nodes"].push_back(g.doc["nodes"].size() - 1);
+    g.addLight({{"type", "directional"}, {"intensity", 683.0 * M_PI}}, {0, 0, 5});
+    Scene s = loadScene(g.save("blend"));
+    s.environment.color = glm::vec3(0.0f);
+    ASSERT_TRUE(s.materials[1].alphaBlend);
+    EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.spp = 256;
+    Image packet = Renderer(s).render(rs);
+    rs.mode = RenderMode::Naive;
+    Image naive = Renderer(s).render(rs);
+    EXPECT_NEAR(meanValue(packet), 0.5625, 0.015);
+    EXPECT_LT(maxAbsDiff(packet, naive), 1e-6);
+    for (const glm::vec3& p : packet.pixels)
+        EXPECT_NEAR(p.y, 0.5625f, 0.12f);
+    s.materials[1].baseAlpha = 1.0f; // (opaque: the front square's black)
+    EXPECT_EQ(meanValue(Renderer(s).render(rs)), 0.0);
 }

@@ -17,7 +17,8 @@ namespace drt {
 /// - metal = the specular term D V with the base colour as its Schlick reflectance;
 /// D the GGX distribution of alpha = roughness^2, V Smith's height-correlated visibility, both
 /// Fresnel terms at the half vector. The diffuse part gives up only what the dielectric's Fresnel
-/// takes (not the metal's). Surfaces of alpha below kMirrorAlpha reflect as mirrors.
+/// takes (not the metal's), or nothing for Material::additiveSpecular (Blender's Principled layering).
+/// Surfaces of alpha below kMirrorAlpha reflect as mirrors.
 
 /// One hit's metallic-roughness parameters (textures applied).
 struct PbrSurface {
@@ -35,9 +36,11 @@ inline PbrSurface pbrSurface(const Material& m, const SurfaceColors& col) {
     PbrSurface s;
     s.kd = col.diffuse;
     s.f0 = col.reflect;
-    s.f0d = m.dielectricReflect;
-    s.f90d = m.dielectricGrazing;
-    s.f90 = (1.0f - col.metallic) * s.f90d + col.metallic;
+    s.f90 = (1.0f - col.metallic) * m.dielectricGrazing + col.metallic;
+    // What the diffuse gives up to the dielectric's Fresnel: nothing under an additive specular layer.
+    float gives = m.additiveSpecular ? 0.0f : 1.0f;
+    s.f0d = gives * m.dielectricReflect;
+    s.f90d = gives * m.dielectricGrazing;
     s.alpha = col.roughness * col.roughness;
     return s;
 }

@@ -119,6 +119,9 @@ void GltfReader::readVolume(const tinygltf::Material& gm, const std::string& whe
 }
 
 void GltfReader::readMaterials() {
+    // Blender's exporter writes its Principled BSDF's parameters; Blender (before 4.0) layers them
+    // additively, and its users expect its look.
+    bool blender = model_.asset.generator.rfind("Khronos glTF Blender I/O", 0) == 0;
     for (size_t mi = 0; mi < model_.materials.size(); ++mi) {
         const tinygltf::Material& gm = model_.materials[mi];
         std::string where =
@@ -143,8 +146,9 @@ void GltfReader::readMaterials() {
         m.metallic = metallic;
         m.roughness = roughness;
         setMetallicRoughness(m, specular);
+        m.additiveSpecular = blender;
         m.baseColorTexture = textureRef(pbr.baseColorTexture, true, where + " baseColorTexture");
-        // alphaMode MASK: a cut-out (Embree filters its hits); BLEND is rendered opaque.
+        // alphaMode MASK: a cut-out (Embree filters its hits); BLEND: hits kept with probability alpha.
         if (pbr.baseColorFactor.size() == 4)
             m.baseAlpha = std::clamp(float(pbr.baseColorFactor[3]), 0.0f, 1.0f);
         if (gm.alphaMode == "MASK") {
@@ -154,7 +158,7 @@ void GltfReader::readMaterials() {
             if (!m.baseColorTexture.used() && m.baseAlpha < m.alphaCutoff)
                 note("fully cut-away materials (" + where + " and any others render opaque)");
         } else if (gm.alphaMode == "BLEND") {
-            note("alphaMode BLEND (" + where + " and any others render opaque)");
+            m.alphaBlend = true; // (stochastic transparency: AlphaMask::cut)
         }
         // Emission: emissiveFactor (times KHR_materials_emissive_strength) as radiance, scaled
         // by the emissive texture.
@@ -207,6 +211,7 @@ void GltfReader::readMaterials() {
     fallback.baseColor = glm::vec3(0.8f);
     fallback.roughness = 0.5f;
     setMetallicRoughness(fallback, 1.0f);
+    fallback.additiveSpecular = blender;
     scene_.materials.push_back(fallback);
 }
 

@@ -41,6 +41,7 @@ struct Material {
     bool vertexColors = false;           // its mesh's colours scale the base colour (glTF COLOR_0)
     float baseAlpha = 1.0f;              // the base colour's alpha (glTF baseColorFactor[3])
     float alphaCutoff = -1.0f;           // >= 0: a cut-out where alpha (baseAlpha x texture) is below it
+    bool alphaBlend = false;             // glTF BLEND: a ray meets the surface with probability alpha
     glm::vec3 baseColor{1.0f};
     float metallic = 0.0f;
     float dielectricReflect = 0.04f; // the non-metal part's R0 (glTF: 4% times KHR_materials_specular)
@@ -51,6 +52,9 @@ struct Material {
     float roughness = 0.5f;
     float dielectricGrazing = 1.0f;
     float glassRoughness = 0.0f; // a dielectric's microfacet roughness (glTF: the material's roughness)
+    // Blender's Principled BSDF (before Blender 4.0), for files Blender exported: the specular layer adds
+    // to a diffuse that keeps all its light, where glTF's fresnel_mix leaves the diffuse 1 - F.
+    bool additiveSpecular = false;
 
     bool reflects() const { return reflect.x > 0.0f || reflect.y > 0.0f || reflect.z > 0.0f; }
     bool glossy() const {

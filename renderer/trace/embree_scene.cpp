@@ -40,8 +40,10 @@ RTCScene newScene(RTCDevice device, bool robust) {
 
 const AlphaMask* Tracer::Impl::maskOf(const Scene& sc, const Mesh& m, unsigned id) {
     const Material& mat = sc.materials[m.material];
-    if (!(mat.alphaCutoff >= 0.0f && mat.baseColorTexture.used() && !m.uvs.empty() && sc.textures))
-        return nullptr;
+    bool textured = mat.baseColorTexture.used() && !m.uvs.empty() && sc.textures;
+    bool cutOut = mat.alphaCutoff >= 0.0f && textured;
+    bool blended = mat.alphaBlend && (textured || mat.baseAlpha < 1.0f);
+    if (!cutOut && !blended) return nullptr;
     if (masks.size() <= id) masks.resize(id + 1);
     masks[id] = std::make_unique<AlphaMask>(AlphaMask{&m, &mat, sc.textures.get()});
     return masks[id].get();

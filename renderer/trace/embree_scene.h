@@ -1,4 +1,8 @@
 #pragma once
+#include <cstdint>
+#include <cstring>
+
+#include "sampling/hash.h"
 // The tracer's Embree side, private to renderer/trace/: the device, the top-level scene (meshes
 // placed directly and instances of the prototypes' own scenes), the instrumented mode's user
 // geometry and the cut-out filter. tracer.cpp runs the queries on it.
@@ -26,9 +30,22 @@ struct AlphaMask {
     const Mesh* mesh;
     const Material* material;
     const TextureSet* textures;
-    /// True when the surface is cut away at barycentrics (u, v) of triangle prim.
-    bool cut(unsigned prim, float u, float v) const;
+    /// True when the surface is cut away at barycentrics (u, v) of triangle prim for the ray of key
+    /// `ray` (rayKey): a cut-out where alpha is below the material's cutoff; a blended surface
+    /// (stochastic transparency) where alpha is below a value uniform in (0, 1] hashed from the ray
+    /// and the triangle, so the same ray always decides alike, in packets and one by one.
+    bool cut(unsigned prim, float u, float v, uint32_t ray) const;
 };
+
+/// A ray's key for AlphaMask::cut: a hash of its origin's and direction's bits.
+inline uint32_t rayKey(float ox, float oy, float oz, float dx, float dy, float dz) {
+    auto bits = [](float f) {
+        uint32_t b;
+        std::memcpy(&b, &f, 4);
+        return b;
+    };
+    return hashWords(hashWords(bits(ox), bits(oy), bits(oz)), bits(dx), bits(dy), bits(dz));
+}
 
 /// A mesh as the instrumented mode's user geometry: its vertices per time step and its triangles
 /// (and its cut-out mask).

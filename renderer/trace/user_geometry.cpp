@@ -64,14 +64,26 @@ inline bool testLane(const UserMesh& u, unsigned prim, RTCRayN* ray, unsigned N,
 
 } // namespace
 
-bool AlphaMask::cut(unsigned prim, float u, float v) const {
-    const std::vector<glm::vec2>& uvs =
-        material->baseColorTexture.set == 1 && !mesh->uvs1.empty() ? mesh->uvs1 : mesh->uvs;
-    const glm::uvec3 t = mesh->triangles[prim];
-    glm::vec2 uv = uvs[t.x] * (1.0f - u - v) + uvs[t.y] * u + uvs[t.z] * v;
+bool AlphaMask::cut(unsigned prim, float u, float v, uint32_t ray) const {
+    float alpha = material->baseAlpha;
     const TextureRef& r = material->baseColorTexture;
-    float alpha = material->baseAlpha * textures->lookup(r.image, r.apply(uv), 0.0f).w;
-    return alpha < material->alphaCutoff;
+    const std::vector<glm::vec2>& uvs = r.set == 1 && !mesh->uvs1.empty() ? mesh->uvs1 : mesh->uvs;
+    if (r.used() && textures && !uvs.empty()) {
+        const glm::uvec3 t = mesh->triangles[prim];
+        glm::vec2 uv = uvs[t.x] * (1.0f - u - v) + uvs[t.y] * u + uvs[t.z] * v;
+        alpha *= textures->lookup(r.image, r.apply(uv), 0.0f).w;
+    }
+    if (!material->alphaBlend) return alpha < material->alphaCutoff;
+    // (0, 1]: alpha 0 is always cut, alpha 1 never.
+    float threshold = float((hashWords(ray, prim) >> 8) + 1u) * 0x1p-24f;
+    return alpha < threshold;
+}
+
+/// rayKey of lane i of an Embree ray block.
+inline uint32_t laneKey(const RTCRayN* ray, unsigned N, unsigned i) {
+    RTCRayN* r = const_cast<RTCRayN*>(ray);
+    return rayKey(RTCRayN_org_x(r, N, i), RTCRayN_org_y(r, N, i), RTCRayN_org_z(r, N, i),
+                  RTCRayN_dir_x(r, N, i), RTCRayN_dir_y(r, N, i), RTCRayN_dir_z(r, N, i));
 }
 
 void userBounds(const RTCBoundsFunctionArguments* args) {
@@ -95,7 +107,7 @@ void userIntersect(const RTCIntersectFunctionNArguments* args) {
         float t, bu, bv;
         glm::vec3 ng;
         if (!testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng)) continue;
-        if (u.mask && u.mask->cut(args->primID, bu, bv)) continue;
+        if (u.mask && u.mask->cut(args->primID, bu, bv, laneKey(ray, args->N, i))) continue;
         RTCRayN_tfar(ray, args->N, i) = t;
         RTCHitN_Ng_x(hit, args->N, i) = ng.x;
         RTCHitN_Ng_y(hit, args->N, i) = ng.y;
@@ -117,7 +129,7 @@ void userOccluded(const RTCOccludedFunctionNArguments* args) {
         float t, bu, bv;
         glm::vec3 ng;
         if (testLane(u, args->primID, ray, args->N, i, t, bu, bv, ng) &&
-            !(u.mask && u.mask->cut(args->primID, bu, bv)))
+            !(u.mask && u.mask->cut(args->primID, bu, bv, laneKey(ray, args->N, i))))
             RTCRayN_tfar(ray, args->N, i) = -INFINITY;
     }
 }
@@ -129,7 +141,7 @@ void alphaFilter(const RTCFilterFunctionNArguments* args) {
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
         if (mask.cut(RTCHitN_primID(args->hit, args->N, i), RTCHitN_u(args->hit, args->N, i),
-                     RTCHitN_v(args->hit, args->N, i)))
+                     RTCHitN_v(args->hit, args->N, i), laneKey(args->ray, args->N, i)))
             args->valid[i] = 0;
     }
 }

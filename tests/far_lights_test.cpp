@@ -152,4 +152,34 @@ TEST(FarLights, WideSunGivesExactlyItsIrradiance) {
     }
 }
 
+TEST(FarLights, MirrorsShowTheSunAndGlossyLobesDoNotCountItTwice) {
+    // A sun of irradiance 1 and 20 degrees straight overhead has radiance 1 / (pi sin^2 10) = 10.556.
+    // A mirror ground seen from straight above shows it (no light sample takes a mirror's sun); a
+    // glossy ground of lobe exponent 50 reflects what its light samples bring, the lobe's mass inside
+    // the cone, 1 - cos^51 10 = 0.542 of it (its reflection rays add nothing: 2x if they did). A camera
+    // ray straight at the sun sees the black world. Both twins.
+    double radiance = 1.0 / (M_PI * std::pow(std::sin(glm::radians(10.0)), 2.0));
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive})
+        for (float gloss : {0.0f, 50.0f}) {
+            Scene s = groundWithBox(20.0f);
+            s.meshes.pop_back(); // no box
+            s.materials[0].diffuse = glm::vec3(0.0f);
+            s.materials[0].reflect = glm::vec3(1.0f);
+            s.materials[0].glossExponent = gloss;
+            s.camera.fovY = 0.2f;
+            s.lights.push_back(sun({0, -1, 0}, 20.0f));
+            RenderSettings rs;
+            rs.width = rs.height = 16;
+            rs.spp = 64;
+            rs.mode = mode;
+            double mean = meanValue(Renderer(s).render(rs));
+            double want =
+                gloss == 0.0f ? radiance : radiance * (1.0 - std::pow(std::cos(glm::radians(10.0)), 51.0));
+            EXPECT_NEAR(mean, want, 0.03 * want) << "gloss " << gloss << " mode " << int(mode);
+            s.camera.position = glm::vec3(0.0f, 1.0f, 0.0f);
+            s.camera.target = glm::vec3(0.0f, 30.0f, 0.0f);
+            EXPECT_EQ(meanValue(Renderer(s).render(rs)), 0.0) << "the camera sees the sun";
+        }
+}
+
 #include <cstdio>

@@ -23,7 +23,8 @@ inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm:
     int refractions = st.refractions + (d.reflect ? 0 : 1);
     // Past either depth limit the path ends in the environment along its new direction.
     if (st.depth + 1 > rs.maxDepth || refractions > rs.maxRefractionDepth) {
-        out.radiance += d.weight * environmentRadiance(ctx.scene.environment, d.dir);
+        glm::vec3 suns = mat.roughDielectric() ? glm::vec3(0.0f) : ctx.lightSelection.sunsAlong(d.dir);
+        out.radiance += d.weight * (environmentRadiance(ctx.scene.environment, d.dir) + suns);
         return;
     }
     out.child = true;
@@ -35,7 +36,7 @@ inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm:
     out.childState.depth = uint8_t(st.depth + 1);
     out.childState.refractions = uint8_t(refractions);
     out.childState.key.bounce = st.depth + 1u;
-    out.childState.lobePdf = 0.0f;
+    out.childState.lobePdf = mat.roughDielectric() ? kRoughSpecular : 0.0f;
 }
 
 } // namespace drt

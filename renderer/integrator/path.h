@@ -33,6 +33,11 @@ constexpr int kMaxAoSamples = 16;
 /// The deepest a path goes (bounces of every kind: the sample key's bounce and PathState's depth).
 constexpr int kMaxPathDepth = 250;
 
+/// PathState::lobePdf of a rough dielectric's ray: no light sample took the lamps it finds (they count
+/// whole), and it does not look for the distant lights' suns, whose small cones light samples find
+/// and rough lobes only as fireflies (glass takes no light samples: its sun highlight is not built).
+constexpr float kRoughSpecular = -1.0f;
+
 /// What a path carries from hit to hit: its throughput, its sample key and bounce counts.
 /// Trivially constructible (packets hold arrays of them); start() makes a camera ray's state.
 struct PathState {
@@ -42,7 +47,8 @@ struct PathState {
     uint8_t refractions; // refractions so far
     uint8_t diffuse;     // diffuse bounces so far
     uint8_t viaDiffuse;  // 1: a diffuse bounce's ray (the lamps and environment it finds were light-sampled)
-    float lobePdf;       // solid-angle pdf of the glossy lobe that chose this ray (0: none; for MIS)
+    float lobePdf;       // solid-angle pdf of the glossy lobe that chose this ray (for MIS; 0: none,
+                         // a specular bounce or the camera; kRoughSpecular: a rough dielectric's)
 
     static PathState start(const SampleKey& key) {
         PathState s;

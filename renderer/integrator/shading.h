@@ -56,6 +56,18 @@ struct ShadingContext {
     const std::vector<Volume>* media = nullptr;
 };
 
+/// What a ray that left the scene along dir brings back: the environment, unless a diffuse bounce sent
+/// it (the environment light sampled it there), and the distant lights' suns after a smooth specular
+/// bounce (LightSelection::sunsAlong; not after a rough dielectric's: kRoughSpecular), times its
+/// throughput.
+inline glm::vec3 missRadiance(const ShadingContext& ctx, const PathState& st, glm::vec3 dir) {
+    if (st.viaDiffuse) return glm::vec3(0.0f);
+    glm::vec3 e = environmentRadiance(ctx.scene.environment, dir);
+    if (st.depth > 0 && st.lobePdf == 0.0f && !ctx.lightSelection.suns.empty())
+        e += ctx.lightSelection.sunsAlong(dir);
+    return st.weight * e;
+}
+
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,
 /// a shadow ray and a child ray per lane where they apply. Sample values are drawn for the whole
 /// packet, one call per dimension, and only for the dimensions some lane needs.

@@ -124,6 +124,11 @@ LightSelection::LightSelection(const Scene& scene, float diameter, const Environ
         }
         lights.push_back(entryOf(scene.lights[i], float(p)));
         rectsOnly = rectsOnly && lights.back().distant == 0.0f && lights.back().lambert > 0.0f;
+        const Entry& e = lights.back();
+        // Radiance: the entry's intensity over the cone's solid angle, 2 pi (1 - cos).
+        if (e.distant > 0.0f && e.versMax > 0.0f)
+            suns.push_back({-glm::vec3(e.nx, e.ny, e.nz), 1.0f - e.versMax,
+                            glm::vec3(e.ir, e.ig, e.ib) / (2.0f * kPi * e.versMax)});
     }
     // The entries field by field, each column padded with zeros to a whole number of 16 lanes.
     stride = (lights.size() + kTabled - 1) / kTabled * kTabled;

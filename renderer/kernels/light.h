@@ -68,8 +68,25 @@ struct LightSelection {
     float environmentPdf = 0.0f;
     /// The environment that ambient-occlusion rays carry (AO replaces its light: then null above).
     const EnvironmentLight* ambient = nullptr;
+    /// The distant lights as a ray that leaves the scene sees them: the cone's axis toward the light,
+    /// the cosine of its half-angle and its radiance.
+    struct Sun {
+        glm::vec3 toward;
+        float cosMax;
+        glm::vec3 radiance;
+    };
+    std::vector<Sun> suns;
     /// Lights a choice can pick: the lamps and the environment.
     size_t choices() const { return cdf.size(); }
+    /// The radiance of the distant lights along dir. Rays from a specular bounce (a mirror, smooth or
+    /// rough glass: no light sample took these lights there) add it where they leave the scene; a
+    /// glossy lobe's, a diffuse bounce's and a camera ray do not (the light samples cover them).
+    glm::vec3 sunsAlong(glm::vec3 dir) const {
+        glm::vec3 sum(0.0f);
+        for (const Sun& s : suns)
+            if (glm::dot(dir, s.toward) >= s.cosMax) sum += s.radiance;
+        return sum;
+    }
     /// The scene's lamps, and `environment` when given, with the diameter of the scene's bounds
     /// over the whole shutter (it sizes distant lights and the environment's power;
     /// shutterDiameter when not given).

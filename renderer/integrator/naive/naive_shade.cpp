@@ -70,9 +70,8 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     out.child = false;
     out.aoCount = 0;
     const Scene& scene = ctx.scene;
-    if (r.geomID == kInvalidId) { // (a diffuse bounce's miss: the environment light sampled it)
-        out.radiance =
-            st.viaDiffuse ? glm::vec3(0.0f) : st.weight * environmentRadiance(scene.environment, dir);
+    if (r.geomID == kInvalidId) {
+        out.radiance = missRadiance(ctx, st, dir);
         return;
     }
     LaneHit h = gatherHit(scene, {r.orgX, r.orgY, r.orgZ}, dir, t, r.time, r.geomID, r.instID, r.primID, r.u,

@@ -71,11 +71,7 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
             L.mats[i] = nullptr;
             L.matId[i] = missId;
             snx[i] = sny[i] = snz[i] = 0.0f;
-            // (a diffuse bounce's miss: the environment light sampled it at the bounce)
-            glm::vec3 e = st[i].viaDiffuse
-                              ? glm::vec3(0.0f)
-                              : st[i].weight * environmentRadiance(scene.environment,
-                                                                   {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
+            glm::vec3 e = missRadiance(ctx, st[i], {ray.dirX[i], ray.dirY[i], ray.dirZ[i]});
             out.r[i] = e.x;
             out.g[i] = e.y;
             out.b[i] = e.z;

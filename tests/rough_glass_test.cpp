@@ -159,3 +159,78 @@ TEST(RoughDielectric, GltfTransmissionKeepsItsRoughnessAndJsonRefusesItOnPhong) 
         EXPECT_NE(std::string(e.what()).find("materials.m.roughness"), std::string::npos) << e.what();
     }
 }
+
+TEST(RoughDielectric, LightSampleReflectionMatchesTheSplitsReflection) {
+    // roughGlassReflection's f cos and density against the split they stand for: over the hemisphere
+    // (quadrature, 800 x 800 in cos theta and phi) the density sums to the split's chance of a
+    // reflection above the surface and f cos to its mean reflected weight (200,000 splits), at 30 and
+    // 70 degrees and alpha 0.09 and 0.5.
+    glm::vec3 n(0, 0, 1);
+    for (float degrees : {30.0f, 70.0f})
+        for (float alpha : {0.09f, 0.5f}) {
+            glm::vec3 dir(std::sin(glm::radians(degrees)), 0.0f, -std::cos(glm::radians(degrees)));
+            double pdfSum = 0.0, fSum = 0.0;
+            constexpr int kSteps = 800;
+            for (int a = 0; a < kSteps; ++a)
+                for (int b = 0; b < kSteps; ++b) {
+                    float c = (float(a) + 0.5f) / kSteps,
+                          phi = 2.0f * float(M_PI) * (float(b) + 0.5f) / kSteps;
+                    float s = std::sqrt(1.0f - c * c);
+                    RoughGlassReflection r =
+                        roughGlassReflection(-dir, {s * std::cos(phi), s * std::sin(phi), c}, n, 1.5f, alpha);
+                    double dw = 2.0 * M_PI / (double(kSteps) * kSteps);
+                    pdfSum += r.pdf * dw, fSum += r.fCos * dw;
+                }
+            std::mt19937 rng(7);
+            std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
+            double reflected = 0.0, weight = 0.0;
+            constexpr int kSplits = 200000;
+            for (int i = 0; i < kSplits; ++i) {
+                DielectricSplit d = roughDielectricSplit(glm::vec3(1.0f), dir, 1.0f, n, true, 1.5f,
+                                                         glm::vec3(0.0f), alpha, U(rng), {U(rng), U(rng)});
+                if (!d.reflect || !(d.dir.z > 0.0f)) continue;
+                reflected += 1.0 / kSplits, weight += d.weight.x / kSplits;
+            }
+            EXPECT_NEAR(pdfSum, reflected, 0.02 * reflected + 2e-3) << degrees << " " << alpha;
+            EXPECT_NEAR(fSum, weight, 0.02 * weight + 2e-3) << degrees << " " << alpha;
+        }
+}
+
+namespace {
+
+/// Rough glass (a slab over a black ground, black world; dark inside, so that only its outside's
+/// reflection reaches the lamp) lit by one lamp beside the view, its reflection of the lamp seen from
+/// above: `visible` lets reflection rays hit the lamp (MIS against
+/// the glass's light samples), otherwise the light samples carry it alone.
+Image lampOnRoughGlass(bool visible, RenderMode mode) {
+    std::string text =
+        R"({"camera": {"position": [0, 3, 3], "target": [0, 1.5, 0], "fov": 25},
+      "environment": {"color": [0, 0, 0]},
+      "materials": {"glass": {"type": "dielectric", "ior": 1.5, "roughness": 0.5, "absorption": [80, 80, 80]},
+                    "black": {"diffuse": [0, 0, 0]}},
+      "lights": [{"center": [0, 3.5, -3], "normal": [0, -0.6, 1], "size": 2, "intensity": [20, 20, 20],
+                  "visible": VISIBLE}],
+      "objects": [
+        {"shape": "box", "min": [-3, 1.2, -3], "max": [3, 1.5, 3], "material": "glass"},
+        {"shape": "box", "min": [-4, 0, -4], "max": [4, 0.1, 4], "material": "black"}]})";
+    text.replace(text.find("VISIBLE"), 7, visible ? "true" : "false");
+    Scene s = loadScene(writeText(std::string("lamp_") + (visible ? "seen" : "unseen") + ".json", text));
+    RenderSettings rs = small(48);
+    rs.spp = 64;
+    rs.mode = mode;
+    return Renderer(s).render(rs);
+}
+
+} // namespace
+
+TEST(RoughDielectric, LightSamplesAndReflectionRaysShareTheLamp) {
+    // The lamp's reflection is the same whether reflection rays can find it (MIS with the light
+    // samples) or only light samples bring it; both twins alike.
+    Image unseen = lampOnRoughGlass(false, RenderMode::Packet),
+          seen = lampOnRoughGlass(true, RenderMode::Packet);
+    double a = meanValue(unseen), b = meanValue(seen);
+    ASSERT_GT(a, 0.01);
+    EXPECT_NEAR(b, a, 0.03 * a);
+    Image naive = lampOnRoughGlass(true, RenderMode::Naive);
+    EXPECT_LT(meanAbsDiff(seen, naive), 1e-6 * b);
+}

@@ -5,16 +5,57 @@
 
 namespace drt {
 
+/// Rough glass's light sample, for its reflection off the outside (no light sample takes its
+/// transmission): the lamp that `choice` picks (the environment's choice takes none: its light comes
+/// by the reflection rays), a point on it from `uv`, the reflection toward it (roughGlassReflection)
+/// under the power heuristic against the reflection ray where rays can hit the lamp, dimmed by the
+/// media the shadow ray crosses. Scalar, as shadeDielectric; both twins.
+inline void lightRoughGlass(const ShadingContext& ctx, const Material& mat, glm::vec3 dir, glm::vec3 p,
+                            float off, glm::vec3 nf, glm::vec3 ngf, const PathState& st, float choice,
+                            glm::vec2 uv, ShadeResult& out) {
+    const LightSelection& S = ctx.lightSelection;
+    if (S.lights.empty()) return;
+    uint32_t li = S.pick(choice);
+    if (li >= S.lights.size()) return;
+    const LightSelection::Entry& l = S.lights[li];
+    LampPoint y = lampPoint(l, p.x, p.y, p.z, uv.x, uv.y);
+    glm::vec3 wi(y.wx, y.wy, y.wz);
+    float alpha = mat.glassRoughness * mat.glassRoughness;
+    RoughGlassReflection r = roughGlassReflection(-dir, wi, nf, mat.ior, alpha);
+    if (!(r.fCos > 0.0f) || !(y.emit > 0.0f) || !(glm::dot(ngf, wi) > 0.0f) || !(y.far || y.dist2 > 0.0f))
+        return;
+    float pLight = y.dist2 * l.pdf / (y.cosL * l.misArea); // (+inf: rays cannot hit it)
+    float w = l.misArea > 0.0f ? powerHeuristic(pLight, r.pdf) : 1.0f;
+    float k = y.far ? y.emit / l.pdf : y.emit / (y.dist2 * l.pdf);
+    glm::vec3 c = st.weight * glm::vec3(l.ir, l.ig, l.ib) * (r.fCos * w * k);
+    LightLane ray;
+    lampShadowRay(l, y, p.x, p.y, p.z, off, ngf.x, ngf.y, ngf.z, ray);
+    if (ctx.media)
+        c *= mediaTransmittance(*ctx.media, {ray.ox, ray.oy, ray.oz}, {ray.dx, ray.dy, ray.dz}, ray.tfar);
+    if (!std::isfinite(c.x + c.y + c.z) || !(maxComponent(c) > 0.0f)) return;
+    out.shadow = true;
+    out.shadowLight = li;
+    out.shadowOrg = {ray.ox, ray.oy, ray.oz};
+    out.shadowDir = {ray.dx, ray.dy, ray.dz};
+    out.shadowTfar = ray.tfar;
+    out.shadowContribution = c;
+}
+
 /// A dielectric hit of a path (its throughput and bounces in `st`; `split` its Dim::Split value; `off`
 /// its origin offset):
 /// the reflected or refracted child into `out`, or the environment past the depth limits. Scalar:
 /// both twins call it per lane (few lanes hit glass).
-/// A rough one (roughDielectric) draws its microfacet normal from `u`, its Dim::Gloss values.
+/// A rough one (roughDielectric) draws its microfacet normal from `u`, its Dim::Gloss values, and
+/// seen from outside takes a light sample (lightRoughGlass) from `choice` and `uv` (Dim::LightChoice,
+/// Dim::Light).
 inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm::vec3 dir, float t,
                             glm::vec3 p, float off, glm::vec3 nf, glm::vec3 ngf, bool front,
-                            const PathState& st, float split, glm::vec2 u, ShadeResult& out) {
+                            const PathState& st, float split, glm::vec2 u, float choice, glm::vec2 uv,
+                            ShadeResult& out) {
     const ShadingSettings& rs = ctx.settings;
     float alpha = mat.glassRoughness * mat.glassRoughness;
+    bool lit = front && mat.roughDielectric();
+    if (lit) lightRoughGlass(ctx, mat, dir, p, off, nf, ngf, st, choice, uv, out);
     DielectricSplit d =
         mat.roughDielectric()
             ? roughDielectricSplit(st.weight, dir, t, nf, front, mat.ior, mat.absorption, alpha, split, u)
@@ -36,7 +77,9 @@ inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm:
     out.childState.depth = uint8_t(st.depth + 1);
     out.childState.refractions = uint8_t(refractions);
     out.childState.key.bounce = st.depth + 1u;
-    out.childState.lobePdf = mat.roughDielectric() ? kRoughSpecular : 0.0f;
+    // The reflection a light sample also took: its density, for the MIS weight of a lamp it finds.
+    float pdf = lit && d.reflect ? roughGlassReflection(-dir, d.dir, nf, mat.ior, alpha).pdf : 0.0f;
+    out.childState.lobePdf = !mat.roughDielectric() ? 0.0f : (pdf > 0.0f ? pdf : kRoughSpecular);
 }
 
 } // namespace drt

@@ -64,4 +64,27 @@ inline DielectricSplit roughDielectricSplit(glm::vec3 weight, glm::vec3 dir, flo
     return {wrongSide ? glm::vec3(0.0f) : weight * ggxG1(std::abs(cosOut), alpha), out, reflectRay};
 }
 
+/// Rough glass's reflection off its outside toward wi for the view wo (unit, away from the surface
+/// about the facing normal nf), as roughDielectricSplit realises it: f cos(wi) = R D G1(wo) G1(wi) /
+/// (4 cos(wo)) (R Fresnel's reflectance entering at the half vector), and the density with which the
+/// split's reflection ray takes wi, R G1(wo) D / (4 cos(wo)) (for MIS with a light sample). Zero below.
+struct RoughGlassReflection {
+    float fCos = 0.0f, pdf = 0.0f;
+};
+
+inline RoughGlassReflection roughGlassReflection(glm::vec3 wo, glm::vec3 wi, glm::vec3 nf, float ior,
+                                                 float alpha) {
+    float cosO = glm::dot(nf, wo), cosI = glm::dot(nf, wi);
+    glm::vec3 h = wo + wi;
+    float len = glm::length(h);
+    if (!(cosO > 0.0f) || !(cosI > 0.0f) || !(len > 0.0f)) return {};
+    h *= 1.0f / len;
+    float voh = std::clamp(glm::dot(wo, h), 0.0f, 1.0f);
+    float eta = 1.0f / ior, sin2T = eta * eta * (1.0f - voh * voh);
+    float R = sin2T >= 1.0f ? 1.0f : fresnelDielectric(voh, std::sqrt(1.0f - sin2T), eta);
+    float co = std::max(cosO, 1e-6f); // (as the split clamps it)
+    float pdf = R * ggxReflectionPdf(co, glm::dot(nf, h), alpha);
+    return {pdf * ggxG1(cosI, alpha), pdf};
+}
+
 } // namespace drt

@@ -86,10 +86,14 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     if (h.front && maxComponent(col.emission) > 0.0f && !(st.viaDiffuse && mesh.light >= 0))
         out.radiance +=
             st.weight * col.emission * emitterWeight(ctx.lightSelection, mesh.light, st.lobePdf, dir, t);
-    if (mat.dielectric)
-        return shadeDielectric(
-            ctx, mat, dir, t, h.p, h.off, h.nf, h.ngf, h.front, st, ctx.sampler.get1D(st.key, Dim::Split),
-            mat.roughDielectric() ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f), out);
+    if (mat.dielectric) {
+        bool rough = mat.roughDielectric();
+        return shadeDielectric(ctx, mat, dir, t, h.p, h.off, h.nf, h.ngf, h.front, st,
+                               ctx.sampler.get1D(st.key, Dim::Split),
+                               rough ? ctx.sampler.get2D(st.key, Dim::Gloss) : glm::vec2(0.0f),
+                               rough ? ctx.sampler.get1D(st.key, Dim::LightChoice) : 0.0f,
+                               rough ? ctx.sampler.get2D(st.key, Dim::Light) : glm::vec2(0.0f), out);
+    }
     if (mat.metallicRoughness) return shadeMetallicRoughness(ctx, h, dir, st, col, out);
     // The packet path's lane formulas, once; sample values only for what the material uses.
     LightLane ll{};

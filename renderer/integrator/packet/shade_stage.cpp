@@ -272,24 +272,43 @@ void gatherStates(const PathState* st, int n, bool haveKeys, ShadeLanes& L, Samp
     if (!haveKeys) keys.fill(n, [&](int i) -> const SampleKey& { return st[i].key; });
 }
 
+/// Rough glass lanes' shadow rays, kept aside while the other lanes' passes write every lane's
+/// shadow fields, then put in (writeGlassShadows).
+struct GlassShadows {
+    uint32_t lanes = 0;
+    uint32_t light[kPacketSize];
+    glm::vec3 org[kPacketSize], dir[kPacketSize], contribution[kPacketSize];
+    float tfar[kPacketSize];
+};
+
 /// The dielectric lanes' splits, scalar (few lanes take it), through a one-lane result.
 void shadeDielectricLanes(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n,
-                          const SampleLanes& keys, const ShadeLanes& L, PacketShade& out) {
+                          const SampleLanes& keys, const ShadeLanes& L, PacketShade& out, GlassShadows& gs) {
     const Ray16& ray = rh.ray;
     float split[kPacketSize], gu[kPacketSize] = {}, gv[kPacketSize] = {};
+    float lc[kPacketSize] = {}, lu[kPacketSize] = {}, lv[kPacketSize] = {};
     ctx.sampler.get1DLanes(keys, Dim::Split, split);
     bool rough = false;
     for (int i = 0; i < n; ++i)
         rough |= L.surface[i] == 2 && L.laneHits[i].mat->roughDielectric();
-    if (rough) ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv); // (rough glass: its microfacet normals)
+    if (rough) { // (rough glass: its microfacet normals and its light samples)
+        ctx.sampler.get2DLanes(keys, Dim::Gloss, gu, gv);
+        ctx.sampler.get1DLanes(keys, Dim::LightChoice, lc);
+        ctx.sampler.get2DLanes(keys, Dim::Light, lu, lv);
+    }
     for (int i = 0; i < n; ++i) {
         if (L.surface[i] != 2) continue;
         const LaneHit& h = L.laneHits[i];
         ShadeResult d;
         d.radiance = {out.r[i], out.g[i], out.b[i]};
-        d.child = false;
+        d.child = d.shadow = false;
         shadeDielectric(ctx, *h.mat, {ray.dirX[i], ray.dirY[i], ray.dirZ[i]}, ray.tfar[i], h.p, h.off, h.nf,
-                        h.ngf, h.front, st[i], split[i], {gu[i], gv[i]}, d);
+                        h.ngf, h.front, st[i], split[i], {gu[i], gv[i]}, lc[i], {lu[i], lv[i]}, d);
+        if (d.shadow) {
+            gs.lanes |= 1u << i;
+            gs.light[i] = d.shadowLight, gs.org[i] = d.shadowOrg, gs.dir[i] = d.shadowDir;
+            gs.tfar[i] = d.shadowTfar, gs.contribution[i] = d.shadowContribution;
+        }
         out.r[i] = d.radiance.x;
         out.g[i] = d.radiance.y;
         out.b[i] = d.radiance.z;
@@ -393,6 +412,20 @@ void shadeSurfaceLanes(const ShadingContext& ctx, const RayHit16& rh, const Path
 
 } // namespace
 
+/// The rough glass lanes' shadow rays into the packet's shadow fields.
+void writeGlassShadows(const GlassShadows& gs, PacketShade& out) {
+    for (uint32_t m = gs.lanes; m; m &= m - 1) {
+        int i = __builtin_ctz(m);
+        out.shadow[i] = 1;
+        out.shadowLight[i] = gs.light[i];
+        out.sox[i] = gs.org[i].x, out.soy[i] = gs.org[i].y, out.soz[i] = gs.org[i].z;
+        out.sdx[i] = gs.dir[i].x, out.sdy[i] = gs.dir[i].y, out.sdz[i] = gs.dir[i].z;
+        out.stf[i] = gs.tfar[i];
+        out.scr[i] = gs.contribution[i].x, out.scg[i] = gs.contribution[i].y,
+        out.scb[i] = gs.contribution[i].z;
+    }
+}
+
 void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState* st, int n, PacketShade& out,
                  const SampleLanes* cameraKeys) {
     // Every lane, not n: a fixed-size fill is a few vector stores (n lanes became memset calls).
@@ -407,9 +440,11 @@ void shadePacket(const ShadingContext& ctx, const RayHit16& rh, const PathState*
     // Sample values, one call per dimension for the packet, for the dimensions some lane uses.
     const SampleLanes& keys = cameraKeys ? *cameraKeys : ownKeys;
     assert(keys.count == n);
-    if (L.dielectric > 0) shadeDielectricLanes(ctx, rh, st, n, keys, L, out);
+    GlassShadows glass;
+    if (L.dielectric > 0) shadeDielectricLanes(ctx, rh, st, n, keys, L, out, glass);
     if (L.lit + L.reflective > 0) shadeSurfaceLanes(ctx, rh, st, n, keys, L, out);
     if (L.metallicRoughness > 0) shadeMetallicRoughnessLanes(ctx, rh, st, n, keys, L, out);
+    if (glass.lanes) writeGlassShadows(glass, out);
 }
 
 } // namespace drt

@@ -221,6 +221,7 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
     int x1 = std::min(x0 + kTileSize, rs.width), y1 = std::min(y0 + kTileSize, rs.height);
     // Packets march one volume ray each, from the eye through a point of the tile: none where
     // the pyramid of those rays misses every volume (the naive twin marches every ray).
+    if (f.marching) w.pass = &f.volumePass;
     if (f.marching && (rs.mode != RenderMode::Packet || tileMayMarch(volumes_, f.camera, x0, y0, x1, y1)))
         w.volume = &f.volumePass;
     if (sky_ && scene_.hasSky) w.aerial = sky_.get();

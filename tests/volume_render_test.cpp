@@ -105,10 +105,14 @@ TEST(Volumes, PacketMarchMatchesAFinePerRayMarch) {
     EXPECT_GT(meanAbsDiff(reference, none), 0.05 * mean) << "the medium must show";
     EXPECT_LT(meanAbsDiff(packet, reference), 0.05 * meanAbsDiff(reference, none))
         << "packet vs fine per-ray march";
-    // One volume ray per primary packet (per ray in naive mode) whose ray meets the medium's box.
-    EXPECT_LE(ps.volumeRays, ps.packets[0]);
+    // One volume ray per primary packet (per ray in naive mode) whose ray meets the medium's box,
+    // and one per reflection and refraction ray that does (both twins).
+    auto secondary = [](const RenderStats& st) {
+        return st.rays[size_t(RayType::Reflection)] + st.rays[size_t(RayType::Refraction)];
+    };
+    EXPECT_LE(ps.volumeRays, ps.packets[0] + secondary(ps));
     EXPECT_GT(ps.volumeRays, ps.packets[0] / 2);
-    EXPECT_LE(ns.volumeRays, ns.rays[0]);
+    EXPECT_LE(ns.volumeRays, ns.rays[0] + secondary(ns));
     EXPECT_GT(ns.volumeRays, ns.rays[0] / 2);
     std::printf(
         "packet vs fine per-ray march: mean |diff| %.4f%% of the mean; medium changes the image by %.2f%%\n",
@@ -245,6 +249,56 @@ TEST(Volumes, ReflectedRaysAreDimmedByTheMediaTheyCross) {
         // The reflected rays run along +x (within the view's 2 degrees): about 1 unit in the box.
         EXPECT_NEAR(img.at(4, 4).x, 2.0 * std::exp(-0.7), 0.01);
         EXPECT_NEAR(clear.at(4, 4).x, 2.0, 1e-4);
+    }
+}
+
+TEST(Volumes, MirrorsShowTheLightTheMediaScatter) {
+    // The mirror of the test above in front of a black backdrop, the box (albedo 0.9) lit from above by
+    // a sun: the mirror shows the light the box scatters toward it, as a camera at the mirror image of
+    // the eye sees it directly (without the mirror). Reflected rays march the media (4x coarser
+    // steps); before, they were only dimmed by them and the mirror showed black. Both twins.
+    auto scene = [](bool mirrored) {
+        Scene s;
+        Material backdrop, mirror;
+        backdrop.diffuse = glm::vec3(0.0f);
+        mirror.diffuse = glm::vec3(0.0f);
+        mirror.reflect = glm::vec3(1.0f);
+        s.materials = {backdrop, mirror};
+        s.meshes.push_back(makeQuad({5, -50, 50}, {5, 50, 50}, {5, 50, -50}, {5, -50, -50}));
+        if (mirrored) {
+            s.meshes.push_back(makeQuad({-1, -1, -1}, {1, -1, -3}, {1, 1, -3}, {-1, 1, -1}));
+            s.meshes.back().material = 1;
+        }
+        VolumeDesc v;
+        v.type = VolumeType::Homogeneous;
+        v.boxMin = {1.5f, -1.0f, -20.0f}; // (a unit of it above the view: the sun crosses that)
+        v.boxMax = {2.5f, 1.0f, 20.0f};
+        v.sigmaT = 0.7f;
+        v.albedo = glm::vec3(0.9f);
+        s.volumes.push_back(v);
+        Light sun;
+        sun.type = LightType::Distant;
+        sun.normal = {0.0f, -1.0f, 0.0f};
+        sun.intensity = glm::vec3(3.0f);
+        sun.angularDiameter = glm::radians(0.53f);
+        s.lights.push_back(sun);
+        s.environment.color = glm::vec3(0.0f);
+        // The eye, or its mirror image in the plane x + z = -2 looking along +x.
+        s.camera.position = mirrored ? glm::vec3(0.0f, 0.0f, 5.0f) : glm::vec3(-7.0f, 0.0f, -2.0f);
+        s.camera.target = mirrored ? glm::vec3(0.0f, 0.0f, 0.0f) : glm::vec3(0.0f, 0.0f, -2.0f);
+        s.camera.fovY = 4.0f;
+        s.camera.shutterClose = 0.0f;
+        return s;
+    };
+    RenderSettings rs = small(16);
+    rs.width = rs.height = 8;
+    rs.volumes = true;
+    double direct = meanValue(Renderer(scene(false)).render(rs));
+    ASSERT_GT(direct, 0.01);
+    for (RenderMode mode : {RenderMode::Packet, RenderMode::Naive}) {
+        rs.mode = mode;
+        double seen = meanValue(Renderer(scene(true)).render(rs));
+        EXPECT_NEAR(seen, direct, 0.03 * direct) << int(mode);
     }
 }
 

@@ -29,6 +29,10 @@ struct VolumePass {
     float stepScale;
 };
 
+/// Reflection and refraction rays march with steps this many times the camera rays': what they bring
+/// is seen through a reflection or refraction, mostly blurred (billiards frame 0: 1.46x the frame's
+/// time with the camera rays' steps, for a change of 4e-6 of its mean).
+constexpr float kSecondaryMarchCoarser = 4.0f;
 constexpr int kMaxVisibilityLights = 4; // lights whose shadows fall on the media (the brightest first)
 
 /// One render thread's integrator state: the tracer and shading it calls, its counters, its sample
@@ -70,7 +74,8 @@ struct Worker {
     ChildQueue (&queue)[kRayTypeCount] = buffers.queue;
     std::vector<ShadowQueue>& shadowQueue = buffers.shadowQueue;
     ShadowQueue& aoQueue = buffers.aoQueue;
-    const VolumePass* volume = nullptr;    // set when the scene's volumes are marched
+    const VolumePass* pass = nullptr;      // the scene's volumes when they are marched
+    const VolumePass* volume = nullptr;    // the same where this tile's camera rays may meet them
     RayOrder rayOrder = RayOrder::Type;    // packet mode: how child queues are sorted before packets leave
     const SkyModel* aerial = nullptr;      // set when the analytic sky's aerial perspective applies
     std::vector<glm::vec4>* aov = nullptr; // per sample slot: camera-ray depth and normal (when asked for)
@@ -105,11 +110,19 @@ struct Worker {
     /// (one shadow packet per light, or single rays in naive mode).
     void marchVisibility(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, bool packet,
                          float* vis);
-    /// Marches one volume ray from org along dir up to tMax (jittered by `pixel` and the frame).
-    March marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm::ivec2 pixel, bool packet);
+    /// Marches one volume ray from org along dir up to tMax (jittered by `pixel` and the frame), with
+    /// steps `coarser` times the scene's.
+    March marchRay(glm::vec3 org, glm::vec3 dir, float tMax, float time, glm::ivec2 pixel, bool packet,
+                   float coarser = 1.0f);
     /// Marches one volume ray over [t0, t1] (marchInterval's span, t0 < t1).
     March marchSpan(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, glm::ivec2 pixel,
-                    bool packet);
+                    bool packet, float coarser = 1.0f);
+    /// A reflection or refraction ray through the media, marched as a camera ray is but one march per
+    /// ray (a packet's secondary rays part ways: one shared march would not stand for them): the light
+    /// the media scatter into it up to its hit (tHit, +inf for a miss) is added to acc, and its
+    /// throughput dimmed by their transmittance.
+    void marchSecondary(glm::vec3 org, glm::vec3 dir, float tHit, float time, PathState& state,
+                        glm::vec3& acc, bool packet);
     /// The packet's volume ray, composited into every lane at its own hit distance (the whole march
     /// for lanes that miss): the in-scattered light is added now, the transmittance scales the path.
     void marchPacket(const RayHit16& rh, PathState* states, const uint16_t* slots, int n);

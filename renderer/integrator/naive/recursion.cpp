@@ -48,8 +48,13 @@ void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, co
     timeSingle(type, [&] { tracer.intersect1(r); });
     stats.rays[size_t(type)] += 1;
     PathState state = st;
-    if (type != RayType::Primary && shading.media) // dimmed by the media up to its hit
-        state.weight *= mediaTransmittance(*shading.media, org, dir, r.tfar);
+    // Reflection and refraction rays march the media; the others are dimmed by them up to their hit.
+    if (type != RayType::Primary && shading.media) {
+        if (pass && (type == RayType::Reflection || type == RayType::Refraction))
+            marchSecondary(org, dir, r.geomID == kInvalidId ? INFINITY : r.tfar, time, state, acc, false);
+        else
+            state.weight *= mediaTransmittance(*shading.media, org, dir, r.tfar);
+    }
     if (type == RayType::Primary && aov)
         recordAov(aovSlot, r.geomID != kInvalidId, r.tfar, dir, {r.ngX, r.ngY, r.ngZ});
     if (type == RayType::Primary && volume) {

@@ -117,7 +117,18 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     uint64_t c1 = tsc(timed);
     traceTime[size_t(type)].add(timed, c1 - c0);
     count(type, n);
-    if (type != RayType::Primary && shading.media) {
+    if (pass && (type == RayType::Reflection || type == RayType::Refraction)) {
+        // A reflection or refraction ray marches the media itself (their in-scattered light, then
+        // their transmittance to its hit).
+        const Ray16& r = rh.ray;
+        for (int i = 0; i < n; ++i)
+            marchSecondary({r.orgX[i], r.orgY[i], r.orgZ[i]}, {r.dirX[i], r.dirY[i], r.dirZ[i]},
+                           rh.hit.geomID[i] == kInvalidId ? INFINITY : r.tfar[i], r.time[i], states[i],
+                           radiance[slots[i]], true);
+        uint64_t c2 = tsc(timed);
+        marchTime.add(timed, c2 - c1);
+        c1 = c2;
+    } else if (type != RayType::Primary && shading.media) {
         // A ray that left a surface: its path dimmed by the media up to its hit (or out of the scene).
         alignas(64) float t[kPacketSize];
         const Ray16& r = rh.ray;

@@ -42,23 +42,29 @@ void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const Pat
                           const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
                           DiffuseBounces& d) {
     const int limit = ctx.settings.diffuseBounces;
-    alignas(64) float p[kPacketSize];
-    bool split = false;
+    // The lanes that may bounce, first (the states are an array of structures: read lane by lane, they
+    // kept the loop below from vectorising, as did writing into `d`, which might alias `L`).
+    alignas(64) int32_t may[kPacketSize];
+    for (int i = 0; i < n; ++i)
+        may[i] = int32_t(L.surface[i] == 1) & int32_t(int(st[i].diffuse) < limit);
+    alignas(64) float p[kPacketSize], x[kPacketSize], y[kPacketSize], z[kPacketSize];
+    alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
+    int32_t split = 0;
     for (int i = 0; i < n; ++i) {
         DiffuseLane l = diffuseLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i],
                                     ray.dirY[i], ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.kdR[i], L.kdG[i],
                                     L.kdB[i], L.rfR[i], L.rfG[i], L.rfB[i], gu[i], gv[i]);
-        bool can = L.surface[i] == 1 && l.ok && int(st[i].diffuse) < limit;
+        int32_t can = may[i] & l.ok;
         float cosO = -(L.nx[i] * ray.dirX[i] + L.ny[i] * ray.dirY[i] + L.nz[i] * ray.dirZ[i]);
         bool reflects = (L.rfR[i] > 0.0f) | (L.rfG[i] > 0.0f) | (L.rfB[i] > 0.0f);
-        glm::vec3 g = reflects
-                          ? glm::vec3(L.wR[i] * schlick(cosO, L.rfR[i]), L.wG[i] * schlick(cosO, L.rfG[i]),
-                                      L.wB[i] * schlick(cosO, L.rfB[i]))
-                          : glm::vec3(0.0f);
-        p[i] = can ? diffuseChoice({l.r, l.g, l.b}, g) : 0.0f;
-        split |= (p[i] > 0.0f) & (p[i] < 1.0f);
-        d.x[i] = l.x, d.y[i] = l.y, d.z[i] = l.z;
-        d.r[i] = l.r, d.g[i] = l.g, d.b[i] = l.b;
+        glm::vec3 gl = reflects
+                           ? glm::vec3(L.wR[i] * schlick(cosO, L.rfR[i]), L.wG[i] * schlick(cosO, L.rfG[i]),
+                                       L.wB[i] * schlick(cosO, L.rfB[i]))
+                           : glm::vec3(0.0f);
+        p[i] = can ? diffuseChoice({l.r, l.g, l.b}, gl) : 0.0f;
+        split |= int32_t(p[i] > 0.0f) & int32_t(p[i] < 1.0f);
+        x[i] = l.x, y[i] = l.y, z[i] = l.z;
+        r[i] = l.r, g[i] = l.g, b[i] = l.b;
     }
     alignas(64) float u[kPacketSize] = {};
     if (split) ctx.sampler.get1DLanes(keys, Dim::Split, u);
@@ -66,7 +72,8 @@ void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const Pat
         bool diffuse = p[i] > 0.0f && u[i] < p[i];
         d.lanes |= uint32_t(diffuse) << i;
         float k = diffuse ? 1.0f / p[i] : 1.0f;
-        d.r[i] *= k, d.g[i] *= k, d.b[i] *= k;
+        d.x[i] = x[i], d.y[i] = y[i], d.z[i] = z[i];
+        d.r[i] = r[i] * k, d.g[i] = g[i] * k, d.b[i] = b[i] * k;
         d.reflectScale[i] = diffuse ? 0.0f : (p[i] > 0.0f ? 1.0f / (1.0f - p[i]) : 1.0f);
     }
 }

@@ -81,25 +81,31 @@ void chooseDiffuseBounces(const ShadingContext& ctx, const Ray16& ray, const Pat
 void bounceDiffuseLanes(const ShadingContext& ctx, const PathState* st, const SampleLanes& keys,
                         const ShadeLanes& L, const DiffuseBounces& d, PacketShade& out) {
     const ShadingSettings& rs = ctx.settings;
+    const int n = keys.count;
     alignas(64) float roulette[kPacketSize] = {};
-    bool weak = false;
-    for (uint32_t m = d.lanes; m; m &= m - 1) {
-        int i = __builtin_ctz(m);
-        weak |= throughput(d.r[i], d.g[i], d.b[i]) < rs.rouletteWeight;
-    }
+    int32_t weak = 0;
+    for (int i = 0; i < n; ++i)
+        weak |=
+            int32_t((d.lanes >> i) & 1u) & int32_t(throughput(d.r[i], d.g[i], d.b[i]) < rs.rouletteWeight);
     if (weak) ctx.sampler.get1DLanes(keys, Dim::Roulette, roulette);
+    // The fates over the lanes (vectorised), then the traced lanes' rays one by one.
+    alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
+    alignas(64) int32_t traced[kPacketSize];
+    for (int i = 0; i < n; ++i) {
+        FateLane f = fateLane(int32_t((d.lanes >> i) & 1u), L.depth[i], kMaxPathDepth, rs.rouletteWeight,
+                              d.r[i], d.g[i], d.b[i], roulette[i]);
+        r[i] = f.r, g[i] = f.g, b[i] = f.b, traced[i] = f.traced;
+    }
     for (uint32_t m = d.lanes; m; m &= m - 1) {
         int i = __builtin_ctz(m);
-        FateLane f =
-            fateLane(1, L.depth[i], kMaxPathDepth, rs.rouletteWeight, d.r[i], d.g[i], d.b[i], roulette[i]);
-        if (!f.traced) continue;
+        if (!traced[i]) continue;
         out.child[i] = 1;
         out.childType[i] = RayType::Diffuse;
         out.cox[i] = L.px[i] + L.gx[i] * L.off[i];
         out.coy[i] = L.py[i] + L.gy[i] * L.off[i];
         out.coz[i] = L.pz[i] + L.gz[i] * L.off[i];
         out.cdx[i] = d.x[i], out.cdy[i] = d.y[i], out.cdz[i] = d.z[i];
-        setDiffuseChildState(out.childState[i], st[i], {f.r, f.g, f.b});
+        setDiffuseChildState(out.childState[i], st[i], {r[i], g[i], b[i]});
     }
 }
 

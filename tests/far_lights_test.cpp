@@ -176,6 +176,12 @@ TEST(FarLights, MirrorsShowTheSunAndGlossyLobesDoNotCountItTwice) {
             double want =
                 gloss == 0.0f ? radiance : radiance * (1.0 - std::pow(std::cos(glm::radians(10.0)), 51.0));
             EXPECT_NEAR(mean, want, 0.03 * want) << "gloss " << gloss << " mode " << int(mode);
+            // The same when the reflection is past the depth limit (it ends in the sky).
+            RenderSettings limited = rs;
+            limited.maxDepth = 0;
+            double ended = meanValue(Renderer(s).render(limited));
+            EXPECT_NEAR(ended, want, 0.03 * want)
+                << "past the depth limit: gloss " << gloss << " mode " << int(mode);
             s.camera.position = glm::vec3(0.0f, 1.0f, 0.0f);
             s.camera.target = glm::vec3(0.0f, 30.0f, 0.0f);
             EXPECT_EQ(meanValue(Renderer(s).render(rs)), 0.0) << "the camera sees the sun";

@@ -64,8 +64,7 @@ inline void shadeDielectric(const ShadingContext& ctx, const Material& mat, glm:
     int refractions = st.refractions + (d.reflect ? 0 : 1);
     // Past either depth limit the path ends in the environment along its new direction.
     if (st.depth + 1 > rs.maxDepth || refractions > rs.maxRefractionDepth) {
-        glm::vec3 suns = mat.roughDielectric() ? glm::vec3(0.0f) : ctx.lightSelection.sunsAlong(d.dir);
-        out.radiance += d.weight * (environmentRadiance(ctx.scene.environment, d.dir) + suns);
+        out.radiance += d.weight * skyRadiance(ctx, d.dir, !mat.roughDielectric());
         return;
     }
     out.child = true;

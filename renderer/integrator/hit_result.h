@@ -39,7 +39,7 @@ inline void finishLane(const ShadingContext& ctx, const LaneHit& h, const PathSt
     glm::vec3 weight;
     ReflectionFate fate = reflectionFate(ctx.settings, st, gl, roulette, weight);
     if (fate == ReflectionFate::Environment)
-        o.radiance += weight * environmentRadiance(ctx.scene.environment, {gl.x, gl.y, gl.z});
+        o.radiance += weight * skyRadiance(ctx, {gl.x, gl.y, gl.z}, gl.pdf == 0.0f);
     if (fate != ReflectionFate::Traced) return;
     o.child = true;
     o.childType = RayType::Reflection;

@@ -56,16 +56,20 @@ struct ShadingContext {
     const std::vector<Volume>* media = nullptr;
 };
 
-/// What a ray that left the scene along dir brings back: the environment, unless a diffuse bounce sent
-/// it (the environment light sampled it there), and the distant lights' suns after a smooth specular
-/// bounce (LightSelection::sunsAlong; not after a rough dielectric's: kRoughSpecular), times its
-/// throughput.
+/// The environment along dir, and the distant lights' suns (LightSelection::sunsAlong) for a ray that a
+/// smooth specular bounce sent (`specular`: no light sample took the suns there).
+inline glm::vec3 skyRadiance(const ShadingContext& ctx, glm::vec3 dir, bool specular) {
+    glm::vec3 e = environmentRadiance(ctx.scene.environment, dir);
+    if (specular && !ctx.lightSelection.suns.empty()) e += ctx.lightSelection.sunsAlong(dir);
+    return e;
+}
+
+/// What a ray that left the scene along dir brings back: skyRadiance times its throughput, nothing for a
+/// diffuse bounce's ray (the environment light sampled it there); the suns after a smooth specular
+/// bounce, not after a glossy lobe (its light samples took them) or a rough dielectric (kRoughSpecular).
 inline glm::vec3 missRadiance(const ShadingContext& ctx, const PathState& st, glm::vec3 dir) {
     if (st.viaDiffuse) return glm::vec3(0.0f);
-    glm::vec3 e = environmentRadiance(ctx.scene.environment, dir);
-    if (st.depth > 0 && st.lobePdf == 0.0f && !ctx.lightSelection.suns.empty())
-        e += ctx.lightSelection.sunsAlong(dir);
-    return st.weight * e;
+    return st.weight * skyRadiance(ctx, dir, st.depth > 0 && st.lobePdf == 0.0f);
 }
 
 /// Shades the first n lanes of a traced packet (SoA loops over the lanes): radiance added now,

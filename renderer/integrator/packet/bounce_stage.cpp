@@ -144,7 +144,7 @@ void reflectionFates(const ShadingContext& ctx, const PathState* st, int n, cons
     for (uint32_t m = environmentMask; m; m &= m - 1) { // past the depth limit: rare
         int i = __builtin_ctz(m);
         glm::vec3 e = glm::vec3(fR[i], fG[i], fB[i]) *
-                      environmentRadiance(ctx.scene.environment, {lobe.x[i], lobe.y[i], lobe.z[i]});
+                      skyRadiance(ctx, {lobe.x[i], lobe.y[i], lobe.z[i]}, lobe.pdf[i] == 0.0f);
         out.r[i] += e.x;
         out.g[i] += e.y;
         out.b[i] += e.z;

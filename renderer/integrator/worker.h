@@ -117,6 +117,11 @@ struct Worker {
     /// Marches one volume ray over [t0, t1] (marchInterval's span, t0 < t1).
     March marchSpan(glm::vec3 org, glm::vec3 dir, float t0, float t1, float time, glm::ivec2 pixel,
                     bool packet, float coarser = 1.0f);
+    /// Whether rays of this type march the media themselves (marchSecondary): reflection and refraction
+    /// rays, when the scene's volumes are marched; other secondary rays are only dimmed by them.
+    bool marchesMedia(RayType type) const {
+        return pass && (type == RayType::Reflection || type == RayType::Refraction);
+    }
     /// A reflection or refraction ray through the media, marched as a camera ray is but one march per
     /// ray (a packet's secondary rays part ways: one shared march would not stand for them): the light
     /// the media scatter into it up to its hit (tHit, +inf for a miss) is added to acc, and its

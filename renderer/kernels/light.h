@@ -78,9 +78,9 @@ struct LightSelection {
     std::vector<Sun> suns;
     /// Lights a choice can pick: the lamps and the environment.
     size_t choices() const { return cdf.size(); }
-    /// The radiance of the distant lights along dir. Rays from a specular bounce (a mirror, smooth or
-    /// rough glass: no light sample took these lights there) add it where they leave the scene; a
-    /// glossy lobe's, a diffuse bounce's and a camera ray do not (the light samples cover them).
+    /// The radiance of the distant lights along dir. Rays from a smooth specular bounce (a mirror,
+    /// smooth glass: no light sample took these lights there) add it where they leave the scene; a
+    /// glossy lobe's, a rough dielectric's, a diffuse bounce's and a camera ray do not (skyRadiance).
     glm::vec3 sunsAlong(glm::vec3 dir) const {
         glm::vec3 sum(0.0f);
         for (const Sun& s : suns)

@@ -50,7 +50,7 @@ void Worker::traceRay(RayType type, glm::vec3 org, glm::vec3 dir, float time, co
     PathState state = st;
     // Reflection and refraction rays march the media; the others are dimmed by them up to their hit.
     if (type != RayType::Primary && shading.media) {
-        if (pass && (type == RayType::Reflection || type == RayType::Refraction))
+        if (marchesMedia(type))
             marchSecondary(org, dir, r.geomID == kInvalidId ? INFINITY : r.tfar, time, state, acc, false);
         else
             state.weight *= mediaTransmittance(*shading.media, org, dir, r.tfar);

@@ -117,7 +117,7 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     uint64_t c1 = tsc(timed);
     traceTime[size_t(type)].add(timed, c1 - c0);
     count(type, n);
-    if (pass && (type == RayType::Reflection || type == RayType::Refraction)) {
+    if (marchesMedia(type)) {
         // A reflection or refraction ray marches the media itself (their in-scattered light, then
         // their transmittance to its hit).
         const Ray16& r = rh.ray;

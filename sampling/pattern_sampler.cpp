@@ -276,7 +276,7 @@ void PatternSampler::get2DLanes(const SampleLanes& lanes, Dim dim, float* u, flo
             v[i] = hashedUniformAfter(prefix[i], lanes.bounce[i], d, 1, seed_);
         }
     }
-    if (d > 3) return;
+    if (d > 3 || lanes.allBounced) return; // (the pattern serves camera rays only)
     const float* __restrict tu = valuesU_[d].data();
     const float* __restrict tv = valuesV_[d].data();
     float* __restrict ou = u;
@@ -309,7 +309,7 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
         for (int i = 0; i < n; ++i)
             out[i] = hashedUniformAfter(prefix[i], lanes.bounce[i], d, 0, seed_);
     }
-    if (!cooperative) return;
+    if (!cooperative || lanes.allBounced) return;
     const float* __restrict t = values1D_[dim == Dim::Time ? 0 : 1].data();
     float* __restrict o = out;
     cameraLanes(

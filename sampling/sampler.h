@@ -45,6 +45,7 @@ struct SampleLanes {
     int count = 0;
     bool bounced = false;     // some lane is past the camera ray
     bool onePixelRun = false; // every lane is a camera ray of lane 0's pixel, with sample sample[0] + i
+    bool allBounced = false;  // no lane is a camera ray (the pattern tables have nothing for them)
     uint32_t maxSample = 0;   // the lanes' largest sample index
 
     /// Per lane, hashWords(x, y, sample): the start that every hashed value of the lane shares
@@ -69,7 +70,7 @@ struct SampleLanes {
         hasPrefix_ = false;
         for (int i = 0; i < n; ++i)
             x[i] = pixel.x, y[i] = pixel.y, sample[i] = first + uint32_t(i), bounce[i] = 0;
-        bounced = false;
+        bounced = allBounced = false;
         onePixelRun = n > 0;
         maxSample = n > 0 ? first + uint32_t(n - 1) : 0;
     }
@@ -78,19 +79,21 @@ struct SampleLanes {
     template <class KeyAt> void fill(int n, KeyAt keyAt) {
         count = n;
         hasPrefix_ = false;
-        uint32_t bounces = 0, apart = 0;
+        uint32_t bounces = 0, apart = 0, camera = 0;
         maxSample = 0;
-        if (n <= 0) return void(bounced = onePixelRun = false);
+        if (n <= 0) return void(bounced = onePixelRun = allBounced = false);
         const SampleKey& k0 = keyAt(0);
         for (int i = 0; i < n; ++i) {
             const SampleKey& k = keyAt(i);
             x[i] = k.pixel.x, y[i] = k.pixel.y, sample[i] = k.sample, bounce[i] = k.bounce;
             bounces |= k.bounce;
+            camera |= uint32_t(k.bounce == 0);
             apart |= uint32_t(k.pixel.x ^ k0.pixel.x) | uint32_t(k.pixel.y ^ k0.pixel.y) |
                      (k.sample ^ (k0.sample + uint32_t(i)));
             maxSample = maxSample > k.sample ? maxSample : k.sample;
         }
         bounced = bounces != 0;
+        allBounced = camera == 0;
         onePixelRun = (bounces | apart) == 0;
     }
     /// What fill() finds, for n lanes whose x, y, sample and bounce the caller has written (with
@@ -98,14 +101,16 @@ struct SampleLanes {
     void summarize(int n) {
         count = n;
         hasPrefix_ = false;
-        uint32_t bounces = 0, apart = 0, top = 0;
+        uint32_t bounces = 0, apart = 0, top = 0, camera = 0;
         for (int i = 0; i < n; ++i) {
             bounces |= bounce[i];
+            camera |= uint32_t(bounce[i] == 0);
             apart |= uint32_t(x[i] ^ x[0]) | uint32_t(y[i] ^ y[0]) | (sample[i] ^ (sample[0] + uint32_t(i)));
             top = top > sample[i] ? top : sample[i];
         }
         maxSample = top;
         bounced = bounces != 0;
+        allBounced = n > 0 && camera == 0;
         onePixelRun = n > 0 && (bounces | apart) == 0;
     }
     SampleKey key(int i) const { return {{x[i], y[i]}, sample[i], bounce[i]}; }

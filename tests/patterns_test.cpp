@@ -379,16 +379,18 @@ TEST(PatternSampler, CameraBatchEqualsOneAtATime) {
 }
 
 TEST(PatternSampler, LanesEqualOneAtATime) {
-    // A packet's lanes: one pixel's samples in order, one pixel's out of order, several pixels, and
-    // camera rays mixed with bounced ones; every dimension, 2D and 1D.
+    // A packet's lanes: one pixel's samples in order, one pixel's out of order, several pixels,
+    // camera rays mixed with bounced ones, and bounced lanes only (allBounced: no pattern lookup);
+    // every dimension, 2D and 1D.
     for (uint32_t spp : {1u, 4u, 16u, 300u}) {
         PatternSampler s("coop-sudoku", Tiling::Sudoku16, spp);
-        for (int shape = 0; shape < 4; ++shape) {
+        for (int shape = 0; shape < 5; ++shape) {
             SampleKey keys[16];
             for (uint32_t i = 0; i < 16; ++i) {
                 uint32_t sample = (shape == 1 ? 15u - i : i) % spp;
                 glm::ivec2 pixel = shape >= 2 ? glm::ivec2(int(i % 4), int(i / 4)) : glm::ivec2(7, 3);
-                keys[i] = {pixel, sample, shape == 3 ? i % 3 : 0u};
+                uint32_t bounce = shape == 3 ? i % 3 : shape == 4 ? 1u + i % 2 : 0u;
+                keys[i] = {pixel, sample, bounce};
             }
             // One SampleLanes for every dimension (its hash prefixes are computed once and reused),
             // first holding other keys, so that set() must drop the prefixes it had.
@@ -400,6 +402,7 @@ TEST(PatternSampler, LanesEqualOneAtATime) {
             float scratch[16];
             s.get1DLanes(lanes, Dim::Roulette, scratch);
             lanes.set(keys, 16);
+            EXPECT_EQ(lanes.allBounced, shape == 4);
             for (uint32_t d = 0; d < kDimCount; ++d) {
                 float u[16], v[16], v1[16];
                 s.get2DLanes(lanes, Dim(d), u, v);

@@ -183,6 +183,7 @@ TEST(Sampler, LanesSummarizedEqualLanesFilled) {
         EXPECT_EQ(a.count, b.count);
         EXPECT_EQ(a.bounced, b.bounced);
         EXPECT_EQ(a.onePixelRun, b.onePixelRun);
+        EXPECT_EQ(a.allBounced, b.allBounced);
         EXPECT_EQ(a.maxSample, b.maxSample);
         const uint32_t* pa = a.hashPrefixes();
         const uint32_t* pb = b.hashPrefixes();
@@ -190,12 +191,13 @@ TEST(Sampler, LanesSummarizedEqualLanesFilled) {
             EXPECT_EQ(pa[i], pb[i]);
         return b;
     };
-    std::vector<SampleKey> run, gap, pixels, bounced;
+    std::vector<SampleKey> run, gap, pixels, bounced, allBounced;
     for (uint32_t i = 0; i < 16; ++i) {
         run.push_back({{4, 9}, 32 + i, 0});
         gap.push_back({{4, 9}, i < 8 ? i : i + 1, 0});
         pixels.push_back({{int(i % 2), 9}, i, 0});
         bounced.push_back({{4, 9}, i, i == 5 ? 2u : 0u});
+        allBounced.push_back({{4, 9}, i, 1u + i % 3});
     }
     EXPECT_TRUE(check(run).onePixelRun);
     EXPECT_FALSE(check(gap).onePixelRun);
@@ -203,6 +205,9 @@ TEST(Sampler, LanesSummarizedEqualLanesFilled) {
     SampleLanes b = check(bounced);
     EXPECT_TRUE(b.bounced);
     EXPECT_FALSE(b.onePixelRun);
+    EXPECT_FALSE(b.allBounced);
+    EXPECT_TRUE(check(allBounced).allBounced);
+    EXPECT_FALSE(check(run).allBounced);
     EXPECT_EQ(check(std::vector<SampleKey>(run.begin(), run.begin() + 5)).maxSample, 36u);
 }
 

@@ -65,8 +65,27 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
             }
         }
     }
+    // Other packets: a plain lane's (a still mesh's, not instanced or normal-mapped) corner normals
+    // in SoA, interpolated together below; the rest lane by lane.
+    alignas(64) float c[9][kPacketSize];
+    uint32_t plain = 0;
     for (int i = 0; i < n && !oneTriangle; ++i) {
         uint32_t g = rh.hit.geomID[i];
+        if (g != kInvalidId && rh.hit.instID[i] == kInvalidId) {
+            const Mesh& mesh = scene.meshes[g];
+            if (!mesh.normals.empty() && mesh.normalsClose.empty() && mesh.tangents.empty()) {
+                L.mats[i] = &scene.materials[mesh.material];
+                L.matId[i] = int32_t(mesh.material);
+                glm::vec3 n0, n1, n2;
+                cornerNormalsOf(mesh, rh.hit.primID[i], n0, n1, n2);
+                c[0][i] = n0.x, c[1][i] = n0.y, c[2][i] = n0.z, c[3][i] = n1.x, c[4][i] = n1.y;
+                c[5][i] = n1.z, c[6][i] = n2.x, c[7][i] = n2.y, c[8][i] = n2.z;
+                plain |= 1u << i;
+                continue;
+            }
+        }
+        for (float* w : c)
+            w[i] = 0.0f;
         if (g == kInvalidId) {
             L.mats[i] = nullptr;
             L.matId[i] = missId;
@@ -91,6 +110,14 @@ void gatherHits(const ShadingContext& ctx, const RayHit16& rh, const PathState* 
         sny[i] = sn.y;
         snz[i] = sn.z;
     }
+    if (plain) // fetchVertexNormal's interpolation (the same bits), over all lanes
+        for (int i = 0; i < n; ++i) {
+            float u = rh.hit.u[i], v = rh.hit.v[i];
+            bool p = (plain >> i) & 1u;
+            snx[i] = p ? interpolateCorners(c[0][i], c[3][i], c[6][i], u, v) : snx[i];
+            sny[i] = p ? interpolateCorners(c[1][i], c[4][i], c[7][i], u, v) : sny[i];
+            snz[i] = p ? interpolateCorners(c[2][i], c[5][i], c[8][i], u, v) : snz[i];
+        }
     for (int i = 0; i < n; ++i) {
         LaneFrame f = laneFrame(ray.dirX[i], ray.dirY[i], ray.dirZ[i], rh.hit.ngX[i], rh.hit.ngY[i],
                                 rh.hit.ngZ[i], snx[i], sny[i], snz[i]);

@@ -2,7 +2,7 @@
 # trace/ (the Embree boundary), kernels/ (lane formulas both twins run), integrator/ (packet and naive),
 # film/ (filter, accumulation, images), and the facade renderer.{h,cpp}.
 add_library(drt_renderer STATIC
-  scene/scene.cpp scene/instances.cpp scene/scene_json.cpp scene/scene_gltf.cpp scene/shapes.cpp scene/environment.cpp
+  scene/scene.cpp scene/instances.cpp scene/scene_json.cpp scene/scene_gltf.cpp scene/shapes.cpp scene/tangents.cpp scene/environment.cpp
   scene/json_objects.cpp scene/gltf_reader.cpp scene/gltf_materials.cpp scene/texture.cpp scene/camera.cpp
   trace/tracer.cpp trace/embree_scene.cpp trace/user_geometry.cpp
   kernels/light.cpp kernels/environment_light.cpp kernels/material.cpp

@@ -10,6 +10,7 @@
 
 #include "renderer/scene/gltf_reader.h"
 #include "renderer/scene/shapes.h"
+#include "renderer/scene/tangents.h"
 #include "sampling/warps.h"
 
 namespace drt::gltf {

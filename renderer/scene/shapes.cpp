@@ -115,39 +115,4 @@ Mesh makeQuad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
     return m;
 }
 
-void generateTangents(Mesh& mesh) {
-    size_t n = mesh.positions.size();
-    std::vector<glm::vec3> tan(n, glm::vec3(0.0f)), up(n, glm::vec3(0.0f)), face(n, glm::vec3(0.0f));
-    for (const glm::uvec3& t : mesh.triangles) {
-        glm::vec3 e1 = mesh.positions[t.y] - mesh.positions[t.x],
-                  e2 = mesh.positions[t.z] - mesh.positions[t.x];
-        glm::vec2 d1 = mesh.uvs[t.y] - mesh.uvs[t.x], d2 = mesh.uvs[t.z] - mesh.uvs[t.x];
-        float r = d1.x * d2.y - d2.x * d1.y;
-        glm::vec3 area = glm::cross(e1, e2);
-        float a = glm::length(area);
-        if (!(std::abs(r) > 0.0f) || !(a > 0.0f)) continue;
-        // dP/du and -dP/dv (up the image), each of unit length, weighted by the triangle's area.
-        glm::vec3 du = (e1 * d2.y - e2 * d1.y) / r, dv = (e2 * d1.x - e1 * d2.x) / r;
-        float lu = glm::length(du), lv = glm::length(dv);
-        if (!(lu > 0.0f) || !(lv > 0.0f) || !std::isfinite(lu + lv)) continue;
-        for (uint32_t v : {t.x, t.y, t.z}) {
-            tan[v] += du * (a / lu);
-            up[v] -= dv * (a / lv);
-            face[v] += area;
-        }
-    }
-    mesh.tangents.assign(n, glm::vec4(1.0f, 0.0f, 0.0f, 1.0f));
-    for (size_t i = 0; i < n; ++i) {
-        glm::vec3 nrm = mesh.normals.empty() ? face[i] : mesh.normals[i];
-        float nl = glm::length(nrm);
-        if (!(nl > 0.0f)) continue;
-        nrm /= nl;
-        glm::vec3 t = tan[i] - nrm * glm::dot(nrm, tan[i]);
-        float tl = glm::length(t);
-        if (!(tl > 0.0f) || !std::isfinite(tl)) t = Frame::aroundDirection(nrm).u, tl = 1.0f;
-        t /= tl;
-        mesh.tangents[i] = glm::vec4(t, glm::dot(glm::cross(nrm, t), up[i]) < 0.0f ? -1.0f : 1.0f);
-    }
-}
-
 } // namespace drt

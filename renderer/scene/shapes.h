@@ -13,12 +13,4 @@ Mesh makeBox(glm::vec3 lo, glm::vec3 hi);
 /// Quad with vertices a, b, c, d in order (two triangles), flat normal from (b - a) x (d - a).
 Mesh makeQuad(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d);
 
-/// Per-vertex tangents for a normal-mapped mesh with texture coordinates (glTF's convention: v grows
-/// down the image, the bitangent cross(normal, tangent) w points up it): each triangle's direction of
-/// increasing u from its edges and texture coordinates, summed around a vertex by area, made
-/// perpendicular to the vertex normal (the face's where there is none); w = -1 where the mapping is
-/// mirrored. MikkTSpace's result for meshes whose triangles around a vertex agree (it splits where
-/// they do not, which this does not).
-void generateTangents(Mesh& mesh);
-
 } // namespace drt

@@ -196,6 +196,78 @@ TEST(RoughDielectric, LightSampleReflectionMatchesTheSplitsReflection) {
         }
 }
 
+TEST(RoughDielectric, LightSampleTransmissionMatchesTheSplitsRefraction) {
+    // roughGlassTransmission's f cos and density against the split from inside the glass (index 1.5
+    // to 1): over the hemisphere across the surface (quadrature, 800 x 800) the density sums to the
+    // split's chance of a refraction out and f cos to its mean refracted weight, at 20 and 35 degrees
+    // (below the critical angle, 41.8) and alpha 0.09 and 0.5.
+    glm::vec3 n(0, 0, 1);
+    for (float degrees : {20.0f, 35.0f})
+        for (float alpha : {0.09f, 0.5f}) {
+            glm::vec3 dir(std::sin(glm::radians(degrees)), 0.0f, -std::cos(glm::radians(degrees)));
+            double pdfSum = 0.0, fSum = 0.0;
+            constexpr int kSteps = 800;
+            for (int a = 0; a < kSteps; ++a)
+                for (int b = 0; b < kSteps; ++b) {
+                    float c = (float(a) + 0.5f) / kSteps,
+                          phi = 2.0f * float(M_PI) * (float(b) + 0.5f) / kSteps;
+                    float s = std::sqrt(1.0f - c * c);
+                    RoughGlassReflection r = roughGlassTransmission(
+                        -dir, {s * std::cos(phi), s * std::sin(phi), -c}, n, 1.5f, 1.0f, alpha);
+                    double dw = 2.0 * M_PI / (double(kSteps) * kSteps);
+                    pdfSum += r.pdf * dw, fSum += r.fCos * dw;
+                }
+            std::mt19937 rng(11);
+            std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
+            double refracted = 0.0, weight = 0.0;
+            constexpr int kSplits = 200000;
+            for (int i = 0; i < kSplits; ++i) {
+                DielectricSplit d = roughDielectricSplit(glm::vec3(1.0f), dir, 1.0f, n, false, 1.5f,
+                                                         glm::vec3(0.0f), alpha, U(rng), {U(rng), U(rng)});
+                if (d.reflect || !(d.dir.z < 0.0f)) continue;
+                refracted += 1.0 / kSplits, weight += d.weight.x / kSplits;
+            }
+            ASSERT_GT(refracted, 0.3);
+            EXPECT_NEAR(pdfSum, refracted, 0.02 * refracted) << degrees << " " << alpha;
+            EXPECT_NEAR(fSum, weight, 0.02 * weight) << degrees << " " << alpha;
+        }
+}
+
+namespace {
+
+/// A lamp under a rough glass slab (clear, index 1.5, black world, black ground around), seen from
+/// above through the slab: `visible` lets the rays that leave the slab's underside hit the lamp (MIS
+/// against the light samples taken there), otherwise the light samples bring it alone.
+Image lampThroughRoughGlass(bool visible, RenderMode mode) {
+    std::string text =
+        R"({"camera": {"position": [0, 4, 0.01], "target": [0, 0, 0], "fov": 30},
+      "environment": {"color": [0, 0, 0]},
+      "materials": {"glass": {"type": "dielectric", "ior": 1.5, "roughness": 0.4}},
+      "lights": [{"center": [0, 0.2, 0], "normal": [0, 1, 0], "size": 1, "intensity": [5, 5, 5],
+                  "visible": VISIBLE}],
+      "objects": [{"shape": "box", "min": [-3, 1.2, -3], "max": [3, 1.5, 3], "material": "glass"}]})";
+    text.replace(text.find("VISIBLE"), 7, visible ? "true" : "false");
+    Scene s = loadScene(writeText(std::string("under_") + (visible ? "seen" : "unseen") + ".json", text));
+    RenderSettings rs = small(48);
+    rs.spp = 64;
+    rs.mode = mode;
+    return Renderer(s).render(rs);
+}
+
+} // namespace
+
+TEST(RoughDielectric, LightSamplesAndRefractionRaysShareTheLamp) {
+    // The lamp through the slab is the same whether the rays out of it can find the lamp (MIS with
+    // the light samples from inside) or only light samples bring it; both twins alike.
+    Image unseen = lampThroughRoughGlass(false, RenderMode::Packet),
+          seen = lampThroughRoughGlass(true, RenderMode::Packet);
+    double a = meanValue(unseen), b = meanValue(seen);
+    ASSERT_GT(a, 0.01);
+    EXPECT_NEAR(b, a, 0.03 * a);
+    Image naive = lampThroughRoughGlass(true, RenderMode::Naive);
+    EXPECT_LT(meanAbsDiff(seen, naive), 1e-6 * b);
+}
+
 namespace {
 
 /// Rough glass (a slab over a black ground, black world; dark inside, so that only its outside's

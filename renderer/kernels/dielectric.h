@@ -87,4 +87,33 @@ inline RoughGlassReflection roughGlassReflection(glm::vec3 wo, glm::vec3 wi, glm
     return {pdf * ggxG1(cosI, alpha), pdf};
 }
 
+/// Rough glass's refraction from wo on the facing normal nf's side (index etaO) to wi across the
+/// surface (index etaI), as roughDielectricSplit realises it (Walter et al. 2007): the microfacet
+/// normal is the generalised half vector m = normalize(etaO wo + etaI wi), and the split's density of
+/// wi is (1 - R) times the visible normal's density G1(wo) (wo.m) D(m) / cos(wo) times the refraction's
+/// Jacobian etaI^2 |wi.m| / (etaO wo.m + etaI wi.m)^2; its weight G1(wi) makes f cos = pdf G1(wi) (no
+/// etaI^2 / etaO^2 radiance scaling: the split's weight has none). Zero for wi on nf's side and for
+/// directions the microfacet normal cannot refract into.
+inline RoughGlassReflection roughGlassTransmission(glm::vec3 wo, glm::vec3 wi, glm::vec3 nf, float etaO,
+                                                   float etaI, float alpha) {
+    float cosO = glm::dot(nf, wo), cosI = glm::dot(nf, wi);
+    if (!(cosO > 0.0f) || !(cosI < 0.0f) || etaO == etaI) return {};
+    glm::vec3 m = etaO * wo + etaI * wi;
+    float len = glm::length(m);
+    if (!(len > 0.0f)) return {};
+    m *= 1.0f / len;
+    if (glm::dot(m, nf) < 0.0f) m = -m;
+    float om = glm::dot(wo, m), im = glm::dot(wi, m);
+    if (!(om > 0.0f) || !(im < 0.0f)) return {};
+    float eta = etaO / etaI, sin2T = eta * eta * (1.0f - om * om);
+    if (sin2T >= 1.0f) return {};
+    float R = fresnelDielectric(om, std::sqrt(1.0f - sin2T), eta);
+    float co = std::max(cosO, 1e-6f); // (as the split clamps it)
+    float denom = etaO * om + etaI * im;
+    float pdf = (1.0f - R) * ggxG1(co, alpha) * om * ggxD(glm::dot(nf, m), alpha) / co * etaI * etaI * (-im) /
+                (denom * denom);
+    if (!std::isfinite(pdf)) return {};
+    return {pdf * ggxG1(-cosI, alpha), pdf};
+}
+
 } // namespace drt

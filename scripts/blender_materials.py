@@ -130,6 +130,10 @@ def make(out, scene_name, res, spp):
     scene.cycles.use_denoising = False
     scene.cycles.use_adaptive_sampling = False
     scene.cycles.diffuse_bounces = 0
+    # Unbiased, as drt: no clamp of indirect samples (Cycles' default: 10) and no blur of sharp glossy lobes
+    # after rough ones (its "filter glossy", default 1).
+    scene.cycles.sample_clamp_indirect = 0.0
+    scene.cycles.blur_glossy = 0.0
     scene.cycles.pixel_filter_type = "BOX"
     scene.view_layers[0].use_pass_object_index = True
     scene.view_settings.view_transform = "Standard"

@@ -1,6 +1,7 @@
 // Rough dielectrics (KHR_materials_transmission with roughness): GGX reflection and refraction.
 #include "render_helpers.h"
 
+#include <array>
 #include <random>
 
 #include "gltf_builder.h"
@@ -160,73 +161,73 @@ TEST(RoughDielectric, GltfTransmissionKeepsItsRoughnessAndJsonRefusesItOnPhong) 
     }
 }
 
+namespace {
+
+/// A light sample's density and f cos (`eval(wi)`) summed over the hemisphere above (`up`) or below the
+/// surface +z by quadrature (800 x 800 in cos theta and phi), against the split they stand for: the
+/// chance that 200,000 splits of a ray along dir (from outside: `front`) leave on that side by
+/// reflection (`reflect`) or refraction, and their mean weight there. Returns {pdf sum, chance,
+/// f cos sum, mean weight}.
+template <class Eval>
+std::array<double, 4> lightSampleAgainstSplit(glm::vec3 dir, bool front, bool reflect, bool up, float alpha,
+                                              Eval eval) {
+    double pdfSum = 0.0, fSum = 0.0;
+    constexpr int kSteps = 800;
+    for (int a = 0; a < kSteps; ++a)
+        for (int b = 0; b < kSteps; ++b) {
+            float c = (float(a) + 0.5f) / kSteps, phi = 2.0f * float(M_PI) * (float(b) + 0.5f) / kSteps;
+            float s = std::sqrt(1.0f - c * c);
+            RoughGlassReflection r = eval(glm::vec3(s * std::cos(phi), s * std::sin(phi), up ? c : -c));
+            double dw = 2.0 * M_PI / (double(kSteps) * kSteps);
+            pdfSum += r.pdf * dw, fSum += r.fCos * dw;
+        }
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
+    double chance = 0.0, weight = 0.0;
+    constexpr int kSplits = 200000;
+    for (int i = 0; i < kSplits; ++i) {
+        DielectricSplit d = roughDielectricSplit(glm::vec3(1.0f), dir, 1.0f, {0, 0, 1}, front, 1.5f,
+                                                 glm::vec3(0.0f), alpha, U(rng), {U(rng), U(rng)});
+        if (d.reflect != reflect || !((d.dir.z > 0.0f) == up) || d.dir.z == 0.0f) continue;
+        chance += 1.0 / kSplits, weight += d.weight.x / kSplits;
+    }
+    return {pdfSum, chance, fSum, weight};
+}
+
+glm::vec3 rayAt(float degrees) {
+    return {std::sin(glm::radians(degrees)), 0.0f, -std::cos(glm::radians(degrees))};
+}
+
+} // namespace
+
 TEST(RoughDielectric, LightSampleReflectionMatchesTheSplitsReflection) {
-    // roughGlassReflection's f cos and density against the split they stand for: over the hemisphere
-    // (quadrature, 800 x 800 in cos theta and phi) the density sums to the split's chance of a
-    // reflection above the surface and f cos to its mean reflected weight (200,000 splits), at 30 and
-    // 70 degrees and alpha 0.09 and 0.5.
+    // roughGlassReflection's density sums to the split's chance of a reflection above the surface and
+    // its f cos to their mean weight, at 30 and 70 degrees and alpha 0.09 and 0.5.
     glm::vec3 n(0, 0, 1);
     for (float degrees : {30.0f, 70.0f})
         for (float alpha : {0.09f, 0.5f}) {
-            glm::vec3 dir(std::sin(glm::radians(degrees)), 0.0f, -std::cos(glm::radians(degrees)));
-            double pdfSum = 0.0, fSum = 0.0;
-            constexpr int kSteps = 800;
-            for (int a = 0; a < kSteps; ++a)
-                for (int b = 0; b < kSteps; ++b) {
-                    float c = (float(a) + 0.5f) / kSteps,
-                          phi = 2.0f * float(M_PI) * (float(b) + 0.5f) / kSteps;
-                    float s = std::sqrt(1.0f - c * c);
-                    RoughGlassReflection r =
-                        roughGlassReflection(-dir, {s * std::cos(phi), s * std::sin(phi), c}, n, 1.5f, alpha);
-                    double dw = 2.0 * M_PI / (double(kSteps) * kSteps);
-                    pdfSum += r.pdf * dw, fSum += r.fCos * dw;
-                }
-            std::mt19937 rng(7);
-            std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
-            double reflected = 0.0, weight = 0.0;
-            constexpr int kSplits = 200000;
-            for (int i = 0; i < kSplits; ++i) {
-                DielectricSplit d = roughDielectricSplit(glm::vec3(1.0f), dir, 1.0f, n, true, 1.5f,
-                                                         glm::vec3(0.0f), alpha, U(rng), {U(rng), U(rng)});
-                if (!d.reflect || !(d.dir.z > 0.0f)) continue;
-                reflected += 1.0 / kSplits, weight += d.weight.x / kSplits;
-            }
+            glm::vec3 dir = rayAt(degrees);
+            auto [pdfSum, reflected, fSum, weight] =
+                lightSampleAgainstSplit(dir, true, true, true, alpha, [&](glm::vec3 wi) {
+                    return roughGlassReflection(-dir, wi, n, 1.5f, alpha);
+                });
             EXPECT_NEAR(pdfSum, reflected, 0.02 * reflected + 2e-3) << degrees << " " << alpha;
             EXPECT_NEAR(fSum, weight, 0.02 * weight + 2e-3) << degrees << " " << alpha;
         }
 }
 
 TEST(RoughDielectric, LightSampleTransmissionMatchesTheSplitsRefraction) {
-    // roughGlassTransmission's f cos and density against the split from inside the glass (index 1.5
-    // to 1): over the hemisphere across the surface (quadrature, 800 x 800) the density sums to the
-    // split's chance of a refraction out and f cos to its mean refracted weight, at 20 and 35 degrees
-    // (below the critical angle, 41.8) and alpha 0.09 and 0.5.
+    // roughGlassTransmission from inside the glass (index 1.5 to 1): its density over the hemisphere
+    // across the surface sums to the split's chance of a refraction out and its f cos to their mean
+    // weight, at 20 and 35 degrees (below the critical angle, 41.8) and alpha 0.09 and 0.5.
     glm::vec3 n(0, 0, 1);
     for (float degrees : {20.0f, 35.0f})
         for (float alpha : {0.09f, 0.5f}) {
-            glm::vec3 dir(std::sin(glm::radians(degrees)), 0.0f, -std::cos(glm::radians(degrees)));
-            double pdfSum = 0.0, fSum = 0.0;
-            constexpr int kSteps = 800;
-            for (int a = 0; a < kSteps; ++a)
-                for (int b = 0; b < kSteps; ++b) {
-                    float c = (float(a) + 0.5f) / kSteps,
-                          phi = 2.0f * float(M_PI) * (float(b) + 0.5f) / kSteps;
-                    float s = std::sqrt(1.0f - c * c);
-                    RoughGlassReflection r = roughGlassTransmission(
-                        -dir, {s * std::cos(phi), s * std::sin(phi), -c}, n, 1.5f, 1.0f, alpha);
-                    double dw = 2.0 * M_PI / (double(kSteps) * kSteps);
-                    pdfSum += r.pdf * dw, fSum += r.fCos * dw;
-                }
-            std::mt19937 rng(11);
-            std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
-            double refracted = 0.0, weight = 0.0;
-            constexpr int kSplits = 200000;
-            for (int i = 0; i < kSplits; ++i) {
-                DielectricSplit d = roughDielectricSplit(glm::vec3(1.0f), dir, 1.0f, n, false, 1.5f,
-                                                         glm::vec3(0.0f), alpha, U(rng), {U(rng), U(rng)});
-                if (d.reflect || !(d.dir.z < 0.0f)) continue;
-                refracted += 1.0 / kSplits, weight += d.weight.x / kSplits;
-            }
+            glm::vec3 dir = rayAt(degrees);
+            auto [pdfSum, refracted, fSum, weight] =
+                lightSampleAgainstSplit(dir, false, false, false, alpha, [&](glm::vec3 wi) {
+                    return roughGlassTransmission(-dir, wi, n, 1.5f, 1.0f, alpha);
+                });
             ASSERT_GT(refracted, 0.3);
             EXPECT_NEAR(pdfSum, refracted, 0.02 * refracted) << degrees << " " << alpha;
             EXPECT_NEAR(fSum, weight, 0.02 * weight) << degrees << " " << alpha;
@@ -235,48 +236,49 @@ TEST(RoughDielectric, LightSampleTransmissionMatchesTheSplitsRefraction) {
 
 namespace {
 
-/// A lamp under a rough glass slab (clear, index 1.5, black world, black ground around), seen from
-/// above through the slab: `visible` lets the rays that leave the slab's underside hit the lamp (MIS
-/// against the light samples taken there), otherwise the light samples bring it alone.
-Image lampThroughRoughGlass(bool visible, RenderMode mode) {
-    std::string text =
-        R"({"camera": {"position": [0, 4, 0.01], "target": [0, 0, 0], "fov": 30},
-      "environment": {"color": [0, 0, 0]},
-      "materials": {"glass": {"type": "dielectric", "ior": 1.5, "roughness": 0.4}},
-      "lights": [{"center": [0, 0.2, 0], "normal": [0, 1, 0], "size": 1, "intensity": [5, 5, 5],
-                  "visible": VISIBLE}],
-      "objects": [{"shape": "box", "min": [-3, 1.2, -3], "max": [3, 1.5, 3], "material": "glass"}]})";
+/// A lamp lit scene (JSON text whose lamp says "visible": VISIBLE) rendered at 64 spp with the lamp
+/// visible to rays or not, in `mode`.
+Image renderLampScene(const std::string& name, std::string text, bool visible, RenderMode mode) {
     text.replace(text.find("VISIBLE"), 7, visible ? "true" : "false");
-    Scene s = loadScene(writeText(std::string("under_") + (visible ? "seen" : "unseen") + ".json", text));
+    Scene s = loadScene(writeText(name + (visible ? "_seen" : "_unseen") + ".json", text));
     RenderSettings rs = small(48);
     rs.spp = 64;
     rs.mode = mode;
     return Renderer(s).render(rs);
 }
 
-} // namespace
-
-TEST(RoughDielectric, LightSamplesAndRefractionRaysShareTheLamp) {
-    // The lamp through the slab is the same whether the rays out of it can find the lamp (MIS with
-    // the light samples from inside) or only light samples bring it; both twins alike.
-    Image unseen = lampThroughRoughGlass(false, RenderMode::Packet),
-          seen = lampThroughRoughGlass(true, RenderMode::Packet);
+/// The lamp's light through the glass is the same whether the glass's rays can find the lamp (MIS with
+/// the light samples) or only light samples bring it; both twins alike.
+void expectRaysAndLightSamplesShareTheLamp(const std::string& name, const std::string& text) {
+    Image unseen = renderLampScene(name, text, false, RenderMode::Packet),
+          seen = renderLampScene(name, text, true, RenderMode::Packet);
     double a = meanValue(unseen), b = meanValue(seen);
     ASSERT_GT(a, 0.01);
     EXPECT_NEAR(b, a, 0.03 * a);
-    Image naive = lampThroughRoughGlass(true, RenderMode::Naive);
+    Image naive = renderLampScene(name, text, true, RenderMode::Naive);
     EXPECT_LT(meanAbsDiff(seen, naive), 1e-6 * b);
 }
 
-namespace {
+} // namespace
 
-/// Rough glass (a slab over a black ground, black world; dark inside, so that only its outside's
-/// reflection reaches the lamp) lit by one lamp beside the view, its reflection of the lamp seen from
-/// above: `visible` lets reflection rays hit the lamp (MIS against
-/// the glass's light samples), otherwise the light samples carry it alone.
-Image lampOnRoughGlass(bool visible, RenderMode mode) {
-    std::string text =
-        R"({"camera": {"position": [0, 3, 3], "target": [0, 1.5, 0], "fov": 25},
+TEST(RoughDielectric, LightSamplesAndRefractionRaysShareTheLamp) {
+    // A lamp under a clear rough slab (index 1.5, black world), seen from above through it: the rays
+    // leaving the slab's underside against the light samples taken from inside.
+    expectRaysAndLightSamplesShareTheLamp(
+        "under", R"({"camera": {"position": [0, 4, 0.01], "target": [0, 0, 0], "fov": 30},
+      "environment": {"color": [0, 0, 0]},
+      "materials": {"glass": {"type": "dielectric", "ior": 1.5, "roughness": 0.4}},
+      "lights": [{"center": [0, 0.2, 0], "normal": [0, 1, 0], "size": 1, "intensity": [5, 5, 5],
+                  "visible": VISIBLE}],
+      "objects": [{"shape": "box", "min": [-3, 1.2, -3], "max": [3, 1.5, 3], "material": "glass"}]})");
+}
+
+TEST(RoughDielectric, LightSamplesAndReflectionRaysShareTheLamp) {
+    // A rough slab over a black ground (dark inside, so that only its outside's reflection reaches the
+    // lamp) lit by one lamp beside the view, its reflection seen from above: the reflection rays
+    // against the light samples.
+    expectRaysAndLightSamplesShareTheLamp(
+        "lamp", R"({"camera": {"position": [0, 3, 3], "target": [0, 1.5, 0], "fov": 25},
       "environment": {"color": [0, 0, 0]},
       "materials": {"glass": {"type": "dielectric", "ior": 1.5, "roughness": 0.5, "absorption": [80, 80, 80]},
                     "black": {"diffuse": [0, 0, 0]}},
@@ -284,25 +286,5 @@ Image lampOnRoughGlass(bool visible, RenderMode mode) {
                   "visible": VISIBLE}],
       "objects": [
         {"shape": "box", "min": [-3, 1.2, -3], "max": [3, 1.5, 3], "material": "glass"},
-        {"shape": "box", "min": [-4, 0, -4], "max": [4, 0.1, 4], "material": "black"}]})";
-    text.replace(text.find("VISIBLE"), 7, visible ? "true" : "false");
-    Scene s = loadScene(writeText(std::string("lamp_") + (visible ? "seen" : "unseen") + ".json", text));
-    RenderSettings rs = small(48);
-    rs.spp = 64;
-    rs.mode = mode;
-    return Renderer(s).render(rs);
-}
-
-} // namespace
-
-TEST(RoughDielectric, LightSamplesAndReflectionRaysShareTheLamp) {
-    // The lamp's reflection is the same whether reflection rays can find it (MIS with the light
-    // samples) or only light samples bring it; both twins alike.
-    Image unseen = lampOnRoughGlass(false, RenderMode::Packet),
-          seen = lampOnRoughGlass(true, RenderMode::Packet);
-    double a = meanValue(unseen), b = meanValue(seen);
-    ASSERT_GT(a, 0.01);
-    EXPECT_NEAR(b, a, 0.03 * a);
-    Image naive = lampOnRoughGlass(true, RenderMode::Naive);
-    EXPECT_LT(meanAbsDiff(seen, naive), 1e-6 * b);
+        {"shape": "box", "min": [-4, 0, -4], "max": [4, 0.1, 4], "material": "black"}]})");
 }

@@ -183,15 +183,21 @@ void PatternSampler::batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, u
     jitterRun(pixel, first, count, d, u, v);
 }
 
-void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const {
+void PatternSampler::batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out,
+                             const uint32_t* prefix) const {
     int base = patternOf(pixel.x, pixel.y, Dim(d));
     if (contiguous(first, count)) {
         copyFloats(out, &values1D_[d == uint32_t(Dim::Time) ? 0 : 1][tableIndex(base, pixel, first, d)],
                    count);
-        return;
+    } else {
+        for (uint32_t i = 0; i < count; ++i)
+            out[i] = cooperative1D(base, {pixel, first + i, 0}, d);
     }
-    for (uint32_t i = 0; i < count; ++i)
-        out[i] = cooperative1D(base, {pixel, first + i, 0}, d);
+    if (jittersChoice(d))
+        for (uint32_t i = 0; i < count; ++i)
+            out[i] = choiceJittered(
+                out[i], prefix ? prefix[i] : hashWords(uint32_t(pixel.x), uint32_t(pixel.y), first + i),
+                first + i);
 }
 
 glm::vec2 PatternSampler::get2D(const SampleKey& key, Dim dim) const {
@@ -233,7 +239,9 @@ float PatternSampler::get1D(const SampleKey& key, Dim dim) const {
     uint32_t d = uint32_t(dim);
     if (key.bounce > 0 || (dim != Dim::Time && dim != Dim::LightChoice))
         return hashedUniform(key, d, 0, seed_);
-    return cooperative1D(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
+    float c = cooperative1D(patternOf(key.pixel.x, key.pixel.y, dim), key, d);
+    if (!jittersChoice(d)) return c;
+    return choiceJittered(c, hashWords(uint32_t(key.pixel.x), uint32_t(key.pixel.y), key.sample), key.sample);
 }
 
 void PatternSampler::get1DBatch(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t bounce, Dim dim,
@@ -303,7 +311,8 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
     if (n <= 0) return;
     bool cooperative = dim == Dim::Time || dim == Dim::LightChoice;
     if (lanes.onePixelRun && cooperative)
-        return batch1D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out);
+        return batch1D({lanes.x[0], lanes.y[0]}, lanes.sample[0], uint32_t(n), d, out,
+                       jittersChoice(d) ? lanes.hashPrefixes() : nullptr);
     if (lanes.bounced || !cooperative) {
         const uint32_t* prefix = lanes.hashPrefixes();
         for (int i = 0; i < n; ++i)
@@ -315,6 +324,12 @@ void PatternSampler::get1DLanes(const SampleLanes& lanes, Dim dim, float* out) c
     cameraLanes(
         lanes, d, [=](int i, uint32_t k) { o[i] = t[int32_t(k)]; },
         [&](int i, int base) { out[i] = cooperative1DSlow(base, lanes.key(i), d); });
+    if (!jittersChoice(d)) return;
+    const uint32_t* prefix = lanes.hashPrefixes();
+    for (int i = 0; i < n; ++i) { // (a select per lane: the loop vectorises)
+        float j = choiceJittered(out[i], prefix[i], lanes.sample[i]);
+        out[i] = lanes.bounce[i] == 0 ? j : out[i];
+    }
 }
 
 } // namespace drt

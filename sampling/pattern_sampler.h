@@ -1,5 +1,6 @@
 #pragma once
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,22 @@ class PatternSampler final : public Sampler {
         }
     }
     bool jitter_ = false;
+    /// Coop-sudoku's light choice c moved to a point of its own inside its 1/256 stratum by a hash of
+    /// (pixel, sample): each pixel keeps its strata (one per sixteenth) and the tile its 256, and
+    /// pixels no longer share the strata's points. Shared, each pattern chose among lights of unequal
+    /// power by one fixed quadrature image-wide (many-lights: RMSE 0.0838 -> 0.0784 over 32 seeds,
+    /// relMSE 0.121 -> 0.098 over 16; equal lights and the other scenes as before). Time keeps its
+    /// points (jittered, billiards' motion blur came out no better).
+    /// (prefix: the sample's hashWords(x, y, s), SampleLanes::hashPrefixes.)
+    float choiceJittered(float c, uint32_t prefix, uint32_t s) const {
+        float k = std::floor(c * 256.0f);
+        k = k < 255.0f ? k : 255.0f;
+        float h = hashedUniformAfter(prefix, 0, uint32_t(Dim::LightChoice) + 48u, 0, seed_);
+        float j = (k + h) * (1.0f / 256.0f);
+        j = j < 0x1.fffffep-1f ? j : 0x1.fffffep-1f;
+        return s < 256u ? j : c;
+    }
+    bool jittersChoice(uint32_t d) const { return jitter_ && d == uint32_t(Dim::LightChoice); }
     float stratumValue(uint32_t stratum, uint32_t d) const;
     uint32_t computeSlot(uint32_t j, uint32_t d, uint32_t pattern, uint32_t round) const;
     // The values from their definition (slot, then point or stratum; past 256 samples the repeated
@@ -120,7 +137,8 @@ class PatternSampler final : public Sampler {
     /// Camera-ray values of samples [first, first + count) of one pixel (count > 0): a copy from
     /// the value table when they lie in one round of it, one value at a time otherwise.
     void batch2D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* u, float* v) const;
-    void batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out) const;
+    void batch1D(glm::ivec2 pixel, uint32_t first, uint32_t count, uint32_t d, float* out,
+                 const uint32_t* prefix = nullptr) const;
     /// The camera-ray lanes of dimension d (the others are left alone): put(i, k) takes lane i's
     /// value from entry k of the value tables below their limit, slow(i, basePattern) past it.
     template <class Put, class Slow>

@@ -229,7 +229,7 @@ TEST(PatternSampler, TileCooperatesInEveryDimension) {
     EXPECT_EQ(strata.size(), 256u);
 }
 
-TEST(PatternSampler, CoopSudokuJittersLightAndGlossInsideTheirCells) {
+TEST(PatternSampler, CoopSudokuJittersLightGlossAndChoiceInsideTheirCells) {
     // Two pixels with the same light pattern (in different tiles) take the same 16 cells of the
     // 16x16 grid, at different points inside them: not one fixed set of 256 points image-wide.
     PatternSampler s("coop-sudoku", Tiling::Sudoku16, 16);
@@ -247,6 +247,21 @@ TEST(PatternSampler, CoopSudokuJittersLightAndGlossInsideTheirCells) {
         }
         EXPECT_EQ(same, 0);
         EXPECT_LT(centred, 3);
+    }
+    // The light choice likewise: the same 16 strata of 256, at points of each pixel's own (the two
+    // patterns' values were equal before: one quadrature of the lights image-wide).
+    {
+        int p = s.patternOf(3, 5, Dim::LightChoice), x = 16;
+        while (s.patternOf(x + 3, 5, Dim::LightChoice) != p)
+            x += 16;
+        int same = 0;
+        for (uint32_t i = 0; i < 16; ++i) {
+            float a = s.get1D({{3, 5}, i, 0}, Dim::LightChoice),
+                  b = s.get1D({{x + 3, 5}, i, 0}, Dim::LightChoice);
+            EXPECT_EQ(int(a * 256), int(b * 256));
+            same += a == b;
+        }
+        EXPECT_EQ(same, 0);
     }
     // The camera's dimensions keep their cell centres (the pixel's 16x16 sub-pixel grid).
     glm::vec2 c = s.get2D({{3, 5}, 0, 0}, Dim::Pixel);

@@ -83,3 +83,26 @@ TEST(Tangents, DegenerateTrianglesGiveUnitTangents) {
         EXPECT_NEAR(glm::dot(t, m.normals[i]), 0.0f, 1e-5f) << i;
     }
 }
+
+TEST(Tangents, ALargeFanGetsTheTangentsOfItsMapping) {
+    // A flat disc of 100,000 triangles around one centre vertex (a fan), its texture mapped straight
+    // (u along +x, v down the image as y goes up): every tangent is +x with w = +1, the centre's too
+    // (it gathers all 100,000 corners; its fans are found by sorting its edges, in k log k).
+    Mesh m;
+    const int k = 100000;
+    m.positions.push_back({0, 0, 0});
+    m.uvs.push_back({0.5f, 0.5f});
+    for (int i = 0; i < k; ++i) {
+        float a = 2.0f * float(M_PI) * float(i) / float(k);
+        m.positions.push_back({std::cos(a), std::sin(a), 0});
+        m.uvs.push_back({0.5f + 0.5f * std::cos(a), 0.5f - 0.5f * std::sin(a)});
+    }
+    m.normals.assign(m.positions.size(), glm::vec3(0, 0, 1));
+    for (int i = 0; i < k; ++i)
+        m.triangles.push_back({0u, uint32_t(1 + i), uint32_t(1 + (i + 1) % k)});
+    generateTangents(m);
+    for (size_t i = 0; i < m.tangents.size(); ++i) {
+        ASSERT_GT(m.tangents[i].x, 0.9999f) << i;
+        ASSERT_EQ(m.tangents[i].w, 1.0f) << i;
+    }
+}

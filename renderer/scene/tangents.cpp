@@ -106,6 +106,7 @@ void generateTangents(Mesh& mesh) {
     std::vector<glm::vec4> tangent(n, glm::vec4(0.0f)); // xyz: the chosen fan's sum; w: its angle
     std::vector<float> sign(n, 1.0f);
     std::vector<uint32_t> fan;
+    std::vector<std::pair<uint32_t, uint32_t>> nexts; // (welded vertex after the corner, corner)
     std::vector<glm::vec3> fanSum;
     std::vector<float> fanAngle;
     for (size_t w = 0; w < n; ++w) {
@@ -120,13 +121,22 @@ void generateTangents(Mesh& mesh) {
                 a = fan[a] = fan[fan[a]];
             return a;
         };
+        // Corner a's triangle leaves the vertex toward next(a); corner c's arrives from previous(c): they
+        // share that edge when the two are one welded vertex (sorted by next: a fan of k triangles costs
+        // k log k, not k^2).
+        nexts.clear();
         for (uint32_t a = 0; a < m; ++a)
-            for (uint32_t c = a + 1; c < m; ++c) {
-                uint32_t ca = corners[b + a], cc = corners[b + c];
-                bool sameSide = face[ca / 3].preserving == face[cc / 3].preserving;
-                bool edge = weldAt(ca, 1) == weldAt(cc, 2) || weldAt(ca, 2) == weldAt(cc, 1);
-                if (sameSide && edge) fan[root(a)] = root(c);
+            nexts.push_back({weldAt(corners[b + a], 1), a});
+        std::sort(nexts.begin(), nexts.end());
+        for (uint32_t c = 0; c < m; ++c) {
+            uint32_t cc = corners[b + c];
+            auto at = std::lower_bound(nexts.begin(), nexts.end(), std::make_pair(weldAt(cc, 2), 0u));
+            for (; at != nexts.end() && at->first == weldAt(cc, 2); ++at) {
+                uint32_t ca = corners[b + at->second];
+                if (at->second != c && face[ca / 3].preserving == face[cc / 3].preserving)
+                    fan[root(at->second)] = root(c);
             }
+        }
         fanSum.assign(m, glm::vec3(0.0f));
         fanAngle.assign(m, 0.0f);
         for (uint32_t a = 0; a < m; ++a) {

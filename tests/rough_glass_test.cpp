@@ -177,7 +177,7 @@ std::array<double, 4> lightSampleAgainstSplit(glm::vec3 dir, bool front, bool re
         for (int b = 0; b < kSteps; ++b) {
             float c = (float(a) + 0.5f) / kSteps, phi = 2.0f * float(M_PI) * (float(b) + 0.5f) / kSteps;
             float s = std::sqrt(1.0f - c * c);
-            RoughGlassReflection r = eval(glm::vec3(s * std::cos(phi), s * std::sin(phi), up ? c : -c));
+            RoughGlassLobe r = eval(glm::vec3(s * std::cos(phi), s * std::sin(phi), up ? c : -c));
             double dw = 2.0 * M_PI / (double(kSteps) * kSteps);
             pdfSum += r.pdf * dw, fSum += r.fCos * dw;
         }

@@ -22,8 +22,8 @@ inline void lightRoughGlass(const ShadingContext& ctx, const Material& mat, glm:
     LampPoint y = lampPoint(l, p.x, p.y, p.z, uv.x, uv.y);
     glm::vec3 wi(y.wx, y.wy, y.wz);
     float alpha = mat.glassRoughness * mat.glassRoughness;
-    RoughGlassReflection r = front ? roughGlassReflection(-dir, wi, nf, mat.ior, alpha)
-                                   : roughGlassTransmission(-dir, wi, nf, mat.ior, 1.0f, alpha);
+    RoughGlassLobe r = front ? roughGlassReflection(-dir, wi, nf, mat.ior, alpha)
+                             : roughGlassTransmission(-dir, wi, nf, mat.ior, 1.0f, alpha);
     glm::vec3 side = front ? ngf : -ngf; // (the side the shadow ray leaves from)
     if (!(r.fCos > 0.0f) || !(y.emit > 0.0f) || !(glm::dot(side, wi) > 0.0f) || !(y.far || y.dist2 > 0.0f))
         return;

@@ -64,16 +64,18 @@ inline DielectricSplit roughDielectricSplit(glm::vec3 weight, glm::vec3 dir, flo
     return {wrongSide ? glm::vec3(0.0f) : weight * ggxG1(std::abs(cosOut), alpha), out, reflectRay};
 }
 
-/// Rough glass's reflection off its outside toward wi for the view wo (unit, away from the surface
-/// about the facing normal nf), as roughDielectricSplit realises it: f cos(wi) = R D G1(wo) G1(wi) /
-/// (4 cos(wo)) (R Fresnel's reflectance entering at the half vector), and the density with which the
-/// split's reflection ray takes wi, R G1(wo) D / (4 cos(wo)) (for MIS with a light sample). Zero below.
-struct RoughGlassReflection {
+/// What rough glass sends toward a light sample's direction: f cos, and the density with which the
+/// split's ray takes that direction (for MIS with the light sample).
+struct RoughGlassLobe {
     float fCos = 0.0f, pdf = 0.0f;
 };
 
-inline RoughGlassReflection roughGlassReflection(glm::vec3 wo, glm::vec3 wi, glm::vec3 nf, float ior,
-                                                 float alpha) {
+/// Rough glass's reflection off its outside toward wi for the view wo (unit, away from the surface
+/// about the facing normal nf), as roughDielectricSplit realises it: f cos(wi) = R D G1(wo) G1(wi) /
+/// (4 cos(wo)) (R Fresnel's reflectance entering at the half vector), and the density with which the
+/// split's reflection ray takes wi, R G1(wo) D / (4 cos(wo)). Zero below.
+
+inline RoughGlassLobe roughGlassReflection(glm::vec3 wo, glm::vec3 wi, glm::vec3 nf, float ior, float alpha) {
     float cosO = glm::dot(nf, wo), cosI = glm::dot(nf, wi);
     glm::vec3 h = wo + wi;
     float len = glm::length(h);
@@ -94,8 +96,8 @@ inline RoughGlassReflection roughGlassReflection(glm::vec3 wo, glm::vec3 wi, glm
 /// Jacobian etaI^2 |wi.m| / (etaO wo.m + etaI wi.m)^2; its weight G1(wi) makes f cos = pdf G1(wi) (no
 /// etaI^2 / etaO^2 radiance scaling: the split's weight has none). Zero for wi on nf's side and for
 /// directions the microfacet normal cannot refract into.
-inline RoughGlassReflection roughGlassTransmission(glm::vec3 wo, glm::vec3 wi, glm::vec3 nf, float etaO,
-                                                   float etaI, float alpha) {
+inline RoughGlassLobe roughGlassTransmission(glm::vec3 wo, glm::vec3 wi, glm::vec3 nf, float etaO, float etaI,
+                                             float alpha) {
     float cosO = glm::dot(nf, wo), cosI = glm::dot(nf, wi);
     if (!(cosO > 0.0f) || !(cosI < 0.0f) || etaO == etaI) return {};
     glm::vec3 m = etaO * wo + etaI * wi;

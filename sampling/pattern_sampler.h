@@ -34,7 +34,7 @@ class PatternSampler final : public Sampler {
     /// The pattern (0..15) pixel (x, y) uses for 2D dimension `dim` in its first 16 samples.
     int patternOf(int x, int y, Dim dim) const {
         int tiled = tileOf_[size_t(dim)][y & 15][x & 15];
-        return spp_ > 4 ? int(relabel(uint32_t(tiled), x, y)) : tiled;
+        return spp_ > 4 ? int(relabel(uint32_t(tiled), x, y, uint32_t(dim))) : tiled;
     }
 
   private:
@@ -102,8 +102,14 @@ class PatternSampler final : public Sampler {
     /// longer share their values. They did, and each pattern's own error repeated with the tile: a
     /// lattice (engine: tile periodicity 482 -> 256, its chi-square mean), and on many-lights and
     /// billiards 29% and 22% more error over six seeds.
-    uint32_t relabel(uint32_t pattern, int x, int y) const {
-        uint32_t h = (uint32_t(x >> 4) * 0x9e3779b1u) ^ (uint32_t(y >> 4) * 0x85ebca77u) ^ seed_;
+    /// The light dimension takes a shift of its own. With the light choice's, the pair of a pixel's light
+    /// and choice patterns came back in every tile whose shift was equal, and with it their error: a
+    /// lattice on outdoor and forest (tile periodicity 364 and 317; 271 and 239 apart, within 2% of the
+    /// RMSE everywhere, over 8-32 seeds). The light choice keeps the shared shift: alone on its own it
+    /// made many-lights' error 1.7x.
+    uint32_t relabel(uint32_t pattern, int x, int y, uint32_t d) const {
+        uint32_t h = (uint32_t(x >> 4) * 0x9e3779b1u) ^ (uint32_t(y >> 4) * 0x85ebca77u) ^ seed_ ^
+                     (d == uint32_t(Dim::Light) ? 0x777ec18du : 0u);
         h ^= h >> 15;
         h *= 0x2c1b3c6du;
         h ^= h >> 12;
@@ -112,7 +118,7 @@ class PatternSampler final : public Sampler {
     /// tableIndex of sample s of pixel (x, y), its pattern and group read from one per-cell table.
     uint32_t cameraIndex(int x, int y, uint32_t s, uint32_t d) const {
         uint32_t cell = cellBase_[d][uint32_t(y & 15) * 16u + uint32_t(x & 15)];
-        return spp_ > 4 ? tableIndex(int(relabel(cell, x, y)), {x, y}, s, d) : cell + s;
+        return spp_ > 4 ? tableIndex(int(relabel(cell, x, y, d)), {x, y}, s, d) : cell + s;
     }
     /// A 2D dimension's value: round r of 16 samples uses another pattern of the same set (7 is
     /// coprime with 16), the sample's slot in it. Below 16 spp a pixel takes one aligned group of

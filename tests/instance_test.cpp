@@ -7,14 +7,6 @@
 
 namespace {
 
-/// `text` in a file of the running test's own (ctest runs tests side by side in one folder).
-std::string writeText(const std::string& name, const std::string& text) {
-    std::string path =
-        ::testing::TempDir() + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" + name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-}
-
 /// A textured ground, a pbr sphere and a Phong box, each placed three times: moved, turned, scaled
 /// unevenly and mirrored; a glossy floor reflects them.
 const char* kInstancedScene = R"({

@@ -28,6 +28,14 @@ namespace {
 
 const std::string kCornell = std::string(DRT_SOURCE_DIR) + "/scenes/cornell.json";
 
+/// `text` in a file of the running test's own (ctest runs tests side by side in one folder).
+std::string writeText(const std::string& name, const std::string& text) {
+    std::string path =
+        ::testing::TempDir() + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" + name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+}
+
 RenderSettings small(int spp = 16) {
     RenderSettings s;
     s.width = 96;

@@ -117,6 +117,60 @@ TEST(Robustness, RaysAtSharedEdgesAndVerticesHitClosedMesh) {
     }
 }
 
+TEST(Robustness, PartPacketsIgnoreTheirEmptyLanes) {
+    // A packet of n < 16 rays leaves its other lanes as they were: stale rays, or garbage. Every query
+    // width gives the active lanes the single-ray answers and traces nothing else. (Where Embree
+    // emulates 16-wide queries, on hosts without AVX-512, it traces every lane with tnear <= tfar
+    // whatever the valid mask says, and Debian's Embree asserts that such a lane's ray is finite.)
+    // Meshes in the top level and in instances (the engine's), rays from a circle around a box.
+    std::string text = R"({"materials": {"m": {"diffuse": [0.5, 0.5, 0.5]}},
+      "objects": [{"shape": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "material": "m"},
+                  {"shape": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "material": "m",
+                   "instances": [{"translate": [0, 2, 0]}, {"translate": [0, -2, 0]}]}]})";
+    Scene scene = loadScene(writeText("part_packets.json", text));
+    for (TraceWidth w : {TraceWidth::W16, TraceWidth::W8x2, TraceWidth::Adaptive, TraceWidth::Coherent}) {
+        Tracer tracer(scene, w);
+        int hits = 0, rays = 0;
+        for (int n = 1; n < kPacketSize; ++n) {
+            alignas(64) RayHit16 p;
+            alignas(64) Ray16 shadow;
+            for (int i = 0; i < kPacketSize; ++i) {
+                // Rays from a circle around the box towards points spread over it; half of them miss.
+                float a = 0.4f * float(i);
+                glm::vec3 from(5.0f * std::cos(a), 0.5f, 5.0f * std::sin(a)),
+                    to(0.3f * float(i % 5) - 0.6f, 0.0f, 0.0f);
+                glm::vec3 d = glm::normalize(to - from + glm::vec3(0.0f, 4.5f * float(i % 3 - 1), 0.0f));
+                storeRay(p.ray, i, from, d, 0.0f, INFINITY);
+                storeRay(shadow, i, from, d, 0.0f, 10.0f);
+                if (i >= n) // (the lanes past n: a valid interval, NaN and huge coordinates)
+                    for (Ray16* r : {&p.ray, &shadow}) {
+                        r->orgX[i] = r->dirY[i] = std::nanf("");
+                        r->orgZ[i] = 1.3e36f;
+                    }
+            }
+            tracer.intersect(p, n, false);
+            tracer.occluded(shadow, n, false);
+            for (int i = 0; i < n; ++i) {
+                RayHit1 one{};
+                one.orgX = shadow.orgX[i], one.orgY = shadow.orgY[i], one.orgZ = shadow.orgZ[i];
+                one.dirX = shadow.dirX[i], one.dirY = shadow.dirY[i], one.dirZ = shadow.dirZ[i];
+                one.tfar = INFINITY;
+                one.mask = ~0u;
+                RayHit1 blocked = one;
+                blocked.tfar = 10.0f;
+                tracer.intersect1(one);
+                EXPECT_EQ(p.hit.geomID[i], one.geomID) << Tracer::widthName(w) << " n " << n << " lane " << i;
+                EXPECT_EQ(p.ray.tfar[i], one.tfar) << Tracer::widthName(w) << " n " << n << " lane " << i;
+                EXPECT_EQ(shadow.tfar[i] == -INFINITY, tracer.occluded1(blocked)) << Tracer::widthName(w);
+                hits += one.geomID != kInvalidId;
+                ++rays;
+            }
+        }
+        EXPECT_GT(hits, rays / 4); // (both hits and misses are tested)
+        EXPECT_LT(hits, 3 * rays / 4);
+    }
+}
+
 TEST(Robustness, OffsetIsAFewUlpsAtAnyScale) {
     auto ulp = [](float x) { return std::nextafter(std::abs(x), INFINITY) - std::abs(x); };
     for (float scale : {1e-5f, 1e-3f, 1.0f, 5.0f, 1e3f, 1e6f, 1e7f}) {

@@ -9,12 +9,6 @@
 
 namespace {
 
-std::string writeText(const std::string& name, const std::string& text) {
-    std::string path = ::testing::TempDir() + name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-}
-
 /// Mean weight (over both choices) and mean cosine between the new direction and the smooth
 /// split's refraction, for a ray at `degrees` from the normal into glass of `ior`.
 struct SplitStats {

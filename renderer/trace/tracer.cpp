@@ -74,7 +74,25 @@ void validMask(int active, int off, int width, int* valid) {
         valid[i] = (off + i) < active ? -1 : 0;
 }
 
+/// Lanes [active, 16) as rays that find nothing: lane 0's origin and direction, an empty interval.
+/// Where Embree emulates 16-wide queries it traces every lane regardless of the valid mask, and a
+/// stale or unset lane (NaN) would be traced, or trip its own assertion.
+void quietLanesPast(Ray16& r, int active) {
+    for (int i = active; i < kPacketSize; ++i) {
+        r.orgX[i] = r.orgX[0], r.orgY[i] = r.orgY[0], r.orgZ[i] = r.orgZ[0];
+        r.dirX[i] = r.dirX[0], r.dirY[i] = r.dirY[0], r.dirZ[i] = r.dirZ[0];
+        r.tnear[i] = 0.0f;
+        r.tfar[i] = -INFINITY;
+        r.time[i] = r.time[0];
+    }
+}
+
 } // namespace
+
+bool Tracer::whole16(int active) const {
+    return width_ == TraceWidth::W16 || width_ == TraceWidth::Coherent ||
+           (width_ == TraceWidth::Adaptive && active > 8);
+}
 
 void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
     RTCIntersectContext ctx;
@@ -84,10 +102,10 @@ void Tracer::intersect(RayHit16& p, int active, bool coherent) const {
         p.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         p.hit.instID[i] = RTC_INVALID_GEOMETRY_ID;
     }
-    if (width_ == TraceWidth::W16 || width_ == TraceWidth::Coherent ||
-        (width_ == TraceWidth::Adaptive && active > 8)) {
+    if (whole16(active)) {
         alignas(64) int valid[16];
         validMask(active, 0, 16, valid);
+        if (!impl_->native16 && active < kPacketSize) quietLanesPast(p.ray, active);
         rtcIntersect16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRayHit16*>(&p));
         if (impl_->hasInstances) impl_->placeHits(p.hit, p.ray.time, active);
         return;
@@ -171,10 +189,10 @@ void Tracer::occluded(Ray16& r, int active, bool coherent) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    if (width_ == TraceWidth::W16 || width_ == TraceWidth::Coherent ||
-        (width_ == TraceWidth::Adaptive && active > 8)) {
+    if (whole16(active)) {
         alignas(64) int valid[16];
         validMask(active, 0, 16, valid);
+        if (!impl_->native16 && active < kPacketSize) quietLanesPast(r, active);
         rtcOccluded16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRay16*>(&r));
         return;
     }

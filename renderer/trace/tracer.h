@@ -13,7 +13,8 @@ namespace drt {
 /// AVX-512 (where 16-wide queries are native; 1.5x the 2x8 rate on coherent rays here) and 2x8 otherwise.
 /// Coherent: packets as W16, and a secondary packet whose 16 directions agree (a mirror's or glass's
 /// rays) is traced with the coherent flag: Embree's packet traversal instead of its early switch to
-/// single rays (issue 32).
+/// single rays (issue 32). Only where Embree's 16-wide queries are native (AVX-512); elsewhere
+/// Coherent is W8x2, since Embree's coherent traversal there gives other hits.
 enum class TraceWidth { Auto, W16, W8x2, Adaptive, Coherent };
 
 /// The Embree side of the renderer: device, BVH over the scene's meshes (moving meshes as
@@ -58,6 +59,8 @@ class Tracer {
     static const char* widthName(TraceWidth w);
 
   private:
+    /// Whether a packet of `active` lanes goes to Embree as one 16-wide query.
+    bool whole16(int active) const;
     struct Impl;
     std::unique_ptr<Impl> impl_;
     TraceWidth width_;

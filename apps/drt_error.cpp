@@ -117,7 +117,7 @@ int run(const Options& o) {
     }
 
     std::ostringstream csv;
-    csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity,seeds\n";
+    csv << "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity,spectral_peak,seeds\n";
     size_t total = 0, done = 0;
     for (const auto& s : samplers)
         total += drt::findSampler(s).tiled ? tilings.size() : 1;
@@ -132,7 +132,7 @@ int run(const Options& o) {
                 rs.tiling = tiled ? tiling : "sudoku16";
                 // Each metric's median over the sampler seeds 0 .. seeds - 1 (one render's RMSE
                 // swings with its seed where a few fireflies decide it).
-                std::vector<double> seconds, rmse, relmse, ssim, lowfreq, periodicity;
+                std::vector<double> seconds, rmse, relmse, ssim, lowfreq, periodicity, peak;
                 for (int seed = 0; seed < o.seeds; ++seed) {
                     rs.samplerSeed = uint32_t(seed);
                     drt::RenderStats st;
@@ -140,13 +140,13 @@ int run(const Options& o) {
                     drt::ImageError e = drt::compareImages(img, ref);
                     seconds.push_back(st.renderSeconds), rmse.push_back(e.rmse), relmse.push_back(e.relmse);
                     ssim.push_back(e.ssim), lowfreq.push_back(e.lowfreqPower);
-                    periodicity.push_back(e.tilePeriodicity);
+                    periodicity.push_back(e.tilePeriodicity), peak.push_back(e.spectralPeak);
                 }
                 char line[512];
-                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g,%.1f,%d\n",
+                std::snprintf(line, sizeof line, "%s,%s,%d,%.4f,%.6g,%.6g,%.6f,%.6g,%.1f,%.1f,%d\n",
                               sampler.c_str(), tiling.c_str(), spp, drt::median(seconds), drt::median(rmse),
                               drt::median(relmse), drt::median(ssim), drt::median(lowfreq),
-                              drt::median(periodicity), o.seeds);
+                              drt::median(periodicity), drt::median(peak), o.seeds);
                 csv << line;
                 std::fprintf(stderr, "[%zu/%zu] %s", ++done, total, line);
             }
@@ -167,7 +167,8 @@ int main(int argc, char** argv) {
     app.add_option("scene", o.scene, "Scene file")->required();
     app.add_option(
            "--csv", o.csv,
-           "CSV output: sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity,seeds "
+           "CSV output: "
+           "sampler,tiling,spp,seconds,rmse,relmse,ssim,lowfreq_power,tile_periodicity,spectral_peak,seeds "
            "(medians over the seeds)")
         ->required();
     drt::addResolutionOption(app, o.render, "Resolution WxH (default 256x256)");

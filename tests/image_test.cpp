@@ -169,6 +169,34 @@ TEST(Image, BgraOrderSwapsRedAndBlueOnly) {
     EXPECT_GT(differing, 250);
 }
 
+TEST(Metrics, SpectralPeakIsLowForNoiseAndHighForAPeriod) {
+    // White noise: the largest of about 32,000 exponentially distributed power ratios, ln(32768) / ln 2
+    // = 15 (9-30 allowed). A faint 16-pixel pattern and a faint stripe of period 5, each a tenth of the
+    // noise, put their power in a few frequencies (the stripe's spread over those about bin 51.2):
+    // many times that.
+    const int size = 256;
+    Image ref(size, size), noise(size, size), lattice(size, size), stripes(size, size);
+    uint32_t state = 777u;
+    auto uniform = [&] {
+        state = state * 1664525u + 1013904223u;
+        return float(state >> 8) / 16777216.0f;
+    };
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            float n = uniform() - 0.5f;
+            noise.at(x, y) = glm::vec3(0.5f + n);
+            lattice.at(x, y) =
+                glm::vec3(0.5f + n + 0.03f * std::sin(float(x % 16) * 1.3f + float(y % 16) * 0.7f));
+            stripes.at(x, y) = glm::vec3(0.5f + n + 0.03f * std::sin(float(x) * 2.0f * float(M_PI) / 5.0f));
+            ref.at(x, y) = glm::vec3(0.5f);
+        }
+    double white = spectralPeak(noise, ref);
+    EXPECT_GT(white, 9.0);
+    EXPECT_LT(white, 30.0);
+    EXPECT_GT(spectralPeak(lattice, ref), 5.0 * white);
+    EXPECT_GT(spectralPeak(stripes, ref), 5.0 * white);
+}
+
 TEST(Metrics, TilePeriodicityIsChiSquareForNoiseAndLargeForALattice) {
     // White noise: the statistic is chi-square with 256 degrees of freedom (mean 256, sd 22.6);
     // the same noise plus a faint pattern repeating every 16 pixels (a tenth of the noise) is many

@@ -116,3 +116,27 @@ TEST(SamplePatterns, NoLatticeRepeatsWithThePatternTile) {
     EXPECT_LT(z, 256.0 + 5.0 * sd) << "tile periodicity " << z;
     if (std::getenv("DRT_TEST_DUMP")) std::printf("engine tile periodicity %.1f\n", z);
 }
+
+TEST(SamplePatterns, GlossyManyLightErrorHasNoSpectralPeak) {
+    // Issue 30's glossy many-light scene at 16 spp: the error's power spectrum has no frequency far
+    // above its neighbours, no more than random sampling's (here 10.0 against 13.4, medians of four
+    // seeds; noise alone gives about 15 at this size). With every tile's patterns alike (no
+    // relabelling) the 16-pixel lattice gives 45 (4 seeds) and 98 at 512x512, where random gives 19.
+    Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/many-lights.json"));
+    RenderSettings s;
+    s.width = s.height = 256;
+    s.spp = 64;
+    s.sampler = "jittered-pixel";
+    s.samplerSeed = kReferenceSeed;
+    Image reference = r.render(s);
+    s.spp = 16;
+    s.samplerSeed = 0;
+    s.sampler = "random";
+    double noise = spectralPeak(r.render(s), reference);
+    s.sampler = "coop-sudoku";
+    double peak = spectralPeak(r.render(s), reference);
+    EXPECT_GT(noise, 5.0);
+    EXPECT_LT(peak, 2.0 * noise) << "spectral peak " << peak << ", random's " << noise;
+    if (std::getenv("DRT_TEST_DUMP"))
+        std::printf("many-lights spectral peak %.1f, random %.1f\n", peak, noise);
+}

@@ -1,5 +1,6 @@
 #include "renderer/film/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <vector>
@@ -100,34 +101,72 @@ double ssim(const Image& a, const Image& b) {
     return count ? total / count : 1.0;
 }
 
-double lowFrequencyPower(const Image& a, const Image& b, double cutoff) {
+namespace {
+
+/// The power spectrum of the luminance of (a - b), zero-padded to powers of two: power[y][x] at
+/// frequency (x / pw, y / ph), normalised so that white noise of variance s^2 gives s^2 per bin.
+std::vector<std::vector<double>> errorSpectrum(const Image& a, const Image& b) {
     checkSizes(a, b);
     int w = a.width, h = a.height;
     size_t pw = nextPow2(size_t(w)), ph = nextPow2(size_t(h));
-    // Luminance error, zero-padded to a power of two.
     std::vector<std::vector<std::complex<double>>> rows(ph, std::vector<std::complex<double>>(pw, 0.0));
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             rows[size_t(y)][size_t(x)] = luminance(a.at(x, y)) - luminance(b.at(x, y));
     for (auto& row : rows)
         fft(row);
+    std::vector<std::vector<double>> power(ph, std::vector<double>(pw));
     std::vector<std::complex<double>> col(ph);
-    double sum = 0;
-    int bins = 0;
     for (size_t x = 0; x < pw; ++x) {
         for (size_t y = 0; y < ph; ++y)
             col[y] = rows[y][x];
         fft(col);
-        double fx = double(x < pw / 2 ? x : pw - x) / double(pw);
-        for (size_t y = 0; y < ph; ++y) {
-            double fy = double(y < ph / 2 ? y : ph - y) / double(ph);
+        for (size_t y = 0; y < ph; ++y)
+            power[y][x] = std::norm(col[y]) / double(w * h);
+    }
+    return power;
+}
+
+} // namespace
+
+double lowFrequencyPower(const Image& a, const Image& b, double cutoff) {
+    std::vector<std::vector<double>> power = errorSpectrum(a, b);
+    size_t ph = power.size(), pw = power[0].size();
+    double sum = 0;
+    int bins = 0;
+    for (size_t y = 0; y < ph; ++y) {
+        double fy = double(y < ph / 2 ? y : ph - y) / double(ph);
+        for (size_t x = 0; x < pw; ++x) {
+            double fx = double(x < pw / 2 ? x : pw - x) / double(pw);
             double f = std::sqrt(fx * fx + fy * fy);
             if (f <= 0.0 || f >= cutoff) continue;
-            sum += std::norm(col[y]) / double(w * h);
+            sum += power[y][x];
             ++bins;
         }
     }
     return bins ? sum / bins : 0.0;
+}
+
+double spectralPeak(const Image& a, const Image& b, int radius) {
+    std::vector<std::vector<double>> power = errorSpectrum(a, b);
+    size_t ph = power.size(), pw = power[0].size();
+    double peak = 0;
+    std::vector<double> around;
+    // Half the plane (the other half mirrors it), without the mean's bin.
+    for (size_t y = 0; y <= ph / 2; ++y)
+        for (size_t x = 0; x < pw; ++x) {
+            if (x == 0 && y == 0) continue;
+            around.clear();
+            for (int dy = -radius; dy <= radius; ++dy)
+                for (int dx = -radius; dx <= radius; ++dx)
+                    if (dx != 0 || dy != 0)
+                        around.push_back(
+                            power[(y + ph + size_t(dy + int(ph))) % ph][(x + size_t(dx + int(pw))) % pw]);
+            auto mid = around.begin() + std::ptrdiff_t(around.size() / 2);
+            std::nth_element(around.begin(), mid, around.end());
+            if (*mid > 0.0) peak = std::max(peak, power[y][x] / *mid);
+        }
+    return peak;
 }
 
 double tilePeriodicity(const Image& a, const Image& b, int period) {
@@ -173,6 +212,7 @@ ImageError compareImages(const Image& img, const Image& ref) {
     e.ssim = ssim(img, ref);
     e.lowfreqPower = lowFrequencyPower(img, ref);
     e.tilePeriodicity = tilePeriodicity(img, ref, 16);
+    e.spectralPeak = spectralPeak(img, ref);
     return e;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <vector>
 
 #include "common/error.h"
@@ -169,30 +170,43 @@ TEST(Image, BgraOrderSwapsRedAndBlueOnly) {
     EXPECT_GT(differing, 250);
 }
 
+namespace {
+
+/// A size x size grey image: 0.5 plus uniform noise in [-0.5, 0.5) (a fixed LCG stream from `seed`, the
+/// same for every call with it) plus pattern(x, y).
+Image noisyImage(int size, uint32_t seed, const std::function<float(int, int)>& pattern) {
+    Image img(size, size);
+    uint32_t state = seed;
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            state = state * 1664525u + 1013904223u;
+            img.at(x, y) = glm::vec3(0.5f + (float(state >> 8) / 16777216.0f - 0.5f) + pattern(x, y));
+        }
+    return img;
+}
+
+/// A faint pattern repeating every `period` pixels in x and y (a tenth of the noise's range).
+float periodic(int x, int y, int period) {
+    return 0.03f * std::sin(float(x % period) * 1.3f + float(y % period) * 0.7f);
+}
+
+} // namespace
+
 TEST(Metrics, SpectralPeakIsLowForNoiseAndHighForAPeriod) {
     // White noise: the largest of about 32,000 exponentially distributed power ratios, ln(32768) / ln 2
     // = 15 (9-30 allowed). A faint 16-pixel pattern and a faint stripe of period 5, each a tenth of the
     // noise, put their power in a few frequencies (the stripe's spread over those about bin 51.2):
     // many times that.
     const int size = 256;
-    Image ref(size, size), noise(size, size), lattice(size, size), stripes(size, size);
-    uint32_t state = 777u;
-    auto uniform = [&] {
-        state = state * 1664525u + 1013904223u;
-        return float(state >> 8) / 16777216.0f;
-    };
-    for (int y = 0; y < size; ++y)
-        for (int x = 0; x < size; ++x) {
-            float n = uniform() - 0.5f;
-            noise.at(x, y) = glm::vec3(0.5f + n);
-            lattice.at(x, y) =
-                glm::vec3(0.5f + n + 0.03f * std::sin(float(x % 16) * 1.3f + float(y % 16) * 0.7f));
-            stripes.at(x, y) = glm::vec3(0.5f + n + 0.03f * std::sin(float(x) * 2.0f * float(M_PI) / 5.0f));
-            ref.at(x, y) = glm::vec3(0.5f);
-        }
-    double white = spectralPeak(noise, ref);
+    Image ref(size, size);
+    for (glm::vec3& p : ref.pixels)
+        p = glm::vec3(0.5f);
+    double white = spectralPeak(noisyImage(size, 777u, [](int, int) { return 0.0f; }), ref);
     EXPECT_GT(white, 9.0);
     EXPECT_LT(white, 30.0);
+    Image lattice = noisyImage(size, 777u, [](int x, int y) { return periodic(x, y, 16); });
+    Image stripes = noisyImage(
+        size, 777u, [](int x, int) { return 0.03f * std::sin(float(x) * 2.0f * float(M_PI) / 5.0f); });
     EXPECT_GT(spectralPeak(lattice, ref), 5.0 * white);
     EXPECT_GT(spectralPeak(stripes, ref), 5.0 * white);
 }
@@ -202,22 +216,12 @@ TEST(Metrics, TilePeriodicityIsChiSquareForNoiseAndLargeForALattice) {
     // the same noise plus a faint pattern repeating every 16 pixels (a tenth of the noise) is many
     // deviations above; a pattern of another period (17) is not counted as the tile's.
     const int size = 256;
-    Image ref(size, size), noise(size, size), lattice(size, size), other(size, size);
-    uint32_t state = 12345u;
-    auto uniform = [&] {
-        state = state * 1664525u + 1013904223u;
-        return float(state >> 8) / 16777216.0f;
-    };
-    for (int y = 0; y < size; ++y)
-        for (int x = 0; x < size; ++x) {
-            float n = uniform() - 0.5f;
-            float tile = 0.03f * std::sin(float(x % 16) * 1.3f + float(y % 16) * 0.7f);
-            float skew = 0.03f * std::sin(float(x % 17) * 1.3f + float(y % 17) * 0.7f);
-            noise.at(x, y) = glm::vec3(0.5f + n);
-            lattice.at(x, y) = glm::vec3(0.5f + n + tile);
-            other.at(x, y) = glm::vec3(0.5f + n + skew);
-            ref.at(x, y) = glm::vec3(0.5f);
-        }
+    Image ref(size, size);
+    for (glm::vec3& p : ref.pixels)
+        p = glm::vec3(0.5f);
+    Image noise = noisyImage(size, 12345u, [](int, int) { return 0.0f; });
+    Image lattice = noisyImage(size, 12345u, [](int x, int y) { return periodic(x, y, 16); });
+    Image other = noisyImage(size, 12345u, [](int x, int y) { return periodic(x, y, 17); });
     double sd = 16.0 * std::sqrt(2.0);
     EXPECT_NEAR(tilePeriodicity(noise, ref, 16), 256.0, 4.0 * sd);
     EXPECT_GT(tilePeriodicity(lattice, ref, 16), 256.0 + 10.0 * sd);

@@ -30,6 +30,17 @@ double trimmedRmse(const Image& a, const Image& b, double drop) {
     return std::sqrt(sum / double(3 * keep));
 }
 
+/// `scene` at size x size by jittered-pixel at `spp` with the reference seed: the converged image the
+/// pattern tests judge the default sampler's error against.
+Image convergedImage(const Renderer& r, int size, int spp) {
+    RenderSettings s;
+    s.width = s.height = size;
+    s.spp = spp;
+    s.sampler = "jittered-pixel";
+    s.samplerSeed = kReferenceSeed;
+    return r.render(s);
+}
+
 } // namespace
 
 /// A stored reference: its name (the .exr in tests/references), the scene in scenes/ and the frame.
@@ -103,15 +114,9 @@ TEST(SamplePatterns, NoLatticeRepeatsWithThePatternTile) {
     // chi-square mean, 256. When pixels 16 apart shared their sample values it was 482. (The glossy
     // many-light scene is no judge at 16 spp: its fireflies swamp the statistic.)
     Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"));
+    Image reference = convergedImage(r, 128, 1024);
     RenderSettings s;
     s.width = s.height = 128;
-    s.spp = 1024;
-    s.sampler = "jittered-pixel";
-    s.samplerSeed = kReferenceSeed;
-    Image reference = r.render(s);
-    s.spp = 16;
-    s.sampler = "coop-sudoku";
-    s.samplerSeed = 0;
     double z = tilePeriodicity(r.render(s), reference, 16), sd = 16.0 * std::sqrt(2.0);
     EXPECT_LT(z, 256.0 + 5.0 * sd) << "tile periodicity " << z;
     if (std::getenv("DRT_TEST_DUMP")) std::printf("engine tile periodicity %.1f\n", z);
@@ -123,14 +128,9 @@ TEST(SamplePatterns, GlossyManyLightErrorHasNoSpectralPeak) {
     // seeds; noise alone gives about 15 at this size). With every tile's patterns alike (no
     // relabelling) the 16-pixel lattice gives 45 (4 seeds) and 98 at 512x512, where random gives 19.
     Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/many-lights.json"));
+    Image reference = convergedImage(r, 256, 64);
     RenderSettings s;
     s.width = s.height = 256;
-    s.spp = 64;
-    s.sampler = "jittered-pixel";
-    s.samplerSeed = kReferenceSeed;
-    Image reference = r.render(s);
-    s.spp = 16;
-    s.samplerSeed = 0;
     s.sampler = "random";
     double noise = spectralPeak(r.render(s), reference);
     s.sampler = "coop-sudoku";

@@ -129,3 +129,45 @@ TEST(Lighting, LightSizeZeroIsPointLight) {
     // Sample points within 5e-4 of the centre change 1/r^2 by about 1e-3 each; averaged, 5e-4.
     EXPECT_LT(rmse(img, timg), 5e-4 * meanValue(img));
 }
+
+TEST(Lighting, GuidedLightChoiceInvertsTheCdf) {
+    // pick(u) through the cdf's guide table is the number of the cdf's entries (but the last) at most
+    // u, as a linear search gives it: for 3, 42 and 300 lights of random powers, dark ones at the
+    // start, in the middle and at the end included (cdf steps of zero), at random u, at every
+    // entry's value and the floats beside it, and at every bucket's edge.
+    uint32_t state = 4242u;
+    auto uniform = [&] {
+        state = state * 1664525u + 1013904223u;
+        return float(state >> 8) / 16777216.0f;
+    };
+    for (int count : {3, 42, 300}) {
+        Scene scene;
+        for (int i = 0; i < count; ++i) {
+            Light l;
+            l.center = glm::vec3(float(i), 2.0f, 0.0f);
+            bool dark = i == 0 || i == count / 2 || i == count - 1;
+            l.intensity = glm::vec3(dark ? 0.0f : std::pow(10.0f, 3.0f * uniform()));
+            scene.lights.push_back(l);
+        }
+        LightSelection sel(scene, 10.0f);
+        ASSERT_EQ(sel.choices(), size_t(count));
+        std::vector<float> us;
+        for (int k = 0; k < 20000; ++k)
+            us.push_back(uniform());
+        for (float c : sel.cdf)
+            for (float u : {c, std::nextafter(c, 0.0f), std::nextafter(c, 1.0f)})
+                us.push_back(u);
+        for (size_t b = 0; b < sel.guide.size(); ++b)
+            us.push_back(float(b) / float(sel.guide.size()));
+        int mismatches = 0;
+        for (float u : us) {
+            if (!(u >= 0.0f && u < 1.0f)) continue;
+            uint32_t linear = 0;
+            for (size_t j = 0; j + 1 < sel.cdf.size(); ++j)
+                linear += u >= sel.cdf[j] ? 1u : 0u;
+            mismatches += sel.pick(u) != linear;
+        }
+        EXPECT_EQ(mismatches, 0) << count << " lights";
+        EXPECT_GE(sel.guide.size(), 4 * sel.cdf.size());
+    }
+}

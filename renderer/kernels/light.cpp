@@ -130,6 +130,17 @@ LightSelection::LightSelection(const Scene& scene, float diameter, const Environ
             suns.push_back({-glm::vec3(e.nx, e.ny, e.nz), 1.0f - e.versMax,
                             glm::vec3(e.ir, e.ig, e.ib) / (2.0f * kPi * e.versMax)});
     }
+    // The guide to the cdf: for each of at least 4 buckets per choice, the entries below the bucket.
+    size_t buckets = 64;
+    while (buckets < 4 * cdf.size())
+        buckets *= 2;
+    guide.resize(buckets);
+    for (size_t b = 0, i = 0; b < buckets; ++b) {
+        const float start = float(b) / float(buckets);
+        while (i + 1 < cdf.size() && cdf[i] <= start)
+            ++i;
+        guide[b] = uint32_t(i);
+    }
     // The entries field by field, each column padded with zeros to a whole number of 16 lanes.
     stride = (lights.size() + kTabled - 1) / kTabled * kTabled;
     columns = layOutAsColumns<float>(lights, stride);

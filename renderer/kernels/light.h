@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -33,6 +34,9 @@ struct LightSelection {
     static_assert(sizeof(Entry) == kEntryWords * sizeof(float), "an Entry is its floats");
     static constexpr int kTabled = 16; // lanes of a packet, and the columns' granularity
     std::vector<float> cdf;            // cdf[i] = P(light <= i); last entry 1
+    /// guide[b]: how many entries of the cdf but the last are at most b / guide.size() (a power of
+    /// two, at least 4 buckets per choice): where pick's search for a u of bucket b starts.
+    std::vector<uint32_t> guide;
     std::vector<Entry> lights;
     /// 16 lanes' entries as columns, one 16-lane array per field (lane i's value of a field at its
     /// column's [i]): what the permutes and gathers of `columns` make.
@@ -92,10 +96,15 @@ struct LightSelection {
     /// shutterDiameter when not given).
     explicit LightSelection(const Scene& scene, const EnvironmentLight* environment = nullptr);
     LightSelection(const Scene& scene, float diameter, const EnvironmentLight* environment = nullptr);
-    /// The light that u in [0,1) picks (inverting the cdf).
+    /// The light that u in [0,1) picks (inverting the cdf: the number of its entries but the last that
+    /// are at most u), from the guide's bucket of u: a step or two whatever the number of lights.
     uint32_t pick(float u) const {
-        uint32_t i = 0;
-        while (i + 1 < cdf.size() && u >= cdf[i])
+        const float scaled = u * float(guide.size()); // (exact: a power of two)
+        const uint32_t bucket = scaled > 0.0f ? std::min(uint32_t(scaled), uint32_t(guide.size()) - 1u) : 0u;
+        if (cdf.size() < 2) return 0;
+        const uint32_t last = uint32_t(cdf.size()) - 1u;
+        uint32_t i = guide[bucket];
+        while (i < last && u >= cdf[i])
             ++i;
         return i;
     }
@@ -290,20 +299,13 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
 
 /// The light a choice sample u picks (inverting the cdf).
 inline uint32_t pickLight(const LightSelection& L, float u) {
-    uint32_t li = 0;
-    for (size_t j = 0; j + 1 < L.cdf.size(); ++j)
-        li += u >= L.cdf[j] ? 1u : 0u;
-    return li;
+    return L.pick(u);
 }
 
-/// pickLight over a packet's lanes into `light` (zeroed by the caller), the cdf's entries in the
-/// outer loop so that the lane loop vectorises.
+/// pickLight over a packet's lanes into `light`.
 inline void pickLights(const LightSelection& L, const float* u, int n, uint32_t* light) {
-    for (size_t j = 0; j + 1 < L.cdf.size(); ++j) {
-        float c = L.cdf[j];
-        for (int i = 0; i < n; ++i)
-            light[i] += u[i] >= c ? 1u : 0u;
-    }
+    for (int i = 0; i < n; ++i)
+        light[i] = L.pick(u[i]);
 }
 
 /// MIS weight of emission that a glossy reflection ray found on light `light`'s quad, `t` along

@@ -51,6 +51,13 @@ template <int Extras, class Payload, bool OwnEnd = false> struct RayQueue {
         n += size_t(__builtin_popcount(lanes));
         return j;
     }
+    /// Appends lane `lane` of a packet's SoA fields and slots (room made for it).
+    void appendLane(int lane, const float* const (&src)[kFields], const uint16_t* slots) {
+        assert(slot.size() > n);
+        for (int f = 0; f < kFields; ++f)
+            field[f][n] = src[f][lane];
+        slot[n++] = slots[lane];
+    }
     /// The last m (<= 16) rays into lanes [0, m) of r, starting at t = 0 and ending at tfar (or
     /// their own ends, with OwnEnd), and their slots; lanes past m get the same constants (they are
     /// not traced).

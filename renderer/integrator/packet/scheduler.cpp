@@ -178,8 +178,10 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
     const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy, res.soz,     res.sdx,
                                                        res.sdy, res.sdz, rh.ray.time, res.stf,
                                                        res.scr, res.scg, res.scb};
-    for (uint32_t rest = shadows; rest;) {
-        // The lanes of the first remaining lane's light (one pass per light in the packet).
+    uint32_t rest = shadows;
+    for (int pass = 0; rest && pass < 2; ++pass) {
+        // The lanes of the first remaining lane's light, appended together (one pass per light, for
+        // the first two lights of the packet).
         uint32_t light = res.shadowLight[__builtin_ctz(rest)], same = 0;
         for (int i = 0; i < n; ++i)
             same |= uint32_t(res.shadowLight[i] == light) << i;
@@ -189,6 +191,14 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
         shadowQueue[light].makeRoom(size_t(n));
         shadowQueue[light].append(same, shadowFields, slots);
         rest &= ~same;
+    }
+    // Lanes of more lights, each into its light's queue on its own (a pass per light cost a packet of
+    // many lights a compress of every field per light): the same queues in the same order.
+    for (; rest; rest &= rest - 1) {
+        const int i = __builtin_ctz(rest);
+        ShadowQueue& q = shadowQueue[res.shadowLight[i]];
+        q.makeRoom(1);
+        q.appendLane(i, shadowFields, slots);
     }
     if (res.aoCount > 0) queueOcclusion(rh, res, slots);
     const float* childFields[ChildQueue::kFields] = {res.cox, res.coy, res.coz,    res.cdx,

@@ -226,7 +226,7 @@ void Renderer::renderTile(const Frame& f, int tile, Totals& totals) const {
         w.volume = &f.volumePass;
     if (sky_ && scene_.hasSky) w.aerial = sky_.get();
     if (rs.mode == RenderMode::Packet) w.rayOrder = rs.rayOrder;
-    w.shadowQueue.resize(std::max<size_t>(1, f.lightSelection.choices()));
+    w.shadowQueue.resize(std::min(std::max<size_t>(1, f.lightSelection.choices()), Worker::kShadowQueues));
     TileFilm film(x0, y0, x1, y1, f.block, f.count, f.aovs != nullptr, buffers.pixels, buffers.sum);
     std::vector<glm::vec4> aovSlots;
     if (f.aovs) w.aov = &aovSlots;

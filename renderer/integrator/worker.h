@@ -68,6 +68,11 @@ struct Worker {
         std::vector<unsigned char> rgba;      // the tile's display words (Accumulation::rgba)
         RaySortScratch sortScratch;           // the child queues' sort (ray_order.h)
     };
+    /// Shadow rays queue by light, up to this many lights; lights past it share: light l in queue
+    /// l mod kShadowQueues. (With 256 lights a queue each, a packet's shadow rays scattered over 256
+    /// queues' fields.)
+    static constexpr size_t kShadowQueues = 32;
+    static uint32_t shadowQueueOf(uint32_t light) { return light & uint32_t(kShadowQueues - 1); }
     Buffers& buffers;
     std::vector<glm::vec3>& radiance = buffers.radiance;
     std::vector<float>& filterWeight = buffers.filterWeight;

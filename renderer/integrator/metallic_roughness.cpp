@@ -64,7 +64,7 @@ void shadeMetallicRoughness(const ShadingContext& ctx, const LaneHit& h, glm::ve
     LightLane ll{};
     uint32_t li = 0;
     if (L.choices() > 0 && lit) {
-        if (L.choices() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
+        if (L.choices() > 1) li = L.pick(ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 u = ctx.sampler.get2D(st.key, Dim::Light);
         ll = li == L.environmentChoice
                  ? environmentSample(L, h, dir, st.weight, s, u)

@@ -99,9 +99,9 @@ struct LightSelection {
     /// The light that u in [0,1) picks (inverting the cdf: the number of its entries but the last that
     /// are at most u), from the guide's bucket of u: a step or two whatever the number of lights.
     uint32_t pick(float u) const {
+        if (cdf.size() < 2) return 0;
         const float scaled = u * float(guide.size()); // (exact: a power of two)
         const uint32_t bucket = scaled > 0.0f ? std::min(uint32_t(scaled), uint32_t(guide.size()) - 1u) : 0u;
-        if (cdf.size() < 2) return 0;
         const uint32_t last = uint32_t(cdf.size()) - 1u;
         uint32_t i = guide[bucket];
         while (i < last && u >= cdf[i])
@@ -297,12 +297,7 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
     return o;
 }
 
-/// The light a choice sample u picks (inverting the cdf).
-inline uint32_t pickLight(const LightSelection& L, float u) {
-    return L.pick(u);
-}
-
-/// pickLight over a packet's lanes into `light`.
+/// LightSelection::pick over a packet's lanes into `light`.
 inline void pickLights(const LightSelection& L, const float* u, int n, uint32_t* light) {
     for (int i = 0; i < n; ++i)
         light[i] = L.pick(u[i]);

@@ -89,8 +89,8 @@ struct Tracer::Impl {
     RTCScene stillScene = nullptr, movingScene = nullptr;
     unsigned passThrough = RTC_INVALID_GEOMETRY_ID;
     bool instrumented = false;
-    /// Embree answers rtcIntersect16 / rtcOccluded16 natively (AVX-512). Without it the 16-wide calls
-    /// go through its ray-stream path, which traces all 16 lanes whatever the valid mask says.
+    /// Embree answers rtcIntersect16 / rtcOccluded16 natively (AVX-512). Without it it emulates them,
+    /// tracing every lane whose tnear <= tfar whatever the valid mask says.
     bool native16 = false;
     std::vector<std::unique_ptr<UserMesh>> userMeshes; // instrumented mode's geometry user data
     std::vector<std::unique_ptr<AlphaMask>> masks;     // cut-out meshes' filter user data

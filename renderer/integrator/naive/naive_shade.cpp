@@ -100,7 +100,7 @@ void shade(const ShadingContext& ctx, const RayHit1& r, const PathState& st, Sha
     uint32_t li = 0;
     const LightSelection& L = ctx.lightSelection;
     if (L.choices() > 0 && lightSampled(mat)) {
-        if (L.choices() > 1) li = pickLight(L, ctx.sampler.get1D(st.key, Dim::LightChoice));
+        if (L.choices() > 1) li = L.pick(ctx.sampler.get1D(st.key, Dim::LightChoice));
         glm::vec2 su = ctx.sampler.get2D(st.key, Dim::Light);
         if (li == L.environmentChoice && L.environment->constant()) {
             glm::vec3 c = L.environment->color();

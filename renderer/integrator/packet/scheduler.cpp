@@ -180,20 +180,20 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
                                                        res.scr, res.scg, res.scb};
     uint32_t rest = shadows;
     for (int pass = 0; rest && pass < 2; ++pass) {
-        // The lanes of the first remaining lane's light, appended together (one pass per light, for
-        // the first two lights of the packet).
+        // The lanes of the first remaining lane's queue, appended together (a pass per queue, for the
+        // packet's first two).
         uint32_t queueOf = shadowQueueOf(res.shadowLight[__builtin_ctz(rest)]), same = 0;
         for (int i = 0; i < n; ++i)
             same |= uint32_t(shadowQueueOf(res.shadowLight[i]) == queueOf) << i;
         same &= rest;
-        // Room in this light's queue only (a scene's other lights' queues are left alone: with many
-        // lights, a loop over all of them per packet cost more than the appends).
+        // Room in this queue only (the other lights' queues are left alone: with many lights, a loop
+        // over all of them per packet cost more than the appends).
         shadowQueue[queueOf].makeRoom(size_t(n));
         shadowQueue[queueOf].append(same, shadowFields, slots);
         rest &= ~same;
     }
-    // Lanes of more lights, each into its light's queue on its own (a pass per light cost a packet of
-    // many lights a compress of every field per light): the same queues in the same order.
+    // Lanes of more queues, each into its queue on its own (a pass per queue cost a packet of many
+    // lights a compress of every field per light): the same queues in the same order.
     for (; rest; rest &= rest - 1) {
         const int i = __builtin_ctz(rest);
         ShadowQueue& q = shadowQueue[shadowQueueOf(res.shadowLight[i])];

@@ -124,9 +124,9 @@ TEST(SamplePatterns, NoLatticeRepeatsWithThePatternTile) {
 
 TEST(SamplePatterns, GlossyManyLightErrorHasNoSpectralPeak) {
     // Issue 30's glossy many-light scene at 16 spp: the error's power spectrum has no frequency far
-    // above its neighbours, no more than random sampling's (here 10.0 against 13.4, medians of four
-    // seeds; noise alone gives about 15 at this size). With every tile's patterns alike (no
-    // relabelling) the 16-pixel lattice gives 45 (4 seeds) and 98 at 512x512, where random gives 19.
+    // above its neighbours, no more than random sampling's (seed 0 on the AMD EPYC host: 11.4 against
+    // 12.5; noise alone gives about 15 at this size). With every tile's patterns alike (no relabelling)
+    // the 16-pixel lattice gives 55.8 here, and 98 at 512x512 where random gives 19 (3 seeds).
     Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/many-lights.json"));
     Image reference = convergedImage(r, 256, 64);
     RenderSettings s;

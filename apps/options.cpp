@@ -90,7 +90,7 @@ void addRenderOptions(CLI::App& app, RenderSettings& rs, SceneOverrides& ov, std
     app.add_option(
            "--trace-width", width,
            "Packet query width: auto, 16, 2x8, adaptive, or coherent (16, and secondary packets whose "
-           "directions agree take Embree's coherent traversal; with AVX-512 only, else 2x8)")
+           "directions agree take Embree's coherent traversal; 2x8 without AVX-512)")
         ->check(CLI::IsMember({"auto", "16", "2x8", "adaptive", "coherent"}));
     app.add_option("--time", ov.time, "Shutter open time in [0,1] (default: the scene's)")
         ->check(floatRange(0.0f, 1.0f));

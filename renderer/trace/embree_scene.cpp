@@ -182,10 +182,6 @@ Tracer::Tracer(const Scene& scene, TraceWidth width, bool robust, bool instrumen
     rtcSetDeviceErrorFunction(s.device, onEmbreeError, &s.errors);
     rtcSetDeviceMemoryMonitorFunction(s.device, countBytes, &s.embreeBytes);
     s.native16 = rtcGetDeviceProperty(s.device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) != 0;
-    // Without native 16-wide queries Embree's coherent traversal (its 8-wide packets' and its ray
-    // streams') gives other hits than its incoherent one through many-lights' mirrors and glass
-    // (RayOrder.CoherentTraversalRendersLikePackets): there Coherent is the 2x8 default.
-    if (width_ == TraceWidth::Coherent && !s.native16) width_ = TraceWidth::W8x2;
 
     s.scene = newScene(s.device, robust);
     s.source = &scene;

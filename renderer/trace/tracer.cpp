@@ -90,7 +90,8 @@ void quietLanesPast(Ray16& r, int active) {
 } // namespace
 
 bool Tracer::whole16(int active) const {
-    return width_ == TraceWidth::W16 || width_ == TraceWidth::Coherent ||
+    // (Coherent: 16 wide only where native; Embree's emulated 16-wide query is slower than 2x8.)
+    return width_ == TraceWidth::W16 || (width_ == TraceWidth::Coherent && impl_->native16) ||
            (width_ == TraceWidth::Adaptive && active > 8);
 }
 

@@ -11,10 +11,11 @@ namespace drt {
 /// skipped when its lanes are empty), or Adaptive: the narrowest query that holds the packet's
 /// active lanes (16, 8, 4 or 1; a packet's lanes are packed at the front). Auto picks 16 with
 /// AVX-512 (where 16-wide queries are native; 1.5x the 2x8 rate on coherent rays here) and 2x8 otherwise.
-/// Coherent: packets as W16, and a secondary packet whose 16 directions agree (a mirror's or glass's
-/// rays) is traced with the coherent flag: Embree's packet traversal instead of its early switch to
-/// single rays (issue 32). Only where Embree's 16-wide queries are native (AVX-512); elsewhere
-/// Coherent is W8x2, since Embree's coherent traversal there gives other hits.
+/// Coherent: packets as W16 (as W8x2 where 16-wide queries are not native), and a secondary packet
+/// whose 16 directions agree (a mirror's or glass's rays) is traced with the coherent flag: Embree's
+/// packet traversal instead of its early switch to single rays (issue 32). The same hits as the
+/// incoherent traversal but where two surfaces lie at the same distance along a ray (coplanar faces):
+/// which one is reported depends on the traversal.
 enum class TraceWidth { Auto, W16, W8x2, Adaptive, Coherent };
 
 /// The Embree side of the renderer: device, BVH over the scene's meshes (moving meshes as

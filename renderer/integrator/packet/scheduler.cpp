@@ -179,7 +179,7 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
                                                        res.sdy, res.sdz, rh.ray.time, res.stf,
                                                        res.scr, res.scg, res.scb};
     uint32_t rest = shadows;
-    for (int pass = 0; rest && pass < 2; ++pass) {
+    for (int queuePass = 0; rest && queuePass < 2; ++queuePass) {
         // The lanes of the first remaining lane's queue, appended together (a pass per queue, for the
         // packet's first two).
         uint32_t queueOf = shadowQueueOf(res.shadowLight[__builtin_ctz(rest)]), same = 0;

@@ -79,16 +79,26 @@ nlohmann::json printPerType(const RunFigures& f) {
 /// One configuration's line and JSON: medians over the runs (the lanes and rays of the last run: they do not
 /// change between runs).
 nlohmann::json reportConfig(const Config& config, const RunFigures& f, const drt::RenderStats& st,
-                            double naiveMed) {
+                            const RunFigures& naive) {
     using drt::median;
-    double med = median(f.seconds);
+    double med = median(f.seconds), naiveMed = median(naive.seconds);
+    // The speed-up within each run too (the two renders of a run are neighbours in time, so a slow
+    // minute of the host moves both): its median and range.
+    std::vector<double> perRun;
+    for (size_t r = 0; r < f.seconds.size() && r < naive.seconds.size(); ++r)
+        perRun.push_back(naive.seconds[r] / f.seconds[r]);
+    auto [lo, hi] = std::minmax_element(perRun.begin(), perRun.end());
     nlohmann::json cj = {{"median_seconds", med},
                          {"all_seconds", f.seconds},
                          {"speedup_vs_naive", naiveMed / med},
+                         {"speedup_vs_naive_per_run", perRun},
+                         {"speedup_vs_naive_per_run_median", median(perRun)},
                          {"mrays_per_second", double(st.totalRays()) / med * 1e-6},
                          {"rays", st.totalRays()}};
-    std::printf("%-10s median %.3f s  %.2fx naive  %.2f Mrays/s", config.name, med, naiveMed / med,
-                double(st.totalRays()) / med * 1e-6);
+    std::printf("%-10s median %.3f s  %.2fx naive", config.name, med, naiveMed / med);
+    if (config.mode == drt::RenderMode::Packet)
+        std::printf(" (per run %.2fx, %.2f-%.2f)", median(perRun), *lo, *hi);
+    std::printf("  %.2f Mrays/s", double(st.totalRays()) / med * 1e-6);
     if (config.mode != drt::RenderMode::Packet) {
         // The naive twin's single-ray queries are timed per type with --time-rays only.
         if (median(f.embree) > 0.0) cj["embree_seconds_median"] = printPerType(f);
@@ -170,9 +180,8 @@ nlohmann::json benchScene(const BenchScene& bs, const drt::RenderSettings& rs, c
     size_t naive = 0;
     for (size_t c = 0; c < nc; ++c)
         if (configs[c].mode == drt::RenderMode::Naive) naive = c;
-    double naiveMed = drt::median(figures[naive].seconds);
     for (size_t c = 0; c < nc; ++c) {
-        j[configs[c].name] = reportConfig(configs[c], figures[c], stats[c], naiveMed);
+        j[configs[c].name] = reportConfig(configs[c], figures[c], stats[c], figures[naive]);
         std::printf("\n");
     }
     double rms = drt::rmse(imgs[0], imgs[naive]);

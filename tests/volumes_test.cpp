@@ -58,7 +58,9 @@ TEST(Volumes, OpaqueMediumIsBlackToOneInAMillion) {
             m.at(INFINITY, T, S);
             float exact = std::exp(-sigma * (t1 - t0));
             EXPECT_LE(T, std::max(1e-6f, 1.01f * exact)) << sigma;
-            if (exact > 1e-5f) EXPECT_NEAR(T, exact, 1e-3f * exact) << sigma;
+            if (exact > 1e-5f) {
+                EXPECT_NEAR(T, exact, 1e-3f * exact) << sigma;
+            }
         }
     }
 }

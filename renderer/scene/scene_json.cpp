@@ -320,7 +320,7 @@ Scene loadJsonScene(const std::string& path) {
     root.done();
     if (scene.materials.empty()) scene.materials.push_back(Material{"default", glm::vec3(0.7f)});
     bool animated = std::any_of(scene.instances.begin(), scene.instances.end(),
-                                [](const Instance& in) { return !in.animation.empty(); });
+                                [](const Instance& inst) { return !inst.animation.empty(); });
     if (animated || !scene.camera.path.empty()) {
         if (scene.animation.frames == 0) scene.animation.frames = 1;
         scene.setFrame(0.0f);

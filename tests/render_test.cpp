@@ -1,5 +1,6 @@
 // Render tests: packet vs naive, thread independence, sample ranges, AOVs, lens limits, sampling.
 #include "render_helpers.h"
+#include <filesystem>
 
 TEST(Render, PacketEqualsNaiveOnCornell) {
     Renderer r(loadScene(kCornell));
@@ -130,12 +131,24 @@ TEST(Camera, UpParallelToViewFallsBackToAnotherAxis) {
     }
 }
 
-TEST(Render, TraceWidthsGiveTheSameImage) {
-    Scene scene = loadScene(kCornell);
-    Renderer a(scene, TraceWidth::W16), b(scene, TraceWidth::W8x2), c(scene, TraceWidth::Adaptive);
-    Image ia = a.render(small(4)), ib = b.render(small(4)), ic = c.render(small(4));
-    EXPECT_LT(rmse(ia, ib), 1e-4 * meanValue(ia));
-    EXPECT_LT(rmse(ia, ic), 1e-4 * meanValue(ia));
+TEST(Render, EveryShippedSceneLooksAlikeThroughEveryTraceWidth) {
+    // Every scene in scenes/ through 16-wide, 2x8, adaptive and coherent queries: Embree's traversals
+    // differ only in the order they meet surfaces, so the images agree unless two surfaces lie at one
+    // distance along a ray (coplanar faces: with many-lights' glass boxes on the floor's plane, before
+    // they were lifted 1 mm, the coherent traversal's image differed by 2e-4 of the mean here).
+    RenderSettings s = small(4);
+    s.width = s.height = 64;
+    for (const auto& entry : std::filesystem::directory_iterator(std::string(DRT_SOURCE_DIR) + "/scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        Scene scene = loadScene(entry.path().string());
+        if (scene.animation.frames > 20) scene.setFrame(20.0f); // (billiards: the balls in motion)
+        Image first = Renderer(scene, TraceWidth::W16).render(s);
+        double mean = meanValue(first);
+        ASSERT_GT(mean, 0.0) << entry.path();
+        for (TraceWidth w : {TraceWidth::W8x2, TraceWidth::Adaptive, TraceWidth::Coherent})
+            EXPECT_LE(meanAbsDiff(first, Renderer(scene, w).render(s)), 1e-6 * mean)
+                << entry.path() << " " << Tracer::widthName(w);
+    }
 }
 
 TEST(Render, ThreadCountDoesNotChangeImage) {

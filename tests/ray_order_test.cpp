@@ -154,7 +154,7 @@ TEST(RayOrder, CoherentTraversalRendersLikePackets) {
     // without AVX-512): the same hits as incoherent 16-wide packets, instanced (the engine's 52
     // instances) and motion-blurred instances (billiards) included, and through the many-lights
     // scene's mirrors and glass. With its glass boxes' bottoms on the floor's plane (two surfaces at
-    // one distance) 120 of 16,384 pixels moved at 128x128 on an AVX2 host.
+    // one distance) 120 of 16,384 pixels moved (drt-render, 128x128, 16 spp, an AVX2 host).
     Scene billiards = loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/billiards.json");
     billiards.setFrame(20.0f);
     for (const Scene& scene : {loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/engine.json"), billiards,

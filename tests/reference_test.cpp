@@ -57,8 +57,8 @@ TEST_P(ReferenceImage, MatchesStoredReference) {
     // reason). The render is deterministic on one ISA; what is left is Embree's kernels (and the
     // vector maths) of another: AVX2 against the AVX-512 most references were made with (many-lights'
     // on AVX2). There a few paths through glass and mirrors part and end elsewhere (many-lights, before
-    // its boxes stood off the floor: 74 of 4,096 pixels, one by 1.07, 63 of them ties between a glass
-    // box's bottom and the floor). Tolerance: mean |difference| at most 0.2% of the reference's mean,
+    // its boxes sank into the floor: 74 of 4,096 pixels, one by 1.07, 73 of them where a glass box's
+    // bottom tied with the floor). Tolerance: mean |difference| at most 0.2% of the reference's mean,
     // and RMSE at most 1% of it over all pixels but the 1% that differ most.
     auto [name, scene, frame] = GetParam();
     std::string path = std::string(DRT_SOURCE_DIR) + "/tests/references/" + name + ".exr";
@@ -125,10 +125,10 @@ TEST(SamplePatterns, NoLatticeRepeatsWithThePatternTile) {
 
 TEST(SamplePatterns, GlossyManyLightErrorHasNoSpectralPeak) {
     // Issue 30's glossy many-light scene at 16 spp: the error's power spectrum has no frequency far
-    // above its neighbours, no more than random sampling's (seed 0 on the AMD EPYC host: 11.9 against
-    // 12.3; noise alone gives about 15 at this size). With every tile's patterns alike (no relabelling)
+    // above its neighbours, no more than random sampling's (seed 0 on the AMD EPYC host: 15.0 against
+    // 12.1; noise alone gives about 15 at this size). With every tile's patterns alike (no relabelling)
     // the 16-pixel lattice gave 55.8 here, and 98 at 512x512 where random gives 19 (3 seeds; before
-    // the scene's boxes were lifted off the floor by 1 mm).
+    // the scene's boxes sank 1 mm into the floor).
     Renderer r(loadScene(std::string(DRT_SOURCE_DIR) + "/scenes/many-lights.json"));
     Image reference = convergedImage(r, 256, 64);
     RenderSettings s;

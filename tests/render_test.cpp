@@ -135,7 +135,7 @@ TEST(Render, EveryShippedSceneLooksAlikeThroughEveryTraceWidth) {
     // Every scene in scenes/ through 16-wide, 2x8, adaptive and coherent queries: Embree's traversals
     // differ only in the order they meet surfaces, so the images agree unless two surfaces lie at one
     // distance along a ray (coplanar faces: with many-lights' glass boxes on the floor's plane, before
-    // they were lifted 1 mm, the coherent traversal's image differed by 2e-4 of the mean here).
+    // they sank 1 mm into it, the coherent traversal's image differed by 2e-4 of the mean here).
     RenderSettings s = small(4);
     s.width = s.height = 64;
     for (const auto& entry : std::filesystem::directory_iterator(std::string(DRT_SOURCE_DIR) + "/scenes")) {

@@ -39,10 +39,12 @@ def main(out):
         {"name": "back", "shape": "quad", "material": "wall",
          "vertices": [[-20, 0, 12], [-20, 12, 12], [20, 12, 12], [20, 0, 12]]},
     ]
-    # 48 objects on an 8 x 6 grid: spheres and boxes, each with its own material. The boxes stand a
-    # millimetre above the floor: a glass box's bottom face on the floor's plane would put two surfaces
+    # 48 objects on an 8 x 6 grid: spheres and boxes, each with its own material. The boxes sink a
+    # millimetre into the floor: a glass box's bottom face on the floor's plane would put two surfaces
     # at the same distance along a ray inside it, and which of the two Embree reports depends on its
-    # traversal (8- or 16-wide, coherent or not), so the image would depend on the query kernel.
+    # traversal (8- or 16-wide, coherent or not), so the image would depend on the query kernel. (A
+    # millimetre above the floor instead, the air gap's paths were touchy: packet and naive renders
+    # parted by 0.01 in one of 262,144 pixels.)
     for k in range(48):
         gx, gz = k % 8, k // 8
         x, z = -8.75 + 2.5 * gx, -4.0 + 2.6 * gz
@@ -50,7 +52,7 @@ def main(out):
         if (gx + gz) % 3 == 2:
             h = 0.6 + 0.8 * rng.random()
             objects.append({"name": f"box{k}", "shape": "box", "material": name,
-                            "min": [x - 0.55, 0.001, z - 0.55], "max": [x + 0.55, h, z + 0.55]})
+                            "min": [x - 0.55, -0.001, z - 0.55], "max": [x + 0.55, h, z + 0.55]})
         else:
             r = 0.5 + 0.25 * rng.random()
             objects.append({"name": f"sphere{k}", "shape": "sphere", "material": name,

@@ -104,10 +104,18 @@ nlohmann::json reportConfig(const Config& config, const RunFigures& f, const drt
         if (median(f.embree) > 0.0) cj["embree_seconds_median"] = printPerType(f);
         return cj;
     }
+    // The most packets could gain with shading, volumes and scheduling free: each run's naive time over
+    // the packet render's time inside Embree.
+    std::vector<double> bound;
+    for (size_t r = 0; r < perRun.size() && r < f.embreeFraction.size(); ++r)
+        bound.push_back(f.embreeFraction[r] > 0.0 ? perRun[r] / f.embreeFraction[r] : 0.0);
+    cj["speedup_bound_embree_only"] = median(bound);
     double tiles = median(f.tiles);
-    std::printf("  frame/embree %.3f  embree %.0f%% shading %.0f%% volumes %.0f%% scheduling %.0f%%  lanes",
-                median(f.frameOverEmbree), 100 * median(f.embreeFraction), 100 * median(f.shading) / tiles,
-                100 * median(f.volumes) / tiles, 100 * median(f.scheduling) / tiles);
+    std::printf("  frame/embree %.3f (bound %.2fx naive)  embree %.0f%% shading %.0f%% volumes %.0f%% "
+                "scheduling %.0f%%  lanes",
+                median(f.frameOverEmbree), median(bound), 100 * median(f.embreeFraction),
+                100 * median(f.shading) / tiles, 100 * median(f.volumes) / tiles,
+                100 * median(f.scheduling) / tiles);
     nlohmann::json lanes;
     for (int t = 0; t < drt::kRayTypeCount; ++t) {
         double mean =

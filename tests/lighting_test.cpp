@@ -169,5 +169,15 @@ TEST(Lighting, GuidedLightChoiceInvertsTheCdf) {
         }
         EXPECT_EQ(mismatches, 0) << count << " lights";
         EXPECT_GE(sel.guide.size(), 4 * sel.cdf.size());
+        // The packet's branch-free search (pickLights) picks as pick, 16 lanes at a time.
+        int packetMismatches = 0;
+        for (size_t k = 0; k + 16 <= us.size(); k += 16) {
+            uint32_t light[16];
+            pickLights(sel, &us[k], 16, light);
+            for (size_t i = 0; i < 16; ++i)
+                packetMismatches += light[i] != sel.pick(us[k + i]);
+        }
+        EXPECT_EQ(packetMismatches, 0) << count << " lights";
+        EXPECT_GE(sel.guideSteps, 1u);
     }
 }

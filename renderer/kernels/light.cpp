@@ -141,6 +141,10 @@ LightSelection::LightSelection(const Scene& scene, float diameter, const Environ
             ++i;
         guide[b] = uint32_t(i);
     }
+    for (size_t b = 0; b < buckets && cdf.size() >= 2; ++b) {
+        const uint32_t end = b + 1 < buckets ? guide[b + 1] : uint32_t(cdf.size() - 1);
+        guideSteps = std::max(guideSteps, end - guide[b]);
+    }
     // The entries field by field, each column padded with zeros to a whole number of 16 lanes.
     stride = (lights.size() + kTabled - 1) / kTabled * kTabled;
     columns = layOutAsColumns<float>(lights, stride);

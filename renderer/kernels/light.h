@@ -37,6 +37,9 @@ struct LightSelection {
     /// guide[b]: how many entries of the cdf but the last are at most b / guide.size() (a power of
     /// two, at least 4 buckets per choice): where pick's search for a u of bucket b starts.
     std::vector<uint32_t> guide;
+    /// The most steps pick's search takes from any bucket's start (bucket b's u end at or before
+    /// guide[b + 1]): pickLights' fixed number of branch-free steps.
+    uint32_t guideSteps = 0;
     std::vector<Entry> lights;
     /// 16 lanes' entries as columns, one 16-lane array per field (lane i's value of a field at its
     /// column's [i]): what the permutes and gathers of `columns` make.
@@ -297,10 +300,28 @@ lightLane(float px, float py, float pz, float off, float nx, float ny, float nz,
     return o;
 }
 
-/// LightSelection::pick over a packet's lanes into `light`.
+/// LightSelection::pick over a packet's lanes into `light`: from each lane's bucket, guideSteps
+/// branch-free steps (a step past the lane's light changes nothing: the cdf does not fall), the
+/// lanes' searches side by side instead of a loop per lane that mispredicts its exit.
 inline void pickLights(const LightSelection& L, const float* u, int n, uint32_t* light) {
-    for (int i = 0; i < n; ++i)
-        light[i] = L.pick(u[i]);
+    constexpr uint32_t kMostFixedSteps = 4; // (more: the search per lane costs less)
+    if (L.cdf.size() < 2 || L.guideSteps > kMostFixedSteps) {
+        for (int i = 0; i < n; ++i)
+            light[i] = L.pick(u[i]);
+        return;
+    }
+    const uint32_t* guide = L.guide.data();
+    const float* cdf = L.cdf.data();
+    const float buckets = float(L.guide.size());
+    const uint32_t top = uint32_t(L.guide.size()) - 1u, last = uint32_t(L.cdf.size()) - 1u;
+    for (int i = 0; i < n; ++i) {
+        const float scaled = u[i] * buckets;
+        const uint32_t b = uint32_t(scaled > 0.0f ? std::min(scaled, float(top)) : 0.0f);
+        light[i] = guide[b];
+    }
+    for (uint32_t step = 0; step < L.guideSteps; ++step)
+        for (int i = 0; i < n; ++i)
+            light[i] += uint32_t(light[i] < last) & uint32_t(u[i] >= cdf[light[i]]);
 }
 
 /// MIS weight of emission that a glossy reflection ray found on light `light`'s quad, `t` along

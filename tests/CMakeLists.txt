@@ -37,6 +37,7 @@ drt_test(rough_glass_test drt_renderer)
 drt_test(highlight_test drt_renderer)
 drt_test(image_test drt_renderer)
 drt_test(ray_order_test drt_renderer)
+drt_test(simd_test drt_renderer)
 drt_test(background_writer_test drt_renderer)
 drt_test(options_test drt_apps_common)
 

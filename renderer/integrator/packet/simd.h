@@ -31,6 +31,22 @@ struct CompressTable {
 };
 [[maybe_unused]] constexpr CompressTable kCompress8{};
 
+/// For each 8-bit lane mask, the byte shuffle that moves its set 16-bit lanes to the front of 8
+/// (the AVX2 compress of sample slots; the rest of the bytes zero).
+struct CompressTable16 {
+    alignas(16) uint8_t byte[256][16];
+    constexpr CompressTable16() : byte{} {
+        for (uint32_t m = 0; m < 256; ++m) {
+            uint32_t k = 0;
+            for (uint32_t i = 0; i < 8; ++i)
+                if (m & (1u << i)) byte[m][k++] = uint8_t(2 * i), byte[m][k++] = uint8_t(2 * i + 1);
+            for (; k < 16; ++k)
+                byte[m][k] = 0x80; // (pshufb: zero)
+        }
+    }
+};
+[[maybe_unused]] constexpr CompressTable16 kCompress16{};
+
 /// Writes the lanes set in `lanes` of src[0..16) to dst in lane order. May write up to 16 floats
 /// past dst (the caller leaves room); returns how many were appended.
 inline size_t compressStore(float* dst, const float* src, uint32_t lanes) {
@@ -62,6 +78,15 @@ inline void compressStore(uint16_t* dst, const uint16_t* src, uint32_t lanes) {
     _mm256_storeu_si256(
         reinterpret_cast<__m256i*>(dst),
         _mm512_maskz_cvtepi32_epi16(0xffff, _mm512_maskz_compress_epi32(__mmask16(lanes), s)));
+#elif defined(__AVX2__)
+    // Each half's 8 words moved to its front by the byte shuffle its 8-bit mask looks up.
+    const uint32_t lo = lanes & 0xffu, hi = (lanes >> 8) & 0xffu;
+    const __m128i shufLo = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress16.byte[lo]));
+    const __m128i shufHi = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress16.byte[hi]));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst),
+                     _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src)), shufLo));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + __builtin_popcount(lo)),
+                     _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 8)), shufHi));
 #else
     size_t k = 0;
     for (uint32_t m = lanes; m; m &= m - 1)

@@ -399,14 +399,16 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
                          const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
                          const float* scale, PacketShade& out) {
     ReflectionLanes r;
+    // The reflection's share of a lane that chose between it and a diffuse bounce; without bounces a
+    // share of 1 (exact: the loop has no branch on it, which GCC turned into masked loads).
+    alignas(64) static constexpr float kWhole[kPacketSize] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+    const float* share = scale ? scale : kWhole;
     for (int i = 0; i < n; ++i) {
         GlossLane l = glossLane(L.nx[i], L.ny[i], L.nz[i], L.gx[i], L.gy[i], L.gz[i], ray.dirX[i],
                                 ray.dirY[i], ray.dirZ[i], L.wR[i], L.wG[i], L.wB[i], L.rfR[i], L.rfG[i],
                                 L.rfB[i], L.glossN[i], gu[i], gv[i]);
-        if (scale) { // the reflection's share of a lane that chose between it and a diffuse bounce
-            l.r *= scale[i], l.g *= scale[i], l.b *= scale[i];
-            l.ok &= int32_t(scale[i] > 0.0f);
-        }
+        l.r *= share[i], l.g *= share[i], l.b *= share[i];
+        l.ok &= int32_t(share[i] > 0.0f);
         r.x[i] = l.x, r.y[i] = l.y, r.z[i] = l.z;
         r.r[i] = l.r, r.g[i] = l.g, r.b[i] = l.b;
         r.pdf[i] = l.pdf;

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <cstddef>
@@ -252,10 +253,11 @@ void Worker::flushShadows(ShadowQueue& q, RayType type) {
     const float* cb = q.extrasBack(2, n);
     alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
     for (int i = 0; i < n; ++i) {
-        bool open = sh.tfar[i] != -INFINITY;
-        r[i] = open ? cr[i] : 0.0f;
-        g[i] = open ? cg[i] : 0.0f;
-        b[i] = open ? cb[i] : 0.0f;
+        // (the radiance's bits under a lane mask: a select here became masked loads)
+        const uint32_t open = sh.tfar[i] != -INFINITY ? ~0u : 0u;
+        r[i] = std::bit_cast<float>(std::bit_cast<uint32_t>(cr[i]) & open);
+        g[i] = std::bit_cast<float>(std::bit_cast<uint32_t>(cg[i]) & open);
+        b[i] = std::bit_cast<float>(std::bit_cast<uint32_t>(cb[i]) & open);
     }
     addToSlots(slots, r, g, b, n);
     q.pop(size_t(n));

@@ -399,8 +399,8 @@ void reflectSurfaceLanes(const ShadingContext& ctx, const Ray16& ray, const Path
                          const SampleLanes& keys, const ShadeLanes& L, const float* gu, const float* gv,
                          const float* scale, PacketShade& out) {
     ReflectionLanes r;
-    // The reflection's share of a lane that chose between it and a diffuse bounce; without bounces a
-    // share of 1 (exact: the loop has no branch on it, which GCC turned into masked loads).
+    // The reflection's share of a lane that chose between it and a diffuse bounce (1, exactly, without
+    // bounces: no branch on it inside the loop).
     alignas(64) static constexpr float kWhole[kPacketSize] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
     const float* share = scale ? scale : kWhole;
     for (int i = 0; i < n; ++i) {

@@ -1,5 +1,7 @@
 #include <algorithm>
+#include <bit>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -47,4 +49,27 @@ TEST(Simd, CompressStoreOfSlotsKeepsTheSetLanesInOrder) {
         wrong += !std::equal(want.begin(), want.end(), dst);
     }
     EXPECT_EQ(wrong, 0);
+}
+
+TEST(Simd, FieldsBecomeRecordsAndBack) {
+    // 12 fields of 16 lanes, every word distinct (denormal bit patterns too: the transposes move
+    // bits, never values): record[12 lane + field] is field[field][lane], and the reverse restores
+    // every field.
+    alignas(64) float in[12][16], back[12][16] = {};
+    for (int f = 0; f < 12; ++f)
+        for (int i = 0; i < 16; ++i)
+            in[f][i] = f == 11 ? std::bit_cast<float>(uint32_t(7 * i + 1)) : float(100 * f + i) + 0.25f;
+    const float* const fields[12] = {in[0], in[1], in[2], in[3], in[4],  in[5],
+                                     in[6], in[7], in[8], in[9], in[10], in[11]};
+    alignas(64) float record[12 * 16];
+    drt::simd::fieldsToRecords(fields, record);
+    int wrong = 0;
+    for (int i = 0; i < 16; ++i)
+        for (int f = 0; f < 12; ++f)
+            wrong += std::bit_cast<uint32_t>(record[12 * i + f]) != std::bit_cast<uint32_t>(in[f][i]);
+    EXPECT_EQ(wrong, 0);
+    float* const out[12] = {back[0], back[1], back[2], back[3], back[4],  back[5],
+                            back[6], back[7], back[8], back[9], back[10], back[11]};
+    drt::simd::recordsToFields(record, out);
+    EXPECT_EQ(std::memcmp(in, back, sizeof(in)), 0);
 }

@@ -176,30 +176,15 @@ void Worker::tracePacket(RayType type, RayHit16& rh, PathState* states, const ui
         refractions |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Refraction)) << i;
         diffuse |= uint32_t((res.child[i] != 0) & (res.childType[i] == RayType::Diffuse)) << i;
     }
-    const float* shadowFields[ShadowQueue::kFields] = {res.sox, res.soy, res.soz,     res.sdx,
-                                                       res.sdy, res.sdz, rh.ray.time, res.stf,
-                                                       res.scr, res.scg, res.scb};
-    uint32_t rest = shadows;
-    for (int queuePass = 0; rest && queuePass < 2; ++queuePass) {
-        // The lanes of the first remaining lane's queue, appended together (a pass per queue, for the
-        // packet's first two).
-        uint32_t queueOf = shadowQueueOf(res.shadowLight[__builtin_ctz(rest)]), same = 0;
-        for (int i = 0; i < n; ++i)
-            same |= uint32_t(shadowQueueOf(res.shadowLight[i]) == queueOf) << i;
-        same &= rest;
-        // Room in this queue only (the other lights' queues are left alone: with many lights, a loop
-        // over all of them per packet cost more than the appends).
-        shadowQueue[queueOf].makeRoom(size_t(n));
-        shadowQueue[queueOf].append(same, shadowFields, slots);
-        rest &= ~same;
-    }
-    // Lanes of more queues, each into its queue on its own (a pass per queue cost a packet of many
-    // lights a compress of every field per light): the same queues in the same order.
-    for (; rest; rest &= rest - 1) {
-        const int i = __builtin_ctz(rest);
-        ShadowQueue& q = shadowQueue[shadowQueueOf(res.shadowLight[i])];
-        q.makeRoom(1);
-        q.appendLane(i, shadowFields, slots);
+    // The shadow rays as records, each into its light's queue in lane order.
+    if (shadows) {
+        const ShadowRecords records({res.sox, res.soy, res.soz, res.sdx, res.sdy, res.sdz, rh.ray.time,
+                                     res.stf, res.scr, res.scg, res.scb},
+                                    slots);
+        for (uint32_t m = shadows; m; m &= m - 1) {
+            const int i = __builtin_ctz(m);
+            shadowQueue[shadowQueueOf(res.shadowLight[i])].push(records.lane[i]);
+        }
     }
     if (res.aoCount > 0) queueOcclusion(rh, res, slots);
     const float* childFields[ChildQueue::kFields] = {res.cox, res.coy, res.coz,    res.cdx,
@@ -220,26 +205,27 @@ void Worker::queueOcclusion(const RayHit16& rh, const PacketShade& res, const ui
     // Sixteen at a time: each ray's time and slot are its lane's, its end the AO distance.
     for (int c = 0; c < res.aoCount; c += kPacketSize) {
         int m = std::min(kPacketSize, res.aoCount - c);
-        alignas(64) float time[kPacketSize], tfar[kPacketSize];
-        uint16_t aoSlots[kPacketSize];
+        alignas(64) float time[kPacketSize] = {}, tfar[kPacketSize] = {};
+        uint16_t aoSlots[kPacketSize] = {};
         for (int i = 0; i < m; ++i) {
             time[i] = rh.ray.time[res.aoLane[c + i]];
             tfar[i] = shading.settings.aoDistance;
             aoSlots[i] = slots[res.aoLane[c + i]];
         }
-        const float* fields[ShadowQueue::kFields] = {res.aox + c,  res.aoy + c,  res.aoz + c, res.aodx + c,
-                                                     res.aody + c, res.aodz + c, time,        tfar,
-                                                     res.aor + c,  res.aog + c,  res.aob + c};
-        aoQueue.makeRoom(size_t(kPacketSize));
-        aoQueue.append(m == kPacketSize ? 0xffffu : (1u << m) - 1u, fields, aoSlots);
+        const ShadowRecords records({res.aox + c, res.aoy + c, res.aoz + c, res.aodx + c, res.aody + c,
+                                     res.aodz + c, time, tfar, res.aor + c, res.aog + c, res.aob + c},
+                                    aoSlots);
+        for (int i = 0; i < m; ++i)
+            aoQueue.push(records.lane[i]);
     }
 }
 
 void Worker::flushShadows(ShadowQueue& q, RayType type) {
     int n = std::min<int>(kPacketSize, int(q.size()));
     alignas(64) Ray16 sh;
+    alignas(64) float cr[kPacketSize], cg[kPacketSize], cb[kPacketSize];
     uint16_t slots[kPacketSize];
-    q.copyBack(n, sh, kShadowTfar, slots); // (each ray's own end)
+    q.copyBack(n, sh, cr, cg, cb, slots);
     bool timed = pickTimed();
     uint64_t c0 = tsc(timed);
     Tracer::countAs(type);
@@ -248,9 +234,6 @@ void Worker::flushShadows(ShadowQueue& q, RayType type) {
     count(type, n);
     // The unblocked lanes' radiance, zero for the blocked ones (selects over the lanes: a branch per
     // lane on visibility mispredicts), then added to every lane's sample.
-    const float* cr = q.extrasBack(0, n);
-    const float* cg = q.extrasBack(1, n);
-    const float* cb = q.extrasBack(2, n);
     alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
     for (int i = 0; i < n; ++i) {
         // (the radiance's bits under a lane mask: a select here became masked loads)

@@ -214,4 +214,57 @@ inline void storeWordRun(void* out, const WordRun<Words>& run, int32_t first, in
 #endif
 }
 
+#if defined(__AVX2__)
+/// The 4x4 transpose of words in each 128-bit half of a, b, c, d (its own inverse).
+inline void transposeHalves4x4(__m256& a, __m256& b, __m256& c, __m256& d) {
+    const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
+    const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
+    a = _mm256_shuffle_ps(t0, t2, 0x44), b = _mm256_shuffle_ps(t0, t2, 0xee);
+    c = _mm256_shuffle_ps(t1, t3, 0x44), d = _mm256_shuffle_ps(t1, t3, 0xee);
+}
+#endif
+
+/// 16 lanes of 12 word fields (field[f][lane]) as 16 records of 12 words (record[12 lane + f]).
+inline void fieldsToRecords(const float* const (&field)[12], float* record) {
+#if defined(__AVX2__)
+    // Per 8 lanes and 4 fields: a transpose per half, lane k's 4 words in half 0 of vector k, lane
+    // k + 4's in half 1.
+    for (int base = 0; base < 16; base += 8)
+        for (int q = 0; q < 12; q += 4) {
+            __m256 v[4];
+            for (int f = 0; f < 4; ++f)
+                v[f] = _mm256_loadu_ps(field[q + f] + base);
+            transposeHalves4x4(v[0], v[1], v[2], v[3]);
+            for (int k = 0; k < 4; ++k) {
+                _mm_storeu_ps(record + 12 * (base + k) + q, _mm256_castps256_ps128(v[k]));
+                _mm_storeu_ps(record + 12 * (base + k + 4) + q, _mm256_extractf128_ps(v[k], 1));
+            }
+        }
+#else
+    for (int i = 0; i < 16; ++i)
+        for (int f = 0; f < 12; ++f)
+            record[12 * i + f] = field[f][i];
+#endif
+}
+
+/// The reverse of fieldsToRecords: 16 records of 12 words into 12 fields of 16 lanes.
+inline void recordsToFields(const float* record, float* const (&field)[12]) {
+#if defined(__AVX2__)
+    for (int base = 0; base < 16; base += 8)
+        for (int q = 0; q < 12; q += 4) {
+            __m256 v[4];
+            for (int k = 0; k < 4; ++k)
+                v[k] = _mm256_set_m128(_mm_loadu_ps(record + 12 * (base + k + 4) + q),
+                                       _mm_loadu_ps(record + 12 * (base + k) + q));
+            transposeHalves4x4(v[0], v[1], v[2], v[3]);
+            for (int f = 0; f < 4; ++f)
+                _mm256_storeu_ps(field[q + f] + base, v[f]);
+        }
+#else
+    for (int i = 0; i < 16; ++i)
+        for (int f = 0; f < 12; ++f)
+            field[f][i] = record[12 * i + f];
+#endif
+}
+
 } // namespace drt::simd

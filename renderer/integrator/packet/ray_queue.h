@@ -12,6 +12,20 @@
 
 namespace drt {
 
+/// What every queued packet's query starts from, on all 16 lanes: t from 0, every ray mask, the
+/// lane ids and no flags (one loop per field: each is a vector store; in one loop GCC 12 stored lane
+/// by lane).
+inline void startQueries(Ray16& r) {
+    for (int i = 0; i < kPacketSize; ++i)
+        r.tnear[i] = 0.0f;
+    for (int i = 0; i < kPacketSize; ++i)
+        r.mask[i] = 0xffffffffu;
+    for (int i = 0; i < kPacketSize; ++i)
+        r.id[i] = uint32_t(i);
+    for (int i = 0; i < kPacketSize; ++i)
+        r.flags[i] = 0;
+}
+
 /// Child rays (reflection, refraction, diffuse) waiting for a packet, field by field (SoA): lanes
 /// join in compressed stores (simd::compressStore), and a packet leaves in one 64-byte copy per
 /// field. Packets leave from the back; room for a packet's lanes is made once per packet
@@ -56,17 +70,9 @@ struct ChildQueue {
             copyLanes(to[f], &field[f][j], m);
         for (int i = 0; i < m; ++i)
             slots[i] = slot[j + size_t(i)];
-        // One loop per field: each is a vector store (in one loop, GCC 12 stored lane by lane).
-        for (int i = 0; i < kPacketSize; ++i)
-            r.tnear[i] = 0.0f;
         for (int i = 0; i < kPacketSize; ++i)
             r.tfar[i] = tfar;
-        for (int i = 0; i < kPacketSize; ++i)
-            r.mask[i] = 0xffffffffu;
-        for (int i = 0; i < kPacketSize; ++i)
-            r.id[i] = uint32_t(i);
-        for (int i = 0; i < kPacketSize; ++i)
-            r.flags[i] = 0;
+        startQueries(r);
     }
     const PathState& payloadBack(size_t m) const { return payload[n - m]; }
     size_t size() const { return n; }
@@ -136,14 +142,7 @@ struct ShadowQueue {
         }
         for (int i = 0; i < m; ++i)
             slots[i] = uint16_t(std::bit_cast<uint32_t>(slotWords[i]));
-        for (int i = 0; i < kPacketSize; ++i)
-            r.tnear[i] = 0.0f;
-        for (int i = 0; i < kPacketSize; ++i)
-            r.mask[i] = 0xffffffffu;
-        for (int i = 0; i < kPacketSize; ++i)
-            r.id[i] = uint32_t(i);
-        for (int i = 0; i < kPacketSize; ++i)
-            r.flags[i] = 0;
+        startQueries(r);
     }
     size_t size() const { return n; }
     bool empty() const { return n == 0; }

@@ -103,13 +103,17 @@ struct LightSelection {
     /// are at most u), from the guide's bucket of u: a step or two whatever the number of lights.
     uint32_t pick(float u) const {
         if (cdf.size() < 2) return 0;
-        const float scaled = u * float(guide.size()); // (exact: a power of two)
-        const uint32_t bucket = scaled > 0.0f ? std::min(uint32_t(scaled), uint32_t(guide.size()) - 1u) : 0u;
         const uint32_t last = uint32_t(cdf.size()) - 1u;
-        uint32_t i = guide[bucket];
+        uint32_t i = guide[bucketOf(u)];
         while (i < last && u >= cdf[i])
             ++i;
         return i;
+    }
+    /// The guide's bucket of u (0 for u <= 0 or NaN, the last for u >= 1).
+    uint32_t bucketOf(float u) const {
+        const float scaled = u * float(guide.size()); // (exact: a power of two)
+        const float top = float(guide.size() - 1);
+        return uint32_t(scaled > 0.0f ? std::min(scaled, top) : 0.0f);
     }
 };
 
@@ -312,13 +316,9 @@ inline void pickLights(const LightSelection& L, const float* u, int n, uint32_t*
     }
     const uint32_t* guide = L.guide.data();
     const float* cdf = L.cdf.data();
-    const float buckets = float(L.guide.size());
-    const uint32_t top = uint32_t(L.guide.size()) - 1u, last = uint32_t(L.cdf.size()) - 1u;
-    for (int i = 0; i < n; ++i) {
-        const float scaled = u[i] * buckets;
-        const uint32_t b = uint32_t(scaled > 0.0f ? std::min(scaled, float(top)) : 0.0f);
-        light[i] = guide[b];
-    }
+    const uint32_t last = uint32_t(L.cdf.size()) - 1u;
+    for (int i = 0; i < n; ++i)
+        light[i] = guide[L.bucketOf(u[i])];
     for (uint32_t step = 0; step < L.guideSteps; ++step)
         for (int i = 0; i < n; ++i)
             light[i] += uint32_t(light[i] < last) & uint32_t(u[i] >= cdf[light[i]]);

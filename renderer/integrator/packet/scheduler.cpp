@@ -232,11 +232,10 @@ void Worker::flushShadows(ShadowQueue& q, RayType type) {
     tracer.occluded(sh, n, false); // incoherent traversal: 1.6x faster than coherent here
     traceTime[size_t(type)].add(timed, tsc(timed) - c0);
     count(type, n);
-    // The unblocked lanes' radiance, zero for the blocked ones (selects over the lanes: a branch per
-    // lane on visibility mispredicts), then added to every lane's sample.
+    // The unblocked lanes' radiance, zero for the blocked ones (each lane's bits under its
+    // visibility mask: a branch per lane on visibility mispredicts), then added to every lane's sample.
     alignas(64) float r[kPacketSize], g[kPacketSize], b[kPacketSize];
     for (int i = 0; i < n; ++i) {
-        // (the radiance's bits under a lane mask: a select here became masked loads)
         const uint32_t open = sh.tfar[i] != -INFINITY ? ~0u : 0u;
         r[i] = std::bit_cast<float>(std::bit_cast<uint32_t>(cr[i]) & open);
         g[i] = std::bit_cast<float>(std::bit_cast<uint32_t>(cg[i]) & open);
